@@ -1,0 +1,55 @@
+// ecovil: co-simulation and vehicle-in-the-loop server for eco-driving research.
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "app/command.h"
+#include "core/build_info.h"
+
+namespace ecovil::app {
+
+std::vector<Command>& Commands() {
+  static std::vector<Command> commands;
+  return commands;
+}
+
+namespace {
+
+void PrintUsage(std::FILE* out) {
+  auto cmds = Commands();
+  std::sort(cmds.begin(), cmds.end(), [](const Command& a, const Command& b) { return a.name < b.name; });
+  std::fprintf(out, "usage: ecovil <command> [options]   (ecovil <command> --help for its options)\n\n");
+  for (const auto& c : cmds) std::fprintf(out, "  %-10s %s\n", c.name.c_str(), c.summary.c_str());
+  std::fprintf(out, "\necovil %s (git %s), SUMO %s, Cyclone DDS %s, Ipopt %s\n", core::build::kVersion,
+               core::build::kGitRevision, core::build::kSumoVersion, core::build::kCycloneDdsVersion,
+               core::build::kIpoptVersion);
+}
+
+}  // namespace
+}  // namespace ecovil::app
+
+int main(int argc, char** argv) {
+  using namespace ecovil::app;
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    PrintUsage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string name = argv[1];
+  for (const auto& c : Commands()) {
+    if (c.name != name) continue;
+    std::string prog = "ecovil " + name;
+    argv[1] = prog.data();
+    try {
+      return c.fn(argc - 1, argv + 1);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ecovil %s: error: %s\n", name.c_str(), e.what());
+      return 1;
+    }
+  }
+  std::fprintf(stderr, "ecovil: unknown command '%s'\n\n", name.c_str());
+  PrintUsage(stderr);
+  return 2;
+}

@@ -1,0 +1,1 @@
+ecovil_layer(control PUBLIC_DEPS ecovil_core ecovil_planner Eigen3::Eigen)

@@ -1,0 +1,1 @@
+ecovil_layer(reference PUBLIC_DEPS ecovil_core ecovil_planner ecovil_control PkgConfig::IPOPT)

@@ -1,0 +1,1 @@
+ecovil_layer(sim PUBLIC_DEPS ecovil_core ecovil_control ecovil_planner SUMO::libsumocpp)

@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+include(GoogleTest)
+
+# ecovil_add_test(<name> SOURCES ... LIBS ... LABELS unit|sumo|dds|golden|slow ...)
+# One executable per unit, tests discovered individually and labelled for `ctest -L`.
+function(ecovil_add_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ECOVIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             ECOVIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+                       PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+                       ENVIRONMENT "SUMO_HOME=/usr/share/sumo"
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# ecovil_add_bench(<name> SOURCES ... LIBS ...): Google Benchmark executables (not run by ctest).
+function(ecovil_add_bench name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_LIBS} benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE ECOVIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+
+foreach(layer core planner control reference sim bridge experiment app bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian package ecovil needs. Idempotent; run as root on Debian 12.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config git ninja-build
+  googletest libgtest-dev libgmock-dev libbenchmark-dev
+  sumo sumo-tools
+  libeigen3-dev
+  coinor-libipopt-dev
+  cyclonedds-dev cyclonedds-tools
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  python3 python3-matplotlib
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "setup: need root to install: ${missing[*]}" >&2
+    exit 1
+  fi
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all packages present"
+fi
