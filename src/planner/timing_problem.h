@@ -37,6 +37,11 @@ struct TimingSolution {
   std::array<double, kMaxPoints> v_enter_mps{};  // v_1..v_N, then v_{N+1} at index N
   double cost = 0.0;                             // sum_i J_i* (E7), units m^2/s^3
   int iterations = 0;
+  // Peak-speed guard (PLANNER.md "What the implementation must also get right").
+  std::array<double, kMaxPoints> v_min_mps{};    // lowest speed on segment i (index i-1)
+  std::array<double, kMaxPoints> v_peak_mps{};   // highest speed on segment i
+  double speed_violation_mps = 0.0;              // max over segments of max(v_peak - v_max, -v_min, 0)
+  bool speed_guard_active = false;               // the penalty stages were needed
 };
 
 }  // namespace ecovil::planner

@@ -1,0 +1,97 @@
+#pragma once
+// Eco-speed planner of the CAV (PLANNER.md): preview horizon -> green window selector (E1-E4) ->
+// bi-level PMP reference trajectory (E5-E9) for a_FF, analytic car following (E10-E13) for a_CF,
+// ensemble (E14). Call Plan() every control step from the current state (receding / shrinking
+// horizon); it does not allocate and never throws.
+
+#include <array>
+#include <optional>
+
+#include "core/status.h"
+#include "planner/car_following.h"
+#include "planner/segment.h"
+#include "planner/signal_preview.h"
+#include "planner/timing_solver.h"
+#include "planner/window_selector.h"
+
+namespace ecovil::planner {
+
+struct PlannerOptions {
+  double v2i_range_m = 1200.0;     // l_lt.prv [m]; 0 = not connected
+  double speed_limit_mps = 17.8;   // v_max
+  double r_des = 0.9;
+  double dt_grn0_s = 1.0;
+  double dt_grnf_s = 2.0;
+  double dt_des_s = 5.0;
+  double dt_fea_s = 20.0;
+  double virtual_point_m = 100.0;  // Delta_s_vp
+  double stop_time_factor = 1.5;   // stop-sign final segment rule, see SelectorOptions
+  double cf_horizon_s = 3.0;       // t_st.prv
+  double time_gap_s = 1.2;         // tau_des
+  double standstill_gap_m = 2.0;   // s_s
+  double accel_min_mps2 = -4.5;    // E14 clamp
+  double accel_max_mps2 = 2.0;
+  double step_s = 0.1;             // control step for v_ref = v + a_ref dt
+  double fallback_decel_mps2 = 2.0;  // comfort braking of the safe fallback (stop at the next stop line)
+  TimingOptions timing;            // outer solver tolerances
+};
+
+struct VehicleState {
+  double t_s = 0.0;
+  double s_m = 0.0;
+  double v_mps = 0.0;
+};
+
+struct LeadState {
+  double position_m = 0.0;  // rear of the preceding vehicle
+  double speed_mps = 0.0;
+  double accel_mps2 = 0.0;
+};
+
+enum class PlanSource {
+  kTrajectory,  // a_FF from the PMP trajectory
+  kFallback,    // safe fallback (braking to the next stop line, or holding speed below the limit)
+};
+
+struct PlanResult {
+  core::SolveStatus status = core::SolveStatus::kInvalidInput;  // overall: usable plan or fallback
+  core::SolveStatus timing_status = core::SolveStatus::kInvalidInput;
+  core::SolveStatus cf_status = core::SolveStatus::kInvalidInput;
+  PlanSource source = PlanSource::kFallback;
+  WindowSelection selection;      // horizon, selected (usable) windows, E1-E4 bounds, problem
+  TimingSolution timing;          // entering times and speeds, cost
+  int num_segments = 0;           // N + 1
+  std::array<SegmentPolynomial, kMaxPoints> segments{};
+  bool has_leader = false;
+  CarFollowingSolution car_following;
+  double a_ff_mps2 = 0.0;
+  double a_cf_mps2 = 0.0;         // +inf-free: equals a_ff when there is no leader
+  double a_ref_mps2 = 0.0;        // E14, clamped to the acceleration bounds and so v_ref in [0, v_max]
+  double v_ref_mps = 0.0;         // v + a_ref dt
+  double cost = 0.0;              // E9 objective
+};
+
+class Planner {
+ public:
+  explicit Planner(const PlannerOptions& options = {});
+
+  // One planning step. `stop_sign_m` < 0: none ahead. Never throws, never allocates.
+  [[nodiscard]] PlanResult Plan(const VehicleState& state, const SignalPreview& signals,
+                                double stop_sign_m, const std::optional<LeadState>& leader) const;
+
+  const PlannerOptions& options() const { return options_; }
+
+ private:
+  PlannerOptions options_;
+  SelectorOptions selector_;
+};
+
+// The stitched free-flow trajectory at absolute time t (clamped to [t0, t_f]).
+struct TrajectoryPoint {
+  double s_m = 0.0;
+  double v_mps = 0.0;
+  double a_mps2 = 0.0;
+};
+[[nodiscard]] TrajectoryPoint EvaluateTrajectory(const PlanResult& plan, double t_s);
+
+}  // namespace ecovil::planner
