@@ -1,0 +1,1 @@
+ecovil_add_test(reference_transcription_test SOURCES transcription_test.cpp LIBS ecovil_reference LABELS unit)
