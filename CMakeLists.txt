@@ -38,6 +38,11 @@ set(ECOVIL_IPOPT_VERSION "${IPOPT_VERSION}")
 set(ECOVIL_CYCLONEDDS_VERSION "${CycloneDDS_VERSION}")
 set(ECOVIL_SUMO_VERSION "${SUMO_VERSION}")
 set(ECOVIL_SOURCE_DIR "${PROJECT_SOURCE_DIR}")
+if(EXISTS /usr/bin/python3)
+  set(ECOVIL_PYTHON /usr/bin/python3)
+else()
+  set(ECOVIL_PYTHON python3)
+endif()
 
 # One static library per layer (STYLE.md). Sources are every .cpp under the layer's folder;
 # headers are included as "layer/file.h" from src/.

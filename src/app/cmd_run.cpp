@@ -1,0 +1,48 @@
+// `ecovil run <scenario.yaml>`: one headless corridor run; prints the summary table.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "app/command.h"
+#include "core/scenario.h"
+#include "experiment/run.h"
+
+namespace ecovil::app {
+namespace {
+
+int CmdRun(int argc, char** argv) {
+  CLI::App cli{"Run a corridor scenario headless through SUMO and write its run directory."};
+  std::string scenario_file;
+  std::string out_dir;
+  long long seed = -1;
+  std::string ego;
+  bool no_plot = false;
+  cli.add_option("scenario", scenario_file, "scenario YAML (e.g. scenarios/peachtree.yaml)")->required();
+  cli.add_option("--out", out_dir, "run directory (default: the scenario's output.dir)");
+  cli.add_option("--seed", seed, "override the scenario's seed")->check(CLI::NonNegativeNumber);
+  cli.add_option("--ego-controller", ego, "override the ego controller")->check(CLI::IsMember({"hv", "av", "cav"}));
+  cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e);
+  }
+  core::Scenario sc = core::LoadScenario(scenario_file);
+  if (seed >= 0) sc.seed = static_cast<std::uint32_t>(seed);
+  if (!ego.empty()) sc.ego_kind = *core::ParseDriverKind(ego);
+  experiment::RunOptions opt;
+  opt.run_dir = out_dir;
+  opt.plot = !no_plot;
+  for (int i = 0; i < argc; ++i) opt.command_line.emplace_back(argv[i]);
+  const auto r = experiment::RunScenario(sc, opt);
+  std::fflush(stderr);
+  std::fputs(experiment::FormatSummaryTable(sc, r).c_str(), stdout);
+  std::printf("outputs in %s (summary.json, trajectories.csv, fcd.xml, tripinfo.xml, config.json, timespace.png)\n",
+              r.run_dir.c_str());
+  return r.IntegrityOk() ? 0 : 3;
+}
+
+const CommandRegistrar kRegistrar{"run", "run a corridor scenario headless (SUMO), print the result table", &CmdRun};
+
+}  // namespace
+}  // namespace ecovil::app

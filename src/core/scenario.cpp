@@ -1,0 +1,230 @@
+#include "core/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/config_error.h"
+#include "core/strict_yaml.h"
+
+namespace ecovil::core {
+
+const char* ToString(DriverKind k) {
+  switch (k) {
+    case DriverKind::kHuman: return "hv";
+    case DriverKind::kAutomated: return "av";
+    case DriverKind::kConnectedAutomated: return "cav";
+  }
+  return "?";
+}
+
+std::optional<DriverKind> ParseDriverKind(const std::string& s) {
+  if (s == "hv") return DriverKind::kHuman;
+  if (s == "av") return DriverKind::kAutomated;
+  if (s == "cav") return DriverKind::kConnectedAutomated;
+  return std::nullopt;
+}
+
+double SignalSpec::CycleStartAt(double t_s) const {
+  const double k = std::floor((t_s - green_onset_s) / cycle_s);
+  return green_onset_s + k * cycle_s;
+}
+
+char SignalSpec::StateAt(double t_s) const {
+  const double into = t_s - CycleStartAt(t_s);
+  if (into < green_s) return 'G';
+  if (into < green_s + amber_s) return 'y';
+  return 'r';
+}
+
+std::vector<SignalSpec> Scenario::AllSignals() const {
+  std::vector<SignalSpec> all{start_signal};
+  all.insert(all.end(), signals.begin(), signals.end());
+  return all;
+}
+
+double Scenario::StartGreenTime() const {
+  double g = start_signal.CycleStartAt(0.0);
+  if (g < 0.0) g += start_signal.cycle_s;
+  return g;
+}
+
+double Scenario::WindowEndPosition() const {
+  return start_signal.position_m + 0.99 * (stop_sign_m - start_signal.position_m);
+}
+
+DriverKind Scenario::VirtualKind(int id) const {
+  if (std::find(automated_ids.begin(), automated_ids.end(), id) == automated_ids.end()) {
+    return DriverKind::kHuman;
+  }
+  return v2i_range_m > 0.0 ? DriverKind::kConnectedAutomated : DriverKind::kAutomated;
+}
+
+namespace {
+
+SignalSpec ReadSignal(StrictMap m, double time_base_s) {
+  SignalSpec s;
+  s.id = m.Required<std::string>("id");
+  s.position_m = m.Required<double>("position_m");
+  s.cycle_s = m.Required<double>("cycle_s");
+  s.green_s = m.Required<double>("green_s");
+  s.amber_s = m.Required<double>("amber_s");
+  s.red_s = m.Required<double>("red_s");
+  s.green_onset_s = m.Required<double>("green_onset_s") + time_base_s;
+  m.Finish();
+  return s;
+}
+
+void CheckFinite(const std::string& file, const std::string& key, double v) {
+  if (!std::isfinite(v)) throw ConfigError(file, key, "must be a finite number");
+}
+
+void ValidateSignal(const std::string& file, const std::string& key, const SignalSpec& s) {
+  CheckFinite(file, key + ".position_m", s.position_m);
+  CheckFinite(file, key + ".green_onset_s", s.green_onset_s);
+  if (s.id.empty()) throw ConfigError(file, key + ".id", "must not be empty");
+  const std::pair<const char*, double> durations[] = {
+      {"cycle_s", s.cycle_s}, {"green_s", s.green_s}, {"amber_s", s.amber_s}, {"red_s", s.red_s}};
+  for (const auto& [name, v] : durations) {
+    CheckFinite(file, key + "." + name, v);
+    if (v < 0.0) throw ConfigError(file, key + "." + name, "negative duration " + std::to_string(v));
+  }
+  if (s.green_s <= 0.0) throw ConfigError(file, key + ".green_s", "green must be positive");
+  if (std::abs(s.green_s + s.amber_s + s.red_s - s.cycle_s) > 1e-6) {
+    throw ConfigError(file, key + ".cycle_s",
+                      "cycle " + std::to_string(s.cycle_s) + " s != green + amber + red = " +
+                          std::to_string(s.green_s + s.amber_s + s.red_s) + " s");
+  }
+  // SUMO programs are integer milliseconds.
+  for (const auto& [name, v] : durations) {
+    if (std::abs(v * 1000.0 - std::round(v * 1000.0)) > 1e-6) {
+      throw ConfigError(file, key + "." + name, "must be a whole number of milliseconds");
+    }
+  }
+}
+
+}  // namespace
+
+void ValidateScenario(const Scenario& s) {
+  const std::string& f = s.source_file;
+  if (s.name.empty()) throw ConfigError(f, "name", "must not be empty");
+  if (s.step_ms <= 0 || s.step_ms > 1000) throw ConfigError(f, "step_ms", "must be in 1..1000");
+  if (!(s.max_duration_s > 0.0)) throw ConfigError(f, "max_duration_s", "must be positive");
+  if (!(s.speed_limit_mps > 0.0 && s.speed_limit_mps < 70.0)) {
+    throw ConfigError(f, "road.speed_limit_mps", "must be in (0, 70)");
+  }
+  CheckFinite(f, "road.network_start_m", s.network_start_m);
+  CheckFinite(f, "road.stop_sign_m", s.stop_sign_m);
+  if (!(s.after_stop_m >= 5.0)) throw ConfigError(f, "road.after_stop_m", "must be at least 5 m");
+  ValidateSignal(f, "start_signal", s.start_signal);
+  for (std::size_t i = 0; i < s.signals.size(); ++i) {
+    ValidateSignal(f, "signals[" + std::to_string(i) + "]", s.signals[i]);
+  }
+  const double storage_m = s.start_signal.position_m - s.network_start_m;
+  const double needed_m = (s.virtual_vehicles + 1) * s.queue_spacing_m + 5.0;
+  if (storage_m < needed_m) {
+    throw ConfigError(f, "start_signal.position_m",
+                      "queue storage before the start signal is " + std::to_string(storage_m) +
+                          " m; the string needs at least " + std::to_string(needed_m) + " m");
+  }
+  // Signals strictly ascending, apart by a junction's length, all before the stop sign.
+  constexpr double kMinSpacing_m = 20.0;
+  double prev = s.start_signal.position_m;
+  std::string prev_key = "start_signal";
+  for (std::size_t i = 0; i < s.signals.size(); ++i) {
+    const std::string key = "signals[" + std::to_string(i) + "].position_m";
+    if (s.signals[i].position_m < prev + kMinSpacing_m) {
+      throw ConfigError(f, key,
+                        "signal '" + s.signals[i].id + "' at " + std::to_string(s.signals[i].position_m) +
+                            " m overlaps or is out of order with " + prev_key + " at " +
+                            std::to_string(prev) + " m (need ascending, >= 20 m apart)");
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (s.signals[j].id == s.signals[i].id || s.signals[i].id == s.start_signal.id) {
+        throw ConfigError(f, "signals[" + std::to_string(i) + "].id", "duplicate id '" + s.signals[i].id + "'");
+      }
+    }
+    prev = s.signals[i].position_m;
+    prev_key = "signal '" + s.signals[i].id + "'";
+  }
+  if (s.stop_sign_m < prev + kMinSpacing_m) {
+    throw ConfigError(f, "road.stop_sign_m", "stop sign must lie at least 20 m after the last signal");
+  }
+  if (s.virtual_vehicles < 0 || s.virtual_vehicles > 100) {
+    throw ConfigError(f, "traffic.virtual_vehicles", "must be in 0..100");
+  }
+  for (int id : s.automated_ids) {
+    if (id < 1 || id > s.virtual_vehicles) {
+      throw ConfigError(f, "traffic.automated_ids", "id " + std::to_string(id) + " is not a virtual vehicle");
+    }
+  }
+  if (!(s.v2i_range_m >= 0.0)) throw ConfigError(f, "traffic.v2i_range_m", "must be >= 0");
+  if (!(s.vehicle_length_m > 1.0 && s.vehicle_length_m < 20.0)) {
+    throw ConfigError(f, "traffic.vehicle_length_m", "must be in (1, 20)");
+  }
+  if (!(s.queue_spacing_m >= s.vehicle_length_m + 0.5)) {
+    throw ConfigError(f, "traffic.queue_spacing_m", "must exceed the vehicle length by at least 0.5 m");
+  }
+  if (s.output.dir.empty()) throw ConfigError(f, "output.dir", "must not be empty");
+}
+
+Scenario LoadScenario(const std::string& path) {
+  const YAML::Node root = LoadYamlFile(path);
+  StrictMap top(root, path, "");
+  Scenario s;
+  s.source_file = path;
+  s.name = top.Required<std::string>("name");
+  s.seed = top.Required<std::uint32_t>("seed");
+  s.step_ms = top.Optional<SimTimeMs>("step_ms", s.step_ms);
+  s.max_duration_s = top.Optional<double>("max_duration_s", s.max_duration_s);
+
+  StrictMap road = top.Map("road");
+  s.speed_limit_mps = road.Required<double>("speed_limit_mps");
+  s.network_start_m = road.Required<double>("network_start_m");
+  s.stop_sign_m = road.Required<double>("stop_sign_m");
+  s.after_stop_m = road.Optional<double>("after_stop_m", s.after_stop_m);
+  road.Finish();
+
+  const double time_base_s = top.Optional<double>("signal_time_base_s", 0.0);
+  s.start_signal = ReadSignal(top.Map("start_signal"), time_base_s);
+  for (auto& m : top.MapList("signals")) s.signals.push_back(ReadSignal(m, time_base_s));
+
+  StrictMap traffic = top.Map("traffic");
+  s.virtual_vehicles = traffic.Required<int>("virtual_vehicles");
+  s.automated_ids = traffic.List<int>("automated_ids", false);
+  const std::string ego = traffic.Required<std::string>("ego_controller");
+  const auto kind = ParseDriverKind(ego);
+  if (!kind) traffic.Fail("ego_controller", "unknown controller '" + ego + "' (hv, av or cav)");
+  s.ego_kind = *kind;
+  s.v2i_range_m = traffic.Required<double>("v2i_range_m");
+  s.vehicle_length_m = traffic.Optional<double>("vehicle_length_m", s.vehicle_length_m);
+  s.queue_spacing_m = traffic.Optional<double>("queue_spacing_m", s.queue_spacing_m);
+  s.human_parameter_set = traffic.Optional<std::string>("human_parameters", s.human_parameter_set);
+  if (s.human_parameter_set == "vissim") {
+    s.w99 = W99Parameters::Vissim();
+  } else if (s.human_parameter_set == "sumo") {
+    s.w99 = W99Parameters::Sumo();
+  } else {
+    traffic.Fail("human_parameters", "unknown parameter set '" + s.human_parameter_set + "' (vissim or sumo)");
+  }
+  traffic.Finish();
+
+  if (top.Has("fuel")) {
+    StrictMap fuel = top.Map("fuel");
+    s.sumo_emission_class = fuel.Optional<std::string>("sumo_emission_class", s.sumo_emission_class);
+    fuel.Finish();
+  }
+  if (top.Has("output")) {
+    StrictMap out = top.Map("output");
+    s.output.dir = out.Optional<std::string>("dir", s.output.dir);
+    s.output.fcd = out.Optional<bool>("fcd", s.output.fcd);
+    s.output.tripinfo = out.Optional<bool>("tripinfo", s.output.tripinfo);
+    s.output.trajectories = out.Optional<bool>("trajectories", s.output.trajectories);
+    s.output.plot = out.Optional<bool>("plot", s.output.plot);
+    out.Finish();
+  }
+  top.Finish();
+  ValidateScenario(s);
+  return s;
+}
+
+}  // namespace ecovil::core

@@ -1,0 +1,94 @@
+#pragma once
+// A corridor scenario (SCENARIOS.md), loaded strictly from YAML and validated once.
+// Positions are along the route [m] (the network's x axis); times on the scenario clock [s]
+// (t = 0 is simulation start).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/sim_time.h"
+
+namespace ecovil::core {
+
+enum class DriverKind { kHuman, kAutomated, kConnectedAutomated };  // HV, AV, CAV
+[[nodiscard]] const char* ToString(DriverKind k);                   // "hv", "av", "cav"
+[[nodiscard]] std::optional<DriverKind> ParseDriverKind(const std::string& s);
+
+// A fixed-time signal with one movement: green, amber, red, repeating.
+struct SignalSpec {
+  std::string id;
+  double position_m = 0.0;  // stop line along the route
+  double cycle_s = 0.0;
+  double green_s = 0.0;
+  double amber_s = 0.0;
+  double red_s = 0.0;
+  double green_onset_s = 0.0;  // one green onset on the scenario clock (any cycle)
+
+  // Green onset of the cycle that contains time t (onset <= t < onset + cycle).
+  [[nodiscard]] double CycleStartAt(double t_s) const;
+  // 'G', 'y' or 'r' at time t.
+  [[nodiscard]] char StateAt(double t_s) const;
+};
+
+// Wiedemann 99 parameters (CONTROLLERS.md); cc0 is SUMO's minGap.
+struct W99Parameters {
+  double cc0_m = 1.50, cc1_s = 0.90, cc2_m = 4.00, cc3_s = -8.00, cc4_mps = -0.35, cc5_mps = 0.35,
+         cc6 = 11.44, cc7_mps2 = 0.25, cc8_mps2 = 3.50, cc9_mps2 = 1.50;
+  static W99Parameters Vissim() { return {}; }
+  static W99Parameters Sumo() { return {2.5, 1.30, 8.00, -12.00, -0.25, 0.35, 6.00, 0.25, 2.00, 1.50}; }
+};
+
+struct OutputSpec {
+  std::string dir = "runs/default";
+  bool fcd = true;
+  bool tripinfo = true;
+  bool trajectories = true;
+  bool plot = true;
+};
+
+struct Scenario {
+  std::string name;
+  std::string source_file;
+  std::uint32_t seed = 1;
+  SimTimeMs step_ms = 100;
+  double max_duration_s = 600.0;
+
+  double speed_limit_mps = 17.8;
+  double network_start_m = 0.0;  // where the road begins (queue storage before the start signal)
+  double stop_sign_m = 0.0;      // all-way stop at the end
+  double after_stop_m = 30.0;    // short edge after the stop sign
+
+  SignalSpec start_signal;          // red, then green: the string queues at it
+  std::vector<SignalSpec> signals;  // the corridor's signals, ascending position
+
+  int virtual_vehicles = 13;               // ids 1..N from the front; the ego is last
+  std::vector<int> automated_ids;          // virtual vehicles that are AV (range 0) or CAV
+  DriverKind ego_kind = DriverKind::kHuman;
+  double v2i_range_m = 300.0;
+  double vehicle_length_m = 4.5;
+  double queue_spacing_m = 7.5;
+  std::string human_parameter_set = "vissim";  // or "sumo"
+  W99Parameters w99;
+  std::string sumo_emission_class = "HBEFA4/PC_petrol_Euro-4";
+
+  OutputSpec output;
+
+  // All signals in order of position: the start signal first.
+  [[nodiscard]] std::vector<SignalSpec> AllSignals() const;
+  // Start of the measurement window: the start signal's first green onset at or after t = 0.
+  [[nodiscard]] double StartGreenTime() const;
+  // Route position where the measurement window ends: 99% of start signal -> stop sign.
+  [[nodiscard]] double WindowEndPosition() const;
+  // DriverKind of virtual vehicle `id` (1-based) given the V2I range rule of SCENARIOS.md.
+  [[nodiscard]] DriverKind VirtualKind(int id) const;
+};
+
+// Loads and validates a scenario; throws ConfigError naming file, key and problem.
+[[nodiscard]] Scenario LoadScenario(const std::string& path);
+
+// Validates a scenario built in code (LoadScenario calls this); throws ConfigError.
+void ValidateScenario(const Scenario& s);
+
+}  // namespace ecovil::core

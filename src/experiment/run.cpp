@@ -1,0 +1,231 @@
+#include "experiment/run.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "control/fuel_model.h"
+#include "core/build_info.h"
+
+namespace ecovil::experiment {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+namespace {
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out << text;
+}
+
+// Fixed precision so that outputs compare byte for byte.
+double Round(double v, int digits) {
+  const double f = std::pow(10.0, digits);
+  return std::round(v * f) / f;
+}
+
+ordered_json SignalJson(const core::SignalSpec& s) {
+  return {{"id", s.id},         {"position_m", s.position_m}, {"cycle_s", s.cycle_s},
+          {"green_s", s.green_s}, {"amber_s", s.amber_s},      {"red_s", s.red_s},
+          {"green_onset_s", s.green_onset_s}};
+}
+
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+}  // namespace
+
+std::string GitRevision() {
+  const std::string cmd = std::string("git -C '") + core::build::kSourceDir +
+                          "' rev-parse --short=12 HEAD 2>/dev/null";
+  std::string rev;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char buf[64] = {0};
+    if (std::fgets(buf, sizeof buf, p)) rev = buf;
+    pclose(p);
+  }
+  while (!rev.empty() && (rev.back() == '\n' || rev.back() == '\r')) rev.pop_back();
+  return rev.empty() ? core::build::kGitRevision : rev;
+}
+
+std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& options, const std::string& sumo_version) {
+  ordered_json signals = ordered_json::array();
+  for (const auto& s : sc.signals) signals.push_back(SignalJson(s));
+  ordered_json automated = sc.automated_ids;
+  const auto& w = sc.w99;
+  ordered_json j = {
+      {"scenario",
+       {{"name", sc.name},
+        {"source_file", sc.source_file},
+        {"seed", sc.seed},
+        {"step_ms", sc.step_ms},
+        {"max_duration_s", sc.max_duration_s},
+        {"road",
+         {{"speed_limit_mps", sc.speed_limit_mps},
+          {"network_start_m", sc.network_start_m},
+          {"stop_sign_m", sc.stop_sign_m},
+          {"after_stop_m", sc.after_stop_m}}},
+        {"start_signal", SignalJson(sc.start_signal)},
+        {"signals", signals},
+        {"traffic",
+         {{"virtual_vehicles", sc.virtual_vehicles},
+          {"automated_ids", automated},
+          {"ego_controller", core::ToString(sc.ego_kind)},
+          {"v2i_range_m", sc.v2i_range_m},
+          {"vehicle_length_m", sc.vehicle_length_m},
+          {"queue_spacing_m", sc.queue_spacing_m},
+          {"human_parameters", sc.human_parameter_set},
+          {"w99",
+           {{"cc0_m", w.cc0_m}, {"cc1_s", w.cc1_s}, {"cc2_m", w.cc2_m}, {"cc3_s", w.cc3_s},
+            {"cc4_mps", w.cc4_mps}, {"cc5_mps", w.cc5_mps}, {"cc6", w.cc6}, {"cc7_mps2", w.cc7_mps2},
+            {"cc8_mps2", w.cc8_mps2}, {"cc9_mps2", w.cc9_mps2}}}}},
+        {"fuel", {{"primary_model", "MidSUV"}, {"sumo_emission_class", sc.sumo_emission_class}}},
+        {"measurement_window",
+         {{"start_s", sc.StartGreenTime()}, {"end_position_m", sc.WindowEndPosition()}}}}},
+      {"versions",
+       {{"ecovil", core::build::kVersion},
+        {"git_revision", GitRevision()},
+        {"build_type", core::build::kBuildType},
+        {"sumo", sumo_version},
+        {"cyclonedds", core::build::kCycloneDdsVersion},
+        {"ipopt", core::build::kIpoptVersion}}},
+      {"command_line", options.command_line},
+  };
+  return j.dump(2) + "\n";
+}
+
+RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
+  RunResult r;
+  r.run_dir = options.run_dir.empty() ? sc.output.dir : options.run_dir;
+  const bool write = options.write_outputs;
+  fs::create_directories(r.run_dir);
+
+  sim::CorridorOptions copt;
+  copt.work_dir = r.run_dir;
+  copt.fcd_output = write && sc.output.fcd;
+  copt.tripinfo_output = write && sc.output.tripinfo;
+  sim::Corridor corridor(sc, copt);
+  r.sumo_version = sim::Corridor::SumoVersion();
+  if (options.setup) options.setup(corridor);
+
+  MetricsAccumulator metrics(sc);
+  std::ofstream traj;
+  const bool write_traj = write && sc.output.trajectories;
+  if (write_traj) {
+    traj.open(r.run_dir + "/trajectories.csv", std::ios::binary);
+    traj << "time_s,vehicle_id,kind,s_m,x_m,y_m,speed_mps,accel_mps2,fuel_midsuv_gps,fuel_sumo_gps,"
+            "leader_id,gap_m\n";
+  }
+  const auto max_ms = core::FromSeconds(sc.max_duration_s);
+  const auto wall0 = std::chrono::steady_clock::now();
+  r.step_wall_us.reserve(static_cast<std::size_t>(max_ms / sc.step_ms) + 1);
+  std::string line;
+  while (corridor.now_ms() < max_ms && !corridor.AllArrived()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    corridor.Step();
+    const auto t1 = std::chrono::steady_clock::now();
+    r.step_wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    ++r.steps;
+    const double t_s = core::ToSeconds(corridor.now_ms());
+    metrics.Observe(t_s, corridor.vehicles(), corridor.spat(), corridor.colliding_ids());
+    if (write_traj) {
+      for (const auto& v : corridor.vehicles()) {
+        if (!v.present) continue;
+        line.clear();
+        line += Fixed(t_s, 1) + "," + v.id + "," + core::ToString(v.kind) + "," + Fixed(v.s_m, 3) + "," +
+                Fixed(v.x_m, 3) + "," + Fixed(v.y_m, 3) + "," + Fixed(v.speed_mps, 4) + "," +
+                Fixed(v.accel_mps2, 4) + "," + Fixed(control::FuelRate(v.speed_mps, v.accel_mps2), 5) + "," +
+                Fixed(v.sumo_fuel_mgps * 1e-3, 5) + "," + v.leader_id + "," + Fixed(v.gap_m, 3) + "\n";
+        traj << line;
+      }
+    }
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  r.simulated_s = core::ToSeconds(corridor.now_ms());
+  r.vehicles = metrics.metrics();
+  r.collisions = metrics.total_collisions();
+  r.red_violations = metrics.total_red_violations();
+  r.ego_reached_end = r.ego().window_complete;
+  if (!write) return r;
+  traj.close();
+
+  WriteText(r.run_dir + "/config.json", ResolvedConfigJson(sc, options, r.sumo_version));
+  ordered_json veh = ordered_json::array();
+  for (const auto& m : r.vehicles) {
+    veh.push_back({{"id", m.id},
+                   {"kind", core::ToString(m.kind)},
+                   {"window_complete", m.window_complete},
+                   {"travel_time_s", Round(m.travel_time_s, 3)},
+                   {"fuel_midsuv_g", Round(m.fuel_midsuv_g, 4)},
+                   {"fuel_sumo_g", Round(m.fuel_sumo_g, 4)},
+                   {"stops", m.stops},
+                   {"collisions", m.collisions},
+                   {"red_violations", m.red_violations},
+                   {"signal_crossings", m.signal_crossings}});
+  }
+  const auto& e = r.ego();
+  ordered_json summary = {
+      {"scenario", sc.name},
+      {"seed", sc.seed},
+      {"ego_controller", core::ToString(sc.ego_kind)},
+      {"simulated_s", Round(r.simulated_s, 3)},
+      {"ego",
+       {{"fuel_midsuv_g", Round(e.fuel_midsuv_g, 4)},
+        {"fuel_sumo_g", Round(e.fuel_sumo_g, 4)},
+        {"travel_time_s", Round(e.travel_time_s, 3)},
+        {"stops", e.stops}}},
+      {"integrity",
+       {{"collisions", r.collisions},
+        {"red_violations", r.red_violations},
+        {"ego_reached_end", r.ego_reached_end},
+        {"ok", r.IntegrityOk()}}},
+      {"vehicles", veh},
+  };
+  WriteText(r.run_dir + "/summary.json", summary.dump(2) + "\n");
+  WriteText(r.run_dir + "/summary.txt", FormatSummaryTable(sc, r));
+  // Run-dependent fields live apart from the deterministic outputs.
+  ordered_json info = {{"wall_s", r.wall_s}, {"steps", r.steps}};
+  WriteText(r.run_dir + "/run_info.json", info.dump(2) + "\n");
+
+  if (options.plot && sc.output.plot) {
+    const std::string script = std::string(core::build::kSourceDir) + "/tools/plot_timespace.py";
+    const std::string cmd = std::string(core::build::kPython) + " '" + script + "' '" + r.run_dir + "' > '" + r.run_dir + "/plot.log' 2>&1";
+    if (std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr, "warning: time-space diagram not written (see %s/plot.log)\n", r.run_dir.c_str());
+    }
+  }
+  return r;
+}
+
+std::string FormatSummaryTable(const core::Scenario& sc, const RunResult& r) {
+  std::ostringstream o;
+  o << "ecovil run: scenario " << sc.name << ", seed " << sc.seed << ", ego " << core::ToString(sc.ego_kind)
+    << ", window from t = " << Fixed(sc.StartGreenTime(), 1) << " s to s = " << Fixed(sc.WindowEndPosition(), 1)
+    << " m\n";
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%-8s %-4s %14s %12s %14s %6s %5s %5s\n", "vehicle", "kind", "fuel_midsuv_g",
+                "fuel_sumo_g", "travel_time_s", "stops", "coll", "red");
+  o << buf;
+  for (const auto& m : r.vehicles) {
+    std::snprintf(buf, sizeof buf, "%-8s %-4s %14.2f %12.2f %14s %6d %5d %5d\n", m.id.c_str(), core::ToString(m.kind),
+                  m.fuel_midsuv_g, m.fuel_sumo_g, m.window_complete ? Fixed(m.travel_time_s, 1).c_str() : "incomplete",
+                  m.stops, m.collisions, m.red_violations);
+    o << buf;
+  }
+  o << "integrity: collisions " << r.collisions << ", red-light violations " << r.red_violations
+    << ", ego reached the window end: " << (r.ego_reached_end ? "yes" : "NO") << " -> "
+    << (r.IntegrityOk() ? "OK" : "FAILED") << "\n";
+  return o.str();
+}
+
+}  // namespace ecovil::experiment

@@ -1,0 +1,54 @@
+#pragma once
+// One headless corridor run: SUMO through the adapter, metrics over the measurement window, and
+// the run directory (summary table and JSON, trajectories CSV, SUMO FCD and tripinfo, resolved
+// config with versions and seed, time-space diagram).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/scenario.h"
+#include "experiment/metrics.h"
+#include "sim/corridor.h"
+
+namespace ecovil::experiment {
+
+struct RunOptions {
+  std::string run_dir;           // empty: the scenario's output.dir
+  bool write_outputs = true;     // false: metrics only (benchmarks)
+  bool plot = true;              // also needs scenario.output.plot
+  std::vector<std::string> command_line;  // recorded in config.json
+  // Called after the corridor is built, before the first step: attach hosted behaviours here.
+  std::function<void(sim::Corridor&)> setup;
+};
+
+struct RunResult {
+  std::string run_dir;
+  double simulated_s = 0.0;
+  int steps = 0;
+  std::vector<VehicleMetrics> vehicles;  // 1..N then the ego
+  int collisions = 0;
+  int red_violations = 0;
+  bool ego_reached_end = false;
+  std::vector<double> step_wall_us;  // wall time of each Corridor::Step()
+  double wall_s = 0.0;               // whole loop
+  std::string sumo_version;
+
+  [[nodiscard]] const VehicleMetrics& ego() const { return vehicles.back(); }
+  [[nodiscard]] bool IntegrityOk() const { return collisions == 0 && red_violations == 0 && ego_reached_end; }
+};
+
+// Runs the scenario to completion (every vehicle arrived, or max_duration_s).
+[[nodiscard]] RunResult RunScenario(const core::Scenario& scenario, const RunOptions& options = {});
+
+// The summary table printed to stdout and written as summary.txt.
+[[nodiscard]] std::string FormatSummaryTable(const core::Scenario& scenario, const RunResult& result);
+
+// Resolved config with versions, as written to config.json.
+[[nodiscard]] std::string ResolvedConfigJson(const core::Scenario& scenario, const RunOptions& options,
+                                             const std::string& sumo_version);
+
+// Git revision of the source tree at run time (falls back to the configure-time revision).
+[[nodiscard]] std::string GitRevision();
+
+}  // namespace ecovil::experiment

@@ -1,0 +1,191 @@
+#include "sim/corridor.h"
+
+#include <libsumo/libsumo.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
+namespace ecovil::sim {
+
+namespace {
+
+// libsumo throws TraCIException / FatalTraCIError, and sometimes plain std::exception (STACK.md).
+template <typename F>
+auto Sumo(const char* what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const libsumo::TraCIException& e) {
+    throw std::runtime_error(std::string("SUMO error in ") + what + ": " + e.what());
+  } catch (const libsumo::FatalTraCIError& e) {
+    throw std::runtime_error(std::string("SUMO fatal error in ") + what + ": " + e.what());
+  }
+}
+
+bool Valid(double v) { return v > libsumo::INVALID_DOUBLE_VALUE + 1.0; }
+
+}  // namespace
+
+Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
+    : scenario_(scenario), options_(std::move(options)) {
+  setenv("SUMO_HOME", "/usr/share/sumo", 0);  // PHEMlight classes need it (STACK.md)
+  std::filesystem::create_directories(options_.work_dir);
+  net_ = BuildNetwork(scenario_, options_.work_dir + "/net");
+
+  const double step_s = core::ToSeconds(scenario_.step_ms);
+  std::vector<std::string> args = {
+      "sumo", "-n", net_.net_file, "-r", net_.routes_file,
+      "--step-length", std::to_string(step_s),
+      "--begin", "0",
+      "--end", std::to_string(scenario_.max_duration_s),
+      "--seed", std::to_string(scenario_.seed),
+      "--no-step-log", "true",
+      "--time-to-teleport", "-1",
+      "--collision.action", "warn",
+      "--collision.check-junctions", "true",
+      "--xml-validation", "never",
+      "--log", options_.work_dir + "/sumo.log",
+      "--device.emissions.probability", "1",
+  };
+  if (options_.fcd_output) {
+    args.insert(args.end(), {"--fcd-output", options_.work_dir + "/fcd.xml", "--fcd-output.acceleration", "true"});
+  }
+  if (options_.tripinfo_output) {
+    args.insert(args.end(), {"--tripinfo-output", options_.work_dir + "/tripinfo.xml"});
+  }
+  Sumo("start", [&] { libsumo::Simulation::start(args); });
+  running_ = true;
+
+  const int n = scenario_.virtual_vehicles + 1;
+  vehicles_.resize(n);
+  behaviours_.resize(n);
+  speed_mode_set_.assign(n, false);
+  for (int k = 1; k <= n; ++k) {
+    auto& v = vehicles_[k - 1];
+    const bool ego = k == n;
+    v.id = ego ? std::string(kEgoId) : std::to_string(k);
+    v.kind = ego ? scenario_.ego_kind : scenario_.VirtualKind(k);
+  }
+  for (const auto& s : scenario_.AllSignals()) {
+    SignalProgram p{s.id, s.position_m, {}};
+    const auto logics = Sumo("getAllProgramLogics", [&] { return libsumo::TrafficLight::getAllProgramLogics(s.id); });
+    if (logics.empty()) throw std::runtime_error("signal '" + s.id + "' has no program in the network");
+    for (const auto& ph : logics.front().phases) {
+      p.phases.push_back({ph->duration, ph->state.empty() ? 'r' : ph->state[0]});
+    }
+    programs_.push_back(std::move(p));
+  }
+  Refresh();
+}
+
+Corridor::~Corridor() {
+  if (running_) {
+    try {
+      libsumo::Simulation::close();
+    } catch (...) {
+      // closing must not throw from a destructor; SUMO already reported through its log
+    }
+  }
+}
+
+std::string Corridor::SumoVersion() {
+  try {
+    return libsumo::Simulation::getVersion().second;
+  } catch (...) {
+    return "unknown";
+  }
+}
+
+void Corridor::SetBehaviour(const std::string& vehicle_id, std::unique_ptr<HostedBehaviour> behaviour) {
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    if (vehicles_[i].id == vehicle_id) {
+      behaviours_[i] = std::move(behaviour);
+      return;
+    }
+  }
+  throw std::invalid_argument("no vehicle '" + vehicle_id + "' in the corridor");
+}
+
+void Corridor::Step() {
+  const double step_s = core::ToSeconds(scenario_.step_ms);
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    if (!behaviours_[i] || !vehicles_[i].present) continue;
+    const auto& self = vehicles_[i];
+    if (!speed_mode_set_[i]) {
+      Sumo("setSpeedMode", [&] { libsumo::Vehicle::setSpeedMode(self.id, 32); });
+      speed_mode_set_[i] = true;
+    }
+    const VehicleState* leader = nullptr;
+    for (const auto& o : vehicles_) {
+      if (o.present && o.id == self.leader_id) leader = &o;
+    }
+    BehaviourInput in{now_ms_, step_s, &self, leader, &spat_, scenario_.speed_limit_mps, scenario_.stop_sign_m};
+    const double a = behaviours_[i]->CommandAccel(in);
+    const double v_cmd = std::max(0.0, self.speed_mps + a * step_s);
+    Sumo("setSpeed", [&] { libsumo::Vehicle::setSpeed(self.id, v_cmd); });
+  }
+  Sumo("simulationStep", [] { libsumo::Simulation::step(); });
+  now_ms_ += scenario_.step_ms;
+  Refresh();
+}
+
+void Corridor::Refresh() {
+  const auto ids = Sumo("getIDList", [] { return libsumo::Vehicle::getIDList(); });
+  const auto arrived = Sumo("getArrivedIDList", [] { return libsumo::Simulation::getArrivedIDList(); });
+  for (auto& v : vehicles_) {
+    const bool present = std::find(ids.begin(), ids.end(), v.id) != ids.end();
+    if (!present) {
+      if (v.present || std::find(arrived.begin(), arrived.end(), v.id) != arrived.end()) v.arrived = true;
+      v.present = false;
+      v.speed_mps = 0.0;
+      v.accel_mps2 = 0.0;
+      v.sumo_fuel_mgps = 0.0;
+      v.leader_id.clear();
+      v.gap_m = -1.0;
+      continue;
+    }
+    v.present = true;
+    const auto pos = Sumo("getPosition", [&] { return libsumo::Vehicle::getPosition(v.id); });
+    v.x_m = pos.x;
+    v.y_m = pos.y;
+    v.s_m = pos.x;  // the road runs along x: route position = x
+    v.speed_mps = Sumo("getSpeed", [&] { return libsumo::Vehicle::getSpeed(v.id); });
+    v.accel_mps2 = Sumo("getAcceleration", [&] { return libsumo::Vehicle::getAcceleration(v.id); });
+    const double fuel = Sumo("getFuelConsumption", [&] { return libsumo::Vehicle::getFuelConsumption(v.id); });
+    v.sumo_fuel_mgps = Valid(fuel) ? fuel : 0.0;
+    const auto lead = Sumo("getLeader", [&] { return libsumo::Vehicle::getLeader(v.id, options_.leader_lookahead_m); });
+    v.leader_id = lead.first;
+    // getLeader's distance excludes the follower's minGap; report the bumper-to-bumper gap.
+    if (lead.first.empty()) {
+      v.gap_m = -1.0;
+    } else {
+      const double min_gap = v.kind == core::DriverKind::kHuman ? scenario_.w99.cc0_m : 2.0;
+      v.gap_m = lead.second + min_gap;
+    }
+  }
+  collisions_this_step_ = Sumo("getCollidingVehiclesNumber", [] { return libsumo::Simulation::getCollidingVehiclesNumber(); });
+  colliding_ids_ = collisions_this_step_ > 0
+                       ? Sumo("getCollidingVehiclesIDList", [] { return libsumo::Simulation::getCollidingVehiclesIDList(); })
+                       : std::vector<std::string>{};
+  RefreshSpat();
+}
+
+void Corridor::RefreshSpat() {
+  const double now_s = core::ToSeconds(now_ms_);
+  spat_.resize(programs_.size());
+  for (std::size_t i = 0; i < programs_.size(); ++i) {
+    const auto& p = programs_[i];
+    const int phase = Sumo("getPhase", [&] { return libsumo::TrafficLight::getPhase(p.id); });
+    const double next = Sumo("getNextSwitch", [&] { return libsumo::TrafficLight::getNextSwitch(p.id); });
+    spat_[i] = BuildSpat(p.phases, phase, next, now_s);
+    spat_[i].id = p.id;
+    spat_[i].position_m = p.position_m;
+  }
+}
+
+bool Corridor::AllArrived() const {
+  return std::all_of(vehicles_.begin(), vehicles_.end(), [](const VehicleState& v) { return v.arrived; });
+}
+
+}  // namespace ecovil::sim

@@ -1,0 +1,106 @@
+#pragma once
+// The SUMO adapter: one corridor simulation in this process through libsumo (one per process,
+// STACK.md). Builds the network, starts SUMO, applies hosted behaviours, steps, and reads back every
+// vehicle and signal once per step. libsumo errors are translated here.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scenario.h"
+#include "core/sim_time.h"
+#include "sim/network.h"
+#include "sim/spat.h"
+
+namespace ecovil::sim {
+
+struct VehicleState {
+  std::string id;
+  core::DriverKind kind = core::DriverKind::kHuman;
+  bool present = false;  // in the network this step
+  bool arrived = false;  // left the network at the end of the route
+  double s_m = 0.0;      // front bumper along the route (= network x)
+  double x_m = 0.0, y_m = 0.0;
+  double speed_mps = 0.0;
+  double accel_mps2 = 0.0;
+  double sumo_fuel_mgps = 0.0;  // SUMO's emission model (getFuelConsumption, mg/s in 1.15)
+  std::string leader_id;        // empty when none within the lookahead
+  double gap_m = -1.0;          // bumper-to-bumper gap to the leader (minGap excluded), -1 if none
+};
+
+// What a hosted (automated) vehicle's controller sees each step.
+struct BehaviourInput {
+  core::SimTimeMs now_ms = 0;
+  double step_s = 0.1;
+  const VehicleState* self = nullptr;
+  const VehicleState* leader = nullptr;      // nullptr when none
+  const std::vector<SignalSpat>* signals = nullptr;  // all signals, ascending position
+  double speed_limit_mps = 0.0;
+  double stop_sign_m = 0.0;
+};
+
+// A vehicle behaviour hosted in SUMO: returns the commanded acceleration for the next step.
+// Applied with setSpeed(v + a dt) under speed mode 32 (CONTROLLERS.md); the behaviour clamps.
+class HostedBehaviour {
+ public:
+  virtual ~HostedBehaviour() = default;
+  virtual double CommandAccel(const BehaviourInput& in) = 0;
+};
+
+struct CorridorOptions {
+  std::string work_dir;          // network, SUMO log and outputs go here
+  bool fcd_output = true;        // <work_dir>/fcd.xml
+  bool tripinfo_output = true;   // <work_dir>/tripinfo.xml
+  double leader_lookahead_m = 250.0;
+};
+
+class Corridor {
+ public:
+  Corridor(const core::Scenario& scenario, CorridorOptions options);
+  ~Corridor();
+  Corridor(const Corridor&) = delete;
+  Corridor& operator=(const Corridor&) = delete;
+
+  // Takes ownership; the vehicle runs under speed mode 32 from its insertion on.
+  void SetBehaviour(const std::string& vehicle_id, std::unique_ptr<HostedBehaviour> behaviour);
+
+  // Applies the hosted behaviours, advances SUMO one step, refreshes vehicles and SPaT.
+  void Step();
+
+  [[nodiscard]] core::SimTimeMs now_ms() const { return now_ms_; }
+  [[nodiscard]] const std::vector<VehicleState>& vehicles() const { return vehicles_; }
+  [[nodiscard]] const std::vector<SignalSpat>& spat() const { return spat_; }
+  [[nodiscard]] int collisions_this_step() const { return collisions_this_step_; }
+  [[nodiscard]] const std::vector<std::string>& colliding_ids() const { return colliding_ids_; }
+  [[nodiscard]] bool AllArrived() const;
+  [[nodiscard]] const NetworkFiles& network() const { return net_; }
+  [[nodiscard]] const core::Scenario& scenario() const { return scenario_; }
+
+  // The SUMO version string libsumo reports.
+  [[nodiscard]] static std::string SumoVersion();
+
+ private:
+  void Refresh();
+  void RefreshSpat();
+
+  core::Scenario scenario_;
+  CorridorOptions options_;
+  NetworkFiles net_;
+  core::SimTimeMs now_ms_ = 0;
+  std::vector<VehicleState> vehicles_;
+  std::vector<std::unique_ptr<HostedBehaviour>> behaviours_;  // parallel to vehicles_
+  std::vector<bool> speed_mode_set_;
+  struct SignalProgram {
+    std::string id;
+    double position_m;
+    std::vector<ProgramPhase> phases;
+  };
+  std::vector<SignalProgram> programs_;
+  std::vector<SignalSpat> spat_;
+  int collisions_this_step_ = 0;
+  std::vector<std::string> colliding_ids_;
+  bool running_ = false;
+};
+
+}  // namespace ecovil::sim
