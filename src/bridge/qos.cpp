@@ -1,0 +1,53 @@
+#include "bridge/qos.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ecovil::bridge {
+
+void Validate(const QosOptions& o) {
+  if (o.ego_period_ns <= 0) throw std::invalid_argument("QosOptions: ego_period_ns must be > 0");
+  if (!(o.ego_deadline_periods > 0.0) || !std::isfinite(o.ego_deadline_periods))
+    throw std::invalid_argument("QosOptions: ego_deadline_periods must be finite and > 0");
+  if (o.ego_reader_depth < 1) throw std::invalid_argument("QosOptions: ego_reader_depth must be >= 1");
+  if (o.reliable_max_blocking_ns < 0) throw std::invalid_argument("QosOptions: reliable_max_blocking_ns < 0");
+}
+
+std::int64_t EgoDeadlineNs(const QosOptions& o) {
+  return static_cast<std::int64_t>(std::llround(o.ego_deadline_periods * static_cast<double>(o.ego_period_ns)));
+}
+
+Qos EgoStateQos(const QosOptions& o, bool for_reader) {
+  Validate(o);
+  Qos q;
+  dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, for_reader ? o.ego_reader_depth : 1);
+  dds_qset_deadline(q.get(), EgoDeadlineNs(o));
+  return q;
+}
+
+Qos SurroundingsQos() {
+  Qos q;
+  dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
+  return q;
+}
+
+namespace {
+Qos ReliableKeepLast1(const QosOptions& o, dds_durability_kind_t durability) {
+  Validate(o);
+  Qos q;
+  dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, o.reliable_max_blocking_ns);
+  dds_qset_durability(q.get(), durability);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
+  return q;
+}
+}  // namespace
+
+Qos SpatQos(const QosOptions& o) { return ReliableKeepLast1(o, DDS_DURABILITY_TRANSIENT_LOCAL); }
+Qos EgoReferenceQos(const QosOptions& o) { return ReliableKeepLast1(o, DDS_DURABILITY_VOLATILE); }
+Qos SessionStatusQos(const QosOptions& o) { return ReliableKeepLast1(o, DDS_DURABILITY_TRANSIENT_LOCAL); }
+
+}  // namespace ecovil::bridge

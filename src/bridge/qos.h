@@ -1,0 +1,44 @@
+#pragma once
+// Topic names and the QoS of each VIL topic (VIL.md "Topics"). Writer and reader use the same
+// QoS, so every offered/requested pair is compatible (deadline: offered <= requested).
+
+#include <cstdint>
+
+#include "bridge/dds.h"
+
+namespace ecovil::bridge {
+
+inline constexpr const char* kEgoStateTopic = "ecovil_ego_state";
+inline constexpr const char* kSurroundingsTopic = "ecovil_surroundings";
+inline constexpr const char* kSpatTopic = "ecovil_spat";
+inline constexpr const char* kEgoReferenceTopic = "ecovil_ego_reference";
+inline constexpr const char* kSessionStatusTopic = "ecovil_session_status";
+
+struct QosOptions {
+  std::int64_t ego_period_ns = 100'000'000;  // the car's publishing period (10 Hz)
+  double ego_deadline_periods = 3.0;         // deadline = periods x period ("about 3 periods")
+  // The car's writer keeps last 1 (VIL.md); the server's reader keeps the last few per instance
+  // so that a second writer claiming the ego id cannot push the owner's samples out between two
+  // ticks (with depth 1 the last writer would silently win), and a car publishing faster than
+  // the tick rate is still seen sample by sample.
+  std::int32_t ego_reader_depth = 4;
+  std::int64_t reliable_max_blocking_ns = 0; // a reliable write never blocks the tick
+};
+
+// Throws std::invalid_argument for a non-positive period, deadline or depth.
+void Validate(const QosOptions& options);
+
+[[nodiscard]] std::int64_t EgoDeadlineNs(const QosOptions& options);
+
+// Best effort, keep last 1 (reader: ego_reader_depth), deadline about 3 periods.
+[[nodiscard]] Qos EgoStateQos(const QosOptions& options, bool for_reader);
+// Best effort, keep last 1.
+[[nodiscard]] Qos SurroundingsQos();
+// Reliable, transient local, keep last 1 (per signal instance): a late joiner gets the SPaT.
+[[nodiscard]] Qos SpatQos(const QosOptions& options);
+// Reliable, keep last 1.
+[[nodiscard]] Qos EgoReferenceQos(const QosOptions& options);
+// Reliable, keep last 1, transient local so a monitor that joins late sees the latest status.
+[[nodiscard]] Qos SessionStatusQos(const QosOptions& options);
+
+}  // namespace ecovil::bridge

@@ -1,0 +1,116 @@
+#pragma once
+// The two ends of the VIL link (VIL.md): VilBridge is the server's (takes ego states, publishes
+// surroundings, SPaT, reference and status), CarBridge the car's (the stand-in car and tests).
+// Each owns its participant, the five topics and its readers/writers. Set-up throws DdsError or
+// std::invalid_argument; every per-tick call is non-blocking, allocation-free and noexcept in
+// practice (DDS errors come back as false / 0).
+
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "bridge/convert.h"
+#include "bridge/dds.h"
+#include "bridge/messages.h"
+#include "bridge/qos.h"
+
+namespace ecovil::bridge {
+
+// Nanoseconds since the UNIX epoch, the clock of every *_ns stamp (dds_time()).
+[[nodiscard]] inline std::int64_t NowNs() { return dds_time(); }
+
+struct BridgeOptions {
+  dds_domainid_t domain_id = DDS_DOMAIN_DEFAULT;
+  std::string ego_id = "ego";  // the vehicle id the server follows / the car publishes
+  QosOptions qos;
+};
+
+// The five topics of one participant.
+class VilTopics {
+ public:
+  VilTopics(const Participant& participant, const QosOptions& qos);
+  Topic ego_state;
+  Topic surroundings;
+  Topic spat;
+  Topic ego_reference;
+  Topic session_status;
+};
+
+class VilBridge {
+ public:
+  explicit VilBridge(const BridgeOptions& options);
+
+  // Copies up to out.size() newly arrived samples of the configured ego id into out (older
+  // first within one writer) and stamps them with arrival_ns; samples of other vehicle ids are
+  // dropped and counted. Never blocks. Returns the number written.
+  std::size_t TakeEgoSamples(std::span<EgoSample> out, std::int64_t arrival_ns);
+
+  [[nodiscard]] bool PublishSurroundings(const Surroundings& msg);
+  [[nodiscard]] bool PublishSpat(const SignalTiming& msg);
+  // Disposes a signal's instance (it left the V2I range); late joiners no longer receive it.
+  [[nodiscard]] bool DisposeSpat(std::string_view signal_id);
+  [[nodiscard]] bool PublishReference(const EgoReference& msg);
+  [[nodiscard]] bool PublishStatus(const SessionStatus& msg);
+
+  // Deadline-missed status of the ego-state reader (total count over all instances).
+  [[nodiscard]] DeadlineMissed EgoDeadlineMissed() const { return ego_reader_.RequestedDeadlineMissed(); }
+  // Matched ego-state writers right now: more than one means a second publisher exists.
+  [[nodiscard]] MatchedCount EgoWriters() const { return ego_reader_.Matched(); }
+  // Car writers rejected for incompatible QoS (typically: no deadline offered).
+  [[nodiscard]] std::uint32_t EgoIncompatibleQos() const { return ego_reader_.IncompatibleQosCount(); }
+  [[nodiscard]] MatchedCount ReferenceReaders() const { return reference_writer_.Matched(); }
+  [[nodiscard]] std::uint64_t unknown_vehicle_samples() const { return unknown_vehicle_samples_; }
+  [[nodiscard]] const std::string& ego_id() const { return ego_id_; }
+  [[nodiscard]] const Participant& participant() const { return participant_; }
+  [[nodiscard]] dds_entity_t ego_reader_handle() const { return ego_reader_.handle(); }
+
+ private:
+  std::string ego_id_;
+  // Declaration order = construction order; the participant is destroyed last.
+  Participant participant_;
+  VilTopics topics_;
+  Reader<ecovil_vil_EgoState> ego_reader_;
+  Writer<ecovil_vil_Surroundings> surroundings_writer_;
+  Writer<ecovil_vil_SignalPhaseTiming> spat_writer_;
+  Writer<ecovil_vil_EgoReference> reference_writer_;
+  Writer<ecovil_vil_SessionStatus> status_writer_;
+  IdlSurroundingsBuffer surroundings_buf_;
+  IdlSpatBuffer spat_buf_;
+  IdlReferenceBuffer reference_buf_;
+  ecovil_vil_SessionStatus status_buf_{};
+  std::uint64_t unknown_vehicle_samples_ = 0;
+};
+
+class CarBridge {
+ public:
+  explicit CarBridge(const BridgeOptions& options);
+
+  [[nodiscard]] bool PublishEgoState(const EgoState& msg);
+
+  // Newest sample for this car's id since the last call; false when none arrived.
+  bool TakeReference(EgoReference* out);
+  bool TakeSurroundings(Surroundings* out);
+  bool TakeStatus(SessionStatus* out);
+  // Every signal's SPaT that arrived since the last call (one per signal with keep-last-1).
+  std::size_t TakeSpat(std::span<SignalTiming> out);
+
+  // Blocks until a reference, surroundings, SPaT or status sample is available, or timeout.
+  int WaitForData(std::int64_t timeout_ns) const { return waitset_.Wait(timeout_ns); }
+  [[nodiscard]] MatchedCount EgoStateReaders() const { return ego_writer_.Matched(); }
+  [[nodiscard]] MatchedCount ReferenceWriters() const { return reference_reader_.Matched(); }
+  [[nodiscard]] const std::string& ego_id() const { return ego_id_; }
+  [[nodiscard]] const Participant& participant() const { return participant_; }
+
+ private:
+  std::string ego_id_;
+  Participant participant_;
+  VilTopics topics_;
+  Writer<ecovil_vil_EgoState> ego_writer_;
+  Reader<ecovil_vil_Surroundings> surroundings_reader_;
+  Reader<ecovil_vil_SignalPhaseTiming> spat_reader_;
+  Reader<ecovil_vil_EgoReference> reference_reader_;
+  Reader<ecovil_vil_SessionStatus> status_reader_;
+  WaitSet waitset_;
+};
+
+}  // namespace ecovil::bridge
