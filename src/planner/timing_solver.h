@@ -24,7 +24,9 @@
 // of the quadratic v(tau)), the objective is augmented with the exterior penalty
 //     (mu/2) sum_i [max(0, v_hi,i - (v_max - speed_margin))^2 + max(0, -v_lo,i)^2]
 // (Gauss-Newton Hessian, forward-difference Jacobian) for mu = mu_0, mu_0*mu_growth, ... until the
-// violation is within speed_tol_mps or the schedule ends; then status kInfeasible is reported.
+// violation is within speed_tol_mps; if the schedule ends, or a stage with a heavier weight no
+// longer cuts the violation by 10 %, the bounds cannot be met and status kInfeasible is reported
+// (the fields then hold the least-violating iterate found).
 
 #include "core/status.h"
 #include "planner/segment.h"
@@ -43,6 +45,7 @@ struct TimingOptions {
   double penalty_mu0 = 10.0;         // first penalty weight [1/s]
   double penalty_growth = 100.0;     // weight multiplier per stage
   int penalty_stages = 4;            // mu_0 .. mu_0 * growth^(stages-1)
+  int penalty_max_iterations = 40;   // Newton iterations per penalty stage
 };
 
 // E8: entering speeds v_1..v_N for fixed segment durations xi_1..xi_N+1 (index i-1 for segment i);

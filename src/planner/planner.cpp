@@ -1,0 +1,131 @@
+#include "planner/planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ecovil::planner {
+
+namespace {
+bool Finite(double x) { return std::isfinite(x); }
+}  // namespace
+
+Planner::Planner(const PlannerOptions& o) : options_(o) {
+  selector_.v2i_range_m = o.v2i_range_m;
+  selector_.speed_limit_mps = o.speed_limit_mps;
+  selector_.r_des = o.r_des;
+  selector_.dt_grn0_s = o.dt_grn0_s;
+  selector_.dt_grnf_s = o.dt_grnf_s;
+  selector_.dt_des_s = o.dt_des_s;
+  selector_.dt_fea_s = o.dt_fea_s;
+  selector_.virtual_point_m = o.virtual_point_m;
+  selector_.stop_time_factor = o.stop_time_factor;
+}
+
+PlanResult Planner::Plan(const VehicleState& state, const SignalPreview& signals, double stop_sign_m,
+                         const std::optional<LeadState>& leader) const {
+  const PlannerOptions& o = options_;
+  PlanResult r;
+  const double v0 = Finite(state.v_mps) ? std::max(0.0, state.v_mps) : 0.0;
+  const double dt = o.step_s > 0.0 ? o.step_s : 0.1;
+
+  r.selection = SelectWindows(state.t_s, state.s_m, v0, signals, stop_sign_m, selector_);
+  const bool state_ok = Finite(state.t_s) && Finite(state.s_m) && Finite(state.v_mps);
+  bool trajectory_ok = false;
+  if (state_ok && r.selection.status != core::SolveStatus::kInvalidInput) {
+    r.timing = SolveTiming(r.selection.problem, o.timing);
+    r.timing_status = r.timing.status;
+    if (core::IsUsable(r.timing.status)) {
+      trajectory_ok = true;
+      r.num_segments = r.selection.num_signals + 1;
+      for (int i = 0; i < r.num_segments; ++i) r.segments[i] = SolutionSegment(r.selection.problem, r.timing, i);
+      r.a_ff_mps2 = SegmentAccel(r.segments[0], 0.0);
+      r.cost = r.timing.cost;
+      trajectory_ok = Finite(r.a_ff_mps2);
+    }
+  } else {
+    r.timing_status = core::SolveStatus::kInvalidInput;
+  }
+
+  if (trajectory_ok) {
+    r.source = PlanSource::kTrajectory;
+    r.status = r.selection.status == core::SolveStatus::kSolved ? r.timing.status : r.selection.status;
+  } else {
+    // Safe fallback: brake to rest at the next stop line (or end point at rest); on an open road,
+    // approach v_des over the car-following horizon.
+    r.source = PlanSource::kFallback;
+    r.num_segments = 0;
+    r.status = state_ok ? (r.timing_status == core::SolveStatus::kInvalidInput ? core::SolveStatus::kInvalidInput
+                                                                                : r.timing_status)
+                        : core::SolveStatus::kInvalidInput;
+    if (r.status == core::SolveStatus::kSolved) r.status = core::SolveStatus::kNumericalError;
+    const TimingProblem& p = r.selection.problem;
+    const bool stop_ahead = state_ok && (p.num_signals > 0 || p.fixed_final_speed);
+    if (!state_ok) {
+      r.a_ff_mps2 = -o.fallback_decel_mps2;
+    } else if (stop_ahead) {
+      const double gap_m = p.position_m[0] - state.s_m;
+      // Constant deceleration v^2 / (2 d) that stops at the line (d guarded away from zero).
+      r.a_ff_mps2 = gap_m > 0.5 ? -v0 * v0 / (2.0 * gap_m) : -o.fallback_decel_mps2;
+    } else {
+      const double v_des = o.r_des * o.speed_limit_mps;
+      r.a_ff_mps2 = (v_des - v0) / std::max(o.cf_horizon_s, dt);
+    }
+  }
+
+  // Car-following level (E10-E13).
+  r.a_cf_mps2 = r.a_ff_mps2;
+  if (leader.has_value() && state_ok) {
+    r.has_leader = true;
+    CarFollowingProblem cf;
+    cf.s0_m = state.s_m;
+    cf.v0_mps = v0;
+    cf.lead_position_m = leader->position_m;
+    cf.lead_speed_mps = leader->speed_mps;
+    cf.lead_accel_mps2 = leader->accel_mps2;
+    cf.horizon_s = o.cf_horizon_s;
+    cf.time_gap_s = o.time_gap_s;
+    cf.standstill_gap_m = o.standstill_gap_m;
+    cf.desired_speed_mps = o.r_des * o.speed_limit_mps;
+    r.car_following = SolveCarFollowing(cf);
+    r.cf_status = r.car_following.status;
+    if (r.cf_status == core::SolveStatus::kSolved) {
+      r.a_cf_mps2 = r.car_following.accel_mps2;
+    } else {
+      r.a_cf_mps2 = -o.fallback_decel_mps2;  // leader data unusable: brake gently
+    }
+  }
+
+  // E14: a_ref = min(a_FF, a_CF), limited to the acceleration bounds; the commanded speed
+  // v + a_ref dt stays in [0, v_max].
+  double a = std::min(r.a_ff_mps2, r.a_cf_mps2);
+  if (!Finite(a)) a = -o.fallback_decel_mps2;
+  a = std::clamp(a, o.accel_min_mps2, o.accel_max_mps2);
+  double v_next = v0 + a * dt;
+  if (v_next > o.speed_limit_mps) {
+    v_next = std::max(o.speed_limit_mps, v0 + o.accel_min_mps2 * dt);
+    v_next = std::min(v_next, o.speed_limit_mps);
+    a = (v_next - v0) / dt;
+  }
+  if (v_next < 0.0) {
+    v_next = 0.0;
+    a = -v0 / dt;
+  }
+  r.a_ref_mps2 = a;
+  r.v_ref_mps = v_next;
+  return r;
+}
+
+TrajectoryPoint EvaluateTrajectory(const PlanResult& plan, double t_s) {
+  TrajectoryPoint pt;
+  if (plan.num_segments <= 0) return pt;
+  int i = 0;
+  while (i + 1 < plan.num_segments && t_s > plan.segments[i].start_time_s + plan.segments[i].duration_s) ++i;
+  const SegmentPolynomial& seg = plan.segments[i];
+  const double tau = std::clamp(t_s - seg.start_time_s, 0.0, seg.duration_s);
+  pt.s_m = SegmentPosition(seg, tau);
+  pt.v_mps = SegmentSpeed(seg, tau);
+  pt.a_mps2 = SegmentAccel(seg, tau);
+  return pt;
+}
+
+}  // namespace ecovil::planner

@@ -1,0 +1,37 @@
+#include "planner/signal_preview.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ecovil::planner {
+
+SignalSpat MakePeriodicSpat(const PeriodicTiming& timing, double now_s, int num_windows) {
+  SignalSpat spat;
+  spat.position_m = timing.position_m;
+  const double width = timing.green_s + timing.amber_s;  // Delta_t_grn
+  if (!(timing.cycle_s > 0.0) || !(width > 0.0) || !std::isfinite(now_s) || !std::isfinite(timing.green_onset_s))
+    return spat;
+  num_windows = std::clamp(num_windows, 0, kMaxWindows);
+  // Earliest onset whose window [g, g + width) has not ended at now_s: g + width > now_s.
+  const double k = std::floor((now_s - width - timing.green_onset_s) / timing.cycle_s) + 1.0;
+  double onset = timing.green_onset_s + k * timing.cycle_s;
+  while (onset + width <= now_s) onset += timing.cycle_s;  // guard round-off
+  for (int w = 0; w < num_windows; ++w, onset += timing.cycle_s) {
+    spat.windows[w] = {onset, onset + std::min(width, timing.cycle_s)};
+    spat.num_windows = w + 1;
+  }
+  return spat;
+}
+
+bool AddSignal(SignalPreview& preview, const SignalSpat& signal) {
+  if (preview.num_signals >= kMaxRouteSignals) return false;
+  int i = preview.num_signals++;
+  while (i > 0 && preview.signals[i - 1].position_m > signal.position_m) {
+    preview.signals[i] = preview.signals[i - 1];
+    --i;
+  }
+  preview.signals[i] = signal;
+  return true;
+}
+
+}  // namespace ecovil::planner

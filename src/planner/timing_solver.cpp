@@ -1,0 +1,457 @@
+#include "planner/timing_solver.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ecovil::planner {
+
+namespace {
+
+using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxSignals, 1>;
+using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSignals, kMaxSignals>;
+using Points = std::array<double, kMaxPoints>;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kMaxConstraints = 3 * kMaxSignals;
+constexpr int kMaxResiduals = 2 * kMaxPoints;
+
+bool Finite(double x) { return std::isfinite(x); }
+
+double SegmentLength(const TimingProblem& p, int i) {
+  return p.position_m[i] - (i == 0 ? p.s0_m : p.position_m[i - 1]);
+}
+
+// One linear constraint a^T x >= b on the entering times x = (t_ent,1..t_ent,N) (0-based index).
+//   kLower i:  x_i >= b      kUpper i:  -x_i >= -b      kOrder i: x_i - x_{i-1} >= xi_min,i
+enum class Kind { kLower, kUpper, kOrder };
+struct Constraint {
+  Kind kind = Kind::kLower;
+  int i = 0;
+  double b = 0.0;
+};
+
+double Dot(const Constraint& c, const Vec& x) {
+  switch (c.kind) {
+    case Kind::kLower: return x[c.i];
+    case Kind::kUpper: return -x[c.i];
+    case Kind::kOrder: return x[c.i] - x[c.i - 1];
+  }
+  return 0.0;
+}
+
+void SetRow(const Constraint& c, int j, Mat& a) {
+  a.row(j).setZero();
+  switch (c.kind) {
+    case Kind::kLower: a(j, c.i) = 1.0; break;
+    case Kind::kUpper: a(j, c.i) = -1.0; break;
+    case Kind::kOrder: a(j, c.i) = 1.0; a(j, c.i - 1) = -1.0; break;
+  }
+}
+
+// Bi-level solver state; everything fixed-capacity.
+class OuterSolver {
+ public:
+  OuterSolver(const TimingProblem& p, const TimingOptions& o) : p_(p), o_(o), n_(p.num_signals) {
+    for (int i = 0; i <= n_; ++i) length_m_[i] = SegmentLength(p, i);
+  }
+
+  // Durations from entering times.
+  void Durations(const Vec& x, Points& xi) const {
+    double prev = p_.t0_s;
+    for (int i = 0; i < n_; ++i) {
+      xi[i] = x[i] - prev;
+      prev = x[i];
+    }
+    xi[n_] = p_.t_final_s - prev;
+  }
+
+  // F(x) (E9 objective, no penalty), the envelope gradient and the speeds. False on failure.
+  bool EvalCost(const Vec& x, double& f, Vec* grad, Points& v) const {
+    Points xi{};
+    Durations(x, xi);
+    if (SolveEnteringSpeeds(p_, xi, v) != core::SolveStatus::kSolved) return false;
+    f = TotalCost(p_, xi, v);
+    if (grad) {
+      // dF/dt_ent,i = dJ_i/dxi_i - dJ_{i+1}/dxi_{i+1} at fixed v* (envelope theorem, E9).
+      Points dj{};
+      for (int i = 0; i <= n_; ++i) {
+        const double va = i == 0 ? p_.v0_mps : v[i - 1];
+        dj[i] = SegmentCostDurationDerivative(length_m_[i], xi[i], va, v[i]);
+      }
+      grad->resize(n_);
+      for (int i = 0; i < n_; ++i) (*grad)[i] = dj[i] - dj[i + 1];
+    }
+    return Finite(f);
+  }
+
+  // Speed-bound residuals r (2 per segment) against the penalty targets, and the true violation.
+  int Residuals(const Vec& x, const Points& v, std::array<double, kMaxResiduals>& r, double& violation,
+                Points* v_lo, Points* v_hi) const {
+    Points xi{};
+    Durations(x, xi);
+    violation = 0.0;
+    const double target_hi = p_.v_max_mps - o_.speed_margin_mps;
+    for (int i = 0; i <= n_; ++i) {
+      const double va = i == 0 ? p_.v0_mps : v[i - 1];
+      const SpeedRange range = SegmentSpeedRange(length_m_[i], xi[i], va, v[i]);
+      // The initial speed is given: only the excess the plan adds is penalised on segment 1.
+      const double hi_ref = i == 0 ? std::max(target_hi, p_.v0_mps) : target_hi;
+      r[2 * i] = std::max(0.0, range.max_mps - hi_ref);
+      r[2 * i + 1] = std::max(0.0, -range.min_mps);
+      const double hi_true = i == 0 ? std::max(p_.v_max_mps, p_.v0_mps) : p_.v_max_mps;
+      violation = std::max({violation, range.max_mps - hi_true, -range.min_mps});
+      if (v_lo) (*v_lo)[i] = range.min_mps;
+      if (v_hi) (*v_hi)[i] = range.max_mps;
+    }
+    return 2 * (n_ + 1);
+  }
+
+  // Objective with penalty weight mu, gradient and (if hess) Hessian.
+  bool Eval(const Vec& x, double mu, double& f, Vec* grad, Mat* hess) const {
+    Points v{};
+    Vec g0;
+    if (!EvalCost(x, f, grad || hess ? &g0 : nullptr, v)) return false;
+    std::array<double, kMaxResiduals> r{};
+    double viol = 0.0;
+    const int m = mu > 0.0 ? Residuals(x, v, r, viol, nullptr, nullptr) : 0;
+    for (int k = 0; k < m; ++k) f += 0.5 * mu * r[k] * r[k];
+    if (!grad && !hess) return true;
+    if (grad) *grad = g0;
+    if (!hess) {
+      if (m > 0) return false;  // the penalty gradient needs the Jacobian: always asked with hess
+      return true;
+    }
+    hess->setZero(n_, n_);
+    // Jacobian of r by forward differences (Gauss-Newton), Hessian of F by forward differences of
+    // the envelope gradient.
+    Eigen::Matrix<double, kMaxResiduals, kMaxSignals> jac;
+    jac.setZero();
+    for (int k = 0; k < n_; ++k) {
+      Vec xk = x;
+      const double h = o_.hessian_step_s * std::max(1.0, std::abs(x[k] - p_.t0_s));
+      xk[k] += h;
+      Points vk{};
+      double fk = 0.0;
+      Vec gk;
+      if (!EvalCost(xk, fk, &gk, vk)) return false;
+      for (int j = 0; j < n_; ++j) (*hess)(j, k) = (gk[j] - g0[j]) / h;
+      if (m > 0) {
+        std::array<double, kMaxResiduals> rk{};
+        double vk_viol = 0.0;
+        Residuals(xk, vk, rk, vk_viol, nullptr, nullptr);
+        for (int j = 0; j < m; ++j) jac(j, k) = (rk[j] - r[j]) / h;
+      }
+    }
+    Mat sym = 0.5 * (*hess + hess->transpose());
+    *hess = sym;
+    if (m > 0) {
+      for (int a = 0; a < n_; ++a) {
+        for (int b = 0; b < n_; ++b) {
+          double hab = 0.0;
+          for (int j = 0; j < m; ++j) hab += jac(j, a) * jac(j, b);
+          (*hess)(a, b) += mu * hab;
+        }
+        double ga = 0.0;
+        for (int j = 0; j < m; ++j) ga += jac(j, a) * r[j];
+        (*grad)[a] += mu * ga;
+      }
+    }
+    return Finite(f);
+  }
+
+  // Builds the constraint list and the feasible start; false when the bounds cannot be met.
+  bool Setup(Vec& x) {
+    num_constraints_ = 0;
+    x.resize(n_);
+    Points lo{}, hi{};
+    for (int i = 0; i < n_; ++i) {
+      lo[i] = p_.t_min_s[i];
+      hi[i] = p_.t_max_s[i];
+    }
+    if (n_ > 0) {
+      lo[0] = std::max(lo[0], p_.t0_s + p_.xi_min_s[0]);
+      hi[n_ - 1] = std::min(hi[n_ - 1], p_.t_final_s - p_.xi_min_s[n_]);
+    }
+    // Smallest (forward) and largest (backward) feasible entering times.
+    Points lower{}, upper{};
+    for (int i = 0; i < n_; ++i) lower[i] = i == 0 ? lo[0] : std::max(lo[i], lower[i - 1] + p_.xi_min_s[i]);
+    for (int i = n_ - 1; i >= 0; --i)
+      upper[i] = i == n_ - 1 ? hi[i] : std::min(hi[i], upper[i + 1] - p_.xi_min_s[i + 1]);
+    const double eps = 1e-9;
+    if (n_ == 0) return p_.t_final_s - p_.t0_s >= p_.xi_min_s[0] - eps;
+    for (int i = 0; i < n_; ++i) {
+      if (!(lower[i] <= upper[i] + eps)) return false;
+      x[i] = 0.5 * (lower[i] + std::max(lower[i], upper[i]));
+    }
+    for (int i = 0; i < n_; ++i) {
+      constraints_[num_constraints_++] = {Kind::kLower, i, lo[i]};
+      constraints_[num_constraints_++] = {Kind::kUpper, i, -hi[i]};
+      if (i > 0) constraints_[num_constraints_++] = {Kind::kOrder, i, p_.xi_min_s[i]};
+    }
+    return true;
+  }
+
+  // Active-set Newton for one penalty weight. Returns kSolved / kMaxIterations / kNumericalError.
+  core::SolveStatus Minimise(Vec& x, double mu, int& iterations, int max_iterations) {
+    if (n_ == 0) return core::SolveStatus::kSolved;
+    for (int it = 0; it < max_iterations; ++it) {
+      ++iterations;
+      double f = 0.0;
+      Vec g;
+      Mat h;
+      if (!Eval(x, mu, f, &g, &h)) return core::SolveStatus::kNumericalError;
+      // Make H positive definite by a diagonal shift if needed.
+      Eigen::LLT<Mat> llt;
+      double shift = 0.0;
+      const double scale = 1.0 + h.diagonal().cwiseAbs().maxCoeff();
+      for (int tries = 0; tries < 30; ++tries) {
+        Mat hs = h;
+        hs.diagonal().array() += shift;
+        llt.compute(hs);
+        if (llt.info() == Eigen::Success) break;
+        shift = shift == 0.0 ? 1e-10 * scale : shift * 10.0;
+      }
+      if (llt.info() != Eigen::Success) return core::SolveStatus::kNumericalError;
+      // Working-set Newton step: min g'd + d'Hd/2 s.t. A_W d = 0.
+      //   lambda = (A H^-1 A')^-1 A H^-1 g,  d = -H^-1 (g - A' lambda)
+      const int m = num_working_;
+      Mat a(m, n_);
+      for (int j = 0; j < m; ++j) SetRow(constraints_[working_[j]], j, a);
+      Vec hinv_g = llt.solve(g);
+      Vec lambda(m);
+      Vec d;
+      if (m > 0) {
+        Mat hinv_at = llt.solve(a.transpose());
+        Mat s = a * hinv_at;
+        Eigen::LLT<Mat> llt_s(s);
+        if (llt_s.info() != Eigen::Success) return core::SolveStatus::kNumericalError;
+        lambda = llt_s.solve(a * hinv_g);
+        Vec r = g - a.transpose() * lambda;
+        d = -llt.solve(r);
+      } else {
+        d = -hinv_g;
+      }
+      if (d.cwiseAbs().maxCoeff() <= o_.step_tol_s) {
+        int worst = -1;
+        double worst_lambda = -o_.multiplier_tol;
+        for (int j = 0; j < m; ++j) {
+          if (lambda[j] < worst_lambda) {
+            worst_lambda = lambda[j];
+            worst = j;
+          }
+        }
+        if (worst < 0) {
+          x += d;
+          return core::SolveStatus::kSolved;  // KKT point to the stated tolerance
+        }
+        working_[worst] = working_[--num_working_];  // drop the constraint, keep iterating
+        continue;
+      }
+      // Ratio test: first blocking constraint outside the working set.
+      double alpha_max = kInf;
+      int blocking = -1;
+      for (int c = 0; c < num_constraints_; ++c) {
+        if (InWorkingSet(c)) continue;
+        const double ad = Dot(constraints_[c], d);
+        if (ad < -1e-14) {
+          const double slack = std::max(0.0, Dot(constraints_[c], x) - constraints_[c].b);
+          const double alpha = slack / -ad;
+          if (alpha < alpha_max) {
+            alpha_max = alpha;
+            blocking = c;
+          }
+        }
+      }
+      double alpha = std::min(1.0, alpha_max);
+      if (alpha > 0.0) {
+        // Armijo backtracking on the penalised objective.
+        const double slope = g.dot(d);
+        bool accepted = false;
+        for (int ls = 0; ls < 60; ++ls) {
+          Vec xt = x + alpha * d;
+          double ft = 0.0;
+          if (Eval(xt, mu, ft, nullptr, nullptr) && ft <= f + 1e-4 * alpha * slope + 1e-14 * std::abs(f)) {
+            accepted = true;
+            break;
+          }
+          alpha *= 0.5;
+        }
+        if (!accepted) return core::SolveStatus::kMaxIterations;  // no descent: best iterate, flagged
+        x += alpha * d;
+      }
+      if (blocking >= 0 && alpha >= alpha_max) {
+        working_[num_working_++] = blocking;
+        SnapToConstraint(x, constraints_[blocking]);
+      }
+    }
+    return core::SolveStatus::kMaxIterations;
+  }
+
+  bool InWorkingSet(int c) const {
+    for (int j = 0; j < num_working_; ++j)
+      if (working_[j] == c) return true;
+    return false;
+  }
+
+  static void SnapToConstraint(Vec& x, const Constraint& c) {
+    switch (c.kind) {
+      case Kind::kLower: x[c.i] = c.b; break;
+      case Kind::kUpper: x[c.i] = -c.b; break;
+      case Kind::kOrder: break;  // equal to b up to round-off already
+    }
+  }
+
+  const TimingProblem& p_;
+  const TimingOptions& o_;
+  int n_;
+  Points length_m_{};
+  std::array<Constraint, kMaxConstraints> constraints_{};
+  int num_constraints_ = 0;
+  std::array<int, kMaxSignals> working_{};
+  int num_working_ = 0;
+};
+
+bool ValidProblem(const TimingProblem& p) {
+  if (p.num_signals < 0 || p.num_signals > kMaxSignals) return false;
+  if (!Finite(p.t0_s) || !Finite(p.s0_m) || !Finite(p.v0_mps) || !Finite(p.t_final_s) || !Finite(p.v_max_mps))
+    return false;
+  if (p.fixed_final_speed && !Finite(p.final_speed_mps)) return false;
+  for (int i = 0; i <= p.num_signals; ++i) {
+    if (!Finite(p.position_m[i]) || !Finite(p.xi_min_s[i]) || p.xi_min_s[i] < 0.0) return false;
+    if (SegmentLength(p, i) < 0.0) return false;
+  }
+  for (int i = 0; i < p.num_signals; ++i)
+    if (std::isnan(p.t_min_s[i]) || std::isnan(p.t_max_s[i])) return false;
+  return p.t_final_s > p.t0_s;
+}
+
+}  // namespace
+
+core::SolveStatus SolveEnteringSpeeds(const TimingProblem& p, const Points& xi, Points& v) {
+  const int n = p.num_signals;
+  for (int i = 0; i <= n; ++i)
+    if (!(xi[i] > 0.0)) return core::SolveStatus::kInvalidInput;
+  const double l_end = SegmentLength(p, n);
+  if (n == 0) {
+    v[0] = p.fixed_final_speed ? p.final_speed_mps : 0.5 * (3.0 * l_end / xi[0] - p.v0_mps);
+    return core::SolveStatus::kSolved;
+  }
+  // E8: A v* = y, A symmetric tridiagonal N x N (PLANNER.md), solved by the Thomas algorithm
+  // (A is strictly diagonally dominant, so no pivoting is needed).
+  std::array<double, kMaxSignals> diag{}, upper{}, rhs{};
+  for (int i = 0; i < n; ++i) {
+    const double l_i = SegmentLength(p, i), l_next = SegmentLength(p, i + 1);
+    diag[i] = 4.0 * (1.0 / xi[i] + 1.0 / xi[i + 1]);
+    upper[i] = 2.0 / xi[i + 1];  // A[i][i+1] = A[i+1][i]
+    rhs[i] = 6.0 * l_i / (xi[i] * xi[i]) + 6.0 * l_next / (xi[i + 1] * xi[i + 1]);
+  }
+  rhs[0] -= 2.0 * p.v0_mps / xi[0];
+  if (p.fixed_final_speed) {
+    rhs[n - 1] -= 2.0 * p.final_speed_mps / xi[n];
+  } else {  // natural condition u(t_f) = 0
+    rhs[n - 1] -= 3.0 * l_end / (xi[n] * xi[n]);
+    diag[n - 1] -= 1.0 / xi[n];
+  }
+  // Forward elimination (lower[i] = upper[i-1] by symmetry).
+  for (int i = 1; i < n; ++i) {
+    if (!(std::abs(diag[i - 1]) > 1e-300)) return core::SolveStatus::kNumericalError;
+    const double w = upper[i - 1] / diag[i - 1];
+    diag[i] -= w * upper[i - 1];
+    rhs[i] -= w * rhs[i - 1];
+  }
+  if (!(std::abs(diag[n - 1]) > 1e-300)) return core::SolveStatus::kNumericalError;
+  v[n - 1] = rhs[n - 1] / diag[n - 1];
+  for (int i = n - 2; i >= 0; --i) v[i] = (rhs[i] - upper[i] * v[i + 1]) / diag[i];
+  v[n] = p.fixed_final_speed ? p.final_speed_mps : 0.5 * (3.0 * l_end / xi[n] - v[n - 1]);
+  for (int i = 0; i <= n; ++i)
+    if (!Finite(v[i])) return core::SolveStatus::kNumericalError;
+  return core::SolveStatus::kSolved;
+}
+
+double TotalCost(const TimingProblem& p, const Points& xi, const Points& v) {
+  double cost = 0.0;
+  for (int i = 0; i <= p.num_signals; ++i) {
+    const double va = i == 0 ? p.v0_mps : v[i - 1];
+    cost += SegmentCost(SegmentLength(p, i), xi[i], va, v[i]);  // E7
+  }
+  return cost;
+}
+
+TimingSolution SolveTiming(const TimingProblem& problem, const TimingOptions& options) {
+  TimingSolution sol;
+  sol.num_signals = problem.num_signals;
+  if (!ValidProblem(problem)) {
+    sol.status = core::SolveStatus::kInvalidInput;
+    return sol;
+  }
+  const int n = problem.num_signals;
+  OuterSolver solver(problem, options);
+  Vec x;
+  const bool feasible = solver.Setup(x);
+  auto fill = [&](const Vec& xs) {
+    Points xi{};
+    solver.Durations(xs, xi);
+    for (int i = 0; i < n; ++i) sol.t_enter_s[i] = xs[i];
+    sol.t_enter_s[n] = problem.t_final_s;
+    double f = 0.0;
+    if (!solver.EvalCost(xs, f, nullptr, sol.v_enter_mps)) return false;
+    sol.cost = f;
+    std::array<double, kMaxResiduals> r{};
+    solver.Residuals(xs, sol.v_enter_mps, r, sol.speed_violation_mps, &sol.v_min_mps, &sol.v_peak_mps);
+    sol.speed_violation_mps = std::max(0.0, sol.speed_violation_mps);
+    return true;
+  };
+  if (!feasible) {
+    sol.status = core::SolveStatus::kInfeasible;
+    return sol;
+  }
+  core::SolveStatus st = solver.Minimise(x, 0.0, sol.iterations, options.max_iterations);
+  if (!fill(x)) {
+    sol.status = core::SolveStatus::kNumericalError;
+    return sol;
+  }
+  if (st == core::SolveStatus::kNumericalError) {
+    sol.status = st;
+    return sol;
+  }
+  if (options.enforce_speed_bounds && sol.speed_violation_mps > options.speed_tol_mps) {
+    sol.speed_guard_active = true;
+    double mu = options.penalty_mu0;
+    bool ok = false;
+    double previous_violation = sol.speed_violation_mps;
+    for (int stage = 0; stage < options.penalty_stages; ++stage, mu *= options.penalty_growth) {
+      st = solver.Minimise(x, mu, sol.iterations, options.penalty_max_iterations);
+      if (st == core::SolveStatus::kNumericalError || !fill(x)) {
+        sol.status = core::SolveStatus::kNumericalError;
+        return sol;
+      }
+      if (sol.speed_violation_mps <= options.speed_tol_mps) {
+        ok = true;
+        break;
+      }
+      // A heavier weight that no longer reduces the violation: the bounds cannot be met.
+      if (stage > 0 && sol.speed_violation_mps > 0.9 * previous_violation) break;
+      previous_violation = sol.speed_violation_mps;
+    }
+    if (!ok) {
+      sol.status = core::SolveStatus::kInfeasible;  // speed bounds cannot be met in these windows
+      return sol;
+    }
+  }
+  sol.status = st;
+  return sol;
+}
+
+SegmentPolynomial SolutionSegment(const TimingProblem& problem, const TimingSolution& solution, int i) {
+  const int n = problem.num_signals;
+  i = std::clamp(i, 0, n);
+  const double t_start = i == 0 ? problem.t0_s : solution.t_enter_s[i - 1];
+  const double s_start = i == 0 ? problem.s0_m : problem.position_m[i - 1];
+  const double va = i == 0 ? problem.v0_mps : solution.v_enter_mps[i - 1];
+  return MakeSegment(problem.position_m[i] - s_start, solution.t_enter_s[i] - t_start, va,
+                     solution.v_enter_mps[i], t_start, s_start);
+}
+
+}  // namespace ecovil::planner

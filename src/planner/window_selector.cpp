@@ -1,0 +1,129 @@
+#include "planner/window_selector.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ecovil::planner {
+
+namespace {
+
+bool Finite(double x) { return std::isfinite(x); }
+
+// Usable part of a green window (margins dt_grn0 after the onset, dt_grnf before the red).
+GreenWindow Usable(const GreenWindow& w, const SelectorOptions& o) {
+  return {w.start_s + o.dt_grn0_s, w.end_s - o.dt_grnf_s};
+}
+
+}  // namespace
+
+WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const SignalPreview& signals,
+                              double stop_sign_m, const SelectorOptions& o) {
+  WindowSelection sel;
+  TimingProblem& p = sel.problem;
+  p.t0_s = t0_s;
+  p.s0_m = s0_m;
+  p.v0_mps = v0_mps;
+  p.v_max_mps = o.speed_limit_mps;
+  if (!Finite(t0_s) || !Finite(s0_m) || !Finite(v0_mps) || !Finite(stop_sign_m) || !(o.speed_limit_mps > 0.0) ||
+      !(o.r_des > 0.0) || !Finite(o.v2i_range_m) || !(o.virtual_point_m > 0.0) || !(o.stop_time_factor >= 1.0)) {
+    sel.status = core::SolveStatus::kInvalidInput;
+    return sel;
+  }
+  const bool has_stop_sign = stop_sign_m > s0_m;
+
+  // §1 preview horizon: connected signals s0 < s_i <= s0 + l_lt.prv, nearest first, and none at or
+  // beyond a stop sign (the vehicle stops there first).
+  int n = 0;
+  const double s_limit = s0_m + std::max(0.0, o.v2i_range_m);
+  for (int k = 0; k < signals.num_signals && n < kMaxSignals; ++k) {
+    const double s_i = signals.signals[k].position_m;
+    if (!Finite(s_i) || s_i <= s0_m || s_i > s_limit) continue;
+    if (has_stop_sign && s_i >= stop_sign_m) continue;
+    sel.signal_index[n] = k;
+    p.position_m[n] = s_i;
+    ++n;
+  }
+  // End point s_{N+1}: the stop sign after the last connected signal (v_f = 0), else the virtual
+  // point Delta_s_vp beyond it (free v_f); with N = 0 the horizon recedes with s0.
+  const double s_last = n > 0 ? p.position_m[n - 1] : s0_m;
+  sel.ends_at_stop_sign = has_stop_sign;
+  p.position_m[n] = has_stop_sign ? stop_sign_m : s_last + o.virtual_point_m;
+
+  // E1: xi_min,i = l_i / v_max (one constant limit, so v_max.c = v_max), xi_des,i = l_i / v_des.
+  // xi_min is floored (a signal at the current position, xi near 0: E6-E8 divide by xi).
+  const double v_max = o.speed_limit_mps;
+  sel.v_des_mps = o.r_des * v_max;
+  auto segment_times = [&](int count) {
+    for (int i = 0; i <= count; ++i) {
+      const double l_i = p.position_m[i] - (i == 0 ? s0_m : p.position_m[i - 1]);
+      p.xi_min_s[i] = std::max(l_i / v_max, o.min_segment_time_s);
+      sel.xi_des_s[i] = std::max(l_i / sel.v_des_mps, p.xi_min_s[i]);
+    }
+    // Stop-sign final segment rule: xi_des,N+1 = stop_time_factor * l_N+1 / v_des (1.5: the paper's
+    // final time; a segment entered at v_des then starts with zero acceleration and ends at rest).
+    if (p.fixed_final_speed) {
+      const double l_end = p.position_m[count] - (count == 0 ? s0_m : p.position_m[count - 1]);
+      sel.xi_des_s[count] = std::max(o.stop_time_factor * l_end / sel.v_des_mps, p.xi_min_s[count]);
+    }
+  };
+  p.fixed_final_speed = has_stop_sign;
+  p.final_speed_mps = 0.0;
+  segment_times(n);
+
+  // E2: desired entering times, sequentially from t_des,0 = t0.
+  sel.status = core::SolveStatus::kSolved;
+  double t_prev = t0_s;
+  for (int i = 0; i < n; ++i) {
+    const double c = t_prev + sel.xi_des_s[i];
+    const SignalSpat& spat = signals.signals[sel.signal_index[i]];
+    int found = -1;
+    for (int w = 0; w < spat.num_windows && w < kMaxWindows; ++w) {
+      const GreenWindow u = Usable(spat.windows[w], o);
+      if (u.end_s > u.start_s && u.end_s >= c) {
+        found = w;
+        break;
+      }
+    }
+    if (found < 0) {
+      // No usable window at or after the desired arrival (SPaT list exhausted): the horizon ends at
+      // this stop line, at rest. Reported as infeasible; the problem stays solvable (safe stop).
+      sel.status = core::SolveStatus::kInfeasible;
+      n = i;
+      p.fixed_final_speed = true;
+      p.final_speed_mps = 0.0;
+      sel.ends_at_stop_sign = false;
+      p.position_m[n] = spat.position_m;
+      segment_times(n);
+      break;
+    }
+    sel.selected[i] = Usable(spat.windows[found], o);
+    // Inside the usable part: keep c; before it (red or the onset margin): its start g + dt_grn0.
+    sel.t_des_s[i] = std::max(c, sel.selected[i].start_s);
+    t_prev = sel.t_des_s[i];
+  }
+  p.num_signals = n;
+  sel.num_signals = n;
+  sel.t_des_s[n] = t_prev + sel.xi_des_s[n];  // t_f
+  p.t_final_s = sel.t_des_s[n];
+
+  // E3: feasible limits within the selected windows, forward from t0 and backward from t_f.
+  double t_min_prev = t0_s;
+  for (int i = 0; i < n; ++i) {
+    sel.t_min_s[i] = std::max(t_min_prev + p.xi_min_s[i], sel.selected[i].start_s);
+    t_min_prev = sel.t_min_s[i];
+  }
+  double t_max_next = p.t_final_s;
+  for (int i = n - 1; i >= 0; --i) {
+    sel.t_max_s[i] = std::min(t_max_next - p.xi_min_s[i + 1], sel.selected[i].end_s);
+    t_max_next = sel.t_max_s[i];
+  }
+  // E4: traffic-related tightening.
+  for (int i = 0; i < n; ++i) {
+    p.t_min_s[i] = std::max(sel.t_des_s[i] - o.dt_des_s, sel.t_min_s[i]);
+    p.t_max_s[i] = std::min(p.t_min_s[i] + o.dt_fea_s, sel.t_max_s[i]);
+    if (p.t_min_s[i] > p.t_max_s[i]) sel.status = core::SolveStatus::kInfeasible;
+  }
+  return sel;
+}
+
+}  // namespace ecovil::planner

@@ -1,0 +1,2 @@
+ecovil_add_test(planner_segment_test SOURCES segment_test.cpp LIBS ecovil_planner Eigen3::Eigen LABELS unit)
+ecovil_add_test(planner_timing_test SOURCES timing_solver_test.cpp LIBS ecovil_planner LABELS unit)

@@ -1,0 +1,292 @@
+// E8 (entering speeds) and E9 (outer problem, peak-speed guard) against hand-derived cases and
+// brute-force searches.
+#include "planner/timing_solver.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace ecovil::planner {
+namespace {
+
+using Points = std::array<double, kMaxPoints>;
+
+TimingProblem TwoSignalProblem() {
+  TimingProblem p;
+  p.v0_mps = 5.0;
+  p.num_signals = 2;
+  p.position_m = {200.0, 450.0, 550.0};
+  p.xi_min_s = {200.0 / 17.8, 250.0 / 17.8, 100.0 / 17.8};
+  p.t_min_s = {20.0, 40.0};
+  p.t_max_s = {30.0, 48.0};
+  p.t_final_s = 56.0;
+  return p;
+}
+
+double CostAt(const TimingProblem& p, const double* t, Points* v_out = nullptr, double* violation = nullptr) {
+  Points xi{}, v{};
+  double prev = p.t0_s;
+  for (int i = 0; i < p.num_signals; ++i) {
+    xi[i] = t[i] - prev;
+    prev = t[i];
+  }
+  xi[p.num_signals] = p.t_final_s - prev;
+  if (SolveEnteringSpeeds(p, xi, v) != core::SolveStatus::kSolved) return INFINITY;
+  if (violation) {
+    *violation = 0.0;
+    double s_prev = p.s0_m;
+    for (int i = 0; i <= p.num_signals; ++i) {
+      const SpeedRange r = SegmentSpeedRange(p.position_m[i] - s_prev, xi[i], i ? v[i - 1] : p.v0_mps, v[i]);
+      *violation = std::max({*violation, r.max_mps - p.v_max_mps, -r.min_mps});
+      s_prev = p.position_m[i];
+    }
+  }
+  if (v_out) *v_out = v;
+  return TotalCost(p, xi, v);
+}
+
+TEST(EnteringSpeeds, SplittingASegmentAtItsOptimalPointReproducesIt) {
+  // Rest to rest, 20 m in 2 s, split at 10 m / 1 s (the mid-point by symmetry): the single segment
+  // has v(1) = 6 L / T^2 * tau (1 - tau / T) = 15 m/s and J = 6 L^2 / T^3 = 300.
+  TimingProblem p;
+  p.num_signals = 1;
+  p.position_m = {10.0, 20.0};
+  p.fixed_final_speed = true;
+  Points xi{1.0, 1.0}, v{};
+  ASSERT_EQ(SolveEnteringSpeeds(p, xi, v), core::SolveStatus::kSolved);
+  EXPECT_NEAR(v[0], 15.0, 1e-12);
+  EXPECT_NEAR(v[1], 0.0, 1e-12);
+  EXPECT_NEAR(TotalCost(p, xi, v), 6.0 * 400.0 / 8.0, 1e-9);
+  EXPECT_NEAR(TotalCost(p, xi, v), SegmentCost(20.0, 2.0, 0.0, 0.0), 1e-9);
+}
+
+TEST(EnteringSpeeds, FreeEndHasZeroFinalAcceleration) {
+  TimingProblem p = TwoSignalProblem();
+  Points xi{24.0, 20.0, 9.0}, v{};
+  ASSERT_EQ(SolveEnteringSpeeds(p, xi, v), core::SolveStatus::kSolved);
+  const SegmentPolynomial last = MakeSegment(100.0, 9.0, v[1], v[2]);
+  EXPECT_NEAR(SegmentAccel(last, 9.0), 0.0, 1e-10);  // natural condition u(t_f) = 0
+}
+
+TEST(EnteringSpeeds, AreTheMinimisersOfTheTotalCost) {
+  // Brute force: every coordinate perturbation of v* (and of the free v_f) raises the E7 sum;
+  // the cost is quadratic in v so the FD gradient must vanish.
+  for (bool fixed : {true, false}) {
+    TimingProblem p = TwoSignalProblem();
+    p.fixed_final_speed = fixed;
+    p.final_speed_mps = 3.0;
+    Points xi{24.0, 20.0, 9.0}, v{};
+    ASSERT_EQ(SolveEnteringSpeeds(p, xi, v), core::SolveStatus::kSolved);
+    const double j0 = TotalCost(p, xi, v);
+    const int free_count = fixed ? 2 : 3;
+    for (int i = 0; i < free_count; ++i) {
+      for (double dv : {-0.05, 0.05}) {
+        Points vp = v;
+        vp[i] += dv;
+        EXPECT_GT(TotalCost(p, xi, vp), j0) << "fixed=" << fixed << " i=" << i;
+      }
+      const double h = 1e-4;
+      Points vp = v, vm = v;
+      vp[i] += h;
+      vm[i] -= h;
+      EXPECT_NEAR((TotalCost(p, xi, vp) - TotalCost(p, xi, vm)) / (2 * h), 0.0, 1e-6);
+    }
+  }
+}
+
+TEST(EnteringSpeeds, RejectsNonPositiveDuration) {
+  TimingProblem p = TwoSignalProblem();
+  Points xi{24.0, 0.0, 9.0}, v{};
+  EXPECT_EQ(SolveEnteringSpeeds(p, xi, v), core::SolveStatus::kInvalidInput);
+}
+
+TEST(SolveTiming, SingleSegmentFreeEndMatchesClosedForm) {
+  TimingProblem p;
+  p.v0_mps = 8.0;
+  p.position_m[0] = 100.0;
+  p.xi_min_s[0] = 100.0 / 17.8;
+  p.t_final_s = 10.0;
+  const TimingSolution s = SolveTiming(p);
+  ASSERT_EQ(s.status, core::SolveStatus::kSolved);
+  const double vf = 0.5 * (3.0 * 100.0 / 10.0 - 8.0);  // E8 free v_f, hand-derived: 11
+  EXPECT_NEAR(s.v_enter_mps[0], vf, 1e-12);
+  EXPECT_NEAR(s.cost, SegmentCost(100.0, 10.0, 8.0, vf), 1e-12);
+}
+
+TEST(SolveTiming, MatchesBruteForceGridOnTwoSignals) {
+  for (bool fixed : {false, true}) {
+    TimingProblem p = TwoSignalProblem();
+    p.fixed_final_speed = fixed;
+    TimingOptions o;
+    o.enforce_speed_bounds = false;
+    const TimingSolution s = SolveTiming(p, o);
+    ASSERT_TRUE(core::IsUsable(s.status));
+    double best = INFINITY;
+    const int k = 400;
+    for (int a = 0; a <= k; ++a) {
+      for (int b = 0; b <= k; ++b) {
+        const double t[2] = {p.t_min_s[0] + (p.t_max_s[0] - p.t_min_s[0]) * a / k,
+                             p.t_min_s[1] + (p.t_max_s[1] - p.t_min_s[1]) * b / k};
+        if (t[1] - t[0] < p.xi_min_s[1] || p.t_final_s - t[1] < p.xi_min_s[2]) continue;
+        best = std::min(best, CostAt(p, t));
+      }
+    }
+    EXPECT_LE(s.cost, best + 1e-9) << "fixed=" << fixed;
+    EXPECT_GE(s.cost, best - 1e-3 * best) << "fixed=" << fixed;  // grid resolution
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_GE(s.t_enter_s[i], p.t_min_s[i] - 1e-9);
+      EXPECT_LE(s.t_enter_s[i], p.t_max_s[i] + 1e-9);
+    }
+  }
+}
+
+TEST(SolveTiming, InteriorOptimumIsStationary) {
+  TimingProblem p = TwoSignalProblem();
+  p.t_min_s = {5.0, 20.0};
+  p.t_max_s = {45.0, 50.0};
+  TimingOptions o;
+  o.enforce_speed_bounds = false;
+  const TimingSolution s = SolveTiming(p, o);
+  ASSERT_EQ(s.status, core::SolveStatus::kSolved);
+  for (int i = 0; i < 2; ++i) {
+    double tp[2] = {s.t_enter_s[0], s.t_enter_s[1]}, tm[2] = {s.t_enter_s[0], s.t_enter_s[1]};
+    const double h = 1e-4;
+    tp[i] += h;
+    tm[i] -= h;
+    if (tm[i] <= p.t_min_s[i] || tp[i] >= p.t_max_s[i]) continue;
+    EXPECT_NEAR((CostAt(p, tp) - CostAt(p, tm)) / (2 * h), 0.0, 1e-5) << i;
+  }
+}
+
+TEST(SolveTiming, WiderFeasibleWindowNeverRaisesCost) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    TimingProblem p;
+    p.v0_mps = 17.0 * u(rng);
+    p.num_signals = 3;
+    double s = 0.0, t = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double l = 150.0 + 250.0 * u(rng);
+      s += l;
+      p.position_m[i] = s;
+      p.xi_min_s[i] = l / 17.8;
+      t += l / (8.0 + 8.0 * u(rng));
+      p.t_min_s[i] = t;
+      p.t_max_s[i] = t + 1.0 + 3.0 * u(rng);
+    }
+    p.position_m[3] = s + 100.0;
+    p.xi_min_s[3] = 100.0 / 17.8;
+    p.t_final_s = p.t_max_s[2] + 100.0 / 14.0;
+    p.fixed_final_speed = trial % 2 == 0;
+    TimingProblem wide = p;
+    for (int i = 0; i < 3; ++i) {
+      wide.t_min_s[i] -= 5.0 * u(rng);
+      wide.t_max_s[i] += 5.0 * u(rng);
+    }
+    TimingOptions o;
+    o.enforce_speed_bounds = false;
+    const TimingSolution narrow_sol = SolveTiming(p, o);
+    const TimingSolution wide_sol = SolveTiming(wide, o);
+    if (!core::IsUsable(narrow_sol.status)) continue;
+    ASSERT_TRUE(core::IsUsable(wide_sol.status));
+    EXPECT_LE(wide_sol.cost, narrow_sol.cost + 1e-9 * (1.0 + narrow_sol.cost)) << trial;
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);
+}
+
+TEST(SolveTiming, PeakSpeedGuardKeepsEverySegmentWithinTheLimit) {
+  // A case whose unconstrained optimum overshoots v_max on segment 2 but a feasible timing exists.
+  TimingProblem p;
+  p.v0_mps = 7.364;
+  p.num_signals = 2;
+  p.position_m = {307.43, 600.14, 700.14};
+  p.xi_min_s = {307.43 / 17.8, (600.14 - 307.43) / 17.8, 100.0 / 17.8};
+  p.t_min_s = {17.670, 36.891};
+  p.t_max_s = {23.986, 39.136};
+  p.t_final_s = 45.386;
+  TimingOptions off;
+  off.enforce_speed_bounds = false;
+  const TimingSolution unguarded = SolveTiming(p, off);
+  ASSERT_EQ(unguarded.status, core::SolveStatus::kSolved);
+  ASSERT_GT(unguarded.speed_violation_mps, 0.1);  // the case is meaningful
+  const TimingSolution guarded = SolveTiming(p);
+  ASSERT_EQ(guarded.status, core::SolveStatus::kSolved);
+  EXPECT_TRUE(guarded.speed_guard_active);
+  EXPECT_GE(guarded.cost, unguarded.cost - 1e-9);
+  // Check the speeds independently of the solver's own bookkeeping.
+  double violation = 0.0;
+  CostAt(p, guarded.t_enter_s.data(), nullptr, &violation);
+  EXPECT_LE(violation, 0.0);
+  // Brute force over the feasible grid: no speed-feasible timing is much cheaper.
+  double best = INFINITY;
+  const int k = 300;
+  for (int a = 0; a <= k; ++a)
+    for (int b = 0; b <= k; ++b) {
+      const double t[2] = {p.t_min_s[0] + (p.t_max_s[0] - p.t_min_s[0]) * a / k,
+                           p.t_min_s[1] + (p.t_max_s[1] - p.t_min_s[1]) * b / k};
+      double viol = 0.0;
+      const double c = CostAt(p, t, nullptr, &viol);
+      if (viol <= 0.0) best = std::min(best, c);
+    }
+  EXPECT_LE(guarded.cost, best * 1.01);
+}
+
+TEST(SolveTiming, ReportsWhenSpeedBoundsCannotBeMet) {
+  // 300 m must be covered by t = 17 s from 15 m/s: a quadratic v(tau) with peak <= 17.8 averages
+  // at most 15 + 2/3 * 2.8 = 16.9 m/s < 300 / 17 = 17.6 m/s.
+  TimingProblem p;
+  p.v0_mps = 15.0;
+  p.num_signals = 1;
+  p.position_m = {300.0, 400.0};
+  p.xi_min_s = {300.0 / 17.8, 100.0 / 17.8};
+  p.t_min_s = {16.0};
+  p.t_max_s = {17.0};
+  p.t_final_s = 16.0 + 100.0 / 12.0;
+  const TimingSolution s = SolveTiming(p);
+  EXPECT_EQ(s.status, core::SolveStatus::kInfeasible);
+  EXPECT_GT(s.speed_violation_mps, 0.5);
+  EXPECT_TRUE(std::isfinite(s.cost));
+}
+
+TEST(SolveTiming, ReportsInfeasibleWindows) {
+  TimingProblem p = TwoSignalProblem();
+  p.t_min_s[1] = 49.0;  // t_min,n > t_max,n
+  const TimingSolution s = SolveTiming(p);
+  EXPECT_EQ(s.status, core::SolveStatus::kInfeasible);
+  for (double v : s.v_enter_mps) EXPECT_TRUE(std::isfinite(v));
+  TimingProblem q = TwoSignalProblem();
+  q.t_max_s[0] = 11.0;  // before the vehicle can get there at the limit (xi_min,1 = 11.2 s)
+  EXPECT_EQ(SolveTiming(q).status, core::SolveStatus::kInfeasible);
+}
+
+TEST(SolveTiming, RejectsNonFiniteInput) {
+  TimingProblem p = TwoSignalProblem();
+  p.v0_mps = std::nan("");
+  EXPECT_EQ(SolveTiming(p).status, core::SolveStatus::kInvalidInput);
+  TimingProblem q = TwoSignalProblem();
+  q.t_final_s = -1.0;
+  EXPECT_EQ(SolveTiming(q).status, core::SolveStatus::kInvalidInput);
+}
+
+TEST(SolveTiming, HandlesNearZeroSegmentTime) {
+  // A signal 0.01 m ahead (xi_min floored at 0.05 s): finite, usable or reported.
+  TimingProblem p;
+  p.v0_mps = 0.0;
+  p.num_signals = 1;
+  p.position_m = {0.01, 100.01};
+  p.xi_min_s = {0.05, 100.0 / 17.8};
+  p.t_min_s = {0.05};
+  p.t_max_s = {5.0};
+  p.t_final_s = 15.0;
+  const TimingSolution s = SolveTiming(p);
+  EXPECT_TRUE(std::isfinite(s.cost));
+  for (int i = 0; i < 2; ++i) EXPECT_TRUE(std::isfinite(s.v_enter_mps[i]));
+}
+
+}  // namespace
+}  // namespace ecovil::planner
