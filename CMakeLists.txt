@@ -68,6 +68,7 @@ add_subdirectory(src/sim)
 add_subdirectory(src/bridge)
 add_subdirectory(src/experiment)
 add_subdirectory(src/app)
+add_subdirectory(tools)
 
 if(ECOVIL_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,2 @@
+# Programs beside the main `ecovil` binary.
+add_subdirectory(standin)

@@ -1,0 +1,134 @@
+#pragma once
+// The stand-in car (VIL.md "The stand-in car"): a program that speaks the car's side of the VIL
+// topics. It simulates the vehicle model of CONTROLLERS.md (first-order lag, tau = 0.275 s,
+// -4.5 m/s^2 .. wide-open-throttle lines) driving a straight track, tracks the server's
+// reference (or cruises on its own), and publishes its state at a configurable rate with optional
+// latency, jitter, noise and injected faults (dropouts, restarts, NaN samples, position jumps).
+// This header is the testable part without DDS; standin_run.h runs it over DDS.
+
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bridge/messages.h"
+#include "control/vehicle_model.h"
+#include "core/sim_time.h"
+
+namespace ecovil::standin {
+
+struct Dropout {
+  double start_s = 0.0;     // stop publishing from t = start_s (car time since start) ...
+  double duration_s = 0.0;  // ... for duration_s
+};
+
+struct JumpInjection {
+  double at_s = 0.0;      // the first sample at or after at_s ...
+  double offset_m = 0.0;  // ... is shifted by offset_m along the track (one sample only)
+};
+
+enum class ControllerKind { kReference, kCruise };
+
+struct StandinOptions {
+  int domain_id = -1;  // < 0: Cyclone's default domain (from CYCLONEDDS_URI)
+  std::string ego_id = "ego";
+  double rate_hz = 10.0;             // ego-state publishing rate
+  double deadline_periods = 3.0;     // offered deadline, must match the server's
+  core::SimTimeMs model_step_ms = 5; // vehicle-model step and loop period
+  double duration_s = 0.0;           // 0: run until SIGINT / SIGTERM
+  // Track frame: position s along a straight track from (origin_x_m, origin_y_m) with
+  // navigational heading heading_deg (north = 0, clockwise; 90 = +x).
+  double initial_position_m = 0.0;
+  double initial_speed_mps = 0.0;
+  double origin_x_m = 0.0;
+  double origin_y_m = 0.0;
+  double heading_deg = 90.0;
+  // Transport and sensor effects.
+  double latency_ms = 0.0;        // measurement -> publication
+  double jitter_ms = 0.0;         // uniform +- on the latency (never below 0)
+  double noise_position_m = 0.0;  // standard deviations of Gaussian noise
+  double noise_speed_mps = 0.0;
+  double noise_accel_mps2 = 0.0;
+  std::uint64_t seed = 1;
+  // Faults.
+  std::vector<Dropout> dropouts;
+  std::vector<double> restarts_at_s;  // the program "restarts": participant re-created, new publisher id
+  double restart_gap_s = 0.5;         // silence during a restart
+  std::vector<double> nan_at_s;       // one sample with NaN speed
+  std::vector<JumpInjection> jumps;
+  // Control.
+  ControllerKind controller = ControllerKind::kReference;
+  double cruise_speed_mps = 10.0;     // kCruise target
+  double speed_gain_1ps = 1.0;        // u = a_ref + k (v_ref - v)
+  double reference_timeout_s = 1.0;   // reference older than this: brake
+  double lost_reference_decel_mps2 = 2.0;
+  control::VehicleModelParams vehicle;
+};
+
+// Throws std::invalid_argument with a message naming the option.
+void Validate(const StandinOptions& options);
+
+// "a:b" -> {a, b}; throws std::invalid_argument naming what on malformed text.
+Dropout ParseDropout(std::string_view text);
+JumpInjection ParseJump(std::string_view text);
+
+// One-shot and interval faults on the car's clock (ms since start).
+class FaultSchedule {
+ public:
+  explicit FaultSchedule(const StandinOptions& options);
+  // Within a dropout window: nothing is measured or published.
+  [[nodiscard]] bool InDropout(core::SimTimeMs t_ms) const;
+  // True once per scheduled event, at the first call with t_ms at or after it.
+  bool TakeRestart(core::SimTimeMs t_ms);
+  bool TakeNan(core::SimTimeMs t_ms);
+  // The jump offset due now (0 when none).
+  double TakeJump(core::SimTimeMs t_ms);
+
+ private:
+  struct Event {
+    core::SimTimeMs at_ms;
+    double value;
+    bool done;
+  };
+  static bool TakeDue(std::vector<Event>* events, core::SimTimeMs t_ms, double* value);
+  std::vector<std::pair<core::SimTimeMs, core::SimTimeMs>> dropouts_ms_;  // [start, end)
+  std::vector<Event> restarts_, nans_, jumps_;
+};
+
+// u = a_ref + k (v_ref - v): feed-forward of the reference acceleration plus speed feedback.
+[[nodiscard]] double TrackingCommand(double ref_accel_mps2, double ref_speed_mps, double speed_mps,
+                                     double gain_1ps);
+
+// Vehicle model plus controller, on the car's clock.
+class StandinCar {
+ public:
+  explicit StandinCar(const StandinOptions& options);
+
+  void OnReference(const bridge::EgoReference& ref, core::SimTimeMs t_ms);
+  // Advances the model by dt_ms at car time t_ms (start of the step); returns the command applied.
+  double Step(core::SimTimeMs t_ms, core::SimTimeMs dt_ms);
+  // The current state as an ego-state sample (noise added, ids and stamp filled by the caller).
+  [[nodiscard]] bridge::EgoState Measure();
+  // Pose of a track position in the map frame.
+  void TrackToMap(double position_m, double* x_m, double* y_m) const;
+
+  [[nodiscard]] const control::VehicleState& state() const { return model_.state(); }
+  [[nodiscard]] std::uint64_t references_received() const { return references_received_; }
+  [[nodiscard]] bool reference_timed_out() const { return reference_timed_out_; }
+
+ private:
+  StandinOptions options_;
+  control::VehicleModel model_;
+  // Before the first reference the car holds its initial speed, as if told so at t = 0.
+  double ref_accel_mps2_ = 0.0;
+  double ref_speed_mps_;
+  core::SimTimeMs ref_time_ms_ = 0;
+  std::uint64_t references_received_ = 0;
+  bool reference_timed_out_ = false;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+}  // namespace ecovil::standin

@@ -1,0 +1,97 @@
+// ecovil_standin: the stand-in car. Speaks the car's side of the VIL topics over DDS.
+//   ecovil_standin --duration-s 30 --rate-hz 20 --latency-ms 20 --jitter-ms 5 --dropout 10:2
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "standin/standin_run.h"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
+
+extern "C" void OnSignal(int) { g_stop.store(true); }
+
+void InstallSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = &OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: the loop's sleep is interrupted and sees the flag
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace ecovil::standin;
+  StandinOptions o;
+  std::vector<std::string> dropouts, jumps;
+  std::string controller = "reference";
+
+  CLI::App app{"ecovil stand-in car: simulates the ego vehicle and speaks the VIL DDS topics"};
+  app.add_option("--domain-id", o.domain_id, "DDS domain id (< 0: Cyclone's default)");
+  app.add_option("--ego-id", o.ego_id, "vehicle id published in the ego state")->capture_default_str();
+  app.add_option("--rate-hz", o.rate_hz, "ego-state publishing rate")->capture_default_str();
+  app.add_option("--deadline-periods", o.deadline_periods, "offered deadline in periods (must match the server)")
+      ->capture_default_str();
+  app.add_option("--model-step-ms", o.model_step_ms, "vehicle-model step and loop period")->capture_default_str();
+  app.add_option("--duration-s", o.duration_s, "run time; 0 = until SIGINT/SIGTERM")->capture_default_str();
+  app.add_option("--initial-position-m", o.initial_position_m, "start position along the track");
+  app.add_option("--initial-speed-mps", o.initial_speed_mps, "start speed");
+  app.add_option("--origin-x-m", o.origin_x_m, "track origin x in the map frame");
+  app.add_option("--origin-y-m", o.origin_y_m, "track origin y in the map frame");
+  app.add_option("--heading-deg", o.heading_deg, "track heading, navigational (90 = +x)")->capture_default_str();
+  app.add_option("--latency-ms", o.latency_ms, "delay from measurement to publication");
+  app.add_option("--jitter-ms", o.jitter_ms, "uniform +- jitter on the latency");
+  app.add_option("--noise-position-m", o.noise_position_m, "position noise standard deviation");
+  app.add_option("--noise-speed-mps", o.noise_speed_mps, "speed noise standard deviation");
+  app.add_option("--noise-accel-mps2", o.noise_accel_mps2, "acceleration noise standard deviation");
+  app.add_option("--seed", o.seed, "seed of noise and jitter")->capture_default_str();
+  app.add_option("--dropout", dropouts, "A:B  stop publishing from t=A s for B s (repeatable)");
+  app.add_option("--restart-at-s", o.restarts_at_s, "simulate a restart at t (repeatable)");
+  app.add_option("--restart-gap-s", o.restart_gap_s, "silence during a restart")->capture_default_str();
+  app.add_option("--nan-at-s", o.nan_at_s, "publish one sample with NaN speed at t (repeatable)");
+  app.add_option("--jump-at", jumps, "T:M  shift one sample at t=T by M metres along the track (repeatable)");
+  app.add_option("--controller", controller, "reference (track the server) or cruise (own controller)")
+      ->check(CLI::IsMember({"reference", "cruise"}))
+      ->capture_default_str();
+  app.add_option("--cruise-speed-mps", o.cruise_speed_mps, "target speed of the cruise controller")
+      ->capture_default_str();
+  app.add_option("--speed-gain-1ps", o.speed_gain_1ps, "speed feedback gain k of u = a_ref + k (v_ref - v)")
+      ->capture_default_str();
+  app.add_option("--reference-timeout-s", o.reference_timeout_s, "brake when the reference is older")
+      ->capture_default_str();
+  app.add_option("--lost-reference-decel-mps2", o.lost_reference_decel_mps2, "braking without a reference")
+      ->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+    for (const auto& d : dropouts) o.dropouts.push_back(ParseDropout(d));
+    for (const auto& j : jumps) o.jumps.push_back(ParseJump(j));
+    o.controller = controller == "cruise" ? ControllerKind::kCruise : ControllerKind::kReference;
+    Validate(o);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);  // prints the error (or the help) and returns its code
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ecovil_standin: error: %s\n", e.what());
+    return 2;
+  }
+
+  InstallSignalHandlers();
+  try {
+    const RunSummary summary = RunStandin(o, g_stop);
+    PrintSummary(summary, stdout);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ecovil_standin: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

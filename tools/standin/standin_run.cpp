@@ -1,0 +1,167 @@
+#include "standin/standin_run.h"
+
+#include <time.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <memory>
+#include <random>
+
+#include "bridge/vil_bridge.h"
+
+namespace ecovil::standin {
+namespace {
+
+constexpr std::int64_t kNsPerMs = 1'000'000;
+
+// Distinct per program start (and per simulated restart): the server tells publishers apart by it.
+std::uint64_t NewPublisherId() {
+  std::random_device rd;
+  const std::uint64_t r = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
+  return r ^ (static_cast<std::uint64_t>(::getpid()) << 48) ^ static_cast<std::uint64_t>(bridge::NowNs());
+}
+
+std::unique_ptr<bridge::CarBridge> MakeBridge(const StandinOptions& o) {
+  bridge::BridgeOptions b;
+  b.domain_id = o.domain_id < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(o.domain_id);
+  b.ego_id = o.ego_id;
+  b.qos.ego_period_ns = static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz));
+  b.qos.ego_deadline_periods = o.deadline_periods;
+  return std::make_unique<bridge::CarBridge>(b);
+}
+
+std::int64_t MonotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+void SleepUntil(std::int64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t_ns / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(t_ns % 1'000'000'000);
+  // EINTR (a signal) returns early on purpose: the loop then looks at the stop flag.
+  (void)clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+}
+
+struct Pending {
+  bridge::EgoState state;
+  core::SimTimeMs publish_at_ms;
+};
+
+}  // namespace
+
+RunSummary RunStandin(const StandinOptions& o, const std::atomic<bool>& stop) {
+  Validate(o);
+  RunSummary sum;
+  StandinCar car(o);
+  FaultSchedule faults(o);
+  std::mt19937_64 jitter_rng(o.seed ^ 0x9E3779B97F4A7C15ull);
+  std::uniform_real_distribution<double> jitter(-o.jitter_ms, o.jitter_ms);
+
+  std::unique_ptr<bridge::CarBridge> link = MakeBridge(o);
+  std::uint64_t publisher_id = NewPublisherId();
+  std::uint32_t sequence = 0;
+  core::SimTimeMs restart_until_ms = -1;  // silent (no participant) until then
+  std::deque<Pending> queue;
+
+  const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz));
+  const std::int64_t step_ns = o.model_step_ms * kNsPerMs;
+  const core::SimTimeMs end_ms = o.duration_s > 0.0 ? core::FromSeconds(o.duration_s)
+                                                     : std::numeric_limits<core::SimTimeMs>::max();
+  const std::int64_t start_ns = MonotonicNs();
+  std::int64_t next_measure_ns = 0;  // car time of the next measurement
+  core::SimTimeMs t_ms = 0;
+  bridge::EgoReference ref;
+
+  while (!stop.load() && t_ms < end_ms) {
+    // References: the newest one since the previous step.
+    if (link && link->TakeReference(&ref)) car.OnReference(ref, t_ms);
+    bridge::Surroundings sur;  // drained so the reader does not hold stale data; unused here
+    if (link) (void)link->TakeSurroundings(&sur);
+
+    // Restart: drop the participant (the server sees the writer vanish), come back with a new id.
+    if (faults.TakeRestart(t_ms)) {
+      link.reset();
+      queue.clear();
+      restart_until_ms = t_ms + core::FromSeconds(o.restart_gap_s);
+      ++sum.restarts;
+    }
+    if (!link && t_ms >= restart_until_ms) {
+      link = MakeBridge(o);
+      publisher_id = NewPublisherId();
+      sequence = 0;
+    }
+
+    // Measure at the publishing rate.
+    const std::int64_t t_ns = t_ms * kNsPerMs;
+    if (t_ns >= next_measure_ns) {
+      next_measure_ns += period_ns;
+      if (!link || faults.InDropout(t_ms)) {
+        ++sum.samples_dropped;
+      } else {
+        bridge::EgoState s = car.Measure();
+        s.publisher_id = publisher_id;
+        s.sequence_number = sequence++;
+        s.stamp_ns = bridge::NowNs();
+        if (faults.TakeNan(t_ms)) {
+          s.speed_mps = std::numeric_limits<double>::quiet_NaN();
+          ++sum.nan_injected;
+        }
+        if (const double jump_m = faults.TakeJump(t_ms); jump_m != 0.0) {
+          double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;
+          car.TrackToMap(0.0, &x0, &y0);
+          car.TrackToMap(jump_m, &x1, &y1);
+          s.x_m += x1 - x0;
+          s.y_m += y1 - y0;
+          s.route_position_m += jump_m;
+          ++sum.jumps_injected;
+        }
+        const double delay_ms = std::max(0.0, o.latency_ms + (o.jitter_ms > 0.0 ? jitter(jitter_rng) : 0.0));
+        queue.push_back({s, t_ms + static_cast<core::SimTimeMs>(std::llround(delay_ms))});
+      }
+    }
+
+    // Publish what is due (jitter may reorder samples: realistic, the server must cope).
+    for (auto it = queue.begin(); it != queue.end();) {
+      if (it->publish_at_ms <= t_ms) {
+        if (link && link->PublishEgoState(it->state)) ++sum.samples_published;
+        it = queue.erase(it);
+      } else {
+        ++it;
+      }
+    }
+
+    (void)car.Step(t_ms, o.model_step_ms);
+    t_ms += o.model_step_ms;
+    const std::int64_t deadline_ns = start_ns + t_ms * kNsPerMs;  // absolute: no drift
+    if (MonotonicNs() > deadline_ns + step_ns) ++sum.overruns;
+    SleepUntil(deadline_ns);
+  }
+
+  sum.stopped_by_signal = stop.load();
+  sum.references_received = car.references_received();
+  sum.final_position_m = car.state().position_m;
+  sum.final_speed_mps = car.state().speed_mps;
+  sum.elapsed_s = static_cast<double>(MonotonicNs() - start_ns) * 1e-9;
+  return sum;
+}
+
+void PrintSummary(const RunSummary& s, std::FILE* out) {
+  std::fprintf(out, "samples_published=%llu\n", static_cast<unsigned long long>(s.samples_published));
+  std::fprintf(out, "samples_dropped=%llu\n", static_cast<unsigned long long>(s.samples_dropped));
+  std::fprintf(out, "references_received=%llu\n", static_cast<unsigned long long>(s.references_received));
+  std::fprintf(out, "restarts=%llu\n", static_cast<unsigned long long>(s.restarts));
+  std::fprintf(out, "nan_injected=%llu\n", static_cast<unsigned long long>(s.nan_injected));
+  std::fprintf(out, "jumps_injected=%llu\n", static_cast<unsigned long long>(s.jumps_injected));
+  std::fprintf(out, "overruns=%llu\n", static_cast<unsigned long long>(s.overruns));
+  std::fprintf(out, "final_position_m=%.3f\n", s.final_position_m);
+  std::fprintf(out, "final_speed_mps=%.3f\n", s.final_speed_mps);
+  std::fprintf(out, "elapsed_s=%.3f\n", s.elapsed_s);
+  std::fprintf(out, "stopped_by_signal=%d\n", s.stopped_by_signal ? 1 : 0);
+  std::fflush(out);
+}
+
+}  // namespace ecovil::standin
