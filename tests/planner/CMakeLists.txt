@@ -1,2 +1,4 @@
 ecovil_add_test(planner_segment_test SOURCES segment_test.cpp LIBS ecovil_planner Eigen3::Eigen LABELS unit)
 ecovil_add_test(planner_timing_test SOURCES timing_solver_test.cpp LIBS ecovil_planner LABELS unit)
+ecovil_add_test(planner_window_selector_test SOURCES window_selector_test.cpp LIBS ecovil_planner LABELS unit)
+ecovil_add_test(planner_car_following_test SOURCES car_following_test.cpp LIBS ecovil_planner LABELS unit)
