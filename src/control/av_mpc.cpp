@@ -1,0 +1,334 @@
+#include "control/av_mpc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "control/vehicle_model.h"
+
+namespace ecovil::control {
+
+namespace {
+// Decision-variable layout (n = N + 3):
+//   x[kInput + k]   u_k, k = 0..N-1            commanded acceleration over control step k
+//   x[N + kSlackPosition]    e_s   >= 0        position-bound violation (max over the horizon)
+//   x[N + kSlackMinSpeed]    e_vmin >= 0       speed below v_min
+//   x[N + kSlackMaxSpeed]    e_vmax >= 0       speed above v_max
+constexpr int kInput = 0;
+constexpr int kSlackPosition = 0;
+constexpr int kSlackMinSpeed = 1;
+constexpr int kSlackMaxSpeed = 2;
+constexpr int kNumSlacks = 3;
+// Constraint rows A x <= b (m = 7N + 3), k = 0..N-1 for the input rows, k = 1..N (at k-1) for states:
+//   [0N, 1N)  u_k <= u_max
+//   [1N, 2N)  -u_k <= -u_min
+//   [2N, 3N)  u_k - 0.285 v_k <= 2.0           (WOT line 1; v_0 is the measured speed)
+//   [3N, 4N)  u_k + 0.12075 v_k <= 4.83        (WOT line 2)
+//   [4N, 5N)  s_k - e_s <= min(s_p,k - D_min, s_stop)
+//   [5N, 6N)  -v_k - e_vmin <= -v_min
+//   [6N, 7N)  v_k - e_vmax <= v_max
+//   [7N, 7N+3) -e_j <= 0
+constexpr int kRowsPerStep = 7;
+
+int NumVars(int n) { return n + kNumSlacks; }
+int NumRows(int n) { return kRowsPerStep * n + kNumSlacks; }
+}  // namespace
+
+void AvMpcOptions::Validate() const {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("AvMpcOptions: " + what); };
+  if (horizon_steps < 1 || horizon_steps > kMaxMpcHorizon) fail("horizon_steps out of [1, 40]");
+  if (control_step_ms <= 0) fail("control_step_ms must be > 0");
+  if (!(lag_time_constant_s >= 0.0)) fail("lag_time_constant_s must be >= 0");
+  if (!(accel_weight > 0.0)) fail("accel_weight must be > 0 (strictly convex QP)");
+  if (!(gap_weight >= 0.0)) fail("gap_weight must be >= 0");
+  if (!(min_gap_m >= 0.0) || !(reference_gap_m >= 0.0)) fail("gaps must be >= 0");
+  if (!(limits.min_accel_mps2 < 0.0) || !(limits.max_accel_mps2 > limits.min_accel_mps2))
+    fail("acceleration limits must satisfy min < 0 < max");
+  if (!(slack_position_weight > 0.0) || !(slack_min_speed_weight > 0.0) ||
+      !(slack_max_speed_weight > 0.0) || !(slack_quadratic_ratio > 0.0))
+    fail("slack weights must be > 0");
+  if (!(virtual_leader_headway_s > 0.0) || !(desired_speed_ratio > 0.0))
+    fail("virtual leader headway and desired speed ratio must be > 0");
+  if (!(lights.lookahead_m >= 0.0) || !(lights.stop_margin_m >= 0.0)) fail("light rule distances");
+  if (!(lights.close_brake_accel_mps2 < 0.0)) fail("close_brake_accel_mps2 must be < 0");
+  if (qp.max_iterations < 1) fail("qp.max_iterations must be >= 1");
+}
+
+AvMpc::AvMpc(const AvMpcOptions& options)
+    : options_(options),
+      solver_(NumVars(std::clamp(options.horizon_steps, 1, kMaxMpcHorizon)),
+              NumRows(std::clamp(options.horizon_steps, 1, kMaxMpcHorizon))) {
+  options_.Validate();
+  n_ = options_.horizon_steps;
+  dt_s_ = core::ToSeconds(options_.control_step_ms);
+  problem_.Resize(NumVars(n_), NumRows(n_));
+  PrecomputeCondensedModel();
+}
+
+void AvMpc::PrecomputeCondensedModel() {
+  const int n = n_;
+  const double tau = options_.lag_time_constant_s;
+  // Exact ZOH: z_{k+1} = Ad z_k + Bd u_k with the columns of Ad and Bd from PropagateLag.
+  Eigen::Matrix3d ad;
+  Eigen::Vector3d bd;
+  const VehicleState unit[3] = {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}};
+  for (int c = 0; c < 3; ++c) {
+    const VehicleState y = PropagateLag(unit[c], 0.0, dt_s_, tau);
+    ad.col(c) << y.position_m, y.speed_mps, y.accel_mps2;
+  }
+  {
+    const VehicleState y = PropagateLag({}, 1.0, dt_s_, tau);
+    bd << y.position_m, y.speed_mps, y.accel_mps2;
+  }
+  // Phi_k = Ad^k, Gamma_k,j = Ad^(k-1-j) Bd (j < k).
+  free_s_.setZero(n, 3);
+  free_v_.setZero(n, 3);
+  gain_s_.setZero(n, n);
+  gain_v_.setZero(n, n);
+  Eigen::Matrix3d phi = Eigen::Matrix3d::Identity();
+  Eigen::MatrixXd gamma = Eigen::MatrixXd::Zero(3, n);  // state response to u after k steps
+  for (int k = 1; k <= n; ++k) {
+    phi = ad * phi;
+    Eigen::MatrixXd next = ad * gamma;
+    next.col(k - 1) += bd;
+    gamma = next;
+    free_s_.row(k - 1) = phi.row(0);
+    free_v_.row(k - 1) = phi.row(1);
+    gain_s_.row(k - 1) = gamma.row(0);
+    gain_v_.row(k - 1) = gamma.row(1);
+  }
+
+  // Objective (constant Hessian), with y_k = s_k + TH v_k = f_k + h_k' u:
+  //   J = sum_{k=0}^{N-1} QA u_k^2 + sum_{k=1}^{N} QG (r_k - y_k)^2
+  //       + sum_j (rho_j e_j + ratio rho_j e_j^2),           r_k = s_p,k - D_ref
+  //   as 1/2 x'Hx + g'x + const:  H_uu = 2 QA I + 2 QG sum_k h_k h_k',  H_ee = 2 ratio rho,
+  //   g_u = -2 QG sum_k (r_k - f_k) h_k,  g_e = rho,  const = QG sum_k (r_k - f_k)^2.
+  const double qa = options_.accel_weight, qg = options_.gap_weight, th = options_.time_headway_s;
+  const Eigen::MatrixXd h = gain_s_ + th * gain_v_;  // row k-1 = h_k'
+  problem_.hessian.setZero();
+  problem_.hessian.topLeftCorner(n, n) =
+      2.0 * qa * Eigen::MatrixXd::Identity(n, n) + 2.0 * qg * h.transpose() * h;
+  const double rho[kNumSlacks] = {options_.slack_position_weight, options_.slack_min_speed_weight,
+                                  options_.slack_max_speed_weight};
+  for (int j = 0; j < kNumSlacks; ++j) {
+    problem_.hessian(n + j, n + j) = 2.0 * options_.slack_quadratic_ratio * rho[j];
+    problem_.gradient(n + j) = rho[j];
+  }
+
+  // Constant constraint matrix (layout above); the bounds b depend on the state and are per step.
+  Eigen::MatrixXd& a = problem_.constraints;
+  a.setZero();
+  const AccelLimits& lim = options_.limits;
+  for (int k = 0; k < n; ++k) {
+    a(0 * n + k, kInput + k) = 1.0;
+    a(1 * n + k, kInput + k) = -1.0;
+    a(2 * n + k, kInput + k) = 1.0;
+    a(3 * n + k, kInput + k) = 1.0;
+    if (k >= 1) {  // v_k depends on u_0..u_{k-1}
+      for (int j = 0; j < n; ++j) {
+        a(2 * n + k, kInput + j) -= lim.wot_low_slope_1ps * gain_v_(k - 1, j);
+        a(3 * n + k, kInput + j) -= lim.wot_high_slope_1ps * gain_v_(k - 1, j);
+      }
+    }
+  }
+  for (int k = 1; k <= n; ++k) {
+    for (int j = 0; j < n; ++j) {
+      a(4 * n + k - 1, kInput + j) = gain_s_(k - 1, j);
+      a(5 * n + k - 1, kInput + j) = -gain_v_(k - 1, j);
+      a(6 * n + k - 1, kInput + j) = gain_v_(k - 1, j);
+    }
+    a(4 * n + k - 1, n + kSlackPosition) = -1.0;
+    a(5 * n + k - 1, n + kSlackMinSpeed) = -1.0;
+    a(6 * n + k - 1, n + kSlackMaxSpeed) = -1.0;
+  }
+  for (int j = 0; j < kNumSlacks; ++j) a(7 * n + j, n + j) = -1.0;
+}
+
+void AvMpc::PredictLeader(const ControllerInput& in) {
+  // Preceding vehicle: constant current acceleration through the lag (a stays a_p), speed
+  // saturated to [0, max(v_max, v_p0)]. No leader: virtual leader h v_des ahead at v_des. The
+  // effective leader is the nearer of the two, so a far real leader never pulls harder than the
+  // virtual one.
+  const double v_limit = std::max(in.speed_limit_mps, 0.0);
+  const double v_des = options_.desired_speed_ratio * v_limit;
+  const double virtual_s0 = in.position_m + options_.virtual_leader_headway_s * v_des;
+  plan_.real_leader = false;
+  double s = 0.0, v = 0.0, acc = 0.0, v_sat = 0.0;
+  const bool has_leader = in.leader.has_value();
+  if (has_leader) {
+    s = in.position_m + in.leader->gap_m;
+    v = std::max(in.leader->speed_mps, 0.0);
+    acc = in.leader->accel_mps2;
+    v_sat = std::max(v_limit, v);
+  }
+  for (int k = 1; k <= n_; ++k) {
+    const double virtual_s = virtual_s0 + v_des * dt_s_ * k;
+    double lead = virtual_s;
+    if (has_leader) {
+      double t_move = dt_s_;  // time with acceleration before saturation within this step
+      double v_end = v + acc * dt_s_;
+      if (v_end < 0.0) {
+        t_move = acc < 0.0 ? v / -acc : 0.0;
+        v_end = 0.0;
+      } else if (v_end > v_sat) {
+        t_move = acc > 0.0 ? std::max(0.0, (v_sat - v) / acc) : 0.0;
+        v_end = v_sat;
+      }
+      s += v * t_move + 0.5 * acc * t_move * t_move + v_end * (dt_s_ - t_move);
+      v = v_end;
+      if (k == 1) plan_.real_leader = s <= virtual_s;
+      lead = std::min(lead, s);
+    }
+    plan_.lead_position_m[k - 1] = lead;
+  }
+}
+
+void AvMpc::BuildQp(const ControllerInput& in) {
+  const int n = n_;
+  plan_.horizon_steps = n;
+  plan_.light = EvaluateLightRule(in, dt_s_, options_.lights);
+  PredictLeader(in);
+
+  // Relative coordinates: z0 = [0, v0, a0]; positions below are relative to the ego's s0.
+  const double s0 = in.position_m;
+  const double v0 = std::max(in.speed_mps, 0.0);
+  const double a0 = in.accel_mps2;
+  const AccelLimits& lim = options_.limits;
+  const double v_max = std::max(in.speed_limit_mps, 0.0);
+  const double qg = options_.gap_weight, th = options_.time_headway_s;
+  Eigen::VectorXd& b = problem_.bounds;
+  Eigen::VectorXd& g = problem_.gradient;
+
+  for (int j = 0; j < n; ++j) g(kInput + j) = 0.0;
+  tracking_constant_ = 0.0;
+  for (int k = 1; k <= n; ++k) {
+    const double fs = free_s_(k - 1, 1) * v0 + free_s_(k - 1, 2) * a0;  // free response, s
+    const double fv = free_v_(k - 1, 1) * v0 + free_v_(k - 1, 2) * a0;  // free response, v
+    const double lead_rel = plan_.lead_position_m[k - 1] - s0;
+    // Tracking residual r_k - f_k (gradient term of the objective comment above).
+    const double resid = lead_rel - options_.reference_gap_m - (fs + th * fv);
+    tracking_constant_ += qg * resid * resid;
+    for (int j = 0; j < k; ++j) {
+      g(kInput + j) -= 2.0 * qg * resid * (gain_s_(k - 1, j) + th * gain_v_(k - 1, j));
+    }
+    double bound_rel = lead_rel - options_.min_gap_m;
+    if (plan_.light.stop) bound_rel = std::min(bound_rel, plan_.light.stop_position_m - s0);
+    plan_.bound_position_m[k - 1] = bound_rel + s0;
+    b(4 * n + k - 1) = bound_rel - fs;
+    b(5 * n + k - 1) = -options_.min_speed_mps + fv;
+    b(6 * n + k - 1) = v_max - fv;
+    if (k < n) {  // WOT rows for u_k use v_k (k = 1..N-1)
+      b(2 * n + k) = lim.wot_low_offset_mps2 + lim.wot_low_slope_1ps * fv;
+      b(3 * n + k) = lim.wot_high_offset_mps2 + lim.wot_high_slope_1ps * fv;
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    b(0 * n + k) = lim.max_accel_mps2;
+    b(1 * n + k) = -lim.min_accel_mps2;
+  }
+  b(2 * n) = lim.wot_low_offset_mps2 + lim.wot_low_slope_1ps * v0;
+  b(3 * n) = lim.wot_high_offset_mps2 + lim.wot_high_slope_1ps * v0;
+  for (int j = 0; j < kNumSlacks; ++j) b(7 * n + j) = 0.0;
+}
+
+core::SolveStatus AvMpc::Solve(const ControllerInput& in) {
+  plan_.solve_time_ms = in.now_ms;
+  plan_.position_m = in.position_m;
+  plan_.speed_mps = std::max(in.speed_mps, 0.0);
+  plan_.accel_mps2 = in.accel_mps2;
+  plan_.horizon_steps = n_;
+  plan_.has_leader_input = in.leader.has_value();
+  plan_.leader_accel_mps2 = in.leader ? in.leader->accel_mps2 : 0.0;
+  has_plan_ = true;
+  const bool finite = std::isfinite(in.position_m) && std::isfinite(in.speed_mps) &&
+                      std::isfinite(in.accel_mps2) && std::isfinite(in.speed_limit_mps) &&
+                      (!in.leader || (std::isfinite(in.leader->gap_m) &&
+                                      std::isfinite(in.leader->speed_mps) &&
+                                      std::isfinite(in.leader->accel_mps2)));
+  if (!finite) {
+    plan_.status = core::SolveStatus::kInvalidInput;
+    plan_.light = {};
+    plan_.real_leader = false;
+  } else {
+    BuildQp(in);
+    const QpSolution& sol = solver_.Solve(problem_, options_.qp);
+    plan_.status = sol.status;
+    plan_.qp_iterations = sol.iterations;
+    plan_.cost = sol.objective + tracking_constant_;
+    for (int k = 0; k < n_; ++k) plan_.input_mps2[k] = sol.x(kInput + k);
+    plan_.slack_position_m = sol.x(n_ + kSlackPosition);
+    plan_.slack_min_speed_mps = sol.x(n_ + kSlackMinSpeed);
+    plan_.slack_max_speed_mps = sol.x(n_ + kSlackMaxSpeed);
+  }
+  if (!core::IsUsable(plan_.status)) {
+    for (int k = 0; k < n_; ++k) plan_.input_mps2[k] = options_.fallback_accel_mps2;
+  }
+  // Mode: stopping when the light bound is tighter than the leader's at the end of the horizon.
+  if (plan_.light.stop &&
+      (!plan_.real_leader ||
+       plan_.light.stop_position_m < plan_.lead_position_m[n_ - 1] - options_.min_gap_m)) {
+    plan_.mode = DrivingMode::kStopping;
+  } else if (plan_.real_leader) {
+    plan_.mode = DrivingMode::kCarFollowing;
+  } else {
+    plan_.mode = DrivingMode::kFreeFlow;
+  }
+  if (!core::IsUsable(plan_.status)) plan_.mode = DrivingMode::kStopping;
+  return plan_.status;
+}
+
+ControllerOutput AvMpc::Step(const ControllerInput& in, core::SimTimeMs step_ms) {
+  const core::SimTimeMs control_ms = options_.control_step_ms;
+  const core::SimTimeMs elapsed_ms = in.now_ms - plan_.solve_time_ms;
+  bool resolve = !has_plan_ || elapsed_ms < 0 || elapsed_ms >= control_ms;
+  if (!resolve && in.leader && options_.resolve_leader_accel_change_mps2 > 0.0) {
+    resolve = !plan_.has_leader_input ||
+              std::abs(in.leader->accel_mps2 - plan_.leader_accel_mps2) >
+                  options_.resolve_leader_accel_change_mps2;
+  }
+  if (!resolve && options_.resolve_on_light_change && std::isfinite(in.position_m)) {
+    const LightDecision now = EvaluateLightRule(in, dt_s_, options_.lights);
+    resolve = now.stop != plan_.light.stop || now.signal_index != plan_.light.signal_index;
+  }
+  if (resolve) (void)Solve(in);
+
+  ControllerOutput out;
+  out.status = plan_.status;
+  out.mode = plan_.mode;
+  const double v = std::isfinite(in.speed_mps) ? std::max(in.speed_mps, 0.0) : 0.0;
+  const double step_s = core::ToSeconds(std::max<core::SimTimeMs>(step_ms, 1));
+
+  // Play the plan back: u_k held over control step k; the acceleration over this sim step is the
+  // planned lag response, (v(t + dt) - v(t)) / dt from the state at the solve.
+  const core::SimTimeMs since_ms = std::max<core::SimTimeMs>(in.now_ms - plan_.solve_time_ms, 0);
+  const int k = static_cast<int>(std::min<core::SimTimeMs>(since_ms / control_ms, n_ - 1));
+  const double tau = options_.lag_time_constant_s;
+  VehicleState x{0.0, plan_.speed_mps, plan_.accel_mps2};
+  for (int j = 0; j < k; ++j) x = PropagateLag(x, plan_.input_mps2[j], dt_s_, tau);
+  const double into_s = core::ToSeconds(since_ms - k * control_ms);
+  const double u = plan_.input_mps2[k];
+  const VehicleState x1 = PropagateLag(x, u, into_s, tau);
+  const VehicleState x2 = PropagateLag(x1, u, step_s, tau);
+  double accel = (x2.speed_mps - x1.speed_mps) / step_s;
+  double command = u;
+  if (!std::isfinite(accel)) accel = options_.fallback_accel_mps2;
+
+  // Reactive rule, every sim step: red line within one control step -> brake at -2 m/s^2.
+  const LightDecision light = std::isfinite(in.position_m)
+                                  ? EvaluateLightRule(in, dt_s_, options_.lights)
+                                  : LightDecision{};
+  if (light.brake_now) {
+    accel = std::min(accel, options_.lights.close_brake_accel_mps2);
+    command = std::min(command, options_.lights.close_brake_accel_mps2);
+    out.mode = DrivingMode::kStopping;
+  }
+  command = options_.limits.Clamp(command, v);
+  accel = options_.limits.Clamp(accel, v);
+  accel = std::max(accel, -v / step_s);  // never ask a kinematic host for a negative speed
+  out.accel_mps2 = accel;
+  out.command_mps2 = command;
+  return out;
+}
+
+}  // namespace ecovil::control

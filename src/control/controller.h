@@ -1,0 +1,86 @@
+#pragma once
+// Common interface of the hosted behaviours (AV MPC, CAV) called by the SUMO adapter and by the
+// simulated ego each simulation step. Inputs and outputs are fixed-capacity value types: a step
+// neither allocates nor throws.
+
+#include <array>
+#include <optional>
+#include <string_view>
+
+#include "core/sim_time.h"
+#include "core/status.h"
+#include "planner/signal_preview.h"
+
+namespace ecovil::control {
+
+inline constexpr int kMaxSignalsAhead = planner::kMaxRouteSignals;
+
+enum class LightState { kRed, kAmber, kGreen };
+
+// One signal on the route (SPaT as far as the host knows it).
+struct SignalAhead {
+  double position_m = 0.0;         // stop line along the route
+  LightState state = LightState::kGreen;
+  double time_to_change_s = 1e9;   // until the current state ends (large if unknown)
+  int num_green_windows = 0;       // upcoming green windows [onset, onset + green + amber), absolute s
+  std::array<planner::GreenWindow, planner::kMaxWindows> green_windows{};
+};
+
+// The preceding vehicle as the ego's sensors see it.
+struct LeaderObservation {
+  double gap_m = 0.0;        // ego front bumper to leader rear bumper
+  double speed_mps = 0.0;
+  double accel_mps2 = 0.0;
+};
+
+struct ControllerInput {
+  core::SimTimeMs now_ms = 0;
+  // Ego state along its route (front bumper).
+  double position_m = 0.0;
+  double speed_mps = 0.0;
+  double accel_mps2 = 0.0;
+  std::optional<LeaderObservation> leader;
+  // Signals ascending by position; passed ones may be listed (they are skipped).
+  int num_signals = 0;
+  std::array<SignalAhead, kMaxSignalsAhead> signals{};
+  double speed_limit_mps = 17.8;
+  std::optional<double> stop_sign_position_m;  // next stop sign along the route, if any
+};
+
+enum class DrivingMode { kFreeFlow, kCarFollowing, kStopping };
+
+[[nodiscard]] constexpr std::string_view ToString(DrivingMode m) {
+  switch (m) {
+    case DrivingMode::kFreeFlow: return "free_flow";
+    case DrivingMode::kCarFollowing: return "car_following";
+    case DrivingMode::kStopping: return "stopping";
+  }
+  return "unknown";
+}
+
+struct ControllerOutput {
+  // Acceleration to realise over the next simulation step: for kinematic hosts (SUMO's
+  // setSpeed(v + a dt)). Already clamped to the acceleration limits and so that v + a dt >= 0.
+  double accel_mps2 = 0.0;
+  // Input u for a plant with the first-order lag (the simulated ego / stand-in car), held over
+  // the step; clamped to the acceleration limits.
+  double command_mps2 = 0.0;
+  DrivingMode mode = DrivingMode::kFreeFlow;
+  // Status of the underlying solve; when !IsUsable(status) the outputs are the safe fallback.
+  core::SolveStatus status = core::SolveStatus::kSolved;
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  // One simulation step of length step_ms starting at input.now_ms.
+  [[nodiscard]] virtual ControllerOutput Step(const ControllerInput& input, core::SimTimeMs step_ms) = 0;
+  // Forget any plan (e.g. after a teleport).
+  virtual void Reset() = 0;
+  [[nodiscard]] virtual std::string_view name() const = 0;
+};
+
+// Appends a signal to the input (keeps ascending order). Returns false when full.
+bool AddSignal(ControllerInput& input, const SignalAhead& signal);
+
+}  // namespace ecovil::control

@@ -1,0 +1,164 @@
+#include "control/av_mpc.h"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "alloc_counter.h"
+#include "closed_loop.h"
+
+namespace ecovil::control {
+namespace {
+
+using test::LeaderTrack;
+using test::RunClosedLoop;
+using test::Signal;
+
+constexpr core::SimTimeMs kStepMs = 100;
+
+TEST(AvMpc, AcceleratesTowardsSpeedLimitOnEmptyRoad) {
+  AvMpc mpc;
+  VehicleModel ego({}, {0.0, 5.0, 0.0});
+  const auto log = RunClosedLoop(mpc, ego, 60.0, kStepMs, {});
+  EXPECT_NEAR(ego.state().speed_mps, 15.0, 0.1);
+  EXPECT_LT(log.max_speed_mps, 15.0 + 0.1);  // soft speed bound with the heavy v_max slack weight
+  EXPECT_EQ(mpc.plan().mode, DrivingMode::kFreeFlow);
+  EXPECT_EQ(mpc.plan().status, core::SolveStatus::kSolved);
+}
+
+TEST(AvMpc, StopsBeforeRedLine) {
+  AvMpc mpc;
+  VehicleModel ego({}, {0.0, 15.0, 0.0});
+  const double line_m = 300.0;
+  const auto signals = [&](double, ControllerInput& in) {
+    (void)AddSignal(in, Signal(line_m, LightState::kRed, 1e6));
+  };
+  const auto log = RunClosedLoop(mpc, ego, 60.0, kStepMs, signals);
+  EXPECT_LT(log.max_position_m, line_m);
+  EXPECT_LT(ego.state().speed_mps, 0.05);
+  // Stops at the bound s_stop = line - 5 m (within half a metre).
+  EXPECT_NEAR(ego.state().position_m, line_m - 5.0, 0.5);
+  EXPECT_EQ(mpc.plan().mode, DrivingMode::kStopping);
+  EXPECT_GE(log.min_accel_mps2, -4.5);
+}
+
+TEST(AvMpc, StopsForAmberItCannotClearAndGoesOnGreen) {
+  AvMpc mpc;
+  VehicleModel ego({}, {0.0, 15.0, 0.0});
+  const double line_m = 80.0;  // 15 m/s * 4 s = 60 m < 80 m: cannot clear
+  const auto signals = [&](double t, ControllerInput& in) {
+    if (t < 4.0) (void)AddSignal(in, Signal(line_m, LightState::kAmber, 4.0 - t));
+    else if (t < 40.0) (void)AddSignal(in, Signal(line_m, LightState::kRed, 40.0 - t));
+    else (void)AddSignal(in, Signal(line_m, LightState::kGreen, 80.0 - t));
+  };
+  auto log = RunClosedLoop(mpc, ego, 39.0, kStepMs, signals);
+  EXPECT_LT(log.max_position_m, line_m);
+  EXPECT_LT(ego.state().speed_mps, 0.05);
+  // Continue after green (the hook sees absolute time only through the run; restart at t = 40 s).
+  AvMpc mpc2;
+  VehicleModel ego2(ego.params(), ego.state());
+  const auto green = [&](double, ControllerInput& in) {
+    (void)AddSignal(in, Signal(line_m, LightState::kGreen, 40.0));
+  };
+  log = RunClosedLoop(mpc2, ego2, 20.0, kStepMs, green);
+  EXPECT_GT(ego2.state().position_m, line_m + 50.0);
+}
+
+TEST(AvMpc, ClearsAmberItCanClear) {
+  AvMpc mpc;
+  VehicleModel ego({}, {0.0, 15.0, 0.0});
+  const double line_m = 40.0;  // 15 m/s * 4 s = 60 m >= 40 m: clearable
+  double cross_time_s = -1.0;
+  const auto signals = [&](double t, ControllerInput& in) {
+    if (cross_time_s < 0.0 && in.position_m > line_m) cross_time_s = t;
+    if (t < 4.0) (void)AddSignal(in, Signal(line_m, LightState::kAmber, 4.0 - t));
+    else (void)AddSignal(in, Signal(line_m, LightState::kRed, 30.0));
+  };
+  const auto log = RunClosedLoop(mpc, ego, 10.0, kStepMs, signals);
+  ASSERT_GT(cross_time_s, 0.0);
+  EXPECT_LT(cross_time_s, 4.0);
+  EXPECT_GT(log.min_accel_mps2, -0.5);  // no braking for a clearable amber
+}
+
+TEST(AvMpc, FollowsHardBrakingLeaderWithoutCollision) {
+  AvMpc mpc;
+  VehicleModel ego({}, {0.0, 15.0, 0.0});
+  LeaderTrack leader{25.0, 15.0, 0.0};
+  // Leader cruises, then brakes at -4.5 m/s^2 to a stop starting mid control step (t = 10.5 s).
+  const auto move = [](double t, double dt, LeaderTrack& l) {
+    test::MoveLeader(l, t >= 10.5 ? -4.5 : 0.0, dt);
+  };
+  const auto log = RunClosedLoop(mpc, ego, 40.0, kStepMs, {}, leader, move);
+  EXPECT_GT(log.min_gap_m, 0.5);
+  EXPECT_LT(ego.state().speed_mps, 0.05);
+  EXPECT_EQ(mpc.plan().mode, DrivingMode::kCarFollowing);
+}
+
+TEST(AvMpc, SettledFollowerSurvivesLeaderHardBraking) {
+  // After 60 s of following (the "original" cost settles near D_ref), the leader brakes at
+  // -3 m/s^2 to a stop, mid control step; the event-triggered re-solve reacts at once.
+  AvMpc mpc;
+  VehicleModel ego({}, {0.0, 12.0, 0.0});
+  LeaderTrack leader{40.0, 12.0, 0.0};
+  const auto move = [](double t, double dt, LeaderTrack& l) {
+    test::MoveLeader(l, t >= 60.3 ? -3.0 : 0.0, dt);
+  };
+  const auto log = RunClosedLoop(mpc, ego, 80.0, kStepMs, {}, leader, move);
+  EXPECT_GT(log.min_gap_m, 0.0);
+  EXPECT_LT(ego.state().speed_mps, 0.05);
+}
+
+TEST(AvMpc, BadOptionsThrowAtConstruction) {
+  AvMpcOptions o;
+  o.horizon_steps = 0;
+  EXPECT_THROW(AvMpc{o}, std::invalid_argument);
+  o = {};
+  o.accel_weight = 0.0;
+  EXPECT_THROW(AvMpc{o}, std::invalid_argument);
+}
+
+TEST(AvMpc, NonFiniteInputGivesFallbackBraking) {
+  AvMpc mpc;
+  ControllerInput in;
+  in.speed_mps = 10.0;
+  in.position_m = std::numeric_limits<double>::quiet_NaN();
+  const ControllerOutput out = mpc.Step(in, kStepMs);
+  EXPECT_EQ(out.status, core::SolveStatus::kInvalidInput);
+  EXPECT_LT(out.command_mps2, 0.0);
+}
+
+TEST(AllocationCounter, CountsEigenHeapAllocations) {
+  test::AllocationCounter counter;
+  Eigen::VectorXd v(64);
+  v.setOnes();
+  EXPECT_GT(counter.count(), 0);
+  EXPECT_GT(v.sum(), 0.0);
+}
+
+TEST(AvMpc, StepDoesNotAllocate) {
+  AvMpc mpc;
+  ControllerInput in;
+  in.speed_mps = 12.0;
+  in.speed_limit_mps = 15.0;
+  in.leader = LeaderObservation{20.0, 10.0, -1.0};
+  (void)AddSignal(in, Signal(150.0, LightState::kRed, 20.0));
+  (void)mpc.Step(in, kStepMs);  // warm-up outside the counter
+  long allocations = 0;
+  int solves = 0;
+  {
+    test::AllocationCounter counter;
+    for (int i = 1; i <= 50; ++i) {
+      in.now_ms = i * kStepMs;
+      in.position_m += 1.2;
+      const ControllerOutput out = mpc.Step(in, kStepMs);
+      if (mpc.plan().solve_time_ms == in.now_ms) ++solves;
+      if (!core::IsUsable(out.status)) break;
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GE(solves, 4);  // the counted window contains real QP solves
+}
+
+}  // namespace
+}  // namespace ecovil::control
