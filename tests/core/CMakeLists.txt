@@ -1,0 +1,1 @@
+ecovil_add_test(scenario_test SOURCES scenario_test.cpp LIBS ecovil_core LABELS unit)

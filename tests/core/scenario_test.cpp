@@ -1,0 +1,149 @@
+#include "core/scenario.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "core/config_error.h"
+
+namespace ecovil::core {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "ecovil_scenario_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+const std::string kPeachtree = std::string(ECOVIL_SOURCE_DIR) + "/scenarios/peachtree.yaml";
+const std::string kSynthetic = std::string(ECOVIL_SOURCE_DIR) + "/scenarios/synthetic.yaml";
+
+// Loads the Peachtree file with one textual substitution and returns the error message.
+std::string ErrorAfterEdit(const std::string& from, const std::string& to) {
+  std::string text = ReadFile(kPeachtree);
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  text.replace(pos, from.size(), to);
+  const std::string path = WriteTemp("edited.yaml", text);
+  try {
+    (void)LoadScenario(path);
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), path);
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for edit " << from << " -> " << to;
+  return "";
+}
+
+TEST(ScenarioLoader, LoadsPeachtreeWithTheTimingTable) {
+  const Scenario s = LoadScenario(kPeachtree);
+  EXPECT_EQ(s.name, "peachtree");
+  EXPECT_DOUBLE_EQ(s.start_signal.position_m, 170.0);
+  EXPECT_DOUBLE_EQ(s.stop_sign_m, 1420.0);
+  ASSERT_EQ(s.signals.size(), 4u);
+  EXPECT_DOUBLE_EQ(s.signals[0].position_m, 460.0);
+  EXPECT_DOUBLE_EQ(s.signals[3].cycle_s, 93.0);
+  EXPECT_DOUBLE_EQ(s.StartGreenTime(), 35.0);
+  EXPECT_NEAR(s.WindowEndPosition(), 170.0 + 0.99 * 1250.0, 1e-9);
+  EXPECT_EQ(s.virtual_vehicles, 13);
+  EXPECT_DOUBLE_EQ(s.w99.cc1_s, 0.90);  // Vissim defaults
+  EXPECT_DOUBLE_EQ(s.w99.cc0_m, 1.50);
+}
+
+TEST(ScenarioLoader, SyntheticOnsetsAreShiftedByTheTimeBase) {
+  const Scenario s = LoadScenario(kSynthetic);
+  EXPECT_DOUBLE_EQ(s.StartGreenTime(), 40.0);
+  // Table: signal 1 first green 57 s after the start signal turns green.
+  EXPECT_DOUBLE_EQ(s.signals[0].green_onset_s, 97.0);
+  EXPECT_EQ(s.signals[0].StateAt(97.0), 'G');
+  EXPECT_EQ(s.signals[0].StateAt(96.9), 'r');
+  EXPECT_EQ(s.signals[0].StateAt(97.0 + 46.0), 'y');
+  EXPECT_EQ(s.signals[0].StateAt(97.0 + 51.0), 'r');
+  EXPECT_EQ(s.signals[0].StateAt(97.0 - 90.0 + 1.0), 'G');  // the -33 s onset of the table
+  // The start signal is red from t = 0 until it turns green.
+  EXPECT_EQ(s.start_signal.StateAt(0.0), 'r');
+  EXPECT_EQ(s.start_signal.StateAt(39.9), 'r');
+}
+
+TEST(ScenarioLoader, PartialAutomationIsCavWithRangeAndAvWithout) {
+  Scenario s = LoadScenario(kPeachtree);
+  s.automated_ids = {1, 11};
+  EXPECT_EQ(s.VirtualKind(1), DriverKind::kConnectedAutomated);
+  EXPECT_EQ(s.VirtualKind(2), DriverKind::kHuman);
+  s.v2i_range_m = 0.0;
+  EXPECT_EQ(s.VirtualKind(11), DriverKind::kAutomated);
+}
+
+TEST(ScenarioLoader, RejectsUnknownKeyNamingIt) {
+  EXPECT_THAT(ErrorAfterEdit("  after_stop_m: 30", "  after_stop_m: 30\n  lanes: 2"),
+              HasSubstr("road.lanes: unknown key"));
+  EXPECT_THAT(ErrorAfterEdit("green_s: 26,", "green_s: 26, greeen_s: 3,"), HasSubstr("signals[0].greeen_s: unknown key"));
+}
+
+TEST(ScenarioLoader, RejectsMissingField) {
+  EXPECT_THAT(ErrorAfterEdit("  stop_sign_m: 1420\n", ""), HasSubstr("road.stop_sign_m: missing required key"));
+  EXPECT_THAT(ErrorAfterEdit("seed: 1\n", ""), HasSubstr("seed: missing required key"));
+}
+
+TEST(ScenarioLoader, RejectsOverlappingSignals) {
+  EXPECT_THAT(ErrorAfterEdit("position_m: 620", "position_m: 465"), HasSubstr("overlaps or is out of order"));
+}
+
+TEST(ScenarioLoader, RejectsOutOfOrderSignals) {
+  EXPECT_THAT(ErrorAfterEdit("position_m: 780", "position_m: 500"), HasSubstr("signals[2].position_m"));
+}
+
+TEST(ScenarioLoader, RejectsNegativeDuration) {
+  EXPECT_THAT(ErrorAfterEdit("amber_s: 3, red_s: 66", "amber_s: -3, red_s: 72"),
+              HasSubstr("signals[0].amber_s: negative duration"));
+}
+
+TEST(ScenarioLoader, RejectsCycleThatDoesNotAddUp) {
+  EXPECT_THAT(ErrorAfterEdit("cycle_s: 95, green_s: 26", "cycle_s: 96, green_s: 26"),
+              HasSubstr("signals[0].cycle_s: cycle 96"));
+}
+
+TEST(ScenarioLoader, RejectsWrongTypeNamingTheValue) {
+  EXPECT_THAT(ErrorAfterEdit("speed_limit_mps: 17.8", "speed_limit_mps: fast"),
+              HasSubstr("road.speed_limit_mps: cannot read 'fast' as a number"));
+  EXPECT_THAT(ErrorAfterEdit("ego_controller: hv", "ego_controller: robot"), HasSubstr("unknown controller 'robot'"));
+}
+
+TEST(ScenarioLoader, RejectsSignalAfterStopSign) {
+  EXPECT_THAT(ErrorAfterEdit("stop_sign_m: 1420", "stop_sign_m: 1030"), HasSubstr("road.stop_sign_m"));
+}
+
+TEST(ScenarioLoader, RejectsTooLittleQueueStorage) {
+  EXPECT_THAT(ErrorAfterEdit("position_m: 170", "position_m: 60"), HasSubstr("queue storage"));
+}
+
+TEST(ScenarioLoader, RejectsAFileThatIsNotYaml) {
+  const std::string path = WriteTemp("broken.yaml", "name: [unclosed\n  seed: {\n");
+  try {
+    (void)LoadScenario(path);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("not valid YAML"));
+    EXPECT_THAT(std::string(e.what()), HasSubstr(path));
+  }
+  const std::string scalar = WriteTemp("scalar.yaml", "just a string\n");
+  EXPECT_THROW((void)LoadScenario(scalar), ConfigError);
+  EXPECT_THROW((void)LoadScenario("/nonexistent/x.yaml"), ConfigError);
+}
+
+}  // namespace
+}  // namespace ecovil::core

@@ -1,0 +1,119 @@
+// Whole headless runs on real SUMO: outputs, determinism, integrity over seeds.
+
+#include "experiment/run.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+namespace ecovil::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+core::Scenario Load(const std::string& name) {
+  return core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+}
+
+std::string Dir(const std::string& name) {
+  const auto d = fs::temp_directory_path() / ("ecovil_run_test_" + name);
+  fs::remove_all(d);
+  return d.string();
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// SUMO's XML outputs open with a comment holding the date and the options (with paths): the
+// stated run-dependent fields. Everything after it must match.
+std::string WithoutSumoHeader(const std::string& xml) {
+  const auto end = xml.find("-->");
+  return end == std::string::npos ? xml : xml.substr(end);
+}
+
+TEST(RunScenario, WritesEveryOutputWithUnitsInTheColumnNames) {
+  const auto sc = Load("peachtree");
+  RunOptions opt;
+  opt.run_dir = Dir("outputs");
+  opt.plot = true;
+  const auto r = RunScenario(sc, opt);
+  for (const char* f : {"summary.json", "summary.txt", "trajectories.csv", "fcd.xml", "tripinfo.xml", "config.json"}) {
+    EXPECT_TRUE(fs::exists(opt.run_dir + "/" + f)) << f;
+  }
+  const std::string csv = Read(opt.run_dir + "/trajectories.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "time_s,vehicle_id,kind,s_m,x_m,y_m,speed_mps,accel_mps2,fuel_midsuv_gps,fuel_sumo_gps,leader_id,gap_m");
+  const std::string cfg = Read(opt.run_dir + "/config.json");
+  EXPECT_THAT(cfg, ::testing::HasSubstr("\"sumo\": \"SUMO 1.15"));
+  EXPECT_THAT(cfg, ::testing::HasSubstr("\"ipopt\": \"3.11"));
+  EXPECT_THAT(cfg, ::testing::HasSubstr("\"seed\": 1"));
+  EXPECT_THAT(Read(opt.run_dir + "/tripinfo.xml"), ::testing::HasSubstr("<tripinfo id=\"ego\""));
+  if (fs::exists("/usr/bin/python3")) EXPECT_TRUE(fs::exists(opt.run_dir + "/timespace.png"));
+  EXPECT_TRUE(r.IntegrityOk());
+  // The ego crosses every signal in route order.
+  EXPECT_THAT(r.ego().signal_crossings, ::testing::ElementsAre("start", "s1", "s2", "s3", "s4"));
+  EXPECT_GT(r.ego().fuel_midsuv_g, 50.0);
+  EXPECT_GT(r.ego().fuel_sumo_g, 20.0);
+  EXPECT_GT(r.ego().travel_time_s, (sc.WindowEndPosition() - sc.start_signal.position_m) / sc.speed_limit_mps);
+}
+
+TEST(RunScenario, SameSeedGivesByteIdenticalOutputs) {
+  const auto sc = Load("peachtree");
+  RunOptions a, b;
+  a.run_dir = Dir("det_a");
+  b.run_dir = Dir("det_b");
+  a.plot = b.plot = false;
+  (void)RunScenario(sc, a);
+  (void)RunScenario(sc, b);
+  for (const char* f : {"trajectories.csv", "summary.json"}) {
+    const std::string x = Read(a.run_dir + "/" + f);
+    ASSERT_FALSE(x.empty()) << f;
+    EXPECT_TRUE(x == Read(b.run_dir + "/" + f)) << f << " differs between identical runs";
+  }
+  for (const char* f : {"fcd.xml", "tripinfo.xml"}) {
+    const std::string x = WithoutSumoHeader(Read(a.run_dir + "/" + f));
+    EXPECT_GT(x.size(), 100u) << f;
+    EXPECT_TRUE(x == WithoutSumoHeader(Read(b.run_dir + "/" + f))) << f << " differs between identical runs";
+  }
+}
+
+TEST(RunScenario, DifferentSeedsGiveDifferentHumanTrajectories) {
+  auto sc = Load("synthetic");
+  RunOptions a, b;
+  a.run_dir = Dir("seed_a");
+  b.run_dir = Dir("seed_b");
+  a.plot = b.plot = false;
+  (void)RunScenario(sc, a);
+  sc.seed = 2;
+  (void)RunScenario(sc, b);
+  EXPECT_FALSE(Read(a.run_dir + "/trajectories.csv") == Read(b.run_dir + "/trajectories.csv"));
+}
+
+class RouteSeeds : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+
+TEST_P(RouteSeeds, NoCollisionsNoRedRunsAndTheEgoArrives) {
+  auto sc = Load(std::get<0>(GetParam()));
+  sc.seed = static_cast<std::uint32_t>(std::get<1>(GetParam()));
+  RunOptions opt;
+  opt.write_outputs = false;
+  opt.run_dir = Dir("seeds");
+  const auto r = RunScenario(sc, opt);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.red_violations, 0);
+  EXPECT_TRUE(r.ego_reached_end);
+  for (const auto& v : r.vehicles) EXPECT_TRUE(v.window_complete) << v.id;
+}
+
+INSTANTIATE_TEST_SUITE_P(BothRoutes, RouteSeeds,
+                         ::testing::Combine(::testing::Values("peachtree", "synthetic"), ::testing::Range(1, 6)));
+
+}  // namespace
+}  // namespace ecovil::experiment
