@@ -3,3 +3,12 @@ ecovil_add_test(bridge_ego_validator_test SOURCES ego_validator_test.cpp alloc_c
 ecovil_add_test(bridge_convert_test SOURCES convert_test.cpp LIBS ecovil_bridge LABELS unit)
 ecovil_add_test(bridge_dds_test SOURCES vil_bridge_dds_test.cpp alloc_counter.cpp LIBS ecovil_bridge LABELS dds
                 TIMEOUT 120)
+
+# The stand-in car (tools/standin): its model and options without DDS, and the executable
+# against a fake server in the test process.
+if(TARGET ecovil_standin)
+  ecovil_add_test(standin_car_test SOURCES standin_car_test.cpp LIBS ecovil_standin_lib LABELS unit)
+  ecovil_add_test(standin_dds_test SOURCES standin_dds_test.cpp LIBS ecovil_bridge LABELS dds slow TIMEOUT 120)
+  target_compile_definitions(standin_dds_test PRIVATE ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>")
+  add_dependencies(standin_dds_test ecovil_standin)
+endif()

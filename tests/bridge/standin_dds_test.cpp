@@ -1,0 +1,261 @@
+// The stand-in car as a separate process against a tiny fake server (VilBridge) in the test,
+// over loopback DDS: reference tracking, dropouts, restarts, injected NaN and jumps, latency,
+// signals and option errors.
+
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bridge/ego_validator.h"
+#include "bridge/vil_bridge.h"
+#include "dds_test_util.h"
+
+extern char** environ;
+
+namespace ecovil::bridge {
+namespace {
+
+using testing::kBridgeDomainBase;
+
+constexpr int kStandinDomainBase = kBridgeDomainBase + 20;  // 170..
+
+struct Child {
+  pid_t pid = -1;
+  std::string output_path;
+};
+
+// Starts ecovil_standin with args; stdout and stderr go to a file.
+Child SpawnStandin(const std::vector<std::string>& args, const std::string& tag) {
+  Child c;
+  c.output_path = std::string(ECOVIL_BINARY_DIR) + "/standin_test_" + tag + "_" + std::to_string(::getpid()) + ".out";
+  std::vector<std::string> argv_s = {ECOVIL_STANDIN_EXE};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& s : argv_s) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, c.output_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  if (posix_spawn(&c.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) c.pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return c;
+}
+
+// Exit code, or -1 when it did not exit within timeout_ms (then it is killed).
+int WaitExit(const Child& c, int timeout_ms) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (std::chrono::steady_clock::now() < end) {
+    int status = 0;
+    const pid_t r = ::waitpid(c.pid, &status, WNOHANG);
+    if (r == c.pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(c.pid, SIGKILL);
+  ::waitpid(c.pid, nullptr, 0);
+  return -1;
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::map<std::string, std::string> Summary(const std::string& text) {
+  std::map<std::string, std::string> kv;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto eq = line.find('=');
+    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  return kv;
+}
+
+// What the fake server saw.
+struct ServerLog {
+  std::vector<EgoSample> accepted;
+  std::set<std::uint64_t> publishers;
+  std::uint64_t deadline_missed = 0;
+  EgoValidator validator;
+};
+
+// Runs a 10 Hz fake server for duration_ms: takes and validates ego samples and publishes a
+// constant reference (ref_speed_mps, accel 0) plus surroundings and status.
+void RunFakeServer(int domain_id, int duration_ms, double ref_speed_mps, ServerLog* log) {
+  BridgeOptions o;
+  o.domain_id = static_cast<dds_domainid_t>(domain_id);
+  VilBridge server(o);
+  std::array<EgoSample, 16> buf;
+  const auto start = std::chrono::steady_clock::now();
+  auto next = start;
+  std::uint64_t tick = 0;
+  while (std::chrono::steady_clock::now() - start < std::chrono::milliseconds(duration_ms)) {
+    next += std::chrono::milliseconds(100);
+    std::this_thread::sleep_until(next);
+    const std::size_t n = server.TakeEgoSamples(buf, NowNs());
+    for (std::size_t i = 0; i < n; ++i) {
+      log->publishers.insert(buf[i].state.publisher_id);
+      if (log->validator.Check(buf[i]).accepted()) log->accepted.push_back(buf[i]);
+    }
+    EgoReference ref;
+    ref.vehicle_id = "ego";
+    ref.tick = ++tick;
+    ref.speed_mps = ref_speed_mps;
+    ref.mode = ReferenceMode::kFreeFlow;
+    ref.stamp_ns = NowNs();
+    (void)server.PublishReference(ref);
+    Surroundings sur;
+    sur.ego_id = "ego";
+    sur.tick = tick;
+    (void)server.PublishSurroundings(sur);
+  }
+  log->deadline_missed = server.EgoDeadlineMissed().total;
+}
+
+class StandinDds : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { testing::UseLoopbackConfig(); }
+};
+
+TEST_F(StandinDds, TracksTheFakeServersReferenceSpeed) {
+  const int domain = kStandinDomainBase + 0;
+  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "20", "--duration-s", "4",
+                                  "--initial-speed-mps", "5"},
+                                 "track");
+  ASSERT_GT(car.pid, 0);
+  ServerLog log;
+  RunFakeServer(domain, 4500, 12.0, &log);
+  ASSERT_EQ(WaitExit(car, 5000), 0) << ReadAll(car.output_path);
+  const auto kv = Summary(ReadAll(car.output_path));
+  EXPECT_GT(std::stoi(kv.at("references_received")), 20);
+  EXPECT_EQ(log.validator.rejected_total(), 0u);
+  ASSERT_GT(log.accepted.size(), 50u) << "20 Hz for 4 s";
+  EXPECT_NEAR(log.accepted.back().state.speed_mps, 12.0, 0.5);
+  EXPECT_NEAR(std::stod(kv.at("final_speed_mps")), 12.0, 0.5);
+  // Speeds rise towards the reference (the car starts at 5 m/s, below it).
+  EXPECT_LT(log.accepted.front().state.speed_mps, 8.0);
+  EXPECT_EQ(log.publishers.size(), 1u);
+}
+
+TEST_F(StandinDds, DropoutMissesTheDeadlineAndSamplesResume) {
+  const int domain = kStandinDomainBase + 1;
+  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "4",
+                                  "--dropout", "1.5:1.0", "--initial-speed-mps", "8"},
+                                 "dropout");
+  ASSERT_GT(car.pid, 0);
+  ServerLog log;
+  RunFakeServer(domain, 4500, 8.0, &log);
+  ASSERT_EQ(WaitExit(car, 5000), 0) << ReadAll(car.output_path);
+  const auto kv = Summary(ReadAll(car.output_path));
+  EXPECT_NEAR(std::stoi(kv.at("samples_dropped")), 10, 1);
+  EXPECT_GE(log.deadline_missed, 2u) << "1 s of silence, deadline 0.3 s";
+  // A gap of about 1 s between consecutive accepted stamps, with samples after it.
+  std::int64_t max_gap_ns = 0;
+  std::size_t after_gap = 0;
+  for (std::size_t i = 1; i < log.accepted.size(); ++i) {
+    const std::int64_t gap = log.accepted[i].state.stamp_ns - log.accepted[i - 1].state.stamp_ns;
+    if (gap > max_gap_ns) {
+      max_gap_ns = gap;
+      after_gap = log.accepted.size() - i;
+    }
+  }
+  EXPECT_GT(max_gap_ns, 900'000'000);
+  EXPECT_LT(max_gap_ns, 1'300'000'000);
+  EXPECT_GE(after_gap, 8u);
+  EXPECT_EQ(log.validator.rejected_total(), 0u);
+}
+
+TEST_F(StandinDds, InjectedNanAndJumpAreRejectedWithTheirReasons) {
+  const int domain = kStandinDomainBase + 2;
+  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "3",
+                                  "--initial-speed-mps", "8", "--nan-at-s", "1.0", "--jump-at", "2.0:40"},
+                                 "inject");
+  ASSERT_GT(car.pid, 0);
+  ServerLog log;
+  RunFakeServer(domain, 3500, 8.0, &log);
+  ASSERT_EQ(WaitExit(car, 5000), 0) << ReadAll(car.output_path);
+  const auto kv = Summary(ReadAll(car.output_path));
+  EXPECT_EQ(kv.at("nan_injected"), "1");
+  EXPECT_EQ(kv.at("jumps_injected"), "1");
+  EXPECT_EQ(log.validator.rejected(EgoRejection::kNonFinite), 1u);
+  EXPECT_EQ(log.validator.rejected(EgoRejection::kPositionJump), 1u);
+  EXPECT_EQ(log.validator.rejected_total(), 2u);
+  EXPECT_GT(log.accepted.size(), 20u);
+}
+
+TEST_F(StandinDds, RestartComesBackWithANewPublisherIdThatTakesOver) {
+  const int domain = kStandinDomainBase + 3;
+  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "4",
+                                  "--initial-speed-mps", "6", "--restart-at-s", "1.0", "--restart-gap-s", "1.5"},
+                                 "restart");
+  ASSERT_GT(car.pid, 0);
+  ServerLog log;
+  RunFakeServer(domain, 4500, 6.0, &log);
+  ASSERT_EQ(WaitExit(car, 5000), 0) << ReadAll(car.output_path);
+  EXPECT_EQ(Summary(ReadAll(car.output_path)).at("restarts"), "1");
+  EXPECT_EQ(log.publishers.size(), 2u);
+  EXPECT_EQ(log.validator.publisher_changes(), 1u) << "silence 1.5 s > owner_silence 1 s";
+  EXPECT_EQ(log.validator.rejected(EgoRejection::kForeignPublisher), 0u);
+  EXPECT_NE(log.accepted.front().state.publisher_id, log.accepted.back().state.publisher_id);
+}
+
+TEST_F(StandinDds, LatencyShowsUpBetweenStampAndArrival) {
+  const int domain = kStandinDomainBase + 4;
+  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "3",
+                                  "--latency-ms", "150", "--initial-speed-mps", "5"},
+                                 "latency");
+  ASSERT_GT(car.pid, 0);
+  ServerLog log;
+  RunFakeServer(domain, 3500, 5.0, &log);
+  ASSERT_EQ(WaitExit(car, 5000), 0) << ReadAll(car.output_path);
+  ASSERT_GT(log.accepted.size(), 10u);
+  std::vector<double> delay_ms;
+  for (const auto& s : log.accepted) delay_ms.push_back(static_cast<double>(s.source_stamp_ns - s.state.stamp_ns) * 1e-6);
+  std::nth_element(delay_ms.begin(), delay_ms.begin() + delay_ms.size() / 2, delay_ms.end());
+  const double median_ms = delay_ms[delay_ms.size() / 2];
+  EXPECT_GT(median_ms, 140.0);
+  EXPECT_LT(median_ms, 175.0);
+}
+
+TEST_F(StandinDds, SigtermStopsItCleanly) {
+  const Child car = SpawnStandin({"--domain-id", std::to_string(kStandinDomainBase + 5), "--duration-s", "0"}, "sigterm");
+  ASSERT_GT(car.pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  ASSERT_EQ(::kill(car.pid, SIGTERM), 0);
+  ASSERT_EQ(WaitExit(car, 3000), 0) << ReadAll(car.output_path);
+  const auto kv = Summary(ReadAll(car.output_path));
+  EXPECT_EQ(kv.at("stopped_by_signal"), "1");
+  EXPECT_GT(std::stoi(kv.at("samples_published")), 3);
+}
+
+TEST_F(StandinDds, BadOptionsAreAClearError) {
+  const Child zero_rate = SpawnStandin({"--rate-hz", "0"}, "badrate");
+  EXPECT_EQ(WaitExit(zero_rate, 3000), 2);
+  EXPECT_NE(ReadAll(zero_rate.output_path).find("--rate-hz"), std::string::npos);
+  const Child unknown = SpawnStandin({"--frobnicate", "1"}, "unknown");
+  EXPECT_NE(WaitExit(unknown, 3000), 0);
+  EXPECT_NE(ReadAll(unknown.output_path).find("frobnicate"), std::string::npos);
+  const Child bad_dropout = SpawnStandin({"--dropout", "soon"}, "baddropout");
+  EXPECT_EQ(WaitExit(bad_dropout, 3000), 2);
+  EXPECT_NE(ReadAll(bad_dropout.output_path).find("--dropout"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ecovil::bridge
