@@ -14,3 +14,5 @@ if(TARGET ecovil_standin)
   target_compile_definitions(standin_dds_test PRIVATE ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>")
   add_dependencies(standin_dds_test ecovil_standin)
 endif()
+
+ecovil_add_bench(bridge_bench SOURCES bridge_bench.cpp LIBS ecovil_bridge)
