@@ -22,32 +22,42 @@ Planner::Planner(const PlannerOptions& o) : options_(o) {
 }
 
 PlanResult Planner::Plan(const VehicleState& state, const SignalPreview& signals, double stop_sign_m,
-                         const std::optional<LeadState>& leader) const {
+                         const std::optional<LeadState>& leader) {
   const PlannerOptions& o = options_;
   PlanResult r;
   const double v0 = Finite(state.v_mps) ? std::max(0.0, state.v_mps) : 0.0;
   const double dt = o.step_s > 0.0 ? o.step_s : 0.1;
 
-  r.selection = SelectWindows(state.t_s, state.s_m, v0, signals, stop_sign_m, selector_);
+  r.selection = SelectWindows(state.t_s, state.s_m, v0, signals, stop_sign_m, selector_, memory_);
+  memory_ = {};
   const bool state_ok = Finite(state.t_s) && Finite(state.s_m) && Finite(state.v_mps);
   bool trajectory_ok = false;
   if (state_ok && r.selection.status != core::SolveStatus::kInvalidInput) {
     r.timing = SolveTiming(r.selection.problem, o.timing);
     r.timing_status = r.timing.status;
-    if (core::IsUsable(r.timing.status)) {
-      trajectory_ok = true;
+    // A speed-guard failure still leaves a finite least-violating trajectory (best effort).
+    const bool best_effort = r.timing.status == core::SolveStatus::kInfeasible && r.timing.speed_guard_active;
+    if (core::IsUsable(r.timing.status) || best_effort) {
       r.num_segments = r.selection.num_signals + 1;
       for (int i = 0; i < r.num_segments; ++i) r.segments[i] = SolutionSegment(r.selection.problem, r.timing, i);
-      r.a_ff_mps2 = SegmentAccel(r.segments[0], 0.0);
+      // a_FF: mean acceleration of the stitched trajectory over the next step (exact for the ZOH
+      // command; a segment shorter than dt is stepped through).
+      r.a_ff_mps2 = (EvaluateTrajectory(r, state.t_s + dt).v_mps - v0) / dt;
       r.cost = r.timing.cost;
       trajectory_ok = Finite(r.a_ff_mps2);
+      r.source = best_effort ? PlanSource::kBestEffort : PlanSource::kTrajectory;
+    }
+    // Remember the final time at an end point at rest, only from a plan that met all constraints.
+    const TimingProblem& p = r.selection.problem;
+    if (p.fixed_final_speed && core::IsUsable(r.timing.status)) {
+      memory_.position_m = p.position_m[p.num_signals];
+      memory_.t_final_s = p.t_final_s;
     }
   } else {
     r.timing_status = core::SolveStatus::kInvalidInput;
   }
 
   if (trajectory_ok) {
-    r.source = PlanSource::kTrajectory;
     r.status = r.selection.status == core::SolveStatus::kSolved ? r.timing.status : r.selection.status;
   } else {
     // Safe fallback: brake to rest at the next stop line (or end point at rest); on an open road,

@@ -50,7 +50,10 @@ struct LeadState {
 
 enum class PlanSource {
   kTrajectory,  // a_FF from the PMP trajectory
-  kFallback,    // safe fallback (braking to the next stop line, or holding speed below the limit)
+  kBestEffort,  // the speed guard could not meet 0 <= v <= v_max (timing kInfeasible): a_FF from the
+                // least-violating trajectory; the commanded speed is still clamped to [0, v_max]
+  kFallback,    // no usable trajectory: brake to rest at the next stop line / end point at rest, or
+                // approach v_des on an open road
 };
 
 struct PlanResult {
@@ -64,8 +67,8 @@ struct PlanResult {
   std::array<SegmentPolynomial, kMaxPoints> segments{};
   bool has_leader = false;
   CarFollowingSolution car_following;
-  double a_ff_mps2 = 0.0;
-  double a_cf_mps2 = 0.0;         // +inf-free: equals a_ff when there is no leader
+  double a_ff_mps2 = 0.0;         // mean acceleration of the stitched trajectory over the next step
+  double a_cf_mps2 = 0.0;         // E13 u(0); equals a_ff when there is no leader
   double a_ref_mps2 = 0.0;        // E14, clamped to the acceleration bounds and so v_ref in [0, v_max]
   double v_ref_mps = 0.0;         // v + a_ref dt
   double cost = 0.0;              // E9 objective
@@ -76,14 +79,21 @@ class Planner {
   explicit Planner(const PlannerOptions& options = {});
 
   // One planning step. `stop_sign_m` < 0: none ahead. Never throws, never allocates.
+  // The only state kept between calls is the final time at an end point at rest (stop sign), so the
+  // horizon shrinks towards it instead of receding (see EndPointMemory); everything else is derived
+  // from the arguments, so planning can start from any state.
   [[nodiscard]] PlanResult Plan(const VehicleState& state, const SignalPreview& signals,
-                                double stop_sign_m, const std::optional<LeadState>& leader) const;
+                                double stop_sign_m, const std::optional<LeadState>& leader);
+
+  // Forget the end-point memory (new trip, teleport).
+  void Reset() { memory_ = {}; }
 
   const PlannerOptions& options() const { return options_; }
 
  private:
   PlannerOptions options_;
   SelectorOptions selector_;
+  EndPointMemory memory_;
 };
 
 // The stitched free-flow trajectory at absolute time t (clamped to [t0, t_f]).

@@ -9,15 +9,17 @@ namespace {
 
 bool Finite(double x) { return std::isfinite(x); }
 
-// Usable part of a green window (margins dt_grn0 after the onset, dt_grnf before the red).
-GreenWindow Usable(const GreenWindow& w, const SelectorOptions& o) {
-  return {w.start_s + o.dt_grn0_s, w.end_s - o.dt_grnf_s};
+// Usable part of a green window (margins dt_grn0 after the onset, dt_grnf before the red). The onset
+// margin guards against arriving before the green starts; once the light is green at t0 it is not
+// needed (otherwise a vehicle a step away from the line early in the green would be told to brake).
+GreenWindow Usable(const GreenWindow& w, double t0_s, const SelectorOptions& o) {
+  return {t0_s >= w.start_s ? w.start_s : w.start_s + o.dt_grn0_s, w.end_s - o.dt_grnf_s};
 }
 
 }  // namespace
 
 WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const SignalPreview& signals,
-                              double stop_sign_m, const SelectorOptions& o) {
+                              double stop_sign_m, const SelectorOptions& o, const EndPointMemory& memory) {
   WindowSelection sel;
   TimingProblem& p = sel.problem;
   p.t0_s = t0_s;
@@ -59,11 +61,19 @@ WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const Sig
       p.xi_min_s[i] = std::max(l_i / v_max, o.min_segment_time_s);
       sel.xi_des_s[i] = std::max(l_i / sel.v_des_mps, p.xi_min_s[i]);
     }
-    // Stop-sign final segment rule: xi_des,N+1 = stop_time_factor * l_N+1 / v_des (1.5: the paper's
-    // final time; a segment entered at v_des then starts with zero acceleration and ends at rest).
+    // Final segment rules. The entry speed is v_des (E2's assumption) after a signal, v0 when the
+    // vehicle is already in the final segment (N = 0).
+    const double l_end = p.position_m[count] - (count == 0 ? s0_m : p.position_m[count - 1]);
     if (p.fixed_final_speed) {
-      const double l_end = p.position_m[count] - (count == 0 ? s0_m : p.position_m[count - 1]);
-      sel.xi_des_s[count] = std::max(o.stop_time_factor * l_end / sel.v_des_mps, p.xi_min_s[count]);
+      // Stop: xi_des,N+1 = stop_time_factor * l_N+1 / v_entry (1.5: the paper's final time; the
+      // min-energy segment entered at v_entry then starts with zero acceleration and ends at rest).
+      // A slow entry (N = 0) counts as at least v_des / 2 so a vehicle at rest does not crawl.
+      const double v_entry = count == 0 ? std::clamp(v0_mps, 0.5 * sel.v_des_mps, sel.v_des_mps) : sel.v_des_mps;
+      sel.xi_des_s[count] = std::max(o.stop_time_factor * l_end / v_entry, p.xi_min_s[count]);
+    } else if (count == 0) {
+      // Free end from v0: the natural end speed (3 l / xi - v0) / 2 (E8) is capped at v_des, i.e.
+      // xi >= 3 l / (2 v_des + v0); equal to l / v_des at v0 = v_des.
+      sel.xi_des_s[0] = std::max(sel.xi_des_s[0], 3.0 * l_end / (2.0 * sel.v_des_mps + std::max(0.0, v0_mps)));
     }
   };
   p.fixed_final_speed = has_stop_sign;
@@ -77,8 +87,23 @@ WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const Sig
     const double c = t_prev + sel.xi_des_s[i];
     const SignalSpat& spat = signals.signals[sel.signal_index[i]];
     int found = -1;
+    if (i == 0 && o.commit_decel_mps2 > 0.0) {
+      const double l_1 = p.position_m[0] - s0_m;
+      for (int w = 0; w < spat.num_windows && w < kMaxWindows; ++w) {
+        const GreenWindow& win = spat.windows[w];
+        const bool green_now = win.start_s <= t0_s && t0_s < win.end_s;
+        if (green_now && v0_mps * v0_mps >= 2.0 * o.commit_decel_mps2 * l_1 && t0_s + p.xi_min_s[0] <= win.end_s) {
+          sel.selected[0] = {win.start_s, win.end_s};  // committed: no margins
+          sel.t_des_s[0] = std::clamp(c, t0_s + p.xi_min_s[0], win.end_s);
+          t_prev = sel.t_des_s[0];
+          found = w;
+          break;
+        }
+      }
+      if (found >= 0) continue;
+    }
     for (int w = 0; w < spat.num_windows && w < kMaxWindows; ++w) {
-      const GreenWindow u = Usable(spat.windows[w], o);
+      const GreenWindow u = Usable(spat.windows[w], t0_s, o);
       if (u.end_s > u.start_s && u.end_s >= c) {
         found = w;
         break;
@@ -96,7 +121,7 @@ WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const Sig
       segment_times(n);
       break;
     }
-    sel.selected[i] = Usable(spat.windows[found], o);
+    sel.selected[i] = Usable(spat.windows[found], t0_s, o);
     // Inside the usable part: keep c; before it (red or the onset margin): its start g + dt_grn0.
     sel.t_des_s[i] = std::max(c, sel.selected[i].start_s);
     t_prev = sel.t_des_s[i];
@@ -104,6 +129,10 @@ WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const Sig
   p.num_signals = n;
   sel.num_signals = n;
   sel.t_des_s[n] = t_prev + sel.xi_des_s[n];  // t_f
+  if (p.fixed_final_speed && std::abs(memory.position_m - p.position_m[n]) < 1e-6 && Finite(memory.t_final_s) &&
+      memory.t_final_s >= t_prev + p.xi_min_s[n]) {
+    sel.t_des_s[n] = memory.t_final_s;  // shrinking horizon at a fixed end point
+  }
   p.t_final_s = sel.t_des_s[n];
 
   // E3: feasible limits within the selected windows, forward from t0 and backward from t_f.

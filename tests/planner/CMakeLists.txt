@@ -2,3 +2,6 @@ ecovil_add_test(planner_segment_test SOURCES segment_test.cpp LIBS ecovil_planne
 ecovil_add_test(planner_timing_test SOURCES timing_solver_test.cpp LIBS ecovil_planner LABELS unit)
 ecovil_add_test(planner_window_selector_test SOURCES window_selector_test.cpp LIBS ecovil_planner LABELS unit)
 ecovil_add_test(planner_car_following_test SOURCES car_following_test.cpp LIBS ecovil_planner LABELS unit)
+ecovil_add_test(planner_planner_test SOURCES planner_test.cpp LIBS ecovil_planner LABELS unit)
+# Separate executable: it interposes malloc to count heap allocations during Planner::Plan.
+ecovil_add_test(planner_no_alloc_test SOURCES no_alloc_test.cpp LIBS ecovil_planner LABELS unit)

@@ -149,7 +149,19 @@ TEST(PreviewHorizon, NotConnectedRecedesWithTheVehicle) {
   const WindowSelection sel = SelectWindows(5.0, 420.0, 12.0, OneSignal(450.0, 0.0), -1.0, o);
   EXPECT_EQ(sel.num_signals, 0);
   EXPECT_DOUBLE_EQ(sel.problem.position_m[0], 520.0);
-  EXPECT_NEAR(sel.problem.t_final_s, 5.0 + 100.0 / 18.0, 1e-12);
+  // Free end from v0 = 12: xi = max(100 / 18, 3 * 100 / (2 * 18 + 12)) = 6.25 s, end speed 18.
+  EXPECT_NEAR(sel.problem.t_final_s, 5.0 + 6.25, 1e-12);
+  const WindowSelection fast = SelectWindows(5.0, 420.0, 18.0, OneSignal(450.0, 0.0), -1.0, o);
+  EXPECT_NEAR(fast.problem.t_final_s, 5.0 + 100.0 / 18.0, 1e-12);
+}
+
+TEST(StopSignRule, WithNoSignalLeftUsesTheCurrentSpeed) {
+  // N = 0, stop sign 100 m ahead at 12 m/s: xi_des = 1.5 * 100 / 12; at rest: 1.5 * 100 / 9.
+  const SignalPreview none;
+  WindowSelection sel = SelectWindows(0.0, 0.0, 12.0, none, 100.0, Defaults());
+  EXPECT_NEAR(sel.problem.t_final_s, 12.5, 1e-12);
+  sel = SelectWindows(0.0, 0.0, 0.0, none, 100.0, Defaults());
+  EXPECT_NEAR(sel.problem.t_final_s, 150.0 / 9.0, 1e-12);
 }
 
 TEST(StopSignRule, FinalSegmentGetsOneAndAHalfTimesTheCruiseTime) {
