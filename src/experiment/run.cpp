@@ -11,6 +11,7 @@
 
 #include "control/fuel_model.h"
 #include "core/build_info.h"
+#include "experiment/behaviours.h"
 
 namespace ecovil::experiment {
 
@@ -116,6 +117,7 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
   copt.tripinfo_output = write && sc.output.tripinfo;
   sim::Corridor corridor(sc, copt);
   r.sumo_version = sim::Corridor::SumoVersion();
+  const auto hosted = AttachBehaviours(corridor, sc);
   if (options.setup) options.setup(corridor);
 
   MetricsAccumulator metrics(sc);
@@ -156,6 +158,9 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
   r.collisions = metrics.total_collisions();
   r.red_violations = metrics.total_red_violations();
   r.ego_reached_end = r.ego().window_complete;
+  for (const auto& h : hosted) {
+    r.controllers.push_back({h.id, h.kind, h.behaviour->step_wall_us(), h.behaviour->unusable_steps()});
+  }
   if (!write) return r;
   traj.close();
 

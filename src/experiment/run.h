@@ -22,6 +22,14 @@ struct RunOptions {
   std::function<void(sim::Corridor&)> setup;
 };
 
+// Per-step cost of one hosted controller inside the simulation.
+struct ControllerStats {
+  std::string id;
+  core::DriverKind kind;
+  std::vector<double> step_wall_us;
+  int unusable_steps = 0;  // steps on the safe fallback (solver status not usable)
+};
+
 struct RunResult {
   std::string run_dir;
   double simulated_s = 0.0;
@@ -33,6 +41,7 @@ struct RunResult {
   std::vector<double> step_wall_us;  // wall time of each Corridor::Step()
   double wall_s = 0.0;               // whole loop
   std::string sumo_version;
+  std::vector<ControllerStats> controllers;
 
   [[nodiscard]] const VehicleMetrics& ego() const { return vehicles.back(); }
   [[nodiscard]] bool IntegrityOk() const { return collisions == 0 && red_violations == 0 && ego_reached_end; }

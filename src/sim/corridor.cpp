@@ -44,6 +44,7 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
       "--time-to-teleport", "-1",
       "--collision.action", "warn",
       "--collision.check-junctions", "true",
+      "--collision.mingap-factor", "0",  // a collision is bumper overlap, not a gap below minGap
       "--xml-validation", "never",
       "--log", options_.work_dir + "/sumo.log",
       "--device.emissions.probability", "1",

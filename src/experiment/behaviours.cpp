@@ -1,0 +1,37 @@
+#include "experiment/behaviours.h"
+
+#include "control/av_mpc.h"
+
+namespace ecovil::experiment {
+
+std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const core::Scenario& sc) {
+  (void)sc;  // the speed limit reaches the controllers through ControllerInput
+  switch (kind) {
+    case core::DriverKind::kHuman:
+      return nullptr;
+    case core::DriverKind::kAutomated:
+    case core::DriverKind::kConnectedAutomated: {
+      control::AvMpcOptions o;
+      o.Validate();
+      return std::make_unique<control::AvMpc>(o);
+    }
+  }
+  return nullptr;
+}
+
+std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core::Scenario& sc) {
+  std::vector<HostedVehicle> hosted;
+  for (const auto& v : corridor.vehicles()) {
+    auto controller = MakeController(v.kind, sc);
+    if (!controller) continue;
+    sim::HostedOptions o;
+    o.v2i_range_m = v.kind == core::DriverKind::kConnectedAutomated ? sc.v2i_range_m : 0.0;
+    o.simulate_lag = v.id == sim::kEgoId;
+    auto b = std::make_unique<sim::ControllerBehaviour>(std::move(controller), o);
+    hosted.push_back({v.id, v.kind, b.get()});
+    corridor.SetBehaviour(v.id, std::move(b));
+  }
+  return hosted;
+}
+
+}  // namespace ecovil::experiment

@@ -1,0 +1,86 @@
+#include "sim/hosted.h"
+
+#include <algorithm>
+
+namespace ecovil::sim {
+
+namespace {
+
+control::LightState ToLight(char c) {
+  switch (c) {
+    case 'G': return control::LightState::kGreen;
+    case 'y': return control::LightState::kAmber;
+    default: return control::LightState::kRed;
+  }
+}
+
+}  // namespace
+
+control::ControllerInput MakeControllerInput(const BehaviourInput& in, double v2i_range_m, bool stop_sign_released) {
+  control::ControllerInput c;
+  const VehicleState& self = *in.self;
+  c.now_ms = in.now_ms;
+  c.position_m = self.s_m;
+  c.speed_mps = self.speed_mps;
+  c.accel_mps2 = self.accel_mps2;
+  c.speed_limit_mps = in.speed_limit_mps;
+  if (in.leader != nullptr && self.gap_m >= 0.0) {
+    c.leader = control::LeaderObservation{self.gap_m, in.leader->speed_mps, in.leader->accel_mps2};
+  }
+  const double now_s = core::ToSeconds(in.now_ms);
+  if (in.signals != nullptr) {
+    for (const auto& sp : *in.signals) {
+      if (sp.position_m <= self.s_m) continue;  // passed
+      control::SignalAhead a;
+      a.position_m = sp.position_m;
+      a.state = ToLight(sp.state);
+      a.time_to_change_s = sp.next_change_s - now_s;
+      if (v2i_range_m > 0.0 && sp.position_m <= self.s_m + v2i_range_m) {
+        a.num_green_windows = std::min<int>(sp.num_windows, static_cast<int>(a.green_windows.size()));
+        for (int w = 0; w < a.num_green_windows; ++w) {
+          a.green_windows[w] = {sp.windows[w].start_s, sp.windows[w].end_s};
+        }
+      }
+      if (!control::AddSignal(c, a)) break;
+    }
+  }
+  if (!stop_sign_released && self.s_m < in.stop_sign_m) c.stop_sign_position_m = in.stop_sign_m;
+  return c;
+}
+
+ControllerBehaviour::ControllerBehaviour(std::unique_ptr<control::Controller> controller, HostedOptions options)
+    : controller_(std::move(controller)), options_(options) {
+  step_wall_us_.reserve(options_.timing_capacity);
+}
+
+double ControllerBehaviour::CommandAccel(const BehaviourInput& in) {
+  const VehicleState& self = *in.self;
+  const double dt = in.step_s;
+  // All-way stop: once the vehicle has stood at the line long enough it may proceed.
+  if (!stop_sign_released_ && self.s_m > in.stop_sign_m - options_.stop_sign_release_m &&
+      self.speed_mps < 0.1) {
+    stopped_at_sign_s_ += dt;
+    if (stopped_at_sign_s_ >= options_.stop_sign_wait_s) stop_sign_released_ = true;
+  }
+  const control::ControllerInput input = MakeControllerInput(in, options_.v2i_range_m, stop_sign_released_);
+  const auto t0 = std::chrono::steady_clock::now();
+  last_ = controller_->Step(input, core::FromSeconds(dt));
+  const auto t1 = std::chrono::steady_clock::now();
+  if (step_wall_us_.size() < step_wall_us_.capacity()) {
+    step_wall_us_.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  if (!core::IsUsable(last_.status)) ++unusable_steps_;
+  if (!options_.simulate_lag) return last_.accel_mps2;
+  // Simulated ego: SUMO realises speed exactly; the lag state (actual acceleration) is ours.
+  if (!model_initialised_) {
+    model_ = {self.s_m, self.speed_mps, self.accel_mps2};
+    model_initialised_ = true;
+  }
+  model_.position_m = self.s_m;
+  model_.speed_mps = self.speed_mps;
+  model_ = control::PropagateLag(model_, last_.command_mps2, dt, options_.vehicle.lag_time_constant_s);
+  model_.speed_mps = std::max(0.0, model_.speed_mps);
+  return (model_.speed_mps - self.speed_mps) / dt;
+}
+
+}  // namespace ecovil::sim

@@ -1,0 +1,57 @@
+#pragma once
+// Hosting a control::Controller (AV MPC, CAV) as a SUMO vehicle behaviour: builds the controller's
+// input from the corridor (own state, leader, SPaT within the V2I range, stop sign), and returns the
+// acceleration that Corridor applies as setSpeed(v + a dt) under speed mode 32.
+
+#include <chrono>
+#include <memory>
+#include <vector>
+
+#include "control/controller.h"
+#include "control/vehicle_model.h"
+#include "sim/corridor.h"
+
+namespace ecovil::sim {
+
+struct HostedOptions {
+  // SPaT (green windows) is received only for signals with s < position <= s + range; 0 = none.
+  // Every signal's current state and time to change stay visible (the AV's reactive light rule).
+  double v2i_range_m = 0.0;
+  // The simulated ego: the command goes through the first-order lag vehicle model (CONTROLLERS.md);
+  // virtual vehicles realise the controller's acceleration directly.
+  bool simulate_lag = false;
+  control::VehicleModelParams vehicle;
+  // All-way stop: after standing this long within stop_sign_release_m of the line the vehicle may go.
+  double stop_sign_wait_s = 2.0;
+  double stop_sign_release_m = 4.0;
+  std::size_t timing_capacity = 20000;  // per-step controller wall times kept (preallocated)
+};
+
+// Builds the controller input for `in.self` (exposed for tests).
+[[nodiscard]] control::ControllerInput MakeControllerInput(const BehaviourInput& in, double v2i_range_m,
+                                                           bool stop_sign_released);
+
+class ControllerBehaviour final : public HostedBehaviour {
+ public:
+  ControllerBehaviour(std::unique_ptr<control::Controller> controller, HostedOptions options);
+
+  double CommandAccel(const BehaviourInput& in) override;
+
+  [[nodiscard]] const control::ControllerOutput& last_output() const { return last_; }
+  [[nodiscard]] int unusable_steps() const { return unusable_steps_; }  // steps on the safe fallback
+  [[nodiscard]] const std::vector<double>& step_wall_us() const { return step_wall_us_; }
+  [[nodiscard]] const control::Controller& controller() const { return *controller_; }
+
+ private:
+  std::unique_ptr<control::Controller> controller_;
+  HostedOptions options_;
+  control::ControllerOutput last_;
+  control::VehicleState model_;
+  bool model_initialised_ = false;
+  double stopped_at_sign_s_ = 0.0;
+  bool stop_sign_released_ = false;
+  int unusable_steps_ = 0;
+  std::vector<double> step_wall_us_;
+};
+
+}  // namespace ecovil::sim
