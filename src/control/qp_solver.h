@@ -37,7 +37,7 @@ struct QpProblem {
 
 struct QpOptions {
   int max_iterations = 500;             // active-set changes (adds + drops)
-  double feasibility_tol = 1e-9;        // a row counts as violated when (Ax - b)_i > tol * (1 + |b_i|)
+  double feasibility_tol = 1e-11;       // a row counts as violated when (Ax - b)_i > tol * (1 + |b_i|)
   double dependence_tol = 1e-12;        // |J2' n| <= tol |J' n|: new normal in the span of the active ones
 };
 
