@@ -80,4 +80,15 @@ planner::TimingProblem RandomTimingProblem(std::uint64_t seed, int index, const 
   return GenerateRandomTimingProblem(rng, options);
 }
 
+planner::CarFollowingProblem RandomCarFollowingProblem(std::uint64_t seed, int index) {
+  ProblemRng rng(~(seed * 0x100000001B3ULL) + static_cast<std::uint64_t>(index) * 0xD1B54A32D192ED03ULL);
+  planner::CarFollowingProblem p;
+  p.s0_m = rng.Uniform(0.0, 500.0);
+  p.v0_mps = rng.Uniform(0.0, 20.0);
+  p.lead_position_m = p.s0_m + rng.Uniform(5.0, 60.0);
+  p.lead_speed_mps = rng.Uniform(0.0, 20.0);
+  p.lead_accel_mps2 = rng.Uniform(-3.0, 2.0);
+  return p;
+}
+
 }  // namespace ecovil::reference

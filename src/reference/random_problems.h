@@ -11,6 +11,7 @@
 
 #include <cstdint>
 
+#include "planner/car_following.h"
 #include "planner/timing_problem.h"
 
 namespace ecovil::reference {
@@ -51,5 +52,9 @@ class ProblemRng {
 // The problem `index` of the sequence started by `seed` (independent of the problems before it).
 [[nodiscard]] planner::TimingProblem RandomTimingProblem(std::uint64_t seed, int index,
                                                          const RandomProblemOptions& options = {});
+
+// A random car-following situation (E10-E13 input): leader 5..60 m ahead, speeds 0..20 m/s,
+// leader acceleration -3..2 m/s^2, default horizon, time gap and standstill gap.
+[[nodiscard]] planner::CarFollowingProblem RandomCarFollowingProblem(std::uint64_t seed, int index);
 
 }  // namespace ecovil::reference

@@ -120,6 +120,7 @@ TranscriptionResult SolveTranscription(const TranscriptionProblem& problem, cons
   opts->SetNumericValue("tol", options.tolerance);
   opts->SetIntegerValue("max_iter", options.max_iterations);
   opts->SetNumericValue("max_cpu_time", options.max_cpu_time_s);
+  opts->SetNumericValue("bound_relax_factor", 0.0);  // bounds exactly as stated (default relaxes by 1e-8)
 
   Ipopt::ApplicationReturnStatus st = app->Initialize("");  // "" = do not read ipopt.opt
   if (st == Ipopt::Solve_Succeeded) {
