@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <string_view>
+#include <type_traits>
 
 namespace ecovil::bridge {
 namespace {
@@ -21,8 +22,18 @@ void CopyId(const FixedId& in, ecovil_vil_Id out) {
 // deserialiser, strnlen guards anyway.
 FixedId ReadId(const ecovil_vil_Id in) { return FixedId(std::string_view(in, strnlen(in, sizeof(ecovil_vil_Id)))); }
 
-VehicleKind KindFromIdl(ecovil_vil_VehicleKind k) {
-  switch (k) {
+// Reads a generated C enum as its integer: a foreign writer may send a value outside the enum's
+// range, and loading that through the C++ enum type is undefined behaviour.
+template <typename CEnum>
+int RawEnum(const CEnum& e) {
+  std::underlying_type_t<CEnum> raw{};
+  static_assert(sizeof(raw) == sizeof(e));
+  std::memcpy(&raw, &e, sizeof(raw));
+  return static_cast<int>(raw);
+}
+
+VehicleKind KindFromIdl(const ecovil_vil_VehicleKind& k) {
+  switch (RawEnum(k)) {
     case ecovil_vil_VEHICLE_KIND_AV: return VehicleKind::kAv;
     case ecovil_vil_VEHICLE_KIND_CAV: return VehicleKind::kCav;
     default: return VehicleKind::kHv;
@@ -160,7 +171,7 @@ void FromIdl(const ecovil_vil_SignalPhaseTiming& in, SignalTiming* out) {
   out->stamp_ns = in.stamp_ns;
   out->route_position_m = in.route_position_m;
   out->distance_from_ego_m = in.distance_from_ego_m;
-  out->event_state = EnumFromInt<PhaseState>(static_cast<int>(in.event_state), kPhaseStateCount);
+  out->event_state = EnumFromInt<PhaseState>(RawEnum(in.event_state), kPhaseStateCount);
   out->min_end_time_ms = in.min_end_time_ms;
   out->max_end_time_ms = in.max_end_time_ms;
   out->likely_end_time_ms = in.likely_end_time_ms;
@@ -199,7 +210,7 @@ void FromIdl(const ecovil_vil_EgoReference& in, EgoReference* out) {
   out->stamp_ns = in.stamp_ns;
   out->accel_mps2 = in.accel_mps2;
   out->speed_mps = in.speed_mps;
-  out->mode = EnumFromInt<ReferenceMode>(static_cast<int>(in.mode), kReferenceModeCount);
+  out->mode = EnumFromInt<ReferenceMode>(RawEnum(in.mode), kReferenceModeCount);
   out->trajectory.clear();
   for (std::uint32_t i = 0; i < in.trajectory._length; ++i) {
     const ecovil_vil_TrajectoryPoint& p = in.trajectory._buffer[i];
@@ -252,7 +263,7 @@ void FromIdl(const ecovil_vil_SessionStatus& in, SessionStatus* out) {
   out->stamp_ns = in.stamp_ns;
   out->realtime_lag_ns = in.realtime_lag_ns;
   out->overruns = in.overruns;
-  out->ego_health = EnumFromInt<EgoHealth>(static_cast<int>(in.ego_health), kEgoHealthCount);
+  out->ego_health = EnumFromInt<EgoHealth>(RawEnum(in.ego_health), kEgoHealthCount);
   const ecovil_vil_FaultCounters& g = in.faults;
   FaultCounters& f = out->faults;
   f.samples_accepted = g.samples_accepted;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <string>
 
 namespace ecovil::bridge {
@@ -89,7 +90,15 @@ TEST(Convert, SurroundingsKeepsVehiclesInOrderAndUsesInlineStorage) {
 
 TEST(Convert, OutOfRangeEnumsFromAForeignWriterMapToTheUnknownMember) {
   IdlSpatBuffer buf;
-  buf.msg.event_state = static_cast<ecovil_vil_MovementPhaseState>(77);
+  const int foreign = 77;  // as received from a foreign writer; memcpy: a cast would be UB
+  std::memcpy(&buf.msg.event_state, &foreign, sizeof(foreign));
+  IdlSurroundingsBuffer sb;
+  std::memcpy(&sb.msg.vehicles._buffer[0].kind, &foreign, sizeof(foreign));
+  sb.msg.vehicles._length = 1;
+  Surroundings sur;
+  FromIdl(sb.msg, &sur);
+  ASSERT_EQ(sur.vehicles.size(), 1u);
+  EXPECT_EQ(sur.vehicles[0].kind, VehicleKind::kHv);
   SignalTiming out;
   out.event_state = PhaseState::kStopAndRemain;
   FromIdl(buf.msg, &out);
