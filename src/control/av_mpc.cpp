@@ -200,6 +200,17 @@ void AvMpc::BuildQp(const ControllerInput& in) {
   Eigen::VectorXd& b = problem_.bounds;
   Eigen::VectorXd& g = problem_.gradient;
 
+  // Stop sign: stationary bound while the host reports it within the lookahead.
+  double stop_sign_rel = 0.0;
+  plan_.stop_sign_bound = false;
+  if (in.stop_sign_position_m && std::isfinite(*in.stop_sign_position_m)) {
+    const double d = *in.stop_sign_position_m - s0;
+    if (d > 0.0 && d <= options_.lights.lookahead_m) {
+      plan_.stop_sign_bound = true;
+      stop_sign_rel = d - options_.stop_sign_margin_m;
+    }
+  }
+
   for (int j = 0; j < n; ++j) g(kInput + j) = 0.0;
   tracking_constant_ = 0.0;
   for (int k = 1; k <= n; ++k) {
@@ -214,6 +225,7 @@ void AvMpc::BuildQp(const ControllerInput& in) {
     }
     double bound_rel = lead_rel - options_.min_gap_m;
     if (plan_.light.stop) bound_rel = std::min(bound_rel, plan_.light.stop_position_m - s0);
+    if (plan_.stop_sign_bound) bound_rel = std::min(bound_rel, stop_sign_rel);
     plan_.bound_position_m[k - 1] = bound_rel + s0;
     b(4 * n + k - 1) = bound_rel - fs;
     b(5 * n + k - 1) = -options_.min_speed_mps + fv;
@@ -250,6 +262,7 @@ core::SolveStatus AvMpc::Solve(const ControllerInput& in) {
     plan_.status = core::SolveStatus::kInvalidInput;
     plan_.light = {};
     plan_.real_leader = false;
+    plan_.stop_sign_bound = false;
   } else {
     BuildQp(in);
     const QpSolution& sol = solver_.Solve(problem_, options_.qp);
@@ -264,10 +277,12 @@ core::SolveStatus AvMpc::Solve(const ControllerInput& in) {
   if (!core::IsUsable(plan_.status)) {
     for (int k = 0; k < n_; ++k) plan_.input_mps2[k] = options_.fallback_accel_mps2;
   }
-  // Mode: stopping when the light bound is tighter than the leader's at the end of the horizon.
-  if (plan_.light.stop &&
-      (!plan_.real_leader ||
-       plan_.light.stop_position_m < plan_.lead_position_m[n_ - 1] - options_.min_gap_m)) {
+  // Mode: stopping when a stationary bound (light or stop sign) is tighter than the leader's at
+  // the end of the horizon.
+  const double stationary_m = plan_.bound_position_m[n_ - 1];
+  const bool stationary = (plan_.light.stop || plan_.stop_sign_bound) &&
+                          stationary_m < plan_.lead_position_m[n_ - 1] - options_.min_gap_m;
+  if (stationary || (plan_.light.stop && !plan_.real_leader)) {
     plan_.mode = DrivingMode::kStopping;
   } else if (plan_.real_leader) {
     plan_.mode = DrivingMode::kCarFollowing;

@@ -40,6 +40,9 @@ struct AvMpcOptions {
   double virtual_leader_headway_s = 2.0;
   double desired_speed_ratio = 1.0;
   LightRuleOptions lights;
+  // A stop sign within the light lookahead is a stationary bound at sign - margin until the host
+  // stops reporting it (it releases the vehicle after the stop).
+  double stop_sign_margin_m = 1.0;
   QpOptions qp;
   // Event-triggered re-solve inside a control step: when the leader's acceleration differs from
   // the one the plan was built with by more than this (<= 0 disables), or when the light rule's
@@ -68,6 +71,7 @@ struct AvMpcPlan {
   DrivingMode mode = DrivingMode::kFreeFlow;
   LightDecision light;
   bool real_leader = false;
+  bool stop_sign_bound = false;       // the stop sign bound was in effect
   bool has_leader_input = false;      // a leader observation was present at the solve
   double leader_accel_mps2 = 0.0;     // its acceleration then
 };

@@ -108,6 +108,30 @@ TEST(AvMpc, SettledFollowerSurvivesLeaderHardBraking) {
   EXPECT_LT(ego.state().speed_mps, 0.05);
 }
 
+TEST(AvMpc, StopsAtStopSignWhileItIsReported) {
+  AvMpc mpc;
+  VehicleModel ego({}, {0.0, 12.0, 0.0});
+  const double sign_m = 200.0;
+  bool released = false;
+  double stop_time_s = -1.0;
+  double max_before_release_m = 0.0;
+  const auto hook = [&](double t, ControllerInput& in) {
+    if (!released) max_before_release_m = std::max(max_before_release_m, in.position_m);
+    // Host rule: released after standing 2 s within 4 m of the sign.
+    if (!released && in.speed_mps < 0.05 && in.position_m > sign_m - 4.0) {
+      if (stop_time_s < 0.0) stop_time_s = t;
+      if (t - stop_time_s >= 2.0) released = true;
+    }
+    if (!released) in.stop_sign_position_m = sign_m;
+  };
+  const auto log = RunClosedLoop(mpc, ego, 60.0, kStepMs, hook);
+  EXPECT_GT(stop_time_s, 0.0);   // it stopped near the sign
+  EXPECT_TRUE(released);
+  EXPECT_LE(max_before_release_m, sign_m);  // never past the sign before the stop
+  EXPECT_GT(ego.state().position_m, sign_m + 20.0);  // and went on afterwards
+  EXPECT_GT(log.max_position_m, sign_m);
+}
+
 TEST(AvMpc, BadOptionsThrowAtConstruction) {
   AvMpcOptions o;
   o.horizon_steps = 0;
