@@ -1,6 +1,5 @@
 #include "planner/timing_solver.h"
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,9 +8,9 @@ namespace ecovil::planner {
 
 namespace {
 
-using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxSignals, 1>;
-using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSignals, kMaxSignals>;
 using Points = std::array<double, kMaxPoints>;
+using Vec = std::array<double, kMaxSignals>;                        // entering times / directions
+using Mat = std::array<std::array<double, kMaxSignals>, kMaxSignals>;  // dense n x n, n <= 8
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kMaxConstraints = 3 * kMaxSignals;
@@ -23,8 +22,39 @@ double SegmentLength(const TimingProblem& p, int i) {
   return p.position_m[i] - (i == 0 ? p.s0_m : p.position_m[i - 1]);
 }
 
+// In-place Cholesky factor (lower triangle) of the leading n x n block; false unless positive definite.
+bool Cholesky(Mat& a, int n) {
+  for (int j = 0; j < n; ++j) {
+    double d = a[j][j];
+    for (int k = 0; k < j; ++k) d -= a[j][k] * a[j][k];
+    if (!(d > 0.0)) return false;
+    d = std::sqrt(d);
+    a[j][j] = d;
+    for (int i = j + 1; i < n; ++i) {
+      double s = a[i][j];
+      for (int k = 0; k < j; ++k) s -= a[i][k] * a[j][k];
+      a[i][j] = s / d;
+    }
+  }
+  return true;
+}
+
+// Solves L L' x = b in place with the factor from Cholesky().
+void CholeskySolve(const Mat& l, int n, Vec& b) {
+  for (int i = 0; i < n; ++i) {
+    double s = b[i];
+    for (int k = 0; k < i; ++k) s -= l[i][k] * b[k];
+    b[i] = s / l[i][i];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double s = b[i];
+    for (int k = i + 1; k < n; ++k) s -= l[k][i] * b[k];
+    b[i] = s / l[i][i];
+  }
+}
+
 // One linear constraint a^T x >= b on the entering times x = (t_ent,1..t_ent,N) (0-based index).
-//   kLower i:  x_i >= b      kUpper i:  -x_i >= -b      kOrder i: x_i - x_{i-1} >= xi_min,i
+//   kLower i:  x_i >= b      kUpper i:  -x_i >= b (b = -upper bound)      kOrder i: x_i - x_{i-1} >= xi_min,i
 enum class Kind { kLower, kUpper, kOrder };
 struct Constraint {
   Kind kind = Kind::kLower;
@@ -41,16 +71,16 @@ double Dot(const Constraint& c, const Vec& x) {
   return 0.0;
 }
 
-void SetRow(const Constraint& c, int j, Mat& a) {
-  a.row(j).setZero();
+void SetRow(const Constraint& c, int n, Vec& a) {
+  for (int k = 0; k < n; ++k) a[k] = 0.0;
   switch (c.kind) {
-    case Kind::kLower: a(j, c.i) = 1.0; break;
-    case Kind::kUpper: a(j, c.i) = -1.0; break;
-    case Kind::kOrder: a(j, c.i) = 1.0; a(j, c.i - 1) = -1.0; break;
+    case Kind::kLower: a[c.i] = 1.0; break;
+    case Kind::kUpper: a[c.i] = -1.0; break;
+    case Kind::kOrder: a[c.i] = 1.0; a[c.i - 1] = -1.0; break;
   }
 }
 
-// Bi-level solver state; everything fixed-capacity.
+// Bi-level solver state; everything fixed-capacity (no heap).
 class OuterSolver {
  public:
   OuterSolver(const TimingProblem& p, const TimingOptions& o) : p_(p), o_(o), n_(p.num_signals) {
@@ -67,12 +97,15 @@ class OuterSolver {
     xi[n_] = p_.t_final_s - prev;
   }
 
-  // F(x) (E9 objective, no penalty), the envelope gradient and the speeds. False on failure.
-  bool EvalCost(const Vec& x, double& f, Vec* grad, Points& v) const {
+  // F(x) (E9 objective, no penalty) if f, the envelope gradient if grad, and the speeds.
+  bool EvalCost(const Vec& x, double* f, Vec* grad, Points& v) const {
     Points xi{};
     Durations(x, xi);
     if (SolveEnteringSpeeds(p_, xi, v) != core::SolveStatus::kSolved) return false;
-    f = TotalCost(p_, xi, v);
+    if (f) {
+      *f = TotalCost(p_, xi, v);
+      if (!Finite(*f)) return false;
+    }
     if (grad) {
       // dF/dt_ent,i = dJ_i/dxi_i - dJ_{i+1}/dxi_{i+1} at fixed v* (envelope theorem, E9).
       Points dj{};
@@ -80,10 +113,9 @@ class OuterSolver {
         const double va = i == 0 ? p_.v0_mps : v[i - 1];
         dj[i] = SegmentCostDurationDerivative(length_m_[i], xi[i], va, v[i]);
       }
-      grad->resize(n_);
       for (int i = 0; i < n_; ++i) (*grad)[i] = dj[i] - dj[i + 1];
     }
-    return Finite(f);
+    return true;
   }
 
   // Speed-bound residuals r (2 per segment) against the penalty targets, and the true violation.
@@ -108,54 +140,56 @@ class OuterSolver {
     return 2 * (n_ + 1);
   }
 
-  // Objective with penalty weight mu, gradient and (if hess) Hessian.
-  bool Eval(const Vec& x, double mu, double& f, Vec* grad, Mat* hess) const {
+  // Penalised objective only (line search).
+  bool Value(const Vec& x, double mu, double& f) const {
     Points v{};
-    Vec g0;
-    if (!EvalCost(x, f, grad || hess ? &g0 : nullptr, v)) return false;
+    if (!EvalCost(x, &f, nullptr, v)) return false;
+    if (mu > 0.0) {
+      std::array<double, kMaxResiduals> r{};
+      double viol = 0.0;
+      const int m = Residuals(x, v, r, viol, nullptr, nullptr);
+      for (int k = 0; k < m; ++k) f += 0.5 * mu * r[k] * r[k];
+    }
+    return Finite(f);
+  }
+
+  // Penalised objective, gradient and Hessian: Hessian of F by forward differences of the envelope
+  // gradient; penalty by Gauss-Newton with a forward-difference Jacobian of the residuals.
+  bool Derivatives(const Vec& x, double mu, double& f, Vec& grad, Mat& hess) const {
+    Points v{};
+    if (!EvalCost(x, &f, &grad, v)) return false;
     std::array<double, kMaxResiduals> r{};
     double viol = 0.0;
     const int m = mu > 0.0 ? Residuals(x, v, r, viol, nullptr, nullptr) : 0;
     for (int k = 0; k < m; ++k) f += 0.5 * mu * r[k] * r[k];
-    if (!grad && !hess) return true;
-    if (grad) *grad = g0;
-    if (!hess) {
-      if (m > 0) return false;  // the penalty gradient needs the Jacobian: always asked with hess
-      return true;
-    }
-    hess->setZero(n_, n_);
-    // Jacobian of r by forward differences (Gauss-Newton), Hessian of F by forward differences of
-    // the envelope gradient.
-    Eigen::Matrix<double, kMaxResiduals, kMaxSignals> jac;
-    jac.setZero();
+    std::array<std::array<double, kMaxSignals>, kMaxResiduals> jac{};
     for (int k = 0; k < n_; ++k) {
       Vec xk = x;
       const double h = o_.hessian_step_s * std::max(1.0, std::abs(x[k] - p_.t0_s));
       xk[k] += h;
       Points vk{};
-      double fk = 0.0;
-      Vec gk;
-      if (!EvalCost(xk, fk, &gk, vk)) return false;
-      for (int j = 0; j < n_; ++j) (*hess)(j, k) = (gk[j] - g0[j]) / h;
+      Vec gk{};
+      if (!EvalCost(xk, nullptr, &gk, vk)) return false;
+      for (int j = 0; j < n_; ++j) hess[j][k] = (gk[j] - grad[j]) / h;
       if (m > 0) {
         std::array<double, kMaxResiduals> rk{};
         double vk_viol = 0.0;
         Residuals(xk, vk, rk, vk_viol, nullptr, nullptr);
-        for (int j = 0; j < m; ++j) jac(j, k) = (rk[j] - r[j]) / h;
+        for (int j = 0; j < m; ++j) jac[j][k] = (rk[j] - r[j]) / h;
       }
     }
-    Mat sym = 0.5 * (*hess + hess->transpose());
-    *hess = sym;
+    for (int a = 0; a < n_; ++a)
+      for (int b = a + 1; b < n_; ++b) hess[a][b] = hess[b][a] = 0.5 * (hess[a][b] + hess[b][a]);
     if (m > 0) {
       for (int a = 0; a < n_; ++a) {
         for (int b = 0; b < n_; ++b) {
           double hab = 0.0;
-          for (int j = 0; j < m; ++j) hab += jac(j, a) * jac(j, b);
-          (*hess)(a, b) += mu * hab;
+          for (int j = 0; j < m; ++j) hab += jac[j][a] * jac[j][b];
+          hess[a][b] += mu * hab;
         }
         double ga = 0.0;
-        for (int j = 0; j < m; ++j) ga += jac(j, a) * r[j];
-        (*grad)[a] += mu * ga;
+        for (int j = 0; j < m; ++j) ga += jac[j][a] * r[j];
+        grad[a] += mu * ga;
       }
     }
     return Finite(f);
@@ -164,7 +198,6 @@ class OuterSolver {
   // Builds the constraint list and the feasible start; false when the bounds cannot be met.
   bool Setup(Vec& x) {
     num_constraints_ = 0;
-    x.resize(n_);
     Points lo{}, hi{};
     for (int i = 0; i < n_; ++i) {
       lo[i] = p_.t_min_s[i];
@@ -196,58 +229,64 @@ class OuterSolver {
   // Active-set Newton for one penalty weight. Returns kSolved / kMaxIterations / kNumericalError.
   core::SolveStatus Minimise(Vec& x, double mu, int& iterations, int max_iterations) {
     if (n_ == 0) return core::SolveStatus::kSolved;
+    const int n = n_;
+    double f = 0.0, f_prev = kInf;
+    Vec g{};
+    Mat h{}, l{};
+    bool fresh = false;  // f, g, l valid at x (a constraint was added without moving)
+    int stalls = 0;
     for (int it = 0; it < max_iterations; ++it) {
       ++iterations;
-      double f = 0.0;
-      Vec g;
-      Mat h;
-      if (!Eval(x, mu, f, &g, &h)) return core::SolveStatus::kNumericalError;
-      // Make H positive definite by a diagonal shift if needed.
-      Eigen::LLT<Mat> llt;
-      double shift = 0.0;
-      const double scale = 1.0 + h.diagonal().cwiseAbs().maxCoeff();
-      for (int tries = 0; tries < 30; ++tries) {
-        Mat hs = h;
-        hs.diagonal().array() += shift;
-        llt.compute(hs);
-        if (llt.info() == Eigen::Success) break;
-        shift = shift == 0.0 ? 1e-10 * scale : shift * 10.0;
-      }
-      if (llt.info() != Eigen::Success) return core::SolveStatus::kNumericalError;
-      // Working-set Newton step: min g'd + d'Hd/2 s.t. A_W d = 0.
-      //   lambda = (A H^-1 A')^-1 A H^-1 g,  d = -H^-1 (g - A' lambda)
-      const int m = num_working_;
-      Mat a(m, n_);
-      for (int j = 0; j < m; ++j) SetRow(constraints_[working_[j]], j, a);
-      Vec hinv_g = llt.solve(g);
-      Vec lambda(m);
-      Vec d;
-      if (m > 0) {
-        Mat hinv_at = llt.solve(a.transpose());
-        Mat s = a * hinv_at;
-        Eigen::LLT<Mat> llt_s(s);
-        if (llt_s.info() != Eigen::Success) return core::SolveStatus::kNumericalError;
-        lambda = llt_s.solve(a * hinv_g);
-        Vec r = g - a.transpose() * lambda;
-        d = -llt.solve(r);
-      } else {
-        d = -hinv_g;
-      }
-      if (d.cwiseAbs().maxCoeff() <= o_.step_tol_s) {
-        int worst = -1;
-        double worst_lambda = -o_.multiplier_tol;
-        for (int j = 0; j < m; ++j) {
-          if (lambda[j] < worst_lambda) {
-            worst_lambda = lambda[j];
-            worst = j;
-          }
+      if (!fresh) {
+        if (!Derivatives(x, mu, f, g, h)) return core::SolveStatus::kNumericalError;
+        // Make H positive definite by a diagonal shift if needed (F is not convex everywhere).
+        double scale = 1.0;
+        for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(h[i][i]));
+        double shift = 0.0;
+        bool factored = false;
+        for (int tries = 0; tries < 30 && !factored; ++tries) {
+          l = h;
+          for (int i = 0; i < n; ++i) l[i][i] += shift;
+          factored = Cholesky(l, n);
+          shift = shift == 0.0 ? 1e-10 * scale : shift * 10.0;
         }
+        if (!factored) return core::SolveStatus::kNumericalError;
+        fresh = true;
+      }
+      Vec d{}, lambda{};
+      double d_max = WorkingSetStep(g, l, d, lambda);
+      if (!Finite(d_max)) return core::SolveStatus::kNumericalError;
+      int worst = -1;
+      double worst_lambda = -o_.multiplier_tol;
+      for (int j = 0; j < num_working_; ++j) {
+        if (lambda[j] < worst_lambda) {
+          worst_lambda = lambda[j];
+          worst = j;
+        }
+      }
+      if (d_max <= o_.step_tol_s) {
         if (worst < 0) {
-          x += d;
+          for (int i = 0; i < n; ++i) x[i] += d[i];
           return core::SolveStatus::kSolved;  // KKT point to the stated tolerance
         }
         working_[worst] = working_[--num_working_];  // drop the constraint, keep iterating
         continue;
+      }
+      if (worst >= 0) {
+        // Early release: a constraint with a negative multiplier is dropped before stationarity if
+        // the step without it moves off it into the feasible side (so it cannot block at once).
+        const int dropped = working_[worst];
+        working_[worst] = working_[num_working_ - 1];
+        --num_working_;
+        Vec d2{}, lambda2{};
+        const double d2_max = WorkingSetStep(g, l, d2, lambda2);
+        if (Finite(d2_max) && Dot(constraints_[dropped], d2) > 0.0) {
+          d = d2;
+          d_max = d2_max;
+        } else {
+          working_[num_working_++] = working_[worst];
+          working_[worst] = dropped;
+        }
       }
       // Ratio test: first blocking constraint outside the working set.
       double alpha_max = kInf;
@@ -267,26 +306,67 @@ class OuterSolver {
       double alpha = std::min(1.0, alpha_max);
       if (alpha > 0.0) {
         // Armijo backtracking on the penalised objective.
-        const double slope = g.dot(d);
+        double slope = 0.0;
+        for (int i = 0; i < n; ++i) slope += g[i] * d[i];
         bool accepted = false;
         for (int ls = 0; ls < 60; ++ls) {
-          Vec xt = x + alpha * d;
+          Vec xt = x;
+          for (int i = 0; i < n; ++i) xt[i] += alpha * d[i];
           double ft = 0.0;
-          if (Eval(xt, mu, ft, nullptr, nullptr) && ft <= f + 1e-4 * alpha * slope + 1e-14 * std::abs(f)) {
+          if (Value(xt, mu, ft) && ft <= f + 1e-4 * alpha * slope + 1e-14 * std::abs(f)) {
             accepted = true;
             break;
           }
           alpha *= 0.5;
         }
         if (!accepted) return core::SolveStatus::kMaxIterations;  // no descent: best iterate, flagged
-        x += alpha * d;
+        for (int i = 0; i < n; ++i) x[i] += alpha * d[i];
+        fresh = false;
       }
       if (blocking >= 0 && alpha >= alpha_max) {
         working_[num_working_++] = blocking;
         SnapToConstraint(x, constraints_[blocking]);
+        fresh = false;
+      }
+      // Penalty stages only: a run of iterations without relative progress ends the stage.
+      if (mu > 0.0 && !fresh) {
+        stalls = f_prev - f <= 1e-9 * (1.0 + std::abs(f)) ? stalls + 1 : 0;
+        if (stalls >= 3) return core::SolveStatus::kSolved;
+        f_prev = f;
       }
     }
     return core::SolveStatus::kMaxIterations;
+  }
+
+  // Working-set Newton step: min g'd + d'Hd/2 s.t. A_W d = 0 with H = L L':
+  //   lambda = (A H^-1 A')^-1 A H^-1 g,  d = -(H^-1 g - W lambda), W = H^-1 A'.
+  // Returns max |d_i| (infinite if the working set is degenerate).
+  double WorkingSetStep(const Vec& g, const Mat& l, Vec& d, Vec& lambda) const {
+    const int n = n_, m = num_working_;
+    Vec hinv_g = g;
+    CholeskySolve(l, n, hinv_g);
+    std::array<Vec, kMaxSignals> w{};
+    Mat s{};
+    for (int j = 0; j < m; ++j) {
+      SetRow(constraints_[working_[j]], n, w[j]);
+      CholeskySolve(l, n, w[j]);
+    }
+    for (int j = 0; j < m; ++j) {
+      for (int k = 0; k < m; ++k) s[j][k] = Dot(constraints_[working_[j]], w[k]);
+      lambda[j] = Dot(constraints_[working_[j]], hinv_g);
+    }
+    if (m > 0) {
+      if (!Cholesky(s, m)) return kInf;
+      CholeskySolve(s, m, lambda);
+    }
+    double d_max = 0.0;
+    for (int i = 0; i < n; ++i) {
+      double di = -hinv_g[i];
+      for (int j = 0; j < m; ++j) di += w[j][i] * lambda[j];
+      d[i] = di;
+      d_max = std::max(d_max, std::abs(di));
+    }
+    return d_max;
   }
 
   bool InWorkingSet(int c) const {
@@ -388,7 +468,7 @@ TimingSolution SolveTiming(const TimingProblem& problem, const TimingOptions& op
   }
   const int n = problem.num_signals;
   OuterSolver solver(problem, options);
-  Vec x;
+  Vec x{};
   const bool feasible = solver.Setup(x);
   auto fill = [&](const Vec& xs) {
     Points xi{};
@@ -396,7 +476,7 @@ TimingSolution SolveTiming(const TimingProblem& problem, const TimingOptions& op
     for (int i = 0; i < n; ++i) sol.t_enter_s[i] = xs[i];
     sol.t_enter_s[n] = problem.t_final_s;
     double f = 0.0;
-    if (!solver.EvalCost(xs, f, nullptr, sol.v_enter_mps)) return false;
+    if (!solver.EvalCost(xs, &f, nullptr, sol.v_enter_mps)) return false;
     sol.cost = f;
     std::array<double, kMaxResiduals> r{};
     solver.Residuals(xs, sol.v_enter_mps, r, sol.speed_violation_mps, &sol.v_min_mps, &sol.v_peak_mps);

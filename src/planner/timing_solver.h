@@ -11,14 +11,17 @@
 // by a primal active-set Newton method: the gradient is exact by the envelope theorem
 // (dF/dt_ent,i = dJ_i/dxi_i - dJ_i+1/dxi_i+1 at fixed v*), the Hessian is a forward difference of
 // that gradient (made positive definite by a diagonal shift if needed), each step solves the
-// equality-constrained Newton problem on the working set, is cut at the first blocking constraint
-// and globalised by an Armijo backtracking line search. A working-set constraint with a negative
-// multiplier is dropped. Start point: the mid-point of the smallest and the largest feasible
-// entering times (both computed in closed form by a forward/backward pass; if they cross the
-// problem is infeasible).
+// equality-constrained Newton problem on the working set (dense Cholesky, n <= 8, Schur complement
+// for the multipliers), is cut at the first blocking constraint and globalised by an Armijo
+// backtracking line search. A working-set constraint with a negative multiplier is dropped at a
+// working-set stationary point, or earlier if the step without it moves off it. Start point: the
+// mid-point of the smallest and the largest feasible entering times (both computed in closed form by
+// a forward/backward pass; if they cross the problem is infeasible).
 //
 // Convergence test: the working-set Newton step satisfies max_i |d_i| <= step_tol_s AND every
-// working-set multiplier is >= -multiplier_tol (KKT point to that tolerance).
+// working-set multiplier is >= -multiplier_tol (KKT point to that tolerance). In the penalty stages
+// below, three consecutive iterations with a relative decrease <= 1e-9 also end the stage (the
+// max(0, .)^2 penalty is only C1, so Newton may crawl near a kink).
 //
 // Peak-speed guard: if the solution's speed leaves [0, v_max] on any segment (closed-form extremes
 // of the quadratic v(tau)), the objective is augmented with the exterior penalty
