@@ -1,0 +1,161 @@
+#include "control/cav_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace ecovil::control {
+
+namespace {
+constexpr double kNoBound = std::numeric_limits<double>::infinity();
+
+// Time to cover `distance_m` from speed v with constant acceleration a (speed kept >= 0);
+// +inf when the vehicle stops first.
+double ArrivalTime(double distance_m, double v, double a) {
+  if (distance_m <= 0.0) return 0.0;
+  if (std::abs(a) < 1e-9) return v > 1e-9 ? distance_m / v : kNoBound;
+  const double disc = v * v + 2.0 * a * distance_m;
+  if (disc < 0.0) return kNoBound;  // decelerating to rest before the line
+  return (-v + std::sqrt(disc)) / a;
+}
+
+// Constant deceleration that stops at distance d: a = -v^2 / (2 d). d near 0 is the singular
+// point: inside 0.5 m (or past s_stop) the bound is full braking while moving, 0 when stopped.
+double StoppingBound(double distance_m, double v, double min_accel_mps2, double hold_speed_mps) {
+  if (distance_m > 0.5) return -v * v / (2.0 * distance_m);
+  return v > hold_speed_mps ? min_accel_mps2 : 0.0;
+}
+}  // namespace
+
+void CavOptions::Validate() const {
+  if (control_step_ms <= 0) throw std::invalid_argument("CavOptions: control_step_ms must be > 0");
+  if (!(planner.v2i_range_m >= 0.0)) throw std::invalid_argument("CavOptions: v2i_range_m must be >= 0");
+  if (!(hold_speed_mps >= 0.0)) throw std::invalid_argument("CavOptions: hold_speed_mps must be >= 0");
+  av.Validate();
+}
+
+CavController::CavController(const CavOptions& options)
+    : options_(options), planner_(options.planner), av_(options.av) {
+  options_.Validate();
+  options_.planner.step_s = core::ToSeconds(options_.control_step_ms);
+  options_.planner.accel_min_mps2 = std::max(options_.planner.accel_min_mps2, options_.av.limits.min_accel_mps2);
+  planner_ = planner::Planner(options_.planner);
+  planner_speed_limit_mps_ = options_.planner.speed_limit_mps;
+}
+
+void CavController::Reset() {
+  has_plan_ = false;
+  av_.Reset();
+  planner_ = planner::Planner(options_.planner);
+}
+
+void CavController::BuildPreview(const ControllerInput& in) {
+  preview_.num_signals = 0;
+  const int count = std::clamp(in.num_signals, 0, kMaxSignalsAhead);
+  for (int i = 0; i < count; ++i) {
+    const SignalAhead& s = in.signals[i];
+    if (s.position_m <= in.position_m || s.num_green_windows <= 0) continue;  // passed or no SPaT
+    planner::SignalSpat spat;
+    spat.position_m = s.position_m;
+    spat.num_windows = std::min(s.num_green_windows, planner::kMaxWindows);
+    for (int w = 0; w < spat.num_windows; ++w) spat.windows[w] = s.green_windows[w];
+    if (!planner::AddSignal(preview_, spat)) break;
+  }
+}
+
+ControllerOutput CavController::Step(const ControllerInput& in, core::SimTimeMs step_ms) {
+  // V2I range 0: no preview, the CAV is the AV.
+  if (options_.planner.v2i_range_m <= 0.0) {
+    info_.used_av = true;
+    return av_.Step(in, step_ms);
+  }
+  info_.used_av = false;
+  ControllerOutput out;
+  const bool finite = std::isfinite(in.position_m) && std::isfinite(in.speed_mps) &&
+                      std::isfinite(in.speed_limit_mps);
+  const double v = finite ? std::max(in.speed_mps, 0.0) : 0.0;
+  const double step_s = core::ToSeconds(std::max<core::SimTimeMs>(step_ms, 1));
+  const AccelLimits& lim = options_.av.limits;
+  if (!finite) {
+    out.status = core::SolveStatus::kInvalidInput;
+    out.mode = DrivingMode::kStopping;
+    out.accel_mps2 = std::max(lim.min_accel_mps2, -v / step_s);
+    out.command_mps2 = lim.min_accel_mps2;
+    return out;
+  }
+
+  // Planner at its own period (E1-E14); a_ref held in between.
+  const core::SimTimeMs since_ms = in.now_ms - plan_time_ms_;
+  if (!has_plan_ || since_ms < 0 || since_ms >= options_.control_step_ms) {
+    if (in.speed_limit_mps != planner_speed_limit_mps_ && in.speed_limit_mps > 0.0) {
+      options_.planner.speed_limit_mps = in.speed_limit_mps;  // new limit: rebuild (rare)
+      planner_ = planner::Planner(options_.planner);
+      planner_speed_limit_mps_ = in.speed_limit_mps;
+    }
+    BuildPreview(in);
+    std::optional<planner::LeadState> lead;
+    if (in.leader) {
+      lead = planner::LeadState{in.position_m + in.leader->gap_m, in.leader->speed_mps,
+                                in.leader->accel_mps2};
+    }
+    const double stop_sign_m = in.stop_sign_position_m ? *in.stop_sign_position_m : -1.0;
+    info_.plan = planner_.Plan({core::ToSeconds(in.now_ms), in.position_m, v}, preview_, stop_sign_m, lead);
+    info_.a_ref_mps2 = info_.plan.a_ref_mps2;
+    has_plan_ = true;
+    plan_time_ms_ = in.now_ms;
+  }
+  double a = info_.a_ref_mps2;
+  out.status = info_.plan.status;
+  out.mode = info_.plan.has_leader && info_.plan.a_cf_mps2 < info_.plan.a_ff_mps2
+                 ? DrivingMode::kCarFollowing
+                 : DrivingMode::kFreeFlow;
+
+  // Safety net 1: the AV's reactive light rule on the next signal within its lookahead.
+  const LightDecision light = EvaluateLightRule(in, core::ToSeconds(options_.av.control_step_ms),
+                                                options_.av.lights);
+  info_.light_stop = light.stop;
+  info_.green_before_arrival = false;
+  double bound = kNoBound;
+  if (light.stop) {
+    const SignalAhead& sig = in.signals[light.signal_index];
+    // With SPaT: no bound if the light turns green before the vehicle reaches the line holding a_ref.
+    double next_green_s = kNoBound;
+    const double now_s = core::ToSeconds(in.now_ms);
+    for (int w = 0; w < std::min(sig.num_green_windows, planner::kMaxWindows); ++w) {
+      if (sig.green_windows[w].start_s > now_s) {
+        next_green_s = sig.green_windows[w].start_s - now_s;
+        break;
+      }
+    }
+    // The current state must agree: at red the change is to green, so neither source may say
+    // earlier than the other (a stale or inconsistent SPaT never opens the light).
+    if (sig.state == LightState::kRed) next_green_s = std::max(next_green_s, sig.time_to_change_s);
+    const double arrival_s = ArrivalTime(light.distance_m, v, a);
+    info_.green_before_arrival = next_green_s < kNoBound && arrival_s >= next_green_s;
+    if (!info_.green_before_arrival) {
+      bound = StoppingBound(light.stop_position_m - in.position_m, v, lim.min_accel_mps2,
+                            options_.hold_speed_mps);
+      if (light.brake_now) bound = std::min(bound, options_.av.lights.close_brake_accel_mps2);
+    }
+  }
+  // Safety net 2: a reported stop sign.
+  if (in.stop_sign_position_m && *in.stop_sign_position_m > in.position_m) {
+    bound = std::min(bound, StoppingBound(*in.stop_sign_position_m - options_.av.stop_sign_margin_m -
+                                              in.position_m,
+                                          v, lim.min_accel_mps2, options_.hold_speed_mps));
+  }
+  info_.a_safety_mps2 = bound;
+  info_.safety_active = bound < a;
+  if (info_.safety_active) {
+    a = bound;
+    out.mode = DrivingMode::kStopping;
+  }
+  // Acceleration limits (hard input bounds and WOT lines) and no negative speed.
+  a = lim.Clamp(a, v);
+  out.command_mps2 = a;
+  out.accel_mps2 = std::max(a, -v / step_s);
+  return out;
+}
+
+}  // namespace ecovil::control

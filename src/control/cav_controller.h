@@ -1,0 +1,60 @@
+#pragma once
+// CAV (CONTROLLERS.md "CAV"): the eco-speed planner (PLANNER.md) gives a_ref = min(a_FF, a_CF)
+// (E14); then the AV's reactive light rule and the acceleration limits act as a safety net so the
+// CAV never runs a red light, even when traffic spoils its plan. With V2I range 0 it has no
+// preview and is the AV (the AV MPC drives it). Step() does not allocate.
+
+#include "control/av_mpc.h"
+#include "control/controller.h"
+#include "planner/planner.h"
+
+namespace ecovil::control {
+
+struct CavOptions {
+  planner::PlannerOptions planner;        // v2i_range_m = 0: behave as the AV
+  core::SimTimeMs control_step_ms = 100;  // planner period (10 Hz); a_ref is held in between
+  AvMpcOptions av;                        // the AV (V2I range 0) and its light rule / limits
+  // Safety net at a red / un-clearable amber: a <= -v^2 / (2 d) with d the distance to s_stop,
+  // unless the SPaT says the light turns green before the vehicle, holding a_ref, reaches the line.
+  // Once the vehicle stands within this of s_stop it holds there.
+  double hold_speed_mps = 0.1;
+
+  void Validate() const;  // throws std::invalid_argument
+};
+
+// What the safety net did on the last step (for tests and logs).
+struct CavStepInfo {
+  planner::PlanResult plan;       // the last planner output
+  double a_ref_mps2 = 0.0;        // planner's a_ref (E14)
+  double a_safety_mps2 = 0.0;     // the safety-net bound (+large when inactive)
+  bool safety_active = false;     // the bound was below a_ref
+  bool light_stop = false;        // the AV light rule sees a stop
+  bool green_before_arrival = false;  // SPaT: turns green before the vehicle arrives
+  bool used_av = false;           // V2I range 0: the AV MPC drove
+};
+
+class CavController final : public Controller {
+ public:
+  explicit CavController(const CavOptions& options = {});
+
+  [[nodiscard]] ControllerOutput Step(const ControllerInput& input, core::SimTimeMs step_ms) override;
+  void Reset() override;
+  [[nodiscard]] std::string_view name() const override { return "cav"; }
+
+  [[nodiscard]] const CavStepInfo& info() const { return info_; }
+  [[nodiscard]] const CavOptions& options() const { return options_; }
+
+ private:
+  void BuildPreview(const ControllerInput& input);
+
+  CavOptions options_;
+  planner::Planner planner_;
+  AvMpc av_;
+  planner::SignalPreview preview_;
+  CavStepInfo info_;
+  bool has_plan_ = false;
+  core::SimTimeMs plan_time_ms_ = 0;
+  double planner_speed_limit_mps_ = 0.0;
+};
+
+}  // namespace ecovil::control

@@ -1,0 +1,186 @@
+#include "control/cav_controller.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "alloc_counter.h"
+#include "closed_loop.h"
+#include "control/av_mpc.h"
+
+namespace ecovil::control {
+namespace {
+
+using test::LeaderTrack;
+using test::RunClosedLoop;
+
+constexpr core::SimTimeMs kStepMs = 100;
+
+// A fixed-time signal seen at time t: current state, time to change and the SPaT windows.
+SignalAhead PeriodicSignal(const planner::PeriodicTiming& p, double t_s, bool with_spat = true) {
+  SignalAhead s;
+  s.position_m = p.position_m;
+  double phase = std::fmod(t_s - p.green_onset_s, p.cycle_s);
+  if (phase < 0.0) phase += p.cycle_s;
+  if (phase < p.green_s) {
+    s.state = LightState::kGreen;
+    s.time_to_change_s = p.green_s - phase;
+  } else if (phase < p.green_s + p.amber_s) {
+    s.state = LightState::kAmber;
+    s.time_to_change_s = p.green_s + p.amber_s - phase;
+  } else {
+    s.state = LightState::kRed;
+    s.time_to_change_s = p.cycle_s - phase;
+  }
+  if (with_spat) {
+    const planner::SignalSpat spat = planner::MakePeriodicSpat(p, t_s);
+    s.num_green_windows = spat.num_windows;
+    for (int w = 0; w < spat.num_windows; ++w) s.green_windows[w] = spat.windows[w];
+  }
+  return s;
+}
+
+struct CrossingLog {
+  double cross_time_s = -1.0;
+  bool crossed_on_red = false;
+};
+
+// Hook that lists the signal and records the crossing of its stop line.
+test::InputHook SignalHook(const planner::PeriodicTiming& p, CrossingLog& log, bool with_spat = true) {
+  return [&p, &log, with_spat](double t, ControllerInput& in) {
+    const SignalAhead s = PeriodicSignal(p, t, with_spat);
+    if (log.cross_time_s < 0.0 && in.position_m > p.position_m) {
+      log.cross_time_s = t;
+      log.crossed_on_red = s.state == LightState::kRed;
+    }
+    (void)AddSignal(in, s);
+  };
+}
+
+CavOptions Cav(double v2i_range_m) {
+  CavOptions o;
+  o.planner.v2i_range_m = v2i_range_m;
+  o.planner.speed_limit_mps = 15.0;
+  return o;
+}
+
+TEST(CavController, ZeroV2iRangeDrivesExactlyAsTheAv) {
+  const planner::PeriodicTiming timing{200.0, 60.0, 15.0, 25.0, 3.0};
+  CavController cav(Cav(0.0));
+  AvMpc av(Cav(0.0).av);
+  VehicleModel ego_cav({}, {0.0, 15.0, 0.0}), ego_av({}, {0.0, 15.0, 0.0});
+  CrossingLog l1, l2;
+  (void)RunClosedLoop(cav, ego_cav, 40.0, kStepMs, SignalHook(timing, l1));
+  (void)RunClosedLoop(av, ego_av, 40.0, kStepMs, SignalHook(timing, l2));
+  EXPECT_TRUE(cav.info().used_av);
+  EXPECT_EQ(ego_cav.state().position_m, ego_av.state().position_m);
+  EXPECT_EQ(ego_cav.state().speed_mps, ego_av.state().speed_mps);
+}
+
+TEST(CavController, ArrivesOnGreenWithoutStoppingWhereTheAvBrakes) {
+  // Red now, green from t = 15 s; at 15 m/s the line (200 m) would be reached at 13.3 s.
+  const planner::PeriodicTiming timing{200.0, 60.0, 15.0, 25.0, 3.0};
+  CavController cav(Cav(500.0));
+  AvMpc av;
+  VehicleModel ego_cav({}, {0.0, 15.0, 0.0}), ego_av({}, {0.0, 15.0, 0.0});
+  CrossingLog lc, la;
+  double min_speed_cav = 1e9, min_speed_av = 1e9;
+  auto hook_c = SignalHook(timing, lc);
+  auto hook_a = SignalHook(timing, la);
+  (void)RunClosedLoop(cav, ego_cav, 40.0, kStepMs, [&](double t, ControllerInput& in) {
+    hook_c(t, in);
+    min_speed_cav = std::min(min_speed_cav, in.speed_mps);
+  });
+  (void)RunClosedLoop(av, ego_av, 40.0, kStepMs, [&](double t, ControllerInput& in) {
+    hook_a(t, in);
+    min_speed_av = std::min(min_speed_av, in.speed_mps);
+  });
+  ASSERT_GT(lc.cross_time_s, 0.0);
+  ASSERT_GT(la.cross_time_s, 0.0);
+  EXPECT_FALSE(lc.crossed_on_red);
+  EXPECT_FALSE(la.crossed_on_red);
+  EXPECT_GE(lc.cross_time_s, 15.0);
+  EXPECT_GT(min_speed_cav, 5.0);          // no stop
+  EXPECT_GT(min_speed_cav, min_speed_av + 1.0);  // the AV, without preview, slows down more
+}
+
+TEST(CavController, NeverRunsRedWhenALeaderSpoilsThePlan) {
+  // Green until 14 s, amber to 17 s, red until 80 s. Alone, the CAV (14 m/s, line at 150 m) makes
+  // the green; a leader that slows to 5 m/s (and ignores the light) delays it into the red.
+  const planner::PeriodicTiming timing{150.0, 80.0, 0.0, 14.0, 3.0};
+  CavController cav(Cav(500.0));
+  VehicleModel ego({}, {0.0, 14.0, 0.0});
+  CrossingLog log;
+  LeaderTrack leader{20.0, 14.0, 0.0};
+  const auto move = [](double t, double dt, LeaderTrack& l) {
+    test::MoveLeader(l, (t >= 2.0 && l.speed_mps > 5.0) ? -1.5 : 0.0, dt);
+  };
+  const auto result = RunClosedLoop(cav, ego, 60.0, kStepMs, SignalHook(timing, log), leader, move);
+  EXPECT_LT(result.max_position_m, 150.0);  // stopped before the line for the whole red
+  EXPECT_LT(ego.state().speed_mps, 0.1);
+  EXPECT_GT(result.min_gap_m, 0.0);
+  EXPECT_LT(log.cross_time_s, 0.0);
+
+  // Without the leader the same CAV crosses on green (so the leader did spoil the plan).
+  CavController alone(Cav(500.0));
+  VehicleModel ego2({}, {0.0, 14.0, 0.0});
+  CrossingLog log2;
+  (void)RunClosedLoop(alone, ego2, 30.0, kStepMs, SignalHook(timing, log2));
+  ASSERT_GT(log2.cross_time_s, 0.0);
+  EXPECT_FALSE(log2.crossed_on_red);
+  EXPECT_LT(log2.cross_time_s, 17.0);
+}
+
+TEST(CavController, StopsForRedBeyondV2iRangeLikeTheAv) {
+  // SPaT only within 100 m; the red at 300 m is seen through the reactive rule only.
+  const planner::PeriodicTiming timing{300.0, 200.0, 100.0, 30.0, 3.0};  // red until t = 100 s
+  CavController cav(Cav(100.0));
+  VehicleModel ego({}, {0.0, 15.0, 0.0});
+  CrossingLog log;
+  const auto hook = [&](double t, ControllerInput& in) {
+    const bool within = timing.position_m - in.position_m <= 100.0;
+    (void)AddSignal(in, PeriodicSignal(timing, t, within));
+  };
+  const auto result = RunClosedLoop(cav, ego, 60.0, kStepMs, hook);
+  EXPECT_LT(result.max_position_m, 300.0);
+  EXPECT_LT(ego.state().speed_mps, 0.1);
+}
+
+TEST(CavController, BadOptionsThrow) {
+  CavOptions o;
+  o.control_step_ms = 0;
+  EXPECT_THROW(CavController{o}, std::invalid_argument);
+}
+
+TEST(CavController, StepDoesNotAllocate) {
+  const planner::PeriodicTiming t1{150.0, 60.0, 10.0, 25.0, 3.0};
+  const planner::PeriodicTiming t2{450.0, 60.0, 30.0, 25.0, 3.0};
+  CavController cav(Cav(600.0));
+  ControllerInput in;
+  in.speed_mps = 12.0;
+  in.speed_limit_mps = 15.0;
+  in.leader = LeaderObservation{30.0, 11.0, -0.5};
+  auto fill = [&](double t) {
+    in.num_signals = 0;
+    (void)AddSignal(in, PeriodicSignal(t1, t));
+    (void)AddSignal(in, PeriodicSignal(t2, t));
+  };
+  fill(0.0);
+  (void)cav.Step(in, kStepMs);
+  long allocations = 0;
+  {
+    test::AllocationCounter counter;
+    for (int i = 1; i <= 100; ++i) {
+      in.now_ms = i * kStepMs;
+      in.position_m += 1.2;
+      fill(core::ToSeconds(in.now_ms));
+      (void)cav.Step(in, kStepMs);
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_FALSE(cav.info().used_av);
+}
+
+}  // namespace
+}  // namespace ecovil::control
