@@ -1,0 +1,73 @@
+// The generated network is reproducible and matches the committed net/<route>/ files.
+
+#include "sim/network.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace ecovil::sim {
+namespace {
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// netconvert opens its output with a comment holding the date and the input paths.
+std::string Body(const std::string& xml) {
+  const auto end = xml.find("-->");
+  return end == std::string::npos ? xml : xml.substr(end);
+}
+
+class NetworkOf : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(NetworkOf, RegeneratesTheCommittedFilesExactly) {
+  const std::string src = std::string(ECOVIL_SOURCE_DIR);
+  const auto sc = core::LoadScenario(src + "/scenarios/" + GetParam() + ".yaml");
+  const auto dir = (std::filesystem::temp_directory_path() / ("ecovil_net_" + GetParam())).string();
+  std::filesystem::remove_all(dir);
+  const auto f = BuildNetwork(sc, dir);
+  const std::string committed = src + "/net/" + GetParam();
+  for (const char* name : {"corridor.nod.xml", "corridor.edg.xml", "corridor.tll.xml", "corridor.rou.xml"}) {
+    const std::string want = Read(committed + "/" + name);
+    ASSERT_FALSE(want.empty()) << name << " missing: regenerate with `ecovil net scenarios/" << GetParam()
+                               << ".yaml --out net/" << GetParam() << "`";
+    EXPECT_EQ(Read(dir + "/" + name), want) << name;
+  }
+  EXPECT_EQ(Body(Read(f.net_file)), Body(Read(committed + "/corridor.net.xml")));
+}
+
+TEST_P(NetworkOf, ProgramsCarryTheOffsetOfTheGreenOnset) {
+  const std::string src = std::string(ECOVIL_SOURCE_DIR);
+  const auto sc = core::LoadScenario(src + "/scenarios/" + GetParam() + ".yaml");
+  const std::string tll = Read(src + "/net/" + GetParam() + "/corridor.tll.xml");
+  for (const auto& s : sc.AllSignals()) {
+    const double off = ProgramOffset(s);
+    EXPECT_GE(off, 0.0);
+    EXPECT_LT(off, s.cycle_s);
+    EXPECT_NEAR(std::fmod(s.green_onset_s - off, s.cycle_s), 0.0, 1e-9);
+    std::ostringstream want;
+    want << "<tlLogic id=\"" << s.id << "\" type=\"static\" programID=\"0\" offset=\"";
+    EXPECT_NE(tll.find(want.str()), std::string::npos) << s.id;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Routes, NetworkOf, ::testing::Values("peachtree", "synthetic"));
+
+TEST(ProgramOffset, WrapsNegativeOnsetsIntoTheCycle) {
+  core::SignalSpec s;
+  s.cycle_s = 95.0;
+  s.green_onset_s = -20.0;
+  EXPECT_DOUBLE_EQ(ProgramOffset(s), 75.0);
+  s.green_onset_s = 193.0;
+  EXPECT_DOUBLE_EQ(ProgramOffset(s), 3.0);
+}
+
+}  // namespace
+}  // namespace ecovil::sim
