@@ -16,7 +16,11 @@ inline constexpr const char* kSessionStatusTopic = "ecovil_session_status";
 
 struct QosOptions {
   std::int64_t ego_period_ns = 100'000'000;  // the car's publishing period (10 Hz)
-  double ego_deadline_periods = 3.0;         // deadline = periods x period ("about 3 periods")
+  // deadline = periods x period ("about 3 periods"). A reader's deadline only matches writers
+  // that offer one at least as short: a car that offers none is not matched at all (see
+  // VilBridge::EgoIncompatibleQos). 0 = no deadline QoS on either side, for such a car; the
+  // server then relies on EgoMonitor's arrival-time staleness alone.
+  double ego_deadline_periods = 3.0;
   // The car's writer keeps last 1 (VIL.md); the server's reader keeps the last few per instance
   // so that a second writer claiming the ego id cannot push the owner's samples out between two
   // ticks (with depth 1 the last writer would silently win), and a car publishing faster than
@@ -28,6 +32,7 @@ struct QosOptions {
 // Throws std::invalid_argument for a non-positive period, deadline or depth.
 void Validate(const QosOptions& options);
 
+// DDS_INFINITY when ego_deadline_periods is 0.
 [[nodiscard]] std::int64_t EgoDeadlineNs(const QosOptions& options);
 
 // Best effort, keep last 1 (reader: ego_reader_depth), deadline about 3 periods.

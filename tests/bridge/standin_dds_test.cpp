@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <set>
@@ -38,6 +39,11 @@ struct Child {
   std::string output_path;
 };
 
+std::vector<std::string>& OutputFiles() {
+  static std::vector<std::string> files;
+  return files;
+}
+
 // Starts ecovil_standin with args; stdout and stderr go to a file.
 Child SpawnStandin(const std::vector<std::string>& args, const std::string& tag) {
   Child c;
@@ -52,6 +58,7 @@ Child SpawnStandin(const std::vector<std::string>& args, const std::string& tag)
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, c.output_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
   if (posix_spawn(&c.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) c.pid = -1;
+  OutputFiles().push_back(c.output_path);
   posix_spawn_file_actions_destroy(&fa);
   return c;
 }
@@ -132,12 +139,19 @@ void RunFakeServer(int domain_id, int duration_ms, double ref_speed_mps, ServerL
 class StandinDds : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { testing::UseLoopbackConfig(); }
+  // Output files are kept when the test failed (the assertion messages print them anyway).
+  void TearDown() override {
+    if (!HasFailure())
+      for (const auto& f : OutputFiles()) std::remove(f.c_str());
+    OutputFiles().clear();
+  }
 };
 
 TEST_F(StandinDds, TracksTheFakeServersReferenceSpeed) {
   const int domain = kStandinDomainBase + 0;
+  const std::string csv = std::string(ECOVIL_BINARY_DIR) + "/standin_test_track_" + std::to_string(::getpid()) + ".csv";
   const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "20", "--duration-s", "4",
-                                  "--initial-speed-mps", "5"},
+                                  "--initial-speed-mps", "5", "--csv", csv},
                                  "track");
   ASSERT_GT(car.pid, 0);
   ServerLog log;
@@ -152,6 +166,13 @@ TEST_F(StandinDds, TracksTheFakeServersReferenceSpeed) {
   // Speeds rise towards the reference (the car starts at 5 m/s, below it).
   EXPECT_LT(log.accepted.front().state.speed_mps, 8.0);
   EXPECT_EQ(log.publishers.size(), 1u);
+  // The CSV has a header and one row per published sample.
+  std::ifstream in(csv);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) ++lines;
+  EXPECT_EQ(lines, std::stoi(kv.at("samples_published")) + 1);
+  std::remove(csv.c_str());
 }
 
 TEST_F(StandinDds, DropoutMissesTheDeadlineAndSamplesResume) {

@@ -350,3 +350,22 @@ TEST_F(VilBridgeDds, PerTickPublishAndTakeDoNotAllocate) {
 
 }  // namespace
 }  // namespace ecovil::bridge
+
+namespace ecovil::bridge {
+namespace {
+
+TEST_F(VilBridgeDds, WithoutDeadlineOnBothSidesTheCarStillMatches) {
+  BridgeOptions o = Options(9);
+  o.qos.ego_deadline_periods = 0.0;
+  EXPECT_EQ(EgoDeadlineNs(o.qos), DDS_INFINITY);
+  VilBridge server(o);
+  CarBridge car(o);
+  WaitForMatch(server, car);
+  EXPECT_EQ(server.EgoIncompatibleQos(), 0u);
+  ASSERT_TRUE(car.PublishEgoState(Ego(0)));
+  std::array<EgoSample, 2> buf;
+  EXPECT_TRUE(WaitUntil([&] { return server.TakeEgoSamples(buf, NowNs()) == 1; }));
+}
+
+}  // namespace
+}  // namespace ecovil::bridge

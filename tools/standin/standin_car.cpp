@@ -35,7 +35,7 @@ core::SimTimeMs Ms(double t_s) { return core::FromSeconds(t_s); }
 void Validate(const StandinOptions& o) {
   Require(!o.ego_id.empty() && o.ego_id.size() <= bridge::kMaxIdLength, "--ego-id: 1..64 characters");
   Require(Finite(o.rate_hz) && o.rate_hz > 0.0 && o.rate_hz <= 1000.0, "--rate-hz must be in (0, 1000]");
-  Require(Finite(o.deadline_periods) && o.deadline_periods > 0.0, "--deadline-periods must be > 0");
+  Require(Finite(o.deadline_periods) && o.deadline_periods >= 0.0, "--deadline-periods must be >= 0 (0 = none)");
   Require(o.model_step_ms >= 1 && o.model_step_ms <= 100, "--model-step-ms must be in [1, 100]");
   Require(1e3 / o.rate_hz >= static_cast<double>(o.model_step_ms),
           "--rate-hz: the publishing period must be at least --model-step-ms");

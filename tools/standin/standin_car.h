@@ -35,7 +35,7 @@ struct StandinOptions {
   int domain_id = -1;  // < 0: Cyclone's default domain (from CYCLONEDDS_URI)
   std::string ego_id = "ego";
   double rate_hz = 10.0;             // ego-state publishing rate
-  double deadline_periods = 3.0;     // offered deadline, must match the server's
+  double deadline_periods = 3.0;     // offered deadline (0 = none), must match the server's
   core::SimTimeMs model_step_ms = 5; // vehicle-model step and loop period
   double duration_s = 0.0;           // 0: run until SIGINT / SIGTERM
   // Track frame: position s along a straight track from (origin_x_m, origin_y_m) with
@@ -65,6 +65,8 @@ struct StandinOptions {
   double reference_timeout_s = 1.0;   // reference older than this: brake
   double lost_reference_decel_mps2 = 2.0;
   control::VehicleModelParams vehicle;
+  // Output: one CSV row per published sample (empty: none).
+  std::string csv_path;
 };
 
 // Throws std::invalid_argument with a message naming the option.
@@ -117,6 +119,8 @@ class StandinCar {
   [[nodiscard]] const control::VehicleState& state() const { return model_.state(); }
   [[nodiscard]] std::uint64_t references_received() const { return references_received_; }
   [[nodiscard]] bool reference_timed_out() const { return reference_timed_out_; }
+  [[nodiscard]] double reference_speed_mps() const { return ref_speed_mps_; }
+  [[nodiscard]] double reference_accel_mps2() const { return ref_accel_mps2_; }
 
  private:
   StandinOptions options_;

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain-id", o.domain_id, "DDS domain id (< 0: Cyclone's default)");
   app.add_option("--ego-id", o.ego_id, "vehicle id published in the ego state")->capture_default_str();
   app.add_option("--rate-hz", o.rate_hz, "ego-state publishing rate")->capture_default_str();
-  app.add_option("--deadline-periods", o.deadline_periods, "offered deadline in periods (must match the server)")
+  app.add_option("--deadline-periods", o.deadline_periods, "offered deadline in periods, 0 = none (must match the server)")
       ->capture_default_str();
   app.add_option("--model-step-ms", o.model_step_ms, "vehicle-model step and loop period")->capture_default_str();
   app.add_option("--duration-s", o.duration_s, "run time; 0 = until SIGINT/SIGTERM")->capture_default_str();
@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--lost-reference-decel-mps2", o.lost_reference_decel_mps2, "braking without a reference")
       ->capture_default_str();
+
+  app.add_option("--csv", o.csv_path, "write one row per published sample to this CSV file");
 
   try {
     app.parse(argc, argv);

@@ -8,6 +8,8 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "bridge/vil_bridge.h"
 
@@ -46,6 +48,13 @@ void SleepUntil(std::int64_t t_ns) {
   (void)clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
 }
 
+// Closes the CSV file.
+struct FileCloser {
+  void operator()(std::FILE* f) const {
+    if (f != nullptr) std::fclose(f);
+  }
+};
+
 struct Pending {
   bridge::EgoState state;
   core::SimTimeMs publish_at_ms;
@@ -66,6 +75,15 @@ RunSummary RunStandin(const StandinOptions& o, const std::atomic<bool>& stop) {
   std::uint32_t sequence = 0;
   core::SimTimeMs restart_until_ms = -1;  // silent (no participant) until then
   std::deque<Pending> queue;
+  std::unique_ptr<std::FILE, FileCloser> csv;
+  const bool cruise = o.controller == ControllerKind::kCruise;
+  if (!o.csv_path.empty()) {
+    csv.reset(std::fopen(o.csv_path.c_str(), "w"));
+    if (!csv) throw std::runtime_error("--csv: cannot write '" + o.csv_path + "'");
+    std::fprintf(csv.get(),
+                 "t_ms,stamp_ns,publisher_id,sequence_number,x_m,y_m,heading_deg,speed_mps,accel_mps2,"
+                 "route_position_m,ref_speed_mps,ref_accel_mps2,true_position_m,true_speed_mps\n");
+  }
 
   const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz));
   const std::int64_t step_ns = o.model_step_ms * kNsPerMs;
@@ -127,7 +145,18 @@ RunSummary RunStandin(const StandinOptions& o, const std::atomic<bool>& stop) {
     // Publish what is due (jitter may reorder samples: realistic, the server must cope).
     for (auto it = queue.begin(); it != queue.end();) {
       if (it->publish_at_ms <= t_ms) {
-        if (link && link->PublishEgoState(it->state)) ++sum.samples_published;
+        if (link && link->PublishEgoState(it->state)) {
+          ++sum.samples_published;
+          if (csv) {
+            const bridge::EgoState& e = it->state;
+            std::fprintf(csv.get(), "%lld,%lld,%llu,%u,%.4f,%.4f,%.2f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+                         static_cast<long long>(t_ms), static_cast<long long>(e.stamp_ns),
+                         static_cast<unsigned long long>(e.publisher_id), e.sequence_number, e.x_m, e.y_m,
+                         e.heading_deg, e.speed_mps, e.accel_mps2, e.route_position_m,
+                         cruise ? o.cruise_speed_mps : car.reference_speed_mps(),
+                         cruise ? 0.0 : car.reference_accel_mps2(), car.state().position_m, car.state().speed_mps);
+          }
+        }
         it = queue.erase(it);
       } else {
         ++it;
