@@ -26,9 +26,22 @@ double StoppingBound(double distance_m, double v, double min_accel_mps2, double 
   if (distance_m > 0.5) return -v * v / (2.0 * distance_m);
   return v > hold_speed_mps ? min_accel_mps2 : 0.0;
 }
+// Largest acceleration over the next step after which the vehicle can still stop within
+// distance d braking at b: (v + a dt)^2 <= 2 b (d - v dt - a dt^2 / 2), a quadratic in a. Unlike
+// -v^2 / (2 d) it lets a vehicle at rest (or far from the line) accelerate. No real root: brake fully.
+double BrakingDistanceBound(double distance_m, double v, double dt_s, double decel_mps2, double min_accel_mps2) {
+  if (distance_m <= 0.0) return v > 0.0 ? min_accel_mps2 : 0.0;
+  const double qa = dt_s * dt_s;
+  const double qb = 2.0 * v * dt_s + decel_mps2 * dt_s * dt_s;
+  const double qc = v * v - 2.0 * decel_mps2 * distance_m + 2.0 * decel_mps2 * v * dt_s;
+  const double disc = qb * qb - 4.0 * qa * qc;
+  if (disc < 0.0) return min_accel_mps2;
+  return std::max(min_accel_mps2, (-qb + std::sqrt(disc)) / (2.0 * qa));
+}
 }  // namespace
 
 void CavOptions::Validate() const {
+  if (!(stop_sign_decel_mps2 > 0.0)) throw std::invalid_argument("CavOptions: stop_sign_decel_mps2 must be > 0");
   if (control_step_ms <= 0) throw std::invalid_argument("CavOptions: control_step_ms must be > 0");
   if (!(planner.v2i_range_m >= 0.0)) throw std::invalid_argument("CavOptions: v2i_range_m must be >= 0");
   if (!(hold_speed_mps >= 0.0)) throw std::invalid_argument("CavOptions: hold_speed_mps must be >= 0");
@@ -141,9 +154,9 @@ ControllerOutput CavController::Step(const ControllerInput& in, core::SimTimeMs 
   }
   // Safety net 2: a reported stop sign.
   if (in.stop_sign_position_m && *in.stop_sign_position_m > in.position_m) {
-    bound = std::min(bound, StoppingBound(*in.stop_sign_position_m - options_.av.stop_sign_margin_m -
-                                              in.position_m,
-                                          v, lim.min_accel_mps2, options_.hold_speed_mps));
+    bound = std::min(bound, BrakingDistanceBound(*in.stop_sign_position_m - options_.av.stop_sign_margin_m -
+                                                     in.position_m,
+                                                 v, step_s, options_.stop_sign_decel_mps2, lim.min_accel_mps2));
   }
   info_.a_safety_mps2 = bound;
   info_.safety_active = bound < a;

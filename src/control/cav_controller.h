@@ -18,6 +18,8 @@ struct CavOptions {
   // unless the SPaT says the light turns green before the vehicle, holding a_ref, reaches the line.
   // Once the vehicle stands within this of s_stop it holds there.
   double hold_speed_mps = 0.1;
+  // Stop sign: keep able to stop before it braking at this deceleration (braking-distance bound).
+  double stop_sign_decel_mps2 = 2.0;
 
   void Validate() const;  // throws std::invalid_argument
 };

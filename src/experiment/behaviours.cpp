@@ -1,19 +1,26 @@
 #include "experiment/behaviours.h"
 
 #include "control/av_mpc.h"
+#include "control/cav_controller.h"
 
 namespace ecovil::experiment {
 
 std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const core::Scenario& sc) {
-  (void)sc;  // the speed limit reaches the controllers through ControllerInput
+  // The speed limit reaches the controllers through ControllerInput; the V2I range through the
+  // SPaT that the host passes (only signals in range carry green windows) and the planner's preview.
   switch (kind) {
     case core::DriverKind::kHuman:
       return nullptr;
-    case core::DriverKind::kAutomated:
-    case core::DriverKind::kConnectedAutomated: {
+    case core::DriverKind::kAutomated: {
       control::AvMpcOptions o;
       o.Validate();
       return std::make_unique<control::AvMpc>(o);
+    }
+    case core::DriverKind::kConnectedAutomated: {
+      control::CavOptions o;
+      o.planner.v2i_range_m = sc.v2i_range_m;
+      o.Validate();
+      return std::make_unique<control::CavController>(o);
     }
   }
   return nullptr;
