@@ -20,7 +20,9 @@ void CopyId(const FixedId& in, ecovil_vil_Id out) {
 }
 // The generated id is a char[65]; a foreign writer's string is NUL-terminated by the
 // deserialiser, strnlen guards anyway.
-FixedId ReadId(const ecovil_vil_Id in) { return FixedId(std::string_view(in, strnlen(in, sizeof(ecovil_vil_Id)))); }
+FixedId ReadId(const ecovil_vil_Id in) {
+  return FixedId(std::string_view(in, strnlen(in, sizeof(ecovil_vil_Id))));
+}
 
 // Reads a generated C enum as its integer: a foreign writer may send a value outside the enum's
 // range, and loading that through the C++ enum type is undefined behaviour.
@@ -34,16 +36,22 @@ int RawEnum(const CEnum& e) {
 
 VehicleKind KindFromIdl(const ecovil_vil_VehicleKind& k) {
   switch (RawEnum(k)) {
-    case ecovil_vil_VEHICLE_KIND_AV: return VehicleKind::kAv;
-    case ecovil_vil_VEHICLE_KIND_CAV: return VehicleKind::kCav;
-    default: return VehicleKind::kHv;
+    case ecovil_vil_VEHICLE_KIND_AV:
+      return VehicleKind::kAv;
+    case ecovil_vil_VEHICLE_KIND_CAV:
+      return VehicleKind::kCav;
+    default:
+      return VehicleKind::kHv;
   }
 }
 ecovil_vil_VehicleKind KindToIdl(VehicleKind k) {
   switch (k) {
-    case VehicleKind::kAv: return ecovil_vil_VEHICLE_KIND_AV;
-    case VehicleKind::kCav: return ecovil_vil_VEHICLE_KIND_CAV;
-    case VehicleKind::kHv: break;
+    case VehicleKind::kAv:
+      return ecovil_vil_VEHICLE_KIND_AV;
+    case VehicleKind::kCav:
+      return ecovil_vil_VEHICLE_KIND_CAV;
+    case VehicleKind::kHv:
+      break;
   }
   return ecovil_vil_VEHICLE_KIND_HV;
 }
@@ -56,7 +64,8 @@ E EnumFromInt(int v, int count) {
 constexpr int kPhaseStateCount = 10;
 constexpr int kReferenceModeCount = 3;
 constexpr int kEgoHealthCount = 4;
-static_assert(static_cast<int>(PhaseState::kCautionConflictingTraffic) == ecovil_vil_PHASE_CAUTION_CONFLICTING_TRAFFIC);
+static_assert(static_cast<int>(PhaseState::kCautionConflictingTraffic) ==
+              ecovil_vil_PHASE_CAUTION_CONFLICTING_TRAFFIC);
 static_assert(static_cast<int>(PhaseState::kStopAndRemain) == ecovil_vil_PHASE_STOP_AND_REMAIN);
 static_assert(static_cast<int>(ReferenceMode::kStopping) == ecovil_vil_REFERENCE_MODE_STOPPING);
 static_assert(static_cast<int>(EgoHealth::kRejected) == ecovil_vil_EGO_HEALTH_REJECTED);
@@ -179,7 +188,8 @@ void FromIdl(const ecovil_vil_SignalPhaseTiming& in, SignalTiming* out) {
   out->cycle_ms = in.cycle_ms;
   out->green_windows.clear();
   for (std::uint32_t i = 0; i < in.green_windows._length; ++i) {
-    if (!out->green_windows.push_back({in.green_windows._buffer[i].start_ms, in.green_windows._buffer[i].end_ms}))
+    if (!out->green_windows.push_back(
+            {in.green_windows._buffer[i].start_ms, in.green_windows._buffer[i].end_ms}))
       break;
   }
 }
@@ -214,7 +224,8 @@ void FromIdl(const ecovil_vil_EgoReference& in, EgoReference* out) {
   out->trajectory.clear();
   for (std::uint32_t i = 0; i < in.trajectory._length; ++i) {
     const ecovil_vil_TrajectoryPoint& p = in.trajectory._buffer[i];
-    if (!out->trajectory.push_back({p.offset_ms, p.route_position_m, p.speed_mps, p.accel_mps2})) break;
+    if (!out->trajectory.push_back({p.offset_ms, p.route_position_m, p.speed_mps, p.accel_mps2}))
+      break;
   }
 }
 

@@ -22,21 +22,24 @@ struct IdlSequenceBuffer {
 };
 
 struct IdlSurroundingsBuffer
-    : IdlSequenceBuffer<ecovil_vil_Surroundings, ecovil_vil_SurroundingVehicle, kMaxSurroundingVehicles> {
+    : IdlSequenceBuffer<ecovil_vil_Surroundings, ecovil_vil_SurroundingVehicle,
+                        kMaxSurroundingVehicles> {
   IdlSurroundingsBuffer() {
     msg.vehicles._buffer = storage.data();
     msg.vehicles._maximum = static_cast<std::uint32_t>(storage.size());
     msg.vehicles._release = false;
   }
 };
-struct IdlSpatBuffer : IdlSequenceBuffer<ecovil_vil_SignalPhaseTiming, ecovil_vil_GreenWindow, kMaxGreenWindows> {
+struct IdlSpatBuffer
+    : IdlSequenceBuffer<ecovil_vil_SignalPhaseTiming, ecovil_vil_GreenWindow, kMaxGreenWindows> {
   IdlSpatBuffer() {
     msg.green_windows._buffer = storage.data();
     msg.green_windows._maximum = static_cast<std::uint32_t>(storage.size());
     msg.green_windows._release = false;
   }
 };
-struct IdlReferenceBuffer : IdlSequenceBuffer<ecovil_vil_EgoReference, ecovil_vil_TrajectoryPoint, kMaxTrajectoryPoints> {
+struct IdlReferenceBuffer
+    : IdlSequenceBuffer<ecovil_vil_EgoReference, ecovil_vil_TrajectoryPoint, kMaxTrajectoryPoints> {
   IdlReferenceBuffer() {
     msg.trajectory._buffer = storage.data();
     msg.trajectory._maximum = static_cast<std::uint32_t>(storage.size());

@@ -11,10 +11,11 @@ dds_entity_t CheckDds(dds_entity_t handle_or_rc, const char* what) {
 }
 
 Participant::Participant(dds_domainid_t domain_id)
-    : entity_(CheckDds(dds_create_participant(domain_id, nullptr, nullptr), "dds_create_participant")) {}
+    : entity_(CheckDds(dds_create_participant(domain_id, nullptr, nullptr),
+                       "dds_create_participant")) {}
 
-Topic::Topic(const Participant& participant, const dds_topic_descriptor_t* descriptor, const char* name,
-             const Qos& qos)
+Topic::Topic(const Participant& participant, const dds_topic_descriptor_t* descriptor,
+             const char* name, const Qos& qos)
     : entity_(CheckDds(dds_create_topic(participant.handle(), descriptor, name, qos.get(), nullptr),
                        "dds_create_topic")) {}
 
@@ -22,8 +23,10 @@ WaitSet::WaitSet(const Participant& participant)
     : waitset_(CheckDds(dds_create_waitset(participant.handle()), "dds_create_waitset")) {}
 
 void WaitSet::Attach(dds_entity_t reader) {
-  Entity cond(CheckDds(dds_create_readcondition(reader, DDS_ANY_STATE), "dds_create_readcondition"));
-  CheckDds(dds_waitset_attach(waitset_.handle(), cond.handle(), cond.handle()), "dds_waitset_attach");
+  Entity cond(
+      CheckDds(dds_create_readcondition(reader, DDS_ANY_STATE), "dds_create_readcondition"));
+  CheckDds(dds_waitset_attach(waitset_.handle(), cond.handle(), cond.handle()),
+           "dds_waitset_attach");
   conditions_.push_back(std::move(cond));
 }
 

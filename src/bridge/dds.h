@@ -106,8 +106,8 @@ struct MatchedCount {
 };
 
 struct DeadlineMissed {
-  std::uint32_t total = 0;   // instances x periods missed since creation
-  std::int32_t change = 0;   // since the previous call
+  std::uint32_t total = 0;  // instances x periods missed since creation
+  std::int32_t change = 0;  // since the previous call
 };
 
 // A writer of the generated C type T.
@@ -115,11 +115,14 @@ template <typename T>
 class Writer {
  public:
   Writer(const Participant& participant, const Topic& topic, const Qos& qos)
-      : entity_(CheckDds(dds_create_writer(participant.handle(), topic.handle(), qos.get(), nullptr),
-                         "dds_create_writer")) {}
+      : entity_(
+            CheckDds(dds_create_writer(participant.handle(), topic.handle(), qos.get(), nullptr),
+                     "dds_create_writer")) {}
 
   // Non-blocking for best-effort and keep-last writers. False on a DDS error.
-  [[nodiscard]] bool Write(const T& sample) const { return dds_write(entity_.handle(), &sample) >= 0; }
+  [[nodiscard]] bool Write(const T& sample) const {
+    return dds_write(entity_.handle(), &sample) >= 0;
+  }
   // Writes the sample's key only: the instance is disposed (e.g. a signal left the V2I range).
   [[nodiscard]] bool Dispose(const T& key_sample) const {
     return dds_dispose(entity_.handle(), &key_sample) >= 0;
@@ -143,8 +146,9 @@ class Reader {
   static constexpr int kTakeBatch = 16;
 
   Reader(const Participant& participant, const Topic& topic, const Qos& qos)
-      : entity_(CheckDds(dds_create_reader(participant.handle(), topic.handle(), qos.get(), nullptr),
-                         "dds_create_reader")) {}
+      : entity_(
+            CheckDds(dds_create_reader(participant.handle(), topic.handle(), qos.get(), nullptr),
+                     "dds_create_reader")) {}
 
   // Takes up to max_samples available samples (never blocks) and calls
   // on_sample(const T&, const dds_sample_info_t&) for each with valid data (dispose and
@@ -158,8 +162,9 @@ class Reader {
       std::array<void*, kTakeBatch> ptrs{};
       std::array<dds_sample_info_t, kTakeBatch> infos{};
       const int batch = remaining < kTakeBatch ? remaining : kTakeBatch;
-      const dds_return_t n = dds_take(entity_.handle(), ptrs.data(), infos.data(),
-                                      static_cast<std::size_t>(batch), static_cast<std::uint32_t>(batch));
+      const dds_return_t n =
+          dds_take(entity_.handle(), ptrs.data(), infos.data(), static_cast<std::size_t>(batch),
+                   static_cast<std::uint32_t>(batch));
       if (n < 0) return taken_valid > 0 ? taken_valid : n;
       for (int i = 0; i < n; ++i) {
         if (!infos[i].valid_data) continue;

@@ -8,15 +8,18 @@ namespace ecovil::bridge {
 
 void Validate(const EgoMonitorOptions& o) {
   Validate(o.validator);
-  if (o.stale_after_ns <= 0) throw std::invalid_argument("EgoMonitorOptions: stale_after_ns must be > 0");
-  if (o.max_extrapolation_ns < 0) throw std::invalid_argument("EgoMonitorOptions: max_extrapolation_ns < 0");
+  if (o.stale_after_ns <= 0)
+    throw std::invalid_argument("EgoMonitorOptions: stale_after_ns must be > 0");
+  if (o.max_extrapolation_ns < 0)
+    throw std::invalid_argument("EgoMonitorOptions: max_extrapolation_ns < 0");
 }
 
 EgoState ExtrapolateEgo(const EgoState& s, std::int64_t to_ns, std::int64_t max_extrapolation_ns) {
   const std::int64_t dt_ns = std::clamp<std::int64_t>(to_ns - s.stamp_ns, 0, max_extrapolation_ns);
   double dt_s = static_cast<double>(dt_ns) * 1e-9;
   // Braking to a stop within dt: integrate only up to the stop (v + a t = 0 at t = -v / a).
-  if (s.accel_mps2 < 0.0 && s.speed_mps + s.accel_mps2 * dt_s < 0.0) dt_s = std::max(0.0, -s.speed_mps / s.accel_mps2);
+  if (s.accel_mps2 < 0.0 && s.speed_mps + s.accel_mps2 * dt_s < 0.0)
+    dt_s = std::max(0.0, -s.speed_mps / s.accel_mps2);
   const double d_m = std::max(0.0, s.speed_mps * dt_s + 0.5 * s.accel_mps2 * dt_s * dt_s);
   const double h_rad = s.heading_deg * M_PI / 180.0;
   EgoState out = s;
@@ -28,7 +31,8 @@ EgoState ExtrapolateEgo(const EgoState& s, std::int64_t to_ns, std::int64_t max_
   return out;
 }
 
-EgoMonitor::EgoMonitor(const EgoMonitorOptions& options) : options_(options), validator_(options.validator) {
+EgoMonitor::EgoMonitor(const EgoMonitorOptions& options)
+    : options_(options), validator_(options.validator) {
   Validate(options_);
 }
 

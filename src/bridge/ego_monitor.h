@@ -27,19 +27,20 @@ void Validate(const EgoMonitorOptions& options);
 
 struct EgoTick {
   EgoHealth health = EgoHealth::kNoData;
-  bool has_state = false;   // newest accepted sample exists (possibly old: see health)
-  EgoSample newest;         // newest accepted sample so far
+  bool has_state = false;      // newest accepted sample exists (possibly old: see health)
+  EgoSample newest;            // newest accepted sample so far
   std::uint32_t accepted = 0;  // samples accepted this tick
   std::uint32_t rejected = 0;  // samples rejected this tick
   EgoRejection last_rejection = EgoRejection::kNone;  // of this tick, kNone when none
-  bool became_stale = false;   // health turned kStale or kRejected at this tick
-  bool recovered = false;      // health turned kOk again at this tick
+  bool became_stale = false;  // health turned kStale or kRejected at this tick
+  bool recovered = false;     // health turned kOk again at this tick
 };
 
 // Pose and speed at to_ns from the sample's stamp with constant acceleration along the heading
 // (navigational: dx = d sin h, dy = d cos h); the speed does not go below 0 (the car stops, it does
 // not reverse), and dt is clamped to [0, max_extrapolation_ns].
-[[nodiscard]] EgoState ExtrapolateEgo(const EgoState& s, std::int64_t to_ns, std::int64_t max_extrapolation_ns);
+[[nodiscard]] EgoState ExtrapolateEgo(const EgoState& s, std::int64_t to_ns,
+                                      std::int64_t max_extrapolation_ns);
 
 class EgoMonitor {
  public:
@@ -48,7 +49,8 @@ class EgoMonitor {
   // samples: this tick's take (VilBridge::TakeEgoSamples), oldest first. distance_to_road(state)
   // returns std::optional<double> (nullopt: unknown, not checked).
   template <typename DistanceFn>
-  EgoTick Update(std::span<const EgoSample> samples, std::int64_t now_ns, DistanceFn&& distance_to_road) {
+  EgoTick Update(std::span<const EgoSample> samples, std::int64_t now_ns,
+                 DistanceFn&& distance_to_road) {
     EgoTick t;
     for (const EgoSample& s : samples) {
       last_receipt_ns_ = s.arrival_ns;

@@ -9,17 +9,28 @@ namespace ecovil::bridge {
 
 std::string_view ToString(EgoRejection r) {
   switch (r) {
-    case EgoRejection::kNone: return "accepted";
-    case EgoRejection::kNonFinite: return "non_finite";
-    case EgoRejection::kImplausibleSpeed: return "implausible_speed";
-    case EgoRejection::kImplausibleAccel: return "implausible_accel";
-    case EgoRejection::kStampNotIncreasing: return "stamp_not_increasing";
-    case EgoRejection::kStampOutOfRange: return "stamp_out_of_range";
-    case EgoRejection::kPositionJump: return "position_jump";
-    case EgoRejection::kSpeedJump: return "speed_jump";
-    case EgoRejection::kOffRoad: return "off_road";
-    case EgoRejection::kForeignPublisher: return "foreign_publisher";
-    case EgoRejection::kCount: break;
+    case EgoRejection::kNone:
+      return "accepted";
+    case EgoRejection::kNonFinite:
+      return "non_finite";
+    case EgoRejection::kImplausibleSpeed:
+      return "implausible_speed";
+    case EgoRejection::kImplausibleAccel:
+      return "implausible_accel";
+    case EgoRejection::kStampNotIncreasing:
+      return "stamp_not_increasing";
+    case EgoRejection::kStampOutOfRange:
+      return "stamp_out_of_range";
+    case EgoRejection::kPositionJump:
+      return "position_jump";
+    case EgoRejection::kSpeedJump:
+      return "speed_jump";
+    case EgoRejection::kOffRoad:
+      return "off_road";
+    case EgoRejection::kForeignPublisher:
+      return "foreign_publisher";
+    case EgoRejection::kCount:
+      break;
   }
   return "unknown";
 }
@@ -28,9 +39,11 @@ void Validate(const EgoValidatorOptions& o) {
   auto require = [](bool ok, const char* what) {
     if (!ok) throw std::invalid_argument(std::string("EgoValidatorOptions: ") + what);
   };
-  require(std::isfinite(o.min_speed_mps) && std::isfinite(o.max_speed_mps) && o.min_speed_mps < o.max_speed_mps,
+  require(std::isfinite(o.min_speed_mps) && std::isfinite(o.max_speed_mps) &&
+              o.min_speed_mps < o.max_speed_mps,
           "need finite min_speed_mps < max_speed_mps");
-  require(std::isfinite(o.max_abs_accel_mps2) && o.max_abs_accel_mps2 > 0.0, "max_abs_accel_mps2 must be > 0");
+  require(std::isfinite(o.max_abs_accel_mps2) && o.max_abs_accel_mps2 > 0.0,
+          "max_abs_accel_mps2 must be > 0");
   require(std::isfinite(o.jump_margin_m) && o.jump_margin_m >= 0.0, "jump_margin_m must be >= 0");
   require(std::isfinite(o.speed_jump_margin_mps) && o.speed_jump_margin_mps >= 0.0,
           "speed_jump_margin_mps must be >= 0");
@@ -43,13 +56,16 @@ void Validate(const EgoValidatorOptions& o) {
 EgoVerdict CheckEgoSample(const EgoState& s, std::int64_t arrival_ns, const EgoHistory& h,
                           std::optional<double> distance_to_road_m, const EgoValidatorOptions& o) {
   // Every numeric field first: a NaN would pass the range tests below (comparisons are false).
-  const bool finite = std::isfinite(s.x_m) && std::isfinite(s.y_m) && std::isfinite(s.heading_deg) &&
-                      std::isfinite(s.speed_mps) && std::isfinite(s.accel_mps2) &&
+  const bool finite = std::isfinite(s.x_m) && std::isfinite(s.y_m) &&
+                      std::isfinite(s.heading_deg) && std::isfinite(s.speed_mps) &&
+                      std::isfinite(s.accel_mps2) &&
                       (!s.has_route_position || std::isfinite(s.route_position_m));
   if (!finite) return {EgoRejection::kNonFinite};
-  if (s.speed_mps < o.min_speed_mps || s.speed_mps > o.max_speed_mps) return {EgoRejection::kImplausibleSpeed};
+  if (s.speed_mps < o.min_speed_mps || s.speed_mps > o.max_speed_mps)
+    return {EgoRejection::kImplausibleSpeed};
   if (std::abs(s.accel_mps2) > o.max_abs_accel_mps2) return {EgoRejection::kImplausibleAccel};
-  if (o.max_stamp_age_ns > 0 && arrival_ns - s.stamp_ns > o.max_stamp_age_ns) return {EgoRejection::kStampOutOfRange};
+  if (o.max_stamp_age_ns > 0 && arrival_ns - s.stamp_ns > o.max_stamp_age_ns)
+    return {EgoRejection::kStampOutOfRange};
   if (o.max_stamp_lead_ns > 0 && s.stamp_ns - arrival_ns > o.max_stamp_lead_ns)
     return {EgoRejection::kStampOutOfRange};
   if (distance_to_road_m.has_value() &&
@@ -59,8 +75,10 @@ EgoVerdict CheckEgoSample(const EgoState& s, std::int64_t arrival_ns, const EgoH
 
   const EgoState& p = h.previous;
   if (s.publisher_id != p.publisher_id) {
-    // A different program claims the ego: only after the owner fell silent (e.g. the car restarted).
-    if (arrival_ns - h.previous_arrival_ns < o.owner_silence_ns) return {EgoRejection::kForeignPublisher};
+    // A different program claims the ego: only after the owner fell silent (e.g. the car
+    // restarted).
+    if (arrival_ns - h.previous_arrival_ns < o.owner_silence_ns)
+      return {EgoRejection::kForeignPublisher};
     return {EgoRejection::kNone, true};
   }
   if (s.stamp_ns <= p.stamp_ns) return {EgoRejection::kStampNotIncreasing};
@@ -70,17 +88,21 @@ EgoVerdict CheckEgoSample(const EgoState& s, std::int64_t arrival_ns, const EgoH
   // Kinematic bound on the distance travelled in dt: the faster of the two speeds plus the
   // largest plausible acceleration over dt, plus the position noise margin.
   const double v_bound_mps = std::max(std::abs(p.speed_mps), std::abs(s.speed_mps));
-  const double max_travel_m = v_bound_mps * dt_s + 0.5 * o.max_abs_accel_mps2 * dt_s * dt_s + o.jump_margin_m;
+  const double max_travel_m =
+      v_bound_mps * dt_s + 0.5 * o.max_abs_accel_mps2 * dt_s * dt_s + o.jump_margin_m;
   if (std::hypot(s.x_m - p.x_m, s.y_m - p.y_m) > max_travel_m) return {EgoRejection::kPositionJump};
   if (std::abs(s.speed_mps - p.speed_mps) > o.max_abs_accel_mps2 * dt_s + o.speed_jump_margin_mps)
     return {EgoRejection::kSpeedJump};
   return {};
 }
 
-EgoValidator::EgoValidator(const EgoValidatorOptions& options) : options_(options) { Validate(options_); }
+EgoValidator::EgoValidator(const EgoValidatorOptions& options) : options_(options) {
+  Validate(options_);
+}
 
 EgoVerdict EgoValidator::Check(const EgoSample& sample, std::optional<double> distance_to_road_m) {
-  const EgoVerdict v = CheckEgoSample(sample.state, sample.arrival_ns, history_, distance_to_road_m, options_);
+  const EgoVerdict v =
+      CheckEgoSample(sample.state, sample.arrival_ns, history_, distance_to_road_m, options_);
   last_reason_ = v.reason;
   if (!v.accepted()) {
     ++rejected_[static_cast<std::size_t>(v.reason)];

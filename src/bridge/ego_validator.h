@@ -32,13 +32,13 @@ inline constexpr std::size_t kEgoRejectionCount = static_cast<std::size_t>(EgoRe
 [[nodiscard]] std::string_view ToString(EgoRejection r);
 
 struct EgoValidatorOptions {
-  double min_speed_mps = -0.5;            // wheel-speed / GNSS noise at standstill
+  double min_speed_mps = -0.5;  // wheel-speed / GNSS noise at standstill
   double max_speed_mps = 60.0;
-  double max_abs_accel_mps2 = 12.0;       // well above the model's -4.5 .. 4.83 (CONTROLLERS.md)
-  std::int64_t max_stamp_age_ns = 1'000'000'000;   // arrival - stamp; <= 0 disables
-  std::int64_t max_stamp_lead_ns = 200'000'000;    // stamp - arrival (clock offset); <= 0 disables
-  double jump_margin_m = 2.0;             // position noise allowed on top of the kinematic bound
-  double speed_jump_margin_mps = 1.0;     // speed noise allowed on top of the acceleration bound
+  double max_abs_accel_mps2 = 12.0;  // well above the model's -4.5 .. 4.83 (CONTROLLERS.md)
+  std::int64_t max_stamp_age_ns = 1'000'000'000;  // arrival - stamp; <= 0 disables
+  std::int64_t max_stamp_lead_ns = 200'000'000;   // stamp - arrival (clock offset); <= 0 disables
+  double jump_margin_m = 2.0;          // position noise allowed on top of the kinematic bound
+  double speed_jump_margin_mps = 1.0;  // speed noise allowed on top of the acceleration bound
   // Jump checks apply only when the previous accepted sample is at most this much older (stamp);
   // after a longer gap a consistent new track is accepted, so a real relocation does not lock the
   // ego out forever.
@@ -67,7 +67,8 @@ struct EgoVerdict {
 
 // distance_to_road_m: the caller's map-matching result, nullopt when unknown (not checked).
 [[nodiscard]] EgoVerdict CheckEgoSample(const EgoState& sample, std::int64_t arrival_ns,
-                                        const EgoHistory& history, std::optional<double> distance_to_road_m,
+                                        const EgoHistory& history,
+                                        std::optional<double> distance_to_road_m,
                                         const EgoValidatorOptions& options);
 
 class EgoValidator {
@@ -75,10 +76,13 @@ class EgoValidator {
   explicit EgoValidator(const EgoValidatorOptions& options = {});
 
   // Checks the sample against the history; an accepted sample becomes the new history.
-  EgoVerdict Check(const EgoSample& sample, std::optional<double> distance_to_road_m = std::nullopt);
+  EgoVerdict Check(const EgoSample& sample,
+                   std::optional<double> distance_to_road_m = std::nullopt);
 
   [[nodiscard]] std::uint64_t accepted() const { return accepted_; }
-  [[nodiscard]] std::uint64_t rejected(EgoRejection r) const { return rejected_[static_cast<std::size_t>(r)]; }
+  [[nodiscard]] std::uint64_t rejected(EgoRejection r) const {
+    return rejected_[static_cast<std::size_t>(r)];
+  }
   [[nodiscard]] std::uint64_t rejected_total() const;
   [[nodiscard]] std::uint64_t publisher_changes() const { return publisher_changes_; }
   [[nodiscard]] EgoRejection last_reason() const { return last_reason_; }

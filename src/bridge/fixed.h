@@ -19,7 +19,9 @@ inline constexpr std::size_t kMaxIdLength = 64;
 class FixedId {
  public:
   FixedId() = default;
-  FixedId(std::string_view s) { Assign(s); }  // NOLINT(google-explicit-constructor): ids read as strings
+  FixedId(std::string_view s) {
+    Assign(s);
+  }  // NOLINT(google-explicit-constructor): ids read as strings
   FixedId(const char* s) : FixedId(std::string_view(s)) {}  // NOLINT
 
   void Assign(std::string_view s) {

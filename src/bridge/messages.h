@@ -20,10 +20,10 @@ struct EgoState {
   FixedId vehicle_id;
   std::uint64_t publisher_id = 0;  // random per start of the publishing program
   std::uint32_t sequence_number = 0;
-  std::int64_t stamp_ns = 0;       // measurement time
+  std::int64_t stamp_ns = 0;  // measurement time
   double x_m = 0.0;
   double y_m = 0.0;
-  double heading_deg = 0.0;        // navigational: north = 0, clockwise
+  double heading_deg = 0.0;  // navigational: north = 0, clockwise
   double speed_mps = 0.0;
   double accel_mps2 = 0.0;
   bool has_route_position = false;
@@ -98,7 +98,8 @@ struct SignalTiming {
   FixedVector<GreenWindow, kMaxGreenWindows> green_windows;
 };
 
-// ---- ego reference (server -> car) ---------------------------------------------------------------
+// ---- ego reference (server -> car)
+// ---------------------------------------------------------------
 enum class ReferenceMode : std::uint8_t { kFreeFlow, kCarFollowing, kStopping };
 
 struct TrajectoryPoint {
@@ -119,7 +120,8 @@ struct EgoReference {
   FixedVector<TrajectoryPoint, kMaxTrajectoryPoints> trajectory;
 };
 
-// ---- session status (server -> all) --------------------------------------------------------------
+// ---- session status (server -> all)
+// --------------------------------------------------------------
 enum class EgoHealth : std::uint8_t { kNoData, kOk, kStale, kRejected };
 
 struct FaultCounters {

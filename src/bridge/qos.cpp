@@ -9,13 +9,16 @@ void Validate(const QosOptions& o) {
   if (o.ego_period_ns <= 0) throw std::invalid_argument("QosOptions: ego_period_ns must be > 0");
   if (!(o.ego_deadline_periods >= 0.0) || !std::isfinite(o.ego_deadline_periods))
     throw std::invalid_argument("QosOptions: ego_deadline_periods must be finite and >= 0");
-  if (o.ego_reader_depth < 1) throw std::invalid_argument("QosOptions: ego_reader_depth must be >= 1");
-  if (o.reliable_max_blocking_ns < 0) throw std::invalid_argument("QosOptions: reliable_max_blocking_ns < 0");
+  if (o.ego_reader_depth < 1)
+    throw std::invalid_argument("QosOptions: ego_reader_depth must be >= 1");
+  if (o.reliable_max_blocking_ns < 0)
+    throw std::invalid_argument("QosOptions: reliable_max_blocking_ns < 0");
 }
 
 std::int64_t EgoDeadlineNs(const QosOptions& o) {
   if (o.ego_deadline_periods == 0.0) return DDS_INFINITY;
-  return static_cast<std::int64_t>(std::llround(o.ego_deadline_periods * static_cast<double>(o.ego_period_ns)));
+  return static_cast<std::int64_t>(
+      std::llround(o.ego_deadline_periods * static_cast<double>(o.ego_period_ns)));
 }
 
 Qos EgoStateQos(const QosOptions& o, bool for_reader) {
@@ -49,6 +52,8 @@ Qos ReliableKeepLast1(const QosOptions& o, dds_durability_kind_t durability) {
 
 Qos SpatQos(const QosOptions& o) { return ReliableKeepLast1(o, DDS_DURABILITY_TRANSIENT_LOCAL); }
 Qos EgoReferenceQos(const QosOptions& o) { return ReliableKeepLast1(o, DDS_DURABILITY_VOLATILE); }
-Qos SessionStatusQos(const QosOptions& o) { return ReliableKeepLast1(o, DDS_DURABILITY_TRANSIENT_LOCAL); }
+Qos SessionStatusQos(const QosOptions& o) {
+  return ReliableKeepLast1(o, DDS_DURABILITY_TRANSIENT_LOCAL);
+}
 
 }  // namespace ecovil::bridge

@@ -26,7 +26,7 @@ struct QosOptions {
   // ticks (with depth 1 the last writer would silently win), and a car publishing faster than
   // the tick rate is still seen sample by sample.
   std::int32_t ego_reader_depth = 4;
-  std::int64_t reliable_max_blocking_ns = 0; // a reliable write never blocks the tick
+  std::int64_t reliable_max_blocking_ns = 0;  // a reliable write never blocks the tick
 };
 
 // Throws std::invalid_argument for a non-positive period, deadline or depth.

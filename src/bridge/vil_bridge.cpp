@@ -8,8 +8,8 @@ namespace {
 
 const std::string& CheckedEgoId(const BridgeOptions& o) {
   if (o.ego_id.empty() || o.ego_id.size() > kMaxIdLength)
-    throw std::invalid_argument("BridgeOptions: ego_id must have 1.." + std::to_string(kMaxIdLength) +
-                                " characters");
+    throw std::invalid_argument("BridgeOptions: ego_id must have 1.." +
+                                std::to_string(kMaxIdLength) + " characters");
   Validate(o.qos);
   return o.ego_id;
 }
@@ -21,13 +21,16 @@ bool IdEquals(const ecovil_vil_Id id, const std::string& s) {
 }  // namespace
 
 VilTopics::VilTopics(const Participant& p, const QosOptions& qos)
-    : ego_state(p, &ecovil_vil_EgoState_desc, kEgoStateTopic, EgoStateQos(qos, /*for_reader=*/true)),
+    : ego_state(p, &ecovil_vil_EgoState_desc, kEgoStateTopic,
+                EgoStateQos(qos, /*for_reader=*/true)),
       surroundings(p, &ecovil_vil_Surroundings_desc, kSurroundingsTopic, SurroundingsQos()),
       spat(p, &ecovil_vil_SignalPhaseTiming_desc, kSpatTopic, SpatQos(qos)),
       ego_reference(p, &ecovil_vil_EgoReference_desc, kEgoReferenceTopic, EgoReferenceQos(qos)),
-      session_status(p, &ecovil_vil_SessionStatus_desc, kSessionStatusTopic, SessionStatusQos(qos)) {}
+      session_status(p, &ecovil_vil_SessionStatus_desc, kSessionStatusTopic,
+                     SessionStatusQos(qos)) {}
 
-// ---- server ----------------------------------------------------------------------------------------
+// ---- server
+// ----------------------------------------------------------------------------------------
 
 VilBridge::VilBridge(const BridgeOptions& o)
     : ego_id_(CheckedEgoId(o)),
@@ -84,7 +87,8 @@ bool VilBridge::PublishStatus(const SessionStatus& msg) {
   return status_writer_.Write(status_buf_);
 }
 
-// ---- car -------------------------------------------------------------------------------------------
+// ---- car
+// -------------------------------------------------------------------------------------------
 
 CarBridge::CarBridge(const BridgeOptions& o)
     : ego_id_(CheckedEgoId(o)),
@@ -120,11 +124,12 @@ bool CarBridge::TakeReference(EgoReference* out) {
 
 bool CarBridge::TakeSurroundings(Surroundings* out) {
   bool got = false;
-  (void)surroundings_reader_.TakeEach([&](const ecovil_vil_Surroundings& s, const dds_sample_info_t&) {
-    if (!IdEquals(s.ego_id, ego_id_)) return;
-    FromIdl(s, out);
-    got = true;
-  });
+  (void)surroundings_reader_.TakeEach(
+      [&](const ecovil_vil_Surroundings& s, const dds_sample_info_t&) {
+        if (!IdEquals(s.ego_id, ego_id_)) return;
+        FromIdl(s, out);
+        got = true;
+      });
   return got;
 }
 

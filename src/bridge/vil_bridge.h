@@ -53,11 +53,15 @@ class VilBridge {
   [[nodiscard]] bool PublishStatus(const SessionStatus& msg);
 
   // Deadline-missed status of the ego-state reader (total count over all instances).
-  [[nodiscard]] DeadlineMissed EgoDeadlineMissed() const { return ego_reader_.RequestedDeadlineMissed(); }
+  [[nodiscard]] DeadlineMissed EgoDeadlineMissed() const {
+    return ego_reader_.RequestedDeadlineMissed();
+  }
   // Matched ego-state writers right now: more than one means a second publisher exists.
   [[nodiscard]] MatchedCount EgoWriters() const { return ego_reader_.Matched(); }
   // Car writers rejected for incompatible QoS (typically: no deadline offered).
-  [[nodiscard]] std::uint32_t EgoIncompatibleQos() const { return ego_reader_.IncompatibleQosCount(); }
+  [[nodiscard]] std::uint32_t EgoIncompatibleQos() const {
+    return ego_reader_.IncompatibleQosCount();
+  }
   [[nodiscard]] MatchedCount ReferenceReaders() const { return reference_writer_.Matched(); }
   [[nodiscard]] std::uint64_t unknown_vehicle_samples() const { return unknown_vehicle_samples_; }
   [[nodiscard]] const std::string& ego_id() const { return ego_id_; }

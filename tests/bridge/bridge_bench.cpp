@@ -27,7 +27,8 @@ constexpr int kBenchDomain = 190;
 constexpr std::int64_t kMs = 1'000'000;
 
 void UseLoopback() {
-  static const std::string uri = std::string("file://") + ECOVIL_SOURCE_DIR + "/tests/bridge/loopback.xml";
+  static const std::string uri =
+      std::string("file://") + ECOVIL_SOURCE_DIR + "/tests/bridge/loopback.xml";
   ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
 }
 
@@ -71,7 +72,8 @@ void BM_PublishTickOutputs(benchmark::State& state) {
   std::array<SignalTiming, 4> spat;
   for (int i = 0; i < 4; ++i) {
     spat[i].signal_id = FixedId("J" + std::to_string(i));
-    for (int w = 0; w < 4; ++w) (void)spat[i].green_windows.push_back({w * 60'000, w * 60'000 + 30'000});
+    for (int w = 0; w < 4; ++w)
+      (void)spat[i].green_windows.push_back({w * 60'000, w * 60'000 + 30'000});
   }
   EgoReference ref;
   ref.vehicle_id = "ego";
@@ -116,7 +118,9 @@ void BM_RoundTripTwoProcesses(benchmark::State& state) {
     WaitSet ws(server.participant());
     ws.Attach(server.ego_reader_handle());
     // Wait for the echo car to match both ways.
-    for (int i = 0; i < 1000 && (server.EgoWriters().current == 0 || server.ReferenceReaders().current == 0); ++i)
+    for (int i = 0;
+         i < 1000 && (server.EgoWriters().current == 0 || server.ReferenceReaders().current == 0);
+         ++i)
       ::usleep(5000);
     std::array<EgoSample, 4> buf;
     EgoReference ref;
@@ -144,7 +148,10 @@ void BM_RoundTripTwoProcesses(benchmark::State& state) {
   ::kill(child, SIGTERM);
   ::waitpid(child, nullptr, 0);
 }
-BENCHMARK(BM_RoundTripTwoProcesses)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iterations(2000);
+BENCHMARK(BM_RoundTripTwoProcesses)
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond)
+    ->Iterations(2000);
 
 // The car side of BM_RoundTripTwoProcesses.
 int EchoCar() {

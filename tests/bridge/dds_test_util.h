@@ -12,7 +12,8 @@ namespace ecovil::bridge::testing {
 // Must run before the first participant of the process is created. Overrides any CYCLONEDDS_URI:
 // test traffic stays on loopback.
 inline void UseLoopbackConfig() {
-  static const std::string uri = std::string("file://") + ECOVIL_SOURCE_DIR + "/tests/bridge/loopback.xml";
+  static const std::string uri =
+      std::string("file://") + ECOVIL_SOURCE_DIR + "/tests/bridge/loopback.xml";
   ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
 }
 

@@ -86,7 +86,8 @@ TEST(EgoMonitor, AnOccasionalBadSampleKeepsTheEgoOkAndTheNewestGoodState) {
 TEST(EgoMonitor, UsesTheCallersRoadDistance) {
   EgoMonitor m;
   const EgoSample s = At(0);
-  const EgoTick t = m.Update({&s, 1}, TickTime(0), [](const EgoState&) { return std::optional<double>(40.0); });
+  const EgoTick t =
+      m.Update({&s, 1}, TickTime(0), [](const EgoState&) { return std::optional<double>(40.0); });
   EXPECT_EQ(t.last_rejection, EgoRejection::kOffRoad);
   EXPECT_EQ(t.health, EgoHealth::kRejected);
 }
@@ -122,7 +123,7 @@ TEST(ExtrapolateEgo, StopsAtZeroSpeedAndClampsTheHorizon) {
   EXPECT_EQ(n.speed_mps, 0.0);
   s.accel_mps2 = 0.0;
   EXPECT_NEAR(ExtrapolateEgo(s, kT0 + 5'000 * kMs, 500 * kMs).x_m, 0.5, 1e-12);  // clamped to 0.5 s
-  EXPECT_NEAR(ExtrapolateEgo(s, kT0 - 100 * kMs, 500 * kMs).x_m, 0.0, 1e-12);   // no going back
+  EXPECT_NEAR(ExtrapolateEgo(s, kT0 - 100 * kMs, 500 * kMs).x_m, 0.0, 1e-12);    // no going back
 }
 
 TEST(EgoMonitor, UpdateDoesNotAllocate) {

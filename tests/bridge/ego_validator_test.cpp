@@ -4,13 +4,12 @@
 
 #include <gtest/gtest.h>
 
-#include "alloc_counter.h"
-
 #include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <string>
 
+#include "alloc_counter.h"
 
 namespace ecovil::bridge {
 namespace {
@@ -42,8 +41,8 @@ TEST(EgoValidator, AcceptsASteadyDrive) {
 
 TEST(EgoValidator, RejectsNanInAnyNumericField) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  double EgoState::*fields[] = {&EgoState::x_m, &EgoState::y_m, &EgoState::heading_deg, &EgoState::speed_mps,
-                                &EgoState::accel_mps2};
+  double EgoState::*fields[] = {&EgoState::x_m, &EgoState::y_m, &EgoState::heading_deg,
+                                &EgoState::speed_mps, &EgoState::accel_mps2};
   for (auto field : fields) {
     EgoValidator v;
     ASSERT_TRUE(v.Check(Driving(0)).accepted());
@@ -61,19 +60,23 @@ TEST(EgoValidator, RejectsInfiniteRoutePositionOnlyWhenPresent) {
   s.state.route_position_m = std::numeric_limits<double>::infinity();
   EXPECT_TRUE(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, {}).accepted());
   s.state.has_route_position = true;
-  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, {}).reason, EgoRejection::kNonFinite);
+  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, {}).reason,
+            EgoRejection::kNonFinite);
 }
 
 TEST(EgoValidator, RejectsImplausibleSpeedAndAccel) {
   EgoValidatorOptions o;
   EgoSample s = Driving(0);
   s.state.speed_mps = o.max_speed_mps + 1.0;
-  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).reason, EgoRejection::kImplausibleSpeed);
+  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).reason,
+            EgoRejection::kImplausibleSpeed);
   s.state.speed_mps = o.min_speed_mps - 1.0;
-  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).reason, EgoRejection::kImplausibleSpeed);
+  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).reason,
+            EgoRejection::kImplausibleSpeed);
   s = Driving(0);
   s.state.accel_mps2 = -(o.max_abs_accel_mps2 + 0.5);
-  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).reason, EgoRejection::kImplausibleAccel);
+  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).reason,
+            EgoRejection::kImplausibleAccel);
 }
 
 TEST(EgoValidator, RejectsStampsGoingBackwardsOrRepeating) {
@@ -91,9 +94,11 @@ TEST(EgoValidator, RejectsStampsFarFromTheArrivalTime) {
   EgoValidatorOptions o;
   EgoSample s = Driving(0);
   s.arrival_ns = s.state.stamp_ns + o.max_stamp_age_ns + kMs;
-  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).reason, EgoRejection::kStampOutOfRange);
+  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).reason,
+            EgoRejection::kStampOutOfRange);
   s.arrival_ns = s.state.stamp_ns - o.max_stamp_lead_ns - kMs;
-  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).reason, EgoRejection::kStampOutOfRange);
+  EXPECT_EQ(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).reason,
+            EgoRejection::kStampOutOfRange);
   o.max_stamp_age_ns = 0;
   o.max_stamp_lead_ns = 0;
   EXPECT_TRUE(CheckEgoSample(s.state, s.arrival_ns, {}, std::nullopt, o).accepted());
@@ -133,7 +138,8 @@ TEST(EgoValidator, AcceptsARelocatedTrackAfterTheContinuityWindow) {
 TEST(EgoValidator, RejectsOffRoadWhenTheDistanceIsKnown) {
   EgoValidator v;
   EXPECT_EQ(v.Check(Driving(0), 7.5).reason, EgoRejection::kOffRoad);
-  EXPECT_EQ(v.Check(Driving(0), std::numeric_limits<double>::quiet_NaN()).reason, EgoRejection::kOffRoad);
+  EXPECT_EQ(v.Check(Driving(0), std::numeric_limits<double>::quiet_NaN()).reason,
+            EgoRejection::kOffRoad);
   EXPECT_TRUE(v.Check(Driving(0), 1.0).accepted());
 }
 

@@ -2,8 +2,8 @@
 // over loopback DDS: reference tracking, dropouts, restarts, injected NaN and jumps, latency,
 // signals and option errors.
 
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -47,7 +47,8 @@ std::vector<std::string>& OutputFiles() {
 // Starts ecovil_standin with args; stdout and stderr go to a file.
 Child SpawnStandin(const std::vector<std::string>& args, const std::string& tag) {
   Child c;
-  c.output_path = std::string(ECOVIL_BINARY_DIR) + "/standin_test_" + tag + "_" + std::to_string(::getpid()) + ".out";
+  c.output_path = std::string(ECOVIL_BINARY_DIR) + "/standin_test_" + tag + "_" +
+                  std::to_string(::getpid()) + ".out";
   std::vector<std::string> argv_s = {ECOVIL_STANDIN_EXE};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -55,7 +56,8 @@ Child SpawnStandin(const std::vector<std::string>& args, const std::string& tag)
   argv.push_back(nullptr);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, c.output_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, c.output_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
   if (posix_spawn(&c.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) c.pid = -1;
   OutputFiles().push_back(c.output_path);
@@ -149,9 +151,10 @@ class StandinDds : public ::testing::Test {
 
 TEST_F(StandinDds, TracksTheFakeServersReferenceSpeed) {
   const int domain = kStandinDomainBase + 0;
-  const std::string csv = std::string(ECOVIL_BINARY_DIR) + "/standin_test_track_" + std::to_string(::getpid()) + ".csv";
-  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "20", "--duration-s", "4",
-                                  "--initial-speed-mps", "5", "--csv", csv},
+  const std::string csv =
+      std::string(ECOVIL_BINARY_DIR) + "/standin_test_track_" + std::to_string(::getpid()) + ".csv";
+  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "20",
+                                  "--duration-s", "4", "--initial-speed-mps", "5", "--csv", csv},
                                  "track");
   ASSERT_GT(car.pid, 0);
   ServerLog log;
@@ -177,9 +180,10 @@ TEST_F(StandinDds, TracksTheFakeServersReferenceSpeed) {
 
 TEST_F(StandinDds, DropoutMissesTheDeadlineAndSamplesResume) {
   const int domain = kStandinDomainBase + 1;
-  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "4",
-                                  "--dropout", "1.5:1.0", "--initial-speed-mps", "8"},
-                                 "dropout");
+  const Child car =
+      SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "4",
+                    "--dropout", "1.5:1.0", "--initial-speed-mps", "8"},
+                   "dropout");
   ASSERT_GT(car.pid, 0);
   ServerLog log;
   RunFakeServer(domain, 4500, 8.0, &log);
@@ -205,9 +209,10 @@ TEST_F(StandinDds, DropoutMissesTheDeadlineAndSamplesResume) {
 
 TEST_F(StandinDds, InjectedNanAndJumpAreRejectedWithTheirReasons) {
   const int domain = kStandinDomainBase + 2;
-  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "3",
-                                  "--initial-speed-mps", "8", "--nan-at-s", "1.0", "--jump-at", "2.0:40"},
-                                 "inject");
+  const Child car =
+      SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "3",
+                    "--initial-speed-mps", "8", "--nan-at-s", "1.0", "--jump-at", "2.0:40"},
+                   "inject");
   ASSERT_GT(car.pid, 0);
   ServerLog log;
   RunFakeServer(domain, 3500, 8.0, &log);
@@ -223,9 +228,10 @@ TEST_F(StandinDds, InjectedNanAndJumpAreRejectedWithTheirReasons) {
 
 TEST_F(StandinDds, RestartComesBackWithANewPublisherIdThatTakesOver) {
   const int domain = kStandinDomainBase + 3;
-  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "4",
-                                  "--initial-speed-mps", "6", "--restart-at-s", "1.0", "--restart-gap-s", "1.5"},
-                                 "restart");
+  const Child car =
+      SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "4",
+                    "--initial-speed-mps", "6", "--restart-at-s", "1.0", "--restart-gap-s", "1.5"},
+                   "restart");
   ASSERT_GT(car.pid, 0);
   ServerLog log;
   RunFakeServer(domain, 4500, 6.0, &log);
@@ -239,16 +245,18 @@ TEST_F(StandinDds, RestartComesBackWithANewPublisherIdThatTakesOver) {
 
 TEST_F(StandinDds, LatencyShowsUpBetweenStampAndArrival) {
   const int domain = kStandinDomainBase + 4;
-  const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "3",
-                                  "--latency-ms", "150", "--initial-speed-mps", "5"},
-                                 "latency");
+  const Child car =
+      SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "3",
+                    "--latency-ms", "150", "--initial-speed-mps", "5"},
+                   "latency");
   ASSERT_GT(car.pid, 0);
   ServerLog log;
   RunFakeServer(domain, 3500, 5.0, &log);
   ASSERT_EQ(WaitExit(car, 5000), 0) << ReadAll(car.output_path);
   ASSERT_GT(log.accepted.size(), 10u);
   std::vector<double> delay_ms;
-  for (const auto& s : log.accepted) delay_ms.push_back(static_cast<double>(s.source_stamp_ns - s.state.stamp_ns) * 1e-6);
+  for (const auto& s : log.accepted)
+    delay_ms.push_back(static_cast<double>(s.source_stamp_ns - s.state.stamp_ns) * 1e-6);
   std::nth_element(delay_ms.begin(), delay_ms.begin() + delay_ms.size() / 2, delay_ms.end());
   const double median_ms = delay_ms[delay_ms.size() / 2];
   EXPECT_GT(median_ms, 140.0);
@@ -256,7 +264,8 @@ TEST_F(StandinDds, LatencyShowsUpBetweenStampAndArrival) {
 }
 
 TEST_F(StandinDds, SigtermStopsItCleanly) {
-  const Child car = SpawnStandin({"--domain-id", std::to_string(kStandinDomainBase + 5), "--duration-s", "0"}, "sigterm");
+  const Child car = SpawnStandin(
+      {"--domain-id", std::to_string(kStandinDomainBase + 5), "--duration-s", "0"}, "sigterm");
   ASSERT_GT(car.pid, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(800));
   ASSERT_EQ(::kill(car.pid, SIGTERM), 0);

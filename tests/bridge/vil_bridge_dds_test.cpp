@@ -10,11 +10,10 @@
 #include <limits>
 #include <thread>
 
+#include "alloc_counter.h"
 #include "bridge/ego_validator.h"
 #include "bridge/vil_bridge.h"
-#include "alloc_counter.h"
 #include "dds_test_util.h"
-
 
 namespace ecovil::bridge {
 namespace {
@@ -160,7 +159,8 @@ TEST_F(VilBridgeDds, ReliableKeepLastOneDeliversOnlyTheNewestReference) {
   const BridgeOptions o = Options(1);
   Participant p_server(o.domain_id);
   Participant p_car(o.domain_id);
-  Topic t_server(p_server, &ecovil_vil_EgoReference_desc, kEgoReferenceTopic, EgoReferenceQos(o.qos));
+  Topic t_server(p_server, &ecovil_vil_EgoReference_desc, kEgoReferenceTopic,
+                 EgoReferenceQos(o.qos));
   Topic t_car(p_car, &ecovil_vil_EgoReference_desc, kEgoReferenceTopic, EgoReferenceQos(o.qos));
   Writer<ecovil_vil_EgoReference> writer(p_server, t_server, EgoReferenceQos(o.qos));
   Reader<ecovil_vil_EgoReference> reader(p_car, t_car, EgoReferenceQos(o.qos));
@@ -210,7 +210,8 @@ TEST_F(VilBridgeDds, LateJoiningCarGetsTheLatestSpatOfEverySignalInRange) {
   n += car.TakeSpat(std::span(in).subspan(n));
   ASSERT_EQ(n, 2u);
   for (std::size_t i = 0; i < n; ++i) {
-    EXPECT_TRUE(in[i].signal_id == std::string_view("J1") || in[i].signal_id == std::string_view("J2"));
+    EXPECT_TRUE(in[i].signal_id == std::string_view("J1") ||
+                in[i].signal_id == std::string_view("J2"));
     EXPECT_EQ(in[i].sim_time_ms, 200);  // keep last 1: the newest update only
     EXPECT_EQ(in[i].time_to_change_ms, 800);
   }
@@ -344,7 +345,8 @@ TEST_F(VilBridgeDds, PerTickPublishAndTakeDoNotAllocate) {
     EXPECT_TRUE(server.PublishReference(ref));
     EXPECT_TRUE(server.PublishStatus(status));
   }
-  EXPECT_EQ(testing::AllocationCount() - before, 0) << "C++ heap allocations in the tick's bridge calls";
+  EXPECT_EQ(testing::AllocationCount() - before, 0)
+      << "C++ heap allocations in the tick's bridge calls";
   EXPECT_EQ(taken, 1u);
 }
 

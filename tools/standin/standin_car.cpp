@@ -17,14 +17,16 @@ double ParseNumber(std::string_view text, const char* what) {
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, v);
   if (ec != std::errc() || ptr != end || !std::isfinite(v))
-    throw std::invalid_argument(std::string(what) + ": '" + std::string(text) + "' is not a number");
+    throw std::invalid_argument(std::string(what) + ": '" + std::string(text) +
+                                "' is not a number");
   return v;
 }
 
 std::pair<double, double> ParsePair(std::string_view text, const char* what) {
   const auto colon = text.find(':');
   if (colon == std::string_view::npos)
-    throw std::invalid_argument(std::string(what) + ": expected A:B, got '" + std::string(text) + "'");
+    throw std::invalid_argument(std::string(what) + ": expected A:B, got '" + std::string(text) +
+                                "'");
   return {ParseNumber(text.substr(0, colon), what), ParseNumber(text.substr(colon + 1), what)};
 }
 
@@ -33,31 +35,42 @@ core::SimTimeMs Ms(double t_s) { return core::FromSeconds(t_s); }
 }  // namespace
 
 void Validate(const StandinOptions& o) {
-  Require(!o.ego_id.empty() && o.ego_id.size() <= bridge::kMaxIdLength, "--ego-id: 1..64 characters");
-  Require(Finite(o.rate_hz) && o.rate_hz > 0.0 && o.rate_hz <= 1000.0, "--rate-hz must be in (0, 1000]");
-  Require(Finite(o.deadline_periods) && o.deadline_periods >= 0.0, "--deadline-periods must be >= 0 (0 = none)");
+  Require(!o.ego_id.empty() && o.ego_id.size() <= bridge::kMaxIdLength,
+          "--ego-id: 1..64 characters");
+  Require(Finite(o.rate_hz) && o.rate_hz > 0.0 && o.rate_hz <= 1000.0,
+          "--rate-hz must be in (0, 1000]");
+  Require(Finite(o.deadline_periods) && o.deadline_periods >= 0.0,
+          "--deadline-periods must be >= 0 (0 = none)");
   Require(o.model_step_ms >= 1 && o.model_step_ms <= 100, "--model-step-ms must be in [1, 100]");
   Require(1e3 / o.rate_hz >= static_cast<double>(o.model_step_ms),
           "--rate-hz: the publishing period must be at least --model-step-ms");
-  Require(Finite(o.duration_s) && o.duration_s >= 0.0, "--duration-s must be >= 0 (0 = until a signal)");
+  Require(Finite(o.duration_s) && o.duration_s >= 0.0,
+          "--duration-s must be >= 0 (0 = until a signal)");
   Require(Finite(o.initial_position_m), "--initial-position-m must be finite");
-  Require(Finite(o.initial_speed_mps) && o.initial_speed_mps >= 0.0, "--initial-speed-mps must be >= 0");
-  Require(Finite(o.origin_x_m) && Finite(o.origin_y_m) && Finite(o.heading_deg), "track origin/heading must be finite");
+  Require(Finite(o.initial_speed_mps) && o.initial_speed_mps >= 0.0,
+          "--initial-speed-mps must be >= 0");
+  Require(Finite(o.origin_x_m) && Finite(o.origin_y_m) && Finite(o.heading_deg),
+          "track origin/heading must be finite");
   Require(Finite(o.latency_ms) && o.latency_ms >= 0.0, "--latency-ms must be >= 0");
   Require(Finite(o.jitter_ms) && o.jitter_ms >= 0.0, "--jitter-ms must be >= 0");
-  Require(Finite(o.noise_position_m) && o.noise_position_m >= 0.0, "--noise-position-m must be >= 0");
+  Require(Finite(o.noise_position_m) && o.noise_position_m >= 0.0,
+          "--noise-position-m must be >= 0");
   Require(Finite(o.noise_speed_mps) && o.noise_speed_mps >= 0.0, "--noise-speed-mps must be >= 0");
-  Require(Finite(o.noise_accel_mps2) && o.noise_accel_mps2 >= 0.0, "--noise-accel-mps2 must be >= 0");
+  Require(Finite(o.noise_accel_mps2) && o.noise_accel_mps2 >= 0.0,
+          "--noise-accel-mps2 must be >= 0");
   for (const Dropout& d : o.dropouts)
     Require(Finite(d.start_s) && d.start_s >= 0.0 && Finite(d.duration_s) && d.duration_s > 0.0,
             "--dropout A:B needs A >= 0 and B > 0");
   for (double t : o.restarts_at_s) Require(Finite(t) && t >= 0.0, "--restart-at-s must be >= 0");
   Require(Finite(o.restart_gap_s) && o.restart_gap_s >= 0.0, "--restart-gap-s must be >= 0");
   for (double t : o.nan_at_s) Require(Finite(t) && t >= 0.0, "--nan-at-s must be >= 0");
-  for (const JumpInjection& j : o.jumps) Require(Finite(j.at_s) && j.at_s >= 0.0, "--jump-at T:M needs T >= 0");
-  Require(Finite(o.cruise_speed_mps) && o.cruise_speed_mps >= 0.0, "--cruise-speed-mps must be >= 0");
+  for (const JumpInjection& j : o.jumps)
+    Require(Finite(j.at_s) && j.at_s >= 0.0, "--jump-at T:M needs T >= 0");
+  Require(Finite(o.cruise_speed_mps) && o.cruise_speed_mps >= 0.0,
+          "--cruise-speed-mps must be >= 0");
   Require(Finite(o.speed_gain_1ps) && o.speed_gain_1ps >= 0.0, "--speed-gain-1ps must be >= 0");
-  Require(Finite(o.reference_timeout_s) && o.reference_timeout_s > 0.0, "--reference-timeout-s must be > 0");
+  Require(Finite(o.reference_timeout_s) && o.reference_timeout_s > 0.0,
+          "--reference-timeout-s must be > 0");
   Require(Finite(o.lost_reference_decel_mps2) && o.lost_reference_decel_mps2 > 0.0,
           "--lost-reference-decel-mps2 must be > 0");
 }
@@ -75,7 +88,8 @@ JumpInjection ParseJump(std::string_view text) {
 // ---- FaultSchedule -----------------------------------------------------------------------------
 
 FaultSchedule::FaultSchedule(const StandinOptions& o) {
-  for (const Dropout& d : o.dropouts) dropouts_ms_.emplace_back(Ms(d.start_s), Ms(d.start_s + d.duration_s));
+  for (const Dropout& d : o.dropouts)
+    dropouts_ms_.emplace_back(Ms(d.start_s), Ms(d.start_s + d.duration_s));
   for (double t : o.restarts_at_s) restarts_.push_back({Ms(t), 0.0, false});
   for (double t : o.nan_at_s) nans_.push_back({Ms(t), 0.0, false});
   for (const JumpInjection& j : o.jumps) jumps_.push_back({Ms(j.at_s), j.offset_m, false});
@@ -106,9 +120,11 @@ double FaultSchedule::TakeJump(core::SimTimeMs t_ms) {
   return offset;
 }
 
-// ---- StandinCar ----------------------------------------------------------------------------------
+// ---- StandinCar
+// ----------------------------------------------------------------------------------
 
-double TrackingCommand(double ref_accel_mps2, double ref_speed_mps, double speed_mps, double gain_1ps) {
+double TrackingCommand(double ref_accel_mps2, double ref_speed_mps, double speed_mps,
+                       double gain_1ps) {
   return ref_accel_mps2 + gain_1ps * (ref_speed_mps - speed_mps);
 }
 
@@ -134,7 +150,8 @@ double StandinCar::Step(core::SimTimeMs t_ms, core::SimTimeMs dt_ms) {
   } else {
     reference_timed_out_ = core::ToSeconds(t_ms - ref_time_ms_) > options_.reference_timeout_s;
     // A non-finite reference is treated like a missing one: brake.
-    const bool usable = !reference_timed_out_ && std::isfinite(ref_accel_mps2_) && std::isfinite(ref_speed_mps_);
+    const bool usable =
+        !reference_timed_out_ && std::isfinite(ref_accel_mps2_) && std::isfinite(ref_speed_mps_);
     u = usable ? TrackingCommand(ref_accel_mps2_, ref_speed_mps_, v, options_.speed_gain_1ps)
                : -options_.lost_reference_decel_mps2;
   }

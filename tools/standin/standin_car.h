@@ -34,10 +34,10 @@ enum class ControllerKind { kReference, kCruise };
 struct StandinOptions {
   int domain_id = -1;  // < 0: Cyclone's default domain (from CYCLONEDDS_URI)
   std::string ego_id = "ego";
-  double rate_hz = 10.0;             // ego-state publishing rate
-  double deadline_periods = 3.0;     // offered deadline (0 = none), must match the server's
-  core::SimTimeMs model_step_ms = 5; // vehicle-model step and loop period
-  double duration_s = 0.0;           // 0: run until SIGINT / SIGTERM
+  double rate_hz = 10.0;              // ego-state publishing rate
+  double deadline_periods = 3.0;      // offered deadline (0 = none), must match the server's
+  core::SimTimeMs model_step_ms = 5;  // vehicle-model step and loop period
+  double duration_s = 0.0;            // 0: run until SIGINT / SIGTERM
   // Track frame: position s along a straight track from (origin_x_m, origin_y_m) with
   // navigational heading heading_deg (north = 0, clockwise; 90 = +x).
   double initial_position_m = 0.0;
@@ -54,15 +54,16 @@ struct StandinOptions {
   std::uint64_t seed = 1;
   // Faults.
   std::vector<Dropout> dropouts;
-  std::vector<double> restarts_at_s;  // the program "restarts": participant re-created, new publisher id
-  double restart_gap_s = 0.5;         // silence during a restart
-  std::vector<double> nan_at_s;       // one sample with NaN speed
+  std::vector<double>
+      restarts_at_s;             // the program "restarts": participant re-created, new publisher id
+  double restart_gap_s = 0.5;    // silence during a restart
+  std::vector<double> nan_at_s;  // one sample with NaN speed
   std::vector<JumpInjection> jumps;
   // Control.
   ControllerKind controller = ControllerKind::kReference;
-  double cruise_speed_mps = 10.0;     // kCruise target
-  double speed_gain_1ps = 1.0;        // u = a_ref + k (v_ref - v)
-  double reference_timeout_s = 1.0;   // reference older than this: brake
+  double cruise_speed_mps = 10.0;    // kCruise target
+  double speed_gain_1ps = 1.0;       // u = a_ref + k (v_ref - v)
+  double reference_timeout_s = 1.0;  // reference older than this: brake
   double lost_reference_decel_mps2 = 2.0;
   control::VehicleModelParams vehicle;
   // Output: one CSV row per published sample (empty: none).

@@ -2,7 +2,6 @@
 //   ecovil_standin --duration-s 30 --rate-hz 20 --latency-ms 20 --jitter-ms 5 --dropout 10:2
 
 #include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -38,17 +37,22 @@ int main(int argc, char** argv) {
 
   CLI::App app{"ecovil stand-in car: simulates the ego vehicle and speaks the VIL DDS topics"};
   app.add_option("--domain-id", o.domain_id, "DDS domain id (< 0: Cyclone's default)");
-  app.add_option("--ego-id", o.ego_id, "vehicle id published in the ego state")->capture_default_str();
-  app.add_option("--rate-hz", o.rate_hz, "ego-state publishing rate")->capture_default_str();
-  app.add_option("--deadline-periods", o.deadline_periods, "offered deadline in periods, 0 = none (must match the server)")
+  app.add_option("--ego-id", o.ego_id, "vehicle id published in the ego state")
       ->capture_default_str();
-  app.add_option("--model-step-ms", o.model_step_ms, "vehicle-model step and loop period")->capture_default_str();
-  app.add_option("--duration-s", o.duration_s, "run time; 0 = until SIGINT/SIGTERM")->capture_default_str();
+  app.add_option("--rate-hz", o.rate_hz, "ego-state publishing rate")->capture_default_str();
+  app.add_option("--deadline-periods", o.deadline_periods,
+                 "offered deadline in periods, 0 = none (must match the server)")
+      ->capture_default_str();
+  app.add_option("--model-step-ms", o.model_step_ms, "vehicle-model step and loop period")
+      ->capture_default_str();
+  app.add_option("--duration-s", o.duration_s, "run time; 0 = until SIGINT/SIGTERM")
+      ->capture_default_str();
   app.add_option("--initial-position-m", o.initial_position_m, "start position along the track");
   app.add_option("--initial-speed-mps", o.initial_speed_mps, "start speed");
   app.add_option("--origin-x-m", o.origin_x_m, "track origin x in the map frame");
   app.add_option("--origin-y-m", o.origin_y_m, "track origin y in the map frame");
-  app.add_option("--heading-deg", o.heading_deg, "track heading, navigational (90 = +x)")->capture_default_str();
+  app.add_option("--heading-deg", o.heading_deg, "track heading, navigational (90 = +x)")
+      ->capture_default_str();
   app.add_option("--latency-ms", o.latency_ms, "delay from measurement to publication");
   app.add_option("--jitter-ms", o.jitter_ms, "uniform +- jitter on the latency");
   app.add_option("--noise-position-m", o.noise_position_m, "position noise standard deviation");
@@ -57,19 +61,25 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "seed of noise and jitter")->capture_default_str();
   app.add_option("--dropout", dropouts, "A:B  stop publishing from t=A s for B s (repeatable)");
   app.add_option("--restart-at-s", o.restarts_at_s, "simulate a restart at t (repeatable)");
-  app.add_option("--restart-gap-s", o.restart_gap_s, "silence during a restart")->capture_default_str();
+  app.add_option("--restart-gap-s", o.restart_gap_s, "silence during a restart")
+      ->capture_default_str();
   app.add_option("--nan-at-s", o.nan_at_s, "publish one sample with NaN speed at t (repeatable)");
-  app.add_option("--jump-at", jumps, "T:M  shift one sample at t=T by M metres along the track (repeatable)");
-  app.add_option("--controller", controller, "reference (track the server) or cruise (own controller)")
+  app.add_option("--jump-at", jumps,
+                 "T:M  shift one sample at t=T by M metres along the track (repeatable)");
+  app.add_option("--controller", controller,
+                 "reference (track the server) or cruise (own controller)")
       ->check(CLI::IsMember({"reference", "cruise"}))
       ->capture_default_str();
   app.add_option("--cruise-speed-mps", o.cruise_speed_mps, "target speed of the cruise controller")
       ->capture_default_str();
-  app.add_option("--speed-gain-1ps", o.speed_gain_1ps, "speed feedback gain k of u = a_ref + k (v_ref - v)")
+  app.add_option("--speed-gain-1ps", o.speed_gain_1ps,
+                 "speed feedback gain k of u = a_ref + k (v_ref - v)")
       ->capture_default_str();
-  app.add_option("--reference-timeout-s", o.reference_timeout_s, "brake when the reference is older")
+  app.add_option("--reference-timeout-s", o.reference_timeout_s,
+                 "brake when the reference is older")
       ->capture_default_str();
-  app.add_option("--lost-reference-decel-mps2", o.lost_reference_decel_mps2, "braking without a reference")
+  app.add_option("--lost-reference-decel-mps2", o.lost_reference_decel_mps2,
+                 "braking without a reference")
       ->capture_default_str();
 
   app.add_option("--csv", o.csv_path, "write one row per published sample to this CSV file");

@@ -22,7 +22,8 @@ constexpr std::int64_t kNsPerMs = 1'000'000;
 std::uint64_t NewPublisherId() {
   std::random_device rd;
   const std::uint64_t r = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
-  return r ^ (static_cast<std::uint64_t>(::getpid()) << 48) ^ static_cast<std::uint64_t>(bridge::NowNs());
+  return r ^ (static_cast<std::uint64_t>(::getpid()) << 48) ^
+         static_cast<std::uint64_t>(bridge::NowNs());
 }
 
 std::unique_ptr<bridge::CarBridge> MakeBridge(const StandinOptions& o) {
@@ -80,15 +81,16 @@ RunSummary RunStandin(const StandinOptions& o, const std::atomic<bool>& stop) {
   if (!o.csv_path.empty()) {
     csv.reset(std::fopen(o.csv_path.c_str(), "w"));
     if (!csv) throw std::runtime_error("--csv: cannot write '" + o.csv_path + "'");
-    std::fprintf(csv.get(),
-                 "t_ms,stamp_ns,publisher_id,sequence_number,x_m,y_m,heading_deg,speed_mps,accel_mps2,"
-                 "route_position_m,ref_speed_mps,ref_accel_mps2,true_position_m,true_speed_mps\n");
+    std::fprintf(
+        csv.get(),
+        "t_ms,stamp_ns,publisher_id,sequence_number,x_m,y_m,heading_deg,speed_mps,accel_mps2,"
+        "route_position_m,ref_speed_mps,ref_accel_mps2,true_position_m,true_speed_mps\n");
   }
 
   const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz));
   const std::int64_t step_ns = o.model_step_ms * kNsPerMs;
   const core::SimTimeMs end_ms = o.duration_s > 0.0 ? core::FromSeconds(o.duration_s)
-                                                     : std::numeric_limits<core::SimTimeMs>::max();
+                                                    : std::numeric_limits<core::SimTimeMs>::max();
   const std::int64_t start_ns = MonotonicNs();
   std::int64_t next_measure_ns = 0;  // car time of the next measurement
   core::SimTimeMs t_ms = 0;
@@ -137,7 +139,8 @@ RunSummary RunStandin(const StandinOptions& o, const std::atomic<bool>& stop) {
           s.route_position_m += jump_m;
           ++sum.jumps_injected;
         }
-        const double delay_ms = std::max(0.0, o.latency_ms + (o.jitter_ms > 0.0 ? jitter(jitter_rng) : 0.0));
+        const double delay_ms =
+            std::max(0.0, o.latency_ms + (o.jitter_ms > 0.0 ? jitter(jitter_rng) : 0.0));
         queue.push_back({s, t_ms + static_cast<core::SimTimeMs>(std::llround(delay_ms))});
       }
     }
@@ -149,12 +152,14 @@ RunSummary RunStandin(const StandinOptions& o, const std::atomic<bool>& stop) {
           ++sum.samples_published;
           if (csv) {
             const bridge::EgoState& e = it->state;
-            std::fprintf(csv.get(), "%lld,%lld,%llu,%u,%.4f,%.4f,%.2f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+            std::fprintf(csv.get(),
+                         "%lld,%lld,%llu,%u,%.4f,%.4f,%.2f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
                          static_cast<long long>(t_ms), static_cast<long long>(e.stamp_ns),
-                         static_cast<unsigned long long>(e.publisher_id), e.sequence_number, e.x_m, e.y_m,
-                         e.heading_deg, e.speed_mps, e.accel_mps2, e.route_position_m,
+                         static_cast<unsigned long long>(e.publisher_id), e.sequence_number, e.x_m,
+                         e.y_m, e.heading_deg, e.speed_mps, e.accel_mps2, e.route_position_m,
                          cruise ? o.cruise_speed_mps : car.reference_speed_mps(),
-                         cruise ? 0.0 : car.reference_accel_mps2(), car.state().position_m, car.state().speed_mps);
+                         cruise ? 0.0 : car.reference_accel_mps2(), car.state().position_m,
+                         car.state().speed_mps);
           }
         }
         it = queue.erase(it);
@@ -179,9 +184,11 @@ RunSummary RunStandin(const StandinOptions& o, const std::atomic<bool>& stop) {
 }
 
 void PrintSummary(const RunSummary& s, std::FILE* out) {
-  std::fprintf(out, "samples_published=%llu\n", static_cast<unsigned long long>(s.samples_published));
+  std::fprintf(out, "samples_published=%llu\n",
+               static_cast<unsigned long long>(s.samples_published));
   std::fprintf(out, "samples_dropped=%llu\n", static_cast<unsigned long long>(s.samples_dropped));
-  std::fprintf(out, "references_received=%llu\n", static_cast<unsigned long long>(s.references_received));
+  std::fprintf(out, "references_received=%llu\n",
+               static_cast<unsigned long long>(s.references_received));
   std::fprintf(out, "restarts=%llu\n", static_cast<unsigned long long>(s.restarts));
   std::fprintf(out, "nan_injected=%llu\n", static_cast<unsigned long long>(s.nan_injected));
   std::fprintf(out, "jumps_injected=%llu\n", static_cast<unsigned long long>(s.jumps_injected));

@@ -11,12 +11,12 @@ namespace ecovil::standin {
 
 struct RunSummary {
   std::uint64_t samples_published = 0;
-  std::uint64_t samples_dropped = 0;     // measured during a dropout / restart gap (not sent)
+  std::uint64_t samples_dropped = 0;  // measured during a dropout / restart gap (not sent)
   std::uint64_t references_received = 0;
   std::uint64_t restarts = 0;
   std::uint64_t nan_injected = 0;
   std::uint64_t jumps_injected = 0;
-  std::uint64_t overruns = 0;            // loop iterations that woke after the next deadline
+  std::uint64_t overruns = 0;  // loop iterations that woke after the next deadline
   double final_position_m = 0.0;
   double final_speed_mps = 0.0;
   double elapsed_s = 0.0;
