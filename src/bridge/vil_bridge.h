@@ -2,8 +2,29 @@
 // The two ends of the VIL link (VIL.md): VilBridge is the server's (takes ego states, publishes
 // surroundings, SPaT, reference and status), CarBridge the car's (the stand-in car and tests).
 // Each owns its participant, the five topics and its readers/writers. Set-up throws DdsError or
-// std::invalid_argument; every per-tick call is non-blocking, allocation-free and noexcept in
-// practice (DDS errors come back as false / 0).
+// std::invalid_argument; every per-tick call is non-blocking, makes no C++ heap allocation and
+// does not throw (DDS errors come back as false / 0).
+//
+// A server tick (VIL.md "One tick"), with everything constructed before the loop:
+//
+//   VilBridge bridge({.domain_id = ..., .ego_id = "ego", .qos = {.ego_period_ns = 100'000'000}});
+//   EgoMonitor monitor;                       // ego_monitor.h
+//   std::array<EgoSample, 8> samples;
+//   ...each tick:
+//   const std::int64_t now_ns = NowNs();
+//   const std::size_t n = bridge.TakeEgoSamples(samples, now_ns);             // 1. take
+//   const EgoTick ego = monitor.Update({samples.data(), n}, now_ns, road_distance_fn);  // validate
+//   if (ego.health == EgoHealth::kOk)
+//     pose = ExtrapolateEgo(ego.newest.state, tick_time_ns, 500'000'000);      //    extrapolate
+//   ... 2.-4. inject into SUMO, behaviours, step ...
+//   bridge.PublishSurroundings(sur); for (signal in range) bridge.PublishSpat(spat);  // 5.-6.
+//   bridge.DisposeSpat(id) for a signal that left the V2I range;
+//   bridge.PublishReference(ref)   (a stopping reference while the ego is stale or rejected);
+//   monitor.FillFaults(&status.faults);
+//   bridge.FillFaults(&status.faults);      // deadline_missed, rejected_unknown_vehicle
+//   bridge.PublishStatus(status);
+//
+// Messages (messages.h) have fixed capacity; build them once and refill them per tick.
 
 #include <cstdint>
 #include <span>
@@ -64,6 +85,11 @@ class VilBridge {
   }
   [[nodiscard]] MatchedCount ReferenceReaders() const { return reference_writer_.Matched(); }
   [[nodiscard]] std::uint64_t unknown_vehicle_samples() const { return unknown_vehicle_samples_; }
+  // Writes the bridge's counters (deadline_missed, rejected_unknown_vehicle); others untouched.
+  void FillFaults(FaultCounters* faults) const {
+    faults->deadline_missed = EgoDeadlineMissed().total;
+    faults->rejected_unknown_vehicle = unknown_vehicle_samples_;
+  }
   [[nodiscard]] const std::string& ego_id() const { return ego_id_; }
   [[nodiscard]] const Participant& participant() const { return participant_; }
   [[nodiscard]] dds_entity_t ego_reader_handle() const { return ego_reader_.handle(); }

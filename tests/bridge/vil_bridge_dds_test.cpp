@@ -305,6 +305,11 @@ TEST_F(VilBridgeDds, SamplesOfOtherVehicleIdsAreDroppedAndCounted) {
     (void)server.TakeEgoSamples(buf, NowNs());
     return server.unknown_vehicle_samples() == 1;
   }));
+  FaultCounters f;
+  f.hosted_vehicle_errors = 5;
+  server.FillFaults(&f);
+  EXPECT_EQ(f.rejected_unknown_vehicle, 1u);
+  EXPECT_EQ(f.hosted_vehicle_errors, 5u);
 }
 
 TEST_F(VilBridgeDds, CarWriterWithoutDeadlineIsReportedAsIncompatible) {
