@@ -263,6 +263,31 @@ TEST_F(StandinDds, LatencyShowsUpBetweenStampAndArrival) {
   EXPECT_LT(median_ms, 175.0);
 }
 
+TEST_F(StandinDds, JitterSpreadsTheDelayAroundTheLatency) {
+  const int domain = kStandinDomainBase + 6;
+  const Child car = SpawnStandin(
+      {"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "3",
+       "--latency-ms", "60", "--jitter-ms", "40", "--initial-speed-mps", "5", "--seed", "7"},
+      "jitter");
+  ASSERT_GT(car.pid, 0);
+  ServerLog log;
+  RunFakeServer(domain, 3500, 5.0, &log);
+  ASSERT_EQ(WaitExit(car, 5000), 0) << ReadAll(car.output_path);
+  ASSERT_GT(log.accepted.size(), 10u);
+  double lo = 1e9, hi = -1e9, sum = 0.0;
+  for (const auto& s : log.accepted) {
+    const double d = static_cast<double>(s.source_stamp_ns - s.state.stamp_ns) * 1e-6;
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+    sum += d;
+  }
+  const double mean = sum / static_cast<double>(log.accepted.size());
+  EXPECT_GT(lo, 10.0);   // latency 60 - jitter 40, less a model step
+  EXPECT_LT(hi, 115.0);  // 60 + 40, plus a model step and scheduling
+  EXPECT_GT(hi - lo, 40.0) << "uniform +-40 ms should spread the delays";
+  EXPECT_NEAR(mean, 62.0, 15.0);
+}
+
 TEST_F(StandinDds, SigtermStopsItCleanly) {
   const Child car = SpawnStandin(
       {"--domain-id", std::to_string(kStandinDomainBase + 5), "--duration-s", "0"}, "sigterm");
