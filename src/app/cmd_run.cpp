@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <vector>
 
 #include "app/command.h"
 #include "core/scenario.h"
@@ -17,11 +18,20 @@ int CmdRun(int argc, char** argv) {
   long long seed = -1;
   std::string ego;
   bool no_plot = false;
+  bool quiet = false;
+  double v2i_range_m = -1.0;
+  std::vector<int> automated_ids;
+  bool no_automated = false;
   cli.add_option("scenario", scenario_file, "scenario YAML (e.g. scenarios/peachtree.yaml)")->required();
   cli.add_option("--out", out_dir, "run directory (default: the scenario's output.dir)");
   cli.add_option("--seed", seed, "override the scenario's seed")->check(CLI::NonNegativeNumber);
   cli.add_option("--ego-controller", ego, "override the ego controller")->check(CLI::IsMember({"hv", "av", "cav"}));
+  cli.add_option("--v2i-range", v2i_range_m, "override the V2I range of every connected vehicle [m]")
+      ->check(CLI::Range(0.0, 10000.0));
+  cli.add_option("--automated-ids", automated_ids, "virtual vehicles run as AV (range 0) or CAV, e.g. 1 11");
+  cli.add_flag("--no-automated", no_automated, "every virtual vehicle is human (overrides the scenario)");
   cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
+  cli.add_flag("--quiet", quiet, "print nothing on success (batch workers)");
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -30,11 +40,16 @@ int CmdRun(int argc, char** argv) {
   core::Scenario sc = core::LoadScenario(scenario_file);
   if (seed >= 0) sc.seed = static_cast<std::uint32_t>(seed);
   if (!ego.empty()) sc.ego_kind = *core::ParseDriverKind(ego);
+  if (v2i_range_m >= 0.0) sc.v2i_range_m = v2i_range_m;
+  if (no_automated) sc.automated_ids.clear();
+  if (!automated_ids.empty()) sc.automated_ids = automated_ids;
+  core::ValidateScenario(sc);
   experiment::RunOptions opt;
   opt.run_dir = out_dir;
   opt.plot = !no_plot;
   for (int i = 0; i < argc; ++i) opt.command_line.emplace_back(argv[i]);
   const auto r = experiment::RunScenario(sc, opt);
+  if (quiet) return r.IntegrityOk() ? 0 : 3;
   std::fflush(stderr);
   std::fputs(experiment::FormatSummaryTable(sc, r).c_str(), stdout);
   std::printf("outputs in %s (summary.json, trajectories.csv, fcd.xml, tripinfo.xml, config.json, timespace.png)\n",
