@@ -87,7 +87,7 @@ def main():
         ax.plot([end["t_enter_s"]], [end["position_m"]], "s", color="k", ms=5, zorder=5)
         ax.set_title(f"r_des={tu['r_des']}, dt_des={tu['dt_des_s']:g} s, dt_fea={tu['dt_fea_s']:g} s "
                      f"({tu['label']}): {tu['status']}, J={tu['cost_m2ps3']:.2f}, t_f={tu['arrival_time_s']:.1f} s",
-                     fontsize=9)
+                     fontsize=8)
         ax.set_xlim(0, t_end)
         ax.set_ylim(-20, route["stop_sign_m"] + 40)
         ax.grid(alpha=0.3)
