@@ -91,6 +91,7 @@ TimingReferenceResult SolveTimingReference(const planner::TimingProblem& problem
   out.ipopt_status = r.ipopt_status;
   out.ipopt_status_name = r.ipopt_status_name;
   out.solve_time_s = r.solve_time_s;
+  out.optimize_time_s = r.optimize_time_s;
   if (r.speed_mps.empty()) return out;  // Ipopt was not run or gave no iterate
 
   const int k = options.intervals_per_segment;

@@ -33,7 +33,8 @@ struct TimingReferenceResult {
   planner::TimingSolution solution;
   int ipopt_status = 0;
   std::string ipopt_status_name;
-  double solve_time_s = 0.0;
+  double solve_time_s = 0.0;     // whole call, wall time
+  double optimize_time_s = 0.0;  // Ipopt's OptimizeTNLP alone (without application set-up)
   double max_speed_mps = 0.0;  // over the nodes
   double min_speed_mps = 0.0;
   double max_abs_accel_mps2 = 0.0;

@@ -125,7 +125,9 @@ TranscriptionResult SolveTranscription(const TranscriptionProblem& problem, cons
   Ipopt::ApplicationReturnStatus st = app->Initialize("");  // "" = do not read ipopt.opt
   if (st == Ipopt::Solve_Succeeded) {
     Ipopt::SmartPtr<Ipopt::TNLP> nlp = new DoubleIntegratorNlp(problem, options.intervals_per_segment, &result);
+    const auto opt_start = std::chrono::steady_clock::now();
     st = app->OptimizeTNLP(nlp);
+    result.optimize_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - opt_start).count();
     if (Ipopt::IsValid(app->Statistics())) result.iterations = app->Statistics()->IterationCount();
   }
   result.ipopt_status = static_cast<int>(st);

@@ -71,7 +71,8 @@ struct TranscriptionResult {
   std::string ipopt_status_name;
   int iterations = 0;
   double cost = 0.0;          // integral of u^2/2, m^2/s^3
-  double solve_time_s = 0.0;  // wall time of the whole call (application set-up + optimisation)
+  double solve_time_s = 0.0;     // wall time of the whole call (application set-up + optimisation)
+  double optimize_time_s = 0.0;  // wall time of IpoptApplication::OptimizeTNLP alone
   std::vector<double> boundary_time_s;  // T_0..T_S at the solution
   // Node trajectories, S K + 1 entries each.
   std::vector<double> time_s;
