@@ -9,11 +9,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bridge/ego_monitor.h"
 #include "bridge/vil_bridge.h"
@@ -126,6 +128,8 @@ void BM_RoundTripTwoProcesses(benchmark::State& state) {
     EgoReference ref;
     ref.vehicle_id = "ego";
     std::int64_t lost = 0;
+    std::vector<double> rtt_us;
+    rtt_us.reserve(static_cast<std::size_t>(state.max_iterations));
     for (auto _ : state) {
       ++ref.tick;
       const std::int64_t t0 = NowNs();
@@ -137,9 +141,17 @@ void BM_RoundTripTwoProcesses(benchmark::State& state) {
         for (std::size_t i = 0; i < n; ++i) back = back || buf[i].state.sequence_number == ref.tick;
       }
       if (!back) ++lost;
-      state.SetIterationTime(static_cast<double>(NowNs() - t0) * 1e-9);
+      const std::int64_t rtt_ns = NowNs() - t0;
+      state.SetIterationTime(static_cast<double>(rtt_ns) * 1e-9);
+      rtt_us.push_back(static_cast<double>(rtt_ns) * 1e-3);
     }
     state.counters["lost"] = static_cast<double>(lost);
+    if (!rtt_us.empty()) {
+      std::sort(rtt_us.begin(), rtt_us.end());
+      state.counters["p50_us"] = rtt_us[rtt_us.size() / 2];
+      state.counters["p99_us"] = rtt_us[std::min(rtt_us.size() - 1, rtt_us.size() * 99 / 100)];
+      state.counters["max_us"] = rtt_us.back();
+    }
     ref.tick = 0;  // tells the echo car to exit
     ref.mode = ReferenceMode::kStopping;
     (void)server.PublishReference(ref);
