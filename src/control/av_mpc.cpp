@@ -30,6 +30,19 @@ constexpr int kNumSlacks = 3;
 //   [6N, 7N)  v_k - e_vmax <= v_max
 //   [7N, 7N+3) -e_j <= 0
 constexpr int kRowsPerStep = 7;
+// Named row blocks: block b starts at b * N.
+constexpr int kRowMaxInput = 0;
+constexpr int kRowMinInput = 1;
+constexpr int kRowWotLow = 2;
+constexpr int kRowWotHigh = 3;
+constexpr int kRowPosition = 4;
+constexpr int kRowMinSpeed = 5;
+constexpr int kRowMaxSpeed = 6;
+constexpr int kRowSlack = 7;
+// Row of block `block` for input step k (0..N-1) or state step k (1..N, stored at k-1).
+constexpr int InputRow(int n, int block, int k) { return block * n + k; }
+constexpr int StateRow(int n, int block, int k) { return block * n + k - 1; }
+constexpr int SlackRow(int n, int j) { return kRowSlack * n + j; }
 
 int NumVars(int n) { return n + kNumSlacks; }
 int NumRows(int n) { return kRowsPerStep * n + kNumSlacks; }
@@ -121,28 +134,28 @@ void AvMpc::PrecomputeCondensedModel() {
   a.setZero();
   const AccelLimits& lim = options_.limits;
   for (int k = 0; k < n; ++k) {
-    a(0 * n + k, kInput + k) = 1.0;
-    a(1 * n + k, kInput + k) = -1.0;
-    a(2 * n + k, kInput + k) = 1.0;
-    a(3 * n + k, kInput + k) = 1.0;
+    a(InputRow(n, kRowMaxInput, k), kInput + k) = 1.0;
+    a(InputRow(n, kRowMinInput, k), kInput + k) = -1.0;
+    a(InputRow(n, kRowWotLow, k), kInput + k) = 1.0;
+    a(InputRow(n, kRowWotHigh, k), kInput + k) = 1.0;
     if (k >= 1) {  // v_k depends on u_0..u_{k-1}
       for (int j = 0; j < n; ++j) {
-        a(2 * n + k, kInput + j) -= lim.wot_low_slope_1ps * gain_v_(k - 1, j);
-        a(3 * n + k, kInput + j) -= lim.wot_high_slope_1ps * gain_v_(k - 1, j);
+        a(InputRow(n, kRowWotLow, k), kInput + j) -= lim.wot_low_slope_1ps * gain_v_(k - 1, j);
+        a(InputRow(n, kRowWotHigh, k), kInput + j) -= lim.wot_high_slope_1ps * gain_v_(k - 1, j);
       }
     }
   }
   for (int k = 1; k <= n; ++k) {
     for (int j = 0; j < n; ++j) {
-      a(4 * n + k - 1, kInput + j) = gain_s_(k - 1, j);
-      a(5 * n + k - 1, kInput + j) = -gain_v_(k - 1, j);
-      a(6 * n + k - 1, kInput + j) = gain_v_(k - 1, j);
+      a(StateRow(n, kRowPosition, k), kInput + j) = gain_s_(k - 1, j);
+      a(StateRow(n, kRowMinSpeed, k), kInput + j) = -gain_v_(k - 1, j);
+      a(StateRow(n, kRowMaxSpeed, k), kInput + j) = gain_v_(k - 1, j);
     }
-    a(4 * n + k - 1, n + kSlackPosition) = -1.0;
-    a(5 * n + k - 1, n + kSlackMinSpeed) = -1.0;
-    a(6 * n + k - 1, n + kSlackMaxSpeed) = -1.0;
+    a(StateRow(n, kRowPosition, k), n + kSlackPosition) = -1.0;
+    a(StateRow(n, kRowMinSpeed, k), n + kSlackMinSpeed) = -1.0;
+    a(StateRow(n, kRowMaxSpeed, k), n + kSlackMaxSpeed) = -1.0;
   }
-  for (int j = 0; j < kNumSlacks; ++j) a(7 * n + j, n + j) = -1.0;
+  for (int j = 0; j < kNumSlacks; ++j) a(SlackRow(n, j), n + j) = -1.0;
 }
 
 void AvMpc::PredictLeader(const ControllerInput& in) {
@@ -227,21 +240,21 @@ void AvMpc::BuildQp(const ControllerInput& in) {
     if (plan_.light.stop) bound_rel = std::min(bound_rel, plan_.light.stop_position_m - s0);
     if (plan_.stop_sign_bound) bound_rel = std::min(bound_rel, stop_sign_rel);
     plan_.bound_position_m[k - 1] = bound_rel + s0;
-    b(4 * n + k - 1) = bound_rel - fs;
-    b(5 * n + k - 1) = -options_.min_speed_mps + fv;
-    b(6 * n + k - 1) = v_max - fv;
+    b(StateRow(n, kRowPosition, k)) = bound_rel - fs;
+    b(StateRow(n, kRowMinSpeed, k)) = -options_.min_speed_mps + fv;
+    b(StateRow(n, kRowMaxSpeed, k)) = v_max - fv;
     if (k < n) {  // WOT rows for u_k use v_k (k = 1..N-1)
-      b(2 * n + k) = lim.wot_low_offset_mps2 + lim.wot_low_slope_1ps * fv;
-      b(3 * n + k) = lim.wot_high_offset_mps2 + lim.wot_high_slope_1ps * fv;
+      b(InputRow(n, kRowWotLow, k)) = lim.wot_low_offset_mps2 + lim.wot_low_slope_1ps * fv;
+      b(InputRow(n, kRowWotHigh, k)) = lim.wot_high_offset_mps2 + lim.wot_high_slope_1ps * fv;
     }
   }
   for (int k = 0; k < n; ++k) {
-    b(0 * n + k) = lim.max_accel_mps2;
-    b(1 * n + k) = -lim.min_accel_mps2;
+    b(InputRow(n, kRowMaxInput, k)) = lim.max_accel_mps2;
+    b(InputRow(n, kRowMinInput, k)) = -lim.min_accel_mps2;
   }
-  b(2 * n) = lim.wot_low_offset_mps2 + lim.wot_low_slope_1ps * v0;
-  b(3 * n) = lim.wot_high_offset_mps2 + lim.wot_high_slope_1ps * v0;
-  for (int j = 0; j < kNumSlacks; ++j) b(7 * n + j) = 0.0;
+  b(InputRow(n, kRowWotLow, 0)) = lim.wot_low_offset_mps2 + lim.wot_low_slope_1ps * v0;
+  b(InputRow(n, kRowWotHigh, 0)) = lim.wot_high_offset_mps2 + lim.wot_high_slope_1ps * v0;
+  for (int j = 0; j < kNumSlacks; ++j) b(SlackRow(n, j)) = 0.0;
 }
 
 core::SolveStatus AvMpc::Solve(const ControllerInput& in) {

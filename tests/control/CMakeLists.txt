@@ -1,7 +1,6 @@
 ecovil_add_test(fuel_model_test SOURCES fuel_model_test.cpp LIBS ecovil_control LABELS unit)
 ecovil_add_test(vehicle_model_test SOURCES vehicle_model_test.cpp LIBS ecovil_control LABELS unit)
-ecovil_add_test(qp_solver_test SOURCES qp_solver_test.cpp LIBS ecovil_control LABELS unit)
-target_compile_definitions(qp_solver_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+ecovil_add_test(qp_solver_test SOURCES qp_solver_test.cpp LIBS ecovil_control ecovil_alloc_counter LABELS unit)
 # No-allocation proofs: count operator new and the malloc family (wrapped at link time).
 add_library(ecovil_alloc_counter STATIC alloc_counter.cpp)
 target_link_options(ecovil_alloc_counter INTERFACE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)

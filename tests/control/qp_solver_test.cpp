@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "alloc_counter.h"
+
 namespace ecovil::control {
 namespace {
 
@@ -127,10 +129,19 @@ TEST(QpSolver, SolveDoesNotAllocate) {
   std::mt19937 rng(11);
   const QpProblem p = RandomFeasibleQp(rng, 19, 115);
   QpSolver solver(19, 115);
-  Eigen::internal::set_is_malloc_allowed(false);
-  const core::SolveStatus status = solver.Solve(p).status;
-  Eigen::internal::set_is_malloc_allowed(true);
+  long allocations = 0;
+  core::SolveStatus status = core::SolveStatus::kInvalidInput;
+  int active = 0;
+  {
+    test::AllocationCounter counter;
+    const QpSolution& s = solver.Solve(p);
+    status = s.status;
+    active = s.num_active;
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0);
   EXPECT_EQ(status, core::SolveStatus::kSolved);
+  EXPECT_GT(active, 0);
 }
 
 }  // namespace
