@@ -108,6 +108,22 @@ TEST(AvMpc, SettledFollowerSurvivesLeaderHardBraking) {
   EXPECT_LT(ego.state().speed_mps, 0.05);
 }
 
+TEST(AvMpc, WithTimeHeadwaySurvivesLeaderEmergencyStop) {
+  // With the "original" TH = 0 the settled gap is D_ref = 2 m, too short for an emergency stop at
+  // the ego's own braking limit through the lag; a time headway of 1 s makes it survivable.
+  AvMpcOptions o;
+  o.time_headway_s = 1.0;
+  AvMpc mpc(o);
+  VehicleModel ego({}, {0.0, 12.0, 0.0});
+  LeaderTrack leader{40.0, 12.0, 0.0};
+  const auto move = [](double t, double dt, LeaderTrack& l) {
+    test::MoveLeader(l, t >= 60.3 ? -4.5 : 0.0, dt);
+  };
+  const auto log = RunClosedLoop(mpc, ego, 80.0, kStepMs, {}, leader, move);
+  EXPECT_GT(log.min_gap_m, 1.0);
+  EXPECT_LT(ego.state().speed_mps, 0.05);
+}
+
 TEST(AvMpc, StopsAtStopSignWhileItIsReported) {
   AvMpc mpc;
   VehicleModel ego({}, {0.0, 12.0, 0.0});
