@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace ecovil::planner {
 
@@ -9,7 +10,35 @@ namespace {
 bool Finite(double x) { return std::isfinite(x); }
 }  // namespace
 
+std::string ValidatePlannerOptions(const PlannerOptions& o) {
+  auto bad = [](double x) { return !std::isfinite(x); };
+  if (bad(o.v2i_range_m) || o.v2i_range_m < 0.0) return "v2i_range_m must be finite and >= 0";
+  if (bad(o.speed_limit_mps) || o.speed_limit_mps <= 0.0) return "speed_limit_mps must be > 0";
+  if (bad(o.r_des) || o.r_des <= 0.0 || o.r_des > 1.0) return "r_des must be in (0, 1]";
+  if (bad(o.dt_grn0_s) || bad(o.dt_grnf_s) || o.dt_grn0_s < 0.0 || o.dt_grnf_s < 0.0)
+    return "dt_grn0_s and dt_grnf_s must be >= 0";
+  if (bad(o.dt_des_s) || bad(o.dt_fea_s) || o.dt_des_s < 0.0 || o.dt_fea_s < 0.0)
+    return "dt_des_s and dt_fea_s must be >= 0";
+  if (bad(o.virtual_point_m) || o.virtual_point_m <= 0.0) return "virtual_point_m must be > 0";
+  if (bad(o.stop_time_factor) || o.stop_time_factor < 1.0) return "stop_time_factor must be >= 1";
+  if (bad(o.cf_horizon_s) || o.cf_horizon_s <= 0.0) return "cf_horizon_s must be > 0";
+  if (bad(o.time_gap_s) || o.time_gap_s < 0.0) return "time_gap_s must be >= 0";
+  if (bad(o.standstill_gap_m) || o.standstill_gap_m < 0.0) return "standstill_gap_m must be >= 0";
+  if (bad(o.accel_min_mps2) || bad(o.accel_max_mps2) || o.accel_min_mps2 >= 0.0 || o.accel_max_mps2 <= 0.0)
+    return "accel_min_mps2 must be < 0 < accel_max_mps2";
+  if (bad(o.step_s) || o.step_s <= 0.0) return "step_s must be > 0";
+  if (bad(o.fallback_decel_mps2) || o.fallback_decel_mps2 <= 0.0) return "fallback_decel_mps2 must be > 0";
+  if (bad(o.min_segment_time_s) || o.min_segment_time_s <= 0.0) return "min_segment_time_s must be > 0";
+  if (o.timing.max_iterations < 1 || o.timing.penalty_max_iterations < 1 || o.timing.penalty_stages < 0)
+    return "timing iteration limits must be positive";
+  return {};
+}
+
 Planner::Planner(const PlannerOptions& o) : options_(o) {
+  if (const std::string err = ValidatePlannerOptions(o); !err.empty())
+    throw std::invalid_argument("PlannerOptions: " + err);
+  selector_.commit_decel_mps2 = o.commit_decel_mps2;
+  selector_.min_segment_time_s = o.min_segment_time_s;
   selector_.v2i_range_m = o.v2i_range_m;
   selector_.speed_limit_mps = o.speed_limit_mps;
   selector_.r_des = o.r_des;

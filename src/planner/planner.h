@@ -6,6 +6,7 @@
 
 #include <array>
 #include <optional>
+#include <string>
 
 #include "core/status.h"
 #include "planner/car_following.h"
@@ -33,8 +34,13 @@ struct PlannerOptions {
   double accel_max_mps2 = 2.0;
   double step_s = 0.1;             // control step for v_ref = v + a_ref dt
   double fallback_decel_mps2 = 2.0;  // comfort braking of the safe fallback (stop at the next stop line)
+  double commit_decel_mps2 = 3.0;    // point of no return at a green first signal (SelectorOptions)
+  double min_segment_time_s = 0.05;  // floor on xi_min (signal at the current position, xi near 0)
   TimingOptions timing;            // outer solver tolerances
 };
+
+// Empty if the options are usable, else what is wrong (checked once, by the Planner constructor).
+[[nodiscard]] std::string ValidatePlannerOptions(const PlannerOptions& options);
 
 struct VehicleState {
   double t_s = 0.0;
@@ -76,6 +82,7 @@ struct PlanResult {
 
 class Planner {
  public:
+  // Throws std::invalid_argument for invalid options (configuration time, never per step).
   explicit Planner(const PlannerOptions& options = {});
 
   // One planning step. `stop_sign_m` < 0: none ahead. Never throws, never allocates.

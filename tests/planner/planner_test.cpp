@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace ecovil::planner {
 namespace {
@@ -185,6 +186,17 @@ TEST(Planner, RecedingHorizonFromAnyStateIsFinite) {
       }
     }
   }
+}
+
+TEST(Planner, RejectsInvalidOptionsAtConstruction) {
+  PlannerOptions o;
+  EXPECT_TRUE(ValidatePlannerOptions(o).empty());
+  o.r_des = 1.5;
+  EXPECT_FALSE(ValidatePlannerOptions(o).empty());
+  EXPECT_THROW(Planner{o}, std::invalid_argument);
+  o = PlannerOptions{};
+  o.cf_horizon_s = 0.0;
+  EXPECT_THROW(Planner{o}, std::invalid_argument);
 }
 
 }  // namespace
