@@ -233,26 +233,15 @@ class OuterSolver {
     double f = 0.0, f_prev = kInf;
     Vec g{};
     Mat h{}, l{};
-    bool fresh = false;  // f, g, l valid at x (a constraint was added without moving)
+    bool fresh = false;  // f, g, h valid at x (a constraint was added or dropped without moving)
     int stalls = 0;
     for (int it = 0; it < max_iterations; ++it) {
       ++iterations;
       if (!fresh) {
         if (!Derivatives(x, mu, f, g, h)) return core::SolveStatus::kNumericalError;
-        // Make H positive definite by a diagonal shift if needed (F is not convex everywhere).
-        double scale = 1.0;
-        for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(h[i][i]));
-        double shift = 0.0;
-        bool factored = false;
-        for (int tries = 0; tries < 30 && !factored; ++tries) {
-          l = h;
-          for (int i = 0; i < n; ++i) l[i][i] += shift;
-          factored = Cholesky(l, n);
-          shift = shift == 0.0 ? 1e-10 * scale : shift * 10.0;
-        }
-        if (!factored) return core::SolveStatus::kNumericalError;
         fresh = true;
       }
+      if (!Factor(h, l)) return core::SolveStatus::kNumericalError;
       Vec d{}, lambda{};
       double d_max = WorkingSetStep(g, l, d, lambda);
       if (!Finite(d_max)) return core::SolveStatus::kNumericalError;
@@ -279,7 +268,8 @@ class OuterSolver {
         working_[worst] = working_[num_working_ - 1];
         --num_working_;
         Vec d2{}, lambda2{};
-        const double d2_max = WorkingSetStep(g, l, d2, lambda2);
+        Mat l2{};
+        const double d2_max = Factor(h, l2) ? WorkingSetStep(g, l2, d2, lambda2) : kInf;
         if (Finite(d2_max) && Dot(constraints_[dropped], d2) > 0.0) {
           d = d2;
           d_max = d2_max;
@@ -336,6 +326,36 @@ class OuterSolver {
       }
     }
     return core::SolveStatus::kMaxIterations;
+  }
+
+  // Factor K = H + rho A_W' A_W (+ shift I) = L L'. On A_W d = 0 the rho term changes nothing, so
+  // the working-set step is the exact Newton step whenever the reduced Hessian Z' H Z is positive
+  // definite (F is not convex everywhere, so the full H may be indefinite); only if it is not is
+  // a diagonal (Levenberg) shift added.
+  bool Factor(const Mat& h, Mat& l) const {
+    const int n = n_, m = num_working_;
+    double scale = 0.0;
+    for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(h[i][i]));
+    scale = std::max(scale, 1e-9);
+    double rho = m > 0 ? 10.0 * scale : 0.0, shift = 0.0;
+    for (int tries = 0; tries < 40; ++tries) {
+      l = h;
+      for (int j = 0; j < m; ++j) {
+        Vec a{};
+        SetRow(constraints_[working_[j]], n, a);
+        for (int r = 0; r < n; ++r)
+          if (a[r] != 0.0)
+            for (int c = 0; c < n; ++c) l[r][c] += rho * a[r] * a[c];
+      }
+      for (int i = 0; i < n; ++i) l[i][i] += shift;
+      if (Cholesky(l, n)) return true;
+      if (m > 0 && tries < 2) {
+        rho *= 100.0;
+      } else {
+        shift = shift == 0.0 ? 1e-10 * scale : shift * 10.0;
+      }
+    }
+    return false;
   }
 
   // Working-set Newton step: min g'd + d'Hd/2 s.t. A_W d = 0 with H = L L':

@@ -10,7 +10,9 @@
 //     t_ent,N+1 = t_f),
 // by a primal active-set Newton method: the gradient is exact by the envelope theorem
 // (dF/dt_ent,i = dJ_i/dxi_i - dJ_i+1/dxi_i+1 at fixed v*), the Hessian is a forward difference of
-// that gradient (made positive definite by a diagonal shift if needed), each step solves the
+// that gradient (F is not convex everywhere: the factored matrix is H + rho A_W' A_W, which leaves
+// the working-set step unchanged, plus a diagonal shift only if the reduced Hessian is indefinite),
+// each step solves the
 // equality-constrained Newton problem on the working set (dense Cholesky, n <= 8, Schur complement
 // for the multipliers), is cut at the first blocking constraint and globalised by an Armijo
 // backtracking line search. A working-set constraint with a negative multiplier is dropped at a
