@@ -5,3 +5,4 @@ ecovil_add_test(planner_car_following_test SOURCES car_following_test.cpp LIBS e
 ecovil_add_test(planner_planner_test SOURCES planner_test.cpp LIBS ecovil_planner LABELS unit)
 # Separate executable: it interposes malloc to count heap allocations during Planner::Plan.
 ecovil_add_test(planner_no_alloc_test SOURCES no_alloc_test.cpp LIBS ecovil_planner LABELS unit)
+ecovil_add_test(planner_golden_test SOURCES golden_test.cpp LIBS ecovil_planner LABELS golden)

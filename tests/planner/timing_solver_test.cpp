@@ -150,6 +150,7 @@ TEST(SolveTiming, InteriorOptimumIsStationary) {
   o.enforce_speed_bounds = false;
   const TimingSolution s = SolveTiming(p, o);
   ASSERT_EQ(s.status, core::SolveStatus::kSolved);
+  int checked = 0;
   for (int i = 0; i < 2; ++i) {
     double tp[2] = {s.t_enter_s[0], s.t_enter_s[1]}, tm[2] = {s.t_enter_s[0], s.t_enter_s[1]};
     const double h = 1e-4;
@@ -157,7 +158,9 @@ TEST(SolveTiming, InteriorOptimumIsStationary) {
     tm[i] -= h;
     if (tm[i] <= p.t_min_s[i] || tp[i] >= p.t_max_s[i]) continue;
     EXPECT_NEAR((CostAt(p, tp) - CostAt(p, tm)) / (2 * h), 0.0, 1e-5) << i;
+    ++checked;
   }
+  EXPECT_EQ(checked, 2);  // the optimum is interior in both coordinates
 }
 
 TEST(SolveTiming, WiderFeasibleWindowNeverRaisesCost) {
