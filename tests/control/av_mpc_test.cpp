@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "alloc_counter.h"
@@ -146,6 +147,45 @@ TEST(AvMpc, StopsAtStopSignWhileItIsReported) {
   EXPECT_LE(max_before_release_m, sign_m);  // never past the sign before the stop
   EXPECT_GT(ego.state().position_m, sign_m + 20.0);  // and went on afterwards
   EXPECT_GT(log.max_position_m, sign_m);
+}
+
+TEST(AvMpc, ResolvesOncePerConfigurableControlStep) {
+  AvMpcOptions o;
+  o.control_step_ms = 500;
+  AvMpc mpc(o);
+  ControllerInput in;
+  in.speed_mps = 10.0;
+  in.speed_limit_mps = 15.0;
+  int solves = 0;
+  for (int i = 0; i < 20; ++i) {  // 2 s of 100 ms sim steps, no leader, no light
+    in.now_ms = i * kStepMs;
+    (void)mpc.Step(in, kStepMs);
+    if (mpc.plan().solve_time_ms == in.now_ms) ++solves;
+  }
+  EXPECT_EQ(solves, 4);
+}
+
+TEST(AvMpc, PlaybackFollowsTheLagBetweenSolves) {
+  // Between solves the per-step acceleration is the planned lag response to the held u_0:
+  // mean of a(t) = u + (a0 - u) exp(-t / tau) over each sim step.
+  AvMpc mpc;
+  ControllerInput in;
+  in.speed_mps = 5.0;
+  in.accel_mps2 = 0.0;
+  in.speed_limit_mps = 15.0;
+  const ControllerOutput first = mpc.Step(in, kStepMs);
+  const double u = mpc.plan().input_mps2[0];
+  ASSERT_GT(u, 0.1);  // accelerating towards the limit
+  EXPECT_DOUBLE_EQ(first.command_mps2, u);
+  const double tau = mpc.options().lag_time_constant_s;
+  for (int i = 0; i < 10; ++i) {
+    in.now_ms = i * kStepMs;
+    const ControllerOutput out = mpc.Step(in, kStepMs);
+    const double t0 = 0.1 * i, t1 = 0.1 * (i + 1);
+    const double mean = u + (0.0 - u) * tau * (std::exp(-t0 / tau) - std::exp(-t1 / tau)) / 0.1;
+    EXPECT_NEAR(out.accel_mps2, mean, 1e-9) << "sim step " << i;
+    EXPECT_DOUBLE_EQ(out.command_mps2, u);
+  }
 }
 
 TEST(AvMpc, BadOptionsThrowAtConstruction) {
