@@ -54,6 +54,7 @@ void BM_AvMpcSolve(benchmark::State& state) {
   us.reserve(1 << 22);
   std::size_t i = 0;
   long iterations_total = 0;
+  int iterations_max = 0;
   for (auto _ : state) {
     const auto& in = inputs[i++ % inputs.size()];
     const auto t0 = std::chrono::steady_clock::now();
@@ -61,8 +62,10 @@ void BM_AvMpcSolve(benchmark::State& state) {
     const auto t1 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(s);
     iterations_total += mpc.plan().qp_iterations;
+    iterations_max = std::max(iterations_max, mpc.plan().qp_iterations);
     if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
+  state.counters["qp_iterations_max"] = iterations_max;
   state.counters["qp_iterations_mean"] =
       static_cast<double>(iterations_total) / static_cast<double>(std::max<long>(1, state.iterations()));
   SetPercentiles(state, us);
