@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "test_dirs.h"
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -19,11 +21,7 @@ core::Scenario Load(const std::string& name) {
   return core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
 }
 
-std::string Dir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("ecovil_run_test_" + name);
-  fs::remove_all(d);
-  return d.string();
-}
+std::string Dir(const std::string& name) { return ecovil::testing::FreshTestDir("run_test_" + name); }
 
 std::string Read(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

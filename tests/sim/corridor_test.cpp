@@ -3,6 +3,8 @@
 #include "sim/corridor.h"
 
 #include <gtest/gtest.h>
+
+#include "test_dirs.h"
 #include <libsumo/libsumo.h>
 
 #include <algorithm>
@@ -17,11 +19,7 @@ core::Scenario Load(const std::string& name) {
   return core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
 }
 
-std::string WorkDir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("ecovil_corridor_test_" + name);
-  std::filesystem::remove_all(d);
-  return d.string();
-}
+std::string WorkDir(const std::string& name) { return ecovil::testing::FreshTestDir("corridor_test_" + name); }
 
 class CorridorOnRoute : public ::testing::TestWithParam<std::string> {};
 

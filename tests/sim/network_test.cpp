@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_dirs.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -30,8 +32,7 @@ class NetworkOf : public ::testing::TestWithParam<std::string> {};
 TEST_P(NetworkOf, RegeneratesTheCommittedFilesExactly) {
   const std::string src = std::string(ECOVIL_SOURCE_DIR);
   const auto sc = core::LoadScenario(src + "/scenarios/" + GetParam() + ".yaml");
-  const auto dir = (std::filesystem::temp_directory_path() / ("ecovil_net_" + GetParam())).string();
-  std::filesystem::remove_all(dir);
+  const auto dir = ecovil::testing::FreshTestDir("net_" + GetParam());
   const auto f = BuildNetwork(sc, dir);
   const std::string committed = src + "/net/" + GetParam();
   for (const char* name : {"corridor.nod.xml", "corridor.edg.xml", "corridor.tll.xml", "corridor.rou.xml"}) {
