@@ -72,8 +72,10 @@ void Report(const std::string& name, const planner::TimingProblem& p, const refe
   if (c.has_constrained) {
     if (core::IsUsable(c.ipopt_constrained.solution.status)) {
       ++sum.constrained;
-      std::printf("    constrained (0<=v<=v_max, %.1f<=u<=%.1f) Ipopt %.9g: %+.3f%% vs unconstrained PMP",
+      std::printf("    constrained (0<=v<=v_max, %.1f<=u<=%.1f) Ipopt %.9g (v between nodes [%.3f, %.3f] m/s): "
+                  "%+.3f%% vs unconstrained PMP",
                   opt.constrained.accel_min_mps2, opt.constrained.accel_max_mps2, c.ipopt_constrained.solution.cost,
+                  c.ipopt_constrained.min_speed_between_nodes_mps, c.ipopt_constrained.max_speed_between_nodes_mps,
                   100.0 * c.constrained_gap_rel);
       if (core::IsUsable(c.pmp_guarded.status)) {
         std::printf("; PMP with speed guard %.9g: %+.3f%% vs constrained\n", c.pmp_guarded.cost,

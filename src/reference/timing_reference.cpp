@@ -102,6 +102,17 @@ TimingReferenceResult SolveTimingReference(const planner::TimingProblem& problem
   }
   out.max_speed_mps = *std::max_element(r.speed_mps.begin(), r.speed_mps.end());
   out.min_speed_mps = *std::min_element(r.speed_mps.begin(), r.speed_mps.end());
+  out.max_speed_between_nodes_mps = out.max_speed_mps;
+  out.min_speed_between_nodes_mps = out.min_speed_mps;
+  for (std::size_t j = 0; j + 1 < r.speed_mps.size(); ++j) {
+    const double h = r.time_s[j + 1] - r.time_s[j];
+    const double u0 = r.accel_mps2[j], u1 = r.accel_mps2[j + 1];
+    if (h <= 0.0 || u0 * u1 >= 0.0) continue;  // no interior vertex: extremes at the nodes
+    const double tau = u0 * h / (u0 - u1);      // u(tau) = 0
+    const double v = r.speed_mps[j] + u0 * tau + (u1 - u0) * tau * tau / (2.0 * h);
+    out.max_speed_between_nodes_mps = std::max(out.max_speed_between_nodes_mps, v);
+    out.min_speed_between_nodes_mps = std::min(out.min_speed_between_nodes_mps, v);
+  }
   for (double a : r.accel_mps2) out.max_abs_accel_mps2 = std::max(out.max_abs_accel_mps2, std::abs(a));
   out.time_s = std::move(r.time_s);
   out.position_m = std::move(r.position_m);

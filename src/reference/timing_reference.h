@@ -37,6 +37,10 @@ struct TimingReferenceResult {
   double optimize_time_s = 0.0;  // Ipopt's OptimizeTNLP alone (without application set-up)
   double max_speed_mps = 0.0;  // over the nodes
   double min_speed_mps = 0.0;
+  // Exact extremes of the continuous speed (v is quadratic on each interval, vertex where the
+  // linear u crosses 0): how far a node-only speed bound is exceeded between nodes.
+  double max_speed_between_nodes_mps = 0.0;
+  double min_speed_between_nodes_mps = 0.0;
   double max_abs_accel_mps2 = 0.0;
   // Node trajectory (S K + 1 nodes, S = N + 1).
   std::vector<double> time_s, position_m, speed_mps, accel_mps2;

@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <utility>
 #include <vector>
 
+#include "reference/car_following_reference.h"
 #include "reference/double_integrator_nlp.h"
 #include "reference/random_problems.h"
 #include "reference/timing_reference.h"
@@ -245,6 +247,101 @@ TEST(TimingReference, ConstrainedVariantCostsAtLeastUnconstrainedAndHonoursBound
     }
   }
   RecordProperty("problems_with_active_bounds", active);
+}
+
+TEST(TimingReference, ConstrainedVariantConvergesUnderRefinement) {
+  // A problem whose unconstrained optimum overshoots v_max (active speed bound): the constrained
+  // optimum is not piecewise linear per segment, so the transcription has a discretisation error
+  // that must shrink as K grows, and the speed between nodes must approach the bound.
+  planner::TimingProblem p;
+  p.t0_s = 0.0;
+  p.s0_m = 0.0;
+  p.v0_mps = 8.0;
+  p.num_signals = 1;
+  p.v_max_mps = 15.0;
+  p.position_m = {400.0, 700.0};
+  p.xi_min_s = {400.0 / 15.0, 300.0 / 15.0};
+  p.t_min_s[0] = 28.0;  // must arrive early: the free optimum peaks above 15 m/s
+  p.t_max_s[0] = 28.5;
+  p.t_final_s = 60.0;
+  p.fixed_final_speed = true;
+  TimingReferenceOptions free_opt;
+  const TimingReferenceResult free_r = SolveTimingReference(p, free_opt);
+  ASSERT_EQ(free_r.solution.status, core::SolveStatus::kSolved);
+  ASSERT_GT(free_r.max_speed_between_nodes_mps, p.v_max_mps + 0.1) << "the bound must be active";
+
+  double prev_cost = 0.0, prev_change = 0.0, prev_overshoot = 0.0;
+  for (int k : {6, 12, 24, 48}) {
+    TimingReferenceOptions o;
+    o.constrained = true;
+    o.intervals_per_segment = k;
+    const TimingReferenceResult r = SolveTimingReference(p, o);
+    ASSERT_TRUE(core::IsUsable(r.solution.status)) << k << " " << r.ipopt_status_name;
+    EXPECT_GT(r.solution.cost, free_r.solution.cost) << k;
+    EXPECT_LE(r.max_speed_mps, p.v_max_mps + 1e-7) << k;
+    const double overshoot = r.max_speed_between_nodes_mps - p.v_max_mps;
+    EXPECT_GE(overshoot, -1e-7) << k;
+    if (prev_cost > 0.0) {
+      // Two effects: more control pieces (cost falls towards the continuous optimum) and more bound
+      // points (cost rises); the change between successive grids must shrink.
+      const double change = std::abs(r.solution.cost - prev_cost) / r.solution.cost;
+      if (prev_change > 0.0) {
+        EXPECT_LT(change, prev_change) << k;
+      }
+      EXPECT_LE(overshoot, prev_overshoot + 1e-9) << k;
+      std::printf("K=%2d: J=%.9f (rel change %.2e), speed overshoot between nodes %.2e m/s\n", k,
+                  r.solution.cost, change, overshoot);
+      prev_change = change;
+    } else {
+      std::printf("K=%2d: J=%.9f, speed overshoot between nodes %.2e m/s\n", k, r.solution.cost, overshoot);
+    }
+    prev_cost = r.solution.cost;
+    prev_overshoot = overshoot;
+  }
+  EXPECT_LT(prev_change, 2e-4);      // K = 24 -> 48 changes the cost by < 0.02%
+  EXPECT_LT(prev_overshoot, 1e-3);   // K = 48: v stays within 1 mm/s of v_max between nodes
+}
+
+TEST(TimingReference, IpoptReturnCodesMapToSolveStatus) {
+  EXPECT_EQ(StatusFromIpopt(Ipopt::Solve_Succeeded), core::SolveStatus::kSolved);
+  EXPECT_EQ(StatusFromIpopt(Ipopt::Solved_To_Acceptable_Level), core::SolveStatus::kMaxIterations);
+  EXPECT_EQ(StatusFromIpopt(Ipopt::Maximum_Iterations_Exceeded), core::SolveStatus::kMaxIterations);
+  EXPECT_EQ(StatusFromIpopt(Ipopt::Infeasible_Problem_Detected), core::SolveStatus::kInfeasible);
+  EXPECT_EQ(StatusFromIpopt(Ipopt::Invalid_Problem_Definition), core::SolveStatus::kInvalidInput);
+  EXPECT_EQ(StatusFromIpopt(Ipopt::Restoration_Failed), core::SolveStatus::kNumericalError);
+  EXPECT_EQ(StatusFromIpopt(Ipopt::Invalid_Number_Detected), core::SolveStatus::kNumericalError);
+  EXPECT_EQ(IpoptStatusName(Ipopt::Infeasible_Problem_Detected), "Infeasible_Problem_Detected");
+}
+
+TEST(TimingReference, IterationCapIsReportedAsMaxIterations) {
+  const planner::TimingProblem p = RandomTimingProblem(3, 1);
+  TimingReferenceOptions o;
+  o.max_iterations = 1;
+  const TimingReferenceResult r = SolveTimingReference(p, o);
+  EXPECT_EQ(r.ipopt_status, Ipopt::Maximum_Iterations_Exceeded);
+  EXPECT_EQ(r.solution.status, core::SolveStatus::kMaxIterations);
+}
+
+TEST(TimingReference, InconsistentSpeedBoundsAreInfeasibleNotACrash) {
+  const planner::TimingProblem p = RandomTimingProblem(3, 2);
+  TimingReferenceOptions o;
+  o.constrained = true;
+  o.accel_min_mps2 = 1.0;  // min above max
+  o.accel_max_mps2 = -1.0;
+  EXPECT_EQ(SolveTimingReference(p, o).solution.status, core::SolveStatus::kInfeasible);
+  o.accel_min_mps2 = -0.01;  // far too weak to meet the windows: Ipopt's infeasibility detection
+  o.accel_max_mps2 = 0.01;
+  const TimingReferenceResult r = SolveTimingReference(p, o);
+  EXPECT_FALSE(core::IsUsable(r.solution.status)) << r.ipopt_status_name;
+}
+
+TEST(CarFollowingReference, InvalidInputGivesStatus) {
+  CarFollowingReferenceProblem p;
+  p.horizon_s = 0.0;
+  EXPECT_EQ(SolveCarFollowingReference(p).status, core::SolveStatus::kInvalidInput);
+  p.horizon_s = 3.0;
+  p.v0_mps = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(SolveCarFollowingReference(p).status, core::SolveStatus::kInvalidInput);
 }
 
 }  // namespace
