@@ -20,28 +20,34 @@ double ArrivalTime(double distance_m, double v, double a) {
   return (-v + std::sqrt(disc)) / a;
 }
 
-// Constant deceleration that stops at distance d: a = -v^2 / (2 d). d near 0 is the singular
-// point: inside 0.5 m (or past s_stop) the bound is full braking while moving, 0 when stopped.
-double StoppingBound(double distance_m, double v, double min_accel_mps2, double hold_speed_mps) {
-  if (distance_m > 0.5) return -v * v / (2.0 * distance_m);
-  return v > hold_speed_mps ? min_accel_mps2 : 0.0;
-}
 // Largest acceleration over the next step after which the vehicle can still stop within
 // distance d braking at b: (v + a dt)^2 <= 2 b (d - v dt - a dt^2 / 2), a quadratic in a. Unlike
-// -v^2 / (2 d) it lets a vehicle at rest (or far from the line) accelerate. No real root: brake fully.
-double BrakingDistanceBound(double distance_m, double v, double dt_s, double decel_mps2, double min_accel_mps2) {
-  if (distance_m <= 0.0) return v > 0.0 ? min_accel_mps2 : 0.0;
+// -v^2 / (2 d) it lets a vehicle at rest (or far from the line) accelerate. No real root: -inf
+// (too close to stop at b).
+double BrakingDistanceBound(double distance_m, double v, double dt_s, double decel_mps2) {
   const double qa = dt_s * dt_s;
   const double qb = 2.0 * v * dt_s + decel_mps2 * dt_s * dt_s;
   const double qc = v * v - 2.0 * decel_mps2 * distance_m + 2.0 * decel_mps2 * v * dt_s;
   const double disc = qb * qb - 4.0 * qa * qc;
-  if (disc < 0.0) return min_accel_mps2;
-  return std::max(min_accel_mps2, (-qb + std::sqrt(disc)) / (2.0 * qa));
+  if (disc < 0.0) return -kNoBound;
+  return (-qb + std::sqrt(disc)) / (2.0 * qa);
+}
+
+// Safety bound for a stationary target d ahead: the braking-distance bound at the comfort
+// deceleration b, but never harsher than the constant deceleration -v^2 / (2 d) that stops exactly
+// at the target (used once b no longer suffices). d near 0 is the singular point of -v^2 / (2 d):
+// within 0.5 m (or past the target) brake fully while moving and hold at rest.
+double SafetyBound(double distance_m, double v, double dt_s, double decel_mps2, double min_accel_mps2,
+                   double hold_speed_mps) {
+  if (distance_m <= 0.5) return v > hold_speed_mps ? min_accel_mps2 : 0.0;
+  const double exact_stop = -v * v / (2.0 * distance_m);
+  return std::max({BrakingDistanceBound(distance_m, v, dt_s, decel_mps2), exact_stop, min_accel_mps2});
 }
 }  // namespace
 
 void CavOptions::Validate() const {
   if (!(stop_sign_decel_mps2 > 0.0)) throw std::invalid_argument("CavOptions: stop_sign_decel_mps2 must be > 0");
+  if (!(light_decel_mps2 > 0.0)) throw std::invalid_argument("CavOptions: light_decel_mps2 must be > 0");
   if (control_step_ms <= 0) throw std::invalid_argument("CavOptions: control_step_ms must be > 0");
   if (!(planner.v2i_range_m >= 0.0)) throw std::invalid_argument("CavOptions: v2i_range_m must be >= 0");
   if (!(hold_speed_mps >= 0.0)) throw std::invalid_argument("CavOptions: hold_speed_mps must be >= 0");
@@ -147,16 +153,16 @@ ControllerOutput CavController::Step(const ControllerInput& in, core::SimTimeMs 
     const double arrival_s = ArrivalTime(light.distance_m, v, a);
     info_.green_before_arrival = next_green_s < kNoBound && arrival_s >= next_green_s;
     if (!info_.green_before_arrival) {
-      bound = StoppingBound(light.stop_position_m - in.position_m, v, lim.min_accel_mps2,
-                            options_.hold_speed_mps);
+      bound = SafetyBound(light.stop_position_m - in.position_m, v, step_s, options_.light_decel_mps2,
+                          lim.min_accel_mps2, options_.hold_speed_mps);
       if (light.brake_now) bound = std::min(bound, options_.av.lights.close_brake_accel_mps2);
     }
   }
   // Safety net 2: a reported stop sign.
   if (in.stop_sign_position_m && *in.stop_sign_position_m > in.position_m) {
-    bound = std::min(bound, BrakingDistanceBound(*in.stop_sign_position_m - options_.av.stop_sign_margin_m -
-                                                     in.position_m,
-                                                 v, step_s, options_.stop_sign_decel_mps2, lim.min_accel_mps2));
+    bound = std::min(bound, SafetyBound(*in.stop_sign_position_m - options_.av.stop_sign_margin_m - in.position_m,
+                                        v, step_s, options_.stop_sign_decel_mps2, lim.min_accel_mps2,
+                                        options_.hold_speed_mps));
   }
   info_.a_safety_mps2 = bound;
   info_.safety_active = bound < a;

@@ -14,12 +14,14 @@ struct CavOptions {
   planner::PlannerOptions planner;        // v2i_range_m = 0: behave as the AV
   core::SimTimeMs control_step_ms = 100;  // planner period (10 Hz); a_ref is held in between
   AvMpcOptions av;                        // the AV (V2I range 0) and its light rule / limits
-  // Safety net at a red / un-clearable amber: a <= -v^2 / (2 d) with d the distance to s_stop,
-  // unless the SPaT says the light turns green before the vehicle, holding a_ref, reaches the line.
-  // Once the vehicle stands within this of s_stop it holds there.
-  double hold_speed_mps = 0.1;
-  // Stop sign: keep able to stop before it braking at this deceleration (braking-distance bound).
+  // Safety net at a red / un-clearable amber (unless the SPaT says the light turns green before
+  // the vehicle, holding a_ref, reaches the line) and at a reported stop sign: after the step the
+  // vehicle must still be able to stop before the target braking at the stated deceleration
+  // (braking-distance bound); once that no longer suffices, the exact-stop deceleration
+  // -v^2 / (2 d) applies. At rest within 0.5 m of the target (speed below hold_speed_mps) it holds.
+  double light_decel_mps2 = 2.0;
   double stop_sign_decel_mps2 = 2.0;
+  double hold_speed_mps = 0.1;
 
   void Validate() const;  // throws std::invalid_argument
 };

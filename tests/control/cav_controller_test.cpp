@@ -146,6 +146,32 @@ TEST(CavController, StopsForRedBeyondV2iRangeLikeTheAv) {
   EXPECT_LT(ego.state().speed_mps, 0.1);
 }
 
+TEST(CavController, MovesUpFromRestToTheRedStopLine) {
+  // At rest 100 m before a red without SPaT: the safety net must not pin it at rest
+  // (a -v^2 / (2 d) bound is 0 at v = 0); it closes up and stops before the line.
+  const planner::PeriodicTiming timing{100.0, 200.0, 150.0, 30.0, 3.0};  // red until t = 150 s
+  CavController cav(Cav(50.0));
+  VehicleModel ego({}, {0.0, 0.0, 0.0});
+  const auto hook = [&](double t, ControllerInput& in) {
+    (void)AddSignal(in, PeriodicSignal(timing, t, timing.position_m - in.position_m <= 50.0));
+  };
+  const auto result = RunClosedLoop(cav, ego, 60.0, kStepMs, hook);
+  EXPECT_LT(result.max_position_m, 100.0);
+  EXPECT_GT(ego.state().position_m, 100.0 - 5.0 - 1.5);  // near s_stop = line - 5 m
+  EXPECT_LT(ego.state().speed_mps, 0.1);
+}
+
+TEST(CavController, MovesUpFromRestToAStopSignAndStopsThere) {
+  CavController cav(Cav(300.0));
+  VehicleModel ego({}, {0.0, 0.0, 0.0});
+  const double sign_m = 120.0;
+  const auto hook = [&](double, ControllerInput& in) { in.stop_sign_position_m = sign_m; };
+  const auto result = RunClosedLoop(cav, ego, 60.0, kStepMs, hook);
+  EXPECT_LE(result.max_position_m, sign_m);
+  EXPECT_GT(ego.state().position_m, sign_m - 4.0);  // within the host's release distance
+  EXPECT_LT(ego.state().speed_mps, 0.1);
+}
+
 TEST(CavController, BadOptionsThrow) {
   CavOptions o;
   o.control_step_ms = 0;
