@@ -141,13 +141,14 @@ PlanResult Planner::Plan(const VehicleState& state, const SignalPreview& signals
   a = std::clamp(a, o.accel_min_mps2, o.accel_max_mps2);
   double v_next = v0 + a * dt;
   if (v_next > o.speed_limit_mps) {
-    v_next = std::max(o.speed_limit_mps, v0 + o.accel_min_mps2 * dt);
-    v_next = std::min(v_next, o.speed_limit_mps);
-    a = (v_next - v0) / dt;
+    // Brake towards the limit as far as the bounds allow; the speed command itself is capped (a
+    // vehicle already faster than v_max + |a_min| dt gets v_ref = v_max with a_ref = a_min).
+    a = std::max(o.accel_min_mps2, (o.speed_limit_mps - v0) / dt);
+    v_next = o.speed_limit_mps;
   }
   if (v_next < 0.0) {
     v_next = 0.0;
-    a = -v0 / dt;
+    a = std::max(o.accel_min_mps2, -v0 / dt);
   }
   r.a_ref_mps2 = a;
   r.v_ref_mps = v_next;

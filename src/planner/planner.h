@@ -75,8 +75,8 @@ struct PlanResult {
   CarFollowingSolution car_following;
   double a_ff_mps2 = 0.0;         // mean acceleration of the stitched trajectory over the next step
   double a_cf_mps2 = 0.0;         // E13 u(0); equals a_ff when there is no leader
-  double a_ref_mps2 = 0.0;        // E14, clamped to the acceleration bounds and so v_ref in [0, v_max]
-  double v_ref_mps = 0.0;         // v + a_ref dt
+  double a_ref_mps2 = 0.0;        // E14 min(a_FF, a_CF), clamped to the acceleration bounds
+  double v_ref_mps = 0.0;         // v + a_ref dt, clamped to [0, v_max] (never above the limit)
   double cost = 0.0;              // E9 objective
 };
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 namespace ecovil::planner {
@@ -186,6 +187,39 @@ TEST(Planner, RecedingHorizonFromAnyStateIsFinite) {
       }
     }
   }
+}
+
+TEST(Planner, RandomInputsGiveBoundedFiniteCommands) {
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  PlannerOptions o = Tuning(0.9, 5.0, 20.0);
+  o.v2i_range_m = 600.0;
+  Planner planner(o);
+  int trajectories = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double t = 300.0 * u(rng), s = 1400.0 * u(rng), v = 20.0 * u(rng);
+    SignalPreview sp;
+    const int n = static_cast<int>(6 * u(rng));
+    double pos = s - 100.0;
+    for (int i = 0; i < n; ++i) {
+      pos += 5.0 + 300.0 * u(rng);
+      const double cycle = 40.0 + 80.0 * u(rng);
+      AddSignal(sp, MakePeriodicSpat({pos, cycle, 200.0 * u(rng), 0.2 * cycle + 0.5 * cycle * u(rng), 3.0}, t,
+                                     1 + static_cast<int>(5 * u(rng))));
+    }
+    const double stop = u(rng) < 0.5 ? s + 2000.0 * u(rng) : -1.0;
+    std::optional<LeadState> lead;
+    if (u(rng) < 0.5) lead = LeadState{s + 80.0 * u(rng), 20.0 * u(rng), -3.0 + 5.0 * u(rng)};
+    if (u(rng) < 0.3) planner.Reset();
+    const PlanResult r = planner.Plan({t, s, v}, sp, stop, lead);
+    ExpectFinite(r);
+    ASSERT_GE(r.a_ref_mps2, o.accel_min_mps2 - 1e-9) << trial;
+    ASSERT_LE(r.a_ref_mps2, o.accel_max_mps2 + 1e-9) << trial;
+    ASSERT_GE(r.v_ref_mps, 0.0) << trial;
+    ASSERT_LE(r.v_ref_mps, o.speed_limit_mps) << trial;
+    if (r.source == PlanSource::kTrajectory) ++trajectories;
+  }
+  EXPECT_GT(trajectories, 500);
 }
 
 TEST(Planner, RejectsInvalidOptionsAtConstruction) {
