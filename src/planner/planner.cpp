@@ -29,6 +29,12 @@ std::string ValidatePlannerOptions(const PlannerOptions& o) {
   if (bad(o.step_s) || o.step_s <= 0.0) return "step_s must be > 0";
   if (bad(o.fallback_decel_mps2) || o.fallback_decel_mps2 <= 0.0) return "fallback_decel_mps2 must be > 0";
   if (bad(o.min_segment_time_s) || o.min_segment_time_s <= 0.0) return "min_segment_time_s must be > 0";
+  if (o.speed_limits.num_zones < 0 || o.speed_limits.num_zones > kMaxSpeedZones) return "too many speed-limit zones";
+  for (int z = 0; z < o.speed_limits.num_zones; ++z) {
+    const SpeedLimitZone& zone = o.speed_limits.zones[z];
+    if (bad(zone.start_m) || bad(zone.limit_mps) || zone.limit_mps <= 0.0) return "speed-limit zones need a finite start and limit > 0";
+    if (z > 0 && zone.start_m <= o.speed_limits.zones[z - 1].start_m) return "speed-limit zones must be sorted by start_m";
+  }
   if (o.timing.max_iterations < 1 || o.timing.penalty_max_iterations < 1 || o.timing.penalty_stages < 0)
     return "timing iteration limits must be positive";
   return {};
@@ -41,6 +47,7 @@ Planner::Planner(const PlannerOptions& o) : options_(o) {
   selector_.min_segment_time_s = o.min_segment_time_s;
   selector_.v2i_range_m = o.v2i_range_m;
   selector_.speed_limit_mps = o.speed_limit_mps;
+  selector_.speed_limits = o.speed_limits;
   selector_.r_des = o.r_des;
   selector_.dt_grn0_s = o.dt_grn0_s;
   selector_.dt_grnf_s = o.dt_grnf_s;
@@ -106,7 +113,7 @@ PlanResult Planner::Plan(const VehicleState& state, const SignalPreview& signals
       // Constant deceleration v^2 / (2 d) that stops at the line (d guarded away from zero).
       r.a_ff_mps2 = gap_m > 0.5 ? -v0 * v0 / (2.0 * gap_m) : -o.fallback_decel_mps2;
     } else {
-      const double v_des = o.r_des * o.speed_limit_mps;
+      const double v_des = o.r_des * SpeedLimitAt(o.speed_limits, o.speed_limit_mps, state.s_m);
       r.a_ff_mps2 = (v_des - v0) / std::max(o.cf_horizon_s, dt);
     }
   }
@@ -124,7 +131,7 @@ PlanResult Planner::Plan(const VehicleState& state, const SignalPreview& signals
     cf.horizon_s = o.cf_horizon_s;
     cf.time_gap_s = o.time_gap_s;
     cf.standstill_gap_m = o.standstill_gap_m;
-    cf.desired_speed_mps = o.r_des * o.speed_limit_mps;
+    cf.desired_speed_mps = r.selection.v_des_mps > 0.0 ? r.selection.v_des_mps : o.r_des * o.speed_limit_mps;
     r.car_following = SolveCarFollowing(cf);
     r.cf_status = r.car_following.status;
     if (r.cf_status == core::SolveStatus::kSolved) {
@@ -140,11 +147,12 @@ PlanResult Planner::Plan(const VehicleState& state, const SignalPreview& signals
   if (!Finite(a)) a = -o.fallback_decel_mps2;
   a = std::clamp(a, o.accel_min_mps2, o.accel_max_mps2);
   double v_next = v0 + a * dt;
-  if (v_next > o.speed_limit_mps) {
+  const double v_limit = state_ok ? SpeedLimitAt(o.speed_limits, o.speed_limit_mps, state.s_m) : o.speed_limit_mps;
+  if (v_next > v_limit) {
     // Brake towards the limit as far as the bounds allow; the speed command itself is capped (a
     // vehicle already faster than v_max + |a_min| dt gets v_ref = v_max with a_ref = a_min).
-    a = std::max(o.accel_min_mps2, (o.speed_limit_mps - v0) / dt);
-    v_next = o.speed_limit_mps;
+    a = std::max(o.accel_min_mps2, (v_limit - v0) / dt);
+    v_next = v_limit;
   }
   if (v_next < 0.0) {
     v_next = 0.0;

@@ -12,6 +12,7 @@
 #include "planner/car_following.h"
 #include "planner/segment.h"
 #include "planner/signal_preview.h"
+#include "planner/speed_limits.h"
 #include "planner/timing_solver.h"
 #include "planner/window_selector.h"
 
@@ -19,7 +20,8 @@ namespace ecovil::planner {
 
 struct PlannerOptions {
   double v2i_range_m = 1200.0;     // l_lt.prv [m]; 0 = not connected
-  double speed_limit_mps = 17.8;   // v_max
+  double speed_limit_mps = 17.8;   // v_max where no speed-limit zone applies
+  SpeedLimitProfile speed_limits;  // optional zones (E1 sub-segments); none: speed_limit_mps everywhere
   double r_des = 0.9;
   double dt_grn0_s = 1.0;
   double dt_grnf_s = 2.0;
@@ -76,7 +78,7 @@ struct PlanResult {
   double a_ff_mps2 = 0.0;         // mean acceleration of the stitched trajectory over the next step
   double a_cf_mps2 = 0.0;         // E13 u(0); equals a_ff when there is no leader
   double a_ref_mps2 = 0.0;        // E14 min(a_FF, a_CF), clamped to the acceleration bounds
-  double v_ref_mps = 0.0;         // v + a_ref dt, clamped to [0, v_max] (never above the limit)
+  double v_ref_mps = 0.0;         // v + a_ref dt, clamped to [0, limit at the current position]
   double cost = 0.0;              // E9 objective
 };
 

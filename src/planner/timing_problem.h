@@ -28,6 +28,9 @@ struct TimingProblem {
   bool fixed_final_speed = false;  // true at a stop sign: v(t_f) = final_speed_mps
   double final_speed_mps = 0.0;
   double v_max_mps = 17.8;         // speed limit, for the peak-speed guard and the constrained reference
+  // Optional per-segment limit (lowest limit met on segment i, index i-1) for the peak-speed guard;
+  // 0 = v_max_mps. Set by the window selector when the route has speed-limit zones.
+  std::array<double, kMaxPoints> segment_v_max_mps{};
 };
 
 struct TimingSolution {

@@ -124,15 +124,16 @@ class OuterSolver {
     Points xi{};
     Durations(x, xi);
     violation = 0.0;
-    const double target_hi = p_.v_max_mps - o_.speed_margin_mps;
     for (int i = 0; i <= n_; ++i) {
+      const double v_max = p_.segment_v_max_mps[i] > 0.0 ? p_.segment_v_max_mps[i] : p_.v_max_mps;
+      const double target_hi = v_max - o_.speed_margin_mps;
       const double va = i == 0 ? p_.v0_mps : v[i - 1];
       const SpeedRange range = SegmentSpeedRange(length_m_[i], xi[i], va, v[i]);
       // The initial speed is given: only the excess the plan adds is penalised on segment 1.
       const double hi_ref = i == 0 ? std::max(target_hi, p_.v0_mps) : target_hi;
       r[2 * i] = std::max(0.0, range.max_mps - hi_ref);
       r[2 * i + 1] = std::max(0.0, -range.min_mps);
-      const double hi_true = i == 0 ? std::max(p_.v_max_mps, p_.v0_mps) : p_.v_max_mps;
+      const double hi_true = i == 0 ? std::max(v_max, p_.v0_mps) : v_max;
       violation = std::max({violation, range.max_mps - hi_true, -range.min_mps});
       if (v_lo) (*v_lo)[i] = range.min_mps;
       if (v_hi) (*v_hi)[i] = range.max_mps;

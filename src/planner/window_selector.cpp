@@ -26,6 +26,8 @@ WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const Sig
   p.s0_m = s0_m;
   p.v0_mps = v0_mps;
   p.v_max_mps = o.speed_limit_mps;
+  for (int z = 0; z < std::clamp(o.speed_limits.num_zones, 0, kMaxSpeedZones); ++z)
+    p.v_max_mps = std::max(p.v_max_mps, o.speed_limits.zones[z].limit_mps);  // the highest limit
   if (!Finite(t0_s) || !Finite(s0_m) || !Finite(v0_mps) || !Finite(stop_sign_m) || !(o.speed_limit_mps > 0.0) ||
       !(o.r_des > 0.0) || !Finite(o.v2i_range_m) || !(o.virtual_point_m > 0.0) || !(o.stop_time_factor >= 1.0)) {
     sel.status = core::SolveStatus::kInvalidInput;
@@ -51,14 +53,28 @@ WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const Sig
   sel.ends_at_stop_sign = has_stop_sign;
   p.position_m[n] = has_stop_sign ? stop_sign_m : s_last + o.virtual_point_m;
 
-  // E1: xi_min,i = l_i / v_max (one constant limit, so v_max.c = v_max), xi_des,i = l_i / v_des.
+  // E1: xi_min,i = sum_j l_i,j / v_max,i,j, v_des = r_des v_max.c with v_max.c = (distance covered
+  // by the N signal segments) / sum_i xi_min,i (PLANNER.md writes l_lt.prv for the distance; the
+  // covered distance gives v_max.c = v_max on a road with one constant limit, as stated there;
+  // with N = 0 the end segment is used), xi_des,i = l_i / v_des.
   // xi_min is floored (a signal at the current position, xi near 0: E6-E8 divide by xi).
-  const double v_max = o.speed_limit_mps;
-  sel.v_des_mps = o.r_des * v_max;
   auto segment_times = [&](int count) {
+    double covered_m = 0.0, xi_sum_s = 0.0;
+    for (int i = 0; i <= count; ++i) {
+      const double from = i == 0 ? s0_m : p.position_m[i - 1];
+      const double l_i = p.position_m[i] - from;
+      const double xi_exact = MinTravelTime(o.speed_limits, o.speed_limit_mps, from, p.position_m[i]);
+      p.xi_min_s[i] = std::max(xi_exact, o.min_segment_time_s);
+      p.segment_v_max_mps[i] = LowestLimit(o.speed_limits, o.speed_limit_mps, from, p.position_m[i]);
+      if (i < count || count == 0) {
+        covered_m += l_i;
+        xi_sum_s += xi_exact;
+      }
+    }
+    const double v_max_c = xi_sum_s > 0.0 ? covered_m / xi_sum_s : SpeedLimitAt(o.speed_limits, o.speed_limit_mps, s0_m);
+    sel.v_des_mps = o.r_des * v_max_c;
     for (int i = 0; i <= count; ++i) {
       const double l_i = p.position_m[i] - (i == 0 ? s0_m : p.position_m[i - 1]);
-      p.xi_min_s[i] = std::max(l_i / v_max, o.min_segment_time_s);
       sel.xi_des_s[i] = std::max(l_i / sel.v_des_mps, p.xi_min_s[i]);
     }
     // Final segment rules. The entry speed is v_des (E2's assumption) after a signal, v0 when the

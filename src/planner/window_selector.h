@@ -6,13 +6,15 @@
 
 #include "core/status.h"
 #include "planner/signal_preview.h"
+#include "planner/speed_limits.h"
 #include "planner/timing_problem.h"
 
 namespace ecovil::planner {
 
 struct SelectorOptions {
   double v2i_range_m = 1200.0;     // l_lt.prv; 0 = not connected (no signal in the preview)
-  double speed_limit_mps = 17.8;   // v_max (one constant limit on the route)
+  double speed_limit_mps = 17.8;   // v_max where no speed-limit zone applies
+  SpeedLimitProfile speed_limits;  // optional zones (E1 sub-segments); none: speed_limit_mps everywhere
   double r_des = 0.9;              // v_des = r_des * v_max.c
   double dt_grn0_s = 1.0;          // usable window starts at g + dt_grn0
   double dt_grnf_s = 2.0;          // usable window ends at g + Delta_t_grn - dt_grnf

@@ -6,3 +6,4 @@ ecovil_add_test(planner_planner_test SOURCES planner_test.cpp LIBS ecovil_planne
 # Separate executable: it interposes malloc to count heap allocations during Planner::Plan.
 ecovil_add_test(planner_no_alloc_test SOURCES no_alloc_test.cpp LIBS ecovil_planner LABELS unit)
 ecovil_add_test(planner_golden_test SOURCES golden_test.cpp LIBS ecovil_planner LABELS golden)
+ecovil_add_test(planner_speed_limits_test SOURCES speed_limits_test.cpp LIBS ecovil_planner LABELS unit)
