@@ -1,0 +1,596 @@
+#include "experiment/sweep.h"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "core/build_info.h"
+#include "core/config_error.h"
+#include "core/strict_yaml.h"
+#include "experiment/run.h"
+
+namespace ecovil::experiment {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+namespace {
+
+std::string RangeLabel(double r_m) {
+  char buf[32];
+  if (r_m == std::floor(r_m)) std::snprintf(buf, sizeof buf, "%.0f", r_m);
+  else std::snprintf(buf, sizeof buf, "%g", r_m);
+  return buf;
+}
+
+bool IsName(const std::string& s) { return std::regex_match(s, std::regex("[A-Za-z0-9-]+")); }
+
+// Keys of a YAML mapping in document order (StrictMap reads values, this lists what is there).
+std::vector<std::string> KeysOf(const YAML::Node& n) {
+  std::vector<std::string> keys;
+  for (const auto& kv : n) keys.push_back(kv.first.as<std::string>());
+  return keys;
+}
+
+std::optional<json> ReadJson(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  try {
+    return json::parse(in);
+  } catch (const json::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::string Csv(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string Num(double v, int digits) {
+  if (!std::isfinite(v)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string IdsText(const std::vector<int>& ids) {
+  std::string s;
+  for (int id : ids) s += (s.empty() ? "" : " ") + std::to_string(id);
+  return s;
+}
+
+std::string Duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  char buf[32];
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else if (t >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  else std::snprintf(buf, sizeof buf, "%lds", t);
+  return buf;
+}
+
+// Fills status / wall time of a run from its directory (summary.json, run_info.json).
+void ReadRunFiles(RunOutcome& o) {
+  o.wall_s = std::numeric_limits<double>::quiet_NaN();
+  if (const auto info = ReadJson(o.run_dir + "/run_info.json"); info && info->contains("wall_s")) {
+    o.wall_s = (*info)["wall_s"].get<double>();
+  }
+  if (const auto sum = ReadJson(o.run_dir + "/summary.json")) {
+    o.simulated_s = sum->value("simulated_s", 0.0);
+    const bool ok = sum->contains("integrity") && (*sum)["integrity"].value("ok", false);
+    o.status = ok ? RunStatus::kOk : RunStatus::kIntegrityFailed;
+  }
+}
+
+class Progress {
+ public:
+  Progress(std::FILE* out, int total, int skipped)
+      : out_(out), tty_(out && isatty(fileno(out))), total_(total), skipped_(skipped),
+        t0_(std::chrono::steady_clock::now()) {}
+
+  void Finished(const RunOutcome& o, int done, int failed, int running) {
+    ++finished_here_;
+    if (!out_) return;
+    if (tty_) {
+      if (o.status == RunStatus::kError || o.status == RunStatus::kCrashed) {
+        std::fprintf(out_, "\r\033[K%s: %s (exit %d), log %s\n", o.spec.Id().c_str(), ToString(o.status), o.exit_code,
+                     o.log_path.c_str());
+      }
+      Line(done, failed, running);
+      return;
+    }
+    std::fprintf(out_, "[%d/%d] %s: %s%s | failed %d, elapsed %s, remaining ~%s\n", done, total_, o.spec.Id().c_str(),
+                 ToString(o.status),
+                 (o.status == RunStatus::kError || o.status == RunStatus::kCrashed) ? (" (log " + o.log_path + ")").c_str() : "",
+                 failed, Duration(Elapsed()).c_str(), Duration(Remaining(done)).c_str());
+    std::fflush(out_);
+  }
+  void Tick(int done, int failed, int running) {
+    if (out_ && tty_) Line(done, failed, running);
+  }
+  void End() {
+    if (out_ && tty_) std::fputc('\n', out_);
+  }
+  double Elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+
+ private:
+  double Remaining(int done) const {
+    if (finished_here_ == 0) return std::numeric_limits<double>::quiet_NaN();
+    return Elapsed() / finished_here_ * (total_ - done);
+  }
+  void Line(int done, int failed, int running) {
+    std::fprintf(out_, "\r\033[Ksweep: %d/%d done (%d skipped), %d running, %d failed, elapsed %s, remaining ~%s", done,
+                 total_, skipped_, running, failed, Duration(Elapsed()).c_str(), Duration(Remaining(done)).c_str());
+    std::fflush(out_);
+  }
+  std::FILE* out_;
+  bool tty_;
+  int total_;
+  int skipped_;
+  int finished_here_ = 0;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+// Starts `exe args...` with stdout/stderr to `log`; returns the pid (or -1).
+pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> all;
+  all.push_back(exe);
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return -1;
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // Child: only async-signal-safe calls until exec.
+    ::dup2(fd, STDOUT_FILENO);
+    ::dup2(fd, STDERR_FILENO);
+    const int devnull = ::open("/dev/null", O_RDONLY);
+    if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
+    ::execv(exe.c_str(), argv.data());
+    const char msg[] = "sweep: exec failed\n";
+    (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
+    ::_exit(127);
+  }
+  ::close(fd);
+  return pid;
+}
+
+ordered_json MatrixJson(const SweepMatrix& m, const std::string& sumo_version) {
+  ordered_json routes = ordered_json::array();
+  for (const auto& r : m.routes) {
+    RunOptions none;
+    routes.push_back({{"name", r.name},
+                      {"scenario_file", r.scenario_file},
+                      {"scenario", ordered_json::parse(ResolvedConfigJson(r.scenario, none, sumo_version))["scenario"]}});
+  }
+  ordered_json traffic = ordered_json::array();
+  for (const auto& t : m.traffic) traffic.push_back({{"name", t.name}, {"automated_ids", t.automated_ids}});
+  ordered_json egos = ordered_json::array();
+  for (auto e : m.ego_controllers) egos.push_back(core::ToString(e));
+  return {{"name", m.name},           {"source_file", m.source_file}, {"routes", routes},
+          {"traffic", traffic},       {"ego_controllers", egos},      {"v2i_ranges_m", m.v2i_ranges_m},
+          {"seeds", m.seeds},         {"plot_seeds", m.plot_seeds},   {"output_dir", m.output_dir}};
+}
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const double idx = p * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(idx));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+void WriteTables(const SweepResult& res) {
+  std::ofstream runs(res.out_dir + "/runs.csv", std::ios::binary);
+  std::ofstream veh(res.out_dir + "/vehicles.csv", std::ios::binary);
+  if (!runs || !veh) throw std::runtime_error("cannot write runs.csv / vehicles.csv in " + res.out_dir);
+  runs << "run_id,route,traffic,automated_ids,ego_controller,v2i_range_m,seed,status,exit_code,"
+          "ego_fuel_midsuv_g,ego_fuel_sumo_g,ego_travel_time_s,ego_stops,ego_reached_end,collisions,"
+          "red_violations,integrity_ok,simulated_s,wall_s,real_time_factor,run_dir,log\n";
+  veh << "run_id,route,traffic,ego_controller,v2i_range_m,seed,vehicle_id,kind,window_complete,"
+         "fuel_midsuv_g,fuel_sumo_g,travel_time_s,stops,collisions,red_violations\n";
+  for (const auto& o : res.runs) {
+    const auto& s = o.spec;
+    const std::string id_cols = Csv(o.spec.Id()) + "," + s.route + "," + s.traffic;
+    const std::string range = s.v2i_range_m ? RangeLabel(*s.v2i_range_m) : "n/a";
+    std::string ego_cols = ",,,,,,,,";
+    const auto sum = ReadJson(o.run_dir + "/summary.json");
+    if (sum && sum->contains("ego") && sum->contains("integrity")) {
+      const auto& e = (*sum)["ego"];
+      const auto& in = (*sum)["integrity"];
+      ego_cols = Num(e.value("fuel_midsuv_g", NAN), 4) + "," + Num(e.value("fuel_sumo_g", NAN), 4) + "," +
+                 Num(e.value("travel_time_s", NAN), 3) + "," + std::to_string(e.value("stops", -1)) + "," +
+                 (in.value("ego_reached_end", false) ? "1" : "0") + "," + std::to_string(in.value("collisions", -1)) +
+                 "," + std::to_string(in.value("red_violations", -1)) + "," + (in.value("ok", false) ? "1" : "0");
+      for (const auto& v : (*sum)["vehicles"]) {
+        veh << id_cols << "," << core::ToString(s.ego) << "," << range << "," << s.seed << ","
+            << v.value("id", std::string()) << "," << v.value("kind", std::string()) << ","
+            << (v.value("window_complete", false) ? 1 : 0) << "," << Num(v.value("fuel_midsuv_g", NAN), 4) << ","
+            << Num(v.value("fuel_sumo_g", NAN), 4) << "," << Num(v.value("travel_time_s", NAN), 3) << ","
+            << v.value("stops", -1) << "," << v.value("collisions", -1) << "," << v.value("red_violations", -1)
+            << "\n";
+      }
+    }
+    const double rtf = (std::isfinite(o.wall_s) && o.wall_s > 0.0) ? o.simulated_s / o.wall_s : NAN;
+    runs << id_cols << "," << Csv(IdsText(s.automated_ids)) << "," << core::ToString(s.ego) << "," << range << ","
+         << s.seed << "," << ToString(o.status) << "," << o.exit_code << "," << ego_cols << ","
+         << Num(o.simulated_s, 3) << "," << Num(o.wall_s, 3) << "," << Num(rtf, 2) << "," << Csv(o.run_dir) << ","
+         << Csv(o.log_path) << "\n";
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+std::string RunSpec::RangeText() const { return v2i_range_m ? RangeLabel(*v2i_range_m) : "n/a"; }
+
+std::string RunSpec::Id() const {
+  return route + "_" + traffic + "_" + core::ToString(ego) + "_r" + (v2i_range_m ? RangeLabel(*v2i_range_m) : "na") +
+         "_s" + std::to_string(seed);
+}
+
+std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
+  std::vector<std::string> a = {"run",
+                                scenario_file,
+                                "--out",
+                                run_dir,
+                                "--seed",
+                                std::to_string(seed),
+                                "--ego-controller",
+                                core::ToString(ego),
+                                "--v2i-range",
+                                RangeLabel(v2i_range_m.value_or(0.0)),
+                                "--quiet"};
+  if (!plot) a.push_back("--no-plot");
+  if (automated_ids.empty()) {
+    a.push_back("--no-automated");
+  } else {
+    a.push_back("--automated-ids");
+    for (int id : automated_ids) a.push_back(std::to_string(id));
+  }
+  return a;
+}
+
+bool RangeMatters(core::DriverKind ego, const TrafficLevel& traffic) {
+  return ego == core::DriverKind::kConnectedAutomated || !traffic.automated_ids.empty();
+}
+
+const char* ToString(RunStatus s) {
+  switch (s) {
+    case RunStatus::kOk: return "ok";
+    case RunStatus::kIntegrityFailed: return "integrity_failed";
+    case RunStatus::kError: return "error";
+    case RunStatus::kCrashed: return "crashed";
+  }
+  return "?";
+}
+
+int SweepResult::ExitCode() const {
+  if (worker_failures > 0 || !report_ok) return 1;
+  return integrity_failures > 0 ? 3 : 0;
+}
+
+SweepMatrix LoadSweepMatrix(const std::string& path) {
+  const YAML::Node root = core::LoadYamlFile(path);
+  core::StrictMap m(root, path, "");
+  SweepMatrix out;
+  out.source_file = path;
+  out.name = m.Required<std::string>("name");
+  const fs::path base = fs::absolute(fs::path(path)).parent_path();
+
+  // routes: name -> scenario file (relative to this file)
+  {
+    const YAML::Node rn = root["routes"];
+    core::StrictMap routes = m.Map("routes");
+    const auto keys = KeysOf(rn);
+    if (keys.empty()) m.Fail("routes", "needs at least one route");
+    for (const auto& name : keys) {
+      if (!IsName(name)) routes.Fail(name, "route names use letters, digits and '-' only");
+      SweepRoute r;
+      r.name = name;
+      const std::string file = routes.Required<std::string>(name);
+      r.scenario_file = fs::weakly_canonical(fs::path(file).is_absolute() ? fs::path(file) : base / file).string();
+      try {
+        r.scenario = core::LoadScenario(r.scenario_file);
+      } catch (const core::ConfigError& e) {
+        routes.Fail(name, std::string("scenario does not load: ") + e.what());
+      }
+      out.routes.push_back(std::move(r));
+    }
+    routes.Finish();
+  }
+
+  // traffic: name -> automated ids ([] for all human)
+  {
+    const YAML::Node tn = root["traffic"];
+    core::StrictMap traffic = m.Map("traffic");
+    const auto keys = KeysOf(tn);
+    if (keys.empty()) m.Fail("traffic", "needs at least one traffic level");
+    for (const auto& name : keys) {
+      if (!IsName(name)) traffic.Fail(name, "traffic level names use letters, digits and '-' only");
+      TrafficLevel t;
+      t.name = name;
+      t.automated_ids = traffic.List<int>(name, true);
+      std::set<int> seen;
+      for (int id : t.automated_ids) {
+        for (const auto& r : out.routes) {
+          if (id < 1 || id > r.scenario.virtual_vehicles) {
+            traffic.Fail(name, "automated id " + std::to_string(id) + " outside 1.." +
+                                   std::to_string(r.scenario.virtual_vehicles) + " (route " + r.name + ")");
+          }
+        }
+        if (!seen.insert(id).second) traffic.Fail(name, "automated id " + std::to_string(id) + " listed twice");
+      }
+      out.traffic.push_back(std::move(t));
+    }
+    traffic.Finish();
+  }
+
+  for (const auto& e : m.List<std::string>("ego_controllers", true)) {
+    const auto k = core::ParseDriverKind(e);
+    if (!k) m.Fail("ego_controllers", "unknown controller '" + e + "' (hv, av or cav)");
+    if (std::find(out.ego_controllers.begin(), out.ego_controllers.end(), *k) != out.ego_controllers.end()) {
+      m.Fail("ego_controllers", "'" + e + "' listed twice");
+    }
+    out.ego_controllers.push_back(*k);
+  }
+  if (out.ego_controllers.empty()) m.Fail("ego_controllers", "needs at least one controller");
+
+  out.v2i_ranges_m = m.List<double>("v2i_ranges_m", true);
+  if (out.v2i_ranges_m.empty()) m.Fail("v2i_ranges_m", "needs at least one range");
+  for (std::size_t i = 0; i < out.v2i_ranges_m.size(); ++i) {
+    const double r = out.v2i_ranges_m[i];
+    if (!std::isfinite(r) || r < 0.0 || r > 10000.0) m.Fail("v2i_ranges_m", "range " + RangeLabel(r) + " m outside 0..10000");
+    for (std::size_t j = 0; j < i; ++j) {
+      if (out.v2i_ranges_m[j] == r) m.Fail("v2i_ranges_m", "range " + RangeLabel(r) + " listed twice");
+    }
+  }
+
+  auto seeds_of = [&](const std::string& key, bool required) {
+    std::vector<std::uint32_t> seeds;
+    for (long long s : m.List<long long>(key, required)) {
+      if (s < 0 || s > 2147483647LL) m.Fail(key, "seed " + std::to_string(s) + " outside 0..2147483647");
+      if (std::find(seeds.begin(), seeds.end(), static_cast<std::uint32_t>(s)) != seeds.end()) {
+        m.Fail(key, "seed " + std::to_string(s) + " listed twice");
+      }
+      seeds.push_back(static_cast<std::uint32_t>(s));
+    }
+    return seeds;
+  };
+  out.seeds = seeds_of("seeds", true);
+  if (out.seeds.empty()) m.Fail("seeds", "needs at least one seed");
+  out.plot_seeds = seeds_of("plot_seeds", false);
+  out.output_dir = m.Required<std::string>("output_dir");
+  if (out.output_dir.empty()) m.Fail("output_dir", "must not be empty");
+  m.Finish();
+  return out;
+}
+
+std::vector<RunSpec> ExpandMatrix(const SweepMatrix& m) {
+  std::vector<RunSpec> runs;
+  for (const auto& route : m.routes) {
+    for (const auto& traffic : m.traffic) {
+      for (const auto ego : m.ego_controllers) {
+        std::vector<std::optional<double>> ranges;
+        if (RangeMatters(ego, traffic)) {
+          for (double r : m.v2i_ranges_m) ranges.emplace_back(r);
+        } else {
+          ranges.emplace_back(std::nullopt);  // runs once, range n/a
+        }
+        for (const auto& range : ranges) {
+          for (auto seed : m.seeds) {
+            RunSpec s;
+            s.route = route.name;
+            s.scenario_file = route.scenario_file;
+            s.traffic = traffic.name;
+            s.automated_ids = traffic.automated_ids;
+            s.ego = ego;
+            s.v2i_range_m = range;
+            s.seed = seed;
+            s.plot = std::find(m.plot_seeds.begin(), m.plot_seeds.end(), seed) != m.plot_seeds.end();
+            runs.push_back(std::move(s));
+          }
+        }
+      }
+    }
+  }
+  return runs;
+}
+
+bool IsRunComplete(const std::string& run_dir) {
+  const auto j = ReadJson(run_dir + "/summary.json");
+  return j && j->is_object() && j->contains("ego") && j->contains("integrity");
+}
+
+SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
+  if (options.jobs < 1) throw std::invalid_argument("sweep: jobs must be >= 1");
+  const auto t0 = std::chrono::steady_clock::now();
+  SweepResult res;
+  res.out_dir = fs::absolute(options.out_dir.empty() ? matrix.output_dir : options.out_dir).lexically_normal().string();
+  fs::create_directories(res.out_dir + "/runs");
+
+  const auto specs = ExpandMatrix(matrix);
+  std::vector<std::size_t> pending;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    RunOutcome o;
+    o.spec = specs[i];
+    o.run_dir = res.out_dir + "/runs/" + specs[i].Id();
+    o.log_path = o.run_dir + "/worker.log";
+    if (IsRunComplete(o.run_dir)) {
+      o.skipped = true;
+      ReadRunFiles(o);
+      o.exit_code = o.status == RunStatus::kOk ? 0 : 3;
+      ++res.skipped;
+    } else {
+      pending.push_back(i);
+    }
+    res.runs.push_back(std::move(o));
+  }
+  std::reverse(pending.begin(), pending.end());  // pop_back in matrix order
+
+  const int total = static_cast<int>(specs.size());
+  int done = res.skipped;
+  int failed = 0;
+  for (const auto& o : res.runs) failed += o.status == RunStatus::kIntegrityFailed ? 1 : 0;
+  Progress progress(options.progress, total, res.skipped);
+  if (options.progress) {
+    std::fprintf(options.progress, "sweep %s: %d runs (%d already complete), %d jobs, output %s\n", matrix.name.c_str(),
+                 total, res.skipped, options.jobs, res.out_dir.c_str());
+  }
+
+  std::map<pid_t, std::size_t> running;
+  auto tick = std::chrono::steady_clock::now();
+  while (!pending.empty() || !running.empty()) {
+    while (!pending.empty() && static_cast<int>(running.size()) < options.jobs) {
+      const std::size_t i = pending.back();
+      pending.pop_back();
+      RunOutcome& o = res.runs[i];
+      fs::create_directories(o.run_dir);
+      const pid_t pid = Spawn(options.executable, o.spec.WorkerArgs(o.run_dir), o.log_path);
+      if (pid < 0) {
+        o.status = RunStatus::kError;
+        o.exit_code = -1;
+        ++res.worker_failures;
+        ++failed;
+        ++done;
+        progress.Finished(o, done, failed, static_cast<int>(running.size()));
+        continue;
+      }
+      running[pid] = i;
+    }
+    int wstatus = 0;
+    const pid_t pid = ::waitpid(-1, &wstatus, WNOHANG);
+    if (pid > 0 && running.count(pid)) {
+      RunOutcome& o = res.runs[running[pid]];
+      running.erase(pid);
+      ++res.executed;
+      ReadRunFiles(o);
+      const bool have_summary = IsRunComplete(o.run_dir);
+      if (WIFSIGNALED(wstatus)) {
+        o.status = RunStatus::kCrashed;
+        o.exit_code = WTERMSIG(wstatus);
+      } else {
+        o.exit_code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
+        if (!have_summary || (o.exit_code != 0 && o.exit_code != 3)) o.status = RunStatus::kError;
+      }
+      if (o.status == RunStatus::kError || o.status == RunStatus::kCrashed) ++res.worker_failures;
+      if (o.status != RunStatus::kOk) ++failed;
+      ++done;
+      progress.Finished(o, done, failed, static_cast<int>(running.size()));
+      continue;
+    }
+    if (pid < 0 && errno == ECHILD) break;  // nothing left to wait for (should not happen)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (std::chrono::steady_clock::now() - tick > std::chrono::seconds(1)) {
+      tick = std::chrono::steady_clock::now();
+      progress.Tick(done, failed, static_cast<int>(running.size()));
+    }
+  }
+  progress.End();
+  for (const auto& o : res.runs) res.integrity_failures += o.status == RunStatus::kIntegrityFailed ? 1 : 0;
+
+  WriteTables(res);
+
+  // Real-time factor per run (simulated s / wall s of the stepping loop).
+  std::vector<double> rtf;
+  for (const auto& o : res.runs) {
+    if (std::isfinite(o.wall_s) && o.wall_s > 0.0) rtf.push_back(o.simulated_s / o.wall_s);
+  }
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ordered_json failures = ordered_json::array();
+  for (const auto& o : res.runs) {
+    if (o.status == RunStatus::kOk) continue;
+    failures.push_back({{"run_id", o.spec.Id()}, {"status", ToString(o.status)}, {"exit_code", o.exit_code},
+                        {"run_dir", o.run_dir}, {"log", o.log_path}});
+  }
+  // SUMO's version as the runs recorded it (libsumo reports it at run time).
+  std::string sumo_version = core::build::kSumoVersion;
+  for (const auto& o : res.runs) {
+    const auto cfg = ReadJson(o.run_dir + "/config.json");
+    if (cfg && cfg->contains("versions") && (*cfg)["versions"].contains("sumo")) {
+      sumo_version = (*cfg)["versions"]["sumo"].get<std::string>();
+      break;
+    }
+  }
+  ordered_json sweep = {
+      {"matrix", MatrixJson(matrix, sumo_version)},
+      {"versions",
+       {{"ecovil", core::build::kVersion},
+        {"git_revision", GitRevision()},
+        {"build_type", core::build::kBuildType},
+        {"sumo", sumo_version},
+        {"cyclonedds", core::build::kCycloneDdsVersion},
+        {"ipopt", core::build::kIpoptVersion}}},
+      {"command_line", options.command_line},
+      {"jobs", options.jobs},
+      {"runs",
+       {{"total", total},
+        {"executed", res.executed},
+        {"skipped", res.skipped},
+        {"integrity_failures", res.integrity_failures},
+        {"worker_failures", res.worker_failures}}},
+      {"failures", failures},
+      {"wall_s_this_invocation", res.wall_s},
+      {"real_time_factor",
+       {{"runs", rtf.size()},
+        {"median", rtf.empty() ? 0.0 : Percentile(rtf, 0.5)},
+        {"min", rtf.empty() ? 0.0 : *std::min_element(rtf.begin(), rtf.end())},
+        {"max", rtf.empty() ? 0.0 : *std::max_element(rtf.begin(), rtf.end())}}},
+  };
+  {
+    std::ofstream out(res.out_dir + "/sweep.json", std::ios::binary);
+    out << sweep.dump(2) << "\n";
+  }
+
+  if (options.report) {
+    const std::string script = std::string(core::build::kSourceDir) + "/tools/report.py";
+    const std::string cmd = std::string(core::build::kPython) + " '" + script + "' '" + res.out_dir + "' > '" +
+                            res.out_dir + "/report.log' 2>&1";
+    res.report_ok = std::system(cmd.c_str()) == 0;
+    if (options.progress && !res.report_ok) {
+      std::fprintf(options.progress, "sweep: report failed, see %s/report.log\n", res.out_dir.c_str());
+    }
+  }
+  if (options.progress) {
+    std::fprintf(options.progress,
+                 "sweep: %d runs (%d executed, %d skipped): %d integrity failures, %d worker failures; wall %.1f s; "
+                 "real-time factor median %.1f (min %.1f, max %.1f) over %zu runs\n",
+                 total, res.executed, res.skipped, res.integrity_failures, res.worker_failures, res.wall_s,
+                 rtf.empty() ? 0.0 : Percentile(rtf, 0.5),
+                 rtf.empty() ? 0.0 : *std::min_element(rtf.begin(), rtf.end()),
+                 rtf.empty() ? 0.0 : *std::max_element(rtf.begin(), rtf.end()), rtf.size());
+    for (const auto& o : res.runs) {
+      if (o.status == RunStatus::kOk) continue;
+      std::fprintf(options.progress, "  %s: %s (exit %d), log %s\n", o.spec.Id().c_str(), ToString(o.status),
+                   o.exit_code, o.log_path.c_str());
+    }
+  }
+  return res;
+}
+
+}  // namespace ecovil::experiment

@@ -1,0 +1,122 @@
+#pragma once
+// The experiment matrix (SCENARIOS.md "Experiment matrix"): route x downstream traffic x ego
+// controller x V2I range x seed, run as parallel worker processes (`ecovil run ... --quiet`), resumable,
+// with every run's integrity checked and reported. Writes runs.csv, vehicles.csv and sweep.json in the
+// sweep directory; tools/report.py turns them into the report.
+
+#include <cstdint>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scenario.h"
+
+namespace ecovil::experiment {
+
+struct SweepRoute {
+  std::string name;           // "synthetic", "peachtree" (letters, digits, '-')
+  std::string scenario_file;  // resolved against the matrix file's folder
+  core::Scenario scenario;    // loaded and validated at matrix load time
+};
+
+// A downstream traffic level: which virtual vehicles are automated (AV at range 0, CAV above).
+struct TrafficLevel {
+  std::string name;               // "none", "partial"
+  std::vector<int> automated_ids;  // empty: all virtual vehicles human
+};
+
+struct SweepMatrix {
+  std::string name;
+  std::string source_file;
+  std::vector<SweepRoute> routes;
+  std::vector<TrafficLevel> traffic;
+  std::vector<core::DriverKind> ego_controllers;
+  std::vector<double> v2i_ranges_m;
+  std::vector<std::uint32_t> seeds;
+  std::vector<std::uint32_t> plot_seeds;  // runs with these seeds also draw their time-space diagram
+  std::string output_dir = "runs/matrix";
+};
+
+// Loads a matrix strictly (core::StrictMap): unknown keys, missing fields and bad values throw
+// core::ConfigError "file: key: problem". Every route's scenario is loaded and validated here.
+[[nodiscard]] SweepMatrix LoadSweepMatrix(const std::string& path);
+
+// One run of the matrix. Identity = (route, traffic, ego, range, seed); range is empty ("n/a")
+// when it changes nothing.
+struct RunSpec {
+  std::string route;
+  std::string scenario_file;
+  std::string traffic;
+  std::vector<int> automated_ids;
+  core::DriverKind ego = core::DriverKind::kHuman;
+  std::optional<double> v2i_range_m;
+  std::uint32_t seed = 1;
+  bool plot = false;
+
+  // "<route>_<traffic>_<ego>_r<range|na>_s<seed>", e.g. "peachtree_partial_cav_r300_s2".
+  [[nodiscard]] std::string Id() const;
+  // "300", "n/a"
+  [[nodiscard]] std::string RangeText() const;
+  // Arguments after the executable: run <scenario> --out <dir> --seed .. --ego-controller ..
+  [[nodiscard]] std::vector<std::string> WorkerArgs(const std::string& run_dir) const;
+};
+
+// The V2I range matters only if a connected vehicle can be present: the ego is a CAV, or some
+// virtual vehicle is automated (CAV at range > 0, AV at 0).
+[[nodiscard]] bool RangeMatters(core::DriverKind ego, const TrafficLevel& traffic);
+
+// Every run of the matrix in a fixed order (route, traffic, ego, range, seed); range-independent
+// combinations appear once with an empty range.
+[[nodiscard]] std::vector<RunSpec> ExpandMatrix(const SweepMatrix& matrix);
+
+// A run directory is complete when its summary.json exists and parses (RunScenario writes it at the
+// end of the run).
+[[nodiscard]] bool IsRunComplete(const std::string& run_dir);
+
+enum class RunStatus {
+  kOk,               // summary present, integrity ok
+  kIntegrityFailed,  // summary present, a collision / red violation / ego did not reach the end
+  kError,            // worker exited with an error and left no summary
+  kCrashed,          // worker killed by a signal
+};
+[[nodiscard]] const char* ToString(RunStatus s);  // "ok", "integrity_failed", "error", "crashed"
+
+struct RunOutcome {
+  RunSpec spec;
+  std::string run_dir;
+  std::string log_path;
+  RunStatus status = RunStatus::kError;
+  bool skipped = false;  // already complete when the sweep started
+  int exit_code = 0;     // worker exit code, or the signal number when crashed
+  double wall_s = 0.0;   // from run_info.json (NaN when missing)
+  double simulated_s = 0.0;
+};
+
+struct SweepOptions {
+  int jobs = 1;
+  std::string out_dir;                  // empty: the matrix's output_dir
+  std::string executable = "/proc/self/exe";
+  bool report = true;                   // call tools/report.py at the end
+  std::FILE* progress = stderr;         // nullptr: silent
+  std::vector<std::string> command_line;  // recorded in sweep.json
+};
+
+struct SweepResult {
+  std::string out_dir;
+  std::vector<RunOutcome> runs;  // in ExpandMatrix order
+  int executed = 0;
+  int skipped = 0;
+  int integrity_failures = 0;
+  int worker_failures = 0;  // kError + kCrashed
+  bool report_ok = true;
+  double wall_s = 0.0;
+  // 0: every run ok and the report written; 3: only integrity failures; 1: a worker or the report failed.
+  [[nodiscard]] int ExitCode() const;
+};
+
+// Runs the matrix with at most `jobs` worker processes at once, skipping complete runs, then writes
+// runs.csv, vehicles.csv, sweep.json and (if asked) the report.
+[[nodiscard]] SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options);
+
+}  // namespace ecovil::experiment

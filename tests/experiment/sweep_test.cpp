@@ -1,0 +1,200 @@
+// Experiment matrix: loading (strict errors), expansion (counts, the once-only rule, identities),
+// and one end-to-end sweep through the real executable (resume skips completed runs).
+
+#include "experiment/sweep.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/config_error.h"
+
+namespace ecovil::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+const std::string kScenarios = std::string(ECOVIL_SOURCE_DIR) + "/scenarios";
+
+#if !ECOVIL_SWEEP_E2E
+// Writes a matrix file beside the committed scenarios' copies so relative route paths resolve.
+std::string WriteMatrix(const std::string& name, const std::string& body) {
+  const fs::path dir = fs::temp_directory_path() / "ecovil_sweep_test_matrices";
+  fs::create_directories(dir);
+  for (const char* s : {"synthetic.yaml", "peachtree.yaml"}) {
+    fs::copy_file(kScenarios + "/" + s, dir / s, fs::copy_options::overwrite_existing);
+  }
+  const fs::path p = dir / (name + ".yaml");
+  std::ofstream(p) << body;
+  return p.string();
+}
+
+const char* kFull = R"(name: full
+routes: {synthetic: synthetic.yaml, peachtree: peachtree.yaml}
+traffic: {none: [], partial: [1, 11]}
+ego_controllers: [hv, av, cav]
+v2i_ranges_m: [0, 150, 300, 600, 1200]
+seeds: [1, 2, 3, 4, 5]
+output_dir: runs/x
+)";
+
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  const auto p = s.find(from);
+  if (p == std::string::npos) ADD_FAILURE() << "no '" << from << "' in the matrix";
+  else s.replace(p, from.size(), to);
+  return s;
+}
+
+std::string LoadError(const std::string& body) {
+  const std::string path = WriteMatrix("bad", body);
+  try {
+    (void)LoadSweepMatrix(path);
+  } catch (const core::ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(SweepMatrix, LoadsTheCommittedMatricesWithTheirRoutesResolved) {
+  const auto m = LoadSweepMatrix(kScenarios + "/matrix.yaml");
+  ASSERT_EQ(m.routes.size(), 2u);
+  EXPECT_EQ(m.routes[0].name, "synthetic");
+  EXPECT_EQ(m.routes[0].scenario.name, "synthetic");
+  EXPECT_TRUE(fs::path(m.routes[1].scenario_file).is_absolute());
+  EXPECT_GE(m.seeds.size(), 5u);
+  ASSERT_EQ(m.traffic.size(), 2u);
+  EXPECT_EQ(m.traffic[1].automated_ids, (std::vector<int>{1, 11}));
+  const auto smoke = LoadSweepMatrix(kScenarios + "/matrix-smoke.yaml");
+  EXPECT_EQ(ExpandMatrix(smoke).size(), 6u);
+}
+
+TEST(SweepMatrix, ExpandsRangeIndependentCombinationsOnce) {
+  const auto m = LoadSweepMatrix(WriteMatrix("full", kFull));
+  const auto runs = ExpandMatrix(m);
+  // per route and seed: none x {hv, av} once + none x cav x 5 ranges + partial x 3 egos x 5 ranges = 22
+  const std::size_t per_route_seed = 2 + 5 + 15;
+  EXPECT_EQ(runs.size(), m.routes.size() * m.seeds.size() * per_route_seed);
+  std::set<std::string> ids;
+  for (const auto& r : runs) {
+    EXPECT_TRUE(ids.insert(r.Id()).second) << "duplicate identity " << r.Id();
+    const bool connected = r.ego == core::DriverKind::kConnectedAutomated || !r.automated_ids.empty();
+    EXPECT_EQ(r.v2i_range_m.has_value(), connected) << r.Id();
+  }
+  EXPECT_TRUE(ids.count("synthetic_none_hv_rna_s1"));
+  EXPECT_TRUE(ids.count("peachtree_none_av_rna_s5"));
+  EXPECT_TRUE(ids.count("peachtree_partial_hv_r0_s3"));
+  EXPECT_TRUE(ids.count("synthetic_none_cav_r1200_s2"));
+  EXPECT_FALSE(ids.count("synthetic_none_hv_r300_s1"));
+}
+
+TEST(SweepMatrix, WorkerArgumentsCarryTheRunIdentity) {
+  const auto m = LoadSweepMatrix(WriteMatrix("full", kFull));
+  const auto runs = ExpandMatrix(m);
+  const auto it = std::find_if(runs.begin(), runs.end(), [](const RunSpec& r) {
+    return r.Id() == "peachtree_partial_cav_r150_s4";
+  });
+  ASSERT_NE(it, runs.end());
+  const auto a = it->WorkerArgs("/tmp/x");
+  const std::vector<std::string> expect = {"run", it->scenario_file, "--out", "/tmp/x", "--seed", "4",
+                                           "--ego-controller", "cav", "--v2i-range", "150", "--quiet",
+                                           "--no-plot", "--automated-ids", "1", "11"};
+  EXPECT_EQ(a, expect);
+  const auto hv = std::find_if(runs.begin(), runs.end(), [](const RunSpec& r) { return r.Id() == "synthetic_none_hv_rna_s1"; });
+  ASSERT_NE(hv, runs.end());
+  EXPECT_THAT(hv->WorkerArgs("/tmp/y"), ::testing::Contains("--no-automated"));
+}
+
+TEST(SweepMatrix, RangeMattersOnlyWithAConnectedVehicle) {
+  const TrafficLevel none{"none", {}}, partial{"partial", {1, 11}};
+  EXPECT_FALSE(RangeMatters(core::DriverKind::kHuman, none));
+  EXPECT_FALSE(RangeMatters(core::DriverKind::kAutomated, none));
+  EXPECT_TRUE(RangeMatters(core::DriverKind::kConnectedAutomated, none));
+  EXPECT_TRUE(RangeMatters(core::DriverKind::kHuman, partial));
+  EXPECT_TRUE(RangeMatters(core::DriverKind::kAutomated, partial));
+}
+
+TEST(SweepMatrix, BadMatricesAreFileKeyProblemErrors) {
+  EXPECT_THAT(LoadError(std::string(kFull) + "colour: red\n"), HasSubstr("bad.yaml: colour: unknown key"));
+  EXPECT_THAT(LoadError(Replace(kFull, "seeds: [1, 2, 3, 4, 5]\n", "")), HasSubstr("seeds: missing required key"));
+  EXPECT_THAT(LoadError(Replace(kFull, "[hv, av, cav]", "[hv, bus]")), HasSubstr("ego_controllers: unknown controller 'bus'"));
+  EXPECT_THAT(LoadError(Replace(kFull, "[0, 150,", "[-5, 150,")), HasSubstr("v2i_ranges_m: range -5 m outside"));
+  EXPECT_THAT(LoadError(Replace(kFull, "[0, 150,", "[0, 0,")), HasSubstr("v2i_ranges_m: range 0 listed twice"));
+  EXPECT_THAT(LoadError(Replace(kFull, "[1, 2, 3,", "[1, 1, 3,")), HasSubstr("seeds: seed 1 listed twice"));
+  EXPECT_THAT(LoadError(Replace(kFull, "seeds: [1,", "seeds: [x,")), HasSubstr("seeds[0]: cannot read 'x'"));
+  EXPECT_THAT(LoadError(Replace(kFull, "[1, 11]", "[1, 14]")), HasSubstr("traffic.partial: automated id 14 outside 1..13"));
+  EXPECT_THAT(LoadError(Replace(kFull, "peachtree: peachtree.yaml", "peachtree: nowhere.yaml")),
+              HasSubstr("routes.peachtree: scenario does not load"));
+  EXPECT_THAT(LoadError(Replace(kFull, "synthetic: synthetic.yaml,", "syn_thetic: synthetic.yaml,")),
+              HasSubstr("routes.syn_thetic: route names use"));
+  EXPECT_THAT(LoadError(Replace(kFull, "traffic: {none: [], partial: [1, 11]}", "traffic: {}")),
+              HasSubstr("traffic: needs at least one"));
+}
+
+#endif  // !ECOVIL_SWEEP_E2E
+
+// ---- end to end (built a second time as sweep_e2e_test, label sumo) -------------------------
+#if ECOVIL_SWEEP_E2E
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+int RunSweepExe(const std::string& out, const std::string& log) {
+  const std::string cmd = std::string("'") + ECOVIL_EXE + "' sweep '" + kScenarios + "/matrix-smoke.yaml' --jobs 2 --out '" +
+                          out + "' > '" + log + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST(SweepEndToEnd, RunsTheSmokeMatrixInParallelAndSkipsCompletedRunsOnRestart) {
+  const fs::path out = fs::temp_directory_path() / "ecovil_sweep_test_e2e";
+  fs::remove_all(out);
+  const std::string log1 = (fs::temp_directory_path() / "ecovil_sweep_test_e2e_1.log").string();
+  const int rc1 = RunSweepExe(out.string(), log1);
+  EXPECT_EQ(rc1, 0) << ReadText(log1);
+  const std::string runs_csv = ReadText(out / "runs.csv");
+  ASSERT_FALSE(runs_csv.empty()) << ReadText(log1);
+  EXPECT_EQ(Lines(runs_csv), 1 + 6);  // header + 2 HV (range n/a) + 4 CAV
+  EXPECT_THAT(runs_csv, HasSubstr("peachtree_none_hv_rna_s2"));
+  EXPECT_THAT(runs_csv, HasSubstr("peachtree_none_cav_r300_s1"));
+  EXPECT_EQ(Lines(ReadText(out / "vehicles.csv")), 1 + 6 * 14);
+  EXPECT_TRUE(fs::exists(out / "sweep.json"));
+  EXPECT_TRUE(fs::exists(out / "report" / "report.md")) << ReadText(out / "report.log");
+  EXPECT_THAT(ReadText(out / "report" / "report.md"), HasSubstr("simulated"));
+  EXPECT_TRUE(fs::exists(out / "runs" / "peachtree_none_cav_r300_s1" / "worker.log"));
+  EXPECT_TRUE(fs::exists(out / "runs" / "peachtree_none_cav_r300_s1" / "timespace.png"));  // plot seed 1
+  EXPECT_FALSE(fs::exists(out / "runs" / "peachtree_none_cav_r300_s2" / "timespace.png"));
+
+  // A run killed midway (no summary.json) is redone; completed ones are skipped.
+  const fs::path redo = out / "runs" / "peachtree_none_hv_rna_s1";
+  const std::string before = ReadText(redo / "summary.json");
+  fs::remove(redo / "summary.json");
+  const auto stamp = fs::last_write_time(out / "runs" / "peachtree_none_cav_r0_s2" / "summary.json");
+  const std::string log2 = (fs::temp_directory_path() / "ecovil_sweep_test_e2e_2.log").string();
+  EXPECT_EQ(RunSweepExe(out.string(), log2), 0) << ReadText(log2);
+  const std::string second = ReadText(log2);
+  EXPECT_THAT(second, HasSubstr("6 runs (5 already complete)"));
+  EXPECT_THAT(second, HasSubstr("1 executed, 5 skipped"));
+  EXPECT_EQ(fs::last_write_time(out / "runs" / "peachtree_none_cav_r0_s2" / "summary.json"), stamp);
+  EXPECT_EQ(ReadText(redo / "summary.json"), before);  // redone, and reproducible
+  EXPECT_EQ(ReadText(out / "runs.csv").substr(0, 200), runs_csv.substr(0, 200));
+}
+
+#endif  // ECOVIL_SWEEP_E2E
+
+}  // namespace
+}  // namespace ecovil::experiment
