@@ -378,7 +378,8 @@ def plot_savings(out, route, items):
     axes[0].axhline(0, color="k", lw=0.8)
     axes[0].set_ylabel("ego fuel saving vs HV baseline [%]")
     axes[0].legend()
-    axes[0].set_title(f"{route}: ego relative to HV ego behind all-human traffic (simulated; mean ± std over seeds)")
+    axes[0].set_title(f"{route}: ego vs HV ego behind all-human traffic\n(simulated; bars = mean, whiskers = std over seeds)",
+                      fontsize=10)
     axes[1].bar(x, [c["tt"]["mean"] for _, c in items], 0.6, yerr=[c["tt"]["std"] for _, c in items], capsize=2,
                 color="#7f7f7f")
     axes[1].axhline(0, color="k", lw=0.8)

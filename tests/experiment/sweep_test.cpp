@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -137,6 +138,78 @@ TEST(SweepMatrix, BadMatricesAreFileKeyProblemErrors) {
               HasSubstr("routes.syn_thetic: route names use"));
   EXPECT_THAT(LoadError(Replace(kFull, "traffic: {none: [], partial: [1, 11]}", "traffic: {}")),
               HasSubstr("traffic: needs at least one"));
+}
+
+// A stand-in worker: a shell script that answers like `ecovil run --quiet` does. Seed 1 writes an
+// ok summary, seed 2 an integrity failure (exit 3), seed 3 errors without a summary, seed 4 crashes.
+std::string FakeWorker() {
+  const fs::path p = fs::temp_directory_path() / "ecovil_sweep_test_fake_worker.sh";
+  std::ofstream(p) << R"(#!/bin/sh
+out=""; seed=""
+while [ $# -gt 0 ]; do
+  case "$1" in --out) out="$2"; shift ;; --seed) seed="$2"; shift ;; esac
+  shift
+done
+echo "fake worker seed $seed"
+case "$seed" in
+  1) echo '{"simulated_s": 100, "ego": {"fuel_midsuv_g": 1, "fuel_sumo_g": 1, "travel_time_s": 1, "stops": 0}, "integrity": {"collisions": 0, "red_violations": 0, "ego_reached_end": true, "ok": true}, "vehicles": []}' > "$out/summary.json"
+     echo '{"wall_s": 2.0}' > "$out/run_info.json"; exit 0 ;;
+  2) echo '{"simulated_s": 100, "ego": {"fuel_midsuv_g": 1, "fuel_sumo_g": 1, "travel_time_s": 1, "stops": 0}, "integrity": {"collisions": 1, "red_violations": 0, "ego_reached_end": true, "ok": false}, "vehicles": []}' > "$out/summary.json"; exit 3 ;;
+  3) echo "error: something" >&2; exit 1 ;;
+  *) kill -SEGV $$ ;;
+esac
+)";
+  fs::permissions(p, fs::perms::owner_all);
+  return p.string();
+}
+
+TEST(RunSweep, FlagsIntegrityFailuresAndReportsFailedWorkersWithTheirLogs) {
+  const std::string path = WriteMatrix("fake", R"(name: fake
+routes: {peachtree: peachtree.yaml}
+traffic: {none: []}
+ego_controllers: [hv]
+v2i_ranges_m: [0]
+seeds: [1, 2, 3, 4]
+output_dir: runs/fake
+)");
+  const auto m = LoadSweepMatrix(path);
+  SweepOptions opt;
+  opt.jobs = 2;
+  opt.out_dir = (fs::temp_directory_path() / "ecovil_sweep_test_fake").string();
+  fs::remove_all(opt.out_dir);
+  opt.executable = FakeWorker();
+  opt.report = false;
+  opt.progress = nullptr;
+  const auto r = RunSweep(m, opt);
+  ASSERT_EQ(r.runs.size(), 4u);
+  EXPECT_EQ(r.runs[0].status, RunStatus::kOk);
+  EXPECT_EQ(r.runs[1].status, RunStatus::kIntegrityFailed);
+  EXPECT_EQ(r.runs[2].status, RunStatus::kError);
+  EXPECT_EQ(r.runs[2].exit_code, 1);
+  EXPECT_EQ(r.runs[3].status, RunStatus::kCrashed);
+  EXPECT_EQ(r.runs[3].exit_code, SIGSEGV);
+  EXPECT_EQ(r.integrity_failures, 1);
+  EXPECT_EQ(r.worker_failures, 2);
+  EXPECT_EQ(r.ExitCode(), 1);
+  EXPECT_NEAR(r.runs[0].wall_s, 2.0, 1e-9);
+  std::ifstream log(r.runs[2].log_path);
+  std::stringstream ls;
+  ls << log.rdbuf();
+  EXPECT_THAT(ls.str(), HasSubstr("error: something"));  // worker stderr goes to worker.log
+  std::ifstream csv(opt.out_dir + "/runs.csv");
+  std::stringstream cs;
+  cs << csv.rdbuf();
+  EXPECT_THAT(cs.str(), HasSubstr("peachtree_none_hv_rna_s2,peachtree,none,,hv,n/a,2,integrity_failed,3,"));
+  EXPECT_THAT(cs.str(), HasSubstr("peachtree_none_hv_rna_s3,peachtree,none,,hv,n/a,3,error,1,"));
+  EXPECT_THAT(cs.str(), HasSubstr(r.runs[3].log_path));
+  EXPECT_THAT(cs.str(), HasSubstr(",50.00,"));  // real-time factor 100 s / 2 s
+
+  // Restart: the two runs with a summary are skipped, the failed ones are redone.
+  const auto again = RunSweep(m, opt);
+  EXPECT_EQ(again.skipped, 2);
+  EXPECT_EQ(again.executed, 2);
+  EXPECT_EQ(again.runs[1].status, RunStatus::kIntegrityFailed);
+  EXPECT_EQ(again.ExitCode(), 1);
 }
 
 #endif  // !ECOVIL_SWEEP_E2E
