@@ -4,7 +4,10 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <numeric>
+#include <string>
+#include <vector>
 
 #include "app/command.h"
 #include "core/scenario.h"
@@ -17,15 +20,26 @@ int CmdBench(int argc, char** argv) {
   CLI::App cli{"Benchmark a headless corridor run: mean and p99 step time, real-time factor."};
   std::string scenario_file;
   int repeats = 3;
+  std::string ego;
+  std::vector<int> automated_ids;
+  double v2i_range_m = -1.0;
   cli.add_option("scenario", scenario_file, "scenario YAML")->required();
   cli.add_option("--repeats", repeats, "runs (each in a fresh SUMO)")->check(CLI::Range(1, 50));
+  cli.add_option("--ego-controller", ego, "override the ego controller")->check(CLI::IsMember({"hv", "av", "cav"}));
+  cli.add_option("--automated-ids", automated_ids, "virtual vehicles run as AV (range 0) or CAV");
+  cli.add_option("--v2i-range", v2i_range_m, "override the V2I range [m]")->check(CLI::Range(0.0, 10000.0));
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return cli.exit(e);
   }
-  const core::Scenario sc = core::LoadScenario(scenario_file);
+  core::Scenario sc = core::LoadScenario(scenario_file);
+  if (!ego.empty()) sc.ego_kind = *core::ParseDriverKind(ego);
+  if (!automated_ids.empty()) sc.automated_ids = automated_ids;
+  if (v2i_range_m >= 0.0) sc.v2i_range_m = v2i_range_m;
+  core::ValidateScenario(sc);
   std::vector<double> steps;
+  std::map<std::string, std::vector<double>> controller_us;  // per controller kind
   double sim_s = 0.0, wall_s = 0.0;
   for (int i = 0; i < repeats; ++i) {
     experiment::RunOptions opt;
@@ -34,6 +48,10 @@ int CmdBench(int argc, char** argv) {
     const auto r = experiment::RunScenario(sc, opt);
     steps.insert(steps.end(), r.step_wall_us.begin(), r.step_wall_us.end());
     sim_s += r.simulated_s;
+    for (const auto& c : r.controllers) {
+      auto& v = controller_us[core::ToString(c.kind)];
+      v.insert(v.end(), c.step_wall_us.begin(), c.step_wall_us.end());
+    }
     wall_s += r.wall_s;
   }
   std::sort(steps.begin(), steps.end());
@@ -44,6 +62,13 @@ int CmdBench(int argc, char** argv) {
               static_cast<long long>(sc.step_ms));
   std::printf("  step time: mean %.1f us, p50 %.1f us, p99 %.1f us, max %.1f us\n", mean, p50, p99, steps.back());
   std::printf("  real-time factor (simulated s / wall s of the whole loop): %.0f\n", sim_s / wall_s);
+  for (auto& [kind, us] : controller_us) {
+    if (us.empty()) continue;
+    std::sort(us.begin(), us.end());
+    std::printf("  %s controller per step (inside the simulation, %zu steps): median %.2f us, p99 %.2f us, max %.1f us\n",
+                kind.c_str(), us.size(), us[us.size() / 2],
+                us[std::min(us.size() - 1, static_cast<std::size_t>(0.99 * us.size()))], us.back());
+  }
   return 0;
 }
 
