@@ -176,7 +176,13 @@ def main():
     if rs["n"]:
         md.append(f"Real-time factor (simulated s / wall s of the stepping loop) per run: median "
                   f"{float(np.median([x for x in rtf if not math.isnan(x)])):.1f}, mean {rs['mean']:.1f}, "
-                  f"min {rs['min']:.1f}, max {rs['max']:.1f} over {rs['n']} runs.\n")
+                  f"min {rs['min']:.1f}, max {rs['max']:.1f} over {rs['n']} runs.")
+        ww = stats([fnum(r.get("worker_wall_s")) for r in sw.runs])
+        if ww["n"]:
+            md.append(f"Worker process wall time per run (start-up, network load, run, outputs, plot): mean "
+                      f"{ww['mean']:.1f} s, min {ww['min']:.1f} s, max {ww['max']:.1f} s over {ww['n']} runs executed "
+                      f"in the last invocation.")
+        md.append("")
 
     # ---- integrity ---------------------------------------------------------------------------
     md.append("## Integrity\n")

@@ -210,7 +210,7 @@ void WriteTables(const SweepResult& res) {
   if (!runs || !veh) throw std::runtime_error("cannot write runs.csv / vehicles.csv in " + res.out_dir);
   runs << "run_id,route,traffic,automated_ids,ego_controller,v2i_range_m,seed,status,exit_code,"
           "ego_fuel_midsuv_g,ego_fuel_sumo_g,ego_travel_time_s,ego_stops,ego_reached_end,collisions,"
-          "red_violations,integrity_ok,simulated_s,wall_s,real_time_factor,run_dir,log\n";
+          "red_violations,integrity_ok,simulated_s,wall_s,real_time_factor,worker_wall_s,run_dir,log\n";
   veh << "run_id,route,traffic,ego_controller,v2i_range_m,seed,vehicle_id,kind,window_complete,"
          "fuel_midsuv_g,fuel_sumo_g,travel_time_s,stops,collisions,red_violations\n";
   for (const auto& o : res.runs) {
@@ -238,7 +238,8 @@ void WriteTables(const SweepResult& res) {
     const double rtf = (std::isfinite(o.wall_s) && o.wall_s > 0.0) ? o.simulated_s / o.wall_s : NAN;
     runs << id_cols << "," << Csv(IdsText(s.automated_ids)) << "," << core::ToString(s.ego) << "," << range << ","
          << s.seed << "," << ToString(o.status) << "," << o.exit_code << "," << ego_cols << ","
-         << Num(o.simulated_s, 3) << "," << Num(o.wall_s, 3) << "," << Num(rtf, 2) << "," << Csv(o.run_dir) << ","
+         << Num(o.simulated_s, 3) << "," << Num(o.wall_s, 3) << "," << Num(rtf, 2) << "," << Num(o.worker_wall_s, 3)
+         << "," << Csv(o.run_dir) << ","
          << Csv(o.log_path) << "\n";
   }
 }
@@ -443,6 +444,7 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
     o.log_path = o.run_dir + "/worker.log";
     if (IsRunComplete(o.run_dir)) {
       o.skipped = true;
+      o.worker_wall_s = std::numeric_limits<double>::quiet_NaN();
       ReadRunFiles(o);
       o.exit_code = o.status == RunStatus::kOk ? 0 : 3;
       ++res.skipped;
@@ -464,6 +466,7 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
   }
 
   std::map<pid_t, std::size_t> running;
+  std::map<pid_t, std::chrono::steady_clock::time_point> started;
   auto tick = std::chrono::steady_clock::now();
   while (!pending.empty() || !running.empty()) {
     while (!pending.empty() && static_cast<int>(running.size()) < options.jobs) {
@@ -482,12 +485,15 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
         continue;
       }
       running[pid] = i;
+      started[pid] = std::chrono::steady_clock::now();
     }
     int wstatus = 0;
     const pid_t pid = ::waitpid(-1, &wstatus, WNOHANG);
     if (pid > 0 && running.count(pid)) {
       RunOutcome& o = res.runs[running[pid]];
       running.erase(pid);
+      o.worker_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
+      started.erase(pid);
       ++res.executed;
       ReadRunFiles(o);
       const bool have_summary = IsRunComplete(o.run_dir);

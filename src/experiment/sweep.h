@@ -89,7 +89,8 @@ struct RunOutcome {
   RunStatus status = RunStatus::kError;
   bool skipped = false;  // already complete when the sweep started
   int exit_code = 0;     // worker exit code, or the signal number when crashed
-  double wall_s = 0.0;   // from run_info.json (NaN when missing)
+  double wall_s = 0.0;   // stepping loop, from run_info.json (NaN when missing)
+  double worker_wall_s = 0.0;  // whole worker process as the sweep saw it (NaN when skipped)
   double simulated_s = 0.0;
 };
 
