@@ -67,6 +67,7 @@ add_subdirectory(src/reference)
 add_subdirectory(src/sim)
 add_subdirectory(src/bridge)
 add_subdirectory(src/experiment)
+add_subdirectory(src/vil)
 add_subdirectory(src/app)
 add_subdirectory(tools)
 

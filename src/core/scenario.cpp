@@ -165,6 +165,11 @@ void ValidateScenario(const Scenario& s) {
     throw ConfigError(f, "traffic.queue_spacing_m", "must exceed the vehicle length by at least 0.5 m");
   }
   if (s.output.dir.empty()) throw ConfigError(f, "output.dir", "must not be empty");
+  if (!std::isfinite(s.vil.track_offset_x_m) || !std::isfinite(s.vil.track_offset_y_m) ||
+      !std::isfinite(s.vil.track_rotation_deg)) {
+    throw ConfigError(f, "vil", "track transform must be finite");
+  }
+  if (!(s.vil.surroundings_range_m > 0.0)) throw ConfigError(f, "vil.surroundings_range_m", "must be > 0");
 }
 
 Scenario LoadScenario(const std::string& path) {
@@ -221,6 +226,14 @@ Scenario LoadScenario(const std::string& path) {
     s.output.trajectories = out.Optional<bool>("trajectories", s.output.trajectories);
     s.output.plot = out.Optional<bool>("plot", s.output.plot);
     out.Finish();
+  }
+  if (top.Has("vil")) {
+    StrictMap vil = top.Map("vil");
+    s.vil.track_offset_x_m = vil.Optional<double>("track_offset_x_m", s.vil.track_offset_x_m);
+    s.vil.track_offset_y_m = vil.Optional<double>("track_offset_y_m", s.vil.track_offset_y_m);
+    s.vil.track_rotation_deg = vil.Optional<double>("track_rotation_deg", s.vil.track_rotation_deg);
+    s.vil.surroundings_range_m = vil.Optional<double>("surroundings_range_m", s.vil.surroundings_range_m);
+    vil.Finish();
   }
   top.Finish();
   ValidateScenario(s);

@@ -48,6 +48,16 @@ struct OutputSpec {
   bool plot = true;
 };
 
+// Vehicle-in-the-loop settings (VIL.md): the transform from the car's track frame to the network,
+// network = R(rotation) * track + offset, with the rotation counter-clockwise (mathematical) and
+// headings navigational (north = 0, clockwise): heading_network = heading_track - rotation.
+struct VilSpec {
+  double track_offset_x_m = 0.0;
+  double track_offset_y_m = 0.0;
+  double track_rotation_deg = 0.0;
+  double surroundings_range_m = 300.0;  // vehicles within this distance of the ego are published
+};
+
 struct Scenario {
   std::string name;
   std::string source_file;
@@ -74,6 +84,7 @@ struct Scenario {
   std::string sumo_emission_class = "HBEFA4/PC_petrol_Euro-4";
 
   OutputSpec output;
+  VilSpec vil;  // optional `vil:` section
 
   // All signals in order of position: the start signal first.
   [[nodiscard]] std::vector<SignalSpec> AllSignals() const;

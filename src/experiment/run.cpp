@@ -125,8 +125,7 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
   const bool write_traj = write && sc.output.trajectories;
   if (write_traj) {
     traj.open(r.run_dir + "/trajectories.csv", std::ios::binary);
-    traj << "time_s,vehicle_id,kind,s_m,x_m,y_m,speed_mps,accel_mps2,fuel_midsuv_gps,fuel_sumo_gps,"
-            "leader_id,gap_m\n";
+    traj << kTrajectoryHeader;
   }
   const auto max_ms = core::FromSeconds(sc.max_duration_s);
   const auto wall0 = std::chrono::steady_clock::now();
@@ -141,15 +140,9 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
     const double t_s = core::ToSeconds(corridor.now_ms());
     metrics.Observe(t_s, corridor.vehicles(), corridor.spat(), corridor.colliding_ids());
     if (write_traj) {
-      for (const auto& v : corridor.vehicles()) {
-        if (!v.present) continue;
-        line.clear();
-        line += Fixed(t_s, 1) + "," + v.id + "," + core::ToString(v.kind) + "," + Fixed(v.s_m, 3) + "," +
-                Fixed(v.x_m, 3) + "," + Fixed(v.y_m, 3) + "," + Fixed(v.speed_mps, 4) + "," +
-                Fixed(v.accel_mps2, 4) + "," + Fixed(control::FuelRate(v.speed_mps, v.accel_mps2), 5) + "," +
-                Fixed(v.sumo_fuel_mgps * 1e-3, 5) + "," + v.leader_id + "," + Fixed(v.gap_m, 3) + "\n";
-        traj << line;
-      }
+      line.clear();
+      AppendTrajectoryRows(t_s, corridor.vehicles(), &line);
+      traj << line;
     }
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -164,6 +157,22 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
   if (!write) return r;
   traj.close();
 
+  WriteRunOutputs(sc, options, r);
+  return r;
+}
+
+void AppendTrajectoryRows(double t_s, const std::vector<sim::VehicleState>& vehicles, std::string* out) {
+  std::string& line = *out;
+  for (const auto& v : vehicles) {
+    if (!v.present) continue;
+    line += Fixed(t_s, 1) + "," + v.id + "," + core::ToString(v.kind) + "," + Fixed(v.s_m, 3) + "," +
+            Fixed(v.x_m, 3) + "," + Fixed(v.y_m, 3) + "," + Fixed(v.speed_mps, 4) + "," +
+            Fixed(v.accel_mps2, 4) + "," + Fixed(control::FuelRate(v.speed_mps, v.accel_mps2), 5) + "," +
+            Fixed(v.sumo_fuel_mgps * 1e-3, 5) + "," + v.leader_id + "," + Fixed(v.gap_m, 3) + "\n";
+  }
+}
+
+void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const RunResult& r) {
   WriteText(r.run_dir + "/config.json", ResolvedConfigJson(sc, options, r.sumo_version));
   ordered_json veh = ordered_json::array();
   for (const auto& m : r.vehicles) {
@@ -209,7 +218,6 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
       std::fprintf(stderr, "warning: time-space diagram not written (see %s/plot.log)\n", r.run_dir.c_str());
     }
   }
-  return r;
 }
 
 std::string FormatSummaryTable(const core::Scenario& sc, const RunResult& r) {

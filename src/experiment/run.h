@@ -50,6 +50,16 @@ struct RunResult {
 // Runs the scenario to completion (every vehicle arrived, or max_duration_s).
 [[nodiscard]] RunResult RunScenario(const core::Scenario& scenario, const RunOptions& options = {});
 
+// Trajectory CSV (trajectories.csv): the header, and one row per present vehicle at time t_s
+// appended to *out. Shared by `ecovil run` and the VIL session (`ecovil serve` / `replay`).
+inline constexpr const char* kTrajectoryHeader =
+    "time_s,vehicle_id,kind,s_m,x_m,y_m,speed_mps,accel_mps2,fuel_midsuv_gps,fuel_sumo_gps,leader_id,gap_m\n";
+void AppendTrajectoryRows(double t_s, const std::vector<sim::VehicleState>& vehicles, std::string* out);
+
+// Writes config.json, summary.json, summary.txt, run_info.json into r.run_dir and, when enabled,
+// the time-space diagram (tools/plot_timespace.py over trajectories.csv).
+void WriteRunOutputs(const core::Scenario& scenario, const RunOptions& options, const RunResult& result);
+
 // The summary table printed to stdout and written as summary.txt.
 [[nodiscard]] std::string FormatSummaryTable(const core::Scenario& scenario, const RunResult& result);
 

@@ -108,8 +108,44 @@ void Corridor::SetBehaviour(const std::string& vehicle_id, std::unique_ptr<Hoste
   throw std::invalid_argument("no vehicle '" + vehicle_id + "' in the corridor");
 }
 
+void Corridor::InjectEgo(double x_m, double y_m, double heading_deg, double speed_mps) {
+  ego_input_ = EgoInput::kPose;
+  ego_x_m_ = x_m;
+  ego_y_m_ = y_m;
+  ego_heading_deg_ = heading_deg;
+  ego_speed_mps_ = std::max(0.0, speed_mps);
+}
+
+void Corridor::CommandEgoSpeed(double speed_mps) {
+  ego_input_ = EgoInput::kSpeed;
+  ego_speed_mps_ = std::max(0.0, speed_mps);
+}
+
+void Corridor::ApplyEgoInput() {
+  const EgoInput input = ego_input_;
+  ego_input_ = EgoInput::kNone;
+  if (input == EgoInput::kNone || vehicles_.empty()) return;
+  const std::size_t i = vehicles_.size() - 1;  // the ego is last
+  if (!vehicles_[i].present) return;
+  const std::string& id = vehicles_[i].id;
+  try {
+    if (!speed_mode_set_[i]) {
+      libsumo::Vehicle::setSpeedMode(id, 32);
+      speed_mode_set_[i] = true;
+    }
+    // keepRoute=2: map onto the closest lane of the network, keep the route (STACK.md).
+    if (input == EgoInput::kPose) {
+      libsumo::Vehicle::moveToXY(id, "", 0, ego_x_m_, ego_y_m_, ego_heading_deg_, 2);
+    }
+    libsumo::Vehicle::setSpeed(id, ego_speed_mps_);
+  } catch (const std::exception&) {
+    ++ego_input_errors_;
+  }
+}
+
 void Corridor::Step() {
   const double step_s = core::ToSeconds(scenario_.step_ms);
+  ApplyEgoInput();
   for (std::size_t i = 0; i < vehicles_.size(); ++i) {
     if (!behaviours_[i] || !vehicles_[i].present) continue;
     const auto& self = vehicles_[i];

@@ -65,6 +65,16 @@ class Corridor {
   // Takes ownership; the vehicle runs under speed mode 32 from its insertion on.
   void SetBehaviour(const std::string& vehicle_id, std::unique_ptr<HostedBehaviour> behaviour);
 
+  // Vehicle-in-the-loop ego input for the next Step() only (VIL.md "One tick", step 2), applied
+  // before the hosted behaviours when the ego is in the network. InjectEgo places it at a network
+  // pose (moveToXY(ego, "", 0, x, y, heading_deg, keepRoute=2)) and sets its speed; CommandEgoSpeed
+  // only sets its speed (held before the first sample, braking while the car is stale). The ego
+  // runs under speed mode 32 from its first input on; give it no hosted behaviour. A SUMO error
+  // here is counted (ego_input_errors), not thrown: the session goes on.
+  void InjectEgo(double x_m, double y_m, double heading_deg, double speed_mps);
+  void CommandEgoSpeed(double speed_mps);
+  [[nodiscard]] int ego_input_errors() const { return ego_input_errors_; }
+
   // Applies the hosted behaviours, advances SUMO one step, refreshes vehicles and SPaT.
   void Step();
 
@@ -101,6 +111,11 @@ class Corridor {
   int collisions_this_step_ = 0;
   std::vector<std::string> colliding_ids_;
   bool running_ = false;
+  enum class EgoInput { kNone, kPose, kSpeed };
+  void ApplyEgoInput();
+  EgoInput ego_input_ = EgoInput::kNone;
+  double ego_x_m_ = 0.0, ego_y_m_ = 0.0, ego_heading_deg_ = 0.0, ego_speed_mps_ = 0.0;
+  int ego_input_errors_ = 0;
 };
 
 }  // namespace ecovil::sim

@@ -1,0 +1,73 @@
+// `ecovil serve <scenario.yaml> --rate 10|20 --domain N --ego-controller none|av|cav`: the real-time
+// vehicle-in-the-loop server (VIL.md). Runs until every vehicle arrived, --duration-s, or SIGINT /
+// SIGTERM; then writes the run outputs and prints the session summary.
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "app/command.h"
+#include "vil/server.h"
+
+namespace ecovil::app {
+namespace {
+
+std::atomic<bool> g_serve_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
+
+extern "C" void OnServeSignal(int) { g_serve_stop.store(true); }
+
+int CmdServe(int argc, char** argv) {
+  CLI::App cli{"Run the real-time vehicle-in-the-loop server: SUMO corridor + DDS topics for one car."};
+  vil::ServerOptions o;
+  std::string ego = "none";
+  bool no_plot = false;
+  cli.add_option("scenario", o.scenario_file, "scenario YAML (e.g. scenarios/peachtree.yaml)")->required();
+  cli.add_option("--rate", o.rate_hz, "tick rate [Hz] = 1 / SUMO step")->check(CLI::IsMember({10, 20}))
+      ->capture_default_str();
+  cli.add_option("--domain", o.domain_id, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  cli.add_option("--ego-controller", ego,
+                 "none: the car drives itself; av / cav: the server runs that controller and publishes the "
+                 "ego reference (hv is not supported: W99 cannot drive an injected vehicle)")
+      ->capture_default_str();
+  cli.add_option("--duration-s", o.duration_s, "stop after this long (0: until all vehicles arrived)")
+      ->check(CLI::NonNegativeNumber);
+  cli.add_option("--out", o.out_dir, "run directory (default: the scenario's output.dir)");
+  cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
+  cli.add_flag("--quiet", o.quiet, "print only errors");
+  try {
+    cli.parse(argc, argv);
+    o.ego_controller = vil::ParseEgoControllerMode(ego);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "ecovil serve: error: %s\n", e.what());
+    return 2;
+  }
+  o.plot = !no_plot;
+  for (int i = 0; i < argc; ++i) o.command_line.emplace_back(argv[i]);
+
+  struct sigaction sa {};
+  sa.sa_handler = &OnServeSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: clock_nanosleep returns EINTR and the loop sees the flag
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  try {
+    const vil::ServerSummary s = vil::RunServer(o, g_serve_stop);
+    if (!o.quiet) std::fputs(vil::FormatServerSummary(s).c_str(), stdout);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ecovil serve: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+const CommandRegistrar kRegistrar{"serve", "real-time vehicle-in-the-loop server (SUMO + DDS), records the session",
+                                  &CmdServe};
+
+}  // namespace
+}  // namespace ecovil::app

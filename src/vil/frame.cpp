@@ -1,0 +1,42 @@
+#include "vil/frame.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ecovil::vil {
+
+namespace {
+constexpr double kDegToRad = M_PI / 180.0;
+}  // namespace
+
+double WrapHeadingDeg(double heading_deg) {
+  double h = std::fmod(heading_deg, 360.0);
+  if (h < 0.0) h += 360.0;
+  if (h >= 360.0) h = 0.0;  // fmod of tiny negatives rounds up to 360
+  return h;
+}
+
+Pose TrackToNetwork(const Pose& p, const TrackTransform& t) {
+  const double c = std::cos(t.rotation_deg * kDegToRad);
+  const double s = std::sin(t.rotation_deg * kDegToRad);
+  return {c * p.x_m - s * p.y_m + t.offset_x_m, s * p.x_m + c * p.y_m + t.offset_y_m,
+          WrapHeadingDeg(p.heading_deg - t.rotation_deg)};
+}
+
+Pose NetworkToTrack(const Pose& p, const TrackTransform& t) {
+  const double c = std::cos(t.rotation_deg * kDegToRad);
+  const double s = std::sin(t.rotation_deg * kDegToRad);
+  const double dx = p.x_m - t.offset_x_m;
+  const double dy = p.y_m - t.offset_y_m;
+  return {c * dx + s * dy, -s * dx + c * dy, WrapHeadingDeg(p.heading_deg + t.rotation_deg)};
+}
+
+double DistanceToRoad(const core::Scenario& sc, double x_m, double y_m) {
+  const double x0 = sc.network_start_m;
+  const double x1 = sc.stop_sign_m + sc.after_stop_m;
+  const double dx = x_m < x0 ? x0 - x_m : (x_m > x1 ? x_m - x1 : 0.0);
+  const double dy = y_m - kLaneCentreY_m;
+  return std::hypot(dx, dy);
+}
+
+}  // namespace ecovil::vil

@@ -1,0 +1,218 @@
+#include "vil/recording.h"
+
+#include <cerrno>
+#include <cinttypes>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace ecovil::vil {
+
+namespace {
+
+constexpr const char* kMagic = "ecovil-vil-recording 1";
+
+// Cursor over one line's space-separated fields.
+class Fields {
+ public:
+  explicit Fields(const char* p) : p_(p) {}
+  bool Int(std::int64_t* v) {
+    Skip();
+    char* end = nullptr;
+    errno = 0;
+    *v = std::strtoll(p_, &end, 10);
+    return Advance(end);
+  }
+  bool UInt(std::uint64_t* v) {
+    Skip();
+    char* end = nullptr;
+    errno = 0;
+    *v = std::strtoull(p_, &end, 10);
+    return Advance(end);
+  }
+  bool Double(double* v) {
+    Skip();
+    char* end = nullptr;
+    *v = std::strtod(p_, &end);  // reads the %a hexadecimal floats exactly, and nan / inf
+    return Advance(end);
+  }
+  bool Id(std::string* s) {
+    std::uint64_t n = 0;
+    Skip();
+    char* end = nullptr;
+    n = std::strtoull(p_, &end, 10);
+    if (end == p_ || *end != ':') return false;
+    p_ = end + 1;
+    if (std::strlen(p_) < n) return false;
+    s->assign(p_, n);
+    p_ += n;
+    return true;
+  }
+
+ private:
+  void Skip() {
+    while (*p_ == ' ') ++p_;
+  }
+  bool Advance(char* end) {
+    if (end == p_ || errno == ERANGE) return false;
+    p_ = end;
+    return true;
+  }
+  const char* p_;
+};
+
+bool ParseSample(const std::string& line, bridge::EgoSample* s) {
+  Fields f(line.c_str() + 1);
+  std::int64_t arrival = 0, source = 0, stamp = 0, has_route = 0;
+  std::uint64_t handle = 0, publisher = 0, seq = 0;
+  bridge::EgoState& e = s->state;
+  std::string id;
+  const bool ok = f.Int(&arrival) && f.Int(&source) && f.UInt(&handle) && f.UInt(&publisher) && f.UInt(&seq) &&
+                  f.Int(&stamp) && f.Double(&e.x_m) && f.Double(&e.y_m) && f.Double(&e.heading_deg) &&
+                  f.Double(&e.speed_mps) && f.Double(&e.accel_mps2) && f.Int(&has_route) &&
+                  f.Double(&e.route_position_m) && f.Id(&id);
+  if (!ok) return false;
+  s->arrival_ns = arrival;
+  s->source_stamp_ns = source;
+  s->publication_handle = handle;
+  e.publisher_id = publisher;
+  e.sequence_number = static_cast<std::uint32_t>(seq);
+  e.stamp_ns = stamp;
+  e.has_route_position = has_route != 0;
+  e.vehicle_id.Assign(id);
+  return true;
+}
+
+bool ParseOutput(const std::string& line, TickOutputRecord* o) {
+  Fields f(line.c_str() + 1);
+  std::int64_t sim = 0, action = 0, health = 0, present = 0, ns = 0, nspat = 0;
+  const bool ok = f.UInt(&o->tick) && f.Int(&sim) && f.Int(&action) && f.Int(&health) && f.Int(&present) &&
+                  f.Double(&o->ego_s_m) && f.Double(&o->ego_speed_mps) && f.Double(&o->ego_accel_mps2) &&
+                  f.Double(&o->ref_accel_mps2) && f.Double(&o->ref_speed_mps) && f.Int(&ns) && f.Int(&nspat);
+  if (!ok) return false;
+  o->sim_time_ms = sim;
+  o->ego_action = static_cast<int>(action);
+  o->ego_health = static_cast<int>(health);
+  o->ego_present = present != 0;
+  o->surroundings = static_cast<std::uint32_t>(ns);
+  o->spat = static_cast<std::uint32_t>(nspat);
+  return true;
+}
+
+}  // namespace
+
+RecordingWriter::RecordingWriter(const std::string& path, const std::string& header_json, int flush_every_ticks)
+    : buffer_(1 << 16), flush_every_ticks_(flush_every_ticks < 1 ? 1 : flush_every_ticks) {
+  if (header_json.find('\n') != std::string::npos) throw std::invalid_argument("recording header must be one line");
+  file_ = std::fopen(path.c_str(), "wb");
+  if (file_ == nullptr) throw std::runtime_error("cannot write recording " + path);
+  std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
+  std::fprintf(file_, "%s\nH %s\n", kMagic, header_json.c_str());
+  Flush();
+}
+
+RecordingWriter::~RecordingWriter() {
+  if (file_ != nullptr) {
+    std::fflush(file_);
+    std::fclose(file_);
+  }
+}
+
+void RecordingWriter::WriteInputs(std::uint64_t tick, std::int64_t now_ns, std::int64_t tick_time_ns,
+                                  std::span<const bridge::EgoSample> samples) {
+  int rc = std::fprintf(file_, "T %" PRIu64 " %" PRId64 " %" PRId64 " %zu\n", tick, now_ns, tick_time_ns,
+                        samples.size());
+  for (const auto& s : samples) {
+    const auto& e = s.state;
+    const auto id = e.vehicle_id.view();
+    rc |= std::fprintf(file_, "S %" PRId64 " %" PRId64 " %" PRIu64 " %" PRIu64 " %" PRIu32 " %" PRId64
+                              " %a %a %a %a %a %d %a %zu:%.*s\n",
+                       s.arrival_ns, s.source_stamp_ns, s.publication_handle, e.publisher_id, e.sequence_number,
+                       e.stamp_ns, e.x_m, e.y_m, e.heading_deg, e.speed_mps, e.accel_mps2,
+                       e.has_route_position ? 1 : 0, e.route_position_m, id.size(), static_cast<int>(id.size()),
+                       id.data());
+  }
+  if (rc < 0) ok_ = false;
+}
+
+void RecordingWriter::WriteOutputs(const TickOutputRecord& o) {
+  const int rc = std::fprintf(file_, "O %" PRIu64 " %" PRId64 " %d %d %d %a %a %a %a %a %u %u\n", o.tick,
+                              o.sim_time_ms, o.ego_action, o.ego_health, o.ego_present ? 1 : 0, o.ego_s_m,
+                              o.ego_speed_mps, o.ego_accel_mps2, o.ref_accel_mps2, o.ref_speed_mps,
+                              o.surroundings, o.spat);
+  if (rc < 0) ok_ = false;
+  if (++since_flush_ >= flush_every_ticks_) Flush();
+}
+
+void RecordingWriter::WriteEnd(const std::string& summary_json) {
+  std::fprintf(file_, "Z %s\n", summary_json.c_str());
+  Flush();
+}
+
+void RecordingWriter::Flush() {
+  since_flush_ = 0;
+  if (std::fflush(file_) != 0) ok_ = false;
+}
+
+Recording ReadRecording(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open recording " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  Recording r;
+  std::size_t pos = 0;
+  auto next_line = [&](std::string* line) {
+    const std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) return false;  // incomplete last line
+    line->assign(text, pos, nl - pos);
+    pos = nl + 1;
+    return true;
+  };
+  std::string line;
+  if (!next_line(&line) || line != kMagic) throw std::runtime_error(path + " is not an ecovil VIL recording");
+  if (!next_line(&line) || line.rfind("H ", 0) != 0) throw std::runtime_error(path + ": recording header missing");
+  r.header_json = line.substr(2);
+  std::size_t good = pos;  // end of the last complete record group
+  RecordedTick* open_tick = nullptr;
+  std::size_t samples_left = 0;
+  while (true) {
+    if (!next_line(&line) || line.empty()) break;
+    bool ok = true;
+    if (line[0] == 'T' && samples_left == 0) {
+      RecordedTick t;
+      std::int64_t n = 0;
+      Fields f(line.c_str() + 1);
+      ok = f.UInt(&t.tick) && f.Int(&t.now_ns) && f.Int(&t.tick_time_ns) && f.Int(&n) && n >= 0 && n < 100000;
+      if (!ok) break;
+      r.ticks.push_back(std::move(t));
+      open_tick = &r.ticks.back();
+      samples_left = static_cast<std::size_t>(n);
+      open_tick->samples.reserve(samples_left);
+    } else if (line[0] == 'S' && samples_left > 0 && open_tick != nullptr) {
+      bridge::EgoSample s;
+      if (!ParseSample(line, &s)) break;
+      open_tick->samples.push_back(s);
+      --samples_left;
+    } else if (line[0] == 'O' && samples_left == 0 && open_tick != nullptr) {
+      TickOutputRecord o;
+      if (!ParseOutput(line, &o) || o.tick != open_tick->tick) break;
+      open_tick->output = o;
+      open_tick->has_output = true;
+    } else if (line[0] == 'Z' && samples_left == 0) {
+      r.clean_end = true;
+      r.end_json = line.substr(2);
+    } else {
+      break;
+    }
+    if (samples_left == 0) good = pos;
+  }
+  // A tick cut inside its samples is dropped: its inputs are incomplete.
+  if (samples_left > 0 && !r.ticks.empty()) r.ticks.pop_back();
+  r.bytes_ignored = text.size() - good;
+  return r;
+}
+
+}  // namespace ecovil::vil

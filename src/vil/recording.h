@@ -1,0 +1,87 @@
+#pragma once
+// Session recording (VIL.md "Recording and replay"): a line-based text file written incrementally.
+//
+//   ecovil-vil-recording 1
+//   H <one-line JSON: resolved config (scenario YAML text, rate, ego controller, ...)>
+//   T <tick> <now_ns> <tick_time_ns> <n>          inputs of one tick, then its n samples:
+//   S <arrival_ns> <source_stamp_ns> <publication_handle> <publisher_id> <sequence> <stamp_ns>
+//     <x_m> <y_m> <heading_deg> <speed_mps> <accel_mps2> <has_route> <route_m> <len>:<vehicle_id>
+//   O <tick> <sim_time_ms> <ego_action> <ego_health> <present> <s_m> <speed_mps> <accel_mps2>
+//     <ref_accel_mps2> <ref_speed_mps> <n_surroundings> <n_spat>  outputs of that tick
+//   Z <one-line JSON: end-of-session summary>     only after a clean shutdown
+//
+// Doubles are written as hexadecimal floats (%a): they read back bit for bit. The writer flushes
+// every flush_every_ticks ticks, so a killed process loses at most those ticks; the reader stops
+// at the first incomplete line or tick and returns everything before it.
+
+#include <cstdint>
+#include <cstdio>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "bridge/messages.h"
+
+namespace ecovil::vil {
+
+struct TickOutputRecord {
+  std::uint64_t tick = 0;
+  std::int64_t sim_time_ms = 0;
+  int ego_action = 0;
+  int ego_health = 0;
+  bool ego_present = false;
+  double ego_s_m = 0.0;
+  double ego_speed_mps = 0.0;
+  double ego_accel_mps2 = 0.0;
+  double ref_accel_mps2 = 0.0;
+  double ref_speed_mps = 0.0;
+  std::uint32_t surroundings = 0;
+  std::uint32_t spat = 0;
+  friend bool operator==(const TickOutputRecord&, const TickOutputRecord&) = default;
+};
+
+struct RecordedTick {
+  std::uint64_t tick = 0;
+  std::int64_t now_ns = 0;
+  std::int64_t tick_time_ns = 0;
+  std::vector<bridge::EgoSample> samples;
+  bool has_output = false;
+  TickOutputRecord output;
+};
+
+struct Recording {
+  std::string header_json;  // the H line's JSON
+  std::vector<RecordedTick> ticks;
+  bool clean_end = false;   // the Z line is present
+  std::string end_json;
+  std::size_t bytes_ignored = 0;  // an incomplete tail (e.g. after kill -9)
+};
+
+class RecordingWriter {
+ public:
+  // Creates the file and writes the magic and header lines (flushed). Throws std::runtime_error.
+  RecordingWriter(const std::string& path, const std::string& header_json, int flush_every_ticks);
+  ~RecordingWriter();
+  RecordingWriter(const RecordingWriter&) = delete;
+  RecordingWriter& operator=(const RecordingWriter&) = delete;
+
+  // Per tick; no heap allocation (stdio buffer allocated once in the constructor).
+  void WriteInputs(std::uint64_t tick, std::int64_t now_ns, std::int64_t tick_time_ns,
+                   std::span<const bridge::EgoSample> samples);
+  void WriteOutputs(const TickOutputRecord& out);  // flushes every flush_every_ticks
+  void WriteEnd(const std::string& summary_json);  // flushes
+  void Flush();
+  [[nodiscard]] bool ok() const { return ok_; }
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::vector<char> buffer_;
+  int flush_every_ticks_;
+  int since_flush_ = 0;
+  bool ok_ = true;
+};
+
+// Reads a recording; throws std::runtime_error when the file is missing or not a recording.
+[[nodiscard]] Recording ReadRecording(const std::string& path);
+
+}  // namespace ecovil::vil

@@ -1,0 +1,65 @@
+#pragma once
+// The real-time VIL server loop (`ecovil serve`, VIL.md "One tick"): absolute-deadline pacing with
+// clock_nanosleep(TIMER_ABSTIME) on CLOCK_MONOTONIC, SUMO step = 1 / rate; per tick: take the ego
+// samples (VilBridge), record them, run the Session tick, publish surroundings / SPaT / reference /
+// status, record the outputs, sleep. Overruns are counted and reported (status, summary): a tick
+// that ends after the next deadline skips the deadlines it missed instead of running several steps
+// back to back, so the simulation then lags the wall clock (realtime_lag_ns says by how much).
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vil/session.h"
+
+namespace ecovil::vil {
+
+struct ServerOptions {
+  std::string scenario_file;
+  int rate_hz = 10;
+  int domain_id = 0;
+  EgoControllerMode ego_controller = EgoControllerMode::kNone;
+  double duration_s = 0.0;  // 0: until every vehicle arrived / max duration / SIGINT
+  std::string out_dir;      // empty: the scenario's output.dir
+  bool plot = true;
+  bool quiet = false;
+  std::vector<std::string> command_line;
+};
+
+struct Percentiles {
+  std::int64_t p50_ns = 0;
+  std::int64_t p99_ns = 0;
+  std::int64_t max_ns = 0;
+  std::uint64_t count = 0;
+};
+
+struct ServerSummary {
+  std::uint64_t ticks = 0;
+  std::uint64_t overruns = 0;  // deadlines missed
+  double simulated_s = 0.0;
+  double wall_s = 0.0;
+  Percentiles compute;         // wake-up to end of tick (take, record, tick, publish)
+  Percentiles lateness;        // wake-up minus deadline
+  Percentiles take_to_publish;  // ego sample taken -> surroundings published (ticks with samples)
+  Percentiles source_to_publish;  // car's DDS publication (source stamp) -> surroundings published
+  bridge::FaultCounters faults;
+  bridge::EgoHealth final_health = bridge::EgoHealth::kNoData;
+  bool stopped_by_signal = false;
+  std::string recording_path;
+  std::string run_dir;
+  experiment::RunResult result;
+};
+
+// Runs a session until done, duration_s or *stop. Throws on set-up errors (scenario, DDS, files).
+ServerSummary RunServer(const ServerOptions& options, const std::atomic<bool>& stop);
+
+// Human-readable end-of-session summary (printed by `ecovil serve`).
+[[nodiscard]] std::string FormatServerSummary(const ServerSummary& s);
+// The same as one-line JSON (the recording's Z line and session.json).
+[[nodiscard]] std::string ServerSummaryJson(const ServerSummary& s);
+
+// Header JSON of a recording: everything the replay needs to rebuild the session.
+[[nodiscard]] std::string RecordingHeaderJson(const ServerOptions& options, const std::string& scenario_yaml);
+
+}  // namespace ecovil::vil

@@ -1,0 +1,345 @@
+#include "vil/session.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "control/vehicle_model.h"
+#include "experiment/behaviours.h"
+
+namespace ecovil::vil {
+
+namespace {
+
+bridge::VehicleKind ToVehicleKind(core::DriverKind k) {
+  switch (k) {
+    case core::DriverKind::kHuman: return bridge::VehicleKind::kHv;
+    case core::DriverKind::kAutomated: return bridge::VehicleKind::kAv;
+    case core::DriverKind::kConnectedAutomated: return bridge::VehicleKind::kCav;
+  }
+  return bridge::VehicleKind::kHv;
+}
+
+// SUMO's normalised light -> SAE J2735 MovementPhaseState (protected movement, one lane).
+bridge::PhaseState ToPhaseState(char c) {
+  switch (c) {
+    case 'G': return bridge::PhaseState::kProtectedMovementAllowed;
+    case 'y': return bridge::PhaseState::kProtectedClearance;
+    case 'r': return bridge::PhaseState::kStopAndRemain;
+    default: return bridge::PhaseState::kUnavailable;
+  }
+}
+
+bridge::ReferenceMode ToReferenceMode(control::DrivingMode m) {
+  switch (m) {
+    case control::DrivingMode::kFreeFlow: return bridge::ReferenceMode::kFreeFlow;
+    case control::DrivingMode::kCarFollowing: return bridge::ReferenceMode::kCarFollowing;
+    case control::DrivingMode::kStopping: return bridge::ReferenceMode::kStopping;
+  }
+  return bridge::ReferenceMode::kStopping;
+}
+
+core::SimTimeMs SecondsToMs(double s) { return static_cast<core::SimTimeMs>(std::llround(s * 1000.0)); }
+
+}  // namespace
+
+const char* ToString(EgoControllerMode m) {
+  switch (m) {
+    case EgoControllerMode::kNone: return "none";
+    case EgoControllerMode::kAv: return "av";
+    case EgoControllerMode::kCav: return "cav";
+  }
+  return "none";
+}
+
+EgoControllerMode ParseEgoControllerMode(const std::string& text) {
+  if (text == "none") return EgoControllerMode::kNone;
+  if (text == "av") return EgoControllerMode::kAv;
+  if (text == "cav") return EgoControllerMode::kCav;
+  if (text == "hv") {
+    throw std::invalid_argument(
+        "--ego-controller hv is not supported: SUMO's Wiedemann 99 cannot drive an injected ego. "
+        "Use --ego-controller none and let the driver (or ecovil_standin --controller cruise) drive");
+  }
+  throw std::invalid_argument("--ego-controller must be none, av or cav (got '" + text + "')");
+}
+
+void ApplyRate(SessionOptions* o, core::Scenario* sc) {
+  if (o->rate_hz != 10 && o->rate_hz != 20) {
+    throw std::invalid_argument("--rate must be 10 or 20 (got " + std::to_string(o->rate_hz) + ")");
+  }
+  sc->step_ms = 1000 / o->rate_hz;
+  const std::int64_t period_ns = 1'000'000'000LL / o->rate_hz;
+  o->monitor.stale_after_ns = 3 * period_ns;  // about three periods, as the DDS deadline
+  if (o->ego_controller == EgoControllerMode::kAv) sc->ego_kind = core::DriverKind::kAutomated;
+  if (o->ego_controller == EgoControllerMode::kCav) sc->ego_kind = core::DriverKind::kConnectedAutomated;
+  if (!(o->stopping_decel_mps2 > 0.0)) throw std::invalid_argument("stopping_decel_mps2 must be > 0");
+  if (o->reference_points < 1 || o->reference_points > static_cast<int>(bridge::kMaxTrajectoryPoints)) {
+    throw std::invalid_argument("reference_points out of range");
+  }
+  bridge::Validate(o->monitor);
+}
+
+ResolvedSession ResolveSession(const std::string& scenario_file, int rate_hz, EgoControllerMode mode,
+                               const std::string& out_dir) {
+  ResolvedSession r;
+  r.scenario = core::LoadScenario(scenario_file);
+  r.options.rate_hz = rate_hz;
+  r.options.ego_controller = mode;
+  r.options.out_dir = out_dir;
+  ApplyRate(&r.options, &r.scenario);
+  core::ValidateScenario(r.scenario);
+  return r;
+}
+
+Session::Session(const core::Scenario& scenario, const SessionOptions& options)
+    : scenario_(scenario),
+      options_(options),
+      transform_(TrackTransform::FromScenario(scenario.vil)),
+      run_dir_(options.out_dir.empty() ? scenario.output.dir : options.out_dir),
+      metrics_(scenario),
+      monitor_(options.monitor) {
+  std::filesystem::create_directories(run_dir_);
+  sim::CorridorOptions copt;
+  copt.work_dir = run_dir_;
+  copt.fcd_output = options_.write_outputs && scenario_.output.fcd;
+  copt.tripinfo_output = options_.write_outputs && scenario_.output.tripinfo;
+  corridor_ = std::make_unique<sim::Corridor>(scenario_, copt);
+  // Virtual AVs / CAVs are hosted as in `ecovil run`; the ego has no hosted behaviour (it is
+  // injected), its controller (if any) runs here and only produces the reference.
+  for (const auto& h : experiment::AttachBehaviours(*corridor_, scenario_)) {
+    if (h.id != sim::kEgoId) hosted_.push_back(h);
+  }
+  corridor_->SetBehaviour(sim::kEgoId, nullptr);
+  if (options_.ego_controller != EgoControllerMode::kNone) {
+    sim::HostedOptions ho;
+    ho.v2i_range_m = scenario_.ego_kind == core::DriverKind::kConnectedAutomated ? scenario_.v2i_range_m : 0.0;
+    ho.simulate_lag = false;  // the car realises the command through its own dynamics
+    ego_controller_ = std::make_unique<sim::ControllerBehaviour>(
+        experiment::MakeController(scenario_.ego_kind, scenario_), ho);
+  }
+  if (options_.write_outputs && scenario_.output.trajectories) {
+    trajectories_ = std::fopen((run_dir_ + "/trajectories.csv").c_str(), "wb");
+    if (trajectories_ == nullptr) throw std::runtime_error("cannot write " + run_dir_ + "/trajectories.csv");
+    std::fputs(experiment::kTrajectoryHeader, trajectories_);
+  }
+  spat_in_range_.assign(corridor_->spat().size(), false);
+  surroundings_.ego_id.Assign(sim::kEgoId);
+  reference_.vehicle_id.Assign(sim::kEgoId);
+  line_.reserve(4096);
+}
+
+Session::~Session() {
+  if (trajectories_ != nullptr) std::fclose(trajectories_);
+}
+
+bool Session::Done() const {
+  return corridor_->now_ms() >= core::FromSeconds(scenario_.max_duration_s) || corridor_->AllArrived();
+}
+
+void Session::Tick(const TickInput& in) {
+  const double step_s = core::ToSeconds(scenario_.step_ms);
+  const std::int64_t step_ns = static_cast<std::int64_t>(scenario_.step_ms) * 1'000'000;
+  // 1. Validate: on the road after the transform into the network frame.
+  ego_tick_ = monitor_.Update(in.samples, in.now_ns, [this](const bridge::EgoState& s) {
+    const Pose n = TrackToNetwork({s.x_m, s.y_m, s.heading_deg}, transform_);
+    return std::optional<double>(DistanceToRoad(scenario_, n.x_m, n.y_m));
+  });
+  const sim::VehicleState& ego_now = corridor_->vehicles().back();
+  // 2. Inject: the post-step state stands for tick_time + step (the sim runs one step ahead of the
+  // deadline it is computed at), so the pose is extrapolated there.
+  if (ego_now.arrived) {
+    ego_action_ = EgoAction::kGone;
+  } else if (ego_tick_.health == bridge::EgoHealth::kOk && ego_tick_.has_state) {
+    const bridge::EgoState x =
+        bridge::ExtrapolateEgo(ego_tick_.newest.state, in.tick_time_ns + step_ns, options_.monitor.max_extrapolation_ns);
+    injected_ = TrackToNetwork({x.x_m, x.y_m, x.heading_deg}, transform_);
+    corridor_->InjectEgo(injected_.x_m, injected_.y_m, injected_.heading_deg, x.speed_mps);
+    ego_action_ = EgoAction::kInjected;
+    ever_ok_ = true;
+  } else if (!ever_ok_) {
+    corridor_->CommandEgoSpeed(0.0);  // before the first sample the ego waits at its start
+    ego_action_ = EgoAction::kWaiting;
+  } else {
+    // Stale or rejected: keep simulating, the ego brakes as the stopping reference tells the car.
+    corridor_->CommandEgoSpeed(std::max(0.0, ego_now.speed_mps - options_.stopping_decel_mps2 * step_s));
+    ego_action_ = EgoAction::kStopping;
+  }
+  // 3.-4. Hosted behaviours and the step.
+  corridor_->Step();
+  ++ticks_;
+  const double t_s = core::ToSeconds(corridor_->now_ms());
+  metrics_.Observe(t_s, corridor_->vehicles(), corridor_->spat(), corridor_->colliding_ids());
+  if (trajectories_ != nullptr) {
+    line_.clear();
+    experiment::AppendTrajectoryRows(t_s, corridor_->vehicles(), &line_);
+    std::fwrite(line_.data(), 1, line_.size(), trajectories_);
+  }
+  // 5. Outputs, once per tick.
+  BuildOutputs(in);
+}
+
+void Session::BuildOutputs(const TickInput& in) {
+  const auto& vehicles = corridor_->vehicles();
+  const sim::VehicleState& ego = vehicles.back();
+  const core::SimTimeMs now_ms = corridor_->now_ms();
+  const double now_s = core::ToSeconds(now_ms);
+  const std::int64_t stamp_ns = in.tick_time_ns + static_cast<std::int64_t>(scenario_.step_ms) * 1'000'000;
+  // Surroundings: vehicles within range of the ego (all present ones while the ego is absent).
+  surroundings_.tick = in.tick;
+  surroundings_.sim_time_ms = now_ms;
+  surroundings_.stamp_ns = stamp_ns;
+  surroundings_.vehicles.clear();
+  const double range_m = scenario_.vil.surroundings_range_m;
+  for (std::size_t i = 0; i + 1 < vehicles.size(); ++i) {
+    const auto& v = vehicles[i];
+    if (!v.present) continue;
+    if (ego.present && std::abs(v.s_m - ego.s_m) > range_m) continue;
+    bridge::SurroundingVehicle sv;
+    sv.vehicle_id.Assign(v.id);
+    sv.kind = ToVehicleKind(v.kind);
+    sv.route_position_m = v.s_m;
+    // Bumper to bumper: ahead, its rear to the ego's front; behind, the ego's rear to its front.
+    const double d = v.s_m - ego.s_m;
+    sv.gap_to_ego_m = !ego.present ? 0.0
+                      : d >= 0.0   ? d - scenario_.vehicle_length_m
+                                   : d + scenario_.vehicle_length_m;
+    sv.speed_mps = v.speed_mps;
+    sv.accel_mps2 = v.accel_mps2;
+    sv.length_m = scenario_.vehicle_length_m;
+    const Pose p = NetworkToTrack({v.x_m, v.y_m, 90.0}, transform_);  // the road runs along +x
+    sv.x_m = p.x_m;
+    sv.y_m = p.y_m;
+    sv.heading_deg = p.heading_deg;
+    sv.lane_index = 0;
+    if (!surroundings_.vehicles.push_back(sv)) break;
+  }
+  // SPaT of the signals ahead within the V2I range; those that left it are disposed.
+  spat_.clear();
+  spat_left_.clear();
+  const auto& signals = corridor_->spat();
+  for (std::size_t i = 0; i < signals.size() && i < spat_in_range_.size(); ++i) {
+    const auto& sp = signals[i];
+    const double dist_m = sp.position_m - ego.s_m;
+    const bool in_range = ego.present && dist_m > 0.0 && dist_m <= scenario_.v2i_range_m;
+    if (!in_range) {
+      if (spat_in_range_[i]) spat_left_.push_back(bridge::FixedId(sp.id));
+      spat_in_range_[i] = false;
+      continue;
+    }
+    spat_in_range_[i] = true;
+    bridge::SignalTiming st;
+    st.signal_id.Assign(sp.id);
+    st.sim_time_ms = now_ms;
+    st.stamp_ns = stamp_ns;
+    st.route_position_m = sp.position_m;
+    st.distance_from_ego_m = dist_m;
+    st.event_state = ToPhaseState(sp.state);
+    // Fixed time: min = max = likely end time (J2735), absolute on the sim clock.
+    st.min_end_time_ms = st.max_end_time_ms = st.likely_end_time_ms = SecondsToMs(sp.next_change_s);
+    st.time_to_change_ms = SecondsToMs(sp.next_change_s - now_s);
+    st.cycle_ms = static_cast<std::int32_t>(SecondsToMs(sp.cycle_s));
+    for (int w = 0; w < sp.num_windows; ++w) {
+      if (!st.green_windows.push_back({SecondsToMs(sp.windows[w].start_s), SecondsToMs(sp.windows[w].end_s)})) break;
+    }
+    spat_.push_back(st);
+  }
+  // Ego reference: the server's controller on the post-step state, or a stopping reference.
+  has_reference_ = false;
+  if (!ego_controller_ || !ego.present) return;
+  reference_.tick = in.tick;
+  reference_.sim_time_ms = now_ms;
+  reference_.stamp_ns = stamp_ns;
+  reference_.trajectory.clear();
+  const double step_s = core::ToSeconds(scenario_.step_ms);
+  const control::VehicleModelParams model;
+  double command = 0.0;
+  if (ego_action_ == EgoAction::kStopping || ego_tick_.health == bridge::EgoHealth::kStale ||
+      ego_tick_.health == bridge::EgoHealth::kRejected) {
+    command = -options_.stopping_decel_mps2;
+    reference_.mode = bridge::ReferenceMode::kStopping;
+  } else {
+    const sim::VehicleState* leader = nullptr;
+    for (const auto& o : vehicles) {
+      if (o.present && !ego.leader_id.empty() && o.id == ego.leader_id) leader = &o;
+    }
+    const sim::BehaviourInput bin{now_ms,   step_s, &ego, leader, &signals, scenario_.speed_limit_mps,
+                                  scenario_.stop_sign_m};
+    (void)ego_controller_->CommandAccel(bin);
+    const auto& out = ego_controller_->last_output();
+    command = out.command_mps2;
+    reference_.mode = ToReferenceMode(out.mode);
+  }
+  // The command held through the car's lag model (CONTROLLERS.md): speed at the next tick, and a
+  // short trajectory of reference_points steps.
+  control::VehicleState x{ego.s_m, ego.speed_mps, ego.accel_mps2};
+  reference_.accel_mps2 = command;
+  for (int k = 1; k <= options_.reference_points; ++k) {
+    x = control::PropagateLag(x, command, step_s, model.lag_time_constant_s);
+    if (x.speed_mps < 0.0) x = {x.position_m, 0.0, 0.0};
+    if (k == 1) reference_.speed_mps = x.speed_mps;
+    (void)reference_.trajectory.push_back(
+        {static_cast<std::int32_t>(k * scenario_.step_ms), x.position_m, x.speed_mps, x.accel_mps2});
+  }
+  has_reference_ = true;
+}
+
+TickOutputRecord Session::OutputRecord(std::uint64_t tick) const {
+  const auto& e = ego();
+  TickOutputRecord out;
+  out.tick = tick;
+  out.sim_time_ms = corridor_->now_ms();
+  out.ego_action = static_cast<int>(ego_action_);
+  out.ego_health = static_cast<int>(ego_tick_.health);
+  out.ego_present = e.present;
+  out.ego_s_m = e.s_m;
+  out.ego_speed_mps = e.speed_mps;
+  out.ego_accel_mps2 = e.accel_mps2;
+  out.ref_accel_mps2 = has_reference_ ? reference_.accel_mps2 : 0.0;
+  out.ref_speed_mps = has_reference_ ? reference_.speed_mps : 0.0;
+  out.surroundings = static_cast<std::uint32_t>(surroundings_.vehicles.size());
+  out.spat = static_cast<std::uint32_t>(spat_.size());
+  return out;
+}
+
+void Session::FillStatus(bridge::SessionStatus* s) const {
+  s->ego_id.Assign(sim::kEgoId);
+  s->tick = ticks_;
+  s->sim_time_ms = corridor_->now_ms();
+  s->ego_health = ego_tick_.health;
+  monitor_.FillFaults(&s->faults);
+  std::uint64_t hosted_errors = static_cast<std::uint64_t>(corridor_->ego_input_errors());
+  for (const auto& h : hosted_) hosted_errors += static_cast<std::uint64_t>(h.behaviour->unusable_steps());
+  s->faults.hosted_vehicle_errors = hosted_errors;
+}
+
+experiment::RunResult Session::Finish() {
+  experiment::RunResult r;
+  r.run_dir = run_dir_;
+  r.simulated_s = core::ToSeconds(corridor_->now_ms());
+  r.steps = static_cast<int>(ticks_);
+  r.vehicles = metrics_.metrics();
+  r.collisions = metrics_.total_collisions();
+  r.red_violations = metrics_.total_red_violations();
+  r.ego_reached_end = r.ego().window_complete;
+  r.sumo_version = sim::Corridor::SumoVersion();
+  for (const auto& h : hosted_) {
+    r.controllers.push_back({h.id, h.kind, h.behaviour->step_wall_us(), h.behaviour->unusable_steps()});
+  }
+  if (finished_ || !options_.write_outputs) return r;
+  finished_ = true;
+  if (trajectories_ != nullptr) {
+    std::fclose(trajectories_);
+    trajectories_ = nullptr;
+  }
+  experiment::RunOptions ro;
+  ro.run_dir = run_dir_;
+  ro.plot = options_.plot;
+  ro.command_line = options_.command_line;
+  experiment::WriteRunOutputs(scenario_, ro, r);
+  return r;
+}
+
+}  // namespace ecovil::vil

@@ -1,0 +1,139 @@
+#pragma once
+// One VIL session's deterministic part (VIL.md "One tick", steps 1-5): the corridor in SUMO, the
+// ego input (validate, extrapolate, transform, inject), the hosted behaviours, the step, the
+// outputs built once per tick (surroundings, SPaT in V2I range, ego reference, status fields), the
+// metrics and the run outputs of `ecovil run` (trajectories.csv, summary.json, FCD, tripinfo, plot).
+//
+// Everything a tick consumes is in its TickInput (tick number, the wall times of the tick, the
+// ego samples taken): the live server (server.h) and the replay (replay.h) feed the same inputs and
+// get the same outputs. No DDS and no real time in here.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "bridge/ego_monitor.h"
+#include "bridge/messages.h"
+#include "core/scenario.h"
+#include "experiment/behaviours.h"
+#include "experiment/metrics.h"
+#include "experiment/run.h"
+#include "sim/corridor.h"
+#include "sim/hosted.h"
+#include "vil/frame.h"
+#include "vil/recording.h"
+
+namespace ecovil::vil {
+
+// Who drives the ego: the car itself (the server only injects), or a controller in the server
+// whose reference the car tracks. There is no "hv": SUMO's W99 cannot drive an injected vehicle.
+enum class EgoControllerMode { kNone, kAv, kCav };
+[[nodiscard]] const char* ToString(EgoControllerMode m);
+// "none" | "av" | "cav"; "hv" and anything else are std::invalid_argument with an explanation.
+[[nodiscard]] EgoControllerMode ParseEgoControllerMode(const std::string& text);
+
+struct SessionOptions {
+  int rate_hz = 10;  // 10 or 20; the SUMO step is 1 / rate
+  EgoControllerMode ego_controller = EgoControllerMode::kNone;
+  std::string out_dir;  // run outputs (empty: the scenario's output.dir)
+  bool write_outputs = true;
+  bool plot = true;
+  std::vector<std::string> command_line;  // recorded in config.json
+  // Stale after about three periods (as the DDS deadline); see ApplyRate().
+  bridge::EgoMonitorOptions monitor;
+  double stopping_decel_mps2 = 2.0;     // stopping reference while the ego is stale / rejected
+  int reference_points = 10;            // planned-trajectory points (one per step)
+};
+
+// Sets the scenario's step to 1/rate and the stale threshold to 3 periods; validates the rate.
+// The scenario's ego kind becomes the controller's (none keeps the scenario's). Throws
+// std::invalid_argument.
+void ApplyRate(SessionOptions* options, core::Scenario* scenario);
+
+// Loads the scenario and resolves the session (the same for serve and replay).
+struct ResolvedSession {
+  core::Scenario scenario;
+  SessionOptions options;
+};
+[[nodiscard]] ResolvedSession ResolveSession(const std::string& scenario_file, int rate_hz,
+                                             EgoControllerMode mode, const std::string& out_dir);
+
+struct TickInput {
+  std::uint64_t tick = 0;
+  std::int64_t now_ns = 0;        // wall time the samples were taken (staleness clock)
+  std::int64_t tick_time_ns = 0;  // the tick's deadline; the post-step state is at tick_time + step
+  std::span<const bridge::EgoSample> samples;  // oldest first
+};
+
+// What the ego did at a tick (recorded, and compared by the replay).
+enum class EgoAction : std::uint8_t { kWaiting, kInjected, kStopping, kGone };
+
+class Session {
+ public:
+  // The scenario as resolved (ApplyRate already applied). Throws on set-up errors.
+  Session(const core::Scenario& scenario, const SessionOptions& options);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  // One tick, steps 1-5. Never throws for bad input; SUMO errors of hosted vehicles and of the ego
+  // injection are counted.
+  void Tick(const TickInput& in);
+
+  // True when every vehicle arrived or the scenario's max duration is reached.
+  [[nodiscard]] bool Done() const;
+
+  // Outputs of the last tick.
+  [[nodiscard]] const bridge::Surroundings& surroundings() const { return surroundings_; }
+  [[nodiscard]] std::span<const bridge::SignalTiming> spat() const { return spat_.span(); }
+  // Signals that left the V2I range at this tick (to dispose).
+  [[nodiscard]] std::span<const bridge::FixedId> spat_left() const { return spat_left_.span(); }
+  [[nodiscard]] bool has_reference() const { return has_reference_; }
+  [[nodiscard]] const bridge::EgoReference& reference() const { return reference_; }
+  [[nodiscard]] const bridge::EgoTick& ego_tick() const { return ego_tick_; }
+  [[nodiscard]] EgoAction ego_action() const { return ego_action_; }
+  [[nodiscard]] const Pose& injected_pose() const { return injected_; }  // network frame
+  [[nodiscard]] const sim::VehicleState& ego() const { return corridor_->vehicles().back(); }
+  [[nodiscard]] const sim::Corridor& corridor() const { return *corridor_; }
+  [[nodiscard]] std::uint64_t ticks() const { return ticks_; }
+  // This tick's outputs in the recording's form.
+  [[nodiscard]] TickOutputRecord OutputRecord(std::uint64_t tick) const;
+  // Session fields of the status: tick, sim time, ego health, monitor and hosted fault counters.
+  void FillStatus(bridge::SessionStatus* status) const;
+
+  // Writes the run outputs (when enabled) and returns the metrics as `ecovil run` does.
+  experiment::RunResult Finish();
+
+ private:
+  void BuildOutputs(const TickInput& in);
+
+  core::Scenario scenario_;
+  SessionOptions options_;
+  TrackTransform transform_;
+  std::string run_dir_;
+  std::unique_ptr<sim::Corridor> corridor_;
+  std::vector<experiment::HostedVehicle> hosted_;
+  std::unique_ptr<sim::ControllerBehaviour> ego_controller_;  // null for kNone
+  experiment::MetricsAccumulator metrics_;
+  bridge::EgoMonitor monitor_;
+  bridge::EgoTick ego_tick_;
+  EgoAction ego_action_ = EgoAction::kWaiting;
+  bool ever_ok_ = false;
+  Pose injected_;
+  std::uint64_t ticks_ = 0;
+  std::FILE* trajectories_ = nullptr;
+  std::string line_;
+
+  bridge::Surroundings surroundings_;
+  bridge::FixedVector<bridge::SignalTiming, 16> spat_;
+  bridge::FixedVector<bridge::FixedId, 16> spat_left_;
+  std::vector<bool> spat_in_range_;  // per corridor signal, sized once
+  bridge::EgoReference reference_;
+  bool has_reference_ = false;
+  bool finished_ = false;
+};
+
+}  // namespace ecovil::vil

@@ -1,0 +1,11 @@
+# VIL session (src/vil): frame transform and statistics (unit); `ecovil serve` with the stand-in
+# car over loopback DDS, recording, kill -9 and replay (dds, sumo); the full Peachtree session
+# against the headless run (slow).
+ecovil_add_test(vil_frame_test SOURCES frame_test.cpp LIBS ecovil_vil LABELS unit)
+
+if(TARGET ecovil_standin)
+  ecovil_add_test(vil_serve_test SOURCES vil_serve_test.cpp LIBS ecovil_vil LABELS dds sumo TIMEOUT 180)
+  target_compile_definitions(vil_serve_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>"
+                             ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>")
+  add_dependencies(vil_serve_test ecovil ecovil_standin)
+endif()
