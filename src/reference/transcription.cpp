@@ -6,11 +6,8 @@
 #include <IpSolveStatistics.hpp>
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
-#include <map>
-#include <utility>
 
 namespace ecovil::reference {
 namespace {
