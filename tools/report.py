@@ -199,6 +199,14 @@ def main():
             md.append(f"| {r['run_id']} | {r['status']} | {r['exit_code']} | {r['collisions']} | "
                       f"{r['red_violations']} | {r['ego_reached_end']} | {r['log']} |")
         md.append("")
+        ts_fail = os.path.join(out, "timespace_failing")
+        for r in failing:
+            src = os.path.join(r["run_dir"], "timespace.png")
+            if os.path.exists(src):
+                os.makedirs(ts_fail, exist_ok=True)
+                shutil.copyfile(src, os.path.join(ts_fail, r["run_id"] + ".png"))
+                md.append(f"Time–space diagram of failing run {r['run_id']}:\n")
+                md.append(f"![{r['run_id']}](timespace_failing/{r['run_id']}.png)\n")
     else:
         md.append(f"All {n_total} runs pass.\n")
 
@@ -255,6 +263,7 @@ def main():
             ref = (traffic, "av", av_range)
             c = comparison(sw, route, ref, cfg)
             if c["midsuv"]["n"] == 0:
+                md.append(f"| {traffic} | {rng} | 0 | no seed with both runs ok (see Integrity) | – | – |")
                 continue
             cav_av[(route, traffic)].append((range_key(rng), c))
             rows.append([route, traffic, rng, av_range, c["midsuv"]["n"]] + stat_row(c["midsuv"]) +
@@ -381,6 +390,9 @@ def plot_savings(out, route, items):
         mean = [c[m]["mean"] for _, c in items]
         err = [c[m]["std"] for _, c in items]
         axes[0].bar(x + (i - 0.5) * w, mean, w, yerr=err, capsize=2, label=f"{name} fuel model")
+    for i, (_, c) in enumerate(items):
+        if c["midsuv"]["n"] == 0:
+            axes[0].text(i, 0, "no ok run", rotation=90, ha="center", va="bottom", fontsize=7, color="#d62728")
     axes[0].axhline(0, color="k", lw=0.8)
     axes[0].set_ylabel("ego fuel saving vs HV baseline [%]")
     axes[0].legend()
