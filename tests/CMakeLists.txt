@@ -3,7 +3,8 @@ find_package(benchmark REQUIRED)
 include(GoogleTest)
 
 # ecovil_add_test(<name> SOURCES ... LIBS ... LABELS unit|sumo|dds|golden|slow ...)
-# One executable per unit, tests discovered individually and labelled for `ctest -L`.
+# One executable per unit, tests discovered individually and labelled for `ctest -L`. SUMO_HOME is
+# set by tools/test.sh and by the SUMO adapter itself; LSAN_OPTIONS holds third-party suppressions.
 function(ecovil_add_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
@@ -16,7 +17,7 @@ function(ecovil_add_test name)
   endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
                        PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
-                       ENVIRONMENT "SUMO_HOME=/usr/share/sumo"
+                       ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
