@@ -16,9 +16,15 @@ function(ecovil_add_test name)
     set(T_TIMEOUT 300)
   endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-                       PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+                       PROPERTIES TIMEOUT ${T_TIMEOUT}
                        ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp"
                        DISCOVERY_TIMEOUT 60)
+  # gtest_discover_tests flattens a list value (LABELS "dds;sumo" became LABELS dds plus a stray
+  # property that also swallowed the next ones), so the labels are set after discovery instead.
+  set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${labels_file}
+       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
 endfunction()
 
 # ecovil_add_bench(<name> SOURCES ... LIBS ...): Google Benchmark executables (not run by ctest).
