@@ -224,6 +224,18 @@ std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
+// runs.csv without the wall-time columns (and the paths after them): identity, status and results.
+std::string WithoutTimings(const std::string& csv) {
+  std::stringstream in(csv);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    std::size_t pos = 0;
+    for (int field = 0; field < 18 && pos != std::string::npos; ++field) pos = line.find(',', pos + 1);
+    out += line.substr(0, pos) + "\n";
+  }
+  return out;
+}
+
 int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
 
 int RunSweepExe(const std::string& out, const std::string& log) {
@@ -264,7 +276,7 @@ TEST(SweepEndToEnd, RunsTheSmokeMatrixInParallelAndSkipsCompletedRunsOnRestart) 
   EXPECT_THAT(second, HasSubstr("1 executed, 5 skipped"));
   EXPECT_EQ(fs::last_write_time(out / "runs" / "peachtree_none_cav_r0_s2" / "summary.json"), stamp);
   EXPECT_EQ(ReadText(redo / "summary.json"), before);  // redone, and reproducible
-  EXPECT_EQ(ReadText(out / "runs.csv").substr(0, 200), runs_csv.substr(0, 200));
+  EXPECT_EQ(WithoutTimings(ReadText(out / "runs.csv")), WithoutTimings(runs_csv));
 }
 
 #endif  // ECOVIL_SWEEP_E2E
