@@ -13,7 +13,8 @@ namespace ecovil::app {
 namespace {
 
 int CmdSweep(int argc, char** argv) {
-  CLI::App cli{"Run an experiment matrix (SCENARIOS.md) in parallel worker processes and build the report."};
+  CLI::App cli{
+      "Run an experiment matrix (SCENARIOS.md) in parallel worker processes and build the report."};
   std::string matrix_file;
   std::string out_dir;
   int jobs = 1;
@@ -34,13 +35,15 @@ int CmdSweep(int argc, char** argv) {
   opt.report = !no_report;
   for (int i = 0; i < argc; ++i) opt.command_line.emplace_back(argv[i]);
   const auto r = experiment::RunSweep(matrix, opt);
-  std::printf("sweep written to %s (runs.csv, vehicles.csv, sweep.json%s)\n", r.out_dir.c_str(),
-              opt.report ? (r.report_ok ? ", report/report.md" : "; report FAILED, see report.log") : "");
+  std::printf(
+      "sweep written to %s (runs.csv, vehicles.csv, sweep.json%s)\n", r.out_dir.c_str(),
+      opt.report ? (r.report_ok ? ", report/report.md" : "; report FAILED, see report.log") : "");
   return r.ExitCode();
 }
 
-const CommandRegistrar kRegistrar{"sweep", "run an experiment matrix in parallel workers, resumable; build the report",
-                                  &CmdSweep};
+const CommandRegistrar kRegistrar{
+    "sweep", "run an experiment matrix in parallel workers, resumable; build the report",
+    &CmdSweep};
 
 }  // namespace
 }  // namespace ecovil::app

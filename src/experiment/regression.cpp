@@ -40,7 +40,9 @@ std::string Text(const json& v) {
   return v.dump();
 }
 
-json At(const json& j, const std::string& key) { return j.is_object() && j.contains(key) ? j[key] : json(); }
+json At(const json& j, const std::string& key) {
+  return j.is_object() && j.contains(key) ? j[key] : json();
+}
 
 class Comparer {
  public:
@@ -62,7 +64,8 @@ class Comparer {
     char t[64];
     std::snprintf(t, sizeof t, "%.2g s", tol_.travel_time_s);
     d.tolerance = t;
-    if (g.is_number() && a.is_number()) d.within = std::fabs(a.get<double>() - g.get<double>()) <= tol_.travel_time_s;
+    if (g.is_number() && a.is_number())
+      d.within = std::fabs(a.get<double>() - g.get<double>()) <= tol_.travel_time_s;
     out.push_back(d);
   }
   void Exact(const std::string& field, const json& g, const json& a) {
@@ -89,7 +92,8 @@ class Comparer {
 std::vector<GoldenCase> GoldenCases() {
   std::vector<GoldenCase> cases;
   for (const char* route : {"synthetic", "peachtree"}) {
-    for (auto ego : {core::DriverKind::kHuman, core::DriverKind::kAutomated, core::DriverKind::kConnectedAutomated}) {
+    for (auto ego : {core::DriverKind::kHuman, core::DriverKind::kAutomated,
+                     core::DriverKind::kConnectedAutomated}) {
       cases.push_back({std::string(route) + "_" + core::ToString(ego), route, ego});
     }
   }
@@ -116,7 +120,8 @@ std::vector<FieldDiff> CaseResult::failures() const {
   return f;
 }
 
-std::vector<FieldDiff> CompareSummaries(const std::string& golden_json, const std::string& actual_json,
+std::vector<FieldDiff> CompareSummaries(const std::string& golden_json,
+                                        const std::string& actual_json,
                                         const RegressionTolerances& tol) {
   const json g = json::parse(golden_json, nullptr, false);
   const json a = json::parse(actual_json, nullptr, false);
@@ -189,12 +194,15 @@ std::vector<CaseResult> RunRegression(const RegressionOptions& options) {
                              {"v2i_range_m", kGoldenRange_m},
                              {"seed", kGoldenSeed},
                              {"rebless", "ecovil regress --bless"}};
-        std::ofstream(options.golden_dir + "/" + gc.name + "/case.json", std::ios::binary) << info.dump(2) << "\n";
+        std::ofstream(options.golden_dir + "/" + gc.name + "/case.json", std::ios::binary)
+            << info.dump(2) << "\n";
         cr.fields = CompareSummaries(actual, actual, options.tolerances);
       } else {
         const std::string golden = ReadText(golden_file);
-        if (golden.empty()) cr.error = "golden missing: " + golden_file + " (bless with `ecovil regress --bless`)";
-        else cr.fields = CompareSummaries(golden, actual, options.tolerances);
+        if (golden.empty())
+          cr.error = "golden missing: " + golden_file + " (bless with `ecovil regress --bless`)";
+        else
+          cr.fields = CompareSummaries(golden, actual, options.tolerances);
       }
     } catch (const std::exception& e) {
       cr.error = e.what();
@@ -207,12 +215,13 @@ std::vector<CaseResult> RunRegression(const RegressionOptions& options) {
 std::string FormatRegressionTable(const std::vector<CaseResult>& results, bool verbose) {
   std::ostringstream o;
   char buf[512];
-  std::snprintf(buf, sizeof buf, "%-16s %-6s %8s %8s  %s\n", "case", "result", "fields", "differ", "note");
+  std::snprintf(buf, sizeof buf, "%-16s %-6s %8s %8s  %s\n", "case", "result", "fields", "differ",
+                "note");
   o << buf;
   for (const auto& r : results) {
     const auto f = r.failures();
-    std::snprintf(buf, sizeof buf, "%-16s %-6s %8zu %8zu  %s\n", r.golden_case.name.c_str(), r.passed() ? "PASS" : "FAIL",
-                  r.fields.size(), f.size(), r.error.c_str());
+    std::snprintf(buf, sizeof buf, "%-16s %-6s %8zu %8zu  %s\n", r.golden_case.name.c_str(),
+                  r.passed() ? "PASS" : "FAIL", r.fields.size(), f.size(), r.error.c_str());
     o << buf;
   }
   bool header = false;
@@ -221,13 +230,14 @@ std::string FormatRegressionTable(const std::vector<CaseResult>& results, bool v
       const bool numeric_change = d.golden != d.actual;
       if (d.within && !(verbose && numeric_change)) continue;
       if (!header) {
-        std::snprintf(buf, sizeof buf, "\n%-16s %-32s %14s %14s %12s %s\n", "case", "field", "golden", "actual",
-                      "tolerance", "");
+        std::snprintf(buf, sizeof buf, "\n%-16s %-32s %14s %14s %12s %s\n", "case", "field",
+                      "golden", "actual", "tolerance", "");
         o << buf;
         header = true;
       }
-      std::snprintf(buf, sizeof buf, "%-16s %-32s %14s %14s %12s %s\n", r.golden_case.name.c_str(), d.field.c_str(),
-                    d.golden.c_str(), d.actual.c_str(), d.tolerance.c_str(), d.within ? "within" : "DIFFERS");
+      std::snprintf(buf, sizeof buf, "%-16s %-32s %14s %14s %12s %s\n", r.golden_case.name.c_str(),
+                    d.field.c_str(), d.golden.c_str(), d.actual.c_str(), d.tolerance.c_str(),
+                    d.within ? "within" : "DIFFERS");
       o << buf;
     }
   }

@@ -12,7 +12,7 @@ namespace ecovil::experiment {
 
 // Both routes x HV/AV/CAV ego, 13 HV downstream (no automated), V2I range 300 m, seed 1.
 struct GoldenCase {
-  std::string name;  // "peachtree_hv", folder name under the golden dir
+  std::string name;   // "peachtree_hv", folder name under the golden dir
   std::string route;  // scenario file stem under scenarios/
   core::DriverKind ego = core::DriverKind::kHuman;
 };
@@ -46,7 +46,8 @@ struct CaseResult {
 };
 
 // Compares two summary.json texts field by field.
-[[nodiscard]] std::vector<FieldDiff> CompareSummaries(const std::string& golden_json, const std::string& actual_json,
+[[nodiscard]] std::vector<FieldDiff> CompareSummaries(const std::string& golden_json,
+                                                      const std::string& actual_json,
                                                       const RegressionTolerances& tol = {});
 
 struct RegressionOptions {
@@ -60,7 +61,9 @@ struct RegressionOptions {
 
 [[nodiscard]] std::vector<CaseResult> RunRegression(const RegressionOptions& options);
 
-// Table of every case: compared fields, the differences beyond tolerance, and the largest deviations.
-[[nodiscard]] std::string FormatRegressionTable(const std::vector<CaseResult>& results, bool verbose = false);
+// Table of every case: compared fields, the differences beyond tolerance, and the largest
+// deviations.
+[[nodiscard]] std::string FormatRegressionTable(const std::vector<CaseResult>& results,
+                                                bool verbose = false);
 
 }  // namespace ecovil::experiment

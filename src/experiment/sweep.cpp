@@ -35,8 +35,10 @@ namespace {
 
 std::string RangeLabel(double r_m) {
   char buf[32];
-  if (r_m == std::floor(r_m)) std::snprintf(buf, sizeof buf, "%.0f", r_m);
-  else std::snprintf(buf, sizeof buf, "%g", r_m);
+  if (r_m == std::floor(r_m))
+    std::snprintf(buf, sizeof buf, "%.0f", r_m);
+  else
+    std::snprintf(buf, sizeof buf, "%g", r_m);
   return buf;
 }
 
@@ -83,9 +85,12 @@ std::string Duration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
   const long t = std::lround(s);
   char buf[32];
-  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-  else if (t >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
-  else std::snprintf(buf, sizeof buf, "%lds", t);
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else if (t >= 60)
+    std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%lds", t);
   return buf;
 }
 
@@ -105,7 +110,10 @@ void ReadRunFiles(RunOutcome& o) {
 class Progress {
  public:
   Progress(std::FILE* out, int total, int skipped)
-      : out_(out), tty_(out && isatty(fileno(out))), total_(total), skipped_(skipped),
+      : out_(out),
+        tty_(out && isatty(fileno(out))),
+        total_(total),
+        skipped_(skipped),
         t0_(std::chrono::steady_clock::now()) {}
 
   void Finished(const RunOutcome& o, int done, int failed, int running) {
@@ -113,15 +121,17 @@ class Progress {
     if (!out_) return;
     if (tty_) {
       if (o.status == RunStatus::kError || o.status == RunStatus::kCrashed) {
-        std::fprintf(out_, "\r\033[K%s: %s (exit %d), log %s\n", o.spec.Id().c_str(), ToString(o.status), o.exit_code,
-                     o.log_path.c_str());
+        std::fprintf(out_, "\r\033[K%s: %s (exit %d), log %s\n", o.spec.Id().c_str(),
+                     ToString(o.status), o.exit_code, o.log_path.c_str());
       }
       Line(done, failed, running);
       return;
     }
-    std::fprintf(out_, "[%d/%d] %s: %s%s | failed %d, elapsed %s, remaining ~%s\n", done, total_, o.spec.Id().c_str(),
-                 ToString(o.status),
-                 (o.status == RunStatus::kError || o.status == RunStatus::kCrashed) ? (" (log " + o.log_path + ")").c_str() : "",
+    std::fprintf(out_, "[%d/%d] %s: %s%s | failed %d, elapsed %s, remaining ~%s\n", done, total_,
+                 o.spec.Id().c_str(), ToString(o.status),
+                 (o.status == RunStatus::kError || o.status == RunStatus::kCrashed)
+                     ? (" (log " + o.log_path + ")").c_str()
+                     : "",
                  failed, Duration(Elapsed()).c_str(), Duration(Remaining(done)).c_str());
     std::fflush(out_);
   }
@@ -131,7 +141,9 @@ class Progress {
   void End() {
     if (out_ && tty_) std::fputc('\n', out_);
   }
-  double Elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  double Elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
 
  private:
   double Remaining(int done) const {
@@ -139,8 +151,11 @@ class Progress {
     return Elapsed() / finished_here_ * (total_ - done);
   }
   void Line(int done, int failed, int running) {
-    std::fprintf(out_, "\r\033[Ksweep: %d/%d done (%d skipped), %d running, %d failed, elapsed %s, remaining ~%s", done,
-                 total_, skipped_, running, failed, Duration(Elapsed()).c_str(), Duration(Remaining(done)).c_str());
+    std::fprintf(
+        out_,
+        "\r\033[Ksweep: %d/%d done (%d skipped), %d running, %d failed, elapsed %s, remaining ~%s",
+        done, total_, skipped_, running, failed, Duration(Elapsed()).c_str(),
+        Duration(Remaining(done)).c_str());
     std::fflush(out_);
   }
   std::FILE* out_;
@@ -184,15 +199,17 @@ ordered_json MatrixJson(const SweepMatrix& m, const std::string& sumo_version) {
     RunOptions none;
     routes.push_back({{"name", r.name},
                       {"scenario_file", r.scenario_file},
-                      {"scenario", ordered_json::parse(ResolvedConfigJson(r.scenario, none, sumo_version))["scenario"]}});
+                      {"scenario", ordered_json::parse(ResolvedConfigJson(
+                                       r.scenario, none, sumo_version))["scenario"]}});
   }
   ordered_json traffic = ordered_json::array();
-  for (const auto& t : m.traffic) traffic.push_back({{"name", t.name}, {"automated_ids", t.automated_ids}});
+  for (const auto& t : m.traffic)
+    traffic.push_back({{"name", t.name}, {"automated_ids", t.automated_ids}});
   ordered_json egos = ordered_json::array();
   for (auto e : m.ego_controllers) egos.push_back(core::ToString(e));
-  return {{"name", m.name},           {"source_file", m.source_file}, {"routes", routes},
-          {"traffic", traffic},       {"ego_controllers", egos},      {"v2i_ranges_m", m.v2i_ranges_m},
-          {"seeds", m.seeds},         {"plot_seeds", m.plot_seeds},   {"output_dir", m.output_dir}};
+  return {{"name", m.name},     {"source_file", m.source_file}, {"routes", routes},
+          {"traffic", traffic}, {"ego_controllers", egos},      {"v2i_ranges_m", m.v2i_ranges_m},
+          {"seeds", m.seeds},   {"plot_seeds", m.plot_seeds},   {"output_dir", m.output_dir}};
 }
 
 double Percentile(std::vector<double> v, double p) {
@@ -207,10 +224,13 @@ double Percentile(std::vector<double> v, double p) {
 void WriteTables(const SweepResult& res) {
   std::ofstream runs(res.out_dir + "/runs.csv", std::ios::binary);
   std::ofstream veh(res.out_dir + "/vehicles.csv", std::ios::binary);
-  if (!runs || !veh) throw std::runtime_error("cannot write runs.csv / vehicles.csv in " + res.out_dir);
-  runs << "run_id,route,traffic,automated_ids,ego_controller,v2i_range_m,seed,status,exit_code,"
-          "ego_fuel_midsuv_g,ego_fuel_sumo_g,ego_travel_time_s,ego_stops,ego_reached_end,collisions,"
-          "red_violations,integrity_ok,simulated_s,wall_s,real_time_factor,worker_wall_s,run_dir,log\n";
+  if (!runs || !veh)
+    throw std::runtime_error("cannot write runs.csv / vehicles.csv in " + res.out_dir);
+  runs
+      << "run_id,route,traffic,automated_ids,ego_controller,v2i_range_m,seed,status,exit_code,"
+         "ego_fuel_midsuv_g,ego_fuel_sumo_g,ego_travel_time_s,ego_stops,ego_reached_end,collisions,"
+         "red_violations,integrity_ok,simulated_s,wall_s,real_time_factor,worker_wall_s,run_dir,"
+         "log\n";
   veh << "run_id,route,traffic,ego_controller,v2i_range_m,seed,vehicle_id,kind,window_complete,"
          "fuel_midsuv_g,fuel_sumo_g,travel_time_s,stops,collisions,red_violations\n";
   for (const auto& o : res.runs) {
@@ -222,24 +242,27 @@ void WriteTables(const SweepResult& res) {
     if (sum && sum->contains("ego") && sum->contains("integrity")) {
       const auto& e = (*sum)["ego"];
       const auto& in = (*sum)["integrity"];
-      ego_cols = Num(e.value("fuel_midsuv_g", NAN), 4) + "," + Num(e.value("fuel_sumo_g", NAN), 4) + "," +
-                 Num(e.value("travel_time_s", NAN), 3) + "," + std::to_string(e.value("stops", -1)) + "," +
-                 (in.value("ego_reached_end", false) ? "1" : "0") + "," + std::to_string(in.value("collisions", -1)) +
-                 "," + std::to_string(in.value("red_violations", -1)) + "," + (in.value("ok", false) ? "1" : "0");
+      ego_cols = Num(e.value("fuel_midsuv_g", NAN), 4) + "," + Num(e.value("fuel_sumo_g", NAN), 4) +
+                 "," + Num(e.value("travel_time_s", NAN), 3) + "," +
+                 std::to_string(e.value("stops", -1)) + "," +
+                 (in.value("ego_reached_end", false) ? "1" : "0") + "," +
+                 std::to_string(in.value("collisions", -1)) + "," +
+                 std::to_string(in.value("red_violations", -1)) + "," +
+                 (in.value("ok", false) ? "1" : "0");
       for (const auto& v : (*sum)["vehicles"]) {
         veh << id_cols << "," << core::ToString(s.ego) << "," << range << "," << s.seed << ","
             << v.value("id", std::string()) << "," << v.value("kind", std::string()) << ","
-            << (v.value("window_complete", false) ? 1 : 0) << "," << Num(v.value("fuel_midsuv_g", NAN), 4) << ","
-            << Num(v.value("fuel_sumo_g", NAN), 4) << "," << Num(v.value("travel_time_s", NAN), 3) << ","
-            << v.value("stops", -1) << "," << v.value("collisions", -1) << "," << v.value("red_violations", -1)
-            << "\n";
+            << (v.value("window_complete", false) ? 1 : 0) << ","
+            << Num(v.value("fuel_midsuv_g", NAN), 4) << "," << Num(v.value("fuel_sumo_g", NAN), 4)
+            << "," << Num(v.value("travel_time_s", NAN), 3) << "," << v.value("stops", -1) << ","
+            << v.value("collisions", -1) << "," << v.value("red_violations", -1) << "\n";
       }
     }
     const double rtf = (std::isfinite(o.wall_s) && o.wall_s > 0.0) ? o.simulated_s / o.wall_s : NAN;
-    runs << id_cols << "," << Csv(IdsText(s.automated_ids)) << "," << core::ToString(s.ego) << "," << range << ","
-         << s.seed << "," << ToString(o.status) << "," << o.exit_code << "," << ego_cols << ","
-         << Num(o.simulated_s, 3) << "," << Num(o.wall_s, 3) << "," << Num(rtf, 2) << "," << Num(o.worker_wall_s, 3)
-         << "," << Csv(o.run_dir) << ","
+    runs << id_cols << "," << Csv(IdsText(s.automated_ids)) << "," << core::ToString(s.ego) << ","
+         << range << "," << s.seed << "," << ToString(o.status) << "," << o.exit_code << ","
+         << ego_cols << "," << Num(o.simulated_s, 3) << "," << Num(o.wall_s, 3) << ","
+         << Num(rtf, 2) << "," << Num(o.worker_wall_s, 3) << "," << Csv(o.run_dir) << ","
          << Csv(o.log_path) << "\n";
   }
 }
@@ -251,8 +274,8 @@ void WriteTables(const SweepResult& res) {
 std::string RunSpec::RangeText() const { return v2i_range_m ? RangeLabel(*v2i_range_m) : "n/a"; }
 
 std::string RunSpec::Id() const {
-  return route + "_" + traffic + "_" + core::ToString(ego) + "_r" + (v2i_range_m ? RangeLabel(*v2i_range_m) : "na") +
-         "_s" + std::to_string(seed);
+  return route + "_" + traffic + "_" + core::ToString(ego) + "_r" +
+         (v2i_range_m ? RangeLabel(*v2i_range_m) : "na") + "_s" + std::to_string(seed);
 }
 
 std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
@@ -283,10 +306,14 @@ bool RangeMatters(core::DriverKind ego, const TrafficLevel& traffic) {
 
 const char* ToString(RunStatus s) {
   switch (s) {
-    case RunStatus::kOk: return "ok";
-    case RunStatus::kIntegrityFailed: return "integrity_failed";
-    case RunStatus::kError: return "error";
-    case RunStatus::kCrashed: return "crashed";
+    case RunStatus::kOk:
+      return "ok";
+    case RunStatus::kIntegrityFailed:
+      return "integrity_failed";
+    case RunStatus::kError:
+      return "error";
+    case RunStatus::kCrashed:
+      return "crashed";
   }
   return "?";
 }
@@ -315,7 +342,9 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
       SweepRoute r;
       r.name = name;
       const std::string file = routes.Required<std::string>(name);
-      r.scenario_file = fs::weakly_canonical(fs::path(file).is_absolute() ? fs::path(file) : base / file).string();
+      r.scenario_file =
+          fs::weakly_canonical(fs::path(file).is_absolute() ? fs::path(file) : base / file)
+              .string();
       try {
         r.scenario = core::LoadScenario(r.scenario_file);
       } catch (const core::ConfigError& e) {
@@ -342,10 +371,12 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
         for (const auto& r : out.routes) {
           if (id < 1 || id > r.scenario.virtual_vehicles) {
             traffic.Fail(name, "automated id " + std::to_string(id) + " outside 1.." +
-                                   std::to_string(r.scenario.virtual_vehicles) + " (route " + r.name + ")");
+                                   std::to_string(r.scenario.virtual_vehicles) + " (route " +
+                                   r.name + ")");
           }
         }
-        if (!seen.insert(id).second) traffic.Fail(name, "automated id " + std::to_string(id) + " listed twice");
+        if (!seen.insert(id).second)
+          traffic.Fail(name, "automated id " + std::to_string(id) + " listed twice");
       }
       out.traffic.push_back(std::move(t));
     }
@@ -355,7 +386,8 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
   for (const auto& e : m.List<std::string>("ego_controllers", true)) {
     const auto k = core::ParseDriverKind(e);
     if (!k) m.Fail("ego_controllers", "unknown controller '" + e + "' (hv, av or cav)");
-    if (std::find(out.ego_controllers.begin(), out.ego_controllers.end(), *k) != out.ego_controllers.end()) {
+    if (std::find(out.ego_controllers.begin(), out.ego_controllers.end(), *k) !=
+        out.ego_controllers.end()) {
       m.Fail("ego_controllers", "'" + e + "' listed twice");
     }
     out.ego_controllers.push_back(*k);
@@ -366,16 +398,19 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
   if (out.v2i_ranges_m.empty()) m.Fail("v2i_ranges_m", "needs at least one range");
   for (std::size_t i = 0; i < out.v2i_ranges_m.size(); ++i) {
     const double r = out.v2i_ranges_m[i];
-    if (!std::isfinite(r) || r < 0.0 || r > 10000.0) m.Fail("v2i_ranges_m", "range " + RangeLabel(r) + " m outside 0..10000");
+    if (!std::isfinite(r) || r < 0.0 || r > 10000.0)
+      m.Fail("v2i_ranges_m", "range " + RangeLabel(r) + " m outside 0..10000");
     for (std::size_t j = 0; j < i; ++j) {
-      if (out.v2i_ranges_m[j] == r) m.Fail("v2i_ranges_m", "range " + RangeLabel(r) + " listed twice");
+      if (out.v2i_ranges_m[j] == r)
+        m.Fail("v2i_ranges_m", "range " + RangeLabel(r) + " listed twice");
     }
   }
 
   auto seeds_of = [&](const std::string& key, bool required) {
     std::vector<std::uint32_t> seeds;
     for (long long s : m.List<long long>(key, required)) {
-      if (s < 0 || s > 2147483647LL) m.Fail(key, "seed " + std::to_string(s) + " outside 0..2147483647");
+      if (s < 0 || s > 2147483647LL)
+        m.Fail(key, "seed " + std::to_string(s) + " outside 0..2147483647");
       if (std::find(seeds.begin(), seeds.end(), static_cast<std::uint32_t>(s)) != seeds.end()) {
         m.Fail(key, "seed " + std::to_string(s) + " listed twice");
       }
@@ -413,7 +448,8 @@ std::vector<RunSpec> ExpandMatrix(const SweepMatrix& m) {
             s.ego = ego;
             s.v2i_range_m = range;
             s.seed = seed;
-            s.plot = std::find(m.plot_seeds.begin(), m.plot_seeds.end(), seed) != m.plot_seeds.end();
+            s.plot =
+                std::find(m.plot_seeds.begin(), m.plot_seeds.end(), seed) != m.plot_seeds.end();
             runs.push_back(std::move(s));
           }
         }
@@ -432,7 +468,9 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
   if (options.jobs < 1) throw std::invalid_argument("sweep: jobs must be >= 1");
   const auto t0 = std::chrono::steady_clock::now();
   SweepResult res;
-  res.out_dir = fs::absolute(options.out_dir.empty() ? matrix.output_dir : options.out_dir).lexically_normal().string();
+  res.out_dir = fs::absolute(options.out_dir.empty() ? matrix.output_dir : options.out_dir)
+                    .lexically_normal()
+                    .string();
   fs::create_directories(res.out_dir + "/runs");
 
   const auto specs = ExpandMatrix(matrix);
@@ -461,8 +499,8 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
   for (const auto& o : res.runs) failed += o.status == RunStatus::kIntegrityFailed ? 1 : 0;
   Progress progress(options.progress, total, res.skipped);
   if (options.progress) {
-    std::fprintf(options.progress, "sweep %s: %d runs (%d already complete), %d jobs, output %s\n", matrix.name.c_str(),
-                 total, res.skipped, options.jobs, res.out_dir.c_str());
+    std::fprintf(options.progress, "sweep %s: %d runs (%d already complete), %d jobs, output %s\n",
+                 matrix.name.c_str(), total, res.skipped, options.jobs, res.out_dir.c_str());
   }
 
   std::map<pid_t, std::size_t> running;
@@ -492,7 +530,8 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
     if (pid > 0 && running.count(pid)) {
       RunOutcome& o = res.runs[running[pid]];
       running.erase(pid);
-      o.worker_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
+      o.worker_wall_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
       started.erase(pid);
       ++res.executed;
       ReadRunFiles(o);
@@ -518,7 +557,8 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
     }
   }
   progress.End();
-  for (const auto& o : res.runs) res.integrity_failures += o.status == RunStatus::kIntegrityFailed ? 1 : 0;
+  for (const auto& o : res.runs)
+    res.integrity_failures += o.status == RunStatus::kIntegrityFailed ? 1 : 0;
 
   WriteTables(res);
 
@@ -531,8 +571,11 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
   ordered_json failures = ordered_json::array();
   for (const auto& o : res.runs) {
     if (o.status == RunStatus::kOk) continue;
-    failures.push_back({{"run_id", o.spec.Id()}, {"status", ToString(o.status)}, {"exit_code", o.exit_code},
-                        {"run_dir", o.run_dir}, {"log", o.log_path}});
+    failures.push_back({{"run_id", o.spec.Id()},
+                        {"status", ToString(o.status)},
+                        {"exit_code", o.exit_code},
+                        {"run_dir", o.run_dir},
+                        {"log", o.log_path}});
   }
   // SUMO's version as the runs recorded it (libsumo reports it at run time).
   std::string sumo_version = core::build::kSumoVersion;
@@ -575,25 +618,27 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
 
   if (options.report) {
     const std::string script = std::string(core::build::kSourceDir) + "/tools/report.py";
-    const std::string cmd = std::string(core::build::kPython) + " '" + script + "' '" + res.out_dir + "' > '" +
-                            res.out_dir + "/report.log' 2>&1";
+    const std::string cmd = std::string(core::build::kPython) + " '" + script + "' '" +
+                            res.out_dir + "' > '" + res.out_dir + "/report.log' 2>&1";
     res.report_ok = std::system(cmd.c_str()) == 0;
     if (options.progress && !res.report_ok) {
-      std::fprintf(options.progress, "sweep: report failed, see %s/report.log\n", res.out_dir.c_str());
+      std::fprintf(options.progress, "sweep: report failed, see %s/report.log\n",
+                   res.out_dir.c_str());
     }
   }
   if (options.progress) {
     std::fprintf(options.progress,
-                 "sweep: %d runs (%d executed, %d skipped): %d integrity failures, %d worker failures; wall %.1f s; "
+                 "sweep: %d runs (%d executed, %d skipped): %d integrity failures, %d worker "
+                 "failures; wall %.1f s; "
                  "real-time factor median %.1f (min %.1f, max %.1f) over %zu runs\n",
-                 total, res.executed, res.skipped, res.integrity_failures, res.worker_failures, res.wall_s,
-                 rtf.empty() ? 0.0 : Percentile(rtf, 0.5),
+                 total, res.executed, res.skipped, res.integrity_failures, res.worker_failures,
+                 res.wall_s, rtf.empty() ? 0.0 : Percentile(rtf, 0.5),
                  rtf.empty() ? 0.0 : *std::min_element(rtf.begin(), rtf.end()),
                  rtf.empty() ? 0.0 : *std::max_element(rtf.begin(), rtf.end()), rtf.size());
     for (const auto& o : res.runs) {
       if (o.status == RunStatus::kOk) continue;
-      std::fprintf(options.progress, "  %s: %s (exit %d), log %s\n", o.spec.Id().c_str(), ToString(o.status),
-                   o.exit_code, o.log_path.c_str());
+      std::fprintf(options.progress, "  %s: %s (exit %d), log %s\n", o.spec.Id().c_str(),
+                   ToString(o.status), o.exit_code, o.log_path.c_str());
     }
   }
   return res;

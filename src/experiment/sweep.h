@@ -1,8 +1,8 @@
 #pragma once
 // The experiment matrix (SCENARIOS.md "Experiment matrix"): route x downstream traffic x ego
-// controller x V2I range x seed, run as parallel worker processes (`ecovil run ... --quiet`), resumable,
-// with every run's integrity checked and reported. Writes runs.csv, vehicles.csv and sweep.json in the
-// sweep directory; tools/report.py turns them into the report.
+// controller x V2I range x seed, run as parallel worker processes (`ecovil run ... --quiet`),
+// resumable, with every run's integrity checked and reported. Writes runs.csv, vehicles.csv and
+// sweep.json in the sweep directory; tools/report.py turns them into the report.
 
 #include <cstdint>
 #include <cstdio>
@@ -22,7 +22,7 @@ struct SweepRoute {
 
 // A downstream traffic level: which virtual vehicles are automated (AV at range 0, CAV above).
 struct TrafficLevel {
-  std::string name;               // "none", "partial"
+  std::string name;                // "none", "partial"
   std::vector<int> automated_ids;  // empty: all virtual vehicles human
 };
 
@@ -34,7 +34,8 @@ struct SweepMatrix {
   std::vector<core::DriverKind> ego_controllers;
   std::vector<double> v2i_ranges_m;
   std::vector<std::uint32_t> seeds;
-  std::vector<std::uint32_t> plot_seeds;  // runs with these seeds also draw their time-space diagram
+  std::vector<std::uint32_t>
+      plot_seeds;  // runs with these seeds also draw their time-space diagram
   std::string output_dir = "runs/matrix";
 };
 
@@ -87,19 +88,19 @@ struct RunOutcome {
   std::string run_dir;
   std::string log_path;
   RunStatus status = RunStatus::kError;
-  bool skipped = false;  // already complete when the sweep started
-  int exit_code = 0;     // worker exit code, or the signal number when crashed
-  double wall_s = 0.0;   // stepping loop, from run_info.json (NaN when missing)
+  bool skipped = false;        // already complete when the sweep started
+  int exit_code = 0;           // worker exit code, or the signal number when crashed
+  double wall_s = 0.0;         // stepping loop, from run_info.json (NaN when missing)
   double worker_wall_s = 0.0;  // whole worker process as the sweep saw it (NaN when skipped)
   double simulated_s = 0.0;
 };
 
 struct SweepOptions {
   int jobs = 1;
-  std::string out_dir;                  // empty: the matrix's output_dir
+  std::string out_dir;  // empty: the matrix's output_dir
   std::string executable = "/proc/self/exe";
-  bool report = true;                   // call tools/report.py at the end
-  std::FILE* progress = stderr;         // nullptr: silent
+  bool report = true;                     // call tools/report.py at the end
+  std::FILE* progress = stderr;           // nullptr: silent
   std::vector<std::string> command_line;  // recorded in sweep.json
 };
 
@@ -112,7 +113,8 @@ struct SweepResult {
   int worker_failures = 0;  // kError + kCrashed
   bool report_ok = true;
   double wall_s = 0.0;
-  // 0: every run ok and the report written; 3: only integrity failures; 1: a worker or the report failed.
+  // 0: every run ok and the report written; 3: only integrity failures; 1: a worker or the report
+  // failed.
   [[nodiscard]] int ExitCode() const;
 };
 

@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 namespace ecovil::experiment {
@@ -48,8 +48,8 @@ TEST(RegressionCompare, NamesAFuelChangeBeyondTolerance) {
   for (const auto& d : CompareSummaries(golden, j.dump())) {
     if (!d.within) failing.push_back(d.field);
   }
-  EXPECT_EQ(failing, (std::vector<std::string>{"ego.fuel_sumo_g", "ego.travel_time_s", "integrity.ok",
-                                               "vehicles[3].stops"}));
+  EXPECT_EQ(failing, (std::vector<std::string>{"ego.fuel_sumo_g", "ego.travel_time_s",
+                                               "integrity.ok", "vehicles[3].stops"}));
 }
 
 TEST(RegressionCompare, AMissingVehicleIsADifference) {
@@ -58,7 +58,8 @@ TEST(RegressionCompare, AMissingVehicleIsADifference) {
   auto j = nlohmann::ordered_json::parse(golden);
   j["vehicles"].erase(j["vehicles"].size() - 1);
   bool count_differs = false;
-  for (const auto& d : CompareSummaries(golden, j.dump())) count_differs |= d.field == "vehicles.count" && !d.within;
+  for (const auto& d : CompareSummaries(golden, j.dump()))
+    count_differs |= d.field == "vehicles.count" && !d.within;
   EXPECT_TRUE(count_differs);
 }
 
@@ -73,8 +74,8 @@ TEST(RegressionGoldens, AllSixCasesMatchTheirGoldens) {
     EXPECT_TRUE(r.error.empty()) << r.golden_case.name << ": " << r.error;
     EXPECT_FALSE(r.fields.empty()) << r.golden_case.name;
     for (const auto& d : r.failures()) {
-      ADD_FAILURE() << r.golden_case.name << ": " << d.field << " golden " << d.golden << " actual " << d.actual
-                    << " (tolerance " << d.tolerance << ")";
+      ADD_FAILURE() << r.golden_case.name << ": " << d.field << " golden " << d.golden << " actual "
+                    << d.actual << " (tolerance " << d.tolerance << ")";
     }
   }
 }

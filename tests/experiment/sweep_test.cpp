@@ -5,7 +5,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -50,8 +49,10 @@ output_dir: runs/x
 
 std::string Replace(std::string s, const std::string& from, const std::string& to) {
   const auto p = s.find(from);
-  if (p == std::string::npos) ADD_FAILURE() << "no '" << from << "' in the matrix";
-  else s.replace(p, from.size(), to);
+  if (p == std::string::npos)
+    ADD_FAILURE() << "no '" << from << "' in the matrix";
+  else
+    s.replace(p, from.size(), to);
   return s;
 }
 
@@ -81,13 +82,15 @@ TEST(SweepMatrix, LoadsTheCommittedMatricesWithTheirRoutesResolved) {
 TEST(SweepMatrix, ExpandsRangeIndependentCombinationsOnce) {
   const auto m = LoadSweepMatrix(WriteMatrix("full", kFull));
   const auto runs = ExpandMatrix(m);
-  // per route and seed: none x {hv, av} once + none x cav x 5 ranges + partial x 3 egos x 5 ranges = 22
+  // per route and seed: none x {hv, av} once + none x cav x 5 ranges + partial x 3 egos x 5 ranges
+  // = 22
   const std::size_t per_route_seed = 2 + 5 + 15;
   EXPECT_EQ(runs.size(), m.routes.size() * m.seeds.size() * per_route_seed);
   std::set<std::string> ids;
   for (const auto& r : runs) {
     EXPECT_TRUE(ids.insert(r.Id()).second) << "duplicate identity " << r.Id();
-    const bool connected = r.ego == core::DriverKind::kConnectedAutomated || !r.automated_ids.empty();
+    const bool connected =
+        r.ego == core::DriverKind::kConnectedAutomated || !r.automated_ids.empty();
     EXPECT_EQ(r.v2i_range_m.has_value(), connected) << r.Id();
   }
   EXPECT_TRUE(ids.count("synthetic_none_hv_rna_s1"));
@@ -105,11 +108,25 @@ TEST(SweepMatrix, WorkerArgumentsCarryTheRunIdentity) {
   });
   ASSERT_NE(it, runs.end());
   const auto a = it->WorkerArgs("/tmp/x");
-  const std::vector<std::string> expect = {"run", it->scenario_file, "--out", "/tmp/x", "--seed", "4",
-                                           "--ego-controller", "cav", "--v2i-range", "150", "--quiet",
-                                           "--no-plot", "--automated-ids", "1", "11"};
+  const std::vector<std::string> expect = {"run",
+                                           it->scenario_file,
+                                           "--out",
+                                           "/tmp/x",
+                                           "--seed",
+                                           "4",
+                                           "--ego-controller",
+                                           "cav",
+                                           "--v2i-range",
+                                           "150",
+                                           "--quiet",
+                                           "--no-plot",
+                                           "--automated-ids",
+                                           "1",
+                                           "11"};
   EXPECT_EQ(a, expect);
-  const auto hv = std::find_if(runs.begin(), runs.end(), [](const RunSpec& r) { return r.Id() == "synthetic_none_hv_rna_s1"; });
+  const auto hv = std::find_if(runs.begin(), runs.end(), [](const RunSpec& r) {
+    return r.Id() == "synthetic_none_hv_rna_s1";
+  });
   ASSERT_NE(hv, runs.end());
   EXPECT_THAT(hv->WorkerArgs("/tmp/y"), ::testing::Contains("--no-automated"));
 }
@@ -124,24 +141,34 @@ TEST(SweepMatrix, RangeMattersOnlyWithAConnectedVehicle) {
 }
 
 TEST(SweepMatrix, BadMatricesAreFileKeyProblemErrors) {
-  EXPECT_THAT(LoadError(std::string(kFull) + "colour: red\n"), HasSubstr("bad.yaml: colour: unknown key"));
-  EXPECT_THAT(LoadError(Replace(kFull, "seeds: [1, 2, 3, 4, 5]\n", "")), HasSubstr("seeds: missing required key"));
-  EXPECT_THAT(LoadError(Replace(kFull, "[hv, av, cav]", "[hv, bus]")), HasSubstr("ego_controllers: unknown controller 'bus'"));
-  EXPECT_THAT(LoadError(Replace(kFull, "[0, 150,", "[-5, 150,")), HasSubstr("v2i_ranges_m: range -5 m outside"));
-  EXPECT_THAT(LoadError(Replace(kFull, "[0, 150,", "[0, 0,")), HasSubstr("v2i_ranges_m: range 0 listed twice"));
-  EXPECT_THAT(LoadError(Replace(kFull, "[1, 2, 3,", "[1, 1, 3,")), HasSubstr("seeds: seed 1 listed twice"));
-  EXPECT_THAT(LoadError(Replace(kFull, "seeds: [1,", "seeds: [x,")), HasSubstr("seeds[0]: cannot read 'x'"));
-  EXPECT_THAT(LoadError(Replace(kFull, "[1, 11]", "[1, 14]")), HasSubstr("traffic.partial: automated id 14 outside 1..13"));
+  EXPECT_THAT(LoadError(std::string(kFull) + "colour: red\n"),
+              HasSubstr("bad.yaml: colour: unknown key"));
+  EXPECT_THAT(LoadError(Replace(kFull, "seeds: [1, 2, 3, 4, 5]\n", "")),
+              HasSubstr("seeds: missing required key"));
+  EXPECT_THAT(LoadError(Replace(kFull, "[hv, av, cav]", "[hv, bus]")),
+              HasSubstr("ego_controllers: unknown controller 'bus'"));
+  EXPECT_THAT(LoadError(Replace(kFull, "[0, 150,", "[-5, 150,")),
+              HasSubstr("v2i_ranges_m: range -5 m outside"));
+  EXPECT_THAT(LoadError(Replace(kFull, "[0, 150,", "[0, 0,")),
+              HasSubstr("v2i_ranges_m: range 0 listed twice"));
+  EXPECT_THAT(LoadError(Replace(kFull, "[1, 2, 3,", "[1, 1, 3,")),
+              HasSubstr("seeds: seed 1 listed twice"));
+  EXPECT_THAT(LoadError(Replace(kFull, "seeds: [1,", "seeds: [x,")),
+              HasSubstr("seeds[0]: cannot read 'x'"));
+  EXPECT_THAT(LoadError(Replace(kFull, "[1, 11]", "[1, 14]")),
+              HasSubstr("traffic.partial: automated id 14 outside 1..13"));
   EXPECT_THAT(LoadError(Replace(kFull, "peachtree: peachtree.yaml", "peachtree: nowhere.yaml")),
               HasSubstr("routes.peachtree: scenario does not load"));
-  EXPECT_THAT(LoadError(Replace(kFull, "synthetic: synthetic.yaml,", "syn_thetic: synthetic.yaml,")),
-              HasSubstr("routes.syn_thetic: route names use"));
+  EXPECT_THAT(
+      LoadError(Replace(kFull, "synthetic: synthetic.yaml,", "syn_thetic: synthetic.yaml,")),
+      HasSubstr("routes.syn_thetic: route names use"));
   EXPECT_THAT(LoadError(Replace(kFull, "traffic: {none: [], partial: [1, 11]}", "traffic: {}")),
               HasSubstr("traffic: needs at least one"));
 }
 
 // A stand-in worker: a shell script that answers like `ecovil run --quiet` does. Seed 1 writes an
-// ok summary, seed 2 an integrity failure (exit 3), seed 3 errors without a summary, seed 4 crashes.
+// ok summary, seed 2 an integrity failure (exit 3), seed 3 errors without a summary, seed 4
+// crashes.
 std::string FakeWorker() {
   const fs::path p = fs::temp_directory_path() / "ecovil_sweep_test_fake_worker.sh";
   std::ofstream(p) << R"(#!/bin/sh
@@ -199,7 +226,8 @@ output_dir: runs/fake
   std::ifstream csv(opt.out_dir + "/runs.csv");
   std::stringstream cs;
   cs << csv.rdbuf();
-  EXPECT_THAT(cs.str(), HasSubstr("peachtree_none_hv_rna_s2,peachtree,none,,hv,n/a,2,integrity_failed,3,"));
+  EXPECT_THAT(cs.str(),
+              HasSubstr("peachtree_none_hv_rna_s2,peachtree,none,,hv,n/a,2,integrity_failed,3,"));
   EXPECT_THAT(cs.str(), HasSubstr("peachtree_none_hv_rna_s3,peachtree,none,,hv,n/a,3,error,1,"));
   EXPECT_THAT(cs.str(), HasSubstr(r.runs[3].log_path));
   EXPECT_THAT(cs.str(), HasSubstr(",50.00,"));  // real-time factor 100 s / 2 s
@@ -230,17 +258,20 @@ std::string WithoutTimings(const std::string& csv) {
   std::string line, out;
   while (std::getline(in, line)) {
     std::size_t pos = 0;
-    for (int field = 0; field < 18 && pos != std::string::npos; ++field) pos = line.find(',', pos + 1);
+    for (int field = 0; field < 18 && pos != std::string::npos; ++field)
+      pos = line.find(',', pos + 1);
     out += line.substr(0, pos) + "\n";
   }
   return out;
 }
 
-int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+int Lines(const std::string& text) {
+  return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+}
 
 int RunSweepExe(const std::string& out, const std::string& log) {
-  const std::string cmd = std::string("'") + ECOVIL_EXE + "' sweep '" + kScenarios + "/matrix-smoke.yaml' --jobs 2 --out '" +
-                          out + "' > '" + log + "' 2>&1";
+  const std::string cmd = std::string("'") + ECOVIL_EXE + "' sweep '" + kScenarios +
+                          "/matrix-smoke.yaml' --jobs 2 --out '" + out + "' > '" + log + "' 2>&1";
   const int rc = std::system(cmd.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
@@ -261,14 +292,16 @@ TEST(SweepEndToEnd, RunsTheSmokeMatrixInParallelAndSkipsCompletedRunsOnRestart) 
   EXPECT_TRUE(fs::exists(out / "report" / "report.md")) << ReadText(out / "report.log");
   EXPECT_THAT(ReadText(out / "report" / "report.md"), HasSubstr("simulated"));
   EXPECT_TRUE(fs::exists(out / "runs" / "peachtree_none_cav_r300_s1" / "worker.log"));
-  EXPECT_TRUE(fs::exists(out / "runs" / "peachtree_none_cav_r300_s1" / "timespace.png"));  // plot seed 1
+  EXPECT_TRUE(
+      fs::exists(out / "runs" / "peachtree_none_cav_r300_s1" / "timespace.png"));  // plot seed 1
   EXPECT_FALSE(fs::exists(out / "runs" / "peachtree_none_cav_r300_s2" / "timespace.png"));
 
   // A run killed midway (no summary.json) is redone; completed ones are skipped.
   const fs::path redo = out / "runs" / "peachtree_none_hv_rna_s1";
   const std::string before = ReadText(redo / "summary.json");
   fs::remove(redo / "summary.json");
-  const auto stamp = fs::last_write_time(out / "runs" / "peachtree_none_cav_r0_s2" / "summary.json");
+  const auto stamp =
+      fs::last_write_time(out / "runs" / "peachtree_none_cav_r0_s2" / "summary.json");
   const std::string log2 = (fs::temp_directory_path() / "ecovil_sweep_test_e2e_2.log").string();
   EXPECT_EQ(RunSweepExe(out.string(), log2), 0) << ReadText(log2);
   const std::string second = ReadText(log2);
