@@ -36,6 +36,13 @@ int CmdServe(int argc, char** argv) {
   cli.add_option("--duration-s", o.duration_s, "stop after this long (0: until all vehicles arrived)")
       ->check(CLI::NonNegativeNumber);
   cli.add_option("--out", o.out_dir, "run directory (default: the scenario's output.dir)");
+  cli.add_option("--rt-priority", o.rt_priority, "run the tick loop under SCHED_FIFO at this priority (0: off)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
+  double ahead_ms = 0.0;
+  cli.add_option("--extrapolate-ahead-ms", ahead_ms,
+                 "extrapolate the ego pose to the tick deadline + this (< 0: one step)")
+      ->capture_default_str();
   cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
   cli.add_flag("--quiet", o.quiet, "print only errors");
   try {
@@ -48,6 +55,7 @@ int CmdServe(int argc, char** argv) {
     return 2;
   }
   o.plot = !no_plot;
+  o.extrapolate_ahead_ns = ahead_ms < 0.0 ? -1 : static_cast<std::int64_t>(ahead_ms * 1e6);
   for (int i = 0; i < argc; ++i) o.command_line.emplace_back(argv[i]);
 
   struct sigaction sa {};

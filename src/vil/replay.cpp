@@ -19,7 +19,8 @@ ReplaySummary Replay(const ReplayOptions& o) {
   const std::string scenario_path = o.out_dir + "/scenario.yaml";
   std::ofstream(scenario_path, std::ios::binary) << h.at("scenario_yaml").get<std::string>();
   ResolvedSession rs = ResolveSession(scenario_path, h.at("rate_hz").get<int>(),
-                                      ParseEgoControllerMode(h.at("ego_controller").get<std::string>()), o.out_dir);
+                                      ParseEgoControllerMode(h.at("ego_controller").get<std::string>()), o.out_dir,
+                                      h.value("extrapolate_ahead_ns", std::int64_t{0}));
   rs.options.plot = o.plot;
   rs.options.command_line = o.command_line;
   Session session(rs.scenario, rs.options);

@@ -1,5 +1,7 @@
 #include "vil/server.h"
 
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -77,6 +79,7 @@ std::string RecordingHeaderJson(const ServerOptions& o, const std::string& scena
       {"ego_controller", ToString(o.ego_controller)},
       {"domain_id", o.domain_id},
       {"duration_s", o.duration_s},
+      {"extrapolate_ahead_ns", o.extrapolate_ahead_ns},
       {"out_dir", o.out_dir},
       {"command_line", o.command_line},
       {"git_revision", experiment::GitRevision()},
@@ -86,7 +89,7 @@ std::string RecordingHeaderJson(const ServerOptions& o, const std::string& scena
 
 ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   const std::string scenario_yaml = ReadText(o.scenario_file);
-  ResolvedSession rs = ResolveSession(o.scenario_file, o.rate_hz, o.ego_controller, o.out_dir);
+  ResolvedSession rs = ResolveSession(o.scenario_file, o.rate_hz, o.ego_controller, o.out_dir, o.extrapolate_ahead_ns);
   rs.options.plot = o.plot;
   rs.options.command_line = o.command_line;
   Session session(rs.scenario, rs.options);
@@ -106,12 +109,20 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
 
   std::array<bridge::EgoSample, 16> samples{};
   LatencyStats compute, lateness, take_pub;
+  LatencyStats phase_take, phase_tick, phase_publish, phase_record;  // compute broken down
   LatencyStats source_pub(10'000);  // includes the wait for the tick: 10 us bins, 0 .. 200 ms
   bridge::SessionStatus status;
   status.session_id.Assign("vil-" + std::to_string(::getpid()));
   const std::uint64_t max_ticks =
       o.duration_s > 0.0 ? static_cast<std::uint64_t>(std::llround(o.duration_s * o.rate_hz)) : ~0ULL;
 
+  if (o.rt_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = o.rt_priority;
+    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    sum.rt_priority_applied = rc == 0;
+    if (rc != 0) std::fprintf(stderr, "ecovil serve: warning: SCHED_FIFO priority %d not applied (error %d)\n", o.rt_priority, rc);
+  }
   const std::int64_t mono0 = MonoNs();
   const std::int64_t epoch0 = bridge::NowNs();
   std::int64_t deadline = mono0 + period_ns;  // first tick one period from now
@@ -131,7 +142,11 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
     const std::span<const bridge::EgoSample> taken(samples.data(), n);
     rec.WriteInputs(tick, now_ns, tick_time_ns, taken);
     // 1.-5. The deterministic tick.
+    const std::int64_t t_take = MonoNs();
     session.Tick({tick, now_ns, tick_time_ns, taken});
+    const std::int64_t t_tick = MonoNs();
+    phase_take.Add(t_take - wake);
+    phase_tick.Add(t_tick - t_take);
     // 6. Publish.
     (void)bridge.PublishSurroundings(session.surroundings());
     const std::int64_t published_ns = bridge::NowNs();
@@ -153,11 +168,14 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
                            lateness.max_ns()};
     }
     (void)bridge.PublishStatus(status);
+    const std::int64_t t_pub = MonoNs();
+    phase_publish.Add(t_pub - t_tick);
     // Record the outputs.
     const TickOutputRecord out = session.OutputRecord(tick);
     rec.WriteOutputs(out);
     ++tick;
     const std::int64_t end = MonoNs();
+    phase_record.Add(end - t_pub);
     compute.Add(end - wake);
     // Next absolute deadline; missed ones are skipped and counted, never caught up on silently.
     deadline += period_ns;
@@ -175,6 +193,10 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   sum.lateness = Snapshot(lateness);
   sum.take_to_publish = Snapshot(take_pub);
   sum.source_to_publish = Snapshot(source_pub);
+  sum.phase_take = Snapshot(phase_take);
+  sum.phase_tick = Snapshot(phase_tick);
+  sum.phase_publish = Snapshot(phase_publish);
+  sum.phase_record = Snapshot(phase_record);
   session.FillStatus(&status);
   bridge.FillFaults(&status.faults);
   sum.faults = status.faults;
@@ -208,11 +230,16 @@ std::string ServerSummaryJson(const ServerSummary& s) {
                     {"simulated_s", s.simulated_s},
                     {"wall_s", s.wall_s},
                     {"stopped_by_signal", s.stopped_by_signal},
+                    {"rt_priority_applied", s.rt_priority_applied},
                     {"final_ego_health", HealthName(s.final_health)},
                     {"compute", PercentilesJson(s.compute)},
                     {"wake_lateness", PercentilesJson(s.lateness)},
                     {"sample_take_to_surroundings", PercentilesJson(s.take_to_publish)},
                     {"sample_source_to_surroundings", PercentilesJson(s.source_to_publish)},
+                    {"compute_take_and_record_inputs", PercentilesJson(s.phase_take)},
+                    {"compute_session_tick", PercentilesJson(s.phase_tick)},
+                    {"compute_publish", PercentilesJson(s.phase_publish)},
+                    {"compute_record_outputs", PercentilesJson(s.phase_record)},
                     {"faults", faults},
                     {"ego_fuel_midsuv_g", s.result.vehicles.empty() ? 0.0 : s.result.ego().fuel_midsuv_g},
                     {"ego_travel_time_s", s.result.vehicles.empty() ? 0.0 : s.result.ego().travel_time_s},
@@ -228,11 +255,16 @@ std::string FormatServerSummary(const ServerSummary& s) {
                   p.p50_ns * 1e-3, p.p99_ns * 1e-3, p.max_ns * 1e-3, static_cast<unsigned long long>(p.count));
     o << buf;
   };
-  std::snprintf(buf, sizeof buf, "ecovil serve: %llu ticks, %.1f s simulated in %.1f s wall, overruns %llu%s\n",
+  std::snprintf(buf, sizeof buf, "ecovil serve: %llu ticks, %.1f s simulated in %.1f s wall, overruns %llu%s%s\n",
                 static_cast<unsigned long long>(s.ticks), s.simulated_s, s.wall_s,
-                static_cast<unsigned long long>(s.overruns), s.stopped_by_signal ? " (stopped by signal)" : "");
+                static_cast<unsigned long long>(s.overruns), s.stopped_by_signal ? " (stopped by signal)" : "",
+                s.rt_priority_applied ? ", SCHED_FIFO" : "");
   o << buf;
   line("tick compute", s.compute);
+  line("  take + record inputs", s.phase_take);
+  line("  session tick (SUMO, controllers)", s.phase_tick);
+  line("  publish", s.phase_publish);
+  line("  record outputs", s.phase_record);
   line("wake-up lateness", s.lateness);
   line("sample taken -> surroundings", s.take_to_publish);
   line("sample published -> surroundings", s.source_to_publish);

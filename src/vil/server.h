@@ -24,6 +24,10 @@ struct ServerOptions {
   std::string out_dir;      // empty: the scenario's output.dir
   bool plot = true;
   bool quiet = false;
+  // > 0: the loop thread runs under SCHED_FIFO at this priority (the DDS threads, created
+  // before, keep the normal policy); failure is reported, not fatal. 0: normal scheduling.
+  int rt_priority = 0;
+  std::int64_t extrapolate_ahead_ns = 0;  // SessionOptions::extrapolate_ahead_ns
   std::vector<std::string> command_line;
 };
 
@@ -43,9 +47,12 @@ struct ServerSummary {
   Percentiles lateness;        // wake-up minus deadline
   Percentiles take_to_publish;  // ego sample taken -> surroundings published (ticks with samples)
   Percentiles source_to_publish;  // car's DDS publication (source stamp) -> surroundings published
+  // compute broken down: take + record inputs, session tick, publish, record outputs
+  Percentiles phase_take, phase_tick, phase_publish, phase_record;
   bridge::FaultCounters faults;
   bridge::EgoHealth final_health = bridge::EgoHealth::kNoData;
   bool stopped_by_signal = false;
+  bool rt_priority_applied = false;
   std::string recording_path;
   std::string run_dir;
   experiment::RunResult result;

@@ -41,6 +41,8 @@ bridge::ReferenceMode ToReferenceMode(control::DrivingMode m) {
   return bridge::ReferenceMode::kStopping;
 }
 
+constexpr double kRoadEndMargin_m = 5.0;
+
 core::SimTimeMs SecondsToMs(double s) { return static_cast<core::SimTimeMs>(std::llround(s * 1000.0)); }
 
 }  // namespace
@@ -83,8 +85,9 @@ void ApplyRate(SessionOptions* o, core::Scenario* sc) {
 }
 
 ResolvedSession ResolveSession(const std::string& scenario_file, int rate_hz, EgoControllerMode mode,
-                               const std::string& out_dir) {
+                               const std::string& out_dir, std::int64_t extrapolate_ahead_ns) {
   ResolvedSession r;
+  r.options.extrapolate_ahead_ns = extrapolate_ahead_ns;
   r.scenario = core::LoadScenario(scenario_file);
   r.options.rate_hz = rate_hz;
   r.options.ego_controller = mode;
@@ -142,21 +145,27 @@ bool Session::Done() const {
 void Session::Tick(const TickInput& in) {
   const double step_s = core::ToSeconds(scenario_.step_ms);
   const std::int64_t step_ns = static_cast<std::int64_t>(scenario_.step_ms) * 1'000'000;
+  const std::int64_t ahead_ns = options_.extrapolate_ahead_ns < 0 ? step_ns : options_.extrapolate_ahead_ns;
   // 1. Validate: on the road after the transform into the network frame.
   ego_tick_ = monitor_.Update(in.samples, in.now_ns, [this](const bridge::EgoState& s) {
     const Pose n = TrackToNetwork({s.x_m, s.y_m, s.heading_deg}, transform_);
     return std::optional<double>(DistanceToRoad(scenario_, n.x_m, n.y_m));
   });
   const sim::VehicleState& ego_now = corridor_->vehicles().back();
-  // 2. Inject: the post-step state stands for tick_time + step (the sim runs one step ahead of the
-  // deadline it is computed at), so the pose is extrapolated there.
+  // 2. Inject the pose extrapolated to the tick's deadline (+ extrapolate_ahead_ns).
   if (ego_now.arrived) {
     ego_action_ = EgoAction::kGone;
   } else if (ego_tick_.health == bridge::EgoHealth::kOk && ego_tick_.has_state) {
     const bridge::EgoState x =
-        bridge::ExtrapolateEgo(ego_tick_.newest.state, in.tick_time_ns + step_ns, options_.monitor.max_extrapolation_ns);
+        bridge::ExtrapolateEgo(ego_tick_.newest.state, in.tick_time_ns + ahead_ns, options_.monitor.max_extrapolation_ns);
     injected_ = TrackToNetwork({x.x_m, x.y_m, x.heading_deg}, transform_);
-    corridor_->InjectEgo(injected_.x_m, injected_.y_m, injected_.heading_deg, x.speed_mps);
+    // Near the end of the road moveToXY would pin the ego to the lane end (SUMO emergency-stops
+    // it there); from here on SUMO drives it off the network at the car's speed.
+    if (injected_.x_m < scenario_.stop_sign_m + scenario_.after_stop_m - kRoadEndMargin_m) {
+      corridor_->InjectEgo(injected_.x_m, injected_.y_m, injected_.heading_deg, x.speed_mps);
+    } else {
+      corridor_->CommandEgoSpeed(x.speed_mps);
+    }
     ego_action_ = EgoAction::kInjected;
     ever_ok_ = true;
   } else if (!ever_ok_) {

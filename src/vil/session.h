@@ -46,6 +46,12 @@ struct SessionOptions {
   bridge::EgoMonitorOptions monitor;
   double stopping_decel_mps2 = 2.0;     // stopping reference while the ego is stale / rejected
   int reference_points = 10;            // planned-trajectory points (one per step)
+  // The ego pose is extrapolated to tick_time + this. 0 (default): the tick's deadline, so the
+  // reference built from it is applied by the car from about the time the state is for, as the
+  // headless ego's command (measured on Peachtree, CAV: MidSUV fuel +0.2% against the headless
+  // run; extrapolating one step ahead, to the time the post-step state is labelled with, gave
+  // +2.6%: the car then applied each command one step early). < 0: one step.
+  std::int64_t extrapolate_ahead_ns = 0;
 };
 
 // Sets the scenario's step to 1/rate and the stale threshold to 3 periods; validates the rate.
@@ -59,7 +65,8 @@ struct ResolvedSession {
   SessionOptions options;
 };
 [[nodiscard]] ResolvedSession ResolveSession(const std::string& scenario_file, int rate_hz,
-                                             EgoControllerMode mode, const std::string& out_dir);
+                                             EgoControllerMode mode, const std::string& out_dir,
+                                             std::int64_t extrapolate_ahead_ns = 0);
 
 struct TickInput {
   std::uint64_t tick = 0;

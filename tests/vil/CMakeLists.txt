@@ -2,6 +2,7 @@
 # car over loopback DDS, recording, kill -9 and replay (dds, sumo); the full Peachtree session
 # against the headless run (slow).
 ecovil_add_test(vil_frame_test SOURCES frame_test.cpp LIBS ecovil_vil LABELS unit)
+ecovil_add_test(vil_recording_test SOURCES recording_test.cpp ../bridge/alloc_counter.cpp LIBS ecovil_vil LABELS unit)
 
 if(TARGET ecovil_standin)
   ecovil_add_test(vil_serve_test SOURCES vil_serve_test.cpp LIBS ecovil_vil LABELS dds sumo TIMEOUT 180)

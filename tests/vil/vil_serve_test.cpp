@@ -244,6 +244,36 @@ TEST(VilServe, RecordingSurvivesKill9WithAtMostASecondMissing) {
   std::filesystem::remove_all(dir);
 }
 
+// SIGTERM (as SIGINT): the loop stops at once, the run outputs and the session summary are
+// written, and the recording ends cleanly.
+TEST(VilServe, SigtermStopsCleanlyWithOutputsAndSummary) {
+  bridge::testing::UseLoopbackConfig();
+  const int domain = 204;
+  const std::string dir = ecovil::testing::FreshTestDir("vil_sigterm");
+  std::filesystem::create_directories(dir);
+  testing::SessionMonitor monitor(domain);
+  const auto server = testing::Spawn(ServeArgs(domain, 0.0, dir + "/live", "cav"), dir + "/serve.out");
+  ASSERT_GT(server.pid, 0);
+  ASSERT_TRUE(bridge::testing::WaitUntil(
+      [&] {
+        const auto o = monitor.Take();
+        return !o.status.empty() && o.status.back().tick >= 20;
+      },
+      20000));
+  ::kill(server.pid, SIGTERM);
+  EXPECT_EQ(testing::WaitExit(server, 20000), 0);
+  monitor.Stop();
+  const std::string log = testing::ReadAll(server.output_path);
+  EXPECT_NE(log.find("stopped by signal"), std::string::npos) << log;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/live/summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/live/trajectories.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/live/session.json"));
+  const Recording rec = ReadRecording(dir + "/live/session.vilrec");
+  EXPECT_TRUE(rec.clean_end);
+  EXPECT_GE(rec.ticks.size(), 20u);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(VilServe, UnsupportedEgoControllerAndBadRateAreClearErrors) {
   const std::string dir = ecovil::testing::FreshTestDir("vil_opts");
   std::filesystem::create_directories(dir);

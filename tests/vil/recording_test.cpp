@@ -1,0 +1,169 @@
+// The session recording (src/vil/recording.h): exact round trip of every field (hexadecimal
+// floats, NaN), a tail cut at any byte still opens with only whole ticks, and the per-tick writes
+// and the latency statistics make no heap allocation.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "bridge/alloc_counter.h"
+#include "test_dirs.h"
+#include "vil/latency_stats.h"
+#include "vil/recording.h"
+
+namespace ecovil::vil {
+namespace {
+
+bridge::EgoSample MakeSample(int i) {
+  bridge::EgoSample s;
+  s.arrival_ns = 1'700'000'000'000'000'000LL + i * 100'000'000LL + 17;
+  s.source_stamp_ns = s.arrival_ns - 123'456;
+  s.publication_handle = 0xFFFF'FFFF'0000'0001ULL + static_cast<unsigned>(i);
+  s.state.vehicle_id = "ego";
+  s.state.publisher_id = 0xDEAD'BEEF'1234'5678ULL;
+  s.state.sequence_number = static_cast<std::uint32_t>(i);
+  s.state.stamp_ns = s.arrival_ns - 2'000'000;
+  s.state.x_m = -86.888111963593 + 0.1 * i / 3.0;  // not representable in short decimal
+  s.state.y_m = 94.505375505322 - 1e-300 * i;
+  s.state.heading_deg = 120.0 + std::sqrt(2.0) * i;
+  s.state.speed_mps = i == 3 ? std::numeric_limits<double>::quiet_NaN() : 1.0 / 7.0 * i;
+  s.state.accel_mps2 = -0.1 * i;
+  s.state.has_route_position = i % 2 == 0;
+  s.state.route_position_m = 1e6 / 3.0;
+  return s;
+}
+
+void ExpectSameSample(const bridge::EgoSample& a, const bridge::EgoSample& b) {
+  EXPECT_EQ(a.arrival_ns, b.arrival_ns);
+  EXPECT_EQ(a.source_stamp_ns, b.source_stamp_ns);
+  EXPECT_EQ(a.publication_handle, b.publication_handle);
+  EXPECT_EQ(a.state.vehicle_id.view(), b.state.vehicle_id.view());
+  EXPECT_EQ(a.state.publisher_id, b.state.publisher_id);
+  EXPECT_EQ(a.state.sequence_number, b.state.sequence_number);
+  EXPECT_EQ(a.state.stamp_ns, b.state.stamp_ns);
+  EXPECT_EQ(a.state.x_m, b.state.x_m);
+  EXPECT_EQ(a.state.y_m, b.state.y_m);
+  EXPECT_EQ(a.state.heading_deg, b.state.heading_deg);
+  if (std::isnan(a.state.speed_mps)) {
+    EXPECT_TRUE(std::isnan(b.state.speed_mps));
+  } else {
+    EXPECT_EQ(a.state.speed_mps, b.state.speed_mps);
+  }
+  EXPECT_EQ(a.state.accel_mps2, b.state.accel_mps2);
+  EXPECT_EQ(a.state.has_route_position, b.state.has_route_position);
+  EXPECT_EQ(a.state.route_position_m, b.state.route_position_m);
+}
+
+// Ticks 0..n-1, tick k carrying k % 3 samples; returns the file's text.
+std::string WriteSession(const std::string& path, int n, bool clean_end) {
+  {
+    RecordingWriter w(path, R"({"rate_hz":10,"note":"test"})", 5);
+    int next = 0;
+    for (int k = 0; k < n; ++k) {
+      std::vector<bridge::EgoSample> s;
+      for (int j = 0; j < k % 3; ++j) s.push_back(MakeSample(next++));
+      w.WriteInputs(static_cast<std::uint64_t>(k), 1000 + k, 2000 + k, s);
+      TickOutputRecord o;
+      o.tick = static_cast<std::uint64_t>(k);
+      o.sim_time_ms = 100 * (k + 1);
+      o.ego_s_m = 67.5 + k / 3.0;
+      o.ref_accel_mps2 = -1.0 / 3.0;
+      o.surroundings = static_cast<std::uint32_t>(k % 7);
+      w.WriteOutputs(o);
+    }
+    if (clean_end) w.WriteEnd(R"({"ticks":)" + std::to_string(n) + "}");
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Recording, EveryFieldReadsBackBitForBit) {
+  const std::string dir = ecovil::testing::FreshTestDir("vil_rec_roundtrip");
+  std::filesystem::create_directories(dir);
+  WriteSession(dir + "/r.vilrec", 12, true);
+  const Recording r = ReadRecording(dir + "/r.vilrec");
+  EXPECT_EQ(r.header_json, R"({"rate_hz":10,"note":"test"})");
+  EXPECT_TRUE(r.clean_end);
+  EXPECT_EQ(r.end_json, R"({"ticks":12})");
+  EXPECT_EQ(r.bytes_ignored, 0u);
+  ASSERT_EQ(r.ticks.size(), 12u);
+  int next = 0;
+  for (int k = 0; k < 12; ++k) {
+    const auto& t = r.ticks[k];
+    EXPECT_EQ(t.tick, static_cast<std::uint64_t>(k));
+    EXPECT_EQ(t.now_ns, 1000 + k);
+    EXPECT_EQ(t.tick_time_ns, 2000 + k);
+    ASSERT_EQ(t.samples.size(), static_cast<std::size_t>(k % 3));
+    for (const auto& s : t.samples) ExpectSameSample(MakeSample(next++), s);
+    ASSERT_TRUE(t.has_output);
+    EXPECT_EQ(t.output.ego_s_m, 67.5 + k / 3.0);
+    EXPECT_EQ(t.output.ref_accel_mps2, -1.0 / 3.0);
+    EXPECT_EQ(t.output.surroundings, static_cast<std::uint32_t>(k % 7));
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Recording, ACutAtAnyByteOpensWithOnlyWholeTicks) {
+  const std::string dir = ecovil::testing::FreshTestDir("vil_rec_cut");
+  std::filesystem::create_directories(dir);
+  const std::string full = WriteSession(dir + "/full.vilrec", 9, false);
+  const Recording ref = ReadRecording(dir + "/full.vilrec");
+  ASSERT_EQ(ref.ticks.size(), 9u);
+  const std::size_t header_end = full.find('\n', full.find("\nH ") + 1) + 1;
+  std::size_t prev_ticks = 0;
+  for (std::size_t cut = header_end; cut <= full.size(); ++cut) {
+    {
+      std::ofstream out(dir + "/cut.vilrec", std::ios::binary | std::ios::trunc);
+      out.write(full.data(), static_cast<std::streamsize>(cut));
+    }
+    const Recording r = ReadRecording(dir + "/cut.vilrec");
+    ASSERT_LE(r.ticks.size(), ref.ticks.size()) << cut;
+    ASSERT_GE(r.ticks.size(), prev_ticks) << "a longer file never has fewer ticks";
+    prev_ticks = r.ticks.size();
+    for (std::size_t k = 0; k < r.ticks.size(); ++k) {
+      // Every returned tick has all its samples.
+      ASSERT_EQ(r.ticks[k].samples.size(), ref.ticks[k].samples.size()) << "cut " << cut << " tick " << k;
+    }
+  }
+  EXPECT_EQ(prev_ticks, 9u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Recording, PerTickWritesAndLatencyStatsDoNotAllocate) {
+  const std::string dir = ecovil::testing::FreshTestDir("vil_rec_alloc");
+  std::filesystem::create_directories(dir);
+  RecordingWriter w(dir + "/a.vilrec", "{}", 3);
+  std::array<bridge::EgoSample, 4> samples{MakeSample(0), MakeSample(1), MakeSample(2), MakeSample(4)};
+  LatencyStats stats;
+  TickOutputRecord o;
+  const long before = bridge::testing::AllocationCount();
+  for (int k = 0; k < 50; ++k) {
+    w.WriteInputs(static_cast<std::uint64_t>(k), k, k, samples);
+    o.tick = static_cast<std::uint64_t>(k);
+    w.WriteOutputs(o);  // flushes every third tick
+    stats.Add(k * 1000);
+    (void)stats.Percentile(0.99);
+  }
+  EXPECT_EQ(bridge::testing::AllocationCount(), before);
+  EXPECT_TRUE(w.ok());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Recording, NotARecordingIsAnError) {
+  const std::string dir = ecovil::testing::FreshTestDir("vil_rec_bad");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/x.txt") << "hello\n";
+  EXPECT_THROW((void)ReadRecording(dir + "/x.txt"), std::runtime_error);
+  EXPECT_THROW((void)ReadRecording(dir + "/missing"), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ecovil::vil
