@@ -5,6 +5,22 @@
 
 namespace ecovil::experiment {
 
+namespace {
+
+// The "original" AV cost has TH = 0 (CONTROLLERS.md): it settles 2 m behind its leader, and with the
+// 0.275 s lag it cannot match a W99 leader that brakes at -4.5 m/s^2 from 17 m/s (measured in the
+// synthetic partial-AV runs: gap -0.12 m). Hosted in SUMO the AV keeps a 1 s time headway instead;
+// every other weight stays at the original values.
+constexpr double kHostedAvTimeHeadway_s = 1.0;
+
+control::AvMpcOptions HostedAvOptions() {
+  control::AvMpcOptions o;
+  o.time_headway_s = kHostedAvTimeHeadway_s;
+  return o;
+}
+
+}  // namespace
+
 std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const core::Scenario& sc) {
   // The speed limit reaches the controllers through ControllerInput; the V2I range through the
   // SPaT that the host passes (only signals in range carry green windows) and the planner's preview.
@@ -12,13 +28,14 @@ std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const
     case core::DriverKind::kHuman:
       return nullptr;
     case core::DriverKind::kAutomated: {
-      control::AvMpcOptions o;
+      control::AvMpcOptions o = HostedAvOptions();
       o.Validate();
       return std::make_unique<control::AvMpc>(o);
     }
     case core::DriverKind::kConnectedAutomated: {
       control::CavOptions o;
       o.planner.v2i_range_m = sc.v2i_range_m;
+      o.av = HostedAvOptions();
       o.Validate();
       return std::make_unique<control::CavController>(o);
     }

@@ -33,12 +33,19 @@ WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const Sig
     sel.status = core::SolveStatus::kInvalidInput;
     return sel;
   }
-  const bool has_stop_sign = stop_sign_m > s0_m;
+  const double s_limit = s0_m + std::max(0.0, o.v2i_range_m);
+  // The stop sign ends the horizon only when it lies after the last connected signal with no
+  // unconnected signal in between (PLANNER.md §1); otherwise a far stop sign would stretch the final
+  // segment (1.5 l / v_entry) over the whole corridor and make a short-range CAV crawl.
+  bool has_stop_sign = stop_sign_m > s0_m;
+  for (int k = 0; has_stop_sign && k < signals.num_signals; ++k) {
+    const double s_k = signals.signals[k].position_m;
+    if (Finite(s_k) && s_k > s_limit && s_k < stop_sign_m) has_stop_sign = false;
+  }
 
   // §1 preview horizon: connected signals s0 < s_i <= s0 + l_lt.prv, nearest first, and none at or
   // beyond a stop sign (the vehicle stops there first).
   int n = 0;
-  const double s_limit = s0_m + std::max(0.0, o.v2i_range_m);
   for (int k = 0; k < signals.num_signals && n < kMaxSignals; ++k) {
     const double s_i = signals.signals[k].position_m;
     if (!Finite(s_i) || s_i <= s0_m || s_i > s_limit) continue;

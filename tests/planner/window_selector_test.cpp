@@ -187,6 +187,24 @@ TEST(StopSignRule, SignalsAtOrBeyondTheStopSignAreDropped) {
   EXPECT_DOUBLE_EQ(sel.problem.position_m[1], 500.0);
 }
 
+TEST(StopSignRule, AnUnconnectedSignalBeforeTheStopSignKeepsTheVirtualPoint) {
+  // Range 150 m from 0: the signal at 300 m is out of range and lies before the stop sign at 1400 m,
+  // so the horizon recedes (virtual point) instead of stretching a stop over 1400 m.
+  SignalPreview sp;
+  for (double pos : {100.0, 300.0}) AddSignal(sp, MakePeriodicSpat({pos, 90.0, 0.0, 46.0, 5.0}, 0.0));
+  SelectorOptions o = Defaults();
+  o.v2i_range_m = 150.0;
+  const WindowSelection far = SelectWindows(0.0, 0.0, 10.0, sp, 1400.0, o);
+  EXPECT_FALSE(far.ends_at_stop_sign);
+  EXPECT_FALSE(far.problem.fixed_final_speed);
+  ASSERT_EQ(far.num_signals, 1);
+  EXPECT_DOUBLE_EQ(far.problem.position_m[1], 200.0);  // virtual point after the 100 m signal
+  // Past the last signal, the stop sign is the end point even beyond the range.
+  const WindowSelection last = SelectWindows(0.0, 310.0, 10.0, sp, 1400.0, o);
+  EXPECT_TRUE(last.ends_at_stop_sign);
+  EXPECT_DOUBLE_EQ(last.problem.position_m[0], 1400.0);
+}
+
 TEST(GreenWindowSelector, ReportsExhaustedSpatAndStopsAtThatLine) {
   SignalPreview sp;
   SignalSpat s = MakePeriodicSpat({360.0, 90.0, -80.0, 46.0, 5.0}, -70.0, 1);  // one window, ended
