@@ -205,7 +205,6 @@ void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const 
         {"ok", r.IntegrityOk()}}},
       {"vehicles", veh},
   };
-  WriteText(r.run_dir + "/summary.json", summary.dump(2) + "\n");
   WriteText(r.run_dir + "/summary.txt", FormatSummaryTable(sc, r));
   // Run-dependent fields live apart from the deterministic outputs.
   ordered_json info = {{"wall_s", r.wall_s}, {"steps", r.steps}};
@@ -218,6 +217,9 @@ void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const 
       std::fprintf(stderr, "warning: time-space diagram not written (see %s/plot.log)\n", r.run_dir.c_str());
     }
   }
+  // summary.json last and atomically: its presence marks a complete run (ecovil sweep resumes on it).
+  WriteText(r.run_dir + "/summary.json.tmp", summary.dump(2) + "\n");
+  std::filesystem::rename(r.run_dir + "/summary.json.tmp", r.run_dir + "/summary.json");
 }
 
 std::string FormatSummaryTable(const core::Scenario& sc, const RunResult& r) {
