@@ -201,6 +201,10 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   bridge.FillFaults(&status.faults);
   sum.faults = status.faults;
   sum.final_health = status.ego_health;
+  if (session.step_errors() > 0) {
+    std::fprintf(stderr, "ecovil serve: %llu SUMO step errors, the first: %s\n",
+                 static_cast<unsigned long long>(session.step_errors()), session.first_step_error().c_str());
+  }
   sum.result = session.Finish();
   const std::string summary_json = ServerSummaryJson(sum);
   rec.WriteEnd(summary_json);

@@ -177,7 +177,11 @@ void Session::Tick(const TickInput& in) {
     ego_action_ = EgoAction::kStopping;
   }
   // 3.-4. Hosted behaviours and the step.
-  corridor_->Step();
+  try {
+    corridor_->Step();
+  } catch (const std::exception& e) {
+    if (step_errors_++ == 0) first_step_error_ = e.what();
+  }
   ++ticks_;
   const double t_s = core::ToSeconds(corridor_->now_ms());
   metrics_.Observe(t_s, corridor_->vehicles(), corridor_->spat(), corridor_->colliding_ids());
@@ -319,7 +323,7 @@ void Session::FillStatus(bridge::SessionStatus* s) const {
   s->sim_time_ms = corridor_->now_ms();
   s->ego_health = ego_tick_.health;
   monitor_.FillFaults(&s->faults);
-  std::uint64_t hosted_errors = static_cast<std::uint64_t>(corridor_->ego_input_errors());
+  std::uint64_t hosted_errors = static_cast<std::uint64_t>(corridor_->ego_input_errors()) + step_errors_;
   for (const auto& h : hosted_) hosted_errors += static_cast<std::uint64_t>(h.behaviour->unusable_steps());
   s->faults.hosted_vehicle_errors = hosted_errors;
 }

@@ -86,9 +86,12 @@ class Session {
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 
-  // One tick, steps 1-5. Never throws for bad input; SUMO errors of hosted vehicles and of the ego
-  // injection are counted.
+  // One tick, steps 1-5. Never throws for bad input; SUMO errors of the ego injection are
+  // counted. A SUMO error that Corridor::Step throws (e.g. a hosted vehicle's setSpeed) is caught,
+  // counted as a hosted-vehicle error and the session goes on (the message is kept).
   void Tick(const TickInput& in);
+  [[nodiscard]] std::uint64_t step_errors() const { return step_errors_; }
+  [[nodiscard]] const std::string& first_step_error() const { return first_step_error_; }
 
   // True when every vehicle arrived or the scenario's max duration is reached.
   [[nodiscard]] bool Done() const;
@@ -141,6 +144,8 @@ class Session {
   bridge::EgoReference reference_;
   bool has_reference_ = false;
   bool finished_ = false;
+  std::uint64_t step_errors_ = 0;
+  std::string first_step_error_;
 };
 
 }  // namespace ecovil::vil
