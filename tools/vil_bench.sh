@@ -3,12 +3,14 @@
 # the Peachtree corridor loaded (13 W99 vehicles + the ego, CAV controller in the server),
 # DURATION seconds at 10 Hz and at 20 Hz. Prints the server's summary: tick compute (and its
 # breakdown), wake-up lateness, sample -> surroundings latency (p50/p99/max) and overruns.
-#   tools/vil_bench.sh [BUILD_DIR] [DURATION_S] [DOMAIN]
+#   tools/vil_bench.sh [BUILD_DIR] [DURATION_S] [DOMAIN] [RT_PRIORITY]
+# RT_PRIORITY > 0 runs the server's loop thread under SCHED_FIFO (needs the privilege).
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$here/build}"
 duration="${2:-60}"
 domain="${3:-219}"
+rt="${4:-0}"
 ecovil="$build/src/app/ecovil"
 standin="$build/tools/standin/ecovil_standin"
 export CYCLONEDDS_URI="file://$here/tests/bridge/loopback.xml"
@@ -16,7 +18,7 @@ export SUMO_HOME=/usr/share/sumo
 out="$(mktemp -d /tmp/ecovil_vil_bench.XXXXXX)"
 for rate in 10 20; do
   "$ecovil" serve "$here/scenarios/peachtree.yaml" --rate "$rate" --domain "$domain" --ego-controller cav \
-      --duration-s "$duration" --out "$out/serve_$rate" --no-plot > "$out/serve_$rate.log" 2>&1 &
+      --duration-s "$duration" --rt-priority "$rt" --out "$out/serve_$rate" --no-plot > "$out/serve_$rate.log" 2>&1 &
   server=$!
   sleep 1
   "$standin" --domain-id "$domain" --rate-hz "$rate" --duration-s "$((duration + 5))" \
@@ -25,6 +27,6 @@ for rate in 10 20; do
   wait "$server"
   kill -TERM "$car" 2>/dev/null || true
   wait "$car" 2>/dev/null || true
-  echo "=== $rate Hz, $duration s (outputs in $out/serve_$rate) ==="
+  echo "=== $rate Hz, $duration s, rt priority $rt (outputs in $out/serve_$rate) ==="
   cat "$out/serve_$rate.log"
 done
