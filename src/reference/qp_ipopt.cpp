@@ -1,5 +1,7 @@
 #include "reference/qp_ipopt.h"
 
+#include "reference/transcription.h"  // IpoptStatusName
+
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
@@ -115,26 +117,6 @@ class QpTnlp final : public Ipopt::TNLP {
   std::vector<double> x_;
 };
 
-std::string StatusText(Ipopt::ApplicationReturnStatus s) {
-  switch (s) {
-    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
-    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
-    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
-    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
-    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed: return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
-    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
-    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
-    case Ipopt::Invalid_Option: return "Invalid_Option";
-    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
-    default: return "Ipopt_Error_" + std::to_string(static_cast<int>(s));
-  }
-}
 
 }  // namespace
 
@@ -161,7 +143,7 @@ QpIpoptResult SolveQpWithIpopt(const control::QpProblem& problem, const QpIpoptO
     return result;
   }
   const Ipopt::ApplicationReturnStatus s = app->OptimizeTNLP(nlp);
-  result.ipopt_status = StatusText(s);
+  result.ipopt_status = IpoptStatusName(static_cast<int>(s));
   switch (s) {
     case Ipopt::Solve_Succeeded:
     case Ipopt::Solved_To_Acceptable_Level:
