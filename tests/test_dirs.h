@@ -9,9 +9,15 @@
 
 namespace ecovil::testing {
 
+// temp/ecovil_<tag>_<pid>, left as it is.
+inline std::filesystem::path TestScratchPath(const std::string& tag) {
+  return std::filesystem::temp_directory_path() /
+         ("ecovil_" + tag + "_" + std::to_string(static_cast<long>(::getpid())));
+}
+
+// The same, emptied first.
 inline std::string FreshTestDir(const std::string& tag) {
-  const auto d = std::filesystem::temp_directory_path() /
-                 ("ecovil_" + tag + "_" + std::to_string(static_cast<long>(::getpid())));
+  const auto d = TestScratchPath(tag);
   std::filesystem::remove_all(d);
   return d.string();
 }

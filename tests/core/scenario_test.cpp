@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "test_dirs.h"
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -21,10 +23,11 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
+// Per process: ctest -j runs these tests in parallel processes that must not share files.
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "ecovil_scenario_test";
+  static const std::string dir = ecovil::testing::FreshTestDir("scenario_test");
   std::filesystem::create_directories(dir);
-  const std::string path = (dir / name).string();
+  const std::string path = dir + "/" + name;
   std::ofstream(path) << text;
   return path;
 }

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_dirs.h"
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -67,7 +69,7 @@ TEST(RegressionGoldens, AllSixCasesMatchTheirGoldens) {
   RegressionOptions opt;
   opt.source_dir = ECOVIL_SOURCE_DIR;
   opt.golden_dir = kGoldenDir;
-  opt.out_dir = (fs::temp_directory_path() / "ecovil_regression_test").string();
+  opt.out_dir = ecovil::testing::TestScratchPath("regression_test").string();
   const auto results = RunRegression(opt);
   ASSERT_EQ(results.size(), 6u);
   for (const auto& r : results) {

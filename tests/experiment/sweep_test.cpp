@@ -5,6 +5,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "test_dirs.h"
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -28,7 +30,7 @@ const std::string kScenarios = std::string(ECOVIL_SOURCE_DIR) + "/scenarios";
 #if !ECOVIL_SWEEP_E2E
 // Writes a matrix file beside the committed scenarios' copies so relative route paths resolve.
 std::string WriteMatrix(const std::string& name, const std::string& body) {
-  const fs::path dir = fs::temp_directory_path() / "ecovil_sweep_test_matrices";
+  const fs::path dir = ecovil::testing::TestScratchPath("sweep_test_matrices");
   fs::create_directories(dir);
   for (const char* s : {"synthetic.yaml", "peachtree.yaml"}) {
     fs::copy_file(kScenarios + "/" + s, dir / s, fs::copy_options::overwrite_existing);
@@ -170,7 +172,7 @@ TEST(SweepMatrix, BadMatricesAreFileKeyProblemErrors) {
 // ok summary, seed 2 an integrity failure (exit 3), seed 3 errors without a summary, seed 4
 // crashes.
 std::string FakeWorker() {
-  const fs::path p = fs::temp_directory_path() / "ecovil_sweep_test_fake_worker.sh";
+  const fs::path p = fs::path(ecovil::testing::TestScratchPath("sweep_test_fake_worker").string() + ".sh");
   std::ofstream(p) << R"(#!/bin/sh
 out=""; seed=""
 while [ $# -gt 0 ]; do
@@ -202,7 +204,7 @@ output_dir: runs/fake
   const auto m = LoadSweepMatrix(path);
   SweepOptions opt;
   opt.jobs = 2;
-  opt.out_dir = (fs::temp_directory_path() / "ecovil_sweep_test_fake").string();
+  opt.out_dir = ecovil::testing::TestScratchPath("sweep_test_fake").string();
   fs::remove_all(opt.out_dir);
   opt.executable = FakeWorker();
   opt.report = false;
@@ -277,9 +279,9 @@ int RunSweepExe(const std::string& out, const std::string& log) {
 }
 
 TEST(SweepEndToEnd, RunsTheSmokeMatrixInParallelAndSkipsCompletedRunsOnRestart) {
-  const fs::path out = fs::temp_directory_path() / "ecovil_sweep_test_e2e";
+  const fs::path out = ecovil::testing::TestScratchPath("sweep_test_e2e");
   fs::remove_all(out);
-  const std::string log1 = (fs::temp_directory_path() / "ecovil_sweep_test_e2e_1.log").string();
+  const std::string log1 = (fs::path(ecovil::testing::TestScratchPath("sweep_test_e2e_1").string() + ".log")).string();
   const int rc1 = RunSweepExe(out.string(), log1);
   EXPECT_EQ(rc1, 0) << ReadText(log1);
   const std::string runs_csv = ReadText(out / "runs.csv");
@@ -302,7 +304,7 @@ TEST(SweepEndToEnd, RunsTheSmokeMatrixInParallelAndSkipsCompletedRunsOnRestart) 
   fs::remove(redo / "summary.json");
   const auto stamp =
       fs::last_write_time(out / "runs" / "peachtree_none_cav_r0_s2" / "summary.json");
-  const std::string log2 = (fs::temp_directory_path() / "ecovil_sweep_test_e2e_2.log").string();
+  const std::string log2 = (fs::path(ecovil::testing::TestScratchPath("sweep_test_e2e_2").string() + ".log")).string();
   EXPECT_EQ(RunSweepExe(out.string(), log2), 0) << ReadText(log2);
   const std::string second = ReadText(log2);
   EXPECT_THAT(second, HasSubstr("6 runs (5 already complete)"));
