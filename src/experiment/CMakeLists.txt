@@ -1,2 +1,2 @@
 ecovil_layer(experiment PUBLIC_DEPS ecovil_core ecovil_sim ecovil_control
-             PRIVATE_DEPS nlohmann_json::nlohmann_json)
+             nlohmann_json::nlohmann_json)

@@ -93,16 +93,19 @@ std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& optio
         {"fuel", {{"primary_model", "MidSUV"}, {"sumo_emission_class", sc.sumo_emission_class}}},
         {"measurement_window",
          {{"start_s", sc.StartGreenTime()}, {"end_position_m", sc.WindowEndPosition()}}}}},
-      {"versions",
-       {{"ecovil", core::build::kVersion},
-        {"git_revision", GitRevision()},
-        {"build_type", core::build::kBuildType},
-        {"sumo", sumo_version},
-        {"cyclonedds", core::build::kCycloneDdsVersion},
-        {"ipopt", core::build::kIpoptVersion}}},
+      {"versions", VersionsJson(sumo_version)},
       {"command_line", options.command_line},
   };
   return j.dump(2) + "\n";
+}
+
+nlohmann::ordered_json VersionsJson(const std::string& sumo_version) {
+  return {{"ecovil", core::build::kVersion},
+          {"git_revision", GitRevision()},
+          {"build_type", core::build::kBuildType},
+          {"sumo", sumo_version},
+          {"cyclonedds", core::build::kCycloneDdsVersion},
+          {"ipopt", core::build::kIpoptVersion}};
 }
 
 RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {

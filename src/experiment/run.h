@@ -4,6 +4,7 @@
 // config with versions and seed, time-space diagram).
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,9 @@ void WriteRunOutputs(const core::Scenario& scenario, const RunOptions& options, 
 // Resolved config with versions, as written to config.json.
 [[nodiscard]] std::string ResolvedConfigJson(const core::Scenario& scenario, const RunOptions& options,
                                              const std::string& sumo_version);
+
+// Versions written beside every output: ecovil, git revision, build type, SUMO, Cyclone DDS, Ipopt.
+[[nodiscard]] nlohmann::ordered_json VersionsJson(const std::string& sumo_version);
 
 // Git revision of the source tree at run time (falls back to the configure-time revision).
 [[nodiscard]] std::string GitRevision();

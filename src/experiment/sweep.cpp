@@ -588,13 +588,7 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
   }
   ordered_json sweep = {
       {"matrix", MatrixJson(matrix, sumo_version)},
-      {"versions",
-       {{"ecovil", core::build::kVersion},
-        {"git_revision", GitRevision()},
-        {"build_type", core::build::kBuildType},
-        {"sumo", sumo_version},
-        {"cyclonedds", core::build::kCycloneDdsVersion},
-        {"ipopt", core::build::kIpoptVersion}}},
+      {"versions", VersionsJson(sumo_version)},
       {"command_line", options.command_line},
       {"jobs", options.jobs},
       {"runs",
