@@ -54,7 +54,9 @@ TEST(RunScenario, WritesEveryOutputWithUnitsInTheColumnNames) {
   EXPECT_THAT(cfg, ::testing::HasSubstr("\"ipopt\": \"3.11"));
   EXPECT_THAT(cfg, ::testing::HasSubstr("\"seed\": 1"));
   EXPECT_THAT(Read(opt.run_dir + "/tripinfo.xml"), ::testing::HasSubstr("<tripinfo id=\"ego\""));
-  if (fs::exists("/usr/bin/python3")) EXPECT_TRUE(fs::exists(opt.run_dir + "/timespace.png"));
+  if (fs::exists("/usr/bin/python3")) {
+    EXPECT_TRUE(fs::exists(opt.run_dir + "/timespace.png"));
+  }
   EXPECT_TRUE(r.IntegrityOk());
   // The ego crosses every signal in route order.
   EXPECT_THAT(r.ego().signal_crossings, ::testing::ElementsAre("start", "s1", "s2", "s3", "s4"));
