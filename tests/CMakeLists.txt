@@ -38,7 +38,7 @@ function(ecovil_add_bench name)
   target_compile_definitions(${name} PRIVATE ECOVIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
-foreach(layer core planner control reference sim bridge experiment vil app bench python slurm package gui)
+foreach(layer core planner control reference sim bridge experiment vil app bench python slurm package gui tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()

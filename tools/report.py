@@ -176,18 +176,10 @@ def label(cfg):
     return f"{ego.upper()} / {traffic}" + ("" if rng == "n/a" else f" / {rng} m")
 
 
-def main():
-    if len(sys.argv) != 2:
-        print(__doc__, file=sys.stderr)
-        return 2
-    sw = Sweep(sys.argv[1])
-    out = os.path.join(sw.dir, "report")
-    os.makedirs(out, exist_ok=True)
-    md = []
-    figs = []
-
+def section_header(sw, md):
+    """Title, matrix, versions, statistics conventions, calibration and run speed."""
     n_total = len(sw.runs)
-    failing = [r for r in sw.runs if r["status"] != "ok"]
+    failing = failing_runs(sw)
     v = sw.meta.get("versions", {})
     md.append(f"# Experiment matrix report: {sw.meta['matrix']['name']}\n")
     md.append("**All numbers in this report are simulated** (SUMO with Wiedemann 99 human drivers and ecovil's "
@@ -231,7 +223,16 @@ def main():
                       f"in the last invocation.")
         md.append("")
 
-    # ---- integrity ---------------------------------------------------------------------------
+
+
+def failing_runs(sw):
+    return [r for r in sw.runs if r["status"] != "ok"]
+
+
+def section_integrity(sw, md, out):
+    """Runs that fail integrity (table integrity_failures.csv), with their time-space diagrams."""
+    n_total = len(sw.runs)
+    failing = failing_runs(sw)
     md.append("## Integrity\n")
     md.append("Every run is checked: zero collisions, zero red-light violations, the ego reaches the window end.\n")
     write_table(os.path.join(out, "integrity_failures.csv"),
@@ -257,9 +258,14 @@ def main():
     else:
         md.append(f"All {n_total} runs pass.\n")
 
-    base_cfg = (sw.baseline_traffic, "hv", "n/a")
 
-    # ---- savings vs the HV baseline ------------------------------------------------------------
+def baseline_cfg(sw):
+    return (sw.baseline_traffic, "hv", "n/a")
+
+
+def section_savings(sw, md, out, figs):
+    """Ego saving vs the HV baseline per configuration; returns route -> [(cfg, comparison)]."""
+    base_cfg = baseline_cfg(sw)
     rows = []
     per_route = {}
     for route in sw.routes:
@@ -292,8 +298,11 @@ def main():
             fig = plot_savings(out, route, per_route[route])
             figs.append(fig)
             md.append(f"![fuel savings, {route}]({fig})\n")
+    return per_route
 
-    # ---- CAV vs AV by range --------------------------------------------------------------------
+
+def section_cav_vs_av(sw, md, out, figs):
+    """CAV ego relative to AV ego by V2I range; returns (route, traffic) -> [(range, comparison)]."""
     rows = []
     md.append("## CAV relative to AV ego (value of the SPaT preview), by V2I range\n")
     md.append("Same route, traffic and seed. Behind all-human traffic the AV ego has no range (n/a); behind partial "
@@ -329,8 +338,11 @@ def main():
         fig = plot_cav_vs_av(out, sw.routes, cav_av)
         figs.append(fig)
         md.append(f"![CAV vs AV]({fig})\n")
+    return cav_av
 
-    # ---- HV ego behind partial CAVs vs behind none ----------------------------------------------
+
+def section_hv_behind_partial(sw, md, out, per_route):
+    """HV ego behind partial (C)AVs relative to behind none (rows of section_savings)."""
     rows = []
     md.append("## HV ego behind partial (C)AVs relative to behind no CAVs\n")
     md.append("| route | traffic | range [m] | n | fuel saving MidSUV [%] | fuel saving cross-check [%] | "
@@ -349,7 +361,9 @@ def main():
                 ["route", "traffic", "v2i_range_m", "n_seeds"] + stat_header("fuel_saving_midsuv_pct") +
                 stat_header("fuel_saving_sumo_pct") + stat_header("travel_time_change_s"), rows)
 
-    # ---- per virtual vehicle: partial vs all-human ---------------------------------------------
+
+def section_per_vehicle(sw, md, out, figs):
+    """Each virtual vehicle's fuel improvement, partial (C)AVs vs all-human, as heat maps."""
     md.append("## Per-vehicle fuel improvement, partial (C)AVs relative to all-human traffic\n")
     md.append("Each vehicle's own window fuel with the HV ego; improvement > 0 means that vehicle used less fuel "
               "behind / as the automated vehicles than in the all-human case (same seed). Table "
@@ -398,16 +412,10 @@ def main():
                 ["route", "traffic", "vehicle_id", "v2i_range_m", "n_seeds"] + stat_header("improvement_midsuv_pct") +
                 stat_header("improvement_sumo_pct"), rows)
 
-    # ---- followers' travel time behind partial CAVs, per vehicle ------------------------------
-    section_followers(sw, md, out)
-    # ---- network-wide: the whole string ---------------------------------------------------------
-    network = section_network(sw, md, out)
-    # ---- fidelity: the paper's qualitative findings -------------------------------------------
-    section_fidelity(sw, md, out, per_route, cav_av, network)
-    # ---- fuel cross-check evidence ------------------------------------------------------------
-    section_fuel_models(md, out)
 
-    # ---- time-space diagrams of selected runs -------------------------------------------------
+def section_timespace(sw, md, out):
+    """Copies the time-space diagrams of selected runs; returns how many."""
+    base_cfg = baseline_cfg(sw)
     md.append("## Time–space diagrams of selected runs\n")
     ts_dir = os.path.join(out, "timespace")
     os.makedirs(ts_dir, exist_ok=True)
@@ -431,10 +439,37 @@ def main():
                 break
     if picked == 0:
         md.append("No run of the matrix drew a time-space diagram (set plot_seeds in the matrix).\n")
+    return picked
 
+
+def section_files(md, out):
     md.append("## Files\n")
     md.append("Tables: " + ", ".join(f"`{f}`" for f in sorted(os.listdir(out)) if f.endswith(".csv")) + ". "
               "Per-run data: `../runs.csv`, `../vehicles.csv`; resolved matrix and versions: `../sweep.json`.\n")
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    sw = Sweep(sys.argv[1])
+    out = os.path.join(sw.dir, "report")
+    os.makedirs(out, exist_ok=True)
+    md = []
+    figs = []
+
+    section_header(sw, md)
+    section_integrity(sw, md, out)
+    per_route = section_savings(sw, md, out, figs)
+    cav_av = section_cav_vs_av(sw, md, out, figs)
+    section_hv_behind_partial(sw, md, out, per_route)
+    section_per_vehicle(sw, md, out, figs)
+    section_followers(sw, md, out)
+    network = section_network(sw, md, out)
+    section_fidelity(sw, md, out, per_route, cav_av, network)
+    section_fuel_models(md, out)
+    picked = section_timespace(sw, md, out)
+    section_files(md, out)
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     print(f"report written to {os.path.join(out, 'report.md')} ({len(figs)} figures, {picked} time-space diagrams)")

@@ -1,0 +1,143 @@
+"""tools/report.py on a fixture sweep directory: runs.csv / vehicles.csv in the columns the sweep's
+table writer (src/experiment/sweep_tables.cpp) writes, and a minimal sweep.json."""
+import csv
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+SOURCE = os.environ.get("ECOVIL_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+TOOLS = os.path.join(SOURCE, "tools")
+sys.path.insert(0, TOOLS)
+import report  # noqa: E402
+
+RUN_COLUMNS = ("run_id,route,traffic,automated_ids,ego_controller,v2i_range_m,seed,status,exit_code,"
+               "ego_fuel_midsuv_g,ego_fuel_sumo_g,ego_travel_time_s,ego_stops,ego_reached_end,collisions,"
+               "red_violations,integrity_ok,simulated_s,wall_s,real_time_factor,worker_wall_s,run_dir,"
+               "log,controller_variant,av_time_headway_s,cav_tuning").split(",")
+VEHICLE_COLUMNS = ("run_id,route,traffic,ego_controller,v2i_range_m,seed,vehicle_id,kind,window_complete,"
+                   "fuel_midsuv_g,fuel_sumo_g,travel_time_s,stops,collisions,red_violations,"
+                   "controller_variant").split(",")
+SEEDS = [1, 2, 3]
+
+# (traffic, ego, range) -> per seed (ego fuel MidSUV g, ego fuel SUMO g, ego travel time s)
+EGO = {
+    ("none", "hv", "n/a"): [(100.0, 200.0, 120.0), (110.0, 220.0, 121.0), (90.0, 180.0, 119.0)],
+    # AV: 10, 9, 11 % less fuel under both models, same travel time -> a clean saving
+    ("none", "av", "n/a"): [(90.0, 180.0, 120.0), (100.1, 200.2, 121.0), (80.1, 160.2, 119.0)],
+    # CAV at 300 m: 20 % less fuel, but 20 s slower -> flagged
+    ("none", "cav", "300"): [(80.0, 160.0, 140.0), (88.0, 176.0, 141.0), (72.0, 144.0, 139.0)],
+    ("partial", "hv", "300"): [(95.0, 190.0, 120.0), (104.5, 209.0, 121.0), (85.5, 171.0, 119.0)],
+}
+
+
+def write_fixture(d, failing_seed=None):
+    os.makedirs(d, exist_ok=True)
+    runs, vehicles = [], []
+    for (traffic, ego, rng), values in EGO.items():
+        for seed, (fm, fs, tt) in zip(SEEDS, values):
+            rid = f"r1_{traffic}_{ego}_r{'na' if rng == 'n/a' else rng}_s{seed}"
+            failed = (traffic, ego, rng, seed) == failing_seed
+            runs.append({
+                "run_id": rid, "route": "r1", "traffic": traffic, "automated_ids": "1" if traffic == "partial" else "",
+                "ego_controller": ego, "v2i_range_m": rng, "seed": seed,
+                "status": "integrity_failed" if failed else "ok", "exit_code": 3 if failed else 0,
+                "ego_fuel_midsuv_g": fm, "ego_fuel_sumo_g": fs, "ego_travel_time_s": tt, "ego_stops": 0,
+                "ego_reached_end": 1, "collisions": 1 if failed else 0, "red_violations": 0,
+                "integrity_ok": 0 if failed else 1, "simulated_s": 200.0, "wall_s": 2.0, "real_time_factor": 100.0,
+                "worker_wall_s": 3.0, "run_dir": os.path.join(d, "runs", rid),
+                "log": os.path.join(d, "runs", rid, "worker.log"), "controller_variant": "",
+                "av_time_headway_s": "0.000", "cav_tuning": "auto"})
+            for vid, kind, f in [("1", "cav" if traffic == "partial" else "hv", 50.0), ("2", "hv", 60.0),
+                                 ("ego", ego, fm)]:
+                if vid == "2" and traffic == "partial":
+                    f = 54.0  # the follower of the automated vehicle saves 10 %
+                vehicles.append({
+                    "run_id": rid, "route": "r1", "traffic": traffic, "ego_controller": ego, "v2i_range_m": rng,
+                    "seed": seed, "vehicle_id": vid, "kind": kind, "window_complete": 1, "fuel_midsuv_g": f,
+                    "fuel_sumo_g": 2 * f, "travel_time_s": 100.0 if vid != "ego" else tt, "stops": 0,
+                    "collisions": 0, "red_violations": 0, "controller_variant": ""})
+    for name, cols, rows in [("runs.csv", RUN_COLUMNS, runs), ("vehicles.csv", VEHICLE_COLUMNS, vehicles)]:
+        with open(os.path.join(d, name), "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=cols)
+            w.writeheader()
+            w.writerows(rows)
+    scenario = {"road": {"stop_sign_m": 1170.0}, "start_signal": {"position_m": 170.0}}
+    meta = {"matrix": {"name": "fixture",
+                       "routes": [{"name": "r1", "scenario_file": "r1.yaml", "scenario": scenario}],
+                       "traffic": [{"name": "none", "automated_ids": []}, {"name": "partial", "automated_ids": [1]}],
+                       "ego_controllers": ["hv", "av", "cav"], "v2i_ranges_m": [300.0], "seeds": SEEDS,
+                       "plot_seeds": [], "output_dir": d, "controller_variants": []},
+            "versions": {"ecovil": "test", "git_revision": "0000000", "build_type": "Debug"}}
+    with open(os.path.join(d, "sweep.json"), "w") as f:
+        json.dump(meta, f)
+    return d
+
+
+def row(path, **match):
+    with open(path, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if all(r[k] == v for k, v in match.items())]
+    assert len(rows) == 1, (match, rows)
+    return rows[0]
+
+
+@pytest.fixture()
+def sweep_dir(tmp_path):
+    return write_fixture(str(tmp_path / "sweep"))
+
+
+def test_main_writes_paired_saving_with_its_interval(sweep_dir):
+    out = subprocess.run([sys.executable, os.path.join(TOOLS, "report.py"), sweep_dir], capture_output=True,
+                         text=True, timeout=100)
+    assert out.returncode == 0, out.stderr
+    table = os.path.join(sweep_dir, "report", "savings_vs_hv_baseline.csv")
+    av = row(table, traffic="none", ego_controller="av")
+    assert av["n_seeds"] == "3"
+    assert float(av["fuel_saving_midsuv_pct_mean"]) == pytest.approx(10.0, abs=0.01)
+    assert float(av["fuel_saving_sumo_pct_mean"]) == pytest.approx(10.0, abs=0.01)
+    assert 0.0 < float(av["fuel_saving_midsuv_pct_ci_lo"]) < 10.0 < float(av["fuel_saving_midsuv_pct_ci_hi"])
+    assert av["travel_time_flag"] == ""
+    cav = row(table, traffic="none", ego_controller="cav", v2i_range_m="300")
+    assert float(cav["fuel_saving_midsuv_pct_mean"]) == pytest.approx(20.0, abs=0.01)
+    assert float(cav["travel_time_change_s_mean"]) == pytest.approx(20.0)
+    assert cav["travel_time_flag"] == "⚠ slower"
+
+    md = open(os.path.join(sweep_dir, "report", "report.md")).read()
+    av_line = next(line for line in md.splitlines() if line.startswith("| AV / none |"))
+    cav_line = next(line for line in md.splitlines() if line.startswith("| CAV / none / 300 m |"))
+    assert "⚠" not in av_line and "⚠ slower" in cav_line
+    assert "All 12 runs pass." in md
+    findings = json.load(open(os.path.join(sweep_dir, "report", "fidelity.json")))
+    alone = [f for f in findings if f["finding"] == "automation alone saves fuel"]
+    assert [f["verdict"] for f in alone] == ["holds"]
+    # CAV vs AV: 1 - 0.8/0.9 = 11.1 % more saving, 20 s slower
+    cav_av = row(os.path.join(sweep_dir, "report", "cav_vs_av.csv"), traffic="none", v2i_range_m="300")
+    assert float(cav_av["fuel_saving_midsuv_pct_mean"]) == pytest.approx(100 * (1 - 80 / 90), abs=0.05)
+    per_vehicle = row(os.path.join(sweep_dir, "report", "per_vehicle_improvement.csv"), vehicle_id="2")
+    assert float(per_vehicle["improvement_midsuv_pct_mean"]) == pytest.approx(10.0)
+
+
+def test_integrity_section_lists_a_failing_run_and_keeps_it_out_of_the_pairs(tmp_path):
+    d = write_fixture(str(tmp_path / "sweep"), failing_seed=("none", "av", "n/a", 2))
+    sw = report.Sweep(d)
+    out = os.path.join(d, "report")
+    os.makedirs(out)
+    md = []
+    report.section_integrity(sw, md, out)
+    text = "\n".join(md)
+    assert "**1 of 12 runs fail**" in text and "r1_none_av_rna_s2" in text
+    per_route = report.section_savings(sw, md, out, [])
+    av = dict(per_route["r1"])[("none", "av", "n/a")]
+    assert av["midsuv"]["n"] == 2  # seed 2 dropped from the pairing, not from the listing
+
+
+def test_every_section_is_a_function_called_by_main():
+    src = open(os.path.join(TOOLS, "report.py")).read()
+    main = src[src.index("def main():"):]
+    main = main[:main.index("\ndef ")]
+    sections = [line.split("(")[0][4:] for line in src.splitlines() if line.startswith("def section_")]
+    assert len(sections) >= 10
+    for s in sections:
+        assert f"{s}(" in main, s
