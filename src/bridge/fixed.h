@@ -67,6 +67,10 @@ class FixedVector {
   const T* begin() const { return items_.data(); }
   const T* end() const { return items_.data() + size_; }
   [[nodiscard]] std::span<const T> span() const { return {items_.data(), size_}; }
+  // Same length and the same elements up to it (stale elements beyond the length do not count).
+  friend bool operator==(const FixedVector& a, const FixedVector& b) {
+    return a.size_ == b.size_ && std::equal(a.begin(), a.end(), b.begin());
+  }
 
  private:
   std::array<T, N> items_{};

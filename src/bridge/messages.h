@@ -2,6 +2,13 @@
 // C++ side of the VIL topics (VIL.md "Topics", idl/vil.idl): plain value types with units in
 // every name and fixed capacity, converted to and from the generated C types in convert.h.
 // Stamps (*_ns) are nanoseconds since the UNIX epoch; sim times (*_ms) are SUMO milliseconds.
+//
+// Every message has one field list, ECOVIL_<MESSAGE>_FIELDS(X, C), expanding X(C, member) once per
+// member in declaration order, which is the IDL's order (idl/vil.idl; checked by
+// tests/bridge/message_fields_test.cpp). The conversions (convert.cpp), the ROS 2 layout checks
+// (ros2_names.cpp) and the status outputs (vil/server.cpp) are generated from these lists; C is
+// passed through untouched for the caller's use. A member added to a struct must be added to its
+// list (convert.cpp checks the counts).
 
 #include <cstdint>
 
@@ -28,7 +35,12 @@ struct EgoState {
   double accel_mps2 = 0.0;
   bool has_route_position = false;
   double route_position_m = 0.0;
+  friend bool operator==(const EgoState&, const EgoState&) = default;
 };
+#define ECOVIL_EGO_STATE_FIELDS(X, C)                                                              \
+  X(C, vehicle_id) X(C, publisher_id) X(C, sequence_number) X(C, stamp_ns) X(C, x_m) X(C, y_m)     \
+      X(C, heading_deg) X(C, speed_mps) X(C, accel_mps2) X(C, has_route_position)                  \
+          X(C, route_position_m)
 
 // An ego state as the server received it.
 struct EgoSample {
@@ -53,7 +65,11 @@ struct SurroundingVehicle {
   double y_m = 0.0;
   double heading_deg = 0.0;
   int lane_index = 0;
+  friend bool operator==(const SurroundingVehicle&, const SurroundingVehicle&) = default;
 };
+#define ECOVIL_SURROUNDING_VEHICLE_FIELDS(X, C)                                                \
+  X(C, vehicle_id) X(C, kind) X(C, route_position_m) X(C, gap_to_ego_m) X(C, speed_mps)        \
+      X(C, accel_mps2) X(C, length_m) X(C, x_m) X(C, y_m) X(C, heading_deg) X(C, lane_index)
 
 struct Surroundings {
   FixedId ego_id;
@@ -61,7 +77,10 @@ struct Surroundings {
   core::SimTimeMs sim_time_ms = 0;
   std::int64_t stamp_ns = 0;
   FixedVector<SurroundingVehicle, kMaxSurroundingVehicles> vehicles;
+  friend bool operator==(const Surroundings&, const Surroundings&) = default;
 };
+#define ECOVIL_SURROUNDINGS_FIELDS(X, C) \
+  X(C, ego_id) X(C, tick) X(C, sim_time_ms) X(C, stamp_ns) X(C, vehicles)
 
 // ---- SPaT (server -> car), one per signal ------------------------------------------------------
 // SAE J2735 MovementPhaseState.
@@ -78,10 +97,14 @@ enum class PhaseState : std::uint8_t {
   kCautionConflictingTraffic,
 };
 
+// [start_ms, end_ms): the green starts at start_ms; end_ms is the end of the amber that follows
+// it (the green a vehicle may still enter), as sim/spat.cpp publishes it.
 struct GreenWindow {
   core::SimTimeMs start_ms = 0;
   core::SimTimeMs end_ms = 0;
+  friend bool operator==(const GreenWindow&, const GreenWindow&) = default;
 };
+#define ECOVIL_GREEN_WINDOW_FIELDS(X, C) X(C, start_ms) X(C, end_ms)
 
 struct SignalTiming {
   FixedId signal_id;
@@ -96,10 +119,14 @@ struct SignalTiming {
   core::SimTimeMs time_to_change_ms = 0;
   std::int32_t cycle_ms = 0;
   FixedVector<GreenWindow, kMaxGreenWindows> green_windows;
+  friend bool operator==(const SignalTiming&, const SignalTiming&) = default;
 };
+#define ECOVIL_SIGNAL_TIMING_FIELDS(X, C)                                                       \
+  X(C, signal_id) X(C, sim_time_ms) X(C, stamp_ns) X(C, route_position_m)                       \
+      X(C, distance_from_ego_m) X(C, event_state) X(C, min_end_time_ms) X(C, max_end_time_ms)   \
+          X(C, likely_end_time_ms) X(C, time_to_change_ms) X(C, cycle_ms) X(C, green_windows)
 
-// ---- ego reference (server -> car)
-// ---------------------------------------------------------------
+// ---- ego reference (server -> car) ------------------------------------------------------------
 enum class ReferenceMode : std::uint8_t { kFreeFlow, kCarFollowing, kStopping };
 
 struct TrajectoryPoint {
@@ -107,7 +134,10 @@ struct TrajectoryPoint {
   double route_position_m = 0.0;
   double speed_mps = 0.0;
   double accel_mps2 = 0.0;
+  friend bool operator==(const TrajectoryPoint&, const TrajectoryPoint&) = default;
 };
+#define ECOVIL_TRAJECTORY_POINT_FIELDS(X, C) \
+  X(C, offset_ms) X(C, route_position_m) X(C, speed_mps) X(C, accel_mps2)
 
 struct EgoReference {
   FixedId vehicle_id;
@@ -118,33 +148,44 @@ struct EgoReference {
   double speed_mps = 0.0;
   ReferenceMode mode = ReferenceMode::kFreeFlow;
   FixedVector<TrajectoryPoint, kMaxTrajectoryPoints> trajectory;
+  friend bool operator==(const EgoReference&, const EgoReference&) = default;
 };
+#define ECOVIL_EGO_REFERENCE_FIELDS(X, C)                                                     \
+  X(C, vehicle_id) X(C, tick) X(C, sim_time_ms) X(C, stamp_ns) X(C, accel_mps2) X(C, speed_mps) \
+      X(C, mode) X(C, trajectory)
 
-// ---- session status (server -> all)
-// --------------------------------------------------------------
+// ---- session status (server -> all) -----------------------------------------------------------
 enum class EgoHealth : std::uint8_t { kNoData, kOk, kStale, kRejected };
 
+// The fault counters, in the IDL's order (comments: idl/vil.idl). Declared from the list, so the
+// struct, the conversions, the session.json "faults" object and the text summary cannot differ.
+#define ECOVIL_FAULT_COUNTERS_FIELDS(X, C)                                                         \
+  X(C, samples_accepted) X(C, rejected_non_finite) X(C, rejected_implausible_speed)                \
+      X(C, rejected_implausible_accel) X(C, rejected_stamp_not_increasing)                         \
+          X(C, rejected_stamp_out_of_range) X(C, rejected_position_jump) X(C, rejected_speed_jump) \
+              X(C, rejected_off_road) X(C, rejected_foreign_publisher)                             \
+                  X(C, rejected_unknown_vehicle) X(C, publisher_changes) X(C, deadline_missed)     \
+                      X(C, stale_episodes) X(C, hosted_vehicle_errors)                             \
+                          X(C, rejected_foreign_writer) X(C, writer_hand_overs)                    \
+                              X(C, refused_writers) X(C, security_refusals)
+
 struct FaultCounters {
-  std::uint64_t samples_accepted = 0;
-  std::uint64_t rejected_non_finite = 0;
-  std::uint64_t rejected_implausible_speed = 0;
-  std::uint64_t rejected_implausible_accel = 0;
-  std::uint64_t rejected_stamp_not_increasing = 0;
-  std::uint64_t rejected_stamp_out_of_range = 0;
-  std::uint64_t rejected_position_jump = 0;
-  std::uint64_t rejected_speed_jump = 0;
-  std::uint64_t rejected_off_road = 0;
-  std::uint64_t rejected_foreign_publisher = 0;
-  std::uint64_t rejected_unknown_vehicle = 0;
-  std::uint64_t publisher_changes = 0;
-  std::uint64_t deadline_missed = 0;
-  std::uint64_t stale_episodes = 0;
-  std::uint64_t hosted_vehicle_errors = 0;
-  std::uint64_t rejected_foreign_writer = 0;
-  std::uint64_t writer_hand_overs = 0;
-  std::uint64_t refused_writers = 0;
-  std::uint64_t security_refusals = 0;
+#define ECOVIL_DECLARE_COUNTER(C, name) std::uint64_t name = 0;
+  ECOVIL_FAULT_COUNTERS_FIELDS(ECOVIL_DECLARE_COUNTER, )
+#undef ECOVIL_DECLARE_COUNTER
+  friend bool operator==(const FaultCounters&, const FaultCounters&) = default;
 };
+
+// Calls fn(name, value) for every fault counter, in the list's order ("samples_accepted", ...).
+template <typename Fn>
+void ForEachFaultCounter(const FaultCounters& f, Fn&& fn) {
+#define ECOVIL_VISIT_COUNTER(C, name) fn(#name, f.name);
+  ECOVIL_FAULT_COUNTERS_FIELDS(ECOVIL_VISIT_COUNTER, )
+#undef ECOVIL_VISIT_COUNTER
+}
+#define ECOVIL_COUNT_FIELD(C, name) +1
+inline constexpr int kFaultCounterCount = 0 ECOVIL_FAULT_COUNTERS_FIELDS(ECOVIL_COUNT_FIELD, );
+#undef ECOVIL_COUNT_FIELD
 
 struct TickStats {
   std::uint64_t samples = 0;
@@ -154,7 +195,11 @@ struct TickStats {
   std::int64_t wake_late_p50_ns = 0;
   std::int64_t wake_late_p99_ns = 0;
   std::int64_t wake_late_max_ns = 0;
+  friend bool operator==(const TickStats&, const TickStats&) = default;
 };
+#define ECOVIL_TICK_STATS_FIELDS(X, C)                                                          \
+  X(C, samples) X(C, compute_p50_ns) X(C, compute_p99_ns) X(C, compute_max_ns)                  \
+      X(C, wake_late_p50_ns) X(C, wake_late_p99_ns) X(C, wake_late_max_ns)
 
 struct SessionStatus {
   FixedId session_id;
@@ -167,6 +212,10 @@ struct SessionStatus {
   EgoHealth ego_health = EgoHealth::kNoData;
   FaultCounters faults;
   TickStats tick_stats;
+  friend bool operator==(const SessionStatus&, const SessionStatus&) = default;
 };
+#define ECOVIL_SESSION_STATUS_FIELDS(X, C)                                                     \
+  X(C, session_id) X(C, ego_id) X(C, tick) X(C, sim_time_ms) X(C, stamp_ns)                    \
+      X(C, realtime_lag_ns) X(C, overruns) X(C, ego_health) X(C, faults) X(C, tick_stats)
 
 }  // namespace ecovil::bridge

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <string_view>
 
+#include "bridge/messages.h"
 #include "ecovil_msgs_dds.h"
 #include "vil.h"
 
@@ -36,101 +37,23 @@ namespace {
   static_assert(offsetof(ecovil_vil_##T, m) == offsetof(ecovil_msgs_msg_dds__##T##_, m##_) && \
                     sizeof(ecovil_vil_##T::m) == sizeof(ecovil_msgs_msg_dds__##T##_::m##_),   \
                 "ecovil::vil::" #T "." #m " and ecovil_msgs/msg/" #T "." #m " differ")
-ECOVIL_SAME_LAYOUT(EgoState);
-ECOVIL_SAME_MEMBER(EgoState, vehicle_id);
-ECOVIL_SAME_MEMBER(EgoState, publisher_id);
-ECOVIL_SAME_MEMBER(EgoState, sequence_number);
-ECOVIL_SAME_MEMBER(EgoState, stamp_ns);
-ECOVIL_SAME_MEMBER(EgoState, x_m);
-ECOVIL_SAME_MEMBER(EgoState, y_m);
-ECOVIL_SAME_MEMBER(EgoState, heading_deg);
-ECOVIL_SAME_MEMBER(EgoState, speed_mps);
-ECOVIL_SAME_MEMBER(EgoState, accel_mps2);
-ECOVIL_SAME_MEMBER(EgoState, has_route_position);
-ECOVIL_SAME_MEMBER(EgoState, route_position_m);
-ECOVIL_SAME_LAYOUT(SurroundingVehicle);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, vehicle_id);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, kind);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, route_position_m);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, gap_to_ego_m);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, speed_mps);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, accel_mps2);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, length_m);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, x_m);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, y_m);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, heading_deg);
-ECOVIL_SAME_MEMBER(SurroundingVehicle, lane_index);
-ECOVIL_SAME_LAYOUT(Surroundings);
-ECOVIL_SAME_MEMBER(Surroundings, ego_id);
-ECOVIL_SAME_MEMBER(Surroundings, tick);
-ECOVIL_SAME_MEMBER(Surroundings, sim_time_ms);
-ECOVIL_SAME_MEMBER(Surroundings, stamp_ns);
-ECOVIL_SAME_MEMBER(Surroundings, vehicles);
-ECOVIL_SAME_LAYOUT(GreenWindow);
-ECOVIL_SAME_MEMBER(GreenWindow, start_ms);
-ECOVIL_SAME_MEMBER(GreenWindow, end_ms);
-ECOVIL_SAME_LAYOUT(SignalPhaseTiming);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, signal_id);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, sim_time_ms);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, stamp_ns);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, route_position_m);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, distance_from_ego_m);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, event_state);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, min_end_time_ms);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, max_end_time_ms);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, likely_end_time_ms);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, time_to_change_ms);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, cycle_ms);
-ECOVIL_SAME_MEMBER(SignalPhaseTiming, green_windows);
-ECOVIL_SAME_LAYOUT(TrajectoryPoint);
-ECOVIL_SAME_MEMBER(TrajectoryPoint, offset_ms);
-ECOVIL_SAME_MEMBER(TrajectoryPoint, route_position_m);
-ECOVIL_SAME_MEMBER(TrajectoryPoint, speed_mps);
-ECOVIL_SAME_MEMBER(TrajectoryPoint, accel_mps2);
-ECOVIL_SAME_LAYOUT(EgoReference);
-ECOVIL_SAME_MEMBER(EgoReference, vehicle_id);
-ECOVIL_SAME_MEMBER(EgoReference, tick);
-ECOVIL_SAME_MEMBER(EgoReference, sim_time_ms);
-ECOVIL_SAME_MEMBER(EgoReference, stamp_ns);
-ECOVIL_SAME_MEMBER(EgoReference, accel_mps2);
-ECOVIL_SAME_MEMBER(EgoReference, speed_mps);
-ECOVIL_SAME_MEMBER(EgoReference, mode);
-ECOVIL_SAME_MEMBER(EgoReference, trajectory);
-ECOVIL_SAME_LAYOUT(FaultCounters);
-ECOVIL_SAME_MEMBER(FaultCounters, samples_accepted);
-ECOVIL_SAME_MEMBER(FaultCounters, rejected_non_finite);
-ECOVIL_SAME_MEMBER(FaultCounters, rejected_implausible_speed);
-ECOVIL_SAME_MEMBER(FaultCounters, rejected_implausible_accel);
-ECOVIL_SAME_MEMBER(FaultCounters, rejected_stamp_not_increasing);
-ECOVIL_SAME_MEMBER(FaultCounters, rejected_stamp_out_of_range);
-ECOVIL_SAME_MEMBER(FaultCounters, rejected_position_jump);
-ECOVIL_SAME_MEMBER(FaultCounters, rejected_speed_jump);
-ECOVIL_SAME_MEMBER(FaultCounters, rejected_off_road);
-ECOVIL_SAME_MEMBER(FaultCounters, rejected_foreign_publisher);
-ECOVIL_SAME_MEMBER(FaultCounters, rejected_unknown_vehicle);
-ECOVIL_SAME_MEMBER(FaultCounters, publisher_changes);
-ECOVIL_SAME_MEMBER(FaultCounters, deadline_missed);
-ECOVIL_SAME_MEMBER(FaultCounters, stale_episodes);
-ECOVIL_SAME_MEMBER(FaultCounters, hosted_vehicle_errors);
-ECOVIL_SAME_LAYOUT(TickStats);
-ECOVIL_SAME_MEMBER(TickStats, samples);
-ECOVIL_SAME_MEMBER(TickStats, compute_p50_ns);
-ECOVIL_SAME_MEMBER(TickStats, compute_p99_ns);
-ECOVIL_SAME_MEMBER(TickStats, compute_max_ns);
-ECOVIL_SAME_MEMBER(TickStats, wake_late_p50_ns);
-ECOVIL_SAME_MEMBER(TickStats, wake_late_p99_ns);
-ECOVIL_SAME_MEMBER(TickStats, wake_late_max_ns);
-ECOVIL_SAME_LAYOUT(SessionStatus);
-ECOVIL_SAME_MEMBER(SessionStatus, session_id);
-ECOVIL_SAME_MEMBER(SessionStatus, ego_id);
-ECOVIL_SAME_MEMBER(SessionStatus, tick);
-ECOVIL_SAME_MEMBER(SessionStatus, sim_time_ms);
-ECOVIL_SAME_MEMBER(SessionStatus, stamp_ns);
-ECOVIL_SAME_MEMBER(SessionStatus, realtime_lag_ns);
-ECOVIL_SAME_MEMBER(SessionStatus, overruns);
-ECOVIL_SAME_MEMBER(SessionStatus, ego_health);
-ECOVIL_SAME_MEMBER(SessionStatus, faults);
-ECOVIL_SAME_MEMBER(SessionStatus, tick_stats);
+// Member by member from the messages' field lists (messages.h; the list order is the IDL's).
+#define ECOVIL_SAME_TYPE(T, FIELDS) \
+  ECOVIL_SAME_LAYOUT(T);            \
+  FIELDS(ECOVIL_SAME_MEMBER_OF, T)
+#define ECOVIL_SAME_MEMBER_OF(T, m) ECOVIL_SAME_MEMBER(T, m);
+ECOVIL_SAME_TYPE(EgoState, ECOVIL_EGO_STATE_FIELDS);
+ECOVIL_SAME_TYPE(SurroundingVehicle, ECOVIL_SURROUNDING_VEHICLE_FIELDS);
+ECOVIL_SAME_TYPE(Surroundings, ECOVIL_SURROUNDINGS_FIELDS);
+ECOVIL_SAME_TYPE(GreenWindow, ECOVIL_GREEN_WINDOW_FIELDS);
+ECOVIL_SAME_TYPE(SignalPhaseTiming, ECOVIL_SIGNAL_TIMING_FIELDS);
+ECOVIL_SAME_TYPE(TrajectoryPoint, ECOVIL_TRAJECTORY_POINT_FIELDS);
+ECOVIL_SAME_TYPE(EgoReference, ECOVIL_EGO_REFERENCE_FIELDS);
+ECOVIL_SAME_TYPE(FaultCounters, ECOVIL_FAULT_COUNTERS_FIELDS);
+ECOVIL_SAME_TYPE(TickStats, ECOVIL_TICK_STATS_FIELDS);
+ECOVIL_SAME_TYPE(SessionStatus, ECOVIL_SESSION_STATUS_FIELDS);
+#undef ECOVIL_SAME_MEMBER_OF
+#undef ECOVIL_SAME_TYPE
 #undef ECOVIL_SAME_MEMBER
 #undef ECOVIL_SAME_LAYOUT
 

@@ -441,25 +441,8 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
 
 std::string ServerSummaryJson(const ServerSummary& s) {
   const auto& f = s.faults;
-  ordered_json faults = {{"samples_accepted", f.samples_accepted},
-                         {"rejected_non_finite", f.rejected_non_finite},
-                         {"rejected_implausible_speed", f.rejected_implausible_speed},
-                         {"rejected_implausible_accel", f.rejected_implausible_accel},
-                         {"rejected_stamp_not_increasing", f.rejected_stamp_not_increasing},
-                         {"rejected_stamp_out_of_range", f.rejected_stamp_out_of_range},
-                         {"rejected_position_jump", f.rejected_position_jump},
-                         {"rejected_speed_jump", f.rejected_speed_jump},
-                         {"rejected_off_road", f.rejected_off_road},
-                         {"rejected_foreign_publisher", f.rejected_foreign_publisher},
-                         {"rejected_unknown_vehicle", f.rejected_unknown_vehicle},
-                         {"publisher_changes", f.publisher_changes},
-                         {"deadline_missed", f.deadline_missed},
-                         {"stale_episodes", f.stale_episodes},
-                         {"hosted_vehicle_errors", f.hosted_vehicle_errors},
-                         {"rejected_foreign_writer", f.rejected_foreign_writer},
-                         {"writer_hand_overs", f.writer_hand_overs},
-                         {"refused_writers", f.refused_writers},
-                         {"security_refusals", f.security_refusals}};
+  ordered_json faults = ordered_json::object();
+  bridge::ForEachFaultCounter(f, [&](const char* name, std::uint64_t v) { faults[name] = v; });
   ordered_json j = {{"ticks", s.ticks},
                     {"overruns", s.overruns},
                     {"simulated_s", s.simulated_s},
@@ -515,22 +498,15 @@ std::string FormatServerSummary(const ServerSummary& s) {
   line("sample taken -> surroundings", s.take_to_publish);
   line("sample published -> surroundings", s.source_to_publish);
   const auto& f = s.faults;
-  std::snprintf(buf, sizeof buf,
-                "  ego health at end: %s; accepted %llu, non-finite %llu, stamp %llu/%llu, jump %llu/%llu, off-road "
-                "%llu, foreign %llu, unknown id %llu, publisher changes %llu, deadline missed %llu, stale episodes "
-                "%llu, hosted errors %llu\n"
-                "  writers: foreign-writer samples %llu, hand-overs %llu, refused writers %llu (type %llu, QoS %llu), "
-                "security refusals %llu; DDS %s\n",
-                HealthName(s.final_health), (unsigned long long)f.samples_accepted,
-                (unsigned long long)f.rejected_non_finite, (unsigned long long)f.rejected_stamp_not_increasing,
-                (unsigned long long)f.rejected_stamp_out_of_range, (unsigned long long)f.rejected_position_jump,
-                (unsigned long long)f.rejected_speed_jump, (unsigned long long)f.rejected_off_road,
-                (unsigned long long)f.rejected_foreign_publisher, (unsigned long long)f.rejected_unknown_vehicle,
-                (unsigned long long)f.publisher_changes, (unsigned long long)f.deadline_missed,
-                (unsigned long long)f.stale_episodes, (unsigned long long)f.hosted_vehicle_errors,
-                (unsigned long long)f.rejected_foreign_writer, (unsigned long long)f.writer_hand_overs,
-                (unsigned long long)f.refused_writers, (unsigned long long)s.ego_writers.type_mismatch,
-                (unsigned long long)s.ego_writers.incompatible_qos, (unsigned long long)f.security_refusals,
+  // Every counter of the list (bridge/messages.h), by its session.json name, five a line.
+  o << "  ego health at end: " << HealthName(s.final_health) << "; fault counters:";
+  int n = 0;
+  bridge::ForEachFaultCounter(f, [&](const char* name, std::uint64_t v) {
+    o << (n++ % 5 == 0 ? "\n    " : ", ") << name << " " << v;
+  });
+  std::snprintf(buf, sizeof buf, "\n  refused writers by cause: type %llu, QoS %llu; DDS %s\n",
+                static_cast<unsigned long long>(s.ego_writers.type_mismatch),
+                static_cast<unsigned long long>(s.ego_writers.incompatible_qos),
                 s.secure ? "Security on" : "PLAIN (no security)");
   o << buf;
   if (!s.result.vehicles.empty()) {

@@ -2,6 +2,7 @@
 # car over loopback DDS, recording, kill -9 and replay (dds, sumo); the full Peachtree session
 # against the headless run (slow).
 ecovil_add_test(vil_frame_test SOURCES frame_test.cpp LIBS ecovil_vil LABELS unit)
+ecovil_add_test(vil_server_summary_test SOURCES server_summary_test.cpp LIBS ecovil_vil LABELS unit)
 ecovil_add_test(vil_tick_alloc_test SOURCES tick_alloc_test.cpp ../bridge/alloc_counter.cpp LIBS ecovil_vil
                 LABELS sumo TIMEOUT 60)
 ecovil_add_test(vil_recording_test SOURCES recording_test.cpp ../bridge/alloc_counter.cpp LIBS ecovil_vil LABELS unit)
