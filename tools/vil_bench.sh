@@ -4,6 +4,8 @@
 # DURATION seconds at 10 Hz and at 20 Hz. Prints the server's summary: tick compute (and its
 # breakdown), wake-up lateness, sample -> surroundings latency (p50/p99/max) and overruns.
 #   tools/vil_bench.sh [BUILD_DIR] [DURATION_S] [DOMAIN] [RT_PRIORITY] [plain|secure] [SPIN_US]
+# BUILD_DIR defaults to the release preset's build/release (`cmake --preset release && cmake
+# --build --preset release`); pass build/dev for the development build.
 # RT_PRIORITY > 0 runs the server's loop thread under SCHED_FIFO (needs the privilege).
 # secure: DDS Security on both sides (a fresh tools/vil-security.sh init), for its latency cost.
 # PHASE_LEAD_MS (environment, default 0): the stand-in aligns its sample phase to the tick,
@@ -13,7 +15,7 @@
 # from `ecovil replay` of the recording).
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-$here/build}"
+build="${1:-$here/build/release}"
 duration="${2:-60}"
 domain="${3:-219}"
 rt="${4:-0}"
@@ -22,6 +24,13 @@ spin="${6:-300}"
 lead="${PHASE_LEAD_MS:-0}"
 ecovil="$build/src/app/ecovil"
 standin="$build/tools/standin/ecovil_standin"
+for exe in "$ecovil" "$standin"; do
+  if [ ! -x "$exe" ]; then
+    echo "vil_bench: $exe not found: build the release preset (cmake --preset release &&" \
+      "cmake --build --preset release) or pass a build directory as the first argument" >&2
+    exit 2
+  fi
+done
 export CYCLONEDDS_URI="file://$here/tests/bridge/loopback.xml"
 export SUMO_HOME=/usr/share/sumo
 out="$(mktemp -d /tmp/ecovil_vil_bench.XXXXXX)"

@@ -1,5 +1,5 @@
 # A green window of SignalPhaseTiming, absolute sim times.
 # Wire-compatible with ecovil::vil::GreenWindow (idl/vil.idl), field for field; with the ROS 2 naming
 # option the server publishes it as DDS type ecovil_msgs::msg::dds_::GreenWindow_ .
-int64 start_ms
-int64 end_ms
+int64 start_ms   # green onset
+int64 end_ms     # end of the amber after it: [start_ms, end_ms) is green + amber
