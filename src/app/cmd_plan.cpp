@@ -82,7 +82,7 @@ int CmdPlan(int argc, char** argv) {
   nlohmann::json doc;
   doc["case"] = "planner-only regression (SCENARIOS.md): from rest at s = 0, t = 0";
   doc["ecovil_version"] = core::build::kVersion;
-  doc["git_revision"] = core::build::kGitRevision;
+  doc["git_revision"] = core::BuildRevisionText();
   nlohmann::json route;
   route["stop_sign_m"] = pc.stop_sign_m;
   route["speed_limit_mps"] = pc.speed_limit_mps;

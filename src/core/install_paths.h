@@ -29,6 +29,9 @@ namespace ecovil::core {
 // from it when it was built. Generated at build time (cmake/git_revision.cmake).
 [[nodiscard]] const char* BuildRevision();
 [[nodiscard]] bool BuildDirty();
+// The two as one text, as outputs record it: "8ea65ae1c2d3", "8ea65ae1c2d3-dirty" or "unknown".
+// Fixed when the binary is built: a checkout changed after the build does not change it.
+[[nodiscard]] std::string BuildRevisionText();
 
 // "0.1.0 (git 8ea65ae1c2d3, dirty)" / "0.1.0 (git 8ea65ae1c2d3)".
 [[nodiscard]] std::string VersionString();

@@ -19,6 +19,7 @@
 #include "bridge/security.h"
 #include "bridge/vil_bridge.h"
 #include "core/file_io.h"
+#include "core/install_paths.h"
 #include "experiment/run.h"
 #include "vil/latency_stats.h"
 #include "vil/recording.h"
@@ -228,7 +229,7 @@ std::string RecordingHeaderJson(const ServerOptions& o, const std::string& scena
       {"extrapolate_ahead_ns", o.extrapolate_ahead_ns},
       {"out_dir", o.out_dir},
       {"command_line", o.command_line},
-      {"git_revision", experiment::GitRevision()},
+      {"git_revision", core::BuildRevisionText()},
   };
   return j.dump();  // one line
 }
