@@ -38,6 +38,8 @@ function(ecovil_add_bench name)
   target_compile_definitions(${name} PRIVATE ECOVIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
+add_subdirectory(testing)
+
 foreach(layer core planner control reference sim bridge experiment vil app bench python slurm package gui tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})

@@ -1,12 +1,12 @@
-ecovil_add_test(bridge_ego_validator_test SOURCES ego_validator_test.cpp alloc_counter.cpp LIBS ecovil_bridge
+ecovil_add_test(bridge_ego_validator_test SOURCES ego_validator_test.cpp LIBS ecovil_bridge ecovil_testing_alloc
                 LABELS unit)
-ecovil_add_test(bridge_ego_monitor_test SOURCES ego_monitor_test.cpp alloc_counter.cpp LIBS ecovil_bridge
+ecovil_add_test(bridge_ego_monitor_test SOURCES ego_monitor_test.cpp LIBS ecovil_bridge ecovil_testing_alloc
                 LABELS unit)
 ecovil_add_test(bridge_convert_test SOURCES convert_test.cpp LIBS ecovil_bridge LABELS unit)
 ecovil_add_test(bridge_message_fields_test SOURCES message_fields_test.cpp LIBS ecovil_bridge LABELS unit)
 ecovil_add_test(bridge_writer_guard_test SOURCES writer_guard_test.cpp LIBS ecovil_bridge LABELS unit)
 ecovil_add_test(bridge_qos_test SOURCES qos_test.cpp LIBS ecovil_bridge LABELS unit)
-ecovil_add_test(bridge_dds_test SOURCES vil_bridge_dds_test.cpp alloc_counter.cpp LIBS ecovil_bridge LABELS dds
+ecovil_add_test(bridge_dds_test SOURCES vil_bridge_dds_test.cpp LIBS ecovil_bridge ecovil_testing_alloc LABELS dds
                 TIMEOUT 120)
 
 # The stand-in car (tools/standin): its model and options without DDS, and the executable

@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "alloc_counter.h"
+#include "testing/alloc_counter.h"
 
 namespace ecovil::bridge {
 namespace {
@@ -131,12 +131,12 @@ TEST(EgoMonitor, UpdateDoesNotAllocate) {
   std::vector<EgoSample> samples;
   for (int k = 0; k < 200; ++k) samples.push_back(At(k));
   samples[77].state.x_m = std::numeric_limits<double>::infinity();
-  const long before = testing::AllocationCount();
+  const long before = ecovil::testing::AllocationCount();
   for (int k = 0; k < 200; ++k) {
     const EgoTick t = m.Update({&samples[k], 1}, TickTime(k));
     (void)ExtrapolateEgo(t.newest.state, TickTime(k), 500 * kMs);
   }
-  EXPECT_EQ(testing::AllocationCount() - before, 0);
+  EXPECT_EQ(ecovil::testing::AllocationCount() - before, 0);
   EXPECT_EQ(m.validator().accepted(), 199u);
 }
 

@@ -9,7 +9,7 @@
 #include <limits>
 #include <string>
 
-#include "alloc_counter.h"
+#include "testing/alloc_counter.h"
 
 namespace ecovil::bridge {
 namespace {
@@ -206,13 +206,13 @@ TEST(EgoValidator, CheckDoesNotAllocate) {
   EgoSample samples[100];
   for (int k = 0; k < 100; ++k) samples[k] = Driving(k);
   samples[50].state.x_m = std::numeric_limits<double>::quiet_NaN();
-  const long before = testing::AllocationCount();
+  const long before = ecovil::testing::AllocationCount();
   for (const auto& s : samples) (void)v.Check(s, 0.5);
-  EXPECT_EQ(testing::AllocationCount() - before, 0);
+  EXPECT_EQ(ecovil::testing::AllocationCount() - before, 0);
   EXPECT_EQ(v.accepted(), 99u);
   // The counter works: a std::string beyond SSO allocates.
   std::string big(100, 'x');
-  EXPECT_GT(testing::AllocationCount() - before, 0);
+  EXPECT_GT(ecovil::testing::AllocationCount() - before, 0);
 }
 
 }  // namespace

@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -13,6 +12,7 @@
 
 #include "bridge/convert.h"
 #include "bridge/messages.h"
+#include "testing/text.h"
 
 namespace ecovil::bridge {
 namespace {
@@ -31,11 +31,9 @@ const std::vector<std::string> kSessionStatus = {ECOVIL_SESSION_STATUS_FIELDS(EC
 #undef ECOVIL_NAME_OF
 
 std::string ReadSource(const std::string& rel) {
-  std::ifstream in(std::string(ECOVIL_SOURCE_DIR) + "/" + rel);
-  EXPECT_TRUE(in) << rel;
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  const std::string text = ecovil::testing::ReadText(std::string(ECOVIL_SOURCE_DIR) + "/" + rel);
+  EXPECT_FALSE(text.empty()) << rel;
+  return text;
 }
 
 // Member names of `struct <name> { ... };` in the IDL, in order (comments and annotations removed).

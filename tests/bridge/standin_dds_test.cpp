@@ -24,8 +24,8 @@
 #include "bridge/ego_validator.h"
 #include "bridge/vil_bridge.h"
 #include "dds_test_util.h"
-
-extern char** environ;
+#include "testing/process.h"
+#include "testing/text.h"
 
 namespace ecovil::bridge {
 namespace {
@@ -34,10 +34,8 @@ using testing::kBridgeDomainBase;
 
 constexpr int kStandinDomainBase = kBridgeDomainBase + 20;  // 170..
 
-struct Child {
-  pid_t pid = -1;
-  std::string output_path;
-};
+using ecovil::testing::Child;
+using ecovil::testing::WaitExit;
 
 std::vector<std::string>& OutputFiles() {
   static std::vector<std::string> files;
@@ -46,45 +44,16 @@ std::vector<std::string>& OutputFiles() {
 
 // Starts ecovil_standin with args; stdout and stderr go to a file.
 Child SpawnStandin(const std::vector<std::string>& args, const std::string& tag) {
-  Child c;
-  c.output_path = std::string(ECOVIL_BINARY_DIR) + "/standin_test_" + tag + "_" +
-                  std::to_string(::getpid()) + ".out";
-  std::vector<std::string> argv_s = {ECOVIL_STANDIN_EXE};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : argv_s) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, c.output_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  if (posix_spawn(&c.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) c.pid = -1;
+  const std::string output_path = std::string(ECOVIL_BINARY_DIR) + "/standin_test_" + tag + "_" +
+                                  std::to_string(::getpid()) + ".out";
+  std::vector<std::string> argv = {ECOVIL_STANDIN_EXE};
+  argv.insert(argv.end(), args.begin(), args.end());
+  Child c = ecovil::testing::Spawn(argv, output_path);
   OutputFiles().push_back(c.output_path);
-  posix_spawn_file_actions_destroy(&fa);
   return c;
 }
 
-// Exit code, or -1 when it did not exit within timeout_ms (then it is killed).
-int WaitExit(const Child& c, int timeout_ms) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-  while (std::chrono::steady_clock::now() < end) {
-    int status = 0;
-    const pid_t r = ::waitpid(c.pid, &status, WNOHANG);
-    if (r == c.pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ::kill(c.pid, SIGKILL);
-  ::waitpid(c.pid, nullptr, 0);
-  return -1;
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+constexpr auto ReadAll = &ecovil::testing::ReadText;
 
 std::map<std::string, std::string> Summary(const std::string& text) {
   std::map<std::string, std::string> kv;

@@ -10,7 +10,7 @@
 #include <limits>
 #include <thread>
 
-#include "alloc_counter.h"
+#include "testing/alloc_counter.h"
 #include "bridge/ego_validator.h"
 #include "bridge/vil_bridge.h"
 #include "dds_test_util.h"
@@ -376,7 +376,7 @@ TEST_F(VilBridgeDds, PerTickPublishAndTakeDoNotAllocate) {
   ASSERT_TRUE(car.PublishEgoState(Ego(0)));
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
 
-  const long before = testing::AllocationCount();
+  const long before = ecovil::testing::AllocationCount();
   std::size_t taken = 0;
   for (int tick = 0; tick < 20; ++tick) {
     taken += server.TakeEgoSamples(buf, NowNs());
@@ -388,7 +388,7 @@ TEST_F(VilBridgeDds, PerTickPublishAndTakeDoNotAllocate) {
     (void)server.EgoWriterCounters();
     EXPECT_TRUE(server.PublishStatus(status));
   }
-  EXPECT_EQ(testing::AllocationCount() - before, 0)
+  EXPECT_EQ(ecovil::testing::AllocationCount() - before, 0)
       << "C++ heap allocations in the tick's bridge calls";
   EXPECT_EQ(taken, 1u);
 }

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "alloc_counter.h"
+#include "testing/alloc_counter.h"
 #include "closed_loop.h"
 
 namespace ecovil::control {
@@ -208,7 +208,7 @@ TEST(AvMpc, NonFiniteInputGivesFallbackBraking) {
 }
 
 TEST(AllocationCounter, CountsEigenHeapAllocations) {
-  test::AllocationCounter counter;
+  ecovil::testing::AllocationCounter counter;
   Eigen::VectorXd v(64);
   v.setOnes();
   EXPECT_GT(counter.count(), 0);
@@ -226,7 +226,7 @@ TEST(AvMpc, StepDoesNotAllocate) {
   long allocations = 0;
   int solves = 0;
   {
-    test::AllocationCounter counter;
+    ecovil::testing::AllocationCounter counter;
     for (int i = 1; i <= 50; ++i) {
       in.now_ms = i * kStepMs;
       in.position_m += 1.2;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "alloc_counter.h"
+#include "testing/alloc_counter.h"
 #include "closed_loop.h"
 #include "control/av_mpc.h"
 
@@ -250,7 +250,7 @@ TEST(CavController, StepDoesNotAllocate) {
   (void)cav.Step(in, kStepMs);
   long allocations = 0;
   {
-    test::AllocationCounter counter;
+    ecovil::testing::AllocationCounter counter;
     for (int i = 1; i <= 100; ++i) {
       in.now_ms = i * kStepMs;
       in.position_m += 1.2;

@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "alloc_counter.h"
+#include "testing/alloc_counter.h"
 
 namespace ecovil::control {
 namespace {
@@ -133,7 +133,7 @@ TEST(QpSolver, SolveDoesNotAllocate) {
   core::SolveStatus status = core::SolveStatus::kInvalidInput;
   int active = 0;
   {
-    test::AllocationCounter counter;
+    ecovil::testing::AllocationCounter counter;
     const QpSolution& s = solver.Solve(p);
     status = s.status;
     active = s.num_active;

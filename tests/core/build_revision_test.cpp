@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
-#include <sstream>
 #include <string>
 
 #include "core/install_paths.h"
 #include "core/process.h"
+#include "testing/text.h"
 
 namespace ecovil::core {
 namespace {
@@ -25,12 +25,7 @@ TEST(BuildRevision, TextIsTheBuiltRevisionWithItsDirtyFlag) {
   EXPECT_NE(VersionString().find(BuildRevision()), std::string::npos);
 }
 
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string ReadAll(const fs::path& p) { return ecovil::testing::ReadText(p.string()); }
 
 std::string Trim(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();

@@ -10,18 +10,14 @@
 #include <regex>
 
 #include "core/config_error.h"
+#include "testing/text.h"
 
 namespace ecovil::core {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+constexpr auto ReadFile = &ecovil::testing::ReadText;
 
 // Per process: ctest -j runs these tests in parallel processes that must not share files.
 std::string WriteTemp(const std::string& name, const std::string& text) {

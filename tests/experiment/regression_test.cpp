@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "test_dirs.h"
+#include "testing/text.h"
 
 #include <filesystem>
 #include <fstream>
@@ -18,12 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+constexpr auto ReadText = &ecovil::testing::ReadText;
 
 const std::string kGoldenDir = std::string(ECOVIL_SOURCE_DIR) + "/tests/golden";
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "test_dirs.h"
+#include "testing/text.h"
 
 #include <filesystem>
 #include <fstream>
@@ -23,19 +24,11 @@ core::Scenario Load(const std::string& name) {
 
 std::string Dir(const std::string& name) { return ecovil::testing::FreshTestDir("run_test_" + name); }
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+constexpr auto Read = &ecovil::testing::ReadText;
 
 // SUMO's XML outputs open with a comment holding the date and the options (with paths): the
 // stated run-dependent fields. Everything after it must match.
-std::string WithoutSumoHeader(const std::string& xml) {
-  const auto end = xml.find("-->");
-  return end == std::string::npos ? xml : xml.substr(end);
-}
+constexpr auto WithoutSumoHeader = &ecovil::testing::WithoutXmlHeader;
 
 TEST(RunScenario, WritesEveryOutputWithUnitsInTheColumnNames) {
   const auto sc = Load("peachtree");

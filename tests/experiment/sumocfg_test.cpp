@@ -13,24 +13,17 @@
 #include "experiment/run.h"
 #include "sim/sumocfg.h"
 #include "test_dirs.h"
+#include "testing/text.h"
 
 namespace ecovil::experiment {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+constexpr auto Read = &ecovil::testing::ReadText;
 
 // SUMO's XML outputs open with a comment holding the date and the options: masked.
-std::string WithoutSumoHeader(const std::string& xml) {
-  const auto end = xml.find("-->");
-  return end == std::string::npos ? xml : xml.substr(end);
-}
+constexpr auto WithoutSumoHeader = &ecovil::testing::WithoutXmlHeader;
 
 int Shell(const std::string& cmd) { return std::system(cmd.c_str()); }
 

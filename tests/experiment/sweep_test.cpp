@@ -23,6 +23,7 @@
 #include <sstream>
 
 #include "core/config_error.h"
+#include "testing/text.h"
 
 namespace ecovil::experiment {
 namespace {
@@ -419,12 +420,7 @@ TEST(RunSweep, TheReportStartsWithoutAShellWhateverTheDirectoryIsCalled) {
 // ---- end to end (built a second time as sweep_e2e_test, label sumo) -------------------------
 #if ECOVIL_SWEEP_E2E
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+constexpr auto ReadText = &ecovil::testing::ReadText;
 
 // runs.csv without the wall-time columns (and the paths after them): identity, status and results.
 std::string WithoutTimings(const std::string& csv) {

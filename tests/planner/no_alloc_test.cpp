@@ -1,54 +1,14 @@
-// Planner::Plan (and the solvers it calls) must not touch the heap. This executable interposes
-// malloc/calloc/realloc (glibc: forwarding to __libc_*), which both Eigen's allocator and libstdc++'s
-// operator new go through, so every heap allocation is counted.
+// Planner::Plan (and the solvers it calls) must not touch the heap. Counted by
+// tests/testing/alloc_counter.h: operator new and the malloc family (Eigen's allocator) of the
+// statically linked planner.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
 
 #include "planner/planner.h"
-
-#if defined(__SANITIZE_ADDRESS__)  // gcc
-#define ECOVIL_COUNT_MALLOC 0  // ASan owns malloc: the test is skipped in sanitizer builds
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)  // clang (the asan preset)
-#define ECOVIL_COUNT_MALLOC 0
-#else
-#define ECOVIL_COUNT_MALLOC 1
-#endif
-#else
-#define ECOVIL_COUNT_MALLOC 1
-#endif
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-[[maybe_unused]] void Count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-#if ECOVIL_COUNT_MALLOC
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  Count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t m) {
-  Count();
-  return __libc_calloc(n, m);
-}
-void* realloc(void* p, std::size_t n) {
-  Count();
-  return __libc_realloc(p, n);
-}
-}
-#endif
+#include "testing/alloc_counter.h"
 
 namespace ecovil::planner {
 namespace {
@@ -61,20 +21,18 @@ SignalPreview Route(double now_s) {
 }
 
 TEST(PlannerNoAlloc, CounterSeesHeapAllocations) {
-  if (!ECOVIL_COUNT_MALLOC) GTEST_SKIP() << "malloc is not interposed under ASan";
   // The counter itself must work, or the test below proves nothing.
-  g_allocations = 0;
-  g_counting = true;
+  ecovil::testing::AllocationCounter malloc_counter;
   void* volatile p = std::malloc(64);
+  EXPECT_EQ(malloc_counter.count(), 1);
+  ecovil::testing::AllocationCounter new_counter;
   int* volatile q = new int(3);
-  g_counting = false;
+  EXPECT_EQ(new_counter.count(), 1);
   std::free(p);
   delete q;
-  EXPECT_GE(g_allocations.load(), 1);
 }
 
 TEST(PlannerNoAlloc, PlanDoesNotAllocate) {
-  if (!ECOVIL_COUNT_MALLOC) GTEST_SKIP() << "malloc is not interposed under ASan";
   // Every branch: bounded stage (tuning 1, the speed bound is active), free solve, fallback,
   // leader, N = 0, invalid input.
   PlannerOptions tight;
@@ -93,8 +51,7 @@ TEST(PlannerNoAlloc, PlanDoesNotAllocate) {
   ASSERT_TRUE(warm.timing.bounded);
 
   volatile double nan_speed = std::nan("");
-  g_allocations = 0;
-  g_counting = true;
+  ecovil::testing::AllocationCounter counter;
   double sink = 0.0;
   for (int k = 0; k < 20; ++k) {
     sink += a.Plan({0.0, 0.0, 0.0}, sp0, 1500.0, std::nullopt).a_ref_mps2;
@@ -104,8 +61,7 @@ TEST(PlannerNoAlloc, PlanDoesNotAllocate) {
     sink += b.Plan({100.0, 200.0, 10.0}, exhausted, -1.0, std::nullopt).a_ref_mps2;
     sink += b.Plan({0.0, 0.0, nan_speed}, sp0, 1500.0, std::nullopt).a_ref_mps2;
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(counter.count(), 0);
   EXPECT_TRUE(std::isfinite(sink));
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "test_dirs.h"
+#include "testing/text.h"
 
 #include <cmath>
 #include <filesystem>
@@ -14,18 +15,10 @@
 namespace ecovil::sim {
 namespace {
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+constexpr auto Read = &ecovil::testing::ReadText;
 
 // netconvert opens its output with a comment holding the date and the input paths.
-std::string Body(const std::string& xml) {
-  const auto end = xml.find("-->");
-  return end == std::string::npos ? xml : xml.substr(end);
-}
+constexpr auto Body = &ecovil::testing::WithoutXmlHeader;
 
 class NetworkOf : public ::testing::TestWithParam<std::string> {};
 

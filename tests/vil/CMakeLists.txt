@@ -3,9 +3,9 @@
 # against the headless run (slow).
 ecovil_add_test(vil_frame_test SOURCES frame_test.cpp LIBS ecovil_vil LABELS unit)
 ecovil_add_test(vil_server_summary_test SOURCES server_summary_test.cpp LIBS ecovil_vil LABELS unit)
-ecovil_add_test(vil_tick_alloc_test SOURCES tick_alloc_test.cpp ../bridge/alloc_counter.cpp LIBS ecovil_vil
+ecovil_add_test(vil_tick_alloc_test SOURCES tick_alloc_test.cpp LIBS ecovil_vil ecovil_testing_alloc
                 LABELS sumo TIMEOUT 60)
-ecovil_add_test(vil_recording_test SOURCES recording_test.cpp ../bridge/alloc_counter.cpp LIBS ecovil_vil LABELS unit)
+ecovil_add_test(vil_recording_test SOURCES recording_test.cpp LIBS ecovil_vil ecovil_testing_alloc LABELS unit)
 
 if(TARGET ecovil_standin)
   ecovil_add_test(vil_serve_test SOURCES vil_serve_test.cpp LIBS ecovil_vil LABELS dds sumo TIMEOUT 180)

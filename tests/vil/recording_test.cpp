@@ -11,7 +11,7 @@
 #include <sstream>
 #include <vector>
 
-#include "bridge/alloc_counter.h"
+#include "testing/alloc_counter.h"
 #include "test_dirs.h"
 #include "vil/latency_stats.h"
 #include "vil/recording.h"
@@ -143,7 +143,7 @@ TEST(Recording, PerTickWritesAndLatencyStatsDoNotAllocate) {
   std::array<bridge::EgoSample, 4> samples{MakeSample(0), MakeSample(1), MakeSample(2), MakeSample(4)};
   LatencyStats stats;
   TickOutputRecord o;
-  const long before = bridge::testing::AllocationCount();
+  const long before = ecovil::testing::AllocationCount();
   for (int k = 0; k < 50; ++k) {
     w.WriteInputs(static_cast<std::uint64_t>(k), k, k, samples);
     o.tick = static_cast<std::uint64_t>(k);
@@ -151,7 +151,7 @@ TEST(Recording, PerTickWritesAndLatencyStatsDoNotAllocate) {
     stats.Add(k * 1000);
     (void)stats.Percentile(0.99);
   }
-  EXPECT_EQ(bridge::testing::AllocationCount(), before);
+  EXPECT_EQ(ecovil::testing::AllocationCount(), before);
   EXPECT_TRUE(w.ok());
   std::filesystem::remove_all(dir);
 }

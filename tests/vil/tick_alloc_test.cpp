@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "bridge/alloc_counter.h"
+#include "testing/alloc_counter.h"
 #include "test_dirs.h"
 #include "vil/frame.h"
 #include "vil/session.h"
@@ -48,15 +48,15 @@ TEST(SessionTick, StatusAndOutputsDoNotAllocateAndSumosAllocationsDoNotGrow) {
     s.speed_mps = v;
     s.accel_mps2 = 0.0;
     sample[0].arrival_ns = now;
-    const long a0 = bridge::testing::AllocationCount();
+    const long a0 = ecovil::testing::AllocationCount();
     session.Tick({k, now, now, {sample.data(), 1}});
-    const long a1 = bridge::testing::AllocationCount();
+    const long a1 = ecovil::testing::AllocationCount();
     session.FillStatus(&status);
     const TickOutputRecord rec = session.OutputRecord(k);
     (void)rec;
     (void)session.surroundings();
     (void)session.spat();
-    const long a2 = bridge::testing::AllocationCount();
+    const long a2 = ecovil::testing::AllocationCount();
     if (k >= 50) {
       per_tick.push_back(a1 - a0);
       status_allocs += a2 - a1;
