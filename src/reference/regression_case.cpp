@@ -40,11 +40,11 @@ std::vector<RegressionCase> BuildRegressionCases() {
     RegressionCase c;
     c.tuning = tuning;
     c.selector.v2i_range_m = 1200.0;  // all four signals connected from s = 0
-    c.selector.speed_limit_mps = kRegressionSpeedLimitMps;
+    c.selector.speed_limit_mps = kRegressionSpeedLimit_mps;
     c.selector.r_des = tuning.r_des;
     c.selector.dt_des_s = tuning.dt_des_s;
     c.selector.dt_fea_s = tuning.dt_fea_s;
-    c.selection = planner::SelectWindows(0.0, 0.0, 0.0, signals, kRegressionStopSignM, c.selector);
+    c.selection = planner::SelectWindows(0.0, 0.0, 0.0, signals, kRegressionStopSign_m, c.selector);
     cases.push_back(c);
   }
   return cases;

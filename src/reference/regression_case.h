@@ -27,8 +27,8 @@ struct RegressionCase {
 
 [[nodiscard]] std::vector<RegressionTuning> RegressionTunings();
 [[nodiscard]] planner::SignalPreview RegressionSignals();
-inline constexpr double kRegressionStopSignM = 1500.0;
-inline constexpr double kRegressionSpeedLimitMps = 17.8;
+inline constexpr double kRegressionStopSign_m = 1500.0;
+inline constexpr double kRegressionSpeedLimit_mps = 17.8;
 
 [[nodiscard]] std::vector<RegressionCase> BuildRegressionCases();
 

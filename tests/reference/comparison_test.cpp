@@ -72,7 +72,7 @@ TEST(PmpVsIpopt, CostsAgreeOnTheRegressionCaseForAllFourTunings) {
     const planner::TimingProblem& p = rc.selection.problem;
     EXPECT_EQ(p.num_signals, 4) << rc.tuning.label;
     EXPECT_TRUE(p.fixed_final_speed) << rc.tuning.label;  // stop sign at 1500 m
-    EXPECT_DOUBLE_EQ(p.position_m[4], kRegressionStopSignM);
+    EXPECT_DOUBLE_EQ(p.position_m[4], kRegressionStopSign_m);
     ExpectAgreement(p, CompareTiming(p, UnconstrainedOnly()), rc.tuning.label);
   }
 }
