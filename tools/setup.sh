@@ -15,6 +15,7 @@ PACKAGES=(
   python3-dev python3-pybind11 pybind11-dev python3-pytest python3-pandas
   slurm-wlm munge
   clang-14 libfuzzer-14-dev
+  clang-format-14 clang-tidy-14  # tools/check-format.sh (CI), tools/check-tidy.sh
   xvfb                      # sumo-gui live-view test (tests/gui) under a virtual display
 )
 

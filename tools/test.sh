@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Sets up (Debian packages), builds (dev preset) and runs the whole test suite with ctest, then
+# Sets up (Debian packages), checks the format of the C++ lines changed since tools/format-base
+# (tools/check-format.sh), builds (dev preset) and runs the whole test suite with ctest, then
 # the sanitizer job: the asan preset (clang-14, ASan + UBSan) builds only the unit-test targets and
 # the libFuzzer targets and runs them (labels unit and fuzz: the bounded, deterministic fuzz runs).
 # Usage: sudo bash tools/test.sh [extra ctest args for the dev run, e.g. -L unit]
@@ -7,6 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
+bash tools/check-format.sh
 export SUMO_HOME=/usr/share/sumo
 cmake --preset dev
 cmake --build --preset dev
