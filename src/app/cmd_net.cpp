@@ -12,7 +12,8 @@ namespace ecovil::app {
 namespace {
 
 int CmdNet(int argc, char** argv) {
-  CLI::App cli{"Generate the SUMO network of a scenario (nodes, edges, signal programs -> netconvert)."};
+  CLI::App cli{
+      "Generate the SUMO network of a scenario (nodes, edges, signal programs -> netconvert)."};
   std::string scenario_file, out_dir;
   cli.add_option("scenario", scenario_file, "scenario YAML")->required();
   cli.add_option("--out", out_dir, "output directory")->required();
@@ -23,12 +24,13 @@ int CmdNet(int argc, char** argv) {
   }
   const auto sc = core::LoadScenario(scenario_file);
   const auto f = sim::BuildNetwork(sc, out_dir);
-  std::printf("%s: %s (%zu edges, %zu signals)\n", sc.name.c_str(), f.net_file.c_str(), f.route_edges.size(),
-              sc.AllSignals().size());
+  std::printf("%s: %s (%zu edges, %zu signals)\n", sc.name.c_str(), f.net_file.c_str(),
+              f.route_edges.size(), sc.AllSignals().size());
   return 0;
 }
 
-const CommandRegistrar kRegistrar{"net", "generate a scenario's SUMO network into a directory", &CmdNet};
+const CommandRegistrar kRegistrar{"net", "generate a scenario's SUMO network into a directory",
+                                  &CmdNet};
 
 }  // namespace
 }  // namespace ecovil::app

@@ -10,16 +10,16 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "app/command.h"
 #include "core/build_info.h"
-#include "core/install_paths.h"
 #include "core/file_io.h"
+#include "core/install_paths.h"
 #include "core/process.h"
 #include "planner/planner.h"
 
@@ -50,24 +50,32 @@ struct PlanCase {
 
 const char* SourceName(planner::PlanSource s) {
   switch (s) {
-    case planner::PlanSource::kTrajectory: return "trajectory";
-    case planner::PlanSource::kBestEffort: return "best_effort";
-    case planner::PlanSource::kFallback: return "fallback";
+    case planner::PlanSource::kTrajectory:
+      return "trajectory";
+    case planner::PlanSource::kBestEffort:
+      return "best_effort";
+    case planner::PlanSource::kFallback:
+      return "fallback";
   }
   return "unknown";
 }
 
 int CmdPlan(int argc, char** argv) {
-  CLI::App cli{"Planner-only regression case: plan from rest on the synthetic route for the four reference tunings."};
+  CLI::App cli{
+      "Planner-only regression case: plan from rest on the synthetic route for the four reference "
+      "tunings."};
   std::string out_dir;
   bool no_plot = false;
   double sample_s = 0.25;
   PlanCase pc;
   cli.add_option("--out", out_dir, "output directory (created)")->required();
   cli.add_option("--v2i-range-m", pc.v2i_range_m, "V2I range [m]")->check(CLI::Range(0.0, 1e5));
-  cli.add_option("--speed-limit-mps", pc.speed_limit_mps, "speed limit [m/s]")->check(CLI::Range(1.0, 60.0));
-  cli.add_option("--stop-sign-m", pc.stop_sign_m, "stop sign position [m]")->check(CLI::Range(1.0, 1e5));
-  cli.add_option("--sample-s", sample_s, "trajectory sampling period [s]")->check(CLI::Range(0.01, 10.0));
+  cli.add_option("--speed-limit-mps", pc.speed_limit_mps, "speed limit [m/s]")
+      ->check(CLI::Range(1.0, 60.0));
+  cli.add_option("--stop-sign-m", pc.stop_sign_m, "stop sign position [m]")
+      ->check(CLI::Range(1.0, 1e5));
+  cli.add_option("--sample-s", sample_s, "trajectory sampling period [s]")
+      ->check(CLI::Range(0.01, 10.0));
   cli.add_flag("--no-plot", no_plot, "do not call tools/plot_plan.py");
   try {
     cli.parse(argc, argv);
@@ -77,7 +85,8 @@ int CmdPlan(int argc, char** argv) {
   fs::create_directories(out_dir);
 
   planner::SignalPreview preview;
-  for (const auto& s : pc.signals) (void)planner::AddSignal(preview, planner::MakePeriodicSpat(s, 0.0));
+  for (const auto& s : pc.signals)
+    (void)planner::AddSignal(preview, planner::MakePeriodicSpat(s, 0.0));
 
   nlohmann::json doc;
   doc["case"] = "planner-only regression (SCENARIOS.md): from rest at s = 0, t = 0";
@@ -88,19 +97,25 @@ int CmdPlan(int argc, char** argv) {
   route["speed_limit_mps"] = pc.speed_limit_mps;
   route["v2i_range_m"] = pc.v2i_range_m;
   for (const auto& s : pc.signals)
-    route["signals"].push_back({{"position_m", s.position_m}, {"cycle_s", s.cycle_s},
-                                {"green_onset_s", s.green_onset_s}, {"green_s", s.green_s}, {"amber_s", s.amber_s}});
+    route["signals"].push_back({{"position_m", s.position_m},
+                                {"cycle_s", s.cycle_s},
+                                {"green_onset_s", s.green_onset_s},
+                                {"green_s", s.green_s},
+                                {"amber_s", s.amber_s}});
   doc["route"] = route;
 
   std::ostringstream csv;  // each output written whole at the end (core::WriteFileAtomic)
-  csv << "tuning,r_des,dt_des_s,dt_fea_s,point,position_m,t_des_s,selected_lo_s,selected_hi_s,t_min_n_s,"
-         "t_max_n_s,t_enter_s,v_enter_mps,v_segment_min_mps,v_segment_peak_mps,arrival_time_s,cost_m2ps3,"
+  csv << "tuning,r_des,dt_des_s,dt_fea_s,point,position_m,t_des_s,selected_lo_s,selected_hi_s,t_"
+         "min_n_s,"
+         "t_max_n_s,t_enter_s,v_enter_mps,v_segment_min_mps,v_segment_peak_mps,arrival_time_s,cost_"
+         "m2ps3,"
          "status,source\n";
   std::ostringstream traj;
   traj << "tuning,t_s,s_m,v_mps,a_mps2\n";
 
-  std::printf("%-2s %-5s %-6s %-6s | %-13s %-11s | %-33s | %-27s | %-8s %-8s %-5s\n", "#", "r_des", "dt_des",
-              "dt_fea", "status", "source", "t_enter,1..4 [s]", "v_enter,1..4 [m/s]", "t_f [s]", "cost", "iter");
+  std::printf("%-2s %-5s %-6s %-6s | %-13s %-11s | %-33s | %-27s | %-8s %-8s %-5s\n", "#", "r_des",
+              "dt_des", "dt_fea", "status", "source", "t_enter,1..4 [s]", "v_enter,1..4 [m/s]",
+              "t_f [s]", "cost", "iter");
   int index = 0;
   bool all_usable = true;
   for (const auto& tu : pc.tunings) {
@@ -147,15 +162,18 @@ int CmdPlan(int argc, char** argv) {
       }
       jt[signal ? "signals" : "end_point"].push_back(e);
       char line[512];
-      std::snprintf(line, sizeof line, "%d,%.2f,%.1f,%.1f,%s,%.3f,%.4f,%s,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.6f,%s,%s\n",
-                    index, tu.r_des, tu.dt_des_s, tu.dt_fea_s, signal ? std::to_string(i + 1).c_str() : "end",
-                    r.selection.problem.position_m[i], r.selection.t_des_s[i],
-                    signal ? std::to_string(r.selection.selected[i].start_s).c_str() : "",
-                    signal ? std::to_string(r.selection.selected[i].end_s).c_str() : "",
-                    signal ? std::to_string(r.selection.problem.t_min_s[i]).c_str() : "",
-                    signal ? std::to_string(r.selection.problem.t_max_s[i]).c_str() : "", r.timing.t_enter_s[i],
-                    r.timing.v_enter_mps[i], r.timing.v_min_mps[i], r.timing.v_peak_mps[i], t_f, r.timing.cost,
-                    std::string(core::ToString(r.status)).c_str(), SourceName(r.source));
+      std::snprintf(
+          line, sizeof line,
+          "%d,%.2f,%.1f,%.1f,%s,%.3f,%.4f,%s,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.6f,%s,%s\n", index,
+          tu.r_des, tu.dt_des_s, tu.dt_fea_s, signal ? std::to_string(i + 1).c_str() : "end",
+          r.selection.problem.position_m[i], r.selection.t_des_s[i],
+          signal ? std::to_string(r.selection.selected[i].start_s).c_str() : "",
+          signal ? std::to_string(r.selection.selected[i].end_s).c_str() : "",
+          signal ? std::to_string(r.selection.problem.t_min_s[i]).c_str() : "",
+          signal ? std::to_string(r.selection.problem.t_max_s[i]).c_str() : "",
+          r.timing.t_enter_s[i], r.timing.v_enter_mps[i], r.timing.v_min_mps[i],
+          r.timing.v_peak_mps[i], t_f, r.timing.cost, std::string(core::ToString(r.status)).c_str(),
+          SourceName(r.source));
       csv << line;
     }
     doc["tunings"].push_back(jt);
@@ -163,7 +181,8 @@ int CmdPlan(int argc, char** argv) {
       const double t = std::min(k * sample_s, t_f);
       const planner::TrajectoryPoint p = planner::EvaluateTrajectory(r, t);
       char line[160];
-      std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.5f\n", index, t, p.s_m, p.v_mps, p.a_mps2);
+      std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.5f\n", index, t, p.s_m, p.v_mps,
+                    p.a_mps2);
       traj << line;
       if (t >= t_f) break;
     }
@@ -176,12 +195,14 @@ int CmdPlan(int argc, char** argv) {
       std::snprintf(b, sizeof b, "%6.2f ", r.timing.v_enter_mps[i]);
       speeds += b;
     }
-    std::printf("%-2d %-5.2f %-6.1f %-6.1f | %-13s %-11s | %-33s | %-27s | %-8.2f %-8.4f %-5d\n", index, tu.r_des,
-                tu.dt_des_s, tu.dt_fea_s, std::string(core::ToString(r.status)).c_str(), SourceName(r.source),
-                times.c_str(), speeds.c_str(), t_f, r.timing.cost, r.timing.iterations);
+    std::printf("%-2d %-5.2f %-6.1f %-6.1f | %-13s %-11s | %-33s | %-27s | %-8.2f %-8.4f %-5d\n",
+                index, tu.r_des, tu.dt_des_s, tu.dt_fea_s,
+                std::string(core::ToString(r.status)).c_str(), SourceName(r.source), times.c_str(),
+                speeds.c_str(), t_f, r.timing.cost, r.timing.iterations);
     if (r.status != core::SolveStatus::kSolved)
-      std::printf("   note: tuning %d: %s (speed bound violated by %.3f m/s; commanded speed is clamped)\n", index,
-                  std::string(core::ToString(r.status)).c_str(), r.timing.speed_violation_mps);
+      std::printf(
+          "   note: tuning %d: %s (speed bound violated by %.3f m/s; commanded speed is clamped)\n",
+          index, std::string(core::ToString(r.status)).c_str(), r.timing.speed_violation_mps);
     ++index;
   }
   core::WriteFileAtomic((fs::path(out_dir) / "plan.csv").string(), csv.str());
@@ -192,19 +213,22 @@ int CmdPlan(int argc, char** argv) {
   if (!no_plot) {
     const fs::path script = core::ToolScript("plot_plan.py");
     std::fflush(stdout);
-    const core::ProcessResult pr = fs::exists(script)
-                                       ? core::RunProcess({core::build::kPython, script.string(), "--dir", out_dir})
-                                       : core::ProcessResult{};
+    const core::ProcessResult pr =
+        fs::exists(script)
+            ? core::RunProcess({core::build::kPython, script.string(), "--dir", out_dir})
+            : core::ProcessResult{};
     if (!pr.ok())
       std::fprintf(stderr,
-                   "ecovil plan: warning: plots not written (%s exited with %d%s; needs python3 with matplotlib)\n",
-                   script.string().c_str(), pr.exit_code, pr.error.empty() ? "" : (", " + pr.error).c_str());
+                   "ecovil plan: warning: plots not written (%s exited with %d%s; needs python3 "
+                   "with matplotlib)\n",
+                   script.string().c_str(), pr.exit_code,
+                   pr.error.empty() ? "" : (", " + pr.error).c_str());
   }
   return all_usable ? 0 : 1;
 }
 
-const CommandRegistrar kRegistrar{"plan", "planner-only regression case (entering times, speeds, cost, plots)",
-                                  &CmdPlan};
+const CommandRegistrar kRegistrar{
+    "plan", "planner-only regression case (entering times, speeds, cost, plots)", &CmdPlan};
 
 }  // namespace
 }  // namespace ecovil::app

@@ -1,13 +1,14 @@
 // `ecovil reference`: the bi-level PMP planner (E6-E9, E10-E13) against the Ipopt direct
-// transcriptions (src/reference) on random feasible problems and on the planner-only regression case.
-// Exit code 0 when every problem was solved by both and the PMP cost is within --tolerance of Ipopt's.
+// transcriptions (src/reference) on random feasible problems and on the planner-only regression
+// case. Exit code 0 when every problem was solved by both and the PMP cost is within --tolerance of
+// Ipopt's.
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <memory>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,11 +20,11 @@
 #include "planner/planner.h"
 #include "reference/comparison.h"
 #include "reference/fuel_reference.h"
+#include "reference/random_problems.h"
+#include "reference/regression_case.h"
 #include "sim/corridor.h"
 #include "sim/hosted.h"
 #include "sim/network.h"
-#include "reference/random_problems.h"
-#include "reference/regression_case.h"
 
 namespace ecovil::app {
 namespace {
@@ -44,7 +45,8 @@ struct Summary {
   std::vector<double> bounded_gaps;  // where the bound is active
 };
 
-void PrintTimes(const char* label, const planner::TimingProblem& p, const std::array<double, planner::kMaxPoints>& t) {
+void PrintTimes(const char* label, const planner::TimingProblem& p,
+                const std::array<double, planner::kMaxPoints>& t) {
   std::printf("    t_ent %-6s", label);
   for (int i = 0; i < p.num_signals; ++i) std::printf(" %9.4f", t[i]);
   std::printf("   | t_f %8.3f s\n", t[p.num_signals]);
@@ -61,11 +63,13 @@ void PrintProblem(const planner::TimingProblem& p) {
 }
 
 // The planner's bounded solution (default options) against Ipopt with the speed bounds only.
-void ReportBounded(const planner::TimingProblem& p, const reference::TimingComparison& c, double tolerance, Summary& sum) {
+void ReportBounded(const planner::TimingProblem& p, const reference::TimingComparison& c,
+                   double tolerance, Summary& sum) {
   ++sum.bounded;
   const bool pmp_ok = core::IsUsable(c.pmp_bounded.status);
   const bool ipopt_ok = core::IsUsable(c.ipopt_bounded.solution.status);
-  std::printf("    bounded (0<=v<=v_max) PMP %s%s, Ipopt %s", std::string(core::ToString(c.pmp_bounded.status)).c_str(),
+  std::printf("    bounded (0<=v<=v_max) PMP %s%s, Ipopt %s",
+              std::string(core::ToString(c.pmp_bounded.status)).c_str(),
               c.pmp_bounded.speed_guard_active ? " (bound active)" : "",
               std::string(core::ToString(c.ipopt_bounded.solution.status)).c_str());
   if (!pmp_ok && !ipopt_ok) {
@@ -78,10 +82,11 @@ void ReportBounded(const planner::TimingProblem& p, const reference::TimingCompa
     std::printf(": MISMATCH\n");
     return;
   }
-  const double excess = std::max(c.pmp_bounded_max_speed_mps - std::max(p.v_max_mps, p.v0_mps), -c.pmp_bounded_min_speed_mps);
-  std::printf(": J %.9g vs %.9g (%+.4f%%), plan speed [%.4f, %.4f] m/s, %d it\n", c.pmp_bounded.cost,
-              c.ipopt_bounded.solution.cost, 100.0 * c.bounded_gap_rel, c.pmp_bounded_min_speed_mps,
-              c.pmp_bounded_max_speed_mps, c.pmp_bounded.iterations);
+  const double excess = std::max(c.pmp_bounded_max_speed_mps - std::max(p.v_max_mps, p.v0_mps),
+                                 -c.pmp_bounded_min_speed_mps);
+  std::printf(": J %.9g vs %.9g (%+.4f%%), plan speed [%.4f, %.4f] m/s, %d it\n",
+              c.pmp_bounded.cost, c.ipopt_bounded.solution.cost, 100.0 * c.bounded_gap_rel,
+              c.pmp_bounded_min_speed_mps, c.pmp_bounded_max_speed_mps, c.pmp_bounded.iterations);
   sum.bounded_max_excess_mps = std::max(sum.bounded_max_excess_mps, excess);
   if (c.pmp_bounded.speed_guard_active) {
     ++sum.bounded_active;
@@ -92,44 +97,53 @@ void ReportBounded(const planner::TimingProblem& p, const reference::TimingCompa
   if (c.bounded_gap_rel > tolerance || excess > 1e-9) ++sum.bounded_failed;
 }
 
-void Report(const std::string& name, const planner::TimingProblem& p, const reference::ComparisonOptions& opt,
-            double tolerance, bool show_problem, Summary& sum) {
+void Report(const std::string& name, const planner::TimingProblem& p,
+            const reference::ComparisonOptions& opt, double tolerance, bool show_problem,
+            Summary& sum) {
   const reference::TimingComparison c = reference::CompareTiming(p, opt);
   ++sum.problems;
-  std::printf("%s: N=%d end=%s t0=%.2f s s0=%.1f m v0=%.2f m/s v_max=%.2f m/s t_f=%.2f s\n", name.c_str(),
-              p.num_signals, p.fixed_final_speed ? "stop" : "free", p.t0_s, p.s0_m, p.v0_mps, p.v_max_mps,
-              p.t_final_s);
+  std::printf("%s: N=%d end=%s t0=%.2f s s0=%.1f m v0=%.2f m/s v_max=%.2f m/s t_f=%.2f s\n",
+              name.c_str(), p.num_signals, p.fixed_final_speed ? "stop" : "free", p.t0_s, p.s0_m,
+              p.v0_mps, p.v_max_mps, p.t_final_s);
   if (show_problem) PrintProblem(p);
-  std::printf("    status PMP %s, Ipopt %s (%s)\n", std::string(core::ToString(c.pmp.status)).c_str(),
-              std::string(core::ToString(c.ipopt.solution.status)).c_str(), c.ipopt.ipopt_status_name.c_str());
+  std::printf("    status PMP %s, Ipopt %s (%s)\n",
+              std::string(core::ToString(c.pmp.status)).c_str(),
+              std::string(core::ToString(c.ipopt.solution.status)).c_str(),
+              c.ipopt.ipopt_status_name.c_str());
   if (!c.both_usable) {
     ++sum.failed;
     return;
   }
   ++sum.compared;
-  std::printf("    cost   PMP %.9g  Ipopt %.9g  m^2/s^3   rel diff %.2e   (E7/E8 at Ipopt's t_ent: %.9g)\n",
-              c.pmp.cost, c.ipopt.solution.cost, c.cost_rel_diff, c.pmp_cost_at_ipopt_times);
+  std::printf(
+      "    cost   PMP %.9g  Ipopt %.9g  m^2/s^3   rel diff %.2e   (E7/E8 at Ipopt's t_ent: %.9g)\n",
+      c.pmp.cost, c.ipopt.solution.cost, c.cost_rel_diff, c.pmp_cost_at_ipopt_times);
   PrintTimes("PMP", p, c.pmp.t_enter_s);
   PrintTimes("Ipopt", p, c.ipopt.solution.t_enter_s);
   std::printf("    max |dt_ent| %.2e s   max |dv| %.2e m/s   PMP speed range [%.2f, %.2f] m/s\n",
-              c.max_enter_time_diff_s, c.max_speed_diff_mps, c.pmp_min_speed_mps, c.pmp_max_speed_mps);
+              c.max_enter_time_diff_s, c.max_speed_diff_mps, c.pmp_min_speed_mps,
+              c.pmp_max_speed_mps);
   const double ratio = c.ipopt.solve_time_s / std::max(c.pmp_solve_time_s, 1e-12);
-  std::printf("    time   PMP %.2f us (%d it)   Ipopt %.2f ms (%d it)   Ipopt/PMP %.0fx\n", c.pmp_solve_time_s * 1e6,
-              c.pmp.iterations, c.ipopt.solve_time_s * 1e3, c.ipopt.solution.iterations, ratio);
+  std::printf("    time   PMP %.2f us (%d it)   Ipopt %.2f ms (%d it)   Ipopt/PMP %.0fx\n",
+              c.pmp_solve_time_s * 1e6, c.pmp.iterations, c.ipopt.solve_time_s * 1e3,
+              c.ipopt.solution.iterations, ratio);
   if (c.has_constrained) {
     if (core::IsUsable(c.ipopt_constrained.solution.status)) {
       ++sum.constrained;
-      std::printf("    constrained (0<=v<=v_max, %.1f<=u<=%.1f) Ipopt %.9g (v between nodes [%.3f, %.3f] m/s): "
-                  "%+.3f%% vs unconstrained PMP",
-                  opt.constrained.accel_min_mps2, opt.constrained.accel_max_mps2, c.ipopt_constrained.solution.cost,
-                  c.ipopt_constrained.min_speed_between_nodes_mps, c.ipopt_constrained.max_speed_between_nodes_mps,
-                  100.0 * c.constrained_gap_rel);
+      std::printf(
+          "    constrained (0<=v<=v_max, %.1f<=u<=%.1f) Ipopt %.9g (v between nodes [%.3f, %.3f] "
+          "m/s): "
+          "%+.3f%% vs unconstrained PMP",
+          opt.constrained.accel_min_mps2, opt.constrained.accel_max_mps2,
+          c.ipopt_constrained.solution.cost, c.ipopt_constrained.min_speed_between_nodes_mps,
+          c.ipopt_constrained.max_speed_between_nodes_mps, 100.0 * c.constrained_gap_rel);
       if (core::IsUsable(c.pmp_guarded.status)) {
         std::printf("; PMP with speed guard %.9g: %+.3f%% vs constrained\n", c.pmp_guarded.cost,
                     100.0 * c.guarded_gap_rel);
         sum.max_guarded_gap = std::max(sum.max_guarded_gap, c.guarded_gap_rel);
       } else {
-        std::printf("; PMP with speed guard: %s\n", std::string(core::ToString(c.pmp_guarded.status)).c_str());
+        std::printf("; PMP with speed guard: %s\n",
+                    std::string(core::ToString(c.pmp_guarded.status)).c_str());
       }
       sum.max_gap = std::max(sum.max_gap, c.constrained_gap_rel);
       sum.sum_gap += c.constrained_gap_rel;
@@ -149,7 +163,8 @@ void Report(const std::string& name, const planner::TimingProblem& p, const refe
   sum.min_ratio = std::min(sum.min_ratio, ratio);
 }
 
-// ---- Fuel-optimal reference (--fuel) ---------------------------------------------------------------
+// ---- Fuel-optimal reference (--fuel)
+// ---------------------------------------------------------------
 
 struct RecordedPlan {
   std::string label;
@@ -161,8 +176,8 @@ struct RecordedPlan {
 // simulated time (a fresh plan from the free-flow trajectory with at least one connected signal).
 class RecordingBehaviour final : public sim::HostedBehaviour {
  public:
-  RecordingBehaviour(std::unique_ptr<sim::ControllerBehaviour> inner, core::SimTimeMs period_ms, std::string route,
-                     std::vector<RecordedPlan>* out)
+  RecordingBehaviour(std::unique_ptr<sim::ControllerBehaviour> inner, core::SimTimeMs period_ms,
+                     std::string route, std::vector<RecordedPlan>* out)
       : inner_(std::move(inner)), period_ms_(period_ms), route_(std::move(route)), out_(out) {}
 
   double CommandAccel(const sim::BehaviourInput& in) override {
@@ -171,10 +186,11 @@ class RecordingBehaviour final : public sim::HostedBehaviour {
     if (cav == nullptr || in.now_ms < next_ms_) return a;
     const planner::PlanResult& plan = cav->info().plan;
     const bool fresh = std::abs(plan.selection.problem.t0_s - core::ToSeconds(in.now_ms)) < 0.15;
-    if (fresh && plan.source == planner::PlanSource::kTrajectory && plan.selection.num_signals >= 1) {
+    if (fresh && plan.source == planner::PlanSource::kTrajectory &&
+        plan.selection.num_signals >= 1) {
       char label[96];
-      std::snprintf(label, sizeof label, "%s t=%.1f s s=%.0f m", route_.c_str(), plan.selection.problem.t0_s,
-                    plan.selection.problem.s0_m);
+      std::snprintf(label, sizeof label, "%s t=%.1f s s=%.0f m", route_.c_str(),
+                    plan.selection.problem.t0_s, plan.selection.problem.s0_m);
       out_->push_back({label, plan.selection.problem, plan.timing});
       next_ms_ = in.now_ms + period_ms_;
     }
@@ -191,7 +207,8 @@ class RecordingBehaviour final : public sim::HostedBehaviour {
 
 // Headless run of `scenario_file` with a CAV ego (as `ecovil run --ego-controller cav`), sampling
 // the ego's replans.
-std::vector<RecordedPlan> RecordCavPlans(const std::string& scenario_file, double period_s, const std::string& out_dir) {
+std::vector<RecordedPlan> RecordCavPlans(const std::string& scenario_file, double period_s,
+                                         const std::string& out_dir) {
   core::Scenario sc = core::LoadScenario(scenario_file);
   sc.ego_kind = core::DriverKind::kConnectedAutomated;
   core::ValidateScenario(sc);
@@ -208,60 +225,75 @@ std::vector<RecordedPlan> RecordCavPlans(const std::string& scenario_file, doubl
     ho.simulate_lag = true;
     auto inner = std::make_unique<sim::ControllerBehaviour>(
         experiment::MakeController(core::DriverKind::kConnectedAutomated, sc), ho);
-    corridor.SetBehaviour(sim::kEgoId, std::make_unique<RecordingBehaviour>(
-                                           std::move(inner), core::FromSeconds(period_s), route, &plans));
+    corridor.SetBehaviour(sim::kEgoId,
+                          std::make_unique<RecordingBehaviour>(
+                              std::move(inner), core::FromSeconds(period_s), route, &plans));
   };
   const experiment::RunResult r = experiment::RunScenario(sc, opt);
   std::printf("# %s: headless CAV run, %d steps, integrity %s, %zu replans sampled every %.0f s\n",
-              scenario_file.c_str(), r.steps, r.IntegrityOk() ? "OK" : "FAILED", plans.size(), period_s);
+              scenario_file.c_str(), r.steps, r.IntegrityOk() ? "OK" : "FAILED", plans.size(),
+              period_s);
   return plans;
 }
 
 int RunFuelReference(const std::vector<std::string>& scenarios, double period_s, int max_per_route,
                      const std::string& out_dir) {
   reference::FuelReferenceOptions fo;
-  const reference::SmoothingError se =
-      reference::SmoothingErrorOnGrid(22.2, fo.accel_min_mps2, fo.accel_max_mps2, fo.fuel, fo.smoothing);
-  std::printf("# Fuel-optimal reference: Ipopt, MidSUV fuel (smoothed: eps_a %.2f m/s^2, eps_f %.2f g/s, cut width "
-              "%.2f m/s^2, v_c width %.2f m/s) + %.0e * integral u^2/2, K=%d, 0<=v<=v_max, %.1f<=u<=%.1f,\n",
-              fo.smoothing.accel_vertex_eps_mps2, fo.smoothing.floor_eps_gps, fo.smoothing.cut_width_mps2,
-              fo.smoothing.cut_speed_width_mps, fo.u2_weight, fo.intervals_per_segment, fo.accel_min_mps2,
-              fo.accel_max_mps2);
-  std::printf("#   same windows, entering-time bounds, final time; free end speed fixed to the plan's. Fuel of both\n"
-              "#   trajectories integrated with the exact model (%.2f s midpoint rule).\n", fo.eval_step_s);
-  std::printf("# Smoothing error of the rate on a grid (v 0..22.2 m/s, a %.1f..%.1f): max %.3f g/s (at the switching "
-              "lines), max %.4f g/s away from them, mean %.4f g/s\n",
-              fo.accel_min_mps2, fo.accel_max_mps2, se.max_abs_gps, se.max_abs_away_gps, se.mean_abs_gps);
+  const reference::SmoothingError se = reference::SmoothingErrorOnGrid(
+      22.2, fo.accel_min_mps2, fo.accel_max_mps2, fo.fuel, fo.smoothing);
+  std::printf(
+      "# Fuel-optimal reference: Ipopt, MidSUV fuel (smoothed: eps_a %.2f m/s^2, eps_f %.2f g/s, "
+      "cut width "
+      "%.2f m/s^2, v_c width %.2f m/s) + %.0e * integral u^2/2, K=%d, 0<=v<=v_max, "
+      "%.1f<=u<=%.1f,\n",
+      fo.smoothing.accel_vertex_eps_mps2, fo.smoothing.floor_eps_gps, fo.smoothing.cut_width_mps2,
+      fo.smoothing.cut_speed_width_mps, fo.u2_weight, fo.intervals_per_segment, fo.accel_min_mps2,
+      fo.accel_max_mps2);
+  std::printf(
+      "#   same windows, entering-time bounds, final time; free end speed fixed to the plan's. "
+      "Fuel of both\n"
+      "#   trajectories integrated with the exact model (%.2f s midpoint rule).\n",
+      fo.eval_step_s);
+  std::printf(
+      "# Smoothing error of the rate on a grid (v 0..22.2 m/s, a %.1f..%.1f): max %.3f g/s (at the "
+      "switching "
+      "lines), max %.4f g/s away from them, mean %.4f g/s\n",
+      fo.accel_min_mps2, fo.accel_max_mps2, se.max_abs_gps, se.max_abs_away_gps, se.mean_abs_gps);
   std::vector<RecordedPlan> cases;
   for (const reference::RegressionCase& rc : reference::BuildRegressionCases()) {
     if (rc.selection.status != core::SolveStatus::kSolved) continue;
-    const planner::TimingSolution s = planner::SolveTiming(rc.selection.problem);  // the planner's default options
+    const planner::TimingSolution s =
+        planner::SolveTiming(rc.selection.problem);  // the planner's default options
     cases.push_back({"planner-only " + rc.tuning.label, rc.selection.problem, s});
   }
   for (const std::string& sc : scenarios) {
-    std::vector<RecordedPlan> plans = RecordCavPlans(sc, period_s, out_dir + "/" + std::filesystem::path(sc).stem().string());
-    if (max_per_route > 0 && static_cast<int>(plans.size()) > max_per_route) plans.resize(max_per_route);
+    std::vector<RecordedPlan> plans =
+        RecordCavPlans(sc, period_s, out_dir + "/" + std::filesystem::path(sc).stem().string());
+    if (max_per_route > 0 && static_cast<int>(plans.size()) > max_per_route)
+      plans.resize(max_per_route);
     cases.insert(cases.end(), plans.begin(), plans.end());
   }
-  std::printf("%-34s %2s %4s %7s %9s %9s %8s %9s %9s %6s %s\n", "case", "N", "end", "T[s]", "plan[g]", "fuelopt[g]",
-              "gap[%]", "smooth_pl", "smooth_op", "it", "ipopt");
+  std::printf("%-34s %2s %4s %7s %9s %9s %8s %9s %9s %6s %s\n", "case", "N", "end", "T[s]",
+              "plan[g]", "fuelopt[g]", "gap[%]", "smooth_pl", "smooth_op", "it", "ipopt");
   int failed = 0, compared = 0;
   double sum_gap = 0.0, max_gap = -1e300, min_gap = 1e300;
   for (const RecordedPlan& c : cases) {
     if (!core::IsUsable(c.timing.status)) continue;
     const reference::FuelComparison f = reference::CompareFuel(c.problem, c.timing, fo);
     const bool ok = core::IsUsable(f.status);
-    std::printf("%-34s %2d %4s %7.1f %9.3f %9.3f %8.2f %+9.4f %+9.4f %6d %s (%.2f s)%s\n", c.label.c_str(),
-                c.problem.num_signals, c.problem.fixed_final_speed ? "stop" : "free", f.duration_s, f.plan.exact_g,
-                f.optimum.exact_g, 100.0 * f.gap_rel, f.plan.smoothed_g - f.plan.exact_g,
-                f.optimum.smoothed_g - f.optimum.exact_g, f.iterations, f.ipopt_status_name.c_str(), f.solve_time_s,
-                (f.accel_min_used_mps2 < fo.accel_min_mps2 || f.accel_max_used_mps2 > fo.accel_max_mps2)
-                    ? " [accel bounds widened to the plan's range]"
-                    : "");
+    std::printf(
+        "%-34s %2d %4s %7.1f %9.3f %9.3f %8.2f %+9.4f %+9.4f %6d %s (%.2f s)%s\n", c.label.c_str(),
+        c.problem.num_signals, c.problem.fixed_final_speed ? "stop" : "free", f.duration_s,
+        f.plan.exact_g, f.optimum.exact_g, 100.0 * f.gap_rel, f.plan.smoothed_g - f.plan.exact_g,
+        f.optimum.smoothed_g - f.optimum.exact_g, f.iterations, f.ipopt_status_name.c_str(),
+        f.solve_time_s,
+        (f.accel_min_used_mps2 < fo.accel_min_mps2 || f.accel_max_used_mps2 > fo.accel_max_mps2)
+            ? " [accel bounds widened to the plan's range]"
+            : "");
     if (!ok) {
-      std::printf("    plan: v [%.3f, %.3f] m/s, a [%.3f, %.3f] m/s^2, v0 %.3f, v_max %.3f\n", f.plan.min_speed_mps,
-                  f.plan.max_speed_mps, f.plan.min_accel_mps2, f.plan.max_accel_mps2, c.problem.v0_mps,
-                  c.problem.v_max_mps);
+      std::printf("    plan: v [%.3f, %.3f] m/s, a [%.3f, %.3f] m/s^2, v0 %.3f, v_max %.3f\n",
+                  f.plan.min_speed_mps, f.plan.max_speed_mps, f.plan.min_accel_mps2,
+                  f.plan.max_accel_mps2, c.problem.v0_mps, c.problem.v_max_mps);
       PrintProblem(c.problem);
       PrintTimes("plan", c.problem, c.timing.t_enter_s);
       ++failed;
@@ -273,14 +305,18 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
     min_gap = std::min(min_gap, f.gap_rel);
   }
   if (compared > 0)
-    std::printf("summary fuel: %d cases compared (%d Ipopt failures); acceleration-optimal plan above the fuel optimum: "
-                "mean %+.2f%%, min %+.2f%%, max %+.2f%% (exact MidSUV model on both)\n",
-                compared, failed, 100.0 * sum_gap / compared, 100.0 * min_gap, 100.0 * max_gap);
+    std::printf(
+        "summary fuel: %d cases compared (%d Ipopt failures); acceleration-optimal plan above the "
+        "fuel optimum: "
+        "mean %+.2f%%, min %+.2f%%, max %+.2f%% (exact MidSUV model on both)\n",
+        compared, failed, 100.0 * sum_gap / compared, 100.0 * min_gap, 100.0 * max_gap);
   return failed > 0 ? 1 : 0;
 }
 
 int CmdReference(int argc, char** argv) {
-  CLI::App cli{"Compare the PMP planner with the Ipopt reference solutions (cost, entering times, speeds, time)."};
+  CLI::App cli{
+      "Compare the PMP planner with the Ipopt reference solutions (cost, entering times, speeds, "
+      "time)."};
   int random_count = 0;
   std::uint64_t seed = 1;
   bool regression = false;
@@ -296,40 +332,57 @@ int CmdReference(int argc, char** argv) {
   int cf_count = 0;
   double tolerance = 0.005;
   bool show_problem = false;
-  cli.add_option("--random", random_count, "number of random feasible problems")->check(CLI::Range(1, 100000));
+  cli.add_option("--random", random_count, "number of random feasible problems")
+      ->check(CLI::Range(1, 100000));
   cli.add_option("--seed", seed, "seed of the random problems");
   cli.add_flag("--regression", regression, "the planner-only regression case, four tunings");
-  cli.add_option("--min-signals", min_signals, "random problems: fewest signals")->check(CLI::Range(0, 8));
-  cli.add_option("--max-signals", max_signals, "random problems: most signals")->check(CLI::Range(0, 8));
-  cli.add_option("--intervals", intervals, "Ipopt intervals per segment (unconstrained)")->check(CLI::Range(1, 1000));
-  cli.add_option("--constrained-intervals", constrained_intervals, "Ipopt intervals per segment (constrained)")
+  cli.add_option("--min-signals", min_signals, "random problems: fewest signals")
+      ->check(CLI::Range(0, 8));
+  cli.add_option("--max-signals", max_signals, "random problems: most signals")
+      ->check(CLI::Range(0, 8));
+  cli.add_option("--intervals", intervals, "Ipopt intervals per segment (unconstrained)")
       ->check(CLI::Range(1, 1000));
-  cli.add_flag("--no-constrained", no_constrained, "skip the constrained variant (speed and acceleration bounds)");
-  cli.add_flag("--bounded", bounded,
-               "also compare the planner's exact bounded solution with Ipopt under 0 <= v <= v_max only");
-  cli.add_option("--car-following", cf_count, "also compare this many random car-following problems (E11)")
+  cli.add_option("--constrained-intervals", constrained_intervals,
+                 "Ipopt intervals per segment (constrained)")
+      ->check(CLI::Range(1, 1000));
+  cli.add_flag("--no-constrained", no_constrained,
+               "skip the constrained variant (speed and acceleration bounds)");
+  cli.add_flag(
+      "--bounded", bounded,
+      "also compare the planner's exact bounded solution with Ipopt under 0 <= v <= v_max only");
+  cli.add_option("--car-following", cf_count,
+                 "also compare this many random car-following problems (E11)")
       ->check(CLI::Range(0, 100000));
-  cli.add_flag("--show-problem", show_problem, "print each problem's positions, xi_min and entering-time bounds");
+  cli.add_flag("--show-problem", show_problem,
+               "print each problem's positions, xi_min and entering-time bounds");
   cli.add_flag("--fuel", fuel,
-               "fuel-optimal reference: planner-only case and CAV replans sampled from headless runs (--fuel-scenario)");
-  cli.add_option("--fuel-scenario", fuel_scenarios, "scenario(s) for the CAV run (default: synthetic and peachtree)");
-  cli.add_option("--fuel-period", fuel_period_s, "sample a replan every this many simulated seconds")
+               "fuel-optimal reference: planner-only case and CAV replans sampled from headless "
+               "runs (--fuel-scenario)");
+  cli.add_option("--fuel-scenario", fuel_scenarios,
+                 "scenario(s) for the CAV run (default: synthetic and peachtree)");
+  cli.add_option("--fuel-period", fuel_period_s,
+                 "sample a replan every this many simulated seconds")
       ->check(CLI::PositiveNumber);
-  cli.add_option("--fuel-max-per-route", fuel_max_per_route, "at most this many replans per route (0 = all)")
+  cli.add_option("--fuel-max-per-route", fuel_max_per_route,
+                 "at most this many replans per route (0 = all)")
       ->check(CLI::NonNegativeNumber);
   cli.add_option("--fuel-out", fuel_out, "work directory of the headless runs");
-  cli.add_option("--tolerance", tolerance, "accepted relative cost difference")->check(CLI::PositiveNumber);
+  cli.add_option("--tolerance", tolerance, "accepted relative cost difference")
+      ->check(CLI::PositiveNumber);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return cli.exit(e);
   }
   if (fuel) {
-    if (fuel_scenarios.empty()) fuel_scenarios = {"scenarios/synthetic.yaml", "scenarios/peachtree.yaml"};
+    if (fuel_scenarios.empty())
+      fuel_scenarios = {"scenarios/synthetic.yaml", "scenarios/peachtree.yaml"};
     return RunFuelReference(fuel_scenarios, fuel_period_s, fuel_max_per_route, fuel_out);
   }
   if (random_count == 0 && !regression && cf_count == 0) {
-    std::fprintf(stderr, "ecovil reference: give --random N, --regression, --car-following N and/or --fuel\n");
+    std::fprintf(
+        stderr,
+        "ecovil reference: give --random N, --regression, --car-following N and/or --fuel\n");
     return 2;
   }
   if (min_signals > max_signals) {
@@ -343,20 +396,27 @@ int CmdReference(int argc, char** argv) {
   opt.run_constrained = !no_constrained;
   opt.run_bounded = bounded;
   opt.bounded.intervals_per_segment = constrained_intervals;
-  std::printf("# PMP: planner::SolveTiming, peak-speed guard off (same problem as the unconstrained reference)\n");
-  std::printf("# Ipopt: direct transcription, K=%d (constrained K=%d) intervals per segment, continuous\n",
-              intervals, constrained_intervals);
-  std::printf("#        piecewise-linear u, exact integration; rel diff = |J_pmp - J_ipopt| / max(J_ipopt, %.0e)\n",
-              reference::kCostFloor);
+  std::printf(
+      "# PMP: planner::SolveTiming, peak-speed guard off (same problem as the unconstrained "
+      "reference)\n");
+  std::printf(
+      "# Ipopt: direct transcription, K=%d (constrained K=%d) intervals per segment, continuous\n",
+      intervals, constrained_intervals);
+  std::printf(
+      "#        piecewise-linear u, exact integration; rel diff = |J_pmp - J_ipopt| / max(J_ipopt, "
+      "%.0e)\n",
+      reference::kCostFloor);
 
   Summary sum;
   if (regression) {
     for (const reference::RegressionCase& rc : reference::BuildRegressionCases()) {
-      const std::string name = "regression " + rc.tuning.label + " (r_des " + std::to_string(rc.tuning.r_des).substr(0, 3) +
-                               ", dt_des " + std::to_string(static_cast<int>(rc.tuning.dt_des_s)) + ", dt_fea " +
+      const std::string name = "regression " + rc.tuning.label + " (r_des " +
+                               std::to_string(rc.tuning.r_des).substr(0, 3) + ", dt_des " +
+                               std::to_string(static_cast<int>(rc.tuning.dt_des_s)) + ", dt_fea " +
                                std::to_string(static_cast<int>(rc.tuning.dt_fea_s)) + ")";
       if (rc.selection.status != core::SolveStatus::kSolved) {
-        std::printf("%s: window selector %s\n", name.c_str(), std::string(core::ToString(rc.selection.status)).c_str());
+        std::printf("%s: window selector %s\n", name.c_str(),
+                    std::string(core::ToString(rc.selection.status)).c_str());
         ++sum.problems;
         ++sum.failed;
         continue;
@@ -372,28 +432,39 @@ int CmdReference(int argc, char** argv) {
            reference::RandomTimingProblem(seed, i, ro), opt, tolerance, show_problem, sum);
   }
   if (sum.problems > 0) {
-    std::printf("summary: %d problems, %d compared, %d failed; cost rel diff max %.2e mean %.2e (tolerance %.1e); "
-                "max |dt_ent| %.2e s; max |dv| %.2e m/s; Ipopt/PMP time %.0fx..%.0fx\n",
-                sum.problems, sum.compared, sum.failed, sum.max_rel, sum.compared ? sum.sum_rel / sum.compared : 0.0,
-                tolerance, sum.max_dt_s, sum.max_dv_mps, sum.compared ? sum.min_ratio : 0.0, sum.max_ratio);
+    std::printf(
+        "summary: %d problems, %d compared, %d failed; cost rel diff max %.2e mean %.2e (tolerance "
+        "%.1e); "
+        "max |dt_ent| %.2e s; max |dv| %.2e m/s; Ipopt/PMP time %.0fx..%.0fx\n",
+        sum.problems, sum.compared, sum.failed, sum.max_rel,
+        sum.compared ? sum.sum_rel / sum.compared : 0.0, tolerance, sum.max_dt_s, sum.max_dv_mps,
+        sum.compared ? sum.min_ratio : 0.0, sum.max_ratio);
     if (sum.constrained > 0) {
-      std::printf("summary constrained: %d problems; J_constrained vs J_pmp(unconstrained) max %+.3f%% mean %+.3f%%; "
-                  "PMP with speed guard above constrained optimum by at most %+.3f%%\n",
-                  sum.constrained, 100.0 * sum.max_gap, 100.0 * sum.sum_gap / sum.constrained,
-                  100.0 * sum.max_guarded_gap);
+      std::printf(
+          "summary constrained: %d problems; J_constrained vs J_pmp(unconstrained) max %+.3f%% "
+          "mean %+.3f%%; "
+          "PMP with speed guard above constrained optimum by at most %+.3f%%\n",
+          sum.constrained, 100.0 * sum.max_gap, 100.0 * sum.sum_gap / sum.constrained,
+          100.0 * sum.max_guarded_gap);
     }
   }
 
   if (sum.bounded > 0) {
     std::vector<double> g = sum.bounded_gaps;
     std::sort(g.begin(), g.end());
-    const auto q = [&](double f) { return g.empty() ? 0.0 : g[static_cast<std::size_t>(f * (g.size() - 1))]; };
-    std::printf("summary bounded: %d problems, %d both infeasible, %d failed (mismatch, gap > %.2f%% or speed "
-                "outside the bounds); bound active in %d: gap to Ipopt min %+.4f%% median %+.4f%% max %+.4f%%; "
-                "over all: max %+.4f%%; max speed excess %.2e m/s\n",
-                sum.bounded, sum.bounded_both_infeasible, sum.bounded_failed, 100.0 * tolerance, sum.bounded_active,
-                100.0 * (g.empty() ? 0.0 : g.front()), 100.0 * q(0.5), 100.0 * (g.empty() ? 0.0 : g.back()),
-                100.0 * sum.bounded_max_gap, sum.bounded_max_excess_mps);
+    const auto q = [&](double f) {
+      return g.empty() ? 0.0 : g[static_cast<std::size_t>(f * (g.size() - 1))];
+    };
+    std::printf(
+        "summary bounded: %d problems, %d both infeasible, %d failed (mismatch, gap > %.2f%% or "
+        "speed "
+        "outside the bounds); bound active in %d: gap to Ipopt min %+.4f%% median %+.4f%% max "
+        "%+.4f%%; "
+        "over all: max %+.4f%%; max speed excess %.2e m/s\n",
+        sum.bounded, sum.bounded_both_infeasible, sum.bounded_failed, 100.0 * tolerance,
+        sum.bounded_active, 100.0 * (g.empty() ? 0.0 : g.front()), 100.0 * q(0.5),
+        100.0 * (g.empty() ? 0.0 : g.back()), 100.0 * sum.bounded_max_gap,
+        sum.bounded_max_excess_mps);
     if (sum.bounded_failed > 0) ++sum.failed;
   }
 
@@ -404,24 +475,29 @@ int CmdReference(int argc, char** argv) {
       const planner::CarFollowingProblem cp = reference::RandomCarFollowingProblem(seed, i);
       const reference::CarFollowingComparison c = reference::CompareCarFollowing(cp);
       const bool ok = core::IsUsable(c.closed_form.status) && core::IsUsable(c.ipopt.status);
-      std::printf("car-following %d: s0=%.1f v0=%.2f lead s=%.1f v=%.2f a=%.2f -> E13 J=%.9g v_f=%.4f a=%.4f | "
-                  "Ipopt J=%.9g v_f=%.4f a=%.4f (%s) rel diff %.2e, %.2f ms\n",
-                  i, cp.s0_m, cp.v0_mps, cp.lead_position_m, cp.lead_speed_mps, cp.lead_accel_mps2, c.closed_form.cost,
-                  c.closed_form.v_f_mps, c.closed_form.accel_mps2, c.ipopt.cost, c.ipopt.v_f_mps, c.ipopt.accel_mps2,
-                  std::string(core::ToString(c.ipopt.status)).c_str(), c.cost_rel_diff, c.ipopt.solve_time_s * 1e3);
+      std::printf(
+          "car-following %d: s0=%.1f v0=%.2f lead s=%.1f v=%.2f a=%.2f -> E13 J=%.9g v_f=%.4f "
+          "a=%.4f | "
+          "Ipopt J=%.9g v_f=%.4f a=%.4f (%s) rel diff %.2e, %.2f ms\n",
+          i, cp.s0_m, cp.v0_mps, cp.lead_position_m, cp.lead_speed_mps, cp.lead_accel_mps2,
+          c.closed_form.cost, c.closed_form.v_f_mps, c.closed_form.accel_mps2, c.ipopt.cost,
+          c.ipopt.v_f_mps, c.ipopt.accel_mps2, std::string(core::ToString(c.ipopt.status)).c_str(),
+          c.cost_rel_diff, c.ipopt.solve_time_s * 1e3);
       if (!ok || c.cost_rel_diff > tolerance) ++cf_failed;
       max_rel = std::max(max_rel, c.cost_rel_diff);
       sum_rel += c.cost_rel_diff;
       max_da = std::max(max_da, c.accel_diff_mps2);
     }
-    std::printf("summary car-following: %d problems, %d failed; cost rel diff max %.2e mean %.2e; max |da_CF| %.2e m/s^2\n",
-                cf_count, cf_failed, max_rel, sum_rel / cf_count, max_da);
+    std::printf(
+        "summary car-following: %d problems, %d failed; cost rel diff max %.2e mean %.2e; max "
+        "|da_CF| %.2e m/s^2\n",
+        cf_count, cf_failed, max_rel, sum_rel / cf_count, max_da);
   }
   return (sum.failed > 0 || cf_failed > 0) ? 1 : 0;
 }
 
-const CommandRegistrar kRegistrar{"reference", "PMP planner vs Ipopt reference solutions (random, regression)",
-                                  &CmdReference};
+const CommandRegistrar kRegistrar{
+    "reference", "PMP planner vs Ipopt reference solutions (random, regression)", &CmdReference};
 
 }  // namespace
 }  // namespace ecovil::app

@@ -1,5 +1,6 @@
 // `ecovil replay <recording> --out DIR`: re-runs a recorded VIL session from its recorded inputs,
-// without DDS or real time, writes the same run outputs and checks every tick against the recording.
+// without DDS or real time, writes the same run outputs and checks every tick against the
+// recording.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -13,10 +14,13 @@ namespace ecovil::app {
 namespace {
 
 int CmdReplay(int argc, char** argv) {
-  CLI::App cli{"Replay a recorded vehicle-in-the-loop session (ecovil serve) and reproduce its outputs."};
+  CLI::App cli{
+      "Replay a recorded vehicle-in-the-loop session (ecovil serve) and reproduce its outputs."};
   vil::ReplayOptions o;
   bool no_plot = false;
-  cli.add_option("recording", o.recording_path, "the session's recording (<run dir>/session.vilrec)")->required();
+  cli.add_option("recording", o.recording_path,
+                 "the session's recording (<run dir>/session.vilrec)")
+      ->required();
   cli.add_option("--out", o.out_dir, "output directory")->required();
   cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
   try {
@@ -28,13 +32,16 @@ int CmdReplay(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) o.command_line.emplace_back(argv[i]);
   try {
     const vil::ReplaySummary s = vil::Replay(o);
-    std::printf("ecovil replay: %llu ticks replayed, %llu compared, %llu mismatching%s; recording %s%s\n",
-                static_cast<unsigned long long>(s.ticks), static_cast<unsigned long long>(s.ticks_compared),
-                static_cast<unsigned long long>(s.mismatches),
-                s.mismatches ? (" (first at tick " + std::to_string(s.first_mismatch_tick) + ")").c_str() : "",
-                s.recording_complete ? "complete" : "cut short (session did not end cleanly)",
-                s.bytes_ignored ? (", " + std::to_string(s.bytes_ignored) + " bytes of incomplete tail ignored").c_str()
-                                : "");
+    std::printf(
+        "ecovil replay: %llu ticks replayed, %llu compared, %llu mismatching%s; recording %s%s\n",
+        static_cast<unsigned long long>(s.ticks), static_cast<unsigned long long>(s.ticks_compared),
+        static_cast<unsigned long long>(s.mismatches),
+        s.mismatches ? (" (first at tick " + std::to_string(s.first_mismatch_tick) + ")").c_str()
+                     : "",
+        s.recording_complete ? "complete" : "cut short (session did not end cleanly)",
+        s.bytes_ignored
+            ? (", " + std::to_string(s.bytes_ignored) + " bytes of incomplete tail ignored").c_str()
+            : "");
     std::printf("outputs in %s\n", o.out_dir.c_str());
     return s.mismatches == 0 ? 0 : 4;
   } catch (const std::exception& e) {
@@ -43,7 +50,8 @@ int CmdReplay(int argc, char** argv) {
   }
 }
 
-const CommandRegistrar kRegistrar{"replay", "replay a recorded VIL session without DDS or real time", &CmdReplay};
+const CommandRegistrar kRegistrar{
+    "replay", "replay a recorded VIL session without DDS or real time", &CmdReplay};
 
 }  // namespace
 }  // namespace ecovil::app

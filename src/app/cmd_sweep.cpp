@@ -29,7 +29,8 @@ int CmdSweep(int argc, char** argv) {
   cli.add_option("--jobs,-j", jobs, "worker processes at once")->check(CLI::Range(1, 256));
   cli.add_option("--out", out_dir, "sweep directory (default: the matrix's output_dir)");
   cli.add_flag("--no-report", no_report, "write runs.csv / vehicles.csv / sweep.json only");
-  cli.add_flag("--list", list, "print the run ids (of the shard, with --shard), one per line, and exit");
+  cli.add_flag("--list", list,
+               "print the run ids (of the shard, with --shard), one per line, and exit");
   cli.add_option("--shard", shard_text,
                  "i/n: run only every n-th run starting at the i-th (1 <= i <= n); writes "
                  "shards/*.json, no tables (a final sweep without --shard merges and reports)");

@@ -21,11 +21,15 @@ namespace {
 
 void PrintUsage(std::FILE* out) {
   auto cmds = Commands();
-  std::sort(cmds.begin(), cmds.end(), [](const Command& a, const Command& b) { return a.name < b.name; });
-  std::fprintf(out, "usage: ecovil <command> [options]   (ecovil <command> --help for its options; ecovil --version)\n\n");
+  std::sort(cmds.begin(), cmds.end(),
+            [](const Command& a, const Command& b) { return a.name < b.name; });
+  std::fprintf(out,
+               "usage: ecovil <command> [options]   (ecovil <command> --help for its options; "
+               "ecovil --version)\n\n");
   for (const auto& c : cmds) std::fprintf(out, "  %-10s %s\n", c.name.c_str(), c.summary.c_str());
-  std::fprintf(out, "\necovil %s, SUMO %s, Cyclone DDS %s, Ipopt %s\n", core::VersionString().c_str(),
-               core::build::kSumoVersion, core::build::kCycloneDdsVersion, core::build::kIpoptVersion);
+  std::fprintf(out, "\necovil %s, SUMO %s, Cyclone DDS %s, Ipopt %s\n",
+               core::VersionString().c_str(), core::build::kSumoVersion,
+               core::build::kCycloneDdsVersion, core::build::kIpoptVersion);
 }
 
 // `ecovil --version`: first line "ecovil <version> (git <revision>[, dirty])", then the libraries

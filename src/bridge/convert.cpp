@@ -30,8 +30,8 @@ constexpr std::size_t MemberCount() {
   }
 }
 #define ECOVIL_COUNT_MEMBER(C, name) +1
-#define ECOVIL_LIST_COVERS(Type, FIELDS)                                         \
-  static_assert(MemberCount<Type>() == 0 FIELDS(ECOVIL_COUNT_MEMBER, ),            \
+#define ECOVIL_LIST_COVERS(Type, FIELDS)                                \
+  static_assert(MemberCount<Type>() == 0 FIELDS(ECOVIL_COUNT_MEMBER, ), \
                 #Type ": a member is missing from " #FIELDS " (messages.h)")
 ECOVIL_LIST_COVERS(EgoState, ECOVIL_EGO_STATE_FIELDS);
 ECOVIL_LIST_COVERS(SurroundingVehicle, ECOVIL_SURROUNDING_VEHICLE_FIELDS);
@@ -46,7 +46,8 @@ ECOVIL_LIST_COVERS(SessionStatus, ECOVIL_SESSION_STATUS_FIELDS);
 #undef ECOVIL_LIST_COVERS
 #undef ECOVIL_COUNT_MEMBER
 
-// ---- ids -----------------------------------------------------------------------------------------
+// ---- ids
+// -----------------------------------------------------------------------------------------
 void Put(const FixedId& in, ecovil_vil_Id& out) {
   const std::string_view s = in.view();
   std::memcpy(out, s.data(), s.size());
@@ -60,13 +61,11 @@ void Get(const ecovil_vil_Id& in, FixedId& out) {
 
 // ---- numbers and booleans (lane_index: int <-> the IDL's short) ---------------------------------
 template <typename A, typename B>
-  requires(std::is_arithmetic_v<A> && std::is_arithmetic_v<B>)
-void Put(const A& in, B& out) {
+requires(std::is_arithmetic_v<A>&& std::is_arithmetic_v<B>) void Put(const A& in, B& out) {
   out = static_cast<B>(in);
 }
 template <typename A, typename B>
-  requires(std::is_arithmetic_v<A> && std::is_arithmetic_v<B>)
-void Get(const B& in, A& out) {
+requires(std::is_arithmetic_v<A>&& std::is_arithmetic_v<B>) void Get(const B& in, A& out) {
   out = static_cast<A>(in);
 }
 
@@ -99,15 +98,13 @@ static_assert(static_cast<int>(ReferenceMode::kStopping) == ecovil_vil_REFERENCE
 static_assert(static_cast<int>(EgoHealth::kRejected) == ecovil_vil_EGO_HEALTH_REJECTED);
 
 template <typename E, typename CEnum>
-  requires(std::is_enum_v<E> && std::is_enum_v<CEnum>)
-void Put(const E& in, CEnum& out) {
+requires(std::is_enum_v<E>&& std::is_enum_v<CEnum>) void Put(const E& in, CEnum& out) {
   out = static_cast<CEnum>(in);
 }
 // Reads the generated C enum as its integer: loading an out-of-range value through the C++ enum
 // type would be undefined behaviour.
 template <typename E, typename CEnum>
-  requires(std::is_enum_v<E> && std::is_enum_v<CEnum>)
-void Get(const CEnum& in, E& out) {
+requires(std::is_enum_v<E>&& std::is_enum_v<CEnum>) void Get(const CEnum& in, E& out) {
   std::underlying_type_t<CEnum> raw{};
   static_assert(sizeof(raw) == sizeof(in));
   std::memcpy(&raw, &in, sizeof(raw));
@@ -124,17 +121,24 @@ ECOVIL_DECLARE_CONVERSIONS(GreenWindow, ecovil_vil_GreenWindow)
 ECOVIL_DECLARE_CONVERSIONS(TrajectoryPoint, ecovil_vil_TrajectoryPoint)
 #undef ECOVIL_DECLARE_CONVERSIONS
 
-// ---- bounded sequences: the generated message's buffer is the holder's inline storage (convert.h);
-// elements beyond either side's capacity are dropped ------------------------------------------
+// ---- bounded sequences: the generated message's buffer is the holder's inline storage
+// (convert.h); elements beyond either side's capacity are dropped
+// ------------------------------------------
 template <typename T, std::size_t N, typename Seq>
-  requires requires(Seq s) { s._buffer; s._maximum; }
+requires requires(Seq s) {
+  s._buffer;
+  s._maximum;
+}
 void Put(const FixedVector<T, N>& in, Seq& out) {
   const std::size_t count = in.size() < out._maximum ? in.size() : out._maximum;
   for (std::size_t i = 0; i < count; ++i) Put(in[i], out._buffer[i]);
   out._length = static_cast<std::uint32_t>(count);
 }
 template <typename T, std::size_t N, typename Seq>
-  requires requires(Seq s) { s._buffer; s._maximum; }
+requires requires(Seq s) {
+  s._buffer;
+  s._maximum;
+}
 void Get(const Seq& in, FixedVector<T, N>& out) {
   out.clear();
   for (std::uint32_t i = 0; i < in._length; ++i) {
@@ -144,13 +148,15 @@ void Get(const Seq& in, FixedVector<T, N>& out) {
   }
 }
 
-// ---- structs: one Put / Get pair per message, member by member from its field list ---------------
+// ---- structs: one Put / Get pair per message, member by member from its field list
+// ---------------
 #define ECOVIL_PUT_MEMBER(C, name) Put(in.name, out.name);
 #define ECOVIL_GET_MEMBER(C, name) Get(in.name, out.name);
-#define ECOVIL_CONVERSIONS(Type, IdlType, FIELDS)                                             \
-  void Put(const Type& in, IdlType& out) { FIELDS(ECOVIL_PUT_MEMBER, ) }                      \
+#define ECOVIL_CONVERSIONS(Type, IdlType, FIELDS)                        \
+  void Put(const Type& in, IdlType& out) { FIELDS(ECOVIL_PUT_MEMBER, ) } \
   void Get(const IdlType& in, Type& out) { FIELDS(ECOVIL_GET_MEMBER, ) }
-ECOVIL_CONVERSIONS(SurroundingVehicle, ecovil_vil_SurroundingVehicle, ECOVIL_SURROUNDING_VEHICLE_FIELDS)
+ECOVIL_CONVERSIONS(SurroundingVehicle, ecovil_vil_SurroundingVehicle,
+                   ECOVIL_SURROUNDING_VEHICLE_FIELDS)
 ECOVIL_CONVERSIONS(GreenWindow, ecovil_vil_GreenWindow, ECOVIL_GREEN_WINDOW_FIELDS)
 ECOVIL_CONVERSIONS(TrajectoryPoint, ecovil_vil_TrajectoryPoint, ECOVIL_TRAJECTORY_POINT_FIELDS)
 ECOVIL_CONVERSIONS(FaultCounters, ecovil_vil_FaultCounters, ECOVIL_FAULT_COUNTERS_FIELDS)

@@ -11,8 +11,9 @@ dds_entity_t CheckDds(dds_entity_t handle_or_rc, const char* what) {
 }
 
 Participant::Participant(dds_domainid_t domain_id, const Qos* qos)
-    : entity_(CheckDds(dds_create_participant(domain_id, qos != nullptr ? qos->get() : nullptr, nullptr),
-                       "dds_create_participant")) {}
+    : entity_(CheckDds(
+          dds_create_participant(domain_id, qos != nullptr ? qos->get() : nullptr, nullptr),
+          "dds_create_participant")) {}
 
 Topic::Topic(const Participant& participant, const dds_topic_descriptor_t* descriptor,
              const char* name, const Qos& qos)

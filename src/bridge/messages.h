@@ -37,10 +37,20 @@ struct EgoState {
   double route_position_m = 0.0;
   friend bool operator==(const EgoState&, const EgoState&) = default;
 };
-#define ECOVIL_EGO_STATE_FIELDS(X, C)                                                              \
-  X(C, vehicle_id) X(C, publisher_id) X(C, sequence_number) X(C, stamp_ns) X(C, x_m) X(C, y_m)     \
-      X(C, heading_deg) X(C, speed_mps) X(C, accel_mps2) X(C, has_route_position)                  \
-          X(C, route_position_m)
+// clang-format off
+#define ECOVIL_EGO_STATE_FIELDS(X, C) \
+  X(C, vehicle_id)                    \
+  X(C, publisher_id)                  \
+  X(C, sequence_number)               \
+  X(C, stamp_ns)                      \
+  X(C, x_m)                           \
+  X(C, y_m)                           \
+  X(C, heading_deg)                   \
+  X(C, speed_mps)                     \
+  X(C, accel_mps2)                    \
+  X(C, has_route_position)            \
+  X(C, route_position_m)
+// clang-format on
 
 // An ego state as the server received it.
 struct EgoSample {
@@ -67,9 +77,20 @@ struct SurroundingVehicle {
   int lane_index = 0;
   friend bool operator==(const SurroundingVehicle&, const SurroundingVehicle&) = default;
 };
-#define ECOVIL_SURROUNDING_VEHICLE_FIELDS(X, C)                                                \
-  X(C, vehicle_id) X(C, kind) X(C, route_position_m) X(C, gap_to_ego_m) X(C, speed_mps)        \
-      X(C, accel_mps2) X(C, length_m) X(C, x_m) X(C, y_m) X(C, heading_deg) X(C, lane_index)
+// clang-format off
+#define ECOVIL_SURROUNDING_VEHICLE_FIELDS(X, C) \
+  X(C, vehicle_id)                              \
+  X(C, kind)                                    \
+  X(C, route_position_m)                        \
+  X(C, gap_to_ego_m)                            \
+  X(C, speed_mps)                               \
+  X(C, accel_mps2)                              \
+  X(C, length_m)                                \
+  X(C, x_m)                                     \
+  X(C, y_m)                                     \
+  X(C, heading_deg)                             \
+  X(C, lane_index)
+// clang-format on
 
 struct Surroundings {
   FixedId ego_id;
@@ -79,8 +100,14 @@ struct Surroundings {
   FixedVector<SurroundingVehicle, kMaxSurroundingVehicles> vehicles;
   friend bool operator==(const Surroundings&, const Surroundings&) = default;
 };
+// clang-format off
 #define ECOVIL_SURROUNDINGS_FIELDS(X, C) \
-  X(C, ego_id) X(C, tick) X(C, sim_time_ms) X(C, stamp_ns) X(C, vehicles)
+  X(C, ego_id)                           \
+  X(C, tick)                             \
+  X(C, sim_time_ms)                      \
+  X(C, stamp_ns)                         \
+  X(C, vehicles)
+// clang-format on
 
 // ---- SPaT (server -> car), one per signal ------------------------------------------------------
 // SAE J2735 MovementPhaseState.
@@ -104,7 +131,11 @@ struct GreenWindow {
   core::SimTimeMs end_ms = 0;
   friend bool operator==(const GreenWindow&, const GreenWindow&) = default;
 };
-#define ECOVIL_GREEN_WINDOW_FIELDS(X, C) X(C, start_ms) X(C, end_ms)
+// clang-format off
+#define ECOVIL_GREEN_WINDOW_FIELDS(X, C) \
+  X(C, start_ms)                         \
+  X(C, end_ms)
+// clang-format on
 
 struct SignalTiming {
   FixedId signal_id;
@@ -121,10 +152,21 @@ struct SignalTiming {
   FixedVector<GreenWindow, kMaxGreenWindows> green_windows;
   friend bool operator==(const SignalTiming&, const SignalTiming&) = default;
 };
-#define ECOVIL_SIGNAL_TIMING_FIELDS(X, C)                                                       \
-  X(C, signal_id) X(C, sim_time_ms) X(C, stamp_ns) X(C, route_position_m)                       \
-      X(C, distance_from_ego_m) X(C, event_state) X(C, min_end_time_ms) X(C, max_end_time_ms)   \
-          X(C, likely_end_time_ms) X(C, time_to_change_ms) X(C, cycle_ms) X(C, green_windows)
+// clang-format off
+#define ECOVIL_SIGNAL_TIMING_FIELDS(X, C) \
+  X(C, signal_id)                         \
+  X(C, sim_time_ms)                       \
+  X(C, stamp_ns)                          \
+  X(C, route_position_m)                  \
+  X(C, distance_from_ego_m)               \
+  X(C, event_state)                       \
+  X(C, min_end_time_ms)                   \
+  X(C, max_end_time_ms)                   \
+  X(C, likely_end_time_ms)                \
+  X(C, time_to_change_ms)                 \
+  X(C, cycle_ms)                          \
+  X(C, green_windows)
+// clang-format on
 
 // ---- ego reference (server -> car) ------------------------------------------------------------
 enum class ReferenceMode : std::uint8_t { kFreeFlow, kCarFollowing, kStopping };
@@ -136,8 +178,13 @@ struct TrajectoryPoint {
   double accel_mps2 = 0.0;
   friend bool operator==(const TrajectoryPoint&, const TrajectoryPoint&) = default;
 };
+// clang-format off
 #define ECOVIL_TRAJECTORY_POINT_FIELDS(X, C) \
-  X(C, offset_ms) X(C, route_position_m) X(C, speed_mps) X(C, accel_mps2)
+  X(C, offset_ms)                            \
+  X(C, route_position_m)                     \
+  X(C, speed_mps)                            \
+  X(C, accel_mps2)
+// clang-format on
 
 struct EgoReference {
   FixedId vehicle_id;
@@ -150,24 +197,45 @@ struct EgoReference {
   FixedVector<TrajectoryPoint, kMaxTrajectoryPoints> trajectory;
   friend bool operator==(const EgoReference&, const EgoReference&) = default;
 };
-#define ECOVIL_EGO_REFERENCE_FIELDS(X, C)                                                     \
-  X(C, vehicle_id) X(C, tick) X(C, sim_time_ms) X(C, stamp_ns) X(C, accel_mps2) X(C, speed_mps) \
-      X(C, mode) X(C, trajectory)
+// clang-format off
+#define ECOVIL_EGO_REFERENCE_FIELDS(X, C) \
+  X(C, vehicle_id)                        \
+  X(C, tick)                              \
+  X(C, sim_time_ms)                       \
+  X(C, stamp_ns)                          \
+  X(C, accel_mps2)                        \
+  X(C, speed_mps)                         \
+  X(C, mode)                              \
+  X(C, trajectory)
+// clang-format on
 
 // ---- session status (server -> all) -----------------------------------------------------------
 enum class EgoHealth : std::uint8_t { kNoData, kOk, kStale, kRejected };
 
 // The fault counters, in the IDL's order (comments: idl/vil.idl). Declared from the list, so the
 // struct, the conversions, the session.json "faults" object and the text summary cannot differ.
-#define ECOVIL_FAULT_COUNTERS_FIELDS(X, C)                                                         \
-  X(C, samples_accepted) X(C, rejected_non_finite) X(C, rejected_implausible_speed)                \
-      X(C, rejected_implausible_accel) X(C, rejected_stamp_not_increasing)                         \
-          X(C, rejected_stamp_out_of_range) X(C, rejected_position_jump) X(C, rejected_speed_jump) \
-              X(C, rejected_off_road) X(C, rejected_foreign_publisher)                             \
-                  X(C, rejected_unknown_vehicle) X(C, publisher_changes) X(C, deadline_missed)     \
-                      X(C, stale_episodes) X(C, hosted_vehicle_errors)                             \
-                          X(C, rejected_foreign_writer) X(C, writer_hand_overs)                    \
-                              X(C, refused_writers) X(C, security_refusals)
+// clang-format off
+#define ECOVIL_FAULT_COUNTERS_FIELDS(X, C) \
+  X(C, samples_accepted)                   \
+  X(C, rejected_non_finite)                \
+  X(C, rejected_implausible_speed)         \
+  X(C, rejected_implausible_accel)         \
+  X(C, rejected_stamp_not_increasing)      \
+  X(C, rejected_stamp_out_of_range)        \
+  X(C, rejected_position_jump)             \
+  X(C, rejected_speed_jump)                \
+  X(C, rejected_off_road)                  \
+  X(C, rejected_foreign_publisher)         \
+  X(C, rejected_unknown_vehicle)           \
+  X(C, publisher_changes)                  \
+  X(C, deadline_missed)                    \
+  X(C, stale_episodes)                     \
+  X(C, hosted_vehicle_errors)              \
+  X(C, rejected_foreign_writer)            \
+  X(C, writer_hand_overs)                  \
+  X(C, refused_writers)                    \
+  X(C, security_refusals)
+// clang-format on
 
 struct FaultCounters {
 #define ECOVIL_DECLARE_COUNTER(C, name) std::uint64_t name = 0;
@@ -197,9 +265,16 @@ struct TickStats {
   std::int64_t wake_late_max_ns = 0;
   friend bool operator==(const TickStats&, const TickStats&) = default;
 };
-#define ECOVIL_TICK_STATS_FIELDS(X, C)                                                          \
-  X(C, samples) X(C, compute_p50_ns) X(C, compute_p99_ns) X(C, compute_max_ns)                  \
-      X(C, wake_late_p50_ns) X(C, wake_late_p99_ns) X(C, wake_late_max_ns)
+// clang-format off
+#define ECOVIL_TICK_STATS_FIELDS(X, C) \
+  X(C, samples)                        \
+  X(C, compute_p50_ns)                 \
+  X(C, compute_p99_ns)                 \
+  X(C, compute_max_ns)                 \
+  X(C, wake_late_p50_ns)               \
+  X(C, wake_late_p99_ns)               \
+  X(C, wake_late_max_ns)
+// clang-format on
 
 struct SessionStatus {
   FixedId session_id;
@@ -214,8 +289,18 @@ struct SessionStatus {
   TickStats tick_stats;
   friend bool operator==(const SessionStatus&, const SessionStatus&) = default;
 };
-#define ECOVIL_SESSION_STATUS_FIELDS(X, C)                                                     \
-  X(C, session_id) X(C, ego_id) X(C, tick) X(C, sim_time_ms) X(C, stamp_ns)                    \
-      X(C, realtime_lag_ns) X(C, overruns) X(C, ego_health) X(C, faults) X(C, tick_stats)
+// clang-format off
+#define ECOVIL_SESSION_STATUS_FIELDS(X, C) \
+  X(C, session_id)                         \
+  X(C, ego_id)                             \
+  X(C, tick)                               \
+  X(C, sim_time_ms)                        \
+  X(C, stamp_ns)                           \
+  X(C, realtime_lag_ns)                    \
+  X(C, overruns)                           \
+  X(C, ego_health)                         \
+  X(C, faults)                             \
+  X(C, tick_stats)
+// clang-format on
 
 }  // namespace ecovil::bridge

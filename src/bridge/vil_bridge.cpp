@@ -83,19 +83,23 @@ VilTopics::VilTopics(const Participant& p, const QosOptions& qos, TopicNaming n)
 VilBridge::VilBridge(const BridgeOptions& o)
     : ego_id_(CheckedEgoId(o)),
       secure_(!o.security_dir.empty()),
-      ego_guard_(EgoGuardOptions(o), offsetof(ecovil_vil_EgoState, vehicle_id), sizeof(ecovil_vil_Id)),
+      ego_guard_(EgoGuardOptions(o), offsetof(ecovil_vil_EgoState, vehicle_id),
+                 sizeof(ecovil_vil_Id)),
       surroundings_events_("surroundings", o.on_event),
       spat_events_("SPaT", o.on_event),
       reference_events_("ego reference", o.on_event),
       status_events_("session status", o.on_event),
       participant_(MakeParticipant(o)),
       topics_(participant_, o.qos, o.naming),
-      ego_reader_(participant_, Filtered(topics_.ego_state, &ego_guard_), EgoStateQos(o.qos, /*for_reader=*/true),
-                  ego_guard_.listener()),
-      surroundings_writer_(participant_, topics_.surroundings, SurroundingsQos(), surroundings_events_.listener()),
+      ego_reader_(participant_, Filtered(topics_.ego_state, &ego_guard_),
+                  EgoStateQos(o.qos, /*for_reader=*/true), ego_guard_.listener()),
+      surroundings_writer_(participant_, topics_.surroundings, SurroundingsQos(),
+                           surroundings_events_.listener()),
       spat_writer_(participant_, topics_.spat, SpatQos(o.qos), spat_events_.listener()),
-      reference_writer_(participant_, topics_.ego_reference, EgoReferenceQos(o.qos), reference_events_.listener()),
-      status_writer_(participant_, topics_.session_status, SessionStatusQos(o.qos), status_events_.listener()) {}
+      reference_writer_(participant_, topics_.ego_reference, EgoReferenceQos(o.qos),
+                        reference_events_.listener()),
+      status_writer_(participant_, topics_.session_status, SessionStatusQos(o.qos),
+                     status_events_.listener()) {}
 
 std::uint64_t VilBridge::OutputIncompatibleQos() const {
   return surroundings_events_.incompatible_qos() + spat_events_.incompatible_qos() +
@@ -165,11 +169,12 @@ CarBridge::CarBridge(const BridgeOptions& o)
       ego_events_("ego state", o.on_event),
       participant_(MakeParticipant(o)),
       topics_(participant_, o.qos, o.naming),
-      ego_writer_(participant_, topics_.ego_state, EgoStateQos(o.qos, /*for_reader=*/false), ego_events_.listener()),
+      ego_writer_(participant_, topics_.ego_state, EgoStateQos(o.qos, /*for_reader=*/false),
+                  ego_events_.listener()),
       surroundings_reader_(participant_, topics_.surroundings, SurroundingsQos()),
       spat_reader_(participant_, topics_.spat, SpatQos(o.qos)),
-      reference_reader_(participant_, Filtered(topics_.ego_reference, &reference_guard_), EgoReferenceReaderQos(o.qos),
-                        reference_guard_.listener()),
+      reference_reader_(participant_, Filtered(topics_.ego_reference, &reference_guard_),
+                        EgoReferenceReaderQos(o.qos), reference_guard_.listener()),
       status_reader_(participant_, topics_.session_status, SessionStatusQos(o.qos)),
       waitset_(participant_) {
   waitset_.Attach(surroundings_reader_.handle());

@@ -30,11 +30,11 @@
 #include <span>
 #include <string>
 
-#include "bridge/ros2_names.h"
 #include "bridge/convert.h"
 #include "bridge/dds.h"
 #include "bridge/messages.h"
 #include "bridge/qos.h"
+#include "bridge/ros2_names.h"
 #include "bridge/writer_guard.h"
 
 namespace ecovil::bridge {
@@ -96,7 +96,9 @@ class VilBridge {
     return ego_reader_.IncompatibleQosCount();
   }
   [[nodiscard]] MatchedCount ReferenceReaders() const { return reference_writer_.Matched(); }
-  [[nodiscard]] std::uint64_t unknown_vehicle_samples() const { return ego_guard_.Counters().other_key; }
+  [[nodiscard]] std::uint64_t unknown_vehicle_samples() const {
+    return ego_guard_.Counters().other_key;
+  }
   [[nodiscard]] WriterGuardCounters EgoWriterCounters() const { return ego_guard_.Counters(); }
   // The tick's feedback to the writer binding: this writer's sample was accepted (see
   // WriterGuard::NoteAccepted).
@@ -152,8 +154,12 @@ class CarBridge {
   [[nodiscard]] MatchedCount ReferenceWriters() const { return reference_reader_.Matched(); }
   // The reference comes from one writer only (the server's: the first one heard; another one
   // only after it was silent for BridgeOptions::reference_hand_over_ns).
-  [[nodiscard]] WriterGuardCounters ReferenceWriterCounters() const { return reference_guard_.Counters(); }
-  [[nodiscard]] std::uint64_t EgoStateIncompatibleQos() const { return ego_events_.incompatible_qos(); }
+  [[nodiscard]] WriterGuardCounters ReferenceWriterCounters() const {
+    return reference_guard_.Counters();
+  }
+  [[nodiscard]] std::uint64_t EgoStateIncompatibleQos() const {
+    return ego_events_.incompatible_qos();
+  }
   [[nodiscard]] const std::string& ego_id() const { return ego_id_; }
   [[nodiscard]] const Participant& participant() const { return participant_; }
 

@@ -62,7 +62,9 @@ std::string ToolScript(const std::string& name) {
   return dir.empty() ? name : dir + "/tools/" + name;
 }
 
-std::string BuildRevisionText() { return std::string(BuildRevision()) + (BuildDirty() ? "-dirty" : ""); }
+std::string BuildRevisionText() {
+  return std::string(BuildRevision()) + (BuildDirty() ? "-dirty" : "");
+}
 
 std::string VersionString() {
   return std::string(build::kVersion) + " (git " + BuildRevision() +

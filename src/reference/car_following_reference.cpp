@@ -7,12 +7,13 @@
 
 namespace ecovil::reference {
 
-CarFollowingReferenceResult SolveCarFollowingReference(const CarFollowingReferenceProblem& problem,
-                                                       const CarFollowingReferenceOptions& options) {
+CarFollowingReferenceResult SolveCarFollowingReference(
+    const CarFollowingReferenceProblem& problem, const CarFollowingReferenceOptions& options) {
   CarFollowingReferenceResult out;
-  if (!std::isfinite(problem.s0_m) || !std::isfinite(problem.v0_mps) || !std::isfinite(problem.horizon_s) ||
-      !std::isfinite(problem.lead_position_pred_m) || !std::isfinite(problem.time_gap_s) ||
-      !std::isfinite(problem.standstill_gap_m) || problem.horizon_s <= 0.0) {
+  if (!std::isfinite(problem.s0_m) || !std::isfinite(problem.v0_mps) ||
+      !std::isfinite(problem.horizon_s) || !std::isfinite(problem.lead_position_pred_m) ||
+      !std::isfinite(problem.time_gap_s) || !std::isfinite(problem.standstill_gap_m) ||
+      problem.horizon_s <= 0.0) {
     out.status = core::SolveStatus::kInvalidInput;
     return out;
   }

@@ -15,10 +15,10 @@ namespace ecovil::reference {
 struct CarFollowingReferenceProblem {
   double s0_m = 0.0;
   double v0_mps = 0.0;
-  double horizon_s = 3.0;               // T
-  double lead_position_pred_m = 0.0;    // s_p(T), E10
-  double time_gap_s = 1.2;              // tau_des
-  double standstill_gap_m = 2.0;        // s_s
+  double horizon_s = 3.0;             // T
+  double lead_position_pred_m = 0.0;  // s_p(T), E10
+  double time_gap_s = 1.2;            // tau_des
+  double standstill_gap_m = 2.0;      // s_s
 };
 
 struct CarFollowingReferenceOptions {

@@ -16,7 +16,8 @@ double RelativeCostDifference(double cost, double reference_cost) {
 namespace {
 
 // Speed of the stitched PMP trajectory (E6 per segment) at absolute time t.
-double PmpSpeedAt(const planner::TimingProblem& problem, const planner::TimingSolution& sol, double t_s) {
+double PmpSpeedAt(const planner::TimingProblem& problem, const planner::TimingSolution& sol,
+                  double t_s) {
   const int n = problem.num_signals;
   int seg = 0;
   while (seg < n && t_s > sol.t_enter_s[seg]) ++seg;
@@ -26,7 +27,8 @@ double PmpSpeedAt(const planner::TimingProblem& problem, const planner::TimingSo
 
 }  // namespace
 
-TimingComparison CompareTiming(const planner::TimingProblem& problem, const ComparisonOptions& options) {
+TimingComparison CompareTiming(const planner::TimingProblem& problem,
+                               const ComparisonOptions& options) {
   TimingComparison c;
   c.pmp = planner::SolveTiming(problem, options.pmp);
   const int repeats = std::max(1, options.pmp_timing_repeats);
@@ -35,7 +37,8 @@ TimingComparison CompareTiming(const planner::TimingProblem& problem, const Comp
     const planner::TimingSolution again = planner::SolveTiming(problem, options.pmp);
     if (again.cost != c.pmp.cost) c.pmp.iterations = -1;  // not deterministic: flag it
   }
-  c.pmp_solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / repeats;
+  c.pmp_solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / repeats;
 
   c.ipopt = SolveTimingReference(problem, options.reference);
   c.both_usable = core::IsUsable(c.pmp.status) && core::IsUsable(c.ipopt.solution.status);
@@ -44,7 +47,8 @@ TimingComparison CompareTiming(const planner::TimingProblem& problem, const Comp
     c.pmp_max_speed_mps = -1e300;
     c.pmp_min_speed_mps = 1e300;
     for (int i = 0; i <= n; ++i) {
-      const planner::SpeedRange range = planner::SegmentSpeedRange(planner::SolutionSegment(problem, c.pmp, i));
+      const planner::SpeedRange range =
+          planner::SegmentSpeedRange(planner::SolutionSegment(problem, c.pmp, i));
       c.pmp_max_speed_mps = std::max(c.pmp_max_speed_mps, range.max_mps);
       c.pmp_min_speed_mps = std::min(c.pmp_min_speed_mps, range.min_mps);
     }
@@ -52,8 +56,8 @@ TimingComparison CompareTiming(const planner::TimingProblem& problem, const Comp
   if (c.both_usable) {
     c.cost_rel_diff = RelativeCostDifference(c.pmp.cost, c.ipopt.solution.cost);
     for (int i = 0; i < n; ++i) {
-      c.max_enter_time_diff_s =
-          std::max(c.max_enter_time_diff_s, std::abs(c.pmp.t_enter_s[i] - c.ipopt.solution.t_enter_s[i]));
+      c.max_enter_time_diff_s = std::max(
+          c.max_enter_time_diff_s, std::abs(c.pmp.t_enter_s[i] - c.ipopt.solution.t_enter_s[i]));
     }
     std::array<double, planner::kMaxPoints> xi_s{}, v_s{};
     double prev_s = problem.t0_s;
@@ -61,11 +65,13 @@ TimingComparison CompareTiming(const planner::TimingProblem& problem, const Comp
       xi_s[i] = c.ipopt.solution.t_enter_s[i] - prev_s;
       prev_s = c.ipopt.solution.t_enter_s[i];
     }
-    c.pmp_cost_at_ipopt_times = planner::SolveEnteringSpeeds(problem, xi_s, v_s) == core::SolveStatus::kSolved
-                                    ? planner::TotalCost(problem, xi_s, v_s)
-                                    : std::numeric_limits<double>::quiet_NaN();
+    c.pmp_cost_at_ipopt_times =
+        planner::SolveEnteringSpeeds(problem, xi_s, v_s) == core::SolveStatus::kSolved
+            ? planner::TotalCost(problem, xi_s, v_s)
+            : std::numeric_limits<double>::quiet_NaN();
     for (std::size_t k = 0; k < c.ipopt.time_s.size(); ++k) {
-      const double dv = std::abs(PmpSpeedAt(problem, c.pmp, c.ipopt.time_s[k]) - c.ipopt.speed_mps[k]);
+      const double dv =
+          std::abs(PmpSpeedAt(problem, c.pmp, c.ipopt.time_s[k]) - c.ipopt.speed_mps[k]);
       c.max_speed_diff_mps = std::max(c.max_speed_diff_mps, dv);
     }
   }
@@ -74,10 +80,11 @@ TimingComparison CompareTiming(const planner::TimingProblem& problem, const Comp
     c.ipopt_constrained = SolveTimingReference(problem, options.constrained);
     c.pmp_guarded = planner::SolveTiming(problem, options.pmp_guarded);
     if (core::IsUsable(c.ipopt_constrained.solution.status) && core::IsUsable(c.pmp.status)) {
-      c.constrained_gap_rel =
-          (c.ipopt_constrained.solution.cost - c.pmp.cost) / std::max(std::abs(c.pmp.cost), kCostFloor);
+      c.constrained_gap_rel = (c.ipopt_constrained.solution.cost - c.pmp.cost) /
+                              std::max(std::abs(c.pmp.cost), kCostFloor);
     }
-    if (core::IsUsable(c.ipopt_constrained.solution.status) && core::IsUsable(c.pmp_guarded.status)) {
+    if (core::IsUsable(c.ipopt_constrained.solution.status) &&
+        core::IsUsable(c.pmp_guarded.status)) {
       c.guarded_gap_rel = (c.pmp_guarded.cost - c.ipopt_constrained.solution.cost) /
                           std::max(std::abs(c.ipopt_constrained.solution.cost), kCostFloor);
     }

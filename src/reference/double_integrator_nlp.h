@@ -1,9 +1,9 @@
 #pragma once
-// The Ipopt TNLP behind reference/transcription.h. Exposed (as an implementation header) so that the
-// tests can evaluate the hand-coded derivatives against finite differences; use SolveTranscription.
+// The Ipopt TNLP behind reference/transcription.h. Exposed (as an implementation header) so that
+// the tests can evaluate the hand-coded derivatives against finite differences; use
+// SolveTranscription.
 
 #include <IpTNLP.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -18,7 +18,7 @@ namespace ecovil::reference::detail {
 using Ipopt::Index;
 using Ipopt::Number;
 
-inline constexpr double kIpoptInf = 2e19;          // Ipopt treats |bound| >= 1e19 as "none"
+inline constexpr double kIpoptInf = 2e19;               // Ipopt treats |bound| >= 1e19 as "none"
 inline constexpr double kMinIntervalDuration_s = 1e-3;  // guard: keeps every h_b > 0 (xi near 0)
 
 inline double ToIpoptBound(double b) {
@@ -33,30 +33,30 @@ enum Local : int { kTa = 0, kTb, kS0, kV0, kU0, kS1, kV1, kU1, kNumLocal };
 
 // Structurally non-zero (a, b) pairs of the Lagrangian Hessian of one interval (a <= b).
 inline constexpr std::array<std::pair<int, int>, 12> kHessPairs{{{kTa, kTa},
-                                                          {kTa, kTb},
-                                                          {kTb, kTb},
-                                                          {kTa, kV0},
-                                                          {kTb, kV0},
-                                                          {kTa, kU0},
-                                                          {kTb, kU0},
-                                                          {kTa, kU1},
-                                                          {kTb, kU1},
-                                                          {kU0, kU0},
-                                                          {kU0, kU1},
-                                                          {kU1, kU1}}};
+                                                                 {kTa, kTb},
+                                                                 {kTb, kTb},
+                                                                 {kTa, kV0},
+                                                                 {kTb, kV0},
+                                                                 {kTa, kU0},
+                                                                 {kTb, kU0},
+                                                                 {kTa, kU1},
+                                                                 {kTb, kU1},
+                                                                 {kU0, kU0},
+                                                                 {kU0, kU1},
+                                                                 {kU1, kU1}}};
 
 // Extra (a, b) pairs of one interval's Hessian when a running cost L(v, u) is present (trapezoidal
 // term h (L_k + L_k+1) / 2: second derivatives in (v, u) at both nodes and their products with h).
 inline constexpr std::array<std::pair<int, int>, 10> kRunningCostPairs{{{kV0, kV0},
-                                                                 {kV0, kU0},
-                                                                 {kU0, kU0},
-                                                                 {kV1, kV1},
-                                                                 {kV1, kU1},
-                                                                 {kU1, kU1},
-                                                                 {kTa, kV1},
-                                                                 {kTb, kV1},
-                                                                 {kTa, kV0},
-                                                                 {kTb, kV0}}};
+                                                                        {kV0, kU0},
+                                                                        {kU0, kU0},
+                                                                        {kV1, kV1},
+                                                                        {kV1, kU1},
+                                                                        {kU1, kU1},
+                                                                        {kTa, kV1},
+                                                                        {kTb, kV1},
+                                                                        {kTa, kV0},
+                                                                        {kTb, kV0}}};
 
 // Decision-variable layout:
 //   x[kTimeOffset + b]          T_b, b = 0..S                  (boundary times)
@@ -116,7 +116,8 @@ class DoubleIntegratorNlp final : public Ipopt::TNLP {
       }
     }
     x_l[VIndex(0)] = x_u[VIndex(0)] = p_.v0_mps;
-    if (p_.fixed_final_speed) x_l[VIndex(m_nodes_ - 1)] = x_u[VIndex(m_nodes_ - 1)] = p_.final_speed_mps;
+    if (p_.fixed_final_speed)
+      x_l[VIndex(m_nodes_ - 1)] = x_u[VIndex(m_nodes_ - 1)] = p_.final_speed_mps;
 
     int row = 0;
     for (; row < 2 * (m_nodes_ - 1); ++row) g_l[row] = g_u[row] = 0.0;
@@ -132,7 +133,8 @@ class DoubleIntegratorNlp final : public Ipopt::TNLP {
   bool get_starting_point(Index, bool init_x, Number* x, bool init_z, Number*, Number*, Index,
                           bool init_lambda, Number*) override {
     if (!init_x || init_z || init_lambda) return false;
-    for (int b = 0; b <= s_; ++b) x[b] = std::clamp(p_.time_guess_s[b], p_.time_lo_s[b], p_.time_hi_s[b]);
+    for (int b = 0; b <= s_; ++b)
+      x[b] = std::clamp(p_.time_guess_s[b], p_.time_lo_s[b], p_.time_hi_s[b]);
     // Constant speed on each segment between the guessed boundary positions, u = 0.
     for (int b = 1; b <= s_; ++b) {
       const double dt = std::max(x[b] - x[b - 1], kMinIntervalDuration_s);
@@ -257,12 +259,12 @@ class DoubleIntegratorNlp final : public Ipopt::TNLP {
       const double v0 = x[VIndex(k)], u0 = x[UIndex(k)], u1 = x[UIndex(k + 1)];
       // Row g_v: d/d(Ta, Tb, s0, v0, u0, s1, v1, u1); dh/dTa = -1/K, dh/dTb = 1/K.
       const double dgv_dh = -(u0 + u1) / 2.0;
-      const std::array<double, kNumLocal> gv{-dgv_dh * inv_k, dgv_dh * inv_k, 0.0, -1.0,
-                                             -h / 2.0,        0.0,            1.0, -h / 2.0};
+      const std::array<double, kNumLocal> gv{
+          -dgv_dh * inv_k, dgv_dh * inv_k, 0.0, -1.0, -h / 2.0, 0.0, 1.0, -h / 2.0};
       // Row g_s: dg/dh = -v0 - h (2 u0 + u1) / 3.
       const double dgs_dh = -v0 - h * (2.0 * u0 + u1) / 3.0;
-      const std::array<double, kNumLocal> gs{-dgs_dh * inv_k, dgs_dh * inv_k, -1.0, -h,
-                                             -h * h / 3.0,    1.0,            0.0,  -h * h / 6.0};
+      const std::array<double, kNumLocal> gs{
+          -dgs_dh * inv_k, dgs_dh * inv_k, -1.0, -h, -h * h / 3.0, 1.0, 0.0, -h * h / 6.0};
       for (int a = 0; a < kNumLocal; ++a) values[e++] = gv[a];
       for (int a = 0; a < kNumLocal; ++a) values[e++] = gs[a];
     }
@@ -313,7 +315,8 @@ class DoubleIntegratorNlp final : public Ipopt::TNLP {
       for (std::size_t q = 0; q < kHessPairs.size(); ++q) values[hess_slot_[base + q]] += hv[q];
     }
     if (p_.running_cost) {
-      // h (L_k + L_k+1) / 2 with h = (T_b - T_a) / K: second derivatives of L by central differences.
+      // h (L_k + L_k+1) / 2 with h = (T_b - T_a) / K: second derivatives of L by central
+      // differences.
       const int base0 = (m_nodes_ - 1) * static_cast<int>(kHessPairs.size());
       for (int k = 0; k + 1 < m_nodes_; ++k) {
         const double h = IntervalDuration(x, k);
@@ -321,15 +324,16 @@ class DoubleIntegratorNlp final : public Ipopt::TNLP {
         std::array<double, 5> d1 = RunningCostDerivatives(x[VIndex(k + 1)], x[UIndex(k + 1)]);
         const double w = 0.5 * obj_factor;
         const std::array<double, kRunningCostPairs.size()> hv{
-            w * h * d0[2], w * h * d0[3], w * h * d0[4], w * h * d1[2], w * h * d1[3], w * h * d1[4],
-            w * e[0] * d1[0], w * e[1] * d1[0], w * e[0] * d0[0], w * e[1] * d0[0]};
+            w * h * d0[2], w * h * d0[3],    w * h * d0[4],    w * h * d1[2],    w * h * d1[3],
+            w * h * d1[4], w * e[0] * d1[0], w * e[1] * d1[0], w * e[0] * d0[0], w * e[1] * d0[0]};
         // (T, u) products: add to the existing (T, u0) / (T, u1) entries.
         values[hess_slot_[k * static_cast<int>(kHessPairs.size()) + 5]] += w * e[0] * d0[1];
         values[hess_slot_[k * static_cast<int>(kHessPairs.size()) + 6]] += w * e[1] * d0[1];
         values[hess_slot_[k * static_cast<int>(kHessPairs.size()) + 7]] += w * e[0] * d1[1];
         values[hess_slot_[k * static_cast<int>(kHessPairs.size()) + 8]] += w * e[1] * d1[1];
         const int base = base0 + k * static_cast<int>(kRunningCostPairs.size());
-        for (std::size_t q = 0; q < kRunningCostPairs.size(); ++q) values[hess_slot_[base + q]] += hv[q];
+        for (std::size_t q = 0; q < kRunningCostPairs.size(); ++q)
+          values[hess_slot_[base + q]] += hv[q];
       }
     }
     return true;
@@ -356,7 +360,9 @@ class DoubleIntegratorNlp final : public Ipopt::TNLP {
 
  private:
   bool IsFixedTime(int b) const { return p_.time_lo_s[b] == p_.time_hi_s[b]; }
-  double MinDuration(int b) const { return std::max(p_.min_duration_s[b - 1], kMinIntervalDuration_s); }
+  double MinDuration(int b) const {
+    return std::max(p_.min_duration_s[b - 1], kMinIntervalDuration_s);
+  }
   int SIndex(int node) const { return node_offset_ + 3 * node; }
   int VIndex(int node) const { return node_offset_ + 3 * node + 1; }
   int UIndex(int node) const { return node_offset_ + 3 * node + 2; }
@@ -374,7 +380,8 @@ class DoubleIntegratorNlp final : public Ipopt::TNLP {
   // (interval, pair) to its entry.
   void BuildHessianStructure() {
     std::map<std::pair<int, int>, int> slots;
-    hess_slot_.reserve(static_cast<std::size_t>(m_nodes_) * (kHessPairs.size() + kRunningCostPairs.size()));
+    hess_slot_.reserve(static_cast<std::size_t>(m_nodes_) *
+                       (kHessPairs.size() + kRunningCostPairs.size()));
     auto add = [&](int k, int a, int b) {
       const auto loc = LocalIndices(k);
       const int r = std::max(loc[a], loc[b]), c = std::min(loc[a], loc[b]);
@@ -396,8 +403,8 @@ class DoubleIntegratorNlp final : public Ipopt::TNLP {
   // L_v, L_u (from the callback) and L_vv, L_vu, L_uu by central differences of L_v, L_u.
   std::array<double, 5> RunningCostDerivatives(double v, double u) const {
     constexpr double h = 1e-5;
-    double lv = 0.0, lu = 0.0, lvp = 0.0, lup = 0.0, lvm = 0.0, lum = 0.0, lvp2 = 0.0, lup2 = 0.0, lvm2 = 0.0,
-           lum2 = 0.0;
+    double lv = 0.0, lu = 0.0, lvp = 0.0, lup = 0.0, lvm = 0.0, lum = 0.0, lvp2 = 0.0, lup2 = 0.0,
+           lvm2 = 0.0, lum2 = 0.0;
     p_.running_cost(v, u, &lv, &lu);
     p_.running_cost(v + h, u, &lvp, &lup);
     p_.running_cost(v - h, u, &lvm, &lum);

@@ -1,13 +1,12 @@
 #include "reference/qp_ipopt.h"
 
-#include "reference/transcription.h"  // IpoptStatusName
-
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
-
 #include <algorithm>
 #include <cmath>
+
+#include "reference/transcription.h"  // IpoptStatusName
 
 namespace ecovil::reference {
 
@@ -116,7 +115,6 @@ class QpTnlp final : public Ipopt::TNLP {
   const control::QpProblem& p_;
   std::vector<double> x_;
 };
-
 
 }  // namespace
 

@@ -75,13 +75,16 @@ planner::TimingProblem GenerateRandomTimingProblem(ProblemRng& rng, const Random
   return p;
 }
 
-planner::TimingProblem RandomTimingProblem(std::uint64_t seed, int index, const RandomProblemOptions& options) {
-  ProblemRng rng(seed * 0x100000001B3ULL + static_cast<std::uint64_t>(index) * 0x9E3779B97F4A7C15ULL + 1);
+planner::TimingProblem RandomTimingProblem(std::uint64_t seed, int index,
+                                           const RandomProblemOptions& options) {
+  ProblemRng rng(seed * 0x100000001B3ULL +
+                 static_cast<std::uint64_t>(index) * 0x9E3779B97F4A7C15ULL + 1);
   return GenerateRandomTimingProblem(rng, options);
 }
 
 planner::CarFollowingProblem RandomCarFollowingProblem(std::uint64_t seed, int index) {
-  ProblemRng rng(~(seed * 0x100000001B3ULL) + static_cast<std::uint64_t>(index) * 0xD1B54A32D192ED03ULL);
+  ProblemRng rng(~(seed * 0x100000001B3ULL) +
+                 static_cast<std::uint64_t>(index) * 0xD1B54A32D192ED03ULL);
   planner::CarFollowingProblem p;
   p.s0_m = rng.Uniform(0.0, 500.0);
   p.v0_mps = rng.Uniform(0.0, 20.0);

@@ -4,8 +4,8 @@
 //
 // Construction (feasible by design): a nominal schedule drives each segment at a random speed in
 // [nominal_speed_min_ratio, nominal_speed_max_ratio] * v_max (so each nominal duration exceeds
-// xi_min = l / v_max); each signal's window [t_min,n, t_max,n] is placed around the nominal entering
-// time, then tightened forward/backward as E3 does (t_min,i >= t_min,i-1 + xi_min,i,
+// xi_min = l / v_max); each signal's window [t_min,n, t_max,n] is placed around the nominal
+// entering time, then tightened forward/backward as E3 does (t_min,i >= t_min,i-1 + xi_min,i,
 // t_max,i <= t_max,i+1 - xi_min,i+1, t_max,N+1 = t_f). The nominal schedule stays inside, so the
 // problem is feasible. The end is a stop sign (v_f = 0, fixed) or a virtual point (free) at random.
 
@@ -26,11 +26,12 @@ struct RandomProblemOptions {
   double nominal_speed_min_ratio = 0.45;
   double nominal_speed_max_ratio = 0.9;
   double early_allowance_max_s = 6.0;  // t_min,n = t_nom - U(0, early_allowance_max_s)
-  double late_allowance_min_s = 0.5;   // t_max,n = t_nom + U(late_allowance_min_s, late_allowance_max_s)
+  double late_allowance_min_s =
+      0.5;  // t_max,n = t_nom + U(late_allowance_min_s, late_allowance_max_s)
   double late_allowance_max_s = 14.0;
   double stop_sign_probability = 0.5;
-  double virtual_point_m = 100.0;        // free-end segment length
-  double stop_segment_min_m = 100.0;     // stop-sign segment length range
+  double virtual_point_m = 100.0;     // free-end segment length
+  double stop_segment_min_m = 100.0;  // stop-sign segment length range
   double stop_segment_max_m = 400.0;
 };
 
@@ -46,8 +47,8 @@ class ProblemRng {
   std::uint64_t state_;
 };
 
-[[nodiscard]] planner::TimingProblem GenerateRandomTimingProblem(ProblemRng& rng,
-                                                                 const RandomProblemOptions& options = {});
+[[nodiscard]] planner::TimingProblem GenerateRandomTimingProblem(
+    ProblemRng& rng, const RandomProblemOptions& options = {});
 
 // The problem `index` of the sequence started by `seed` (independent of the problems before it).
 [[nodiscard]] planner::TimingProblem RandomTimingProblem(std::uint64_t seed, int index,

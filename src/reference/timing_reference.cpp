@@ -34,7 +34,8 @@ bool IsValid(const planner::TimingProblem& p) {
 TranscriptionProblem TimingTranscription(const planner::TimingProblem& problem) {
   const int n = problem.num_signals;
   const int segments = n + 1;
-  // Boundaries b = 0..N+1: T_0 = t0 (fixed), T_i = t_ent,i in [t_min,n,i, t_max,n,i], T_{N+1} = t_f.
+  // Boundaries b = 0..N+1: T_0 = t0 (fixed), T_i = t_ent,i in [t_min,n,i, t_max,n,i], T_{N+1} =
+  // t_f.
   TranscriptionProblem tp;
   tp.time_lo_s.resize(segments + 1);
   tp.time_hi_s.resize(segments + 1);
@@ -115,12 +116,13 @@ TimingReferenceResult SolveTimingReference(const planner::TimingProblem& problem
     const double h = r.time_s[j + 1] - r.time_s[j];
     const double u0 = r.accel_mps2[j], u1 = r.accel_mps2[j + 1];
     if (h <= 0.0 || u0 * u1 >= 0.0) continue;  // no interior vertex: extremes at the nodes
-    const double tau = u0 * h / (u0 - u1);      // u(tau) = 0
+    const double tau = u0 * h / (u0 - u1);     // u(tau) = 0
     const double v = r.speed_mps[j] + u0 * tau + (u1 - u0) * tau * tau / (2.0 * h);
     out.max_speed_between_nodes_mps = std::max(out.max_speed_between_nodes_mps, v);
     out.min_speed_between_nodes_mps = std::min(out.min_speed_between_nodes_mps, v);
   }
-  for (double a : r.accel_mps2) out.max_abs_accel_mps2 = std::max(out.max_abs_accel_mps2, std::abs(a));
+  for (double a : r.accel_mps2)
+    out.max_abs_accel_mps2 = std::max(out.max_abs_accel_mps2, std::abs(a));
   out.time_s = std::move(r.time_s);
   out.position_m = std::move(r.position_m);
   out.speed_mps = std::move(r.speed_mps);

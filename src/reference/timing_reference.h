@@ -36,7 +36,7 @@ struct TimingReferenceResult {
   std::string ipopt_status_name;
   double solve_time_s = 0.0;     // whole call, wall time
   double optimize_time_s = 0.0;  // Ipopt's OptimizeTNLP alone (without application set-up)
-  double max_speed_mps = 0.0;  // over the nodes
+  double max_speed_mps = 0.0;    // over the nodes
   double min_speed_mps = 0.0;
   // Exact extremes of the continuous speed (v is quadratic on each interval, vertex where the
   // linear u crosses 0): how far a node-only speed bound is exceeded between nodes.
@@ -55,7 +55,7 @@ struct TimingReferenceResult {
 // kInvalidInput: N outside 0..kMaxSignals, a non-finite field, positions not increasing from s0,
 // t_f <= t0, negative xi_min. kInfeasible: the entering-time bounds cannot all be met (checked in
 // closed form before Ipopt is called, and reported by Ipopt otherwise).
-[[nodiscard]] TimingReferenceResult SolveTimingReference(const planner::TimingProblem& problem,
-                                                         const TimingReferenceOptions& options = {});
+[[nodiscard]] TimingReferenceResult SolveTimingReference(
+    const planner::TimingProblem& problem, const TimingReferenceOptions& options = {});
 
 }  // namespace ecovil::reference

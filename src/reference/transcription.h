@@ -16,8 +16,8 @@
 //   and the cost integral of u^2/2 is exact: h (u_k^2 + u_k u_{k+1} + u_{k+1}^2) / 6.
 // - Consequence: the unconstrained optimum of E5/E11 (u linear on every segment, continuous because
 //   lambda2 is continuous at the interior point constraints) lies inside the transcription for any
-//   K >= 1, so the transcription has no discretisation error there; K > 1 only gives the solver more
-//   freedom than the PMP solution has, which is what makes the comparison a check.
+//   K >= 1, so the transcription has no discretisation error there; K > 1 only gives the solver
+//   more freedom than the PMP solution has, which is what makes the comparison a check.
 // - Speed and acceleration bounds are imposed at the nodes. u is linear between nodes, so the
 //   acceleration bounds hold everywhere; v is quadratic between nodes, so a speed bound can be
 //   exceeded between nodes by at most h^2 |u'| / 8 (measured, not assumed: compare K and 2K).
@@ -40,8 +40,8 @@ struct TranscriptionProblem {
   std::vector<double> time_hi_s;
   std::vector<double> time_guess_s;
   std::vector<double> min_duration_s;  // size S: T_b - T_{b-1} >= min_duration_s[b-1] (> 0)
-  // Position s(T_b) at each boundary: a finite value fixes it (interior point constraint), NaN leaves
-  // it free. Boundary 0 is the initial position and must be finite.
+  // Position s(T_b) at each boundary: a finite value fixes it (interior point constraint), NaN
+  // leaves it free. Boundary 0 is the initial position and must be finite.
   std::vector<double> position_m;
   std::vector<double> position_guess_m;  // starting guess at every boundary (finite)
   double v0_mps = 0.0;                   // initial speed (fixed)
@@ -58,13 +58,15 @@ struct TranscriptionProblem {
   double accel_min_mps2 = -kUnbounded;
   double accel_max_mps2 = kUnbounded;
   // Optional running cost L(v, u) (the fuel reference): the objective becomes
-  //   u2_weight * integral u^2/2 (exact, as above) + integral L(v, u) dt (trapezoidal rule on the nodes).
+  //   u2_weight * integral u^2/2 (exact, as above) + integral L(v, u) dt (trapezoidal rule on the
+  //   nodes).
   // The callback returns L and writes dL/dv,
   // dL/du; its second derivatives enter the Hessian by central differences of these. Empty: the
   // objective is integral u^2/2 (E5, E11).
   std::function<double(double v, double u, double* dl_dv, double* dl_du)> running_cost;
   double u2_weight = 1.0;
-  // Optional starting guess at the S K + 1 nodes (all three or none): replaces the constant-speed guess.
+  // Optional starting guess at the S K + 1 nodes (all three or none): replaces the constant-speed
+  // guess.
   std::vector<double> node_guess_s_m, node_guess_v_mps, node_guess_u_mps2;
 };
 
@@ -80,7 +82,7 @@ struct TranscriptionResult {
   int ipopt_status = 0;  // Ipopt's ApplicationReturnStatus, for the record
   std::string ipopt_status_name;
   int iterations = 0;
-  double cost = 0.0;          // objective: integral of u^2/2, m^2/s^3 (with a running cost: see above)
+  double cost = 0.0;  // objective: integral of u^2/2, m^2/s^3 (with a running cost: see above)
   double solve_time_s = 0.0;     // wall time of the whole call (application set-up + optimisation)
   double optimize_time_s = 0.0;  // wall time of IpoptApplication::OptimizeTNLP alone
   std::vector<double> boundary_time_s;  // T_0..T_S at the solution

@@ -8,12 +8,12 @@
 #include <array>
 #include <cerrno>
 #include <condition_variable>
-#include <mutex>
-#include <thread>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "bridge/ego_validator.h"
 #include "bridge/security.h"

@@ -19,11 +19,13 @@ namespace {
 
 #define ECOVIL_NAME_OF(C, name) #name,
 const std::vector<std::string> kEgoState = {ECOVIL_EGO_STATE_FIELDS(ECOVIL_NAME_OF, )};
-const std::vector<std::string> kSurroundingVehicle = {ECOVIL_SURROUNDING_VEHICLE_FIELDS(ECOVIL_NAME_OF, )};
+const std::vector<std::string> kSurroundingVehicle = {
+    ECOVIL_SURROUNDING_VEHICLE_FIELDS(ECOVIL_NAME_OF, )};
 const std::vector<std::string> kSurroundings = {ECOVIL_SURROUNDINGS_FIELDS(ECOVIL_NAME_OF, )};
 const std::vector<std::string> kGreenWindow = {ECOVIL_GREEN_WINDOW_FIELDS(ECOVIL_NAME_OF, )};
 const std::vector<std::string> kSignalTiming = {ECOVIL_SIGNAL_TIMING_FIELDS(ECOVIL_NAME_OF, )};
-const std::vector<std::string> kTrajectoryPoint = {ECOVIL_TRAJECTORY_POINT_FIELDS(ECOVIL_NAME_OF, )};
+const std::vector<std::string> kTrajectoryPoint = {
+    ECOVIL_TRAJECTORY_POINT_FIELDS(ECOVIL_NAME_OF, )};
 const std::vector<std::string> kEgoReference = {ECOVIL_EGO_REFERENCE_FIELDS(ECOVIL_NAME_OF, )};
 const std::vector<std::string> kFaultCounters = {ECOVIL_FAULT_COUNTERS_FIELDS(ECOVIL_NAME_OF, )};
 const std::vector<std::string> kTickStats = {ECOVIL_TICK_STATS_FIELDS(ECOVIL_NAME_OF, )};
@@ -40,11 +42,13 @@ std::string ReadSource(const std::string& rel) {
 std::vector<std::string> IdlMembers(const std::string& idl, const std::string& name) {
   const std::string text = std::regex_replace(idl, std::regex("//[^\n]*"), "");
   std::smatch m;
-  EXPECT_TRUE(std::regex_search(text, m, std::regex("struct\\s+" + name + "\\s*\\{([^}]*)\\}"))) << name;
+  EXPECT_TRUE(std::regex_search(text, m, std::regex("struct\\s+" + name + "\\s*\\{([^}]*)\\}")))
+      << name;
   std::vector<std::string> members;
   const std::string body = m[1];
   const std::regex member("([A-Za-z_][A-Za-z0-9_]*)\\s*;");
-  for (auto it = std::sregex_iterator(body.begin(), body.end(), member); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(body.begin(), body.end(), member);
+       it != std::sregex_iterator(); ++it)
     members.push_back((*it)[1]);
   return members;
 }
@@ -76,7 +80,8 @@ TEST(MessageFields, ListsMatchTheIdlAndTheRos2MessagesMemberForMember) {
       {"SessionStatus", &kSessionStatus}};
   for (const auto& [name, list] : types) {
     EXPECT_EQ(IdlMembers(idl, name), *list) << "idl/vil.idl struct " << name;
-    EXPECT_EQ(MsgFields(ReadSource("ros2/ecovil_msgs/msg/" + name + ".msg")), *list) << name << ".msg";
+    EXPECT_EQ(MsgFields(ReadSource("ros2/ecovil_msgs/msg/" + name + ".msg")), *list)
+        << name << ".msg";
   }
   EXPECT_EQ(kFaultCounters.size(), static_cast<std::size_t>(kFaultCounterCount));
   EXPECT_EQ(kFaultCounterCount, 19);
@@ -97,13 +102,13 @@ constexpr int kEnumValues<EgoHealth> = 4;
 void Fill(FixedId& v, int& k) { v = FixedId("id-" + std::to_string(++k)); }
 void Fill(bool& v, int&) { v = true; }  // the default is false
 template <typename T>
-  requires std::is_arithmetic_v<T>
+requires std::is_arithmetic_v<T>
 void Fill(T& v, int& k) {
   v = static_cast<T>(++k);
   if constexpr (std::is_floating_point_v<T>) v += 0.25;  // not an integer either
 }
 template <typename E>
-  requires std::is_enum_v<E>
+requires std::is_enum_v<E>
 void Fill(E& v, int& k) {
   v = static_cast<E>(1 + (++k) % (kEnumValues<E> - 1));  // never the default (0)
 }
@@ -195,29 +200,29 @@ TEST(MessageFields, EqualityTheRoundTripReliesOnSeesEveryMember) {
   SessionStatus s;
   Fill(s, k);
   ExpectEveryMemberSet(s);
-#define ECOVIL_RESET_ONE(C, name)                      \
-  {                                                    \
-    SessionStatus t = s;                               \
-    t.name = decltype(t.name){};                       \
-    EXPECT_FALSE(t == s) << "SessionStatus." #name;    \
+#define ECOVIL_RESET_ONE(C, name)                   \
+  {                                                 \
+    SessionStatus t = s;                            \
+    t.name = decltype(t.name){};                    \
+    EXPECT_FALSE(t == s) << "SessionStatus." #name; \
   }
   ECOVIL_SESSION_STATUS_FIELDS(ECOVIL_RESET_ONE, )
 #undef ECOVIL_RESET_ONE
-#define ECOVIL_RESET_COUNTER(C, name)                  \
-  {                                                    \
-    SessionStatus t = s;                               \
-    t.faults.name = 0;                                 \
-    EXPECT_FALSE(t == s) << "FaultCounters." #name;    \
+#define ECOVIL_RESET_COUNTER(C, name)               \
+  {                                                 \
+    SessionStatus t = s;                            \
+    t.faults.name = 0;                              \
+    EXPECT_FALSE(t == s) << "FaultCounters." #name; \
   }
   ECOVIL_FAULT_COUNTERS_FIELDS(ECOVIL_RESET_COUNTER, )
 #undef ECOVIL_RESET_COUNTER
   Surroundings sur;
   Fill(sur, k);
-#define ECOVIL_RESET_VEHICLE_MEMBER(C, name)                 \
-  {                                                          \
-    Surroundings t = sur;                                    \
-    t.vehicles[kMaxSurroundingVehicles - 1].name = {};       \
-    EXPECT_FALSE(t == sur) << "SurroundingVehicle." #name;   \
+#define ECOVIL_RESET_VEHICLE_MEMBER(C, name)               \
+  {                                                        \
+    Surroundings t = sur;                                  \
+    t.vehicles[kMaxSurroundingVehicles - 1].name = {};     \
+    EXPECT_FALSE(t == sur) << "SurroundingVehicle." #name; \
   }
   ECOVIL_SURROUNDING_VEHICLE_FIELDS(ECOVIL_RESET_VEHICLE_MEMBER, )
 #undef ECOVIL_RESET_VEHICLE_MEMBER

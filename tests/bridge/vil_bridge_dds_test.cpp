@@ -10,10 +10,10 @@
 #include <limits>
 #include <thread>
 
-#include "testing/alloc_counter.h"
 #include "bridge/ego_validator.h"
 #include "bridge/vil_bridge.h"
 #include "dds_test_util.h"
+#include "testing/alloc_counter.h"
 
 namespace ecovil::bridge {
 namespace {

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "testing/alloc_counter.h"
 #include "closed_loop.h"
+#include "testing/alloc_counter.h"
 
 namespace ecovil::control {
 namespace {

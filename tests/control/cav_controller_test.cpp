@@ -5,9 +5,9 @@
 #include <cmath>
 #include <vector>
 
-#include "testing/alloc_counter.h"
 #include "closed_loop.h"
 #include "control/av_mpc.h"
+#include "testing/alloc_counter.h"
 
 namespace ecovil::control {
 namespace {

@@ -35,21 +35,26 @@ std::string Trim(std::string s) {
 // Runs the generator on a scratch repository: clean, then with a tracked file changed, then after
 // a new commit. What it writes is what the binary then reports.
 TEST(BuildRevision, GeneratorRecordsHeadAndWhetherTrackedFilesDiffer) {
-  const fs::path dir = fs::temp_directory_path() / ("ecovil_build_revision_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("ecovil_build_revision_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string repo = dir.string();
   const auto git = [&](std::vector<std::string> args) {
-    std::vector<std::string> argv = {"git", "-C", repo, "-c", "user.name=t", "-c", "user.email=t@t"};
+    std::vector<std::string> argv = {"git",           "-C", repo, "-c", "user.name=t", "-c",
+                                     "user.email=t@t"};
     argv.insert(argv.end(), args.begin(), args.end());
     ASSERT_TRUE(RunProcess(argv).ok());
   };
   const fs::path out = dir / "out.cpp";
   const auto generate = [&] {
-    const std::vector<std::string> argv = {"cmake", "-DSRC=" + repo,
-                                           "-DIN=" + std::string(ECOVIL_SOURCE_DIR) + "/src/core/build_revision.cpp.in",
-                                           "-DOUT=" + out.string(), "-P",
-                                           std::string(ECOVIL_SOURCE_DIR) + "/cmake/git_revision.cmake"};
+    const std::vector<std::string> argv = {
+        "cmake",
+        "-DSRC=" + repo,
+        "-DIN=" + std::string(ECOVIL_SOURCE_DIR) + "/src/core/build_revision.cpp.in",
+        "-DOUT=" + out.string(),
+        "-P",
+        std::string(ECOVIL_SOURCE_DIR) + "/cmake/git_revision.cmake"};
     EXPECT_TRUE(RunProcess(argv).ok());
     return ReadAll(out);
   };
@@ -57,7 +62,8 @@ TEST(BuildRevision, GeneratorRecordsHeadAndWhetherTrackedFilesDiffer) {
   { std::ofstream(dir / "a.txt") << "one\n"; }
   git({"add", "a.txt"});
   git({"commit", "-q", "-m", "one"});
-  const std::string rev1 = Trim(CaptureProcessOutput({"git", "-C", repo, "rev-parse", "--short=12", "HEAD"}));
+  const std::string rev1 =
+      Trim(CaptureProcessOutput({"git", "-C", repo, "rev-parse", "--short=12", "HEAD"}));
   ASSERT_EQ(rev1.size(), 12u);
 
   std::string gen = generate();
@@ -70,7 +76,8 @@ TEST(BuildRevision, GeneratorRecordsHeadAndWhetherTrackedFilesDiffer) {
   EXPECT_NE(gen.find("return true;"), std::string::npos) << gen;  // dirty
 
   git({"commit", "-q", "-am", "two"});
-  const std::string rev2 = Trim(CaptureProcessOutput({"git", "-C", repo, "rev-parse", "--short=12", "HEAD"}));
+  const std::string rev2 =
+      Trim(CaptureProcessOutput({"git", "-C", repo, "rev-parse", "--short=12", "HEAD"}));
   gen = generate();
   EXPECT_NE(rev2, rev1);
   EXPECT_NE(gen.find("return \"" + rev2 + "\";"), std::string::npos) << gen;

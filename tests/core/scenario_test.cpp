@@ -3,13 +3,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "test_dirs.h"
-
 #include <filesystem>
 #include <fstream>
 #include <regex>
 
 #include "core/config_error.h"
+#include "test_dirs.h"
 #include "testing/text.h"
 
 namespace ecovil::core {

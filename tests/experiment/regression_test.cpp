@@ -6,13 +6,13 @@
 
 #include <gtest/gtest.h>
 
-#include "test_dirs.h"
-#include "testing/text.h"
-
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "test_dirs.h"
+#include "testing/text.h"
 
 namespace ecovil::experiment {
 namespace {

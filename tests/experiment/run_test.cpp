@@ -5,13 +5,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "test_dirs.h"
-#include "testing/text.h"
-
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
+
+#include "test_dirs.h"
+#include "testing/text.h"
 
 namespace ecovil::experiment {
 namespace {

@@ -1,5 +1,7 @@
 // run.sumocfg reopens a run in plain SUMO; gzip FCD; the per-run panels (tools/plot_run.py).
 
+#include "sim/sumocfg.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -11,7 +13,6 @@
 
 #include "core/build_info.h"
 #include "experiment/run.h"
-#include "sim/sumocfg.h"
 #include "test_dirs.h"
 #include "testing/text.h"
 

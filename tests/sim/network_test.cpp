@@ -4,13 +4,13 @@
 
 #include <gtest/gtest.h>
 
-#include "test_dirs.h"
-#include "testing/text.h"
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "test_dirs.h"
+#include "testing/text.h"
 
 namespace ecovil::sim {
 namespace {

@@ -2,6 +2,8 @@
 // floats, NaN), a tail cut at any byte still opens with only whole ticks, and the per-tick writes
 // and the latency statistics make no heap allocation.
 
+#include "vil/recording.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,10 +13,9 @@
 #include <sstream>
 #include <vector>
 
-#include "testing/alloc_counter.h"
 #include "test_dirs.h"
+#include "testing/alloc_counter.h"
 #include "vil/latency_stats.h"
-#include "vil/recording.h"
 
 namespace ecovil::vil {
 namespace {

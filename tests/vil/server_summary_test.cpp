@@ -16,8 +16,8 @@ namespace {
 ServerSummary WithDistinctCounters(std::vector<std::pair<std::string, std::uint64_t>>* expected) {
   ServerSummary s;
   std::uint64_t v = 1000;
-#define ECOVIL_SET_COUNTER(C, name)            \
-  s.faults.name = ++v;                         \
+#define ECOVIL_SET_COUNTER(C, name) \
+  s.faults.name = ++v;              \
   expected->emplace_back(#name, s.faults.name);
   ECOVIL_FAULT_COUNTERS_FIELDS(ECOVIL_SET_COUNTER, )
 #undef ECOVIL_SET_COUNTER
@@ -29,7 +29,8 @@ TEST(ServerSummary, TextNamesEveryFaultCounterWithItsValue) {
   const std::string text = FormatServerSummary(WithDistinctCounters(&expected));
   ASSERT_EQ(expected.size(), static_cast<std::size_t>(bridge::kFaultCounterCount));
   for (const auto& [name, value] : expected) {
-    EXPECT_NE(text.find(name + " " + std::to_string(value)), std::string::npos) << name << "\n" << text;
+    EXPECT_NE(text.find(name + " " + std::to_string(value)), std::string::npos) << name << "\n"
+                                                                                << text;
   }
 }
 

@@ -10,8 +10,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "testing/alloc_counter.h"
 #include "test_dirs.h"
+#include "testing/alloc_counter.h"
 #include "vil/frame.h"
 #include "vil/session.h"
 
