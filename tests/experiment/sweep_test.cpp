@@ -3,26 +3,26 @@
 
 #include "experiment/sweep.h"
 
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
-#include "test_dirs.h"
-#include <fcntl.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
-#include <thread>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "core/config_error.h"
+#include "test_dirs.h"
+#include "testing/text.h"
 
 namespace ecovil::experiment {
 namespace {
@@ -419,12 +419,7 @@ TEST(RunSweep, TheReportStartsWithoutAShellWhateverTheDirectoryIsCalled) {
 // ---- end to end (built a second time as sweep_e2e_test, label sumo) -------------------------
 #if ECOVIL_SWEEP_E2E
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+constexpr auto ReadText = &ecovil::testing::ReadText;
 
 // runs.csv without the wall-time columns (and the paths after them): identity, status and results.
 std::string WithoutTimings(const std::string& csv) {

@@ -4,28 +4,21 @@
 
 #include <gtest/gtest.h>
 
-#include "test_dirs.h"
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "test_dirs.h"
+#include "testing/text.h"
+
 namespace ecovil::sim {
 namespace {
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+constexpr auto Read = &ecovil::testing::ReadText;
 
 // netconvert opens its output with a comment holding the date and the input paths.
-std::string Body(const std::string& xml) {
-  const auto end = xml.find("-->");
-  return end == std::string::npos ? xml : xml.substr(end);
-}
+constexpr auto Body = &ecovil::testing::WithoutXmlHeader;
 
 class NetworkOf : public ::testing::TestWithParam<std::string> {};
 

@@ -2,6 +2,8 @@
 // floats, NaN), a tail cut at any byte still opens with only whole ticks, and the per-tick writes
 // and the latency statistics make no heap allocation.
 
+#include "vil/recording.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,10 +13,9 @@
 #include <sstream>
 #include <vector>
 
-#include "bridge/alloc_counter.h"
 #include "test_dirs.h"
+#include "testing/alloc_counter.h"
 #include "vil/latency_stats.h"
-#include "vil/recording.h"
 
 namespace ecovil::vil {
 namespace {
@@ -143,7 +144,7 @@ TEST(Recording, PerTickWritesAndLatencyStatsDoNotAllocate) {
   std::array<bridge::EgoSample, 4> samples{MakeSample(0), MakeSample(1), MakeSample(2), MakeSample(4)};
   LatencyStats stats;
   TickOutputRecord o;
-  const long before = bridge::testing::AllocationCount();
+  const long before = ecovil::testing::AllocationCount();
   for (int k = 0; k < 50; ++k) {
     w.WriteInputs(static_cast<std::uint64_t>(k), k, k, samples);
     o.tick = static_cast<std::uint64_t>(k);
@@ -151,7 +152,7 @@ TEST(Recording, PerTickWritesAndLatencyStatsDoNotAllocate) {
     stats.Add(k * 1000);
     (void)stats.Percentile(0.99);
   }
-  EXPECT_EQ(bridge::testing::AllocationCount(), before);
+  EXPECT_EQ(ecovil::testing::AllocationCount(), before);
   EXPECT_TRUE(w.ok());
   std::filesystem::remove_all(dir);
 }
