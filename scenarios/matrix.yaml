@@ -8,7 +8,7 @@ routes:                       # name -> scenario file (relative to this file)
 traffic:                      # name -> virtual vehicles that are automated (AV at range 0, CAV above)
   none: []
   partial: [1, 11]
-ego_controllers: [hv, av, cav]
+ego_controllers: [hv, av, cav, glosa]  # glosa: W99 + SUMO device.glosa, range = V2I range
 v2i_ranges_m: [0, 150, 300, 600, 1200]
 seeds: [1, 2, 3, 4, 5]
 plot_seeds: [1]               # these runs also draw their time-space diagram

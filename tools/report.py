@@ -31,7 +31,7 @@ MODELS = [("midsuv", "MidSUV"), ("sumo", "SUMO cross-check")]
 # change is partly bought (or paid) with time, never reported silently as a saving.
 TT_FLAG_S = 5.0
 TT_FLAG_PCT = 3.0
-EGO_ORDER = {"hv": 0, "av": 1, "cav": 2}
+EGO_ORDER = {"hv": 0, "av": 1, "cav": 2, "glosa": 3}
 
 
 def read_csv(path):
@@ -397,6 +397,7 @@ def main():
     write_table(os.path.join(out, "per_vehicle_improvement.csv"),
                 ["route", "traffic", "vehicle_id", "v2i_range_m", "n_seeds"] + stat_header("improvement_midsuv_pct") +
                 stat_header("improvement_sumo_pct"), rows)
+    section_vehicle_bars(sw, md, out, figs)
 
     # ---- followers' travel time behind partial CAVs, per vehicle ------------------------------
     section_followers(sw, md, out)
@@ -406,6 +407,8 @@ def main():
     section_fidelity(sw, md, out, per_route, cav_av, network)
     # ---- fuel cross-check evidence ------------------------------------------------------------
     section_fuel_models(md, out)
+    # ---- SUMO's green-light advisory (device.glosa) as ego -------------------------------------
+    section_glosa(sw, md, out, figs)
 
     # ---- time-space diagrams of selected runs -------------------------------------------------
     md.append("## Time–space diagrams of selected runs\n")
@@ -498,6 +501,168 @@ def section_followers(sw, md, out):
                           f"({'within' if w[0] <= 10 else 'above'} the +10 s bound).\n")
     write_table(os.path.join(out, "per_vehicle_travel_time.csv"),
                 ["route", "traffic", "vehicle_id", "v2i_range_m", "n_seeds"] + stat_header("travel_time_change_s"), rows)
+
+
+def vehicle_fuel_changes(sw, route, traffic, rng, model="midsuv"):
+    """vehicle id -> per-seed fuel improvement [%] (HV ego, `traffic` at `rng` vs all-human)."""
+    res = defaultdict(list)
+    for seed in sw.seeds:
+        a = sw.ok.get((route, sw.baseline_traffic, "hv", "n/a", seed))
+        b = sw.ok.get((route, traffic, "hv", rng, seed))
+        if not a or not b:
+            continue
+        for vid, vb in sw.veh[b["run_id"]].items():
+            va = sw.veh[a["run_id"]].get(vid)
+            if va is not None:
+                res[vid].append(saving_pct(fnum(va[f"fuel_{model}_g"]), fnum(vb[f"fuel_{model}_g"])))
+    return res
+
+
+def section_vehicle_bars(sw, md, out, figs):
+    """Per-vehicle bars beside the heat maps: fuel improvement and travel-time change per vehicle id."""
+    made = False
+    for route in sw.routes:
+        for traffic in [t for t in sw.traffic if t != sw.baseline_traffic]:
+            ranges = sorted({cfg[2] for cfg in sw.configs(route) if cfg[0] == traffic and cfg[1] == "hv"},
+                            key=range_key)
+            if not ranges:
+                continue
+            fuel = {rng: vehicle_fuel_changes(sw, route, traffic, rng) for rng in ranges}
+            tt = {rng: vehicle_tt_changes(sw, route, traffic, rng) for rng in ranges}
+            ids = sorted({vid for g in fuel.values() for vid in g}, key=id_order)
+            if not ids:
+                continue
+            auto = set()
+            for t in sw.meta["matrix"]["traffic"]:
+                if t["name"] == traffic:
+                    auto = {str(i) for i in t["automated_ids"]}
+            if not made:
+                md.append("### Per-vehicle bars\n")
+                md.append("The same comparisons as the heat maps, as bars per vehicle id (one bar per V2I range, "
+                          "mean over seeds, whisker = 95 % CI over seeds): MidSUV fuel improvement [%] and "
+                          "travel-time change [s]; automated vehicles marked *. PNG and SVG side by side.\n")
+                made = True
+            fig = plot_vehicle_bars(out, route, traffic, ids, ranges, fuel, tt, auto)
+            figs.append(fig)
+            md.append(f"![per-vehicle bars, {route}, {traffic}]({fig}) ([SVG]({fig[:-4]}.svg))\n")
+
+
+def plot_vehicle_bars(out, route, traffic, ids, ranges, fuel, tt, auto):
+    fig, axes = plt.subplots(2, 1, figsize=(max(8.0, 0.75 * len(ids) + 2.5), 7.5), sharex=True)
+    x = np.arange(len(ids))
+    width = 0.8 / len(ranges)
+    colours = plt.cm.viridis(np.linspace(0.1, 0.9, len(ranges)))
+    for ax, grid, ylabel in ((axes[0], fuel, "MidSUV fuel improvement [%]"),
+                             (axes[1], tt, "travel-time change [s]")):
+        for j, rng in enumerate(ranges):
+            st = [stats(grid[rng].get(vid, [])) for vid in ids]
+            mean = np.array([s["mean"] for s in st])
+            half = np.array([s["ci_hi"] - s["mean"] if not math.isnan(s["ci_hi"]) else 0.0 for s in st])
+            ax.bar(x - 0.4 + (j + 0.5) * width, mean, width, yerr=half, capsize=2, color=colours[j],
+                   error_kw={"lw": 0.8}, label=f"{rng} m")
+        ax.axhline(0, color="k", lw=0.8)
+        ax.set_ylabel(ylabel)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].legend(title="V2I range", fontsize=8, ncol=min(len(ranges), 5))
+    axes[0].set_title("improvement > 0: the vehicle used less fuel than in the all-human case", fontsize=9)
+    axes[1].set_title("change > 0: the vehicle took longer than in the all-human case", fontsize=9)
+    axes[1].set_xticks(x)
+    axes[1].set_xticklabels([f"{vid}*" if vid in auto else vid for vid in ids])
+    axes[1].set_xlabel("vehicle id (* = automated in the partial case)")
+    fig.suptitle(f"{route}: per vehicle, {traffic} vs all-human, HV ego (simulated; mean, 95 % CI over seeds)")
+    fig.tight_layout()
+    name = f"per_vehicle_bars_{route}_{traffic}.png"
+    fig.savefig(os.path.join(out, name), dpi=110)
+    fig.savefig(os.path.join(out, name[:-4] + ".svg"))
+    plt.close(fig)
+    return name
+
+
+def ego_speed_difference(run_a, run_b):
+    """(max |v_b - v_a| [m/s], first time they differ by > 0.1 m/s [s] or None) of the ego, from the two
+    runs' trajectories.csv; None when a file is missing."""
+    def ego_speeds(run):
+        path = os.path.join(run["run_dir"], "trajectories.csv")
+        if not os.path.exists(path):
+            return None
+        v = {}
+        with open(path) as f:
+            for r in csv.DictReader(f):
+                if r["vehicle_id"] == "ego":
+                    v[r["time_s"]] = float(r["speed_mps"])
+        return v
+    a, b = ego_speeds(run_a), ego_speeds(run_b)
+    if a is None or b is None:
+        return None
+    common = sorted(set(a) & set(b), key=float)
+    if not common:
+        return None
+    diffs = [(float(t), abs(b[t] - a[t])) for t in common]
+    first = next((t for t, d in diffs if d > 0.1), None)
+    return max(d for _, d in diffs), first
+
+
+def section_glosa(sw, md, out, figs):
+    """glosa ego (W99 + SUMO's device.glosa, range = V2I range) vs the HV ego: same traffic, range, seeds."""
+    if "glosa" not in sw.meta["matrix"]["ego_controllers"]:
+        return
+    md.append("## SUMO's green-light advisory (glosa) ego relative to the HV ego\n")
+    md.append("The glosa ego is the HV ego's own W99 driver (same seed = same drawn driver) equipped with SUMO's "
+              "device.glosa, its range the V2I range: within that range of a signal it lowers the driver's speed "
+              "factor to reach the stop line at the green onset (not below 5 m/s) or raises it up to 1.1 to pass "
+              "before the green ends. Paired by seed against the HV ego in the same traffic (at the same range where "
+              "the HV ego has one). Ego speed difference: max |v_glosa − v_hv| over the run and the first time it "
+              "exceeds 0.1 m/s, from the runs' trajectories.csv. Table `glosa_vs_hv.csv`.\n")
+    md.append("| route | traffic | range [m] | n | fuel saving MidSUV [%] | fuel saving cross-check [%] | "
+              "travel-time change [s] | seeds with speed change | max Δv [m/s] | first Δv at [s] |")
+    md.append("|---|---|---|---|---|---|---|---|---|---|")
+    rows = []
+    acting = []
+    for route in sw.routes:
+        for cfg in sw.configs(route):
+            traffic, ego, rng = cfg
+            if ego != "glosa":
+                continue
+            hv_range = rng if any(k[:4] == (route, traffic, "hv", rng) for k in sw.ok) else "n/a"
+            ref = (traffic, "hv", hv_range)
+            c = comparison(sw, route, ref, cfg)
+            changed, max_dv, first = 0, [], []
+            for s in sw.seeds:
+                a, b = sw.ok.get((route,) + ref + (s,)), sw.ok.get((route,) + cfg + (s,))
+                if not a or not b:
+                    continue
+                d = ego_speed_difference(a, b)
+                if d is None:
+                    continue
+                max_dv.append(d[0])
+                if d[1] is not None:
+                    changed += 1
+                    first.append(d[1])
+            dv = max(max_dv) if max_dv else math.nan
+            t0 = min(first) if first else math.nan
+            if changed:
+                acting.append((route, traffic, rng))
+            rows.append([route, traffic, rng, hv_range, c["midsuv"]["n"]] + stat_row(c["midsuv"]) +
+                        stat_row(c["sumo"]) + stat_row(c["tt"]) + [changed, len(max_dv), f"{dv:.3f}", f"{t0:.1f}"])
+            md.append(f"| {route} | {traffic} | {rng} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | {fmt(c['sumo'])} | "
+                      f"{fmt(c['tt'])} | {changed} of {len(max_dv)} | {dv:.2f} | "
+                      f"{'–' if math.isnan(t0) else f'{t0:.1f}'} |")
+    write_table(os.path.join(out, "glosa_vs_hv.csv"),
+                ["route", "traffic", "v2i_range_m", "hv_reference_range_m", "n_seeds"] +
+                stat_header("fuel_saving_midsuv_pct") + stat_header("fuel_saving_sumo_pct") +
+                stat_header("travel_time_change_s") + ["seeds_speed_changed", "seeds_compared", "max_dv_mps",
+                                                       "first_dv_s"], rows)
+    md.append("")
+    if acting:
+        md.append("device.glosa changed the ego's speed in: " +
+                  ", ".join(f"{r}/{t}/{g} m" for r, t, g in acting) + ". Where it did not, the ego was either "
+                  "queued behind a leader whenever it came within range (W99 follows the leader, a speed factor "
+                  "only changes the free-flow desired speed), or its arrival needed a speed below min-speed or "
+                  "above max-speedfactor × limit, or the range was 0.\n")
+    else:
+        md.append("device.glosa changed the ego's speed in **no** configuration: the ego is last in a string of 13 "
+                  "vehicles and follows its leader in every approach within range (W99 keeps to the leader; the "
+                  "advisory only changes the free-flow desired speed), and at range 0 it never sees a signal.\n")
 
 
 def window_length_km(sw, route):

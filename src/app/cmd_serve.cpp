@@ -6,6 +6,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 
@@ -63,6 +64,11 @@ int CmdServe(int argc, char** argv) {
   cli.add_flag("--no-status-line", no_status, "no 1 Hz status line");
   cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
   cli.add_flag("--quiet", o.quiet, "print only errors");
+  cli.add_flag("--gui", o.gui.enabled,
+               "watch the session live in sumo-gui (needs a display; docs/watching-and-reopening.md)");
+  cli.add_option("--gui-screenshot", o.gui.screenshot_file, "with --gui: save a screenshot of the view (PNG)");
+  cli.add_option("--gui-screenshot-at", o.gui.screenshot_s, "simulation time of that screenshot [s] (default 60)")
+      ->check(CLI::Range(0.0, 1e6));
   try {
     cli.parse(argc, argv);
     o.ego_controller = vil::ParseEgoControllerMode(ego);
@@ -83,6 +89,11 @@ int CmdServe(int argc, char** argv) {
                  ahead_ms);
     return 2;
   }
+  if (!o.gui.screenshot_file.empty() && !o.gui.enabled) {
+    std::fprintf(stderr, "ecovil serve: error: --gui-screenshot needs --gui\n");
+    return 2;
+  }
+  o.gui.delay_ms = 0;  // the tick loop paces the steps in real time already
   o.plot = !no_plot;
   o.status_line = !no_status;
   o.publish_thread = !publish_inline;
@@ -96,14 +107,21 @@ int CmdServe(int argc, char** argv) {
   sa.sa_flags = 0;  // no SA_RESTART: clock_nanosleep returns EINTR and the loop sees the flag
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  int rc = 0;
   try {
     const vil::ServerSummary s = vil::RunServer(o, g_serve_stop);
     if (!o.quiet) std::fputs(vil::FormatServerSummary(s).c_str(), stdout);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ecovil serve: error: %s\n", e.what());
-    return 1;
+    rc = 1;
   }
-  return 0;
+  if (o.gui.enabled) {
+    // As `ecovil run --gui`: SUMO 1.15's static destructors abort at exit after libsumo's GUI
+    // mode, and RunServer has closed every output (recording, session.json, SUMO's files).
+    std::fflush(nullptr);
+    std::_Exit(rc);
+  }
+  return rc;
 }
 
 const CommandRegistrar kRegistrar{"serve", "real-time vehicle-in-the-loop server (SUMO + DDS), records the session",

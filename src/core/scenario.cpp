@@ -16,6 +16,7 @@ const char* ToString(DriverKind k) {
     case DriverKind::kHuman: return "hv";
     case DriverKind::kAutomated: return "av";
     case DriverKind::kConnectedAutomated: return "cav";
+    case DriverKind::kGlosa: return "glosa";
   }
   return "?";
 }
@@ -24,6 +25,7 @@ std::optional<DriverKind> ParseDriverKind(const std::string& s) {
   if (s == "hv") return DriverKind::kHuman;
   if (s == "av") return DriverKind::kAutomated;
   if (s == "cav") return DriverKind::kConnectedAutomated;
+  if (s == "glosa") return DriverKind::kGlosa;
   return std::nullopt;
 }
 
@@ -59,6 +61,7 @@ DriverKind Scenario::VirtualKind(int id) const {
   if (std::find(automated_ids.begin(), automated_ids.end(), id) == automated_ids.end()) {
     return DriverKind::kHuman;
   }
+  if (automated_controller) return *automated_controller;
   return v2i_range_m > 0.0 ? DriverKind::kConnectedAutomated : DriverKind::kAutomated;
 }
 
@@ -96,7 +99,7 @@ std::vector<HumanDriver> DrawHumanDrivers(const Scenario& s) {
   const HumanHeterogeneity& h = s.human_heterogeneity;
   for (int k = 1; k <= s.virtual_vehicles + 1; ++k) {
     const bool ego = k == s.virtual_vehicles + 1;
-    if ((ego ? s.ego_kind : s.VirtualKind(k)) != DriverKind::kHuman) continue;
+    if (!IsHumanDriven(ego ? s.ego_kind : s.VirtualKind(k))) continue;
     // One stream per (seed, vehicle): the same id draws the same driver in every traffic case.
     std::uint64_t state = (static_cast<std::uint64_t>(s.seed) << 32) ^ static_cast<std::uint64_t>(ego ? 0xE90 : k);
     (void)SplitMix64(state);
@@ -463,8 +466,15 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   s.automated_ids = traffic.List<int>("automated_ids", false);
   const std::string ego = traffic.Required<std::string>("ego_controller");
   const auto kind = ParseDriverKind(ego);
-  if (!kind) traffic.Fail("ego_controller", "unknown controller '" + ego + "' (hv, av or cav)");
+  if (!kind) traffic.Fail("ego_controller", "unknown controller '" + ego + "' (hv, av, cav or glosa)");
   s.ego_kind = *kind;
+  const std::string automated = traffic.Optional<std::string>("automated_controller", "auto");
+  if (automated != "auto") {
+    const auto a = ParseDriverKind(automated);
+    if (!a || *a == DriverKind::kHuman)
+      traffic.Fail("automated_controller", "unknown controller '" + automated + "' (auto, av, cav or glosa)");
+    s.automated_controller = *a;
+  }
   // The V2I range lives in controllers: (v2i_range_m); traffic.v2i_range_m is still read, not both.
   const bool range_in_traffic = traffic.Has("v2i_range_m");
   if (range_in_traffic) s.v2i_range_m = traffic.Required<double>("v2i_range_m");

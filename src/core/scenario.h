@@ -12,9 +12,13 @@
 
 namespace ecovil::core {
 
-enum class DriverKind { kHuman, kAutomated, kConnectedAutomated };  // HV, AV, CAV
-[[nodiscard]] const char* ToString(DriverKind k);                   // "hv", "av", "cav"
+// HV, AV, CAV, and the human with SUMO's green-light advisory (device.glosa, docs/controllers.md).
+enum class DriverKind { kHuman, kAutomated, kConnectedAutomated, kGlosa };
+[[nodiscard]] const char* ToString(DriverKind k);  // "hv", "av", "cav", "glosa"
 [[nodiscard]] std::optional<DriverKind> ParseDriverKind(const std::string& s);
+// Driven by SUMO's W99 with its own drawn driver (traffic.human_heterogeneity), no hosted
+// controller: hv, and glosa (the same driver with SUMO's device.glosa adapting its speed factor).
+[[nodiscard]] constexpr bool IsHumanDriven(DriverKind k) { return k == DriverKind::kHuman || k == DriverKind::kGlosa; }
 
 // A fixed-time signal with one movement: green, amber, red, repeating.
 struct SignalSpec {
@@ -142,6 +146,9 @@ struct Scenario {
 
   int virtual_vehicles = 13;               // ids 1..N from the front; the ego is last
   std::vector<int> automated_ids;          // virtual vehicles that are AV (range 0) or CAV
+  // What the automated_ids vehicles run (traffic.automated_controller): nullopt = "auto", the rule
+  // of SCENARIOS.md (AV at V2I range 0, CAV above); av, cav or glosa fixes it.
+  std::optional<DriverKind> automated_controller;
   DriverKind ego_kind = DriverKind::kHuman;
   double v2i_range_m = 300.0;
   double vehicle_length_m = 4.5;

@@ -56,6 +56,7 @@ std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const
   // SPaT that the host passes (only signals in range carry green windows) and the planner's preview.
   switch (kind) {
     case core::DriverKind::kHuman:
+    case core::DriverKind::kGlosa:  // SUMO drives it (W99 + device.glosa, sim/network.cpp)
       return nullptr;
     case core::DriverKind::kAutomated: {
       control::AvMpcOptions o = HostedAvOptions(sc.controllers);

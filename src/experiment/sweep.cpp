@@ -429,7 +429,8 @@ std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
 }
 
 bool RangeMatters(core::DriverKind ego, const TrafficLevel& traffic) {
-  return ego == core::DriverKind::kConnectedAutomated || !traffic.automated_ids.empty();
+  return ego == core::DriverKind::kConnectedAutomated || ego == core::DriverKind::kGlosa ||
+         !traffic.automated_ids.empty();
 }
 
 const char* ToString(RunStatus s) {
@@ -517,7 +518,7 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
 
   for (const auto& e : m.List<std::string>("ego_controllers", true)) {
     const auto k = core::ParseDriverKind(e);
-    if (!k) m.Fail("ego_controllers", "unknown controller '" + e + "' (hv, av or cav)");
+    if (!k) m.Fail("ego_controllers", "unknown controller '" + e + "' (hv, av, cav or glosa)");
     if (std::find(out.ego_controllers.begin(), out.ego_controllers.end(), *k) !=
         out.ego_controllers.end()) {
       m.Fail("ego_controllers", "'" + e + "' listed twice");
@@ -610,7 +611,7 @@ std::vector<RunSpec> ExpandMatrix(const SweepMatrix& m) {
         }
         // Controller variants matter only with an automated vehicle present.
         std::vector<const ControllerVariant*> variants;
-        const bool automated = ego != core::DriverKind::kHuman || !traffic.automated_ids.empty();
+        const bool automated = !core::IsHumanDriven(ego) || !traffic.automated_ids.empty();
         if (m.controller_variants.empty()) {
           variants.push_back(nullptr);
         } else if (!automated) {

@@ -239,6 +239,7 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   const std::string scenario_yaml = ReadText(o.scenario_file);
   ResolvedSession rs = ResolveSession(o.scenario_file, o.rate_hz, o.ego_controller, o.out_dir, o.extrapolate_ahead_ns);
   rs.options.plot = o.plot;
+  rs.options.gui = o.gui;
   rs.options.write_outputs = !o.defer_run_outputs;
   rs.options.command_line = o.command_line;
   Session session(rs.scenario, rs.options);

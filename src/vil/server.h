@@ -45,6 +45,9 @@ struct ServerOptions {
   // Step 6's DDS writes on a publisher thread (the tick thread copies its outputs and goes on);
   // false: written by the tick thread itself.
   bool publish_thread = true;
+  // Live view in sumo-gui (`--gui`): delay_ms 0 (the tick loop is real time already); the caller
+  // must end the process with std::_Exit after RunServer returns (sim::GuiOptions).
+  sim::GuiOptions gui{};
   std::vector<std::string> command_line;
 };
 

@@ -16,6 +16,7 @@ namespace {
 bridge::VehicleKind ToVehicleKind(core::DriverKind k) {
   switch (k) {
     case core::DriverKind::kHuman: return bridge::VehicleKind::kHv;
+    case core::DriverKind::kGlosa: return bridge::VehicleKind::kHv;  // a human with an advisory
     case core::DriverKind::kAutomated: return bridge::VehicleKind::kAv;
     case core::DriverKind::kConnectedAutomated: return bridge::VehicleKind::kCav;
   }
@@ -113,6 +114,7 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
   copt.work_dir = run_dir_;
   copt.fcd_output = options_.write_outputs && scenario_.output.fcd;
   copt.tripinfo_output = options_.write_outputs && scenario_.output.tripinfo;
+  copt.gui = options_.gui;
   corridor_ = std::make_unique<sim::Corridor>(scenario_, copt);
   // Virtual AVs / CAVs are hosted as in `ecovil run`; the ego has no hosted behaviour (it is
   // injected), its controller (if any) runs here and only produces the reference.

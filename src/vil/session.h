@@ -53,6 +53,9 @@ struct SessionOptions {
   // run; extrapolating one step ahead, to the time the post-step state is labelled with, gave
   // +2.6%: the car then applied each command one step early). < 0: one step.
   std::int64_t extrapolate_ahead_ns = 0;
+  // Live view in sumo-gui (`ecovil serve --gui`). The serve loop paces the steps itself, so its
+  // delay_ms is 0; after a GUI session the process must end with std::_Exit (sim::GuiOptions).
+  sim::GuiOptions gui{};
 };
 
 // Sets the scenario's step to 1/rate and the stale threshold to 3 periods; validates the rate.

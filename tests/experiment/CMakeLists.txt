@@ -9,3 +9,6 @@ add_dependencies(sweep_e2e_test ecovil)
 ecovil_add_test(regression_test SOURCES regression_test.cpp LIBS ecovil_experiment LABELS golden sumo TIMEOUT 900)
 ecovil_add_test(shard_test SOURCES shard_test.cpp LIBS ecovil_experiment LABELS unit TIMEOUT 120)
 ecovil_add_test(sumocfg_test SOURCES sumocfg_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
+# glosa (W99 + SUMO's device.glosa) and the per-kind vTypes split by SUMO's tripinfoByType.py; ~15 s.
+ecovil_add_test(kinds_sumo_test SOURCES kinds_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
+target_compile_definitions(kinds_sumo_test PRIVATE ECOVIL_PYTHON="${ECOVIL_PYTHON}")
