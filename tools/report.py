@@ -608,11 +608,12 @@ def section_glosa(sw, md, out, figs):
         return
     md.append("## SUMO's green-light advisory (glosa) ego relative to the HV ego\n")
     md.append("The glosa ego is the HV ego's own W99 driver (same seed = same drawn driver) equipped with SUMO's "
-              "device.glosa, its range the V2I range: within that range of a signal it lowers the driver's speed "
-              "factor to reach the stop line at the green onset (not below 5 m/s) or raises it up to 1.1 to pass "
-              "before the green ends. Paired by seed against the HV ego in the same traffic (at the same range where "
-              "the HV ego has one). Ego speed difference: max |v_glosa − v_hv| over the run and the first time it "
-              "exceeds 0.1 m/s, from the runs' trajectories.csv. Table `glosa_vs_hv.csv`.\n")
+              "device.glosa, its range the V2I range (docs/controllers.md): within that range of a red signal it is "
+              "meant to slow the vehicle (a speed time line, not below 5 m/s) so that it arrives at the green onset, "
+              "and before a green it cannot pass at its own speed to raise the speed factor up to 1.1. Paired by seed "
+              "against the HV ego in the same traffic (at the same range where the HV ego has one). Ego speed "
+              "difference: max |v_glosa − v_hv| over the run and the first time it exceeds 0.1 m/s, from the runs' "
+              "trajectories.csv. Table `glosa_vs_hv.csv`.\n")
     md.append("| route | traffic | range [m] | n | fuel saving MidSUV [%] | fuel saving cross-check [%] | "
               "travel-time change [s] | seeds with speed change | max Δv [m/s] | first Δv at [s] |")
     md.append("|---|---|---|---|---|---|---|---|---|---|")
@@ -655,14 +656,16 @@ def section_glosa(sw, md, out, figs):
     md.append("")
     if acting:
         md.append("device.glosa changed the ego's speed in: " +
-                  ", ".join(f"{r}/{t}/{g} m" for r, t, g in acting) + ". Where it did not, the ego was either "
-                  "queued behind a leader whenever it came within range (W99 follows the leader, a speed factor "
-                  "only changes the free-flow desired speed), or its arrival needed a speed below min-speed or "
-                  "above max-speedfactor × limit, or the range was 0.\n")
+                  ", ".join(f"{r}/{t}/{g} m" for r, t, g in acting) + ".\n")
     else:
-        md.append("device.glosa changed the ego's speed in **no** configuration: the ego is last in a string of 13 "
-                  "vehicles and follows its leader in every approach within range (W99 keeps to the leader; the "
-                  "advisory only changes the free-flow desired speed), and at range 0 it never sees a signal.\n")
+        md.append("device.glosa changed the ego's speed in **no** configuration: fuel and travel time are those of "
+                  "the HV ego to the last digit. This is SUMO 1.15's device, not the corridors: it is attached "
+                  "(tripinfo lists `glosa_ego`) and evaluated at every step, yet it also leaves the textbook case "
+                  "undone — a lone ego entering a 300 m approach as the signal turns red for 30 s, for which the "
+                  "device's own rule asks for a slow-down to about 9.8 m/s (docs/controllers.md; "
+                  "tests/experiment/kinds_sumo_test.cpp pins this). Where the glosa ego differs from the HV ego in the "
+                  "tables above, it is through its leaders (the automated vehicles of the traffic level), not the "
+                  "advisory.\n")
 
 
 def window_length_km(sw, route):

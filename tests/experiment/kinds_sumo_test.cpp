@@ -68,7 +68,9 @@ TEST(GlosaInSumo, TheDeviceIsAttachedWithTheV2iRangeButLeavesTheTextbookSlowDown
   const std::string s1 = "green_onset_s: 57}";
   ASSERT_NE(yaml.find(s1), std::string::npos);
   yaml.replace(yaml.find(s1), s1.size(), "green_onset_s: 31}");  // s1 red from t = 32 to 71 s
-  const std::string path = ecovil::testing::FreshTestDir("kinds_test_red") + "/red.yaml";
+  const std::string dir = ecovil::testing::FreshTestDir("kinds_test_red");
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/red.yaml";
   std::ofstream(path) << yaml;
   auto sc = core::LoadScenario(path);
   sc.virtual_vehicles = 0;
