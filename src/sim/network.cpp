@@ -154,16 +154,18 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
       << " speedFactor=\"" << speed_factor << "\" speedDev=\"0\" maxSpeed=\"50\" emissionClass=\""
       << Xml(sc.sumo_emission_class) << "\"" << (children.empty() ? "/>\n" : ">\n" + children + "  </vType>\n");
   };
-  // glosa: the same W99 driver with SUMO's green-light advisory (device.glosa): within its range
-  // of a signal it lowers the speed factor to arrive at the green onset (not below min-speed) or
-  // raises it up to max-speedfactor to pass before the end of green. Range = the V2I range.
+  // glosa: the same W99 driver with SUMO's green-light advisory (device.glosa, range = the V2I
+  // range; max-speedfactor and min-speed are SUMO 1.15's defaults, written out): before a red it is
+  // meant to slow down to arrive at the green onset, before a green to speed up to pass. Measured on
+  // these corridors, SUMO 1.15's device never changes a speed (docs/controllers.md).
   const std::string glosa_device = "    <param key=\"has.glosa.device\" value=\"true\"/>\n"
                                    "    <param key=\"device.glosa.range\" value=\"" + Num(sc.v2i_range_m) + "\"/>\n"
                                    "    <param key=\"device.glosa.max-speedfactor\" value=\"1.1\"/>\n"
                                    "    <param key=\"device.glosa.min-speed\" value=\"5.0\"/>\n";
   w99_type("hv", w.cc0_m, w.cc1_s, "1", "");
   w99_type("glosa", w.cc0_m, w.cc1_s, "1", glosa_device);
-  // Automated vehicles: commanded by the project each step (speed mode 32); the CF model is unused.
+  // Automated vehicles, one type per kind: commanded by the project each step (speed mode 32); the
+  // CF model is unused.
   for (const char* id : {"av", "cav"}) {
     r << "  <vType id=\"" << id << "\" length=\"" << Num(sc.vehicle_length_m)
       << "\" minGap=\"2.0\" accel=\"3.0\" decel=\"4.5\" emergencyDecel=\"9.0\" sigma=\"0\""
