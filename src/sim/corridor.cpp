@@ -83,6 +83,12 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
     if (!cfg) throw std::runtime_error("cannot write " + options_.work_dir + "/run.sumocfg");
   }
   if (options_.gui.enabled) {
+    // Without a display FOX fails inside SUMO and the process dies with a heap error: say so first.
+    const char* display = std::getenv("DISPLAY");
+    if (display == nullptr || *display == '\0') {
+      throw std::runtime_error("--gui needs a display, and DISPLAY is not set (on a machine without one: "
+                               "xvfb-run -a ecovil ... --gui --gui-screenshot shot.png)");
+    }
     // libsumo's GUI mode (the Debian build links sumo-gui): same simulation, drawn as it steps.
     args.front() = "sumo-gui";
     args.insert(args.end(), {"--start", "true", "--window-size", "1280,720"});

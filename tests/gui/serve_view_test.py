@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """`ecovil serve --gui` under Xvfb with the stand-in car on loopback DDS (its own domain id): a
 screenshot of the live view shows the ego (red, tracked), the human drivers (blue) and a hosted CAV
-(green); the session ends cleanly (exit 0) and its recording is complete (header, ticks, the closing
+(green); without a display it is a clear error; the session ends cleanly (exit 0) and its recording is complete (header, ticks, the closing
 summary line), as are SUMO's tripinfo and FCD.
 
 usage: serve_view_test.py ECOVIL STANDIN SCENARIO LOOPBACK_XML XVFB
@@ -52,6 +52,13 @@ def main():
         f.write(text)
     out = os.path.join(tmp, "live")
     shot = os.path.join(tmp, "shot.png")
+    # Without a display: a clear error, not SUMO's crash inside FOX.
+    no_display = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    r = subprocess.run([ecovil, "serve", sc_path, "--domain", str(DOMAIN), "--duration-s", "1", "--out",
+                        os.path.join(tmp, "nodisplay"), "--no-plot", "--gui"],
+                       env=dict(no_display, CYCLONEDDS_URI="file://" + loopback), capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 1 and "needs a display" in r.stderr, f"without a display: {r.returncode} {r.stderr}"
     xv, display = start_xvfb(xvfb)
     env = dict(os.environ, DISPLAY=display, CYCLONEDDS_URI="file://" + loopback)
     try:
