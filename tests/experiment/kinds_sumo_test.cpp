@@ -25,7 +25,8 @@ namespace ecovil::experiment {
 namespace {
 
 core::Scenario Load(const std::string& name, const std::vector<std::string>& overrides = {}) {
-  return core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/" + name + ".yaml", overrides);
+  return core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/" + name + ".yaml",
+                            overrides);
 }
 
 std::string Read(const std::string& path) {
@@ -51,7 +52,8 @@ EgoRun DriveEgo(const core::Scenario& sc, const std::string& name) {
     r.speeds.push_back(ego.present ? ego.speed_mps : -1.0);
     if (ego.present && r.range.empty() && sc.ego_kind == core::DriverKind::kGlosa) {
       r.min_speed = libsumo::Vehicle::getParameter(ego.id, "device.glosa.minSpeed");
-      r.range = libsumo::VehicleType::getParameter(libsumo::Vehicle::getTypeID(ego.id), "device.glosa.range");
+      r.range = libsumo::VehicleType::getParameter(libsumo::Vehicle::getTypeID(ego.id),
+                                                   "device.glosa.range");
     }
   }
   return r;
@@ -82,14 +84,17 @@ TEST(GlosaInSumo, TheDeviceIsAttachedWithTheV2iRangeButLeavesTheTextbookSlowDown
   EXPECT_EQ(glosa.range, "300.000");
   EXPECT_EQ(std::stod(glosa.min_speed), 5.0);
   // The HV ego stops at s1 (it arrives during the red): there was something to advise.
-  const auto stopped = std::count_if(hv.speeds.begin() + 450, hv.speeds.begin() + 700, [](double v) { return v == 0.0; });
+  const auto stopped = std::count_if(hv.speeds.begin() + 450, hv.speeds.begin() + 700,
+                                     [](double v) { return v == 0.0; });
   EXPECT_GT(stopped, 10);
-  EXPECT_EQ(glosa.speeds, hv.speeds) << "device.glosa changed the ego's speed: SUMO's device now acts; "
-                                        "re-measure the glosa section (docs/controllers.md)";
+  EXPECT_EQ(glosa.speeds, hv.speeds)
+      << "device.glosa changed the ego's speed: SUMO's device now acts; "
+         "re-measure the glosa section (docs/controllers.md)";
 }
 
 TEST(GlosaScenario, AutomatedControllerGlosaMakesTheAutomatedIdsGlosaAndIsParsed) {
-  const auto sc = Load("synthetic", {"traffic.automated_ids=[2, 5]", "traffic.automated_controller=glosa"});
+  const auto sc =
+      Load("synthetic", {"traffic.automated_ids=[2, 5]", "traffic.automated_controller=glosa"});
   EXPECT_EQ(sc.VirtualKind(2), core::DriverKind::kGlosa);
   EXPECT_EQ(sc.VirtualKind(3), core::DriverKind::kHuman);
   EXPECT_EQ(core::ParseDriverKind("glosa"), core::DriverKind::kGlosa);
@@ -114,13 +119,14 @@ TEST(KindVTypes, TripinfoByTypeSplitsAnAllKindsRunByKind) {
     const auto r = RunScenario(sc, o);
     EXPECT_TRUE(r.IntegrityOk()) << name;
     const std::string out = o.run_dir + "/by_type.xml";
-    const std::string cmd = "SUMO_HOME=/usr/share/sumo " + std::string(ECOVIL_PYTHON) + " " + tool + " -t " +
-                            o.run_dir + "/tripinfo.xml -o " + out + " > /dev/null";
+    const std::string cmd = "SUMO_HOME=/usr/share/sumo " + std::string(ECOVIL_PYTHON) + " " + tool +
+                            " -t " + o.run_dir + "/tripinfo.xml -o " + out + " > /dev/null";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     std::multiset<std::string> types;
     const std::string xml = Read(out);
     const std::regex re("<typeInfo vType=\"([^\"]+)\" count=\"([0-9]+)\"");
-    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), re); it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), re); it != std::sregex_iterator();
+         ++it) {
       types.insert((*it)[1].str() + ":" + (*it)[2].str());
     }
     return types;
