@@ -19,6 +19,7 @@
 #include "experiment/behaviours.h"
 #include "experiment/run.h"
 #include "sim/corridor.h"
+#include "sim/network.h"
 #include "test_dirs.h"
 
 namespace ecovil::experiment {
@@ -90,6 +91,69 @@ TEST(GlosaInSumo, TheDeviceIsAttachedWithTheV2iRangeButLeavesTheTextbookSlowDown
   EXPECT_EQ(glosa.speeds, hv.speeds)
       << "device.glosa changed the ego's speed: SUMO's device now acts; "
          "re-measure the glosa section (docs/controllers.md)";
+}
+
+// Speeds of vehicle "probe" in a plain `sumo` run of routes file `routes` on `net` (FCD output).
+std::vector<double> ProbeSpeeds(const std::string& dir, const std::string& net,
+                                const std::string& routes) {
+  const std::string fcd = dir + "/probe_fcd.xml";
+  const std::string cmd = "SUMO_HOME=/usr/share/sumo sumo -n " + net + " -r " + routes +
+                          " --step-length 0.1 --no-step-log --no-warnings --fcd-output " + fcd +
+                          " > /dev/null 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::vector<double> v;
+  const std::string xml = Read(fcd);
+  const std::regex re("<vehicle id=\"probe\"[^>]* speed=\"([-0-9.]+)\"");
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), re); it != std::sregex_iterator();
+       ++it) {
+    v.push_back(std::stod((*it)[1].str()));
+  }
+  return v;
+}
+
+// Where it does act: a vehicle whose FIRST signal is s1 (it departs on s1's approach, at t = 41 s
+// at full speed, s1 red until 71 s). The same driver without the device stops at s1; with it the
+// device slows it down early and it crosses s1 without stopping. So SUMO 1.15's device evaluates
+// only the first signal of a vehicle's route; on the corridors that is the start signal, where
+// every vehicle waits standing in the queue (docs/controllers.md).
+TEST(GlosaInSumo, ActsOnlyTowardsTheFirstSignalOfARoute) {
+  std::string yaml = Read(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/synthetic.yaml");
+  const std::string s1 = "green_onset_s: 57}";
+  ASSERT_NE(yaml.find(s1), std::string::npos);
+  yaml.replace(yaml.find(s1), s1.size(), "green_onset_s: 31}");
+  const std::string dir = ecovil::testing::FreshTestDir("kinds_test_probe");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/red.yaml") << yaml;
+  auto sc = core::LoadScenario(dir + "/red.yaml");
+  sc.virtual_vehicles = 0;
+  sc.automated_ids.clear();
+  sc.ego_kind = core::DriverKind::kGlosa;
+  const auto net = sim::BuildNetwork(sc, dir + "/net");
+  std::string routes = Read(net.routes_file);
+  // Only the probe: the ego's glosa driver type, on the route without its first edge.
+  routes = std::regex_replace(routes, std::regex("  <vehicle [^\n]*\n"), "");
+  const std::string edges = "edges=\"";
+  const auto e0 = routes.find(edges) + edges.size();
+  const auto e1 = routes.find(' ', e0);
+  routes.erase(e0, e1 + 1 - e0);
+  const std::string probe =
+      "  <vehicle id=\"probe\" type=\"glosa_ego\" route=\"corridor\" depart=\"41\" departPos=\"0\" "
+      "departSpeed=\"max\"/>\n</routes>";
+  routes.replace(routes.find("</routes>"), 9, probe);
+  std::ofstream(dir + "/on.rou.xml") << routes;
+  std::ofstream(dir + "/off.rou.xml") << std::regex_replace(
+      routes, std::regex("has.glosa.device\" value=\"true"), "has.glosa.device\" value=\"false");
+  const auto on = ProbeSpeeds(dir, net.net_file, dir + "/on.rou.xml");
+  const auto off = ProbeSpeeds(dir, net.net_file, dir + "/off.rou.xml");
+  ASSERT_GT(on.size(), 100u);
+  ASSERT_GT(off.size(), 100u);
+  auto stops_before = [](const std::vector<double>& v, std::size_t steps) {
+    return std::any_of(v.begin(), v.begin() + std::min(steps, v.size()),
+                       [](double x) { return x < 0.1; });
+  };
+  EXPECT_TRUE(stops_before(off, 400)) << "without the device the probe should stop at s1's red";
+  EXPECT_FALSE(stops_before(on, 400))
+      << "with device.glosa the probe should cross s1 without stopping";
 }
 
 TEST(GlosaScenario, AutomatedControllerGlosaMakesTheAutomatedIdsGlosaAndIsParsed) {
