@@ -659,12 +659,11 @@ def section_glosa(sw, md, out, figs):
                   ", ".join(f"{r}/{t}/{g} m" for r, t, g in acting) + ".\n")
     else:
         md.append("device.glosa changed the ego's speed in **no** configuration: fuel and travel time are those of "
-                  "the HV ego to the last digit. This is SUMO 1.15's device, not the corridors: it is attached "
-                  "(tripinfo lists `glosa_ego`) and evaluated at every step, yet it also leaves the textbook case "
-                  "undone — a lone ego entering a 300 m approach as the signal turns red for 30 s, for which the "
-                  "device's own rule asks for a slow-down to about 9.8 m/s (docs/controllers.md; "
-                  "tests/experiment/kinds_sumo_test.cpp pins this). Where the glosa ego differs from the HV ego in the "
-                  "tables above, it is through its leaders (the automated vehicles of the traffic level), not the "
+                  "the HV ego to the last digit. Measured cause: SUMO 1.15's device only evaluates the first signal of a "
+                  "vehicle's route — here the start signal, where every vehicle departs standing in the queue (below "
+                  "min-speed, nothing to advise) — and never a later one; a driver departing on s1's approach is "
+                  "slowed by it as documented (docs/controllers.md, tests/experiment/kinds_sumo_test.cpp). Where the "
+                  "glosa ego differs from the HV ego in the ""tables above, it is through its leaders (the automated vehicles of the traffic level), not the "
                   "advisory.\n")
 
 

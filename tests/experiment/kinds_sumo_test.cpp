@@ -63,9 +63,10 @@ EgoRun DriveEgo(const core::Scenario& sc, const std::string& name) {
 // The textbook slow-down case of SUMO's GLOSA documentation: a lone ego enters s1's approach
 // (300 m, V2I range 300 m) when s1 has just turned red for 30 s; at full speed it would arrive
 // ~9 s early, and the device's published rule asks for a slow-down to about 9.8 m/s. Measured
-// (docs/controllers.md): SUMO 1.15's device is attached and called every step, but the ego's
-// speed is bit for bit the HV ego's. This test pins that finding: when a SUMO update makes the
-// device act, it fails, and the glosa section of the report must be re-measured.
+// (docs/controllers.md): SUMO 1.15's device is attached but evaluates only the first signal of
+// the route (the start signal, where the ego departs standing), so the ego's speed is bit for bit
+// the HV ego's. This test pins that finding: when a SUMO update makes the device act at later
+// signals, it fails, and the glosa section of the report must be re-measured.
 TEST(GlosaInSumo, TheDeviceIsAttachedWithTheV2iRangeButLeavesTheTextbookSlowDownUndone) {
   std::string yaml = Read(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/synthetic.yaml");
   const std::string s1 = "green_onset_s: 57}";
