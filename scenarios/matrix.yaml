@@ -1,6 +1,7 @@
 # The paper's experiment matrix (SCENARIOS.md): route x downstream traffic x ego controller x V2I
 # range x seed. Combinations where the range changes nothing (HV or AV ego behind all-human traffic)
 # run once. Run with: ecovil sweep scenarios/matrix.yaml --jobs 2
+# 520 runs (2 routes x 5 seeds x 52; 220 before cav-q and partial-q), about 1.7 s each at --jobs 2.
 name: matrix
 routes:                       # name -> scenario file (relative to this file)
   synthetic: synthetic.yaml
@@ -8,7 +9,8 @@ routes:                       # name -> scenario file (relative to this file)
 traffic:                      # name -> virtual vehicles that are automated (AV at range 0, CAV above)
   none: []
   partial: [1, 11]
-ego_controllers: [hv, av, cav]
+  partial-q: {vehicles: [1, 11], controller: cav-q}   # the same vehicles as queue-aware CAVs
+ego_controllers: [hv, av, cav, cav-q]
 v2i_ranges_m: [0, 150, 300, 600, 1200]
 seeds: [1, 2, 3, 4, 5]
 plot_seeds: [1]               # these runs also draw their time-space diagram

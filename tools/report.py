@@ -31,7 +31,7 @@ MODELS = [("midsuv", "MidSUV"), ("sumo", "SUMO cross-check")]
 # change is partly bought (or paid) with time, never reported silently as a saving.
 TT_FLAG_S = 5.0
 TT_FLAG_PCT = 3.0
-EGO_ORDER = {"hv": 0, "av": 1, "cav": 2}
+EGO_ORDER = {"hv": 0, "av": 1, "cav": 2, "cav-q": 3}
 
 
 def read_csv(path):
@@ -406,6 +406,8 @@ def main():
     section_fidelity(sw, md, out, per_route, cav_av, network)
     # ---- fuel cross-check evidence ------------------------------------------------------------
     section_fuel_models(md, out)
+    section_cav_q(sw, md, out)
+    section_fuel_gap(sw, md, out)
 
     # ---- time-space diagrams of selected runs -------------------------------------------------
     md.append("## Time–space diagrams of selected runs\n")
@@ -498,6 +500,123 @@ def section_followers(sw, md, out):
                           f"({'within' if w[0] <= 10 else 'above'} the +10 s bound).\n")
     write_table(os.path.join(out, "per_vehicle_travel_time.csv"),
                 ["route", "traffic", "vehicle_id", "v2i_range_m", "n_seeds"] + stat_header("travel_time_change_s"), rows)
+
+
+def followers_pairs(sw, route, traffic_a, traffic_b, rng, auto_ids):
+    """Per seed (HV ego): (a, b) of the followers' total MidSUV fuel [g] and mean travel time [s]; followers are
+    the human vehicles behind the first automated one, the ego included, complete in both runs."""
+    first = min(auto_ids) if auto_ids else 0
+    fuel, tt = [], []
+    for seed in sw.seeds:
+        ra = sw.ok.get((route, traffic_a, "hv", rng, seed))
+        rb = sw.ok.get((route, traffic_b, "hv", rng, seed))
+        if not ra or not rb:
+            continue
+        va, vb = sw.veh[ra["run_id"]], sw.veh[rb["run_id"]]
+        ids = [v for v in va if v in vb and v not in auto_ids and (v == "ego" or (v.isdigit() and int(v) > first))
+               and va[v].get("window_complete") == "1" and vb[v].get("window_complete") == "1"]
+        if not ids:
+            continue
+        fuel.append((sum(fnum(va[v]["fuel_midsuv_g"]) for v in ids), sum(fnum(vb[v]["fuel_midsuv_g"]) for v in ids)))
+        tt.append((float(np.mean([fnum(va[v]["travel_time_s"]) for v in ids])),
+                   float(np.mean([fnum(vb[v]["travel_time_s"]) for v in ids]))))
+    return fuel, tt
+
+
+def section_cav_q(sw, md, out):
+    """cav (the paper's CAV, green onset + fixed margins) vs cav-q (queue-aware entering times): the ego, and the
+    human followers behind partial CAVs vs partial queue-aware CAVs. Paired over seeds, 95 % t intervals."""
+    egos = {r["ego_controller"] for r in sw.runs}
+    q_levels = [t for t in sw.meta["matrix"]["traffic"] if t.get("controller") == "cav-q"]
+    if "cav-q" not in egos and not q_levels:
+        return
+    md.append("## Queue-aware CAV (cav-q) relative to the paper's CAV\n")
+    md.append("cav-q enters each green window one saturation headway after its predicted queue discharge "
+              "(control/queue_estimate.h, docs/queue-aware.md) instead of at the onset plus dt_des/dt_fea. Paired "
+              "differences over seeds (same route, traffic, range, seed), mean [95 % CI]: fuel saving of cav-q "
+              "relative to cav [%] (> 0: cav-q uses less), travel-time change [s] (> 0: cav-q slower). Table "
+              "`cav_q.csv`.\n")
+    rows = []
+    for route in sw.routes:
+        md.append(f"### {route}: ego\n")
+        md.append("| traffic / range | n | fuel saving MidSUV [%] | fuel saving cross-check [%] | travel-time change [s] | flag |")
+        md.append("|---|---|---|---|---|---|")
+        for traffic in sw.traffic:
+            for rng in sw.ranges:
+                a, b = (traffic, "cav", rng), (traffic, "cav-q", rng)
+                c = comparison(sw, route, a, b)
+                if c["midsuv"]["n"] == 0:
+                    continue
+                flag = tt_flag(c)
+                if flag == "⚠ slower" and c["midsuv"]["mean"] > 0:
+                    flag = "⚠ slower (saving bought with time)"
+                rows.append([route, "ego", traffic, rng, c["midsuv"]["n"]] + stat_row(c["midsuv"]) + stat_row(c["sumo"]) +
+                            stat_row(c["tt"]) + [flag])
+                md.append(f"| {traffic} / {rng} m | {c['midsuv']['n']} | {fmt(c['midsuv'])} | {fmt(c['sumo'])} | "
+                          f"{fmt(c['tt'])} | {flag} |")
+        md.append("")
+        for lq in q_levels:
+            partner = [t for t in sw.meta["matrix"]["traffic"] if t["name"] != lq["name"] and
+                       sorted(t["automated_ids"]) == sorted(lq["automated_ids"]) and t.get("controller", "auto") in
+                       ("auto", "cav")]
+            if not partner:
+                continue
+            pa = partner[0]["name"]
+            auto = {str(i) for i in lq["automated_ids"]}
+            md.append(f"### {route}: HV followers behind {lq['name']} (cav-q) vs {pa} (cav), HV ego\n")
+            md.append("Followers: the human vehicles behind the first automated one, the ego included. Fuel: their total "
+                      "MidSUV fuel; travel time: their mean window travel time.\n")
+            md.append("| range | n | followers' fuel saving [%] | followers' travel-time change [s] | flag |")
+            md.append("|---|---|---|---|---|")
+            for rng in sw.ranges:
+                if rng == "0":
+                    continue  # at range 0 both are the AV
+                fuel, tt = followers_pairs(sw, route, pa, lq["name"], rng, auto)
+                if not fuel:
+                    continue
+                fs = stats([saving_pct(x, y) for x, y in fuel])
+                ts = stats([y - x for x, y in tt])
+                tp = stats([100.0 * (y - x) / x for x, y in tt if x > 0])
+                flag = tt_flag({"tt": ts, "tt_pct": tp})
+                if flag == "⚠ slower" and fs["mean"] > 0:
+                    flag = "⚠ slower (saving bought with time)"
+                rows.append([route, "followers", f"{lq['name']} vs {pa}", rng, fs["n"]] + stat_row(fs) +
+                            [math.nan] * len(STAT_COLS) + stat_row(ts) + [flag])
+                md.append(f"| {rng} m | {fs['n']} | {fmt(fs)} | {fmt(ts)} | {flag} |")
+            md.append("")
+    write_table(os.path.join(out, "cav_q.csv"),
+                ["route", "who", "traffic", "v2i_range_m", "n_seeds"] + stat_header("fuel_saving_midsuv_pct") +
+                stat_header("fuel_saving_sumo_pct") + stat_header("travel_time_change_s") + ["travel_time_flag"], rows)
+
+
+def section_fuel_gap(sw, md, out):
+    """The fuel gap of the acceleration-optimal plan to the fuel optimum (`ecovil reference --fuel --out DIR`),
+    when fuel_gap.json is in the sweep directory."""
+    path = os.path.join(sw.dir, "fuel_gap.json")
+    if not os.path.exists(path):
+        return
+    with open(path) as f:
+        g = json.load(f)
+    md.append("## Fuel gap: acceleration-optimal plan vs the fuel optimum\n")
+    md.append(f"From `{os.path.basename(path)}` (`{g.get('command', 'ecovil reference --fuel')}`, revision "
+              f"{g.get('git_revision', '?')}). Both trajectories priced with the exact MidSUV model; the fuel optimum is "
+              "an Ipopt transcription through the same windows and final time (src/reference/fuel_reference.h).\n")
+    md.append("| case | N | T [s] | plan [g] | fuel optimum [g] | gap [%] |")
+    md.append("|---|---|---|---|---|---|")
+    for c in g.get("planner_only", []):
+        md.append(f"| {c['case']} | {c['num_signals']} | {c['horizon_s']:.1f} | {c['plan_fuel_g']:.2f} | "
+                  f"{c['optimum_fuel_g']:.2f} | {c['gap_pct']:+.2f} |" if c.get("ok") else
+                  f"| {c['case']} | {c['num_signals']} | – | – | – | no optimum ({c.get('problem', '')}) |")
+    for r in g.get("routes", []):
+        gaps = [x["gap_pct"] for x in r.get("replans", []) if x.get("ok")]
+        failed = [x for x in r.get("replans", []) if not x.get("ok")]
+        if gaps:
+            md.append(f"| {r['route']} CAV replans ({len(gaps)} of {len(r['replans'])}) | | | | | mean "
+                      f"{np.mean(gaps):+.2f}, median {np.median(gaps):+.2f}, {min(gaps):.2f}…{max(gaps):.2f} |")
+        for x in failed:
+            md.append(f"| {r['route']} replan t = {x['t_s']:.0f} s | {x.get('num_signals', '')} | | | | no optimum "
+                      f"({x.get('problem', '')}) |")
+    md.append("")
 
 
 def window_length_km(sw, route):

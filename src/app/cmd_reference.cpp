@@ -155,6 +155,7 @@ struct RecordedPlan {
   std::string label;
   planner::TimingProblem problem;
   planner::TimingSolution timing;
+  std::string route;  // empty: the planner-only case
 };
 
 // The ego's hosted CAV, recording the planner's problem and solution every `period_ms` of
@@ -175,7 +176,7 @@ class RecordingBehaviour final : public sim::HostedBehaviour {
       char label[96];
       std::snprintf(label, sizeof label, "%s t=%.1f s s=%.0f m", route_.c_str(), plan.selection.problem.t0_s,
                     plan.selection.problem.s0_m);
-      out_->push_back({label, plan.selection.problem, plan.timing});
+      out_->push_back({label, plan.selection.problem, plan.timing, route_});
       next_ms_ = in.now_ms + period_ms_;
     }
     return a;
@@ -217,8 +218,81 @@ std::vector<RecordedPlan> RecordCavPlans(const std::string& scenario_file, doubl
   return plans;
 }
 
+// One compared case, for --fuel-table.
+struct FuelRow {
+  const RecordedPlan* plan;
+  reference::FuelComparison fuel;
+};
+
+std::string JsonEscape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) o += c;
+  }
+  return o;
+}
+
+// The fuel-gap table (tools/report.py section_fuel_gap reads fuel_gap.json from a sweep directory):
+// JSON when `path` ends in .json, else CSV. Returns false when the file cannot be written.
+bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows, const std::string& command) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return false;
+  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  auto problem = [](const reference::FuelComparison& x) {
+    return core::IsUsable(x.status) ? std::string() : "Ipopt: " + x.ipopt_status_name;
+  };
+  if (!json) {
+    std::fprintf(f, "case,route,t0_s,num_signals,end,horizon_s,plan_fuel_g,optimum_fuel_g,gap_pct,ok,problem\n");
+    for (const FuelRow& r : rows) {
+      const bool ok = core::IsUsable(r.fuel.status);
+      std::fprintf(f, "\"%s\",%s,%.1f,%d,%s,%.2f,%.4f,%.4f,%s,%d,%s\n", r.plan->label.c_str(),
+                   r.plan->route.c_str(), r.plan->problem.t0_s, r.plan->problem.num_signals,
+                   r.plan->problem.fixed_final_speed ? "stop" : "free", r.fuel.duration_s, r.fuel.plan.exact_g,
+                   ok ? r.fuel.optimum.exact_g : 0.0, ok ? std::to_string(100.0 * r.fuel.gap_rel).c_str() : "",
+                   ok ? 1 : 0, problem(r.fuel).c_str());
+    }
+    return std::fclose(f) == 0;
+  }
+  std::fprintf(f, "{\n  \"command\": \"%s\",\n  \"git_revision\": \"%s\",\n  \"planner_only\": [", JsonEscape(command).c_str(),
+               JsonEscape(experiment::GitRevision()).c_str());
+  bool first = true;
+  for (const FuelRow& r : rows) {
+    if (!r.plan->route.empty()) continue;
+    const bool ok = core::IsUsable(r.fuel.status);
+    std::fprintf(f, "%s\n    {\"case\": \"%s\", \"num_signals\": %d, \"horizon_s\": %.3f, \"plan_fuel_g\": %.4f, "
+                 "\"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, \"problem\": \"%s\"}",
+                 first ? "" : ",", JsonEscape(r.plan->label).c_str(), r.plan->problem.num_signals, r.fuel.duration_s,
+                 r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0, ok ? 100.0 * r.fuel.gap_rel : 0.0,
+                 ok ? "true" : "false", JsonEscape(problem(r.fuel)).c_str());
+    first = false;
+  }
+  std::fprintf(f, "\n  ],\n  \"routes\": [");
+  std::vector<std::string> routes;
+  for (const FuelRow& r : rows)
+    if (!r.plan->route.empty() && std::find(routes.begin(), routes.end(), r.plan->route) == routes.end())
+      routes.push_back(r.plan->route);
+  for (std::size_t k = 0; k < routes.size(); ++k) {
+    std::fprintf(f, "%s\n    {\"route\": \"%s\", \"replans\": [", k ? "," : "", JsonEscape(routes[k]).c_str());
+    first = true;
+    for (const FuelRow& r : rows) {
+      if (r.plan->route != routes[k]) continue;
+      const bool ok = core::IsUsable(r.fuel.status);
+      std::fprintf(f, "%s\n      {\"t_s\": %.1f, \"s_m\": %.1f, \"num_signals\": %d, \"horizon_s\": %.3f, "
+                   "\"plan_fuel_g\": %.4f, \"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, \"problem\": \"%s\"}",
+                   first ? "" : ",", r.plan->problem.t0_s, r.plan->problem.s0_m, r.plan->problem.num_signals,
+                   r.fuel.duration_s, r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
+                   ok ? 100.0 * r.fuel.gap_rel : 0.0, ok ? "true" : "false", JsonEscape(problem(r.fuel)).c_str());
+      first = false;
+    }
+    std::fprintf(f, "\n    ]}");
+  }
+  std::fprintf(f, "\n  ]\n}\n");
+  return std::fclose(f) == 0;
+}
+
 int RunFuelReference(const std::vector<std::string>& scenarios, double period_s, int max_per_route,
-                     const std::string& out_dir) {
+                     const std::string& out_dir, const std::string& table_path, const std::string& command) {
   reference::FuelReferenceOptions fo;
   const reference::SmoothingError se =
       reference::SmoothingErrorOnGrid(22.2, fo.accel_min_mps2, fo.accel_max_mps2, fo.fuel, fo.smoothing);
@@ -236,7 +310,7 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
   for (const reference::RegressionCase& rc : reference::BuildRegressionCases()) {
     if (rc.selection.status != core::SolveStatus::kSolved) continue;
     const planner::TimingSolution s = planner::SolveTiming(rc.selection.problem);  // the planner's default options
-    cases.push_back({"planner-only " + rc.tuning.label, rc.selection.problem, s});
+    cases.push_back({"planner-only " + rc.tuning.label, rc.selection.problem, s, ""});
   }
   for (const std::string& sc : scenarios) {
     std::vector<RecordedPlan> plans = RecordCavPlans(sc, period_s, out_dir + "/" + std::filesystem::path(sc).stem().string());
@@ -247,9 +321,11 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
               "gap[%]", "smooth_pl", "smooth_op", "it", "ipopt");
   int failed = 0, compared = 0;
   double sum_gap = 0.0, max_gap = -1e300, min_gap = 1e300;
+  std::vector<FuelRow> rows;
   for (const RecordedPlan& c : cases) {
     if (!core::IsUsable(c.timing.status)) continue;
     const reference::FuelComparison f = reference::CompareFuel(c.problem, c.timing, fo);
+    rows.push_back({&c, f});
     const bool ok = core::IsUsable(f.status);
     std::printf("%-34s %2d %4s %7.1f %9.3f %9.3f %8.2f %+9.4f %+9.4f %6d %s (%.2f s)%s\n", c.label.c_str(),
                 c.problem.num_signals, c.problem.fixed_final_speed ? "stop" : "free", f.duration_s, f.plan.exact_g,
@@ -276,6 +352,13 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
     std::printf("summary fuel: %d cases compared (%d Ipopt failures); acceleration-optimal plan above the fuel optimum: "
                 "mean %+.2f%%, min %+.2f%%, max %+.2f%% (exact MidSUV model on both)\n",
                 compared, failed, 100.0 * sum_gap / compared, 100.0 * min_gap, 100.0 * max_gap);
+  if (!table_path.empty()) {
+    if (!WriteFuelTable(table_path, rows, command)) {
+      std::fprintf(stderr, "ecovil reference: error: cannot write the fuel table '%s'\n", table_path.c_str());
+      return 2;
+    }
+    std::printf("fuel table written to %s\n", table_path.c_str());
+  }
   return failed > 0 ? 1 : 0;
 }
 
@@ -318,6 +401,10 @@ int CmdReference(int argc, char** argv) {
   cli.add_option("--fuel-max-per-route", fuel_max_per_route, "at most this many replans per route (0 = all)")
       ->check(CLI::NonNegativeNumber);
   cli.add_option("--fuel-out", fuel_out, "work directory of the headless runs");
+  std::string fuel_table;
+  cli.add_option("--fuel-table", fuel_table,
+                 "with --fuel: also write the table to this file (.json, else CSV); as SWEEP_DIR/fuel_gap.json "
+                 "tools/report.py adds it to the sweep report");
   cli.add_option("--tolerance", tolerance, "accepted relative cost difference")->check(CLI::PositiveNumber);
   try {
     cli.parse(argc, argv);
@@ -326,7 +413,9 @@ int CmdReference(int argc, char** argv) {
   }
   if (fuel) {
     if (fuel_scenarios.empty()) fuel_scenarios = {"scenarios/synthetic.yaml", "scenarios/peachtree.yaml"};
-    return RunFuelReference(fuel_scenarios, fuel_period_s, fuel_max_per_route, fuel_out);
+    std::string command = "ecovil reference";
+    for (int k = 1; k < argc; ++k) command += std::string(" ") + argv[k];
+    return RunFuelReference(fuel_scenarios, fuel_period_s, fuel_max_per_route, fuel_out, fuel_table, command);
   }
   if (random_count == 0 && !regression && cf_count == 0) {
     std::fprintf(stderr, "ecovil reference: give --random N, --regression, --car-following N and/or --fuel\n");

@@ -66,6 +66,7 @@ void CavOptions::Validate() const {
   if (!(planner.v2i_range_m >= 0.0)) throw std::invalid_argument("CavOptions: v2i_range_m must be >= 0");
   if (!(hold_speed_mps >= 0.0)) throw std::invalid_argument("CavOptions: hold_speed_mps must be >= 0");
   av.Validate();
+  queue.Validate();
 }
 
 CavController::CavController(const CavOptions& options)
@@ -109,6 +110,7 @@ void CavController::BuildPreview(const ControllerInput& in) {
   // windows (beyond the V2I range), so that the horizon never ends at a stop sign behind lights the
   // CAV cannot see (PLANNER.md §1).
   preview_.num_signals = 0;
+  if (options_.queue_aware) EstimateQueues(in, options_.queue, queue_);
   const int count = std::clamp(in.num_signals, 0, kMaxSignalsAhead);
   for (int i = 0; i < count; ++i) {
     const SignalAhead& s = in.signals[i];
@@ -117,6 +119,9 @@ void CavController::BuildPreview(const ControllerInput& in) {
     spat.position_m = s.position_m;
     spat.num_windows = std::clamp(s.num_green_windows, 0, planner::kMaxWindows);
     for (int w = 0; w < spat.num_windows; ++w) spat.windows[w] = s.green_windows[w];
+    if (options_.queue_aware) {
+      ApplyQueueEstimate(queue_, i, options_.planner.dt_grn0_s, options_.planner.dt_grnf_s, 1.0, spat);
+    }
     if (!planner::AddSignal(preview_, spat)) break;
   }
 }

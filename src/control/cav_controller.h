@@ -6,6 +6,7 @@
 
 #include "control/av_mpc.h"
 #include "control/controller.h"
+#include "control/queue_estimate.h"
 #include "planner/planner.h"
 
 namespace ecovil::control {
@@ -40,6 +41,10 @@ struct CavOptions {
   double light_decel_mps2 = 2.0;
   double stop_sign_decel_mps2 = 2.0;
   double hold_speed_mps = 0.1;
+  // cav-q (control/queue_estimate.h): enter each green window after the queue ahead has discharged
+  // (from the vehicles ahead in ControllerInput) instead of at its onset; the paper's CAV: false.
+  bool queue_aware = false;
+  QueueModel queue;
 
   void Validate() const;  // throws std::invalid_argument
 };
@@ -66,10 +71,11 @@ class CavController final : public Controller {
 
   [[nodiscard]] ControllerOutput Step(const ControllerInput& input, core::SimTimeMs step_ms) override;
   void Reset() override;
-  [[nodiscard]] std::string_view name() const override { return "cav"; }
+  [[nodiscard]] std::string_view name() const override { return options_.queue_aware ? "cav-q" : "cav"; }
 
   [[nodiscard]] const CavStepInfo& info() const { return info_; }
   [[nodiscard]] const CavOptions& options() const { return options_; }
+  [[nodiscard]] const QueueEstimate& queue_estimate() const { return queue_; }  // cav-q, last replan
 
  private:
   void BuildPreview(const ControllerInput& input);
@@ -80,6 +86,7 @@ class CavController final : public Controller {
   AvMpc av_;
   planner::SignalPreview preview_;
   CavStepInfo info_;
+  QueueEstimate queue_;
   bool has_plan_ = false;
   core::SimTimeMs plan_time_ms_ = 0;
   double planner_speed_limit_mps_ = 0.0;

@@ -39,6 +39,13 @@ struct FollowerObservation {
   double speed_mps = 0.0;
 };
 
+// A vehicle ahead on the route, as the VIL car's surroundings carry it (V2V / perception).
+struct VehicleAhead {
+  double position_m = 0.0;  // front bumper along the route
+  double speed_mps = 0.0;
+};
+inline constexpr int kMaxVehiclesAhead = 32;
+
 struct ControllerInput {
   core::SimTimeMs now_ms = 0;
   // Ego state along its route (front bumper).
@@ -52,6 +59,9 @@ struct ControllerInput {
   std::array<SignalAhead, kMaxSignalsAhead> signals{};
   double speed_limit_mps = 17.8;
   std::optional<double> stop_sign_position_m;  // next stop sign along the route, if any
+  // Vehicles ahead within the host's surroundings range, ascending position (only cav-q reads them).
+  int num_vehicles_ahead = 0;
+  std::array<VehicleAhead, kMaxVehiclesAhead> vehicles_ahead{};
 };
 
 enum class DrivingMode { kFreeFlow, kCarFollowing, kStopping };
@@ -89,5 +99,7 @@ class Controller {
 
 // Appends a signal to the input (keeps ascending order). Returns false when full.
 bool AddSignal(ControllerInput& input, const SignalAhead& signal);
+// Inserts a vehicle ahead (keeps ascending position). Returns false when full.
+bool AddVehicleAhead(ControllerInput& input, const VehicleAhead& vehicle);
 
 }  // namespace ecovil::control

@@ -16,6 +16,7 @@ const char* ToString(DriverKind k) {
     case DriverKind::kHuman: return "hv";
     case DriverKind::kAutomated: return "av";
     case DriverKind::kConnectedAutomated: return "cav";
+    case DriverKind::kConnectedAutomatedQueue: return "cav-q";
   }
   return "?";
 }
@@ -24,6 +25,7 @@ std::optional<DriverKind> ParseDriverKind(const std::string& s) {
   if (s == "hv") return DriverKind::kHuman;
   if (s == "av") return DriverKind::kAutomated;
   if (s == "cav") return DriverKind::kConnectedAutomated;
+  if (s == "cav-q") return DriverKind::kConnectedAutomatedQueue;
   return std::nullopt;
 }
 
@@ -59,6 +61,7 @@ DriverKind Scenario::VirtualKind(int id) const {
   if (std::find(automated_ids.begin(), automated_ids.end(), id) == automated_ids.end()) {
     return DriverKind::kHuman;
   }
+  if (automated_controller) return *automated_controller;
   return v2i_range_m > 0.0 ? DriverKind::kConnectedAutomated : DriverKind::kAutomated;
 }
 
@@ -463,8 +466,15 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   s.automated_ids = traffic.List<int>("automated_ids", false);
   const std::string ego = traffic.Required<std::string>("ego_controller");
   const auto kind = ParseDriverKind(ego);
-  if (!kind) traffic.Fail("ego_controller", "unknown controller '" + ego + "' (hv, av or cav)");
+  if (!kind) traffic.Fail("ego_controller", "unknown controller '" + ego + "' (hv, av, cav or cav-q)");
   s.ego_kind = *kind;
+  const std::string automated = traffic.Optional<std::string>("automated_controller", "auto");
+  if (automated != "auto") {
+    const auto a = ParseDriverKind(automated);
+    if (!a || *a == DriverKind::kHuman)
+      traffic.Fail("automated_controller", "unknown controller '" + automated + "' (auto, av, cav or cav-q)");
+    s.automated_controller = *a;
+  }
   // The V2I range lives in controllers: (v2i_range_m); traffic.v2i_range_m is still read, not both.
   const bool range_in_traffic = traffic.Has("v2i_range_m");
   if (range_in_traffic) s.v2i_range_m = traffic.Required<double>("v2i_range_m");

@@ -12,9 +12,14 @@
 
 namespace ecovil::core {
 
-enum class DriverKind { kHuman, kAutomated, kConnectedAutomated };  // HV, AV, CAV
-[[nodiscard]] const char* ToString(DriverKind k);                   // "hv", "av", "cav"
+// HV, AV, CAV, and the queue-aware CAV (control/queue_estimate.h).
+enum class DriverKind { kHuman, kAutomated, kConnectedAutomated, kConnectedAutomatedQueue };
+[[nodiscard]] const char* ToString(DriverKind k);  // "hv", "av", "cav", "cav-q"
 [[nodiscard]] std::optional<DriverKind> ParseDriverKind(const std::string& s);
+// A connected vehicle (receives SPaT within the V2I range): cav and cav-q.
+[[nodiscard]] constexpr bool IsConnected(DriverKind k) {
+  return k == DriverKind::kConnectedAutomated || k == DriverKind::kConnectedAutomatedQueue;
+}
 
 // A fixed-time signal with one movement: green, amber, red, repeating.
 struct SignalSpec {
@@ -142,6 +147,10 @@ struct Scenario {
 
   int virtual_vehicles = 13;               // ids 1..N from the front; the ego is last
   std::vector<int> automated_ids;          // virtual vehicles that are AV (range 0) or CAV
+  // What the automated_ids vehicles run (traffic.automated_controller): nullopt = "auto", the rule
+  // of SCENARIOS.md (AV at V2I range 0, CAV above); av, cav or cav-q fixes it (cav and cav-q at
+  // range 0 drive as the AV).
+  std::optional<DriverKind> automated_controller;
   DriverKind ego_kind = DriverKind::kHuman;
   double v2i_range_m = 300.0;
   double vehicle_length_m = 4.5;

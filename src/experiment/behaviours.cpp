@@ -62,8 +62,10 @@ std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const
       o.Validate();
       return std::make_unique<control::AvMpc>(o);
     }
-    case core::DriverKind::kConnectedAutomated: {
+    case core::DriverKind::kConnectedAutomated:
+    case core::DriverKind::kConnectedAutomatedQueue: {
       control::CavOptions o = CavOptionsFor(sc);
+      o.queue_aware = kind == core::DriverKind::kConnectedAutomatedQueue;
       o.Validate();
       return std::make_unique<control::CavController>(o);
     }
@@ -77,7 +79,8 @@ std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core:
     auto controller = MakeController(v.kind, sc);
     if (!controller) continue;
     sim::HostedOptions o;
-    o.v2i_range_m = v.kind == core::DriverKind::kConnectedAutomated ? sc.v2i_range_m : 0.0;
+    o.v2i_range_m = core::IsConnected(v.kind) ? sc.v2i_range_m : 0.0;
+    o.surroundings_range_m = sc.vil.surroundings_range_m;  // what the VIL car receives
     o.simulate_lag = v.id == sim::kEgoId;
     o.stop_sign_wait_s = sc.controllers.stop_sign_wait_s;
     auto b = std::make_unique<sim::ControllerBehaviour>(std::move(controller), o);

@@ -126,6 +126,7 @@ std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& optio
         {"traffic",
          {{"virtual_vehicles", sc.virtual_vehicles},
           {"automated_ids", automated},
+          {"automated_controller", sc.automated_controller ? core::ToString(*sc.automated_controller) : "auto"},
           {"ego_controller", core::ToString(sc.ego_kind)},
           {"v2i_range_m", sc.v2i_range_m},
           {"vehicle_length_m", sc.vehicle_length_m},

@@ -290,7 +290,9 @@ ordered_json MatrixJson(const SweepMatrix& m, const std::string& sumo_version) {
   }
   ordered_json traffic = ordered_json::array();
   for (const auto& t : m.traffic)
-    traffic.push_back({{"name", t.name}, {"automated_ids", t.automated_ids}});
+    traffic.push_back({{"name", t.name},
+                       {"automated_ids", t.automated_ids},
+                       {"controller", t.controller ? core::ToString(*t.controller) : "auto"}});
   ordered_json egos = ordered_json::array();
   for (auto e : m.ego_controllers) egos.push_back(core::ToString(e));
   return {{"name", m.name},     {"source_file", m.source_file}, {"routes", routes},
@@ -421,6 +423,10 @@ std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
     a.push_back("--automated-ids");
     for (int id : automated_ids) a.push_back(std::to_string(id));
   }
+  if (automated_controller) {
+    a.push_back("--set");
+    a.push_back(std::string("traffic.automated_controller=") + core::ToString(*automated_controller));
+  }
   for (const auto& o : overrides) {
     a.push_back("--set");
     a.push_back(o);
@@ -429,7 +435,7 @@ std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
 }
 
 bool RangeMatters(core::DriverKind ego, const TrafficLevel& traffic) {
-  return ego == core::DriverKind::kConnectedAutomated || !traffic.automated_ids.empty();
+  return core::IsConnected(ego) || !traffic.automated_ids.empty();
 }
 
 const char* ToString(RunStatus s) {
@@ -497,7 +503,20 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
       if (!IsName(name)) traffic.Fail(name, "traffic level names use letters, digits and '-' only");
       TrafficLevel t;
       t.name = name;
-      t.automated_ids = traffic.List<int>(name, true);
+      if (tn[name].IsMap()) {  // name: {vehicles: [..], controller: auto|av|cav|cav-q}
+        core::StrictMap level = traffic.Map(name);
+        t.automated_ids = level.List<int>("vehicles", true);
+        const std::string c = level.Optional<std::string>("controller", "auto");
+        if (c != "auto") {
+          const auto k = core::ParseDriverKind(c);
+          if (!k || *k == core::DriverKind::kHuman)
+            level.Fail("controller", "unknown controller '" + c + "' (auto, av, cav or cav-q)");
+          t.controller = *k;
+        }
+        level.Finish();
+      } else {
+        t.automated_ids = traffic.List<int>(name, true);
+      }
       std::set<int> seen;
       for (int id : t.automated_ids) {
         for (const auto& r : out.routes) {
@@ -517,7 +536,7 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
 
   for (const auto& e : m.List<std::string>("ego_controllers", true)) {
     const auto k = core::ParseDriverKind(e);
-    if (!k) m.Fail("ego_controllers", "unknown controller '" + e + "' (hv, av or cav)");
+    if (!k) m.Fail("ego_controllers", "unknown controller '" + e + "' (hv, av, cav or cav-q)");
     if (std::find(out.ego_controllers.begin(), out.ego_controllers.end(), *k) !=
         out.ego_controllers.end()) {
       m.Fail("ego_controllers", "'" + e + "' listed twice");
@@ -630,6 +649,7 @@ std::vector<RunSpec> ExpandMatrix(const SweepMatrix& m) {
             s.scenario_file = route.scenario_file;
             s.traffic = traffic.name;
             s.automated_ids = traffic.automated_ids;
+            s.automated_controller = traffic.controller;
             s.ego = ego;
             s.v2i_range_m = range;
             s.seed = seed;

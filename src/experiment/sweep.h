@@ -24,6 +24,9 @@ struct SweepRoute {
 struct TrafficLevel {
   std::string name;                // "none", "partial"
   std::vector<int> automated_ids;  // empty: all virtual vehicles human
+  // Map form `name: {vehicles: [..], controller: cav-q}`: what they run (traffic.automated_controller);
+  // nullopt: "auto" (the list form).
+  std::optional<core::DriverKind> controller;
 };
 
 // A named set of controller options (a matrix axis): "dotted.key: value" overrides of the route
@@ -63,6 +66,7 @@ struct RunSpec {
   std::string scenario_file;
   std::string traffic;
   std::vector<int> automated_ids;
+  std::optional<core::DriverKind> automated_controller;  // TrafficLevel::controller
   core::DriverKind ego = core::DriverKind::kHuman;
   std::optional<double> v2i_range_m;
   std::uint32_t seed = 1;

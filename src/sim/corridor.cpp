@@ -210,7 +210,7 @@ void Corridor::Step() {
       if (o.leader_id == self.id && (follower == nullptr || o.gap_m < follower->gap_m)) follower = &o;
     }
     BehaviourInput in{now_ms_, step_s, &self, leader, &spat_, scenario_.speed_limit_mps,
-                      scenario_.stop_sign_m, follower};
+                      scenario_.stop_sign_m, follower, &vehicles_};
     const double a = behaviours_[i]->CommandAccel(in);
     const double v_cmd = std::max(0.0, self.speed_mps + a * step_s);
     Sumo("setSpeed", [&] { libsumo::Vehicle::setSpeed(self.id, v_cmd); });

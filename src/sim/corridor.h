@@ -40,6 +40,7 @@ struct BehaviourInput {
   double speed_limit_mps = 0.0;
   double stop_sign_m = 0.0;
   const VehicleState* follower = nullptr;  // the vehicle whose leader is `self` (single lane)
+  const std::vector<VehicleState>* vehicles = nullptr;  // every vehicle (present or not), id order
 };
 
 // A vehicle behaviour hosted in SUMO: returns the commanded acceleration for the next step.

@@ -16,7 +16,8 @@ control::LightState ToLight(char c) {
 
 }  // namespace
 
-control::ControllerInput MakeControllerInput(const BehaviourInput& in, double v2i_range_m, bool stop_sign_released) {
+control::ControllerInput MakeControllerInput(const BehaviourInput& in, double v2i_range_m, bool stop_sign_released,
+                                             double surroundings_range_m) {
   control::ControllerInput c;
   const VehicleState& self = *in.self;
   c.now_ms = in.now_ms;
@@ -48,6 +49,12 @@ control::ControllerInput MakeControllerInput(const BehaviourInput& in, double v2
     }
   }
   if (!stop_sign_released && self.s_m < in.stop_sign_m) c.stop_sign_position_m = in.stop_sign_m;
+  if (in.vehicles != nullptr && surroundings_range_m > 0.0) {
+    for (const auto& o : *in.vehicles) {
+      if (!o.present || &o == &self || o.s_m <= self.s_m || o.s_m > self.s_m + surroundings_range_m) continue;
+      if (!control::AddVehicleAhead(c, {o.s_m, o.speed_mps})) break;
+    }
+  }
   return c;
 }
 
@@ -65,7 +72,8 @@ double ControllerBehaviour::CommandAccel(const BehaviourInput& in) {
     stopped_at_sign_s_ += dt;
     if (stopped_at_sign_s_ >= options_.stop_sign_wait_s) stop_sign_released_ = true;
   }
-  const control::ControllerInput input = MakeControllerInput(in, options_.v2i_range_m, stop_sign_released_);
+  const control::ControllerInput input =
+      MakeControllerInput(in, options_.v2i_range_m, stop_sign_released_, options_.surroundings_range_m);
   const auto t0 = std::chrono::steady_clock::now();
   last_ = controller_->Step(input, core::FromSeconds(dt));
   const auto t1 = std::chrono::steady_clock::now();

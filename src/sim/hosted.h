@@ -17,6 +17,9 @@ struct HostedOptions {
   // SPaT (green windows) is received only for signals with s < position <= s + range; 0 = none.
   // Every signal's current state and time to change stay visible (the AV's reactive light rule).
   double v2i_range_m = 0.0;
+  // Vehicles ahead within this distance reach the controller (ControllerInput::vehicles_ahead), as
+  // the VIL car's surroundings (vil.surroundings_range_m); 0 = none.
+  double surroundings_range_m = 0.0;
   // The simulated ego: the command goes through the first-order lag vehicle model (CONTROLLERS.md);
   // virtual vehicles realise the controller's acceleration directly.
   bool simulate_lag = false;
@@ -32,7 +35,8 @@ struct HostedOptions {
 
 // Builds the controller input for `in.self` (exposed for tests).
 [[nodiscard]] control::ControllerInput MakeControllerInput(const BehaviourInput& in, double v2i_range_m,
-                                                           bool stop_sign_released);
+                                                           bool stop_sign_released,
+                                                           double surroundings_range_m = 0.0);
 
 class ControllerBehaviour final : public HostedBehaviour {
  public:

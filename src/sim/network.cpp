@@ -131,6 +131,7 @@ const char* VehicleColor(core::DriverKind kind, bool ego) {
     case core::DriverKind::kHuman: return "0,114,178";      // blue
     case core::DriverKind::kAutomated: return "230,159,0";  // orange
     case core::DriverKind::kConnectedAutomated: return "0,158,115";  // green
+    case core::DriverKind::kConnectedAutomatedQueue: return "86,180,233";  // sky blue
   }
   return "128,128,128";
 }

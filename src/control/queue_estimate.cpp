@@ -1,0 +1,130 @@
+#include "control/queue_estimate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace ecovil::control {
+
+namespace {
+void Require(bool ok, const char* field, const char* problem) {
+  if (!ok) throw std::invalid_argument(std::string("QueueModel: ") + field + " " + problem);
+}
+}  // namespace
+
+void QueueModel::Validate() const {
+  Require(std::isfinite(saturation_headway_s) && saturation_headway_s > 0.0 && saturation_headway_s <= 10.0,
+          "saturation_headway_s", "must be in (0, 10]");
+  Require(std::isfinite(startup_lost_time_s) && startup_lost_time_s >= -5.0 && startup_lost_time_s <= 20.0,
+          "startup_lost_time_s", "must be in [-5, 20]");
+  Require(std::isfinite(jam_spacing_m) && jam_spacing_m >= 1.0 && jam_spacing_m <= 50.0, "jam_spacing_m",
+          "must be in [1, 50]");
+  Require(std::isfinite(queued_speed_mps) && queued_speed_mps > 0.0 && queued_speed_mps <= 10.0,
+          "queued_speed_mps", "must be in (0, 10]");
+  Require(std::isfinite(perception_m) && perception_m >= 0.0 && perception_m <= 10000.0, "perception_m",
+          "must be in [0, 10000]");
+  Require(std::isfinite(green_end_margin_s) && green_end_margin_s >= 0.0 && green_end_margin_s <= 60.0,
+          "green_end_margin_s", "must be in [0, 60]");
+  Require(std::isfinite(delay_threshold_s) && delay_threshold_s >= 0.0 && delay_threshold_s <= 60.0,
+          "delay_threshold_s", "must be in [0, 60]");
+}
+
+bool AddVehicleAhead(ControllerInput& input, const VehicleAhead& vehicle) {
+  if (input.num_vehicles_ahead >= kMaxVehiclesAhead) return false;
+  int i = input.num_vehicles_ahead;
+  while (i > 0 && input.vehicles_ahead[i - 1].position_m > vehicle.position_m) {
+    input.vehicles_ahead[i] = input.vehicles_ahead[i - 1];
+    --i;
+  }
+  input.vehicles_ahead[i] = vehicle;
+  ++input.num_vehicles_ahead;
+  return true;
+}
+
+void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimate& out) {
+  const double now_s = core::ToSeconds(in.now_ms);
+  const double h = m.saturation_headway_s;
+  const double lost = m.startup_lost_time_s;
+  out.num_signals = std::clamp(in.num_signals, 0, kMaxSignalsAhead);
+  const int num_vehicles = std::clamp(in.num_vehicles_ahead, 0, kMaxVehiclesAhead);
+  double stretch_start_m = in.position_m;  // the previous signal ahead, or the ego
+  for (int i = 0; i < out.num_signals; ++i) {
+    const SignalAhead& sig = in.signals[i];
+    const int nw = std::clamp(sig.num_green_windows, 0, planner::kMaxWindows);
+    out.vehicles_considered[i] = 0;
+    for (int w = 0; w < planner::kMaxWindows; ++w) {
+      out.discharge_s[i][w] = kNoQueue;
+      out.enter_s[i][w] = w < nw ? sig.green_windows[w].start_s : 0.0;
+      out.queued[i][w] = 0;
+    }
+    const double x = sig.position_m;
+    if (x <= in.position_m) continue;  // passed
+    const double lo = stretch_start_m;
+    stretch_start_m = x;
+    if (nw == 0) continue;  // not connected: no SPaT to predict with
+    // Q1-Q3 over the vehicles of the stretch (lo, x), nearest to the line first (descending
+    // position; vehicles_ahead is ascending).
+    double c_prev = -1e18;
+    std::array<int, planner::kMaxWindows> served_count{};  // vehicles of the stretch served per window
+    for (int k = num_vehicles - 1; k >= 0; --k) {
+      const VehicleAhead& o = in.vehicles_ahead[k];
+      if (!(o.position_m < x) || !(o.position_m > lo) || o.position_m - in.position_m > m.perception_m) continue;
+      if (!std::isfinite(o.position_m) || !std::isfinite(o.speed_mps)) continue;
+      ++out.vehicles_considered[i];
+      const double d = x - o.position_m;
+      const bool standing = o.speed_mps < m.queued_speed_mps;
+      // Q1: free arrival at the line holding its speed; a standing vehicle is ready now.
+      const double arrival = standing ? now_s : now_s + d / o.speed_mps;
+      // Its place in a standing queue (1 = at the line), from its distance and the jam spacing.
+      const double place = std::floor(d / m.jam_spacing_m) + 1.0;
+      // Q2: the stop line serves one vehicle per h_s, in green windows only.
+      double c = std::max(arrival, c_prev + h);
+      int served = -1;
+      int earlier = 0;  // vehicles ahead of it served in earlier windows: the queue moved up by them
+      for (int w = 0; w < nw; ++w) {
+        const double start = sig.green_windows[w].start_s;
+        const double last = sig.green_windows[w].end_s - m.green_end_margin_s;
+        if (w > 0) earlier += served_count[w - 1];
+        if (c >= last) continue;
+        if (c < start) c = std::max(c, start + lost + h);  // held by the red
+        if (standing) c = std::max(c, start + lost + std::max(1.0, place - earlier) * h);  // waits for its place
+        if (c >= last) continue;  // the queue spills over into the next window
+        served = w;
+        break;
+      }
+      if (served < 0) break;  // beyond the SPaT list: nothing further can be predicted
+      ++served_count[served];
+      c_prev = c;
+      // Q3: a vehicle held beyond its free arrival is part of the queue of that window.
+      if (c > arrival + m.delay_threshold_s) {
+        out.discharge_s[i][served] = std::max(out.discharge_s[i][served], c);
+        ++out.queued[i][served];
+      }
+    }
+    // Q4: the CAV enters one saturation headway after the last queued vehicle.
+    for (int w = 0; w < nw; ++w) {
+      if (out.discharge_s[i][w] > kNoQueue) {
+        out.enter_s[i][w] = std::max(sig.green_windows[w].start_s, out.discharge_s[i][w] + h);
+      }
+    }
+  }
+}
+
+void ApplyQueueEstimate(const QueueEstimate& q, int i, double dt_grn0_s, double dt_grnf_s, double min_usable_s,
+                        planner::SignalSpat& spat) {
+  if (i < 0 || i >= q.num_signals) return;
+  int kept = 0;
+  const int n = std::clamp(spat.num_windows, 0, planner::kMaxWindows);
+  for (int w = 0; w < n; ++w) {
+    planner::GreenWindow g = spat.windows[w];
+    g.start_s = std::max(g.start_s, q.enter_s[i][w] - dt_grn0_s);
+    const bool usable = g.end_s - dt_grnf_s - (g.start_s + dt_grn0_s) >= min_usable_s;
+    if (!usable && !(w == n - 1 && kept == 0)) continue;
+    if (!usable) g.start_s = spat.windows[w].start_s;  // keep the last window as SPaT gives it
+    spat.windows[kept++] = g;
+  }
+  spat.num_windows = kept;
+}
+
+}  // namespace ecovil::control
