@@ -91,6 +91,19 @@ TEST(ScenarioLoader, PartialAutomationIsCavWithRangeAndAvWithout) {
   EXPECT_EQ(s.VirtualKind(11), DriverKind::kAutomated);
 }
 
+TEST(ScenarioLoader, AutomatedControllerFixesWhatTheAutomatedVehiclesRun) {
+  Scenario s = LoadScenario(kPeachtree, {"traffic.automated_controller=cav-q", "traffic.automated_ids=[1, 11]"});
+  EXPECT_EQ(s.automated_controller, DriverKind::kConnectedAutomatedQueue);
+  EXPECT_EQ(s.VirtualKind(11), DriverKind::kConnectedAutomatedQueue);
+  EXPECT_EQ(s.VirtualKind(2), DriverKind::kHuman);
+  EXPECT_TRUE(IsConnected(s.VirtualKind(1)));
+  EXPECT_EQ(ParseDriverKind("cav-q"), DriverKind::kConnectedAutomatedQueue);
+  EXPECT_STREQ(ToString(DriverKind::kConnectedAutomatedQueue), "cav-q");
+  EXPECT_FALSE(LoadScenario(kPeachtree).automated_controller.has_value());  // auto
+  EXPECT_THROW((void)LoadScenario(kPeachtree, {"traffic.automated_controller=hv"}), ConfigError);
+  EXPECT_THROW((void)LoadScenario(kPeachtree, {"traffic.automated_controller=bus"}), ConfigError);
+}
+
 TEST(ControllersSection, LoadsDefaultsAndOverrides) {
   const Scenario s = LoadScenario(kPeachtree);
   EXPECT_DOUBLE_EQ(s.v2i_range_m, 300.0);

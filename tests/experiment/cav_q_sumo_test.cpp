@@ -66,8 +66,16 @@ TEST(CavQInSumo, BehindTheS1QueuePlansLaterThanTheOnsetAndBrakesLessThanTheCav) 
   const ApproachLog q = Approach(core::DriverKind::kConnectedAutomatedQueue);
   ASSERT_GT(cav.s1_cross_s, 0.0);
   ASSERT_GT(q.s1_cross_s, 0.0);
-  // Measured values are printed above; the assertions are set from them (docs/queue-aware.md).
-  EXPECT_GT(q.planned_s1_s, cav.planned_s1_s);
+  // Measured (seed 1): cav plans s1 at 98.0 s (onset 97 + dt_grn0), crosses at 117.5 s after standing
+  // 8.7 s, min accel -1.28 m/s^2; cav-q plans 117.6 s (= 97 - 0.4 + 13 x 1.5 + 1.5, Q1-Q4), crosses at
+  // 119.0 s without stopping (min speed 0.61 m/s), min accel -1.00 m/s^2.
+  EXPECT_LE(cav.planned_s1_s, cav.s1_onset_s + 2.0) << "the paper's CAV plans for the onset";
+  EXPECT_NEAR(q.planned_s1_s, 97.0 - 0.4 + 13 * 1.5 + 1.5, 1.0) << "cav-q plans for the queue's discharge";
+  EXPECT_GT(cav.stood_s, 3.0) << "the CAV no longer runs into the queue: the test scenario changed";
+  EXPECT_EQ(q.stood_s, 0.0) << "cav-q stopped behind the queue";
+  EXPECT_GT(q.min_speed_mps, 0.3);
+  EXPECT_GT(q.min_accel_mps2, cav.min_accel_mps2 + 0.1) << "cav-q should brake less";
+  EXPECT_NEAR(q.s1_cross_s, cav.s1_cross_s, 3.0) << "behind the queue both cross about when it has cleared";
 }
 
 }  // namespace

@@ -80,8 +80,14 @@ TEST(SweepMatrix, LoadsTheCommittedMatricesWithTheirRoutesResolved) {
   EXPECT_EQ(m.routes[0].scenario.name, "synthetic");
   EXPECT_TRUE(fs::path(m.routes[1].scenario_file).is_absolute());
   EXPECT_GE(m.seeds.size(), 5u);
-  ASSERT_EQ(m.traffic.size(), 2u);
+  ASSERT_EQ(m.traffic.size(), 3u);
   EXPECT_EQ(m.traffic[1].automated_ids, (std::vector<int>{1, 11}));
+  EXPECT_FALSE(m.traffic[1].controller.has_value());
+  EXPECT_EQ(m.traffic[2].name, "partial-q");
+  EXPECT_EQ(m.traffic[2].automated_ids, (std::vector<int>{1, 11}));
+  EXPECT_EQ(m.traffic[2].controller, core::DriverKind::kConnectedAutomatedQueue);
+  // 2 routes x 5 seeds x (none: hv, av once + cav, cav-q x 5 ranges; partial and partial-q: 4 egos x 5)
+  EXPECT_EQ(ExpandMatrix(m).size(), 2u * m.seeds.size() * (2 + 10 + 20 + 20));
   const auto smoke = LoadSweepMatrix(kScenarios + "/matrix-smoke.yaml");
   EXPECT_EQ(ExpandMatrix(smoke).size(), 6u);
 }
@@ -176,6 +182,25 @@ TEST(SweepMatrix, RangeMattersOnlyWithAConnectedVehicle) {
   EXPECT_TRUE(RangeMatters(core::DriverKind::kConnectedAutomated, none));
   EXPECT_TRUE(RangeMatters(core::DriverKind::kHuman, partial));
   EXPECT_TRUE(RangeMatters(core::DriverKind::kAutomated, partial));
+}
+
+TEST(SweepMatrix, TrafficMapFormSaysWhatTheAutomatedVehiclesRun) {
+  const auto m = LoadSweepMatrix(WriteMatrix(
+      "mapform", Replace(kFull, "partial: [1, 11]}", "partial: [1, 11], partial-q: {vehicles: [1, 11], controller: cav-q}}")));
+  ASSERT_EQ(m.traffic.size(), 3u);
+  EXPECT_EQ(m.traffic[2].controller, core::DriverKind::kConnectedAutomatedQueue);
+  bool seen = false;
+  for (const auto& r : ExpandMatrix(m)) {
+    if (r.traffic != "partial-q") continue;
+    seen = true;
+    const auto a = r.WorkerArgs("d");
+    EXPECT_NE(std::find(a.begin(), a.end(), "traffic.automated_controller=cav-q"), a.end()) << r.Id();
+  }
+  EXPECT_TRUE(seen);
+  EXPECT_THAT(LoadError(Replace(kFull, "partial: [1, 11]}", "partial: {vehicles: [1, 11], controller: bus}}")),
+              HasSubstr("traffic.partial.controller: unknown controller 'bus'"));
+  EXPECT_THAT(LoadError(Replace(kFull, "partial: [1, 11]}", "partial: {vehicles: [1, 11], colour: red}}")),
+              HasSubstr("colour: unknown key"));
 }
 
 TEST(SweepMatrix, BadMatricesAreFileKeyProblemErrors) {
