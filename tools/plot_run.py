@@ -26,8 +26,9 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 # The vehicle colours of the generated routes file (src/sim/network.cpp VehicleColor), as sumo-gui shows them.
-KIND_COLOR = {"hv": "#0072b2", "av": "#e69f00", "cav": "#009e73"}
-KIND_NAME = {"hv": "HV (human, W99)", "av": "AV (MPC car-following)", "cav": "CAV (eco-speed planner)"}
+KIND_COLOR = {"hv": "#0072b2", "av": "#e69f00", "cav": "#009e73", "cav-q": "#56b4e9"}
+KIND_NAME = {"hv": "HV (human, W99)", "av": "AV (MPC car-following)", "cav": "CAV (eco-speed planner)",
+             "cav-q": "CAV-Q (queue-aware entering times)"}
 EGO_COLOR = "#e41a1c"
 CHOSEN_STYLES = ["--", "-.", ":"]
 
@@ -128,7 +129,7 @@ def main():
         handles.append(Line2D([], [], color=KIND_COLOR.get(kinds[vid], "k"), lw=1.6, ls=ls,
                               label=f"vehicle {vid} ({kinds[vid].upper()}), "
                                     f"window fuel {summary[vid]['window_fuel_midsuv_g']:.1f} g"))
-    present = sorted({kinds[v] for v in rows if v != "ego"}, key=["hv", "av", "cav"].index)
+    present = sorted({kinds[v] for v in rows if v != "ego"}, key=lambda k: list(KIND_COLOR).index(k) if k in KIND_COLOR else 99)
     handles += [Line2D([], [], color=KIND_COLOR[k], lw=1.0, alpha=0.6, label=KIND_NAME[k]) for k in present]
     handles.append(Patch(color="0.92", label="measurement window"))
     fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=9, frameon=False)
