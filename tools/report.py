@@ -505,7 +505,7 @@ def section_followers(sw, md, out):
 def followers_pairs(sw, route, traffic_a, traffic_b, rng, auto_ids):
     """Per seed (HV ego): (a, b) of the followers' total MidSUV fuel [g] and mean travel time [s]; followers are
     the human vehicles behind the first automated one, the ego included, complete in both runs."""
-    first = min(auto_ids) if auto_ids else 0
+    first = min(int(i) for i in auto_ids) if auto_ids else 0
     fuel, tt = [], []
     for seed in sw.seeds:
         ra = sw.ok.get((route, traffic_a, "hv", rng, seed))
