@@ -14,18 +14,21 @@ void Require(bool ok, const char* field, const char* problem) {
 }  // namespace
 
 void QueueModel::Validate() const {
-  Require(std::isfinite(saturation_headway_s) && saturation_headway_s > 0.0 && saturation_headway_s <= 10.0,
+  Require(std::isfinite(saturation_headway_s) && saturation_headway_s > 0.0 &&
+              saturation_headway_s <= 10.0,
           "saturation_headway_s", "must be in (0, 10]");
-  Require(std::isfinite(startup_lost_time_s) && startup_lost_time_s >= -5.0 && startup_lost_time_s <= 20.0,
+  Require(std::isfinite(startup_lost_time_s) && startup_lost_time_s >= -5.0 &&
+              startup_lost_time_s <= 20.0,
           "startup_lost_time_s", "must be in [-5, 20]");
-  Require(std::isfinite(jam_spacing_m) && jam_spacing_m >= 1.0 && jam_spacing_m <= 50.0, "jam_spacing_m",
-          "must be in [1, 50]");
+  Require(std::isfinite(jam_spacing_m) && jam_spacing_m >= 1.0 && jam_spacing_m <= 50.0,
+          "jam_spacing_m", "must be in [1, 50]");
   Require(std::isfinite(queued_speed_mps) && queued_speed_mps > 0.0 && queued_speed_mps <= 10.0,
           "queued_speed_mps", "must be in (0, 10]");
-  Require(std::isfinite(perception_m) && perception_m >= 0.0 && perception_m <= 10000.0, "perception_m",
-          "must be in [0, 10000]");
-  Require(std::isfinite(green_end_margin_s) && green_end_margin_s >= 0.0 && green_end_margin_s <= 60.0,
-          "green_end_margin_s", "must be in [0, 60]");
+  Require(std::isfinite(perception_m) && perception_m >= 0.0 && perception_m <= 10000.0,
+          "perception_m", "must be in [0, 10000]");
+  Require(
+      std::isfinite(green_end_margin_s) && green_end_margin_s >= 0.0 && green_end_margin_s <= 60.0,
+      "green_end_margin_s", "must be in [0, 60]");
   Require(std::isfinite(delay_threshold_s) && delay_threshold_s >= 0.0 && delay_threshold_s <= 60.0,
           "delay_threshold_s", "must be in [0, 60]");
 }
@@ -66,10 +69,13 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
     // Q1-Q3 over the vehicles of the stretch (lo, x), nearest to the line first (descending
     // position; vehicles_ahead is ascending).
     double c_prev = -1e18;
-    std::array<int, planner::kMaxWindows> served_count{};  // vehicles of the stretch served per window
+    std::array<int, planner::kMaxWindows>
+        served_count{};  // vehicles of the stretch served per window
     for (int k = num_vehicles - 1; k >= 0; --k) {
       const VehicleAhead& o = in.vehicles_ahead[k];
-      if (!(o.position_m < x) || !(o.position_m > lo) || o.position_m - in.position_m > m.perception_m) continue;
+      if (!(o.position_m < x) || !(o.position_m > lo) ||
+          o.position_m - in.position_m > m.perception_m)
+        continue;
       if (!std::isfinite(o.position_m) || !std::isfinite(o.speed_mps)) continue;
       ++out.vehicles_considered[i];
       const double d = x - o.position_m;
@@ -81,14 +87,17 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
       // Q2: the stop line serves one vehicle per h_s, in green windows only.
       double c = std::max(arrival, c_prev + h);
       int served = -1;
-      int earlier = 0;  // vehicles ahead of it served in earlier windows: the queue moved up by them
+      int earlier =
+          0;  // vehicles ahead of it served in earlier windows: the queue moved up by them
       for (int w = 0; w < nw; ++w) {
         const double start = sig.green_windows[w].start_s;
         const double last = sig.green_windows[w].end_s - m.green_end_margin_s;
         if (w > 0) earlier += served_count[w - 1];
         if (c >= last) continue;
         if (c < start) c = std::max(c, start + lost + h);  // held by the red
-        if (standing) c = std::max(c, start + lost + std::max(1.0, place - earlier) * h);  // waits for its place
+        if (standing)
+          c = std::max(c,
+                       start + lost + std::max(1.0, place - earlier) * h);  // waits for its place
         if (c >= last) continue;  // the queue spills over into the next window
         served = w;
         break;
@@ -111,8 +120,8 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
   }
 }
 
-void ApplyQueueEstimate(const QueueEstimate& q, int i, double dt_grn0_s, double dt_grnf_s, double min_usable_s,
-                        planner::SignalSpat& spat) {
+void ApplyQueueEstimate(const QueueEstimate& q, int i, double dt_grn0_s, double dt_grnf_s,
+                        double min_usable_s, planner::SignalSpat& spat) {
   if (i < 0 || i >= q.num_signals) return;
   int kept = 0;
   const int n = std::clamp(spat.num_windows, 0, planner::kMaxWindows);

@@ -19,7 +19,8 @@ QueueModel Textbook() {  // h_s = 2 s, L = 2 s
   return m;
 }
 
-// Ego at 300 m, one connected signal at 500 m: red now (t = 10 s), green windows [30, 60), [90, 120).
+// Ego at 300 m, one connected signal at 500 m: red now (t = 10 s), green windows [30, 60), [90,
+// 120).
 ControllerInput RedSignalInput() {
   ControllerInput in;
   in.now_ms = 10000;
@@ -49,7 +50,9 @@ TEST(QueueEstimate, StandingQueueAtRedDischargesAtOnsetPlusLostTimePlusNHeadways
     QueueEstimate q;
     EstimateQueues(in, m, q);
     EXPECT_EQ(q.queued[0][0], n);
-    EXPECT_NEAR(q.discharge_s[0][0], 30.0 + m.startup_lost_time_s + n * m.saturation_headway_s, 1e-9) << n;
+    EXPECT_NEAR(q.discharge_s[0][0], 30.0 + m.startup_lost_time_s + n * m.saturation_headway_s,
+                1e-9)
+        << n;
     // The CAV enters one headway behind the last of them; the next window has no queue.
     EXPECT_NEAR(q.enter_s[0][0], q.discharge_s[0][0] + m.saturation_headway_s, 1e-9);
     EXPECT_EQ(q.discharge_s[0][1], kNoQueue);
@@ -103,7 +106,7 @@ TEST(QueueEstimate, AQueueLongerThanTheGreenSpillsIntoTheNextWindow) {
   const QueueModel m = Textbook();
   ControllerInput in = RedSignalInput();
   in.signals[0].green_windows[0] = {30.0, 40.0};  // 10 s: last crossing before 38 s
-  AddStandingQueue(in, 5);  // 34, 36 in the first window; 3 left for the next
+  AddStandingQueue(in, 5);                        // 34, 36 in the first window; 3 left for the next
   QueueEstimate q;
   EstimateQueues(in, m, q);
   EXPECT_EQ(q.queued[0][0], 2);
@@ -127,7 +130,7 @@ TEST(QueueEstimate, OnlyTheStretchAfterThePreviousSignalCountsForTheNextOne) {
   ControllerInput in = RedSignalInput();
   SignalAhead near = in.signals[0];
   near.position_m = 400.0;
-  ASSERT_TRUE(AddSignal(in, near));  // signals: 400 m, 500 m
+  ASSERT_TRUE(AddSignal(in, near));                // signals: 400 m, 500 m
   ASSERT_TRUE(AddVehicleAhead(in, {399.0, 0.0}));  // queued at 400 m
   ASSERT_TRUE(AddVehicleAhead(in, {499.0, 0.0}));  // queued at 500 m
   ASSERT_TRUE(AddVehicleAhead(in, {491.5, 0.0}));
