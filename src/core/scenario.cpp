@@ -17,6 +17,7 @@ const char* ToString(DriverKind k) {
     case DriverKind::kAutomated: return "av";
     case DriverKind::kConnectedAutomated: return "cav";
     case DriverKind::kGlosa: return "glosa";
+    case DriverKind::kConnectedAutomatedQueue: return "cav-q";
   }
   return "?";
 }
@@ -26,6 +27,7 @@ std::optional<DriverKind> ParseDriverKind(const std::string& s) {
   if (s == "av") return DriverKind::kAutomated;
   if (s == "cav") return DriverKind::kConnectedAutomated;
   if (s == "glosa") return DriverKind::kGlosa;
+  if (s == "cav-q") return DriverKind::kConnectedAutomatedQueue;
   return std::nullopt;
 }
 
@@ -466,13 +468,13 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   s.automated_ids = traffic.List<int>("automated_ids", false);
   const std::string ego = traffic.Required<std::string>("ego_controller");
   const auto kind = ParseDriverKind(ego);
-  if (!kind) traffic.Fail("ego_controller", "unknown controller '" + ego + "' (hv, av, cav or glosa)");
+  if (!kind) traffic.Fail("ego_controller", "unknown controller '" + ego + "' (hv, av, cav, cav-q or glosa)");
   s.ego_kind = *kind;
   const std::string automated = traffic.Optional<std::string>("automated_controller", "auto");
   if (automated != "auto") {
     const auto a = ParseDriverKind(automated);
     if (!a || *a == DriverKind::kHuman)
-      traffic.Fail("automated_controller", "unknown controller '" + automated + "' (auto, av, cav or glosa)");
+      traffic.Fail("automated_controller", "unknown controller '" + automated + "' (auto, av, cav, cav-q or glosa)");
     s.automated_controller = *a;
   }
   // The V2I range lives in controllers: (v2i_range_m); traffic.v2i_range_m is still read, not both.

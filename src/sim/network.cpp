@@ -133,6 +133,7 @@ const char* VehicleColor(core::DriverKind kind, bool ego) {
     case core::DriverKind::kAutomated: return "230,159,0";  // orange
     case core::DriverKind::kConnectedAutomated: return "0,158,115";  // green
     case core::DriverKind::kGlosa: return "204,121,167";    // reddish purple
+    case core::DriverKind::kConnectedAutomatedQueue: return "86,180,233";  // sky blue
   }
   return "128,128,128";
 }
@@ -141,7 +142,7 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
   const auto& w = sc.w99;
   std::ostringstream r;
   r << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<routes>\n";
-  // One vType per kind, named as the kind ("hv", "av", "cav", "glosa"), so tripinfo's vType
+  // One vType per kind, named as the kind ("hv", "av", "cav", "cav-q", "glosa"), so tripinfo's vType
   // attribute, and SUMO's tools that split by it (tools/output/tripinfoByType.py), say the kind.
   // Humans: Wiedemann 99 (CONTROLLERS.md); cc0 is minGap. Desired speed = the limit x speedFactor.
   const auto w99_type = [&](const std::string& id, double cc0_m, double cc1_s, const std::string& speed_factor,
@@ -166,7 +167,7 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
   w99_type("glosa", w.cc0_m, w.cc1_s, "1", glosa_device);
   // Automated vehicles, one type per kind: commanded by the project each step (speed mode 32); the
   // CF model is unused.
-  for (const char* id : {"av", "cav"}) {
+  for (const char* id : {"av", "cav", "cav-q"}) {
     r << "  <vType id=\"" << id << "\" length=\"" << Num(sc.vehicle_length_m)
       << "\" minGap=\"2.0\" accel=\"3.0\" decel=\"4.5\" emergencyDecel=\"9.0\" sigma=\"0\""
       << " speedFactor=\"1\" speedDev=\"0\" maxSpeed=\"50\" emissionClass=\"" << Xml(sc.sumo_emission_class)

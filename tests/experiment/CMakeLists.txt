@@ -12,3 +12,4 @@ ecovil_add_test(sumocfg_test SOURCES sumocfg_test.cpp LIBS ecovil_experiment LAB
 # glosa (W99 + SUMO's device.glosa) and the per-kind vTypes split by SUMO's tripinfoByType.py; ~15 s.
 ecovil_add_test(kinds_sumo_test SOURCES kinds_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
 target_compile_definitions(kinds_sumo_test PRIVATE ECOVIL_PYTHON="${ECOVIL_PYTHON}")
+ecovil_add_test(cav_q_sumo_test SOURCES cav_q_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
