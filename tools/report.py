@@ -698,9 +698,11 @@ def section_glosa(sw, md, out, figs):
                   "the HV ego to the last digit. Measured cause: SUMO 1.15's device only evaluates the first signal of a "
                   "vehicle's route — here the start signal, where every vehicle departs standing in the queue (below "
                   "min-speed, nothing to advise) — and never a later one; a driver departing on s1's approach is "
-                  "slowed by it as documented (docs/controllers.md, tests/experiment/kinds_sumo_test.cpp). Where the "
-                  "glosa ego differs from the HV ego in the ""tables above, it is through its leaders (the automated vehicles of the traffic level), not the "
-                  "advisory.\n")
+                  "slowed by it as documented (docs/controllers.md, tests/experiment/kinds_sumo_test.cpp). This is "
+                  "SUMO bug eclipse-sumo/sumo#15011 (the device searches the next signal with the previous edge's "
+                  "best-lanes list when it enters a lane; fixed in SUMO 1.21.0). Where the glosa ego differs from the "
+                  "HV ego in the tables above, it is through its leaders (the automated vehicles of the traffic "
+                  "level), not the advisory.\n")
 def followers_pairs(sw, route, traffic_a, traffic_b, rng, auto_ids):
     """Per seed (HV ego): (a, b) of the followers' total MidSUV fuel [g] and mean travel time [s]; followers are
     the human vehicles behind the first automated one, the ego included, complete in both runs."""

@@ -18,7 +18,8 @@ bridge::VehicleKind ToVehicleKind(core::DriverKind k) {
     case core::DriverKind::kHuman: return bridge::VehicleKind::kHv;
     case core::DriverKind::kGlosa: return bridge::VehicleKind::kHv;  // a human with an advisory
     case core::DriverKind::kAutomated: return bridge::VehicleKind::kAv;
-    case core::DriverKind::kConnectedAutomated: return bridge::VehicleKind::kCav;
+    case core::DriverKind::kConnectedAutomated:
+    case core::DriverKind::kConnectedAutomatedQueue: return bridge::VehicleKind::kCav;
   }
   return bridge::VehicleKind::kHv;
 }
@@ -124,7 +125,7 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
   corridor_->SetBehaviour(sim::kEgoId, nullptr);
   if (options_.ego_controller != EgoControllerMode::kNone) {
     sim::HostedOptions ho;
-    ho.v2i_range_m = scenario_.ego_kind == core::DriverKind::kConnectedAutomated ? scenario_.v2i_range_m : 0.0;
+    ho.v2i_range_m = core::IsConnected(scenario_.ego_kind) ? scenario_.v2i_range_m : 0.0;
     ho.simulate_lag = false;  // the car realises the command through its own dynamics
     ego_controller_ = std::make_unique<sim::ControllerBehaviour>(
         experiment::MakeController(scenario_.ego_kind, scenario_), ho);
