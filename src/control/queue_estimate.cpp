@@ -52,10 +52,13 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
   out.num_signals = std::clamp(in.num_signals, 0, kMaxSignalsAhead);
   const int num_vehicles = std::clamp(in.num_vehicles_ahead, 0, kMaxVehiclesAhead);
   double stretch_start_m = in.position_m;  // the previous signal ahead, or the ego
+  const bool ego_standing = in.speed_mps < m.queued_speed_mps;
+  bool first_ahead = true;
   for (int i = 0; i < out.num_signals; ++i) {
     const SignalAhead& sig = in.signals[i];
     const int nw = std::clamp(sig.num_green_windows, 0, planner::kMaxWindows);
     out.vehicles_considered[i] = 0;
+    out.ego_in_queue[i] = false;
     for (int w = 0; w < planner::kMaxWindows; ++w) {
       out.discharge_s[i][w] = kNoQueue;
       out.enter_s[i][w] = w < nw ? sig.green_windows[w].start_s : 0.0;
@@ -65,6 +68,8 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
     if (x <= in.position_m) continue;  // passed
     const double lo = stretch_start_m;
     stretch_start_m = x;
+    const bool first = first_ahead;
+    first_ahead = false;
     if (nw == 0) continue;  // not connected: no SPaT to predict with
     // Q1-Q3 over the vehicles of the stretch (lo, x), nearest to the line first (descending
     // position; vehicles_ahead is ascending).
@@ -111,7 +116,12 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
         ++out.queued[i][served];
       }
     }
-    // Q4: the CAV enters one saturation headway after the last queued vehicle.
+    // Q4: the CAV enters one saturation headway after the last queued vehicle, unless it stands
+    // in that queue itself (its leaders pace it).
+    int queued_total = 0;
+    for (int w = 0; w < nw; ++w) queued_total += out.queued[i][w];
+    out.ego_in_queue[i] = first && ego_standing && queued_total > 0;
+    if (out.ego_in_queue[i]) continue;
     for (int w = 0; w < nw; ++w) {
       if (out.discharge_s[i][w] > kNoQueue) {
         out.enter_s[i][w] = std::max(sig.green_windows[w].start_s, out.discharge_s[i][w] + h);

@@ -42,6 +42,12 @@ struct QueueEstimate {
   std::array<int, kMaxSignalsAhead>
       vehicles_considered{};  // vehicles ahead in the signal's stretch
   std::array<std::array<int, planner::kMaxWindows>, kMaxSignalsAhead> queued{};  // held, per window
+  // The ego stands in the queue of this signal itself (it is slower than queued_speed_mps and the
+  // signal is the first ahead): its entering time is then set by the vehicles in front of it
+  // through the car-following level, and Q4 leaves that signal's windows as SPaT gives them.
+  // Shifting them as well made a standing cav-q plan a slower launch than its leaders' and fall
+  // behind the discharging queue (peachtree, partial-q, 300 m: the string behind it missed s2).
+  std::array<bool, kMaxSignalsAhead> ego_in_queue{};
 };
 
 inline constexpr double kNoQueue = -1e9;

@@ -6,4 +6,4 @@ ecovil_add_test(qp_ipopt_test SOURCES qp_ipopt_test.cpp LIBS ecovil_control ecov
 ecovil_add_test(cav_controller_test SOURCES cav_controller_test.cpp LIBS ecovil_control ecovil_testing_alloc LABELS unit)
 # Benchmark (not run by ctest): AV MPC per-step solve time, median and p99.
 ecovil_add_bench(av_mpc_bench SOURCES av_mpc_bench.cpp LIBS ecovil_control)
-ecovil_add_test(queue_estimate_test SOURCES queue_estimate_test.cpp LIBS ecovil_control ecovil_alloc_counter LABELS unit)
+ecovil_add_test(queue_estimate_test SOURCES queue_estimate_test.cpp LIBS ecovil_control ecovil_testing_alloc LABELS unit)

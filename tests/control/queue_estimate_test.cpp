@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "alloc_counter.h"
+#include "testing/alloc_counter.h"
 #include "control/cav_controller.h"
 
 namespace ecovil::control {
@@ -141,6 +141,29 @@ TEST(QueueEstimate, OnlyTheStretchAfterThePreviousSignalCountsForTheNextOne) {
   EXPECT_NEAR(q.discharge_s[1][0], 30.0 + 2.0 + 2 * 2.0, 1e-9);
 }
 
+TEST(QueueEstimate, AnEgoStandingInTheQueueItselfKeepsTheWindowsAsSpatGivesThem) {
+  // The ego stands at the tail of the queue (7.5 m behind the last of 4 vehicles): its leaders pace
+  // its launch, so Q4 must not shift its entering time (the window start stays the green onset);
+  // the same ego rolling up at 10 m/s gets the shift.
+  const QueueModel m = Textbook();
+  ControllerInput standing = RedSignalInput();
+  AddStandingQueue(standing, 4);
+  standing.position_m = kLine_m - 0.5 - 7.5 * 4;
+  standing.speed_mps = 0.0;
+  QueueEstimate q;
+  EstimateQueues(standing, m, q);
+  EXPECT_TRUE(q.ego_in_queue[0]);
+  EXPECT_EQ(q.queued[0][0], 4);  // the queue is still estimated (diagnostics)
+  EXPECT_DOUBLE_EQ(q.enter_s[0][0], 30.0);
+
+  ControllerInput rolling = standing;
+  rolling.position_m = kLine_m - 0.5 - 7.5 * 4 - 60.0;
+  rolling.speed_mps = 10.0;
+  EstimateQueues(rolling, m, q);
+  EXPECT_FALSE(q.ego_in_queue[0]);
+  EXPECT_GT(q.enter_s[0][0], 30.0 + 4 * m.saturation_headway_s);
+}
+
 TEST(QueueModel, RejectsNonPositiveHeadwayNamingTheField) {
   QueueModel m;
   m.saturation_headway_s = 0.0;
@@ -167,7 +190,7 @@ TEST(CavQ, EntersAfterTheQueueInsteadOfAtTheOnsetAndDoesNotAllocate) {
   CavController cavq(o);
   EXPECT_EQ(cavq.name(), "cav-q");
   (void)cav.Step(in, 100);
-  test::AllocationCounter count;
+  ecovil::testing::AllocationCounter count;
   (void)cavq.Step(in, 100);
   EXPECT_EQ(count.count(), 0);
   ASSERT_GE(cav.info().plan.selection.num_signals, 1);
