@@ -1,7 +1,7 @@
 # The paper's experiment matrix (SCENARIOS.md): route x downstream traffic x ego controller x V2I
 # range x seed. Combinations where the range changes nothing (HV or AV ego behind all-human traffic)
 # run once. Run with: ecovil sweep scenarios/matrix.yaml --jobs 2
-# 520 runs (2 routes x 5 seeds x 52; 220 before cav-q and partial-q), about 1.7 s each at --jobs 2.
+# 670 runs (2 routes x 5 seeds x 67; 220 before cav-q, partial-q and glosa), about 1.7 s each at --jobs 2.
 name: matrix
 routes:                       # name -> scenario file (relative to this file)
   synthetic: synthetic.yaml

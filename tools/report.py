@@ -411,7 +411,6 @@ def section_per_vehicle(sw, md, out, figs):
     write_table(os.path.join(out, "per_vehicle_improvement.csv"),
                 ["route", "traffic", "vehicle_id", "v2i_range_m", "n_seeds"] + stat_header("improvement_midsuv_pct") +
                 stat_header("improvement_sumo_pct"), rows)
-    section_vehicle_bars(sw, md, out, figs)
 
 
 def section_timespace(sw, md, out):
@@ -465,6 +464,7 @@ def main():
     cav_av = section_cav_vs_av(sw, md, out, figs)
     section_hv_behind_partial(sw, md, out, per_route)
     section_per_vehicle(sw, md, out, figs)
+    section_vehicle_bars(sw, md, out, figs)
     section_followers(sw, md, out)
     network = section_network(sw, md, out)
     section_fidelity(sw, md, out, per_route, cav_av, network)

@@ -9,6 +9,7 @@
   </vType>
   <vType id="av" length="4.500" minGap="2.0" accel="3.0" decel="4.5" emergencyDecel="9.0" sigma="0" speedFactor="1" speedDev="0" maxSpeed="50" emissionClass="PHEMlight5/PC_EU4_G"/>
   <vType id="cav" length="4.500" minGap="2.0" accel="3.0" decel="4.5" emergencyDecel="9.0" sigma="0" speedFactor="1" speedDev="0" maxSpeed="50" emissionClass="PHEMlight5/PC_EU4_G"/>
+  <vType id="cav-q" length="4.500" minGap="2.0" accel="3.0" decel="4.5" emergencyDecel="9.0" sigma="0" speedFactor="1" speedDev="0" maxSpeed="50" emissionClass="PHEMlight5/PC_EU4_G"/>
   <vType id="hv_1" carFollowModel="W99" length="4.500" minGap="1.600" cc1="0.879" cc2="4.000" cc3="-8.000" cc4="-0.350" cc5="0.350" cc6="11.440" cc7="0.250" cc8="3.500" cc9="1.500" accel="3.500" decel="4.5" emergencyDecel="9.0" speedFactor="1.118" speedDev="0" maxSpeed="50" emissionClass="PHEMlight5/PC_EU4_G"/>
   <vType id="hv_2" carFollowModel="W99" length="4.500" minGap="1.842" cc1="0.828" cc2="4.000" cc3="-8.000" cc4="-0.350" cc5="0.350" cc6="11.440" cc7="0.250" cc8="3.500" cc9="1.500" accel="3.500" decel="4.5" emergencyDecel="9.0" speedFactor="0.914" speedDev="0" maxSpeed="50" emissionClass="PHEMlight5/PC_EU4_G"/>
   <vType id="hv_3" carFollowModel="W99" length="4.500" minGap="1.572" cc1="0.874" cc2="4.000" cc3="-8.000" cc4="-0.350" cc5="0.350" cc6="11.440" cc7="0.250" cc8="3.500" cc9="1.500" accel="3.500" decel="4.5" emergencyDecel="9.0" speedFactor="1.082" speedDev="0" maxSpeed="50" emissionClass="PHEMlight5/PC_EU4_G"/>

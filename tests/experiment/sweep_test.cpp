@@ -86,8 +86,9 @@ TEST(SweepMatrix, LoadsTheCommittedMatricesWithTheirRoutesResolved) {
   EXPECT_EQ(m.traffic[2].name, "partial-q");
   EXPECT_EQ(m.traffic[2].automated_ids, (std::vector<int>{1, 11}));
   EXPECT_EQ(m.traffic[2].controller, core::DriverKind::kConnectedAutomatedQueue);
-  // 2 routes x 5 seeds x (none: hv, av once + cav, cav-q x 5 ranges; partial and partial-q: 4 egos x 5)
-  EXPECT_EQ(ExpandMatrix(m).size(), 2u * m.seeds.size() * (2 + 10 + 20 + 20));
+  // 2 routes x 5 seeds x (none: hv, av once + cav, cav-q, glosa x 5 ranges; partial and partial-q:
+  // 5 egos x 5 ranges)
+  EXPECT_EQ(ExpandMatrix(m).size(), 2u * m.seeds.size() * (2 + 15 + 25 + 25));
   const auto smoke = LoadSweepMatrix(kScenarios + "/matrix-smoke.yaml");
   EXPECT_EQ(ExpandMatrix(smoke).size(), 6u);
 }
