@@ -126,10 +126,10 @@ Qos SecureParticipantQos(const std::string& identity_dir) {
 bool SecurityLog::IsRefusal(const char* message) {
   // Cyclone 0.10's wording of failed handshakes and denied access (ddsi_handshake.c,
   // ddsi_security_omg.c, access_control.c).
-  static const char* kNeedles[] = {"handshake",         "Handshake",      "not allowed",
-                                   "Not allowed",       "NOT_ALLOWED",    "access denied",
-                                   "Access denied",     "ermission",      "ertificate",
-                                   "not authenticated", "unauthenticated"};
+  static const char* const kNeedles[] = {"handshake",         "Handshake",      "not allowed",
+                                         "Not allowed",       "NOT_ALLOWED",    "access denied",
+                                         "Access denied",     "ermission",      "ertificate",
+                                         "not authenticated", "unauthenticated"};
   for (const char* n : kNeedles) {
     if (std::strstr(message, n) != nullptr) return true;
   }

@@ -16,7 +16,7 @@ std::int64_t MonoNs() {
 }
 
 std::string GuidText(const dds_guid_t& g) {
-  static const char* kHex = "0123456789abcdef";
+  static const char* const kHex = "0123456789abcdef";
   std::string s;
   for (std::size_t i = 0; i < sizeof g.v; ++i) {
     if (i > 0 && i % 4 == 0) s += ':';

@@ -402,16 +402,16 @@ class DoubleIntegratorNlp final : public Ipopt::TNLP {
 
   // L_v, L_u (from the callback) and L_vv, L_vu, L_uu by central differences of L_v, L_u.
   std::array<double, 5> RunningCostDerivatives(double v, double u) const {
-    constexpr double h = 1e-5;
+    constexpr double kStep = 1e-5;
     double lv = 0.0, lu = 0.0, lvp = 0.0, lup = 0.0, lvm = 0.0, lum = 0.0, lvp2 = 0.0, lup2 = 0.0,
            lvm2 = 0.0, lum2 = 0.0;
     p_.running_cost(v, u, &lv, &lu);
-    p_.running_cost(v + h, u, &lvp, &lup);
-    p_.running_cost(v - h, u, &lvm, &lum);
-    p_.running_cost(v, u + h, &lvp2, &lup2);
-    p_.running_cost(v, u - h, &lvm2, &lum2);
-    const double lvv = (lvp - lvm) / (2 * h), luu = (lup2 - lum2) / (2 * h);
-    const double lvu = 0.5 * ((lup - lum) / (2 * h) + (lvp2 - lvm2) / (2 * h));
+    p_.running_cost(v + kStep, u, &lvp, &lup);
+    p_.running_cost(v - kStep, u, &lvm, &lum);
+    p_.running_cost(v, u + kStep, &lvp2, &lup2);
+    p_.running_cost(v, u - kStep, &lvm2, &lum2);
+    const double lvv = (lvp - lvm) / (2 * kStep), luu = (lup2 - lum2) / (2 * kStep);
+    const double lvu = 0.5 * ((lup - lum) / (2 * kStep) + (lvp2 - lvm2) / (2 * kStep));
     return {lv, lu, lvv, lvu, luu};
   }
 

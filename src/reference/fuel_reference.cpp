@@ -117,15 +117,15 @@ FuelComparison CompareFuel(const planner::TimingProblem& problem,
   tp.running_cost = [fuel, smoothing](double v, double u, double* dv, double* du) {
     const double f = SmoothedFuelRate(v, u, fuel, smoothing);
     if (dv || du) {  // central differences (the smoothed model is C-infinity)
-      constexpr double h = 1e-6;
+      constexpr double kStep = 1e-6;
       if (dv)
-        *dv = (SmoothedFuelRate(v + h, u, fuel, smoothing) -
-               SmoothedFuelRate(v - h, u, fuel, smoothing)) /
-              (2 * h);
+        *dv = (SmoothedFuelRate(v + kStep, u, fuel, smoothing) -
+               SmoothedFuelRate(v - kStep, u, fuel, smoothing)) /
+              (2 * kStep);
       if (du)
-        *du = (SmoothedFuelRate(v, u + h, fuel, smoothing) -
-               SmoothedFuelRate(v, u - h, fuel, smoothing)) /
-              (2 * h);
+        *du = (SmoothedFuelRate(v, u + kStep, fuel, smoothing) -
+               SmoothedFuelRate(v, u - kStep, fuel, smoothing)) /
+              (2 * kStep);
     }
     return f;
   };
