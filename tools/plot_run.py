@@ -34,7 +34,8 @@ CHOSEN_STYLES = ["--", "-.", ":"]
 
 def load(run_dir):
     with open(f"{run_dir}/config.json") as f:
-        cfg = json.load(f)["scenario"]
+        doc = json.load(f)
+    cfg = dict(doc["scenario"], measurement_window=doc["derived"]["measurement_window"])
     rows = defaultdict(lambda: defaultdict(list))
     kinds = {}
     with open(f"{run_dir}/trajectories.csv") as f:

@@ -43,7 +43,8 @@ def draw_signal(ax, sig, t_end, label):
 def main():
     run_dir = sys.argv[1]
     with open(f"{run_dir}/config.json") as f:
-        cfg = json.load(f)["scenario"]
+        doc = json.load(f)
+    cfg = dict(doc["scenario"], measurement_window=doc["derived"]["measurement_window"])
     tracks = defaultdict(lambda: ([], []))
     kinds = {}
     with open(f"{run_dir}/trajectories.csv") as f:

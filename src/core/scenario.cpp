@@ -4,7 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <set>
+#include <type_traits>
 
 #include "core/config_error.h"
 #include "core/strict_yaml.h"
@@ -113,11 +116,6 @@ std::vector<HumanDriver> DrawHumanDrivers(const Scenario& s) {
   return out;
 }
 
-bool IsCavTuningName(const std::string& s) {
-  return s == "auto" || s == "upstream" || s == "upstream_downstream" || s == "no_traffic" || s == "low_speed" ||
-         s == "custom";
-}
-
 namespace {
 
 // Sets `value` at the dotted path parts[i..] below `node`, creating mappings on the way.
@@ -158,89 +156,6 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment) {
   SetPath(root, parts, 0, value, key);
 }
 
-void CheckInterval(const std::string& file, const std::string& key, double v, double lo, double hi,
-                   bool lo_open = false) {
-  if (!std::isfinite(v) || v > hi || (lo_open ? v <= lo : v < lo)) {
-    throw ConfigError(file, key,
-                      "must be in " + std::string(lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                          std::to_string(hi) + "], got " + std::to_string(v));
-  }
-}
-
-void ValidateControllers(const std::string& f, const ControllersSpec& c) {
-  CheckInterval(f, "controllers.av.time_headway_s", c.av_time_headway_s, 0.0, 5.0);
-  CheckInterval(f, "controllers.av.accel_weight", c.av_accel_weight, 0.0, 1e6, true);
-  CheckInterval(f, "controllers.av.gap_weight", c.av_gap_weight, 0.0, 1e6);
-  CheckInterval(f, "controllers.av.reference_gap_m", c.av_reference_gap_m, 0.0, 50.0);
-  CheckInterval(f, "controllers.av.min_gap_m", c.av_min_gap_m, 0.0, 50.0);
-  if (!IsCavTuningName(c.cav_tuning)) {
-    throw ConfigError(f, "controllers.cav.tuning",
-                      "unknown tuning '" + c.cav_tuning +
-                          "' (auto, upstream, upstream_downstream, no_traffic, low_speed or custom)");
-  }
-  CheckInterval(f, "controllers.cav.custom_tuning.r_des", c.cav_custom_tuning.r_des, 0.0, 1.0, true);
-  CheckInterval(f, "controllers.cav.custom_tuning.dt_des_s", c.cav_custom_tuning.dt_des_s, 0.0, 120.0);
-  CheckInterval(f, "controllers.cav.custom_tuning.dt_fea_s", c.cav_custom_tuning.dt_fea_s, 0.0, 120.0);
-  CheckInterval(f, "controllers.cav.traffic_perception_m", c.cav_traffic_perception_m, 0.0, 1000.0);
-  CheckInterval(f, "controllers.cav.time_gap_s", c.cav_time_gap_s, 0.0, 5.0);
-  CheckInterval(f, "controllers.cav.standstill_gap_m", c.cav_standstill_gap_m, 0.0, 20.0);
-  CheckInterval(f, "controllers.cav.stop_comfort_decel_mps2", c.cav_stop_comfort_decel_mps2, 0.5, 4.5);
-  CheckInterval(f, "controllers.stop_sign_wait_s", c.stop_sign_wait_s, 0.0, 10.0);
-}
-
-void ReadControllers(StrictMap m, ControllersSpec& c, double& v2i_range_m, bool& has_range) {
-  if (m.Has("v2i_range_m")) {
-    v2i_range_m = m.Required<double>("v2i_range_m");
-    has_range = true;
-  }
-  c.stop_sign_wait_s = m.Optional<double>("stop_sign_wait_s", c.stop_sign_wait_s);
-  if (m.Has("av")) {
-    StrictMap av = m.Map("av");
-    c.av_time_headway_s = av.Optional<double>("time_headway_s", c.av_time_headway_s);
-    c.av_accel_weight = av.Optional<double>("accel_weight", c.av_accel_weight);
-    c.av_gap_weight = av.Optional<double>("gap_weight", c.av_gap_weight);
-    c.av_reference_gap_m = av.Optional<double>("reference_gap_m", c.av_reference_gap_m);
-    c.av_min_gap_m = av.Optional<double>("min_gap_m", c.av_min_gap_m);
-    av.Finish();
-  }
-  if (m.Has("cav")) {
-    StrictMap cav = m.Map("cav");
-    c.cav_tuning = cav.Optional<std::string>("tuning", c.cav_tuning);
-    if (!IsCavTuningName(c.cav_tuning)) {
-      cav.Fail("tuning", "unknown tuning '" + c.cav_tuning +
-                             "' (auto, upstream, upstream_downstream, no_traffic, low_speed or custom)");
-    }
-    if (cav.Has("custom_tuning")) {
-      StrictMap t = cav.Map("custom_tuning");
-      c.cav_custom_tuning.r_des = t.Required<double>("r_des");
-      c.cav_custom_tuning.dt_des_s = t.Required<double>("dt_des_s");
-      c.cav_custom_tuning.dt_fea_s = t.Required<double>("dt_fea_s");
-      t.Finish();
-    } else if (c.cav_tuning == "custom") {
-      cav.Fail("custom_tuning", "tuning 'custom' needs custom_tuning: {r_des, dt_des_s, dt_fea_s}");
-    }
-    c.cav_traffic_perception_m = cav.Optional<double>("traffic_perception_m", c.cav_traffic_perception_m);
-    c.cav_time_gap_s = cav.Optional<double>("time_gap_s", c.cav_time_gap_s);
-    c.cav_standstill_gap_m = cav.Optional<double>("standstill_gap_m", c.cav_standstill_gap_m);
-    c.cav_stop_comfort_decel_mps2 = cav.Optional<double>("stop_comfort_decel_mps2", c.cav_stop_comfort_decel_mps2);
-    cav.Finish();
-  }
-  m.Finish();
-}
-
-SignalSpec ReadSignal(StrictMap m, double time_base_s) {
-  SignalSpec s;
-  s.id = m.Required<std::string>("id");
-  s.position_m = m.Required<double>("position_m");
-  s.cycle_s = m.Required<double>("cycle_s");
-  s.green_s = m.Required<double>("green_s");
-  s.amber_s = m.Required<double>("amber_s");
-  s.red_s = m.Required<double>("red_s");
-  s.green_onset_s = m.Required<double>("green_onset_s") + time_base_s;
-  m.Finish();
-  return s;
-}
-
 void CheckFinite(const std::string& file, const std::string& key, double v) {
   if (!std::isfinite(v)) throw ConfigError(file, key, "must be a finite number");
 }
@@ -249,12 +164,6 @@ std::string Text(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
-}
-
-// lo <= v <= hi, finite (the stated ranges of SCENARIOS.md / scenario.h).
-void CheckRange(const std::string& file, const std::string& key, double v, double lo, double hi) {
-  CheckFinite(file, key, v);
-  if (v < lo || v > hi) throw ConfigError(file, key, Text(v) + " outside " + Text(lo) + " .. " + Text(hi));
 }
 
 // Names that reach SUMO's XML and option parser: [A-Za-z0-9] first, then [A-Za-z0-9_.-] (plus
@@ -275,10 +184,329 @@ void CheckName(const std::string& file, const std::string& key, const std::strin
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// The field list. Every key of the scenario format is named once, below, with its presence and
+// its stated range; three archives walk the list (Drake's `Serialize(Archive*)` pattern):
+//   YamlReader   LoadScenario: reads each key strictly, checks its range where it was written;
+//   RangeChecker ValidateScenario: checks the ranges of a Scenario built in code;
+//   JsonWriter   ScenarioToJson: writes every key back (config.json's "scenario"), which the
+//                loader reads back to an equal Scenario.
+// Checks that relate several fields (cycle = green + amber + red, ascending signals, queue
+// storage, ...) follow the field list in ValidateScenario. Adding a key is one line here.
+
+enum class Presence {
+  kRequired,
+  kOptional,  // the struct's in-class default when absent
+  kLegacy,    // an older place of a key that moved: still read, never written or checked
+};
+
+// What a value must satisfy: a range (numbers; `lo_open` / `hi_open` exclude the bound), a name
+// reaching SUMO (strings; `extra` = characters allowed beyond [A-Za-z0-9_.-]) or one of `names`.
+struct Rule {
+  enum class Kind { kNone, kRange, kName, kChoice } kind = Kind::kNone;
+  double lo = 0.0, hi = 0.0;
+  bool lo_open = false, hi_open = false;
+  const char* extra = "";
+  const char* what = "";  // kChoice: what the value names ("tuning")
+  std::vector<const char*> names;
+};
+Rule Range(double lo, double hi, bool lo_open, bool hi_open) {
+  Rule r;
+  r.kind = Rule::Kind::kRange;
+  r.lo = lo;
+  r.hi = hi;
+  r.lo_open = lo_open;
+  r.hi_open = hi_open;
+  return r;
+}
+Rule In(double lo, double hi) { return Range(lo, hi, false, false); }      // [lo, hi]
+Rule Above(double lo, double hi) { return Range(lo, hi, true, false); }    // (lo, hi]
+Rule Between(double lo, double hi) { return Range(lo, hi, true, true); }   // (lo, hi)
+Rule SumoName(const char* extra = "") {
+  Rule r;
+  r.kind = Rule::Kind::kName;
+  r.extra = extra;
+  return r;
+}
+Rule OneOf(const char* what, std::vector<const char*> names) {
+  Rule r;
+  r.kind = Rule::Kind::kChoice;
+  r.what = what;
+  r.names = std::move(names);
+  return r;
+}
+
+constexpr Presence kRequired = Presence::kRequired;
+constexpr Presence kOptional = Presence::kOptional;
+constexpr Presence kLegacy = Presence::kLegacy;
+
+const std::vector<const char*> kCavTuningNames = {"auto", "upstream", "upstream_downstream", "no_traffic",
+                                                  "low_speed", "custom"};
+
+std::string NameList(const std::vector<const char*>& names) {  // "a, b or c"
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i]);
+  }
+  return out;
+}
+
+std::string RangeText(const Rule& r, bool integral) {
+  const auto num = [&](double v) { return integral ? std::to_string(static_cast<long long>(v)) : Text(v); };
+  if (!r.lo_open && !r.hi_open) return num(r.lo) + " .. " + num(r.hi);
+  return std::string(r.lo_open ? "(" : "[") + num(r.lo) + ", " + num(r.hi) + (r.hi_open ? ")" : "]");
+}
+
+template <typename T>
+void CheckRule(const Rule& r, const std::string& file, const std::string& key, const T& v) {
+  if constexpr (std::is_same_v<T, std::string>) {
+    if (r.kind == Rule::Kind::kName) CheckName(file, key, v, r.extra);
+    if (r.kind == Rule::Kind::kChoice &&
+        std::none_of(r.names.begin(), r.names.end(), [&](const char* n) { return v == n; })) {
+      throw ConfigError(file, key, "unknown " + std::string(r.what) + " '" + v + "' (" + NameList(r.names) + ")");
+    }
+  } else if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+    if (r.kind != Rule::Kind::kRange) return;
+    const double x = static_cast<double>(v);
+    if constexpr (std::is_floating_point_v<T>) CheckFinite(file, key, x);
+    if ((r.lo_open ? x <= r.lo : x < r.lo) || (r.hi_open ? x >= r.hi : x > r.hi)) {
+      const std::string value = std::is_integral_v<T> ? std::to_string(static_cast<long long>(v)) : Text(x);
+      throw ConfigError(file, key, value + " outside " + RangeText(r, std::is_integral_v<T>));
+    }
+  }
+}
+
+template <typename A, typename S>  // S: SignalSpec or const SignalSpec
+void VisitSignal(A& a, S& s) {
+  a.Field("id", s.id, kRequired, SumoName());
+  a.Field("position_m", s.position_m, kRequired, In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
+  // The durations' checks (non-negative, at most an hour, adding up, whole ms) are in ValidateSignal.
+  a.Field("cycle_s", s.cycle_s, kRequired);
+  a.Field("green_s", s.green_s, kRequired);
+  a.Field("amber_s", s.amber_s, kRequired);
+  a.Field("red_s", s.red_s, kRequired);
+  a.Onset("green_onset_s", s.green_onset_s, In(-kMaxAbsOnset_s, kMaxAbsOnset_s));
+}
+
+template <typename A, typename S>  // S: Scenario or const Scenario
+void VisitScenario(A& a, S& s) {
+  a.Field("name", s.name, kRequired, SumoName());
+  a.Field("seed", s.seed, kRequired, In(0, kMaxSeed));
+  a.Field("step_ms", s.step_ms, kOptional, In(1, 1000));
+  a.Field("max_duration_s", s.max_duration_s, kOptional, In(0.0, kMaxDuration_s));
+  a.Field("max_steps", s.max_steps, kOptional, In(1, kMaxStepsLimit));
+  a.Section("road", kRequired, [&](auto& r) {
+    r.Field("speed_limit_mps", s.speed_limit_mps, kRequired, Between(0.0, 70.0));
+    r.Field("network_start_m", s.network_start_m, kRequired, In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
+    r.Field("stop_sign_m", s.stop_sign_m, kRequired, In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
+    r.Field("after_stop_m", s.after_stop_m, kOptional, In(5.0, 1000.0));
+  });
+  // Added to every green onset on reading; the resolved onsets are written (and the base omitted).
+  a.TimeBase("signal_time_base_s", In(-kMaxAbsOnset_s / 2, kMaxAbsOnset_s / 2));
+  a.Section("start_signal", kRequired, [&](auto& g) { VisitSignal(g, s.start_signal); });
+  a.MapList("signals", s.signals, [](auto& g, auto& signal) { VisitSignal(g, signal); });
+  a.Section("traffic", kRequired, [&](auto& t) {
+    t.Field("virtual_vehicles", s.virtual_vehicles, kRequired, In(0, 100));
+    t.List("automated_ids", s.automated_ids, kOptional);
+    t.Field("ego_controller", s.ego_kind, kRequired);
+    t.Field("v2i_range_m", s.v2i_range_m, kLegacy, In(0.0, kMaxV2iRange_m));  // now controllers.v2i_range_m
+    t.Field("vehicle_length_m", s.vehicle_length_m, kOptional, Between(1.0, 20.0));
+    t.Field("queue_spacing_m", s.queue_spacing_m, kOptional, In(0.0, 100.0));
+    t.Field("human_parameters", s.human_parameter_set, kOptional, OneOf("parameter set", {"vissim", "sumo"}));
+    t.Section("human_heterogeneity", kOptional, [&](auto& h) {
+      h.Field("speed_factor_sd", s.human_heterogeneity.speed_factor_sd, kOptional, In(0.0, 0.2));
+      h.Field("cc0_sd_m", s.human_heterogeneity.cc0_sd_m, kOptional, In(0.0, 1.0));
+      h.Field("cc1_sd_s", s.human_heterogeneity.cc1_sd_s, kOptional, In(0.0, 0.5));
+    });
+  });
+  auto& c = s.controllers;
+  a.Section("controllers", kOptional, [&](auto& m) {
+    m.Field("v2i_range_m", s.v2i_range_m, kOptional, In(0.0, kMaxV2iRange_m));  // required here or in traffic
+    m.Field("stop_sign_wait_s", c.stop_sign_wait_s, kOptional, In(0.0, 10.0));
+    m.Section("av", kOptional, [&](auto& av) {
+      av.Field("time_headway_s", c.av_time_headway_s, kOptional, In(0.0, 5.0));
+      av.Field("accel_weight", c.av_accel_weight, kOptional, Above(0.0, 1e6));
+      av.Field("gap_weight", c.av_gap_weight, kOptional, In(0.0, 1e6));
+      av.Field("reference_gap_m", c.av_reference_gap_m, kOptional, In(0.0, 50.0));
+      av.Field("min_gap_m", c.av_min_gap_m, kOptional, In(0.0, 50.0));
+    });
+    m.Section("cav", kOptional, [&](auto& cav) {
+      cav.Field("tuning", c.cav_tuning, kOptional, OneOf("tuning", kCavTuningNames));
+      cav.Section("custom_tuning", kOptional, [&](auto& t) {  // required with tuning 'custom'
+        t.Field("r_des", c.cav_custom_tuning.r_des, kRequired, Above(0.0, 1.0));
+        t.Field("dt_des_s", c.cav_custom_tuning.dt_des_s, kRequired, In(0.0, 120.0));
+        t.Field("dt_fea_s", c.cav_custom_tuning.dt_fea_s, kRequired, In(0.0, 120.0));
+      });
+      cav.Field("traffic_perception_m", c.cav_traffic_perception_m, kOptional, In(0.0, 1000.0));
+      cav.Field("time_gap_s", c.cav_time_gap_s, kOptional, In(0.0, 5.0));
+      cav.Field("standstill_gap_m", c.cav_standstill_gap_m, kOptional, In(0.0, 20.0));
+      cav.Field("stop_comfort_decel_mps2", c.cav_stop_comfort_decel_mps2, kOptional, In(0.5, 4.5));
+    });
+  });
+  a.Section("fuel", kOptional, [&](auto& f) {
+    f.Field("sumo_emission_class", s.sumo_emission_class, kOptional, SumoName("/"));
+  });
+  a.Section("output", kOptional, [&](auto& o) {
+    o.Field("dir", s.output.dir, kOptional);  // its characters: ValidateScenario
+    o.Field("fcd", s.output.fcd, kOptional);
+    o.Field("fcd_gzip", s.output.fcd_gzip, kOptional);
+    o.Field("tripinfo", s.output.tripinfo, kOptional);
+    o.Field("trajectories", s.output.trajectories, kOptional);
+    o.Field("plot", s.output.plot, kOptional);
+  });
+  a.Section("vil", kOptional, [&](auto& v) {
+    v.Field("track_offset_x_m", s.vil.track_offset_x_m, kOptional, In(-1e7, 1e7));
+    v.Field("track_offset_y_m", s.vil.track_offset_y_m, kOptional, In(-1e7, 1e7));
+    v.Field("track_rotation_deg", s.vil.track_rotation_deg, kOptional, In(-360.0, 360.0));
+    v.Field("surroundings_range_m", s.vil.surroundings_range_m, kOptional, Above(0.0, kMaxV2iRange_m));
+  });
+}
+
+// Reads a YAML document strictly; each value is range-checked under the key it was written at.
+class YamlReader {
+ public:
+  struct State {
+    double time_base_s = 0.0;
+    std::set<std::string> present;  // dotted keys found in the document
+  };
+  YamlReader(StrictMap& m, State& st) : m_(m), st_(st) {}
+
+  template <typename T>
+  void Field(const std::string& key, T& v, Presence p, const Rule& rule = {}) {
+    if (p != kRequired && !m_.Has(key)) return;
+    st_.present.insert(m_.KeyPath(key));
+    if constexpr (std::is_same_v<T, DriverKind>) {
+      const std::string name = m_.Required<std::string>(key);
+      const auto kind = ParseDriverKind(name);
+      if (!kind) m_.Fail(key, "unknown controller '" + name + "' (hv, av or cav)");
+      v = *kind;
+    } else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      const long long x = m_.Required<long long>(key);
+      CheckRule(rule, m_.file(), m_.KeyPath(key), x);
+      if (x < static_cast<long long>(std::numeric_limits<T>::min()) ||
+          static_cast<unsigned long long>(x) > static_cast<unsigned long long>(std::numeric_limits<T>::max())) {
+        m_.Fail(key, std::to_string(x) + " does not fit");
+      }
+      v = static_cast<T>(x);
+    } else {
+      v = m_.Required<T>(key);
+      CheckRule(rule, m_.file(), m_.KeyPath(key), v);
+    }
+  }
+  void Onset(const std::string& key, double& v, const Rule& rule) {
+    v = m_.Required<double>(key) + st_.time_base_s;
+    CheckRule(rule, m_.file(), m_.KeyPath(key), v);
+  }
+  void TimeBase(const std::string& key, const Rule& rule) {
+    st_.time_base_s = m_.Optional<double>(key, 0.0);
+    CheckRule(rule, m_.file(), m_.KeyPath(key), st_.time_base_s);
+  }
+  template <typename F>
+  void Section(const std::string& key, Presence p, F&& visit) {
+    if (p != kRequired && !m_.Has(key)) return;
+    st_.present.insert(m_.KeyPath(key));
+    StrictMap sub = m_.Map(key);
+    YamlReader r(sub, st_);
+    visit(r);
+    sub.Finish();
+  }
+  template <typename T, typename F>
+  void MapList(const std::string& key, std::vector<T>& out, F&& visit) {
+    for (StrictMap& m : m_.MapList(key)) {
+      T item;
+      YamlReader r(m, st_);
+      visit(r, item);
+      m.Finish();
+      out.push_back(item);
+    }
+  }
+  template <typename T>
+  void List(const std::string& key, std::vector<T>& out, Presence p) {
+    out = m_.List<T>(key, p == kRequired);
+  }
+
+ private:
+  StrictMap& m_;
+  State& st_;
+};
+
+// Checks the stated range of every field of a Scenario (legacy places are not visited).
+class RangeChecker {
+ public:
+  RangeChecker(const std::string& file, std::string path) : file_(file), path_(std::move(path)) {}
+
+  template <typename T>
+  void Field(const std::string& key, const T& v, Presence p, const Rule& rule = {}) {
+    if (p != kLegacy) CheckRule(rule, file_, Key(key), v);
+  }
+  void Onset(const std::string& key, double v, const Rule& rule) { CheckRule(rule, file_, Key(key), v); }
+  void TimeBase(const std::string&, const Rule&) {}
+  template <typename F>
+  void Section(const std::string& key, Presence, F&& visit) {
+    RangeChecker sub(file_, Key(key));
+    visit(sub);
+  }
+  template <typename T, typename F>
+  void MapList(const std::string& key, const std::vector<T>& items, F&& visit) {
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      RangeChecker sub(file_, Key(key) + "[" + std::to_string(i) + "]");
+      visit(sub, items[i]);
+    }
+  }
+  template <typename T>
+  void List(const std::string&, const std::vector<T>&, Presence) {}
+
+ private:
+  std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& file_;
+  std::string path_;
+};
+
+// Writes every key (optional ones with their value in force); legacy places are not written.
+class JsonWriter {
+ public:
+  explicit JsonWriter(nlohmann::ordered_json& j) : j_(j) {}
+
+  template <typename T>
+  void Field(const std::string& key, const T& v, Presence p, const Rule& = {}) {
+    if (p == kLegacy) return;
+    if constexpr (std::is_same_v<T, DriverKind>) {
+      j_[key] = ToString(v);
+    } else {
+      j_[key] = v;
+    }
+  }
+  void Onset(const std::string& key, double v, const Rule&) { j_[key] = v; }
+  void TimeBase(const std::string&, const Rule&) {}
+  template <typename F>
+  void Section(const std::string& key, Presence, F&& visit) {
+    nlohmann::ordered_json sub = nlohmann::ordered_json::object();
+    JsonWriter w(sub);
+    visit(w);
+    j_[key] = std::move(sub);
+  }
+  template <typename T, typename F>
+  void MapList(const std::string& key, const std::vector<T>& items, F&& visit) {
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (const T& item : items) {
+      nlohmann::ordered_json one = nlohmann::ordered_json::object();
+      JsonWriter w(one);
+      visit(w, item);
+      list.push_back(std::move(one));
+    }
+    j_[key] = std::move(list);
+  }
+  template <typename T>
+  void List(const std::string& key, const std::vector<T>& v, Presence) {
+    j_[key] = v;
+  }
+
+ private:
+  nlohmann::ordered_json& j_;
+};
+
+// The checks of a signal that the field list cannot state: reserved ids and the durations.
 void ValidateSignal(const std::string& file, const std::string& key, const SignalSpec& s) {
-  CheckRange(file, key + ".position_m", s.position_m, -kMaxAbsPosition_m, kMaxAbsPosition_m);
-  CheckRange(file, key + ".green_onset_s", s.green_onset_s, -kMaxAbsOnset_s, kMaxAbsOnset_s);
-  CheckName(file, key + ".id", s.id);
   for (const char* reserved : kReservedIds) {
     if (s.id == reserved) throw ConfigError(file, key + ".id", "'" + s.id + "' is reserved for the generated network");
   }
@@ -305,15 +533,15 @@ void ValidateSignal(const std::string& file, const std::string& key, const Signa
 
 }  // namespace
 
+bool IsCavTuningName(const std::string& s) {
+  return std::any_of(kCavTuningNames.begin(), kCavTuningNames.end(), [&](const char* n) { return s == n; });
+}
+
 void ValidateScenario(const Scenario& s) {
   const std::string& f = s.source_file;
-  CheckName(f, "name", s.name);
-  if (s.seed > kMaxSeed) throw ConfigError(f, "seed", std::to_string(s.seed) + " outside 0 .. 2147483647");
-  if (s.step_ms <= 0 || s.step_ms > 1000) throw ConfigError(f, "step_ms", "must be in 1..1000");
-  if (s.max_steps < 1 || s.max_steps > kMaxStepsLimit) {
-    throw ConfigError(f, "max_steps", std::to_string(s.max_steps) + " outside 1 .. " + std::to_string(kMaxStepsLimit));
-  }
-  CheckRange(f, "max_duration_s", s.max_duration_s, 0.0, kMaxDuration_s);
+  RangeChecker ranges(f, "");
+  VisitScenario(ranges, s);
+  // Checks relating several fields.
   if (FromSeconds(s.max_duration_s) < s.step_ms) {
     throw ConfigError(f, "max_duration_s", Text(s.max_duration_s) + " s is shorter than one step (" +
                                                std::to_string(s.step_ms) + " ms)");
@@ -325,14 +553,6 @@ void ValidateScenario(const Scenario& s) {
                           std::to_string(steps) + " steps, more than max_steps " + std::to_string(s.max_steps) +
                           " (raise max_steps explicitly for longer runs)");
   }
-  if (!(s.speed_limit_mps > 0.0 && s.speed_limit_mps < 70.0)) {
-    throw ConfigError(f, "road.speed_limit_mps", "must be in (0, 70)");
-  }
-  CheckRange(f, "road.network_start_m", s.network_start_m, -kMaxAbsPosition_m, kMaxAbsPosition_m);
-  CheckRange(f, "road.stop_sign_m", s.stop_sign_m, -kMaxAbsPosition_m, kMaxAbsPosition_m);
-  CheckFinite(f, "road.after_stop_m", s.after_stop_m);
-  if (!(s.after_stop_m >= 5.0)) throw ConfigError(f, "road.after_stop_m", "must be at least 5 m");
-  CheckRange(f, "road.after_stop_m", s.after_stop_m, 5.0, 1000.0);
   const double route_m = s.stop_sign_m + s.after_stop_m - s.network_start_m;
   if (route_m > kMaxRoute_m) {
     throw ConfigError(f, "road.stop_sign_m", "the route is " + Text(route_m) + " m long, more than 100 km");
@@ -389,9 +609,6 @@ void ValidateScenario(const Scenario& s) {
   if (s.stop_sign_m < prev + kMinSpacing_m) {
     throw ConfigError(f, "road.stop_sign_m", "stop sign must lie at least 20 m after the last signal");
   }
-  if (s.virtual_vehicles < 0 || s.virtual_vehicles > 100) {
-    throw ConfigError(f, "traffic.virtual_vehicles", "must be in 0..100");
-  }
   std::set<int> automated;
   for (int id : s.automated_ids) {
     if (id < 1 || id > s.virtual_vehicles) {
@@ -401,15 +618,9 @@ void ValidateScenario(const Scenario& s) {
       throw ConfigError(f, "traffic.automated_ids", "id " + std::to_string(id) + " listed twice");
     }
   }
-  CheckRange(f, "traffic.v2i_range_m", s.v2i_range_m, 0.0, kMaxV2iRange_m);
-  if (!(s.vehicle_length_m > 1.0 && s.vehicle_length_m < 20.0)) {
-    throw ConfigError(f, "traffic.vehicle_length_m", "must be in (1, 20)");
-  }
   if (!(s.queue_spacing_m >= s.vehicle_length_m + 0.5)) {
     throw ConfigError(f, "traffic.queue_spacing_m", "must exceed the vehicle length by at least 0.5 m");
   }
-  CheckRange(f, "traffic.queue_spacing_m", s.queue_spacing_m, 0.0, 100.0);
-  CheckName(f, "fuel.sumo_emission_class", s.sumo_emission_class, "/");
   if (s.output.dir.empty()) throw ConfigError(f, "output.dir", "must not be empty");
   if (s.output.dir.size() > 1024) throw ConfigError(f, "output.dir", "longer than 1024 characters");
   for (char c : s.output.dir) {
@@ -417,19 +628,6 @@ void ValidateScenario(const Scenario& s) {
       throw ConfigError(f, "output.dir", "holds a control character or a comma (SUMO splits file lists at commas)");
     }
   }
-  if (!std::isfinite(s.vil.track_offset_x_m) || !std::isfinite(s.vil.track_offset_y_m) ||
-      !std::isfinite(s.vil.track_rotation_deg)) {
-    throw ConfigError(f, "vil", "track transform must be finite");
-  }
-  CheckRange(f, "vil.track_offset_x_m", s.vil.track_offset_x_m, -1e7, 1e7);
-  CheckRange(f, "vil.track_offset_y_m", s.vil.track_offset_y_m, -1e7, 1e7);
-  CheckRange(f, "vil.track_rotation_deg", s.vil.track_rotation_deg, -360.0, 360.0);
-  if (!(s.vil.surroundings_range_m > 0.0)) throw ConfigError(f, "vil.surroundings_range_m", "must be > 0");
-  ValidateControllers(f, s.controllers);
-  CheckInterval(f, "traffic.human_heterogeneity.speed_factor_sd", s.human_heterogeneity.speed_factor_sd, 0.0, 0.2);
-  CheckInterval(f, "traffic.human_heterogeneity.cc0_sd_m", s.human_heterogeneity.cc0_sd_m, 0.0, 1.0);
-  CheckInterval(f, "traffic.human_heterogeneity.cc1_sd_s", s.human_heterogeneity.cc1_sd_s, 0.0, 0.5);
-  CheckRange(f, "vil.surroundings_range_m", s.vil.surroundings_range_m, 0.0, kMaxV2iRange_m);
 }
 
 Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
@@ -438,90 +636,33 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   StrictMap top(root, path, "");
   Scenario s;
   s.source_file = path;
-  s.name = top.Required<std::string>("name");
-  const long long seed = top.Required<long long>("seed");
-  if (seed < 0 || seed > kMaxSeed) top.Fail("seed", std::to_string(seed) + " outside 0 .. 2147483647");
-  s.seed = static_cast<std::uint32_t>(seed);
-  s.step_ms = top.Optional<SimTimeMs>("step_ms", s.step_ms);
-  s.max_duration_s = top.Optional<double>("max_duration_s", s.max_duration_s);
-  s.max_steps = top.Optional<std::int64_t>("max_steps", s.max_steps);
-
-  StrictMap road = top.Map("road");
-  s.speed_limit_mps = road.Required<double>("speed_limit_mps");
-  s.network_start_m = road.Required<double>("network_start_m");
-  s.stop_sign_m = road.Required<double>("stop_sign_m");
-  s.after_stop_m = road.Optional<double>("after_stop_m", s.after_stop_m);
-  road.Finish();
-
-  const double time_base_s = top.Optional<double>("signal_time_base_s", 0.0);
-  CheckRange(path, "signal_time_base_s", time_base_s, -kMaxAbsOnset_s / 2, kMaxAbsOnset_s / 2);
-  s.start_signal = ReadSignal(top.Map("start_signal"), time_base_s);
-  for (auto& m : top.MapList("signals")) s.signals.push_back(ReadSignal(m, time_base_s));
-
-  StrictMap traffic = top.Map("traffic");
-  s.virtual_vehicles = traffic.Required<int>("virtual_vehicles");
-  s.automated_ids = traffic.List<int>("automated_ids", false);
-  const std::string ego = traffic.Required<std::string>("ego_controller");
-  const auto kind = ParseDriverKind(ego);
-  if (!kind) traffic.Fail("ego_controller", "unknown controller '" + ego + "' (hv, av or cav)");
-  s.ego_kind = *kind;
+  YamlReader::State state;
+  YamlReader reader(top, state);
+  VisitScenario(reader, s);
+  top.Finish();
+  s.w99 = s.human_parameter_set == "sumo" ? W99Parameters::Sumo() : W99Parameters::Vissim();
+  if (s.controllers.cav_tuning == "custom" && !state.present.count("controllers.cav.custom_tuning")) {
+    throw ConfigError(path, "controllers.cav.custom_tuning",
+                      "tuning 'custom' needs custom_tuning: {r_des, dt_des_s, dt_fea_s}");
+  }
   // The V2I range lives in controllers: (v2i_range_m); traffic.v2i_range_m is still read, not both.
-  const bool range_in_traffic = traffic.Has("v2i_range_m");
-  if (range_in_traffic) s.v2i_range_m = traffic.Required<double>("v2i_range_m");
-  s.vehicle_length_m = traffic.Optional<double>("vehicle_length_m", s.vehicle_length_m);
-  s.queue_spacing_m = traffic.Optional<double>("queue_spacing_m", s.queue_spacing_m);
-  s.human_parameter_set = traffic.Optional<std::string>("human_parameters", s.human_parameter_set);
-  if (s.human_parameter_set == "vissim") {
-    s.w99 = W99Parameters::Vissim();
-  } else if (s.human_parameter_set == "sumo") {
-    s.w99 = W99Parameters::Sumo();
-  } else {
-    traffic.Fail("human_parameters", "unknown parameter set '" + s.human_parameter_set + "' (vissim or sumo)");
-  }
-  if (traffic.Has("human_heterogeneity")) {
-    StrictMap h = traffic.Map("human_heterogeneity");
-    s.human_heterogeneity.speed_factor_sd = h.Optional<double>("speed_factor_sd", s.human_heterogeneity.speed_factor_sd);
-    s.human_heterogeneity.cc0_sd_m = h.Optional<double>("cc0_sd_m", s.human_heterogeneity.cc0_sd_m);
-    s.human_heterogeneity.cc1_sd_s = h.Optional<double>("cc1_sd_s", s.human_heterogeneity.cc1_sd_s);
-    h.Finish();
-  }
-  traffic.Finish();
-
-  bool range_in_controllers = false;
-  if (top.Has("controllers")) ReadControllers(top.Map("controllers"), s.controllers, s.v2i_range_m, range_in_controllers);
+  const bool range_in_traffic = state.present.count("traffic.v2i_range_m") > 0;
+  const bool range_in_controllers = state.present.count("controllers.v2i_range_m") > 0;
   if (range_in_traffic && range_in_controllers) {
     throw ConfigError(path, "controllers.v2i_range_m", "given twice (also traffic.v2i_range_m); keep one");
   }
   if (!range_in_traffic && !range_in_controllers) {
     throw ConfigError(path, "controllers.v2i_range_m", "missing required key (the V2I range of connected vehicles)");
   }
-
-  if (top.Has("fuel")) {
-    StrictMap fuel = top.Map("fuel");
-    s.sumo_emission_class = fuel.Optional<std::string>("sumo_emission_class", s.sumo_emission_class);
-    fuel.Finish();
-  }
-  if (top.Has("output")) {
-    StrictMap out = top.Map("output");
-    s.output.dir = out.Optional<std::string>("dir", s.output.dir);
-    s.output.fcd = out.Optional<bool>("fcd", s.output.fcd);
-    s.output.fcd_gzip = out.Optional<bool>("fcd_gzip", s.output.fcd_gzip);
-    s.output.tripinfo = out.Optional<bool>("tripinfo", s.output.tripinfo);
-    s.output.trajectories = out.Optional<bool>("trajectories", s.output.trajectories);
-    s.output.plot = out.Optional<bool>("plot", s.output.plot);
-    out.Finish();
-  }
-  if (top.Has("vil")) {
-    StrictMap vil = top.Map("vil");
-    s.vil.track_offset_x_m = vil.Optional<double>("track_offset_x_m", s.vil.track_offset_x_m);
-    s.vil.track_offset_y_m = vil.Optional<double>("track_offset_y_m", s.vil.track_offset_y_m);
-    s.vil.track_rotation_deg = vil.Optional<double>("track_rotation_deg", s.vil.track_rotation_deg);
-    s.vil.surroundings_range_m = vil.Optional<double>("surroundings_range_m", s.vil.surroundings_range_m);
-    vil.Finish();
-  }
-  top.Finish();
   ValidateScenario(s);
   return s;
+}
+
+std::string ScenarioToJson(const Scenario& s) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  JsonWriter writer(j);
+  VisitScenario(writer, s);
+  return j.dump(2);
 }
 
 }  // namespace ecovil::core

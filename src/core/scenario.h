@@ -30,6 +30,7 @@ struct SignalSpec {
   [[nodiscard]] double CycleStartAt(double t_s) const;
   // 'G', 'y' or 'r' at time t.
   [[nodiscard]] char StateAt(double t_s) const;
+  bool operator==(const SignalSpec&) const = default;
 };
 
 // Wiedemann 99 parameters (CONTROLLERS.md); cc0 is SUMO's minGap.
@@ -38,6 +39,7 @@ struct W99Parameters {
          cc6 = 11.44, cc7_mps2 = 0.25, cc8_mps2 = 3.50, cc9_mps2 = 1.50;
   static W99Parameters Vissim() { return {}; }
   static W99Parameters Sumo() { return {2.5, 1.30, 8.00, -12.00, -0.25, 0.35, 6.00, 0.25, 2.00, 1.50}; }
+  bool operator==(const W99Parameters&) const = default;
 };
 
 // Human drivers that differ (CONTROLLERS.md, HV): each human draws its own desired-speed factor and
@@ -48,6 +50,7 @@ struct HumanHeterogeneity {
   double speed_factor_sd = 0.10;   // N(1.0, sd) truncated to [1 - 2 sd, 1 + 2 sd]; times the limit
   double cc0_sd_m = 0.30;          // N(cc0, sd) truncated to [cc0 - 2 sd, cc0 + 2 sd], >= 0.5 m
   double cc1_sd_s = 0.15;          // N(cc1, sd) truncated to [cc1 - 2 sd, cc1 + 2 sd], >= 0.3 s
+  bool operator==(const HumanHeterogeneity&) const = default;
 };
 
 // One human's drawn parameters.
@@ -65,6 +68,7 @@ struct OutputSpec {
   bool tripinfo = true;
   bool trajectories = true;
   bool plot = true;
+  bool operator==(const OutputSpec&) const = default;
 };
 
 // Vehicle-in-the-loop settings (VIL.md): the transform from the car's track frame to the network,
@@ -75,6 +79,7 @@ struct VilSpec {
   double track_offset_y_m = 0.0;
   double track_rotation_deg = 0.0;
   double surroundings_range_m = 300.0;  // vehicles within this distance of the ego are published
+  bool operator==(const VilSpec&) const = default;
 };
 
 // E4 planner tuning (PLANNER.md), as plain values.
@@ -82,6 +87,7 @@ struct TuningSpec {
   double r_des = 0.9;
   double dt_des_s = 5.0;
   double dt_fea_s = 20.0;
+  bool operator==(const TuningSpec&) const = default;
 };
 
 // Controller options (`controllers:` section): plain values, validated here (ranges) and mapped onto
@@ -105,6 +111,7 @@ struct ControllersSpec {
   double cav_stop_comfort_decel_mps2 = 3.0;  // b_des of the stop-sign final time (E2), 0.5..4.5
   // All hosted vehicles (AV and CAV) at the all-way stop.
   double stop_sign_wait_s = 0.5;      // 0..10
+  bool operator==(const ControllersSpec&) const = default;
 };
 
 // Names accepted for ControllersSpec::cav_tuning.
@@ -164,6 +171,7 @@ struct Scenario {
   [[nodiscard]] double WindowEndPosition() const;
   // DriverKind of virtual vehicle `id` (1-based) given the V2I range rule of SCENARIOS.md.
   [[nodiscard]] DriverKind VirtualKind(int id) const;
+  bool operator==(const Scenario&) const = default;
 };
 
 // The drawn parameters of every human of the scenario (virtual HVs and an HV ego), in id order.
@@ -178,5 +186,10 @@ struct Scenario {
 
 // Validates a scenario built in code (LoadScenario calls this); throws ConfigError.
 void ValidateScenario(const Scenario& s);
+
+// The scenario as a document of the loader's own format, every key with the value in force (JSON,
+// which is YAML: LoadScenario reads it back to an equal Scenario, source_file aside). Written from
+// the field list the loader reads (scenario.cpp); config.json's "scenario".
+[[nodiscard]] std::string ScenarioToJson(const Scenario& s);
 
 }  // namespace ecovil::core

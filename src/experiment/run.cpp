@@ -48,12 +48,6 @@ double Round(double v, int digits) {
   return std::round(v * f) / f;
 }
 
-ordered_json SignalJson(const core::SignalSpec& s) {
-  return {{"id", s.id},         {"position_m", s.position_m}, {"cycle_s", s.cycle_s},
-          {"green_s", s.green_s}, {"amber_s", s.amber_s},      {"red_s", s.red_s},
-          {"green_onset_s", s.green_onset_s}};
-}
-
 std::string Fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -81,70 +75,21 @@ static ordered_json HumanDriversJson(const core::Scenario& sc) {
   return a;
 }
 
-static ordered_json ControllersJson(const core::Scenario& sc) {
-  const core::ControllersSpec& c = sc.controllers;
-  return {{"v2i_range_m", sc.v2i_range_m},
-          {"stop_sign_wait_s", c.stop_sign_wait_s},
-          {"av",
-           {{"time_headway_s", c.av_time_headway_s},
-            {"accel_weight", c.av_accel_weight},
-            {"gap_weight", c.av_gap_weight},
-            {"reference_gap_m", c.av_reference_gap_m},
-            {"min_gap_m", c.av_min_gap_m}}},
-          {"cav",
-           {{"tuning", c.cav_tuning},
-            {"custom_tuning",
-             {{"r_des", c.cav_custom_tuning.r_des},
-              {"dt_des_s", c.cav_custom_tuning.dt_des_s},
-              {"dt_fea_s", c.cav_custom_tuning.dt_fea_s}}},
-            {"traffic_perception_m", c.cav_traffic_perception_m},
-            {"time_gap_s", c.cav_time_gap_s},
-            {"standstill_gap_m", c.cav_standstill_gap_m},
-            {"stop_comfort_decel_mps2", c.cav_stop_comfort_decel_mps2}}}};
-}
-
 std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& options, const std::string& sumo_version) {
-  ordered_json signals = ordered_json::array();
-  for (const auto& s : sc.signals) signals.push_back(SignalJson(s));
-  ordered_json automated = sc.automated_ids;
-  const auto& w = sc.w99;
+  // "scenario": every key of the scenario format with the value in force, written from the
+  // loader's field list (LoadScenario reads it back); "derived": what the run computed from it.
   ordered_json j = {
-      {"scenario",
-       {{"name", sc.name},
-        {"source_file", sc.source_file},
-        {"seed", sc.seed},
-        {"step_ms", sc.step_ms},
-        {"max_duration_s", sc.max_duration_s},
-        {"max_steps", sc.max_steps},
-        {"road",
-         {{"speed_limit_mps", sc.speed_limit_mps},
-          {"network_start_m", sc.network_start_m},
-          {"stop_sign_m", sc.stop_sign_m},
-          {"after_stop_m", sc.after_stop_m}}},
-        {"start_signal", SignalJson(sc.start_signal)},
-        {"signals", signals},
-        {"traffic",
-         {{"virtual_vehicles", sc.virtual_vehicles},
-          {"automated_ids", automated},
-          {"ego_controller", core::ToString(sc.ego_kind)},
-          {"v2i_range_m", sc.v2i_range_m},
-          {"vehicle_length_m", sc.vehicle_length_m},
-          {"queue_spacing_m", sc.queue_spacing_m},
-          {"human_parameters", sc.human_parameter_set},
-          {"w99",
-           {{"cc0_m", w.cc0_m}, {"cc1_s", w.cc1_s}, {"cc2_m", w.cc2_m}, {"cc3_s", w.cc3_s},
-            {"cc4_mps", w.cc4_mps}, {"cc5_mps", w.cc5_mps}, {"cc6", w.cc6}, {"cc7_mps2", w.cc7_mps2},
-            {"cc8_mps2", w.cc8_mps2}, {"cc9_mps2", w.cc9_mps2}}}}},
-        {"human_heterogeneity",
-         {{"speed_factor_sd", sc.human_heterogeneity.speed_factor_sd},
-          {"cc0_sd_m", sc.human_heterogeneity.cc0_sd_m},
-          {"cc1_sd_s", sc.human_heterogeneity.cc1_sd_s},
-          {"distributions", "truncated normal at +-2 sd: speed factor around 1, CC0 and CC1 around the w99 set"}}},
+      {"scenario", ordered_json::parse(core::ScenarioToJson(sc))},
+      {"derived",
+       {{"source_file", sc.source_file},
+        {"w99",
+         {{"cc0_m", sc.w99.cc0_m}, {"cc1_s", sc.w99.cc1_s}, {"cc2_m", sc.w99.cc2_m}, {"cc3_s", sc.w99.cc3_s},
+          {"cc4_mps", sc.w99.cc4_mps}, {"cc5_mps", sc.w99.cc5_mps}, {"cc6", sc.w99.cc6},
+          {"cc7_mps2", sc.w99.cc7_mps2}, {"cc8_mps2", sc.w99.cc8_mps2}, {"cc9_mps2", sc.w99.cc9_mps2}}},
+        {"human_distributions", "truncated normal at +-2 sd: speed factor around 1, CC0 and CC1 around the w99 set"},
         {"human_drivers", HumanDriversJson(sc)},
-        {"controllers", ControllersJson(sc)},
-        {"fuel", {{"primary_model", "MidSUV"}, {"sumo_emission_class", sc.sumo_emission_class}}},
-        {"measurement_window",
-         {{"start_s", sc.StartGreenTime()}, {"end_position_m", sc.WindowEndPosition()}}}}},
+        {"fuel_primary_model", "MidSUV"},
+        {"measurement_window", {{"start_s", sc.StartGreenTime()}, {"end_position_m", sc.WindowEndPosition()}}}}},
       {"versions", VersionsJson(sumo_version)},
       {"command_line", options.command_line},
   };

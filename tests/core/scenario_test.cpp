@@ -125,6 +125,86 @@ TEST(ControllersSection, RejectsBadValuesNamingTheKey) {
   EXPECT_THAT(error({"name.inner=1"}), HasSubstr("not a mapping"));
 }
 
+// Writes the resolved document (config.json's "scenario") and loads it back.
+Scenario RoundTrip(const Scenario& s, const std::string& name) {
+  const std::string path = WriteTemp(name + ".resolved.json", ScenarioToJson(s));
+  Scenario back = LoadScenario(path);
+  back.source_file = s.source_file;
+  return back;
+}
+
+// Issue 13: the loader and the resolved-config writer listed the fields twice by hand, and the
+// writer dropped output: and vil:. One field list drives both: every scenario of scenarios/
+// comes back equal, field for field.
+TEST(ScenarioFieldList, EveryScenarioRoundTripsThroughTheResolvedDocument) {
+  int loaded = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(ECOVIL_SOURCE_DIR) + "/scenarios")) {
+    const std::string file = entry.path().filename().string();
+    if (entry.path().extension() != ".yaml" || file.rfind("matrix", 0) == 0) continue;  // matrices are not scenarios
+    const Scenario s = LoadScenario(entry.path().string());
+    const Scenario back = RoundTrip(s, file);
+    EXPECT_TRUE(back == s) << file << "\nwritten:\n" << ScenarioToJson(s) << "\nreloaded:\n" << ScenarioToJson(back);
+    ++loaded;
+  }
+  EXPECT_GE(loaded, 3);
+}
+
+// Defaults round-trip trivially; this scenario moves every optional key off its default, so a
+// field the writer forgot would come back with its default and differ.
+TEST(ScenarioFieldList, EveryKeyOffItsDefaultRoundTrips) {
+  const Scenario s = LoadScenario(
+      kSynthetic,
+      {"step_ms=50", "max_steps=200000", "road.after_stop_m=40", "traffic.automated_ids=[2, 3]",
+       "traffic.vehicle_length_m=5", "traffic.queue_spacing_m=7.75", "traffic.human_parameters=sumo",
+       "traffic.human_heterogeneity={speed_factor_sd: 0.05, cc0_sd_m: 0.2, cc1_sd_s: 0.1}",
+       "controllers.stop_sign_wait_s=1.5",
+       "controllers.av={time_headway_s: 0.5, accel_weight: 400, gap_weight: 2, reference_gap_m: 3, min_gap_m: 2.5}",
+       "controllers.cav={tuning: custom, custom_tuning: {r_des: 0.7, dt_des_s: 4, dt_fea_s: 15}, "
+       "traffic_perception_m: 150, time_gap_s: 1.4, standstill_gap_m: 2.5, stop_comfort_decel_mps2: 2.5}",
+       "fuel.sumo_emission_class=HBEFA3/PC_G_EU4",
+       "output={dir: runs/elsewhere, fcd: false, fcd_gzip: true, tripinfo: false, trajectories: false, plot: false}",
+       "vil={track_offset_x_m: 12.5, track_offset_y_m: -3, track_rotation_deg: 45, surroundings_range_m: 150}"});
+  EXPECT_EQ(s.output.dir, "runs/elsewhere");
+  EXPECT_EQ(s.controllers.cav_tuning, "custom");
+  EXPECT_DOUBLE_EQ(s.w99.cc0_m, W99Parameters::Sumo().cc0_m);
+  const Scenario back = RoundTrip(s, "every_key");
+  EXPECT_TRUE(back == s) << "written:\n" << ScenarioToJson(s) << "\nreloaded:\n" << ScenarioToJson(back);
+  // The written document names every section, output: and vil: included.
+  const std::string json = ScenarioToJson(s);
+  for (const char* key : {"\"road\"", "\"traffic\"", "\"human_heterogeneity\"", "\"controllers\"", "\"custom_tuning\"",
+                          "\"fuel\"", "\"output\"", "\"fcd_gzip\"", "\"vil\"", "\"surroundings_range_m\""}) {
+    EXPECT_THAT(json, HasSubstr(key));
+  }
+}
+
+// The field list states the ranges: the loader names the key as it was written, ValidateScenario
+// (a scenario built in code) names it in its current place.
+TEST(ScenarioFieldList, AnOutOfRangeValueOrUnknownKeyIsNamedByTheLoaderAndByValidate) {
+  EXPECT_THAT(ErrorAfterEdit("  stop_sign_m: 1420\n", "  stop_sign_m: 1420\n  lanes: 2\n"),
+              HasSubstr("road.lanes: unknown key"));
+  EXPECT_THAT(ErrorAfterEdit("seed: 1\n", "seed: 1\nmax_steps: 0\n"), HasSubstr("max_steps: 0 outside 1 .. 10000000"));
+  EXPECT_THAT(ErrorAfterEdit("vehicle_length_m: 4.5", "vehicle_length_m: 25"),
+              HasSubstr("traffic.vehicle_length_m: 25 outside (1, 20)"));
+  Scenario s = LoadScenario(kPeachtree);
+  s.controllers.av_accel_weight = 0.0;
+  try {
+    ValidateScenario(s);
+    ADD_FAILURE() << "accepted accel_weight 0";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "controllers.av.accel_weight");
+    EXPECT_EQ(e.problem(), "0 outside (0, 1e+06]");
+  }
+  s = LoadScenario(kPeachtree);
+  s.vil.surroundings_range_m = std::nan("");
+  try {
+    ValidateScenario(s);
+    ADD_FAILURE() << "accepted a NaN range";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "vil.surroundings_range_m");
+    EXPECT_EQ(e.problem(), "must be a finite number");
+  }
+}
+
 TEST(HumanDrivers, DifferBySeedAreStableByIdAndStayInTheirStatedBounds) {
   Scenario s = LoadScenario(kSynthetic);
   const auto a = DrawHumanDrivers(s);
@@ -258,8 +338,8 @@ TEST(ScenarioLoader, RejectsNumbersOutsideTheirStatedRanges) {
   EXPECT_THAT(ErrorAfterEdit("seed: 1\n", "seed: 4294967296\n"), HasSubstr("seed: 4294967296 outside 0 .. 2147483647"));
   EXPECT_THAT(ErrorAfterEdit("seed: 1\n", "seed: 2147483648\n"), HasSubstr("seed: 2147483648 outside"));
   EXPECT_THAT(ErrorAfterEdit("seed: 1\n", "seed: -1\n"), HasSubstr("seed: -1 outside"));
-  EXPECT_THAT(ErrorAfterEdit("v2i_range_m: 300", "v2i_range_m: .nan"), HasSubstr("traffic.v2i_range_m: must be a finite"));
-  EXPECT_THAT(ErrorAfterEdit("v2i_range_m: 300", "v2i_range_m: 1e6"), HasSubstr("traffic.v2i_range_m: 1e+06 outside"));
+  EXPECT_THAT(ErrorAfterEdit("v2i_range_m: 300", "v2i_range_m: .nan"), HasSubstr("controllers.v2i_range_m: must be a finite"));
+  EXPECT_THAT(ErrorAfterEdit("v2i_range_m: 300", "v2i_range_m: 1e6"), HasSubstr("controllers.v2i_range_m: 1e+06 outside"));
   EXPECT_THAT(ErrorAfterEdit("green_onset_s: 3}", "green_onset_s: 1e9}"), HasSubstr("signals[0].green_onset_s"));
 }
 
