@@ -20,7 +20,7 @@
 #include "reference/comparison.h"
 #include "reference/fuel_reference.h"
 #include "sim/corridor.h"
-#include "sim/hosted.h"
+#include "experiment/controller_behaviour.h"
 #include "sim/network.h"
 #include "reference/random_problems.h"
 #include "reference/regression_case.h"
@@ -161,7 +161,7 @@ struct RecordedPlan {
 // simulated time (a fresh plan from the free-flow trajectory with at least one connected signal).
 class RecordingBehaviour final : public sim::HostedBehaviour {
  public:
-  RecordingBehaviour(std::unique_ptr<sim::ControllerBehaviour> inner, core::SimTimeMs period_ms, std::string route,
+  RecordingBehaviour(std::unique_ptr<experiment::ControllerBehaviour> inner, core::SimTimeMs period_ms, std::string route,
                      std::vector<RecordedPlan>* out)
       : inner_(std::move(inner)), period_ms_(period_ms), route_(std::move(route)), out_(out) {}
 
@@ -182,7 +182,7 @@ class RecordingBehaviour final : public sim::HostedBehaviour {
   }
 
  private:
-  std::unique_ptr<sim::ControllerBehaviour> inner_;
+  std::unique_ptr<experiment::ControllerBehaviour> inner_;
   core::SimTimeMs period_ms_;
   std::string route_;
   std::vector<RecordedPlan>* out_;
@@ -203,10 +203,10 @@ std::vector<RecordedPlan> RecordCavPlans(const std::string& scenario_file, doubl
   const std::string route = std::filesystem::path(scenario_file).stem().string();
   opt.setup = [&](sim::Corridor& corridor) {
     // The same ego behaviour AttachBehaviours builds, wrapped by the recorder.
-    sim::HostedOptions ho;
+    experiment::HostedOptions ho;
     ho.v2i_range_m = sc.v2i_range_m;
     ho.simulate_lag = true;
-    auto inner = std::make_unique<sim::ControllerBehaviour>(
+    auto inner = std::make_unique<experiment::ControllerBehaviour>(
         experiment::MakeController(core::DriverKind::kConnectedAutomated, sc), ho);
     corridor.SetBehaviour(sim::kEgoId, std::make_unique<RecordingBehaviour>(
                                            std::move(inner), core::FromSeconds(period_s), route, &plans));

@@ -5,6 +5,15 @@
 
 namespace ecovil::control {
 
+void PredictHeldCommand(const VehicleState& x0, double u, double dt_s, double tau_s, std::span<VehicleState> out) {
+  VehicleState x = x0;
+  for (VehicleState& y : out) {
+    x = PropagateLag(x, u, dt_s, tau_s);
+    if (x.speed_mps < 0.0) x = {x.position_m, 0.0, 0.0};
+    y = x;
+  }
+}
+
 VehicleState PropagateLag(const VehicleState& x, double u, double t, double tau) {
   // Guard tau -> 0: the lag disappears, a = u immediately (limit of the formulas below).
   if (!(tau > 1e-9)) {

@@ -3,6 +3,8 @@
 // first-order lag a' = (u - a) / tau, s' = v, v' = a, discretised exactly for u held over the step
 // (zero-order hold), u clamped by AccelLimits, speed never below 0. No allocation.
 
+#include <span>
+
 #include "control/accel_limits.h"
 #include "core/sim_time.h"
 
@@ -26,6 +28,12 @@ struct VehicleModelParams {
 //   s(t) = s0 + v0 t + u t^2/2 + d tau (t - tau (1 - e))
 [[nodiscard]] VehicleState PropagateLag(const VehicleState& x, double command_mps2, double dt_s,
                                         double tau_s);
+
+// A command held over out.size() steps of dt_s from x, through the lag (the VIL ego reference the
+// car tracks): out[k] is the state after k + 1 steps; once the speed would go negative the vehicle
+// stands (speed and acceleration 0, position kept). The command is not clamped. No allocation.
+void PredictHeldCommand(const VehicleState& x, double command_mps2, double dt_s, double tau_s,
+                        std::span<VehicleState> out);
 
 class VehicleModel {
  public:

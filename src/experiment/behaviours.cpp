@@ -76,11 +76,11 @@ std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core:
   for (const auto& v : corridor.vehicles()) {
     auto controller = MakeController(v.kind, sc);
     if (!controller) continue;
-    sim::HostedOptions o;
+    HostedOptions o;
     o.v2i_range_m = v.kind == core::DriverKind::kConnectedAutomated ? sc.v2i_range_m : 0.0;
     o.simulate_lag = v.id == sim::kEgoId;
     o.stop_sign_wait_s = sc.controllers.stop_sign_wait_s;
-    auto b = std::make_unique<sim::ControllerBehaviour>(std::move(controller), o);
+    auto b = std::make_unique<ControllerBehaviour>(std::move(controller), o);
     hosted.push_back({v.id, v.kind, b.get()});
     corridor.SetBehaviour(v.id, std::move(b));
   }

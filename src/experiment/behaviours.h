@@ -10,7 +10,7 @@
 #include "control/controller.h"
 #include "core/scenario.h"
 #include "sim/corridor.h"
-#include "sim/hosted.h"
+#include "experiment/controller_behaviour.h"
 
 namespace ecovil::experiment {
 
@@ -23,7 +23,7 @@ namespace ecovil::experiment {
 struct HostedVehicle {
   std::string id;
   core::DriverKind kind;
-  const sim::ControllerBehaviour* behaviour;  // owned by the corridor
+  const ControllerBehaviour* behaviour;  // owned by the corridor
 };
 
 // Attaches a ControllerBehaviour to every automated vehicle; the ego (no physical car) runs

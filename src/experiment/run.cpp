@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "core/file_io.h"
 #include "core/process.h"
 #include "experiment/behaviours.h"
+#include "experiment/recorder.h"
 
 namespace ecovil::experiment {
 
@@ -130,45 +132,25 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
   copt.gui = options.gui;
   auto corridor_ptr = std::make_unique<sim::Corridor>(sc, copt);
   sim::Corridor& corridor = *corridor_ptr;
-  r.sumo_version = sim::Corridor::SumoVersion();
   const auto hosted = AttachBehaviours(corridor, sc);
   if (options.setup) options.setup(corridor);
 
-  MetricsAccumulator metrics(sc);
-  std::unique_ptr<core::AtomicFileWriter> traj;
-  const bool write_traj = write && sc.output.trajectories;
-  if (write_traj) {
-    traj = std::make_unique<core::AtomicFileWriter>(r.run_dir + "/trajectories.csv");
-    traj->Write(kTrajectoryHeader);
-  }
+  RunRecorder recorder(sc, r.run_dir, write, /*check_write_every_steps=*/1000);  // a full disk stops the run early
   const auto max_ms = core::FromSeconds(sc.max_duration_s);
   const auto wall0 = std::chrono::steady_clock::now();
-  r.step_wall_us.reserve(static_cast<std::size_t>(max_ms / sc.step_ms) + 1);
-  std::string line;
+  std::vector<double> step_wall_us;
+  step_wall_us.reserve(static_cast<std::size_t>(max_ms / sc.step_ms) + 1);
   while (corridor.now_ms() < max_ms && !corridor.AllArrived()) {
     const auto t0 = std::chrono::steady_clock::now();
     corridor.Step();
     const auto t1 = std::chrono::steady_clock::now();
-    r.step_wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-    ++r.steps;
-    const double t_s = core::ToSeconds(corridor.now_ms());
-    metrics.Observe(t_s, corridor.vehicles(), corridor.spat(), corridor.colliding_ids());
-    if (write_traj) {
-      line.clear();
-      AppendTrajectoryRows(t_s, corridor.vehicles(), &line);
-      traj->Write(line);
-      if (r.steps % 1000 == 0) traj->Check();  // a full disk stops the run early
-    }
+    step_wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    recorder.Observe(corridor);
   }
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  r.simulated_s = core::ToSeconds(corridor.now_ms());
-  r.vehicles = metrics.metrics();
-  r.collisions = metrics.total_collisions();
-  r.red_violations = metrics.total_red_violations();
-  r.ego_reached_end = r.ego().window_complete;
-  for (const auto& h : hosted) {
-    r.controllers.push_back({h.id, h.kind, h.behaviour->step_wall_us(), h.behaviour->unusable_steps()});
-  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  r = recorder.Result(corridor, hosted);
+  r.step_wall_us = std::move(step_wall_us);
+  r.wall_s = wall_s;
   if (!write) return r;
   corridor_ptr.reset();  // closes SUMO: fcd.xml and tripinfo.xml are complete now
   if (copt.fcd_output && copt.fcd_gzip) {
@@ -181,17 +163,26 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
     CheckSumoOutput(r.run_dir + "/fcd.xml", "</fcd-export>");
   }
   if (copt.tripinfo_output) CheckSumoOutput(r.run_dir + "/tripinfo.xml", "</tripinfos>");
-  if (traj) traj->Commit();
-
-  WriteRunOutputs(sc, options, r);
+  recorder.Commit(options, r);
   return r;
 }
 
-void AppendTrajectoryRows(double t_s, const std::vector<sim::VehicleState>& vehicles, std::string* out) {
+std::string FormatTrajectoryTime(core::SimTimeMs now_ms, core::SimTimeMs step_ms) {
+  const int decimals = step_ms % 100 == 0 ? 1 : step_ms % 10 == 0 ? 2 : 3;
+  const long long divisor = decimals == 1 ? 100 : decimals == 2 ? 10 : 1;
+  const long long ms = std::llabs(static_cast<long long>(now_ms));
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%s%lld.%0*lld", now_ms < 0 ? "-" : "", ms / 1000, decimals, (ms % 1000) / divisor);
+  return buf;
+}
+
+void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms, const std::vector<sim::VehicleState>& vehicles,
+                          std::string* out) {
   std::string& line = *out;
+  const std::string time = FormatTrajectoryTime(now_ms, step_ms);
   for (const auto& v : vehicles) {
     if (!v.present) continue;
-    line += Fixed(t_s, 1) + "," + v.id + "," + core::ToString(v.kind) + "," + Fixed(v.s_m, 3) + "," +
+    line += time + "," + v.id + "," + core::ToString(v.kind) + "," + Fixed(v.s_m, 3) + "," +
             Fixed(v.x_m, 3) + "," + Fixed(v.y_m, 3) + "," + Fixed(v.speed_mps, 4) + "," +
             Fixed(v.accel_mps2, 4) + "," + Fixed(control::FuelRate(v.speed_mps, v.accel_mps2), 5) + "," +
             Fixed(v.sumo_fuel_mgps * 1e-3, 5) + "," + v.leader_id + "," + Fixed(v.gap_m, 3) + "\n";

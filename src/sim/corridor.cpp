@@ -94,7 +94,7 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
   vehicles_.resize(n);
   behaviours_.resize(n);
   speed_mode_set_.assign(n, false);
-  min_gap_m_.assign(n, 2.0);  // the automated vType's minGap
+  min_gap_m_.assign(n, kAutomatedMinGap_m);  // the automated vTypes' minGap
   const auto humans = core::DrawHumanDrivers(scenario_);
   for (int k = 1; k <= n; ++k) {
     auto& v = vehicles_[k - 1];
@@ -202,16 +202,7 @@ void Corridor::Step() {
       Sumo("setSpeedMode", [&] { libsumo::Vehicle::setSpeedMode(self.id, 32); });
       speed_mode_set_[i] = true;
     }
-    const VehicleState* leader = nullptr;
-    const VehicleState* follower = nullptr;
-    for (const auto& o : vehicles_) {
-      if (!o.present) continue;
-      if (o.id == self.leader_id) leader = &o;
-      if (o.leader_id == self.id && (follower == nullptr || o.gap_m < follower->gap_m)) follower = &o;
-    }
-    BehaviourInput in{now_ms_, step_s, &self, leader, &spat_, scenario_.speed_limit_mps,
-                      scenario_.stop_sign_m, follower};
-    const double a = behaviours_[i]->CommandAccel(in);
+    const double a = behaviours_[i]->CommandAccel(BehaviourInputFor(self));
     const double v_cmd = std::max(0.0, self.speed_mps + a * step_s);
     Sumo("setSpeed", [&] { libsumo::Vehicle::setSpeed(self.id, v_cmd); });
   }
@@ -219,6 +210,18 @@ void Corridor::Step() {
   now_ms_ += scenario_.step_ms;
   Refresh();
   if (options_.gui.enabled) UpdateGui();
+}
+
+BehaviourInput Corridor::BehaviourInputFor(const VehicleState& self) const {
+  const VehicleState* leader = nullptr;
+  const VehicleState* follower = nullptr;
+  for (const auto& o : vehicles_) {
+    if (!o.present) continue;
+    if (o.id == self.leader_id) leader = &o;
+    if (o.leader_id == self.id && (follower == nullptr || o.gap_m < follower->gap_m)) follower = &o;
+  }
+  return {now_ms_, core::ToSeconds(scenario_.step_ms), &self, leader, &spat_, scenario_.speed_limit_mps,
+          scenario_.stop_sign_m, follower};
 }
 
 void Corridor::UpdateGui() {
@@ -231,7 +234,7 @@ void Corridor::UpdateGui() {
     std::this_thread::sleep_until(gui_next_step_);
   }
   // Follow the ego with a 240 m wide view once it is in; a screenshot at the requested time.
-  const VehicleState& ego = vehicles_.back();
+  const VehicleState& ego = this->ego();
   try {
     if (!gui_tracking_ && ego.present) {
       libsumo::GUI::setBoundary(DEFAULT_VIEW, ego.x_m - 120.0, ego.y_m - 40.0, ego.x_m + 120.0, ego.y_m + 40.0);

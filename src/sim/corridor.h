@@ -95,11 +95,15 @@ class Corridor {
 
   [[nodiscard]] core::SimTimeMs now_ms() const { return now_ms_; }
   [[nodiscard]] const std::vector<VehicleState>& vehicles() const { return vehicles_; }
+  // The ego, the last vehicle of the string (valid from construction on, present or not).
+  [[nodiscard]] const VehicleState& ego() const { return vehicles_.back(); }
+  // What the hosted behaviour of `self` (an element of vehicles()) sees this step: its leader by
+  // SUMO's getLeader, its nearest follower, the SPaT, the speed limit and the stop sign.
+  [[nodiscard]] BehaviourInput BehaviourInputFor(const VehicleState& self) const;
   [[nodiscard]] const std::vector<SignalSpat>& spat() const { return spat_; }
   [[nodiscard]] int collisions_this_step() const { return collisions_this_step_; }
   [[nodiscard]] const std::vector<std::string>& colliding_ids() const { return colliding_ids_; }
   [[nodiscard]] bool AllArrived() const;
-  [[nodiscard]] const NetworkFiles& network() const { return net_; }
   [[nodiscard]] const core::Scenario& scenario() const { return scenario_; }
 
   // The SUMO version string libsumo reports.

@@ -28,6 +28,12 @@ std::string Num(double v) {
   return buf;
 }
 
+std::string Num1(double v) {  // one decimal, as the committed routes files write the automated minGap
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
+
 void WriteFile(const std::string& path, const std::string& text) { core::WriteFileAtomic(path, text); }
 
 std::string Xml(const std::string& s) { return XmlEscape(s); }
@@ -149,7 +155,7 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
     << "\"/>\n";
   // Automated vehicles: commanded by the project each step (speed mode 32); the CF model is unused.
   r << "  <vType id=\"automated\" length=\"" << Num(sc.vehicle_length_m)
-    << "\" minGap=\"2.0\" accel=\"3.0\" decel=\"4.5\" emergencyDecel=\"9.0\" sigma=\"0\""
+    << "\" minGap=\"" << Num1(kAutomatedMinGap_m) << "\" accel=\"3.0\" decel=\"4.5\" emergencyDecel=\"9.0\" sigma=\"0\""
     << " speedFactor=\"1\" speedDev=\"0\" maxSpeed=\"50\" emissionClass=\"" << Xml(sc.sumo_emission_class)
     << "\"/>\n";
   // Humans that differ (CONTROLLERS.md): one vType per human with its drawn CC0 (minGap), CC1 and

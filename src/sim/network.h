@@ -35,6 +35,8 @@ void WriteRoutes(const core::Scenario& scenario, const NetworkFiles& files);
 
 // Vehicle ids: virtual vehicles "1".."N" from the front, the ego "ego".
 inline constexpr const char* kEgoId = "ego";
+// SUMO's minGap of the automated (AV / CAV) vTypes; a human's is its drawn CC0.
+inline constexpr double kAutomatedMinGap_m = 2.0;
 
 // The five XML special characters escaped, for attribute values (network, routes, run.sumocfg).
 [[nodiscard]] std::string XmlEscape(const std::string& s);

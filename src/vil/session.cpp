@@ -1,6 +1,7 @@
 #include "vil/session.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -105,8 +106,10 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
       options_(options),
       transform_(TrackTransform::FromScenario(scenario.vil)),
       run_dir_(options.out_dir.empty() ? scenario.output.dir : options.out_dir),
-      metrics_(scenario),
       monitor_(options.monitor) {
+  if (options_.reference_points < 1 || options_.reference_points > static_cast<int>(bridge::kMaxTrajectoryPoints)) {
+    throw std::invalid_argument("reference_points must be in 1.." + std::to_string(bridge::kMaxTrajectoryPoints));
+  }
   std::filesystem::create_directories(run_dir_);
   if (options_.write_outputs) experiment::RemoveStaleRunOutputs(run_dir_);
   sim::CorridorOptions copt;
@@ -121,20 +124,17 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
   }
   corridor_->SetBehaviour(sim::kEgoId, nullptr);
   if (options_.ego_controller != EgoControllerMode::kNone) {
-    sim::HostedOptions ho;
+    experiment::HostedOptions ho;
     ho.v2i_range_m = scenario_.ego_kind == core::DriverKind::kConnectedAutomated ? scenario_.v2i_range_m : 0.0;
     ho.simulate_lag = false;  // the car realises the command through its own dynamics
-    ego_controller_ = std::make_unique<sim::ControllerBehaviour>(
+    ego_controller_ = std::make_unique<experiment::ControllerBehaviour>(
         experiment::MakeController(scenario_.ego_kind, scenario_), ho);
   }
-  if (options_.write_outputs && scenario_.output.trajectories) {
-    trajectories_ = std::make_unique<core::AtomicFileWriter>(run_dir_ + "/trajectories.csv");
-    trajectories_->Write(experiment::kTrajectoryHeader);
-  }
+  // The recorder of `ecovil run`; a failed trajectory write surfaces at Finish, not in a tick.
+  recorder_ = std::make_unique<experiment::RunRecorder>(scenario_, run_dir_, options_.write_outputs);
   spat_in_range_.assign(corridor_->spat().size(), false);
   surroundings_.ego_id.Assign(sim::kEgoId);
   reference_.vehicle_id.Assign(sim::kEgoId);
-  line_.reserve(4096);
 }
 
 Session::~Session() = default;
@@ -152,7 +152,7 @@ void Session::Tick(const TickInput& in) {
     const Pose n = TrackToNetwork({s.x_m, s.y_m, s.heading_deg}, transform_);
     return std::optional<double>(DistanceToRoad(scenario_, n.x_m, n.y_m));
   });
-  const sim::VehicleState& ego_now = corridor_->vehicles().back();
+  const sim::VehicleState& ego_now = corridor_->ego();
   // 2. Inject the pose extrapolated to the tick's deadline (+ extrapolate_ahead_ns).
   if (ego_now.arrived) {
     ego_action_ = EgoAction::kGone;
@@ -184,20 +184,14 @@ void Session::Tick(const TickInput& in) {
     if (step_errors_++ == 0) first_step_error_ = e.what();
   }
   ++ticks_;
-  const double t_s = core::ToSeconds(corridor_->now_ms());
-  metrics_.Observe(t_s, corridor_->vehicles(), corridor_->spat(), corridor_->colliding_ids());
-  if (trajectories_ != nullptr) {
-    line_.clear();
-    experiment::AppendTrajectoryRows(t_s, corridor_->vehicles(), &line_);
-    trajectories_->Write(line_);
-  }
+  recorder_->Observe(*corridor_);
   // 5. Outputs, once per tick.
   BuildOutputs(in);
 }
 
 void Session::BuildOutputs(const TickInput& in) {
   const auto& vehicles = corridor_->vehicles();
-  const sim::VehicleState& ego = vehicles.back();
+  const sim::VehicleState& ego = corridor_->ego();
   const core::SimTimeMs now_ms = corridor_->now_ms();
   const double now_s = core::ToSeconds(now_ms);
   const std::int64_t stamp_ns = in.tick_time_ns + static_cast<std::int64_t>(scenario_.step_ms) * 1'000'000;
@@ -268,34 +262,28 @@ void Session::BuildOutputs(const TickInput& in) {
   reference_.stamp_ns = stamp_ns;
   reference_.trajectory.clear();
   const double step_s = core::ToSeconds(scenario_.step_ms);
-  const control::VehicleModelParams model;
   double command = 0.0;
   if (ego_action_ == EgoAction::kStopping || ego_tick_.health == bridge::EgoHealth::kStale ||
       ego_tick_.health == bridge::EgoHealth::kRejected) {
     command = -options_.stopping_decel_mps2;
     reference_.mode = bridge::ReferenceMode::kStopping;
   } else {
-    const sim::VehicleState* leader = nullptr;
-    for (const auto& o : vehicles) {
-      if (o.present && !ego.leader_id.empty() && o.id == ego.leader_id) leader = &o;
-    }
-    const sim::BehaviourInput bin{now_ms,   step_s, &ego, leader, &signals, scenario_.speed_limit_mps,
-                                  scenario_.stop_sign_m};
-    (void)ego_controller_->CommandAccel(bin);
+    (void)ego_controller_->CommandAccel(corridor_->BehaviourInputFor(ego));
     const auto& out = ego_controller_->last_output();
     command = out.command_mps2;
     reference_.mode = ToReferenceMode(out.mode);
   }
-  // The command held through the car's lag model (CONTROLLERS.md): speed at the next tick, and a
-  // short trajectory of reference_points steps.
-  control::VehicleState x{ego.s_m, ego.speed_mps, ego.accel_mps2};
+  // The command held through the lag model the ego controller is configured with (CONTROLLERS.md):
+  // speed at the next tick, and a short trajectory of reference_points steps.
+  std::array<control::VehicleState, bridge::kMaxTrajectoryPoints> predicted;
+  const std::span<control::VehicleState> points(predicted.data(), static_cast<std::size_t>(options_.reference_points));
+  control::PredictHeldCommand({ego.s_m, ego.speed_mps, ego.accel_mps2}, command, step_s,
+                              ego_controller_->options().vehicle.lag_time_constant_s, points);
   reference_.accel_mps2 = command;
-  for (int k = 1; k <= options_.reference_points; ++k) {
-    x = control::PropagateLag(x, command, step_s, model.lag_time_constant_s);
-    if (x.speed_mps < 0.0) x = {x.position_m, 0.0, 0.0};
-    if (k == 1) reference_.speed_mps = x.speed_mps;
-    (void)reference_.trajectory.push_back(
-        {static_cast<std::int32_t>(k * scenario_.step_ms), x.position_m, x.speed_mps, x.accel_mps2});
+  reference_.speed_mps = points[0].speed_mps;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    (void)reference_.trajectory.push_back({static_cast<std::int32_t>((k + 1) * scenario_.step_ms), points[k].position_m,
+                                           points[k].speed_mps, points[k].accel_mps2});
   }
   has_reference_ = true;
 }
@@ -330,29 +318,14 @@ void Session::FillStatus(bridge::SessionStatus* s) const {
 }
 
 experiment::RunResult Session::Finish() {
-  experiment::RunResult r;
-  r.run_dir = run_dir_;
-  r.simulated_s = core::ToSeconds(corridor_->now_ms());
-  r.steps = static_cast<int>(ticks_);
-  r.vehicles = metrics_.metrics();
-  r.collisions = metrics_.total_collisions();
-  r.red_violations = metrics_.total_red_violations();
-  r.ego_reached_end = r.ego().window_complete;
-  r.sumo_version = sim::Corridor::SumoVersion();
-  for (const auto& h : hosted_) {
-    r.controllers.push_back({h.id, h.kind, h.behaviour->step_wall_us(), h.behaviour->unusable_steps()});
-  }
+  experiment::RunResult r = recorder_->Result(*corridor_, hosted_);
   if (finished_ || !options_.write_outputs) return r;
   finished_ = true;
-  if (trajectories_ != nullptr) {
-    trajectories_->Commit();  // throws core::IoError (path and OS error) on a failed write
-    trajectories_.reset();
-  }
   experiment::RunOptions ro;
   ro.run_dir = run_dir_;
   ro.plot = options_.plot;
   ro.command_line = options_.command_line;
-  experiment::WriteRunOutputs(scenario_, ro, r);
+  recorder_->Commit(ro, r);
   return r;
 }
 

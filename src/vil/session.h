@@ -17,13 +17,11 @@
 
 #include "bridge/ego_monitor.h"
 #include "bridge/messages.h"
-#include "core/file_io.h"
 #include "core/scenario.h"
 #include "experiment/behaviours.h"
-#include "experiment/metrics.h"
+#include "experiment/recorder.h"
 #include "experiment/run.h"
 #include "sim/corridor.h"
-#include "sim/hosted.h"
 #include "vil/frame.h"
 #include "vil/recording.h"
 
@@ -107,7 +105,7 @@ class Session {
   [[nodiscard]] const bridge::EgoTick& ego_tick() const { return ego_tick_; }
   [[nodiscard]] EgoAction ego_action() const { return ego_action_; }
   [[nodiscard]] const Pose& injected_pose() const { return injected_; }  // network frame
-  [[nodiscard]] const sim::VehicleState& ego() const { return corridor_->vehicles().back(); }
+  [[nodiscard]] const sim::VehicleState& ego() const { return corridor_->ego(); }
   [[nodiscard]] const sim::Corridor& corridor() const { return *corridor_; }
   [[nodiscard]] std::uint64_t ticks() const { return ticks_; }
   // This tick's outputs in the recording's form.
@@ -127,16 +125,14 @@ class Session {
   std::string run_dir_;
   std::unique_ptr<sim::Corridor> corridor_;
   std::vector<experiment::HostedVehicle> hosted_;
-  std::unique_ptr<sim::ControllerBehaviour> ego_controller_;  // null for kNone
-  experiment::MetricsAccumulator metrics_;
+  std::unique_ptr<experiment::ControllerBehaviour> ego_controller_;  // null for kNone
   bridge::EgoMonitor monitor_;
   bridge::EgoTick ego_tick_;
   EgoAction ego_action_ = EgoAction::kWaiting;
   bool ever_ok_ = false;
   Pose injected_;
   std::uint64_t ticks_ = 0;
-  std::unique_ptr<core::AtomicFileWriter> trajectories_;  // trajectories.csv, committed by Finish()
-  std::string line_;
+  std::unique_ptr<experiment::RunRecorder> recorder_;  // metrics, trajectories.csv; after the corridor
 
   bridge::Surroundings surroundings_;
   bridge::FixedVector<bridge::SignalTiming, 16> spat_;

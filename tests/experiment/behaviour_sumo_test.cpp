@@ -40,7 +40,7 @@ void Drive(const core::Scenario& sc, const std::string& name, F&& each,
   }
 }
 
-const sim::VehicleState& Ego(const sim::Corridor& c) { return c.vehicles().back(); }
+const sim::VehicleState& Ego(const sim::Corridor& c) { return c.ego(); }
 
 TEST(AvInSumo, StopsBeforeARedLineWithoutViolation) {
   auto sc = Load("peachtree");  // alone: reaches s1 (460 m) during its red 32..98 s

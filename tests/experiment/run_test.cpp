@@ -8,6 +8,7 @@
 #include "test_dirs.h"
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -63,6 +64,53 @@ TEST(RunScenario, WritesEveryOutputWithUnitsInTheColumnNames) {
   EXPECT_GT(r.ego().fuel_midsuv_g, 50.0);
   EXPECT_GT(r.ego().fuel_sumo_g, 20.0);
   EXPECT_GT(r.ego().travel_time_s, (sc.WindowEndPosition() - sc.start_signal.position_m) / sc.speed_limit_mps);
+}
+
+// Issue 13: time_s was printed with %.1f, so at 20 Hz 0.05, 0.10 and 0.15 s all read "0.1".
+TEST(TrajectoryTime, PrintsEveryStepDistinctlyWithTheDigitsTheStepNeeds) {
+  EXPECT_EQ(FormatTrajectoryTime(100, 100), "0.1");
+  EXPECT_EQ(FormatTrajectoryTime(123400, 100), "123.4");
+  EXPECT_EQ(FormatTrajectoryTime(50, 50), "0.05");
+  EXPECT_EQ(FormatTrajectoryTime(100, 50), "0.10");
+  EXPECT_EQ(FormatTrajectoryTime(150, 50), "0.15");
+  EXPECT_EQ(FormatTrajectoryTime(1025, 25), "1.025");
+  EXPECT_EQ(FormatTrajectoryTime(0, 1), "0.000");
+}
+
+TEST(RunScenario, At20HzEveryTrajectoryRowOfTheEgoHasItsOwnTime) {
+  auto sc = Load("peachtree");
+  sc.step_ms = 50;
+  sc.max_duration_s = 2.0;
+  sc.output.fcd = false;
+  sc.output.tripinfo = false;
+  RunOptions opt;
+  opt.run_dir = Dir("20hz");
+  opt.plot = false;
+  const auto r = RunScenario(sc, opt);
+  EXPECT_EQ(r.steps, 40);
+  // config.json's "scenario" is the resolved document: it loads back to this scenario.
+  {
+    const auto cfg = nlohmann::json::parse(Read(opt.run_dir + "/config.json"));
+    const std::string doc = opt.run_dir + "/resolved.json";
+    std::ofstream(doc) << cfg.at("scenario").dump(2);
+    auto back = core::LoadScenario(doc);
+    back.source_file = sc.source_file;
+    EXPECT_TRUE(back == sc) << cfg.at("scenario").dump(2);
+    EXPECT_EQ(cfg.at("derived").at("measurement_window").at("start_s").get<double>(), sc.StartGreenTime());
+  }
+  const std::string csv = Read(opt.run_dir + "/trajectories.csv");
+  std::istringstream in(csv);
+  std::string row;
+  std::getline(in, row);  // header
+  std::vector<std::string> times;
+  while (std::getline(in, row)) {
+    if (row.find(",ego,") == std::string::npos) continue;
+    times.push_back(row.substr(0, row.find(',')));
+  }
+  ASSERT_GE(times.size(), 3u) << csv.substr(0, 2000);
+  for (std::size_t i = 1; i < times.size(); ++i) {
+    EXPECT_NEAR(std::stod(times[i]) - std::stod(times[i - 1]), 0.05, 1e-9) << times[i - 1] << " -> " << times[i];
+  }
 }
 
 // Issue 10: a reused run directory kept the previous run's files beside the new summary. The

@@ -75,6 +75,24 @@ TEST(BuildNetwork, ADirectoryWithShellMetacharactersRunsNoShell) {
 }
 
 // Whatever reaches the XML is escaped, even a class name that bypassed the loader's check.
+// Issue 13: the automated vType's minGap was written as "2.0" in the routes and again as 2.0 in the
+// corridor's gap bookkeeping; both now use kAutomatedMinGap_m.
+TEST(WriteRoutes, TheAutomatedMinGapIsTheOneConstant) {
+  const auto sc = core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/peachtree.yaml");
+  const std::string dir = ecovil::testing::FreshTestDir("net_mingap");
+  std::filesystem::create_directories(dir);
+  NetworkFiles f;
+  f.routes_file = dir + "/corridor.rou.xml";
+  f.route_edges = {"e"};
+  WriteRoutes(sc, f);
+  const std::string rou = Read(f.routes_file);
+  const auto type = rou.find("<vType id=\"automated\"");
+  ASSERT_NE(type, std::string::npos) << rou;
+  const auto gap = rou.find("minGap=\"", type);
+  ASSERT_NE(gap, std::string::npos);
+  EXPECT_DOUBLE_EQ(std::stod(rou.substr(gap + 8)), kAutomatedMinGap_m);
+}
+
 TEST(WriteRoutes, EscapesEveryStringWrittenIntoXml) {
   auto sc = core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/peachtree.yaml");
   sc.sumo_emission_class = "HBEFA4/PC\" actionStepLength=\"1.0";

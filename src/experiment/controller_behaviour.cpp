@@ -1,8 +1,8 @@
-#include "sim/hosted.h"
+#include "experiment/controller_behaviour.h"
 
 #include <algorithm>
 
-namespace ecovil::sim {
+namespace ecovil::experiment {
 
 namespace {
 
@@ -16,9 +16,9 @@ control::LightState ToLight(char c) {
 
 }  // namespace
 
-control::ControllerInput MakeControllerInput(const BehaviourInput& in, double v2i_range_m, bool stop_sign_released) {
+control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in, double v2i_range_m, bool stop_sign_released) {
   control::ControllerInput c;
-  const VehicleState& self = *in.self;
+  const sim::VehicleState& self = *in.self;
   c.now_ms = in.now_ms;
   c.position_m = self.s_m;
   c.speed_mps = self.speed_mps;
@@ -56,8 +56,8 @@ ControllerBehaviour::ControllerBehaviour(std::unique_ptr<control::Controller> co
   step_wall_us_.reserve(options_.timing_capacity);
 }
 
-double ControllerBehaviour::CommandAccel(const BehaviourInput& in) {
-  const VehicleState& self = *in.self;
+double ControllerBehaviour::CommandAccel(const sim::BehaviourInput& in) {
+  const sim::VehicleState& self = *in.self;
   const double dt = in.step_s;
   // All-way stop: once the vehicle has stood at the line long enough it may proceed.
   if (!stop_sign_released_ && self.s_m > in.stop_sign_m - options_.stop_sign_release_m &&
@@ -86,4 +86,4 @@ double ControllerBehaviour::CommandAccel(const BehaviourInput& in) {
   return (model_.speed_mps - self.speed_mps) / dt;
 }
 
-}  // namespace ecovil::sim
+}  // namespace ecovil::experiment

@@ -1,5 +1,6 @@
 #pragma once
-// Hosting a control::Controller (AV MPC, CAV) as a SUMO vehicle behaviour: builds the controller's
+// Hosting a control::Controller (AV MPC, CAV) as a SUMO vehicle behaviour (experiment glue: the
+// sim layer knows only the HostedBehaviour interface, not control/): builds the controller's
 // input from the corridor (own state, leader, SPaT within the V2I range, stop sign), and returns the
 // acceleration that Corridor applies as setSpeed(v + a dt) under speed mode 32.
 
@@ -11,7 +12,7 @@
 #include "control/vehicle_model.h"
 #include "sim/corridor.h"
 
-namespace ecovil::sim {
+namespace ecovil::experiment {
 
 struct HostedOptions {
   // SPaT (green windows) is received only for signals with s < position <= s + range; 0 = none.
@@ -31,19 +32,20 @@ struct HostedOptions {
 };
 
 // Builds the controller input for `in.self` (exposed for tests).
-[[nodiscard]] control::ControllerInput MakeControllerInput(const BehaviourInput& in, double v2i_range_m,
+[[nodiscard]] control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in, double v2i_range_m,
                                                            bool stop_sign_released);
 
-class ControllerBehaviour final : public HostedBehaviour {
+class ControllerBehaviour final : public sim::HostedBehaviour {
  public:
   ControllerBehaviour(std::unique_ptr<control::Controller> controller, HostedOptions options);
 
-  double CommandAccel(const BehaviourInput& in) override;
+  double CommandAccel(const sim::BehaviourInput& in) override;
 
   [[nodiscard]] const control::ControllerOutput& last_output() const { return last_; }
   [[nodiscard]] int unusable_steps() const { return unusable_steps_; }  // steps on the safe fallback
   [[nodiscard]] const std::vector<double>& step_wall_us() const { return step_wall_us_; }
   [[nodiscard]] const control::Controller& controller() const { return *controller_; }
+  [[nodiscard]] const HostedOptions& options() const { return options_; }
 
  private:
   std::unique_ptr<control::Controller> controller_;
@@ -57,4 +59,4 @@ class ControllerBehaviour final : public HostedBehaviour {
   std::vector<double> step_wall_us_;
 };
 
-}  // namespace ecovil::sim
+}  // namespace ecovil::experiment
