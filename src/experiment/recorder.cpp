@@ -29,7 +29,8 @@ void RunRecorder::Observe(const sim::Corridor& corridor) {
   if (check_every_ > 0 && steps_ % check_every_ == 0) trajectories_->Check();
 }
 
-RunResult RunRecorder::Result(const sim::Corridor& corridor, const std::vector<HostedVehicle>& hosted) const {
+RunResult RunRecorder::Result(const sim::Corridor& corridor,
+                              const std::vector<HostedVehicle>& hosted) const {
   RunResult r;
   r.run_dir = run_dir_;
   r.simulated_s = core::ToSeconds(corridor.now_ms());
@@ -40,7 +41,8 @@ RunResult RunRecorder::Result(const sim::Corridor& corridor, const std::vector<H
   r.ego_reached_end = r.ego().window_complete;
   r.sumo_version = sim::Corridor::SumoVersion();
   for (const auto& h : hosted) {
-    r.controllers.push_back({h.id, h.kind, h.behaviour->step_wall_us(), h.behaviour->unusable_steps()});
+    r.controllers.push_back(
+        {h.id, h.kind, h.behaviour->step_wall_us(), h.behaviour->unusable_steps()});
   }
   return r;
 }

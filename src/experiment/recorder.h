@@ -30,7 +30,8 @@ class RunRecorder {
   void Observe(const sim::Corridor& corridor);
 
   // The run's result so far; the controllers' statistics come from `hosted`.
-  [[nodiscard]] RunResult Result(const sim::Corridor& corridor, const std::vector<HostedVehicle>& hosted) const;
+  [[nodiscard]] RunResult Result(const sim::Corridor& corridor,
+                                 const std::vector<HostedVehicle>& hosted) const;
 
   // Commits trajectories.csv and writes the run outputs of `result` (WriteRunOutputs); nothing when
   // outputs are off. Throws core::IoError.
