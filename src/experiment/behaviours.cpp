@@ -79,12 +79,12 @@ std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core:
   for (const auto& v : corridor.vehicles()) {
     auto controller = MakeController(v.kind, sc);
     if (!controller) continue;
-    sim::HostedOptions o;
+    HostedOptions o;
     o.v2i_range_m = core::IsConnected(v.kind) ? sc.v2i_range_m : 0.0;
     o.surroundings_range_m = sc.vil.surroundings_range_m;  // what the VIL car receives
     o.simulate_lag = v.id == sim::kEgoId;
     o.stop_sign_wait_s = sc.controllers.stop_sign_wait_s;
-    auto b = std::make_unique<sim::ControllerBehaviour>(std::move(controller), o);
+    auto b = std::make_unique<ControllerBehaviour>(std::move(controller), o);
     hosted.push_back({v.id, v.kind, b.get()});
     corridor.SetBehaviour(v.id, std::move(b));
   }

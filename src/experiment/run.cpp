@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "core/file_io.h"
 #include "core/process.h"
 #include "experiment/behaviours.h"
+#include "experiment/recorder.h"
 
 namespace ecovil::experiment {
 
@@ -48,12 +50,6 @@ double Round(double v, int digits) {
   return std::round(v * f) / f;
 }
 
-ordered_json SignalJson(const core::SignalSpec& s) {
-  return {{"id", s.id},         {"position_m", s.position_m}, {"cycle_s", s.cycle_s},
-          {"green_s", s.green_s}, {"amber_s", s.amber_s},      {"red_s", s.red_s},
-          {"green_onset_s", s.green_onset_s}};
-}
-
 std::string Fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -81,71 +77,21 @@ static ordered_json HumanDriversJson(const core::Scenario& sc) {
   return a;
 }
 
-static ordered_json ControllersJson(const core::Scenario& sc) {
-  const core::ControllersSpec& c = sc.controllers;
-  return {{"v2i_range_m", sc.v2i_range_m},
-          {"stop_sign_wait_s", c.stop_sign_wait_s},
-          {"av",
-           {{"time_headway_s", c.av_time_headway_s},
-            {"accel_weight", c.av_accel_weight},
-            {"gap_weight", c.av_gap_weight},
-            {"reference_gap_m", c.av_reference_gap_m},
-            {"min_gap_m", c.av_min_gap_m}}},
-          {"cav",
-           {{"tuning", c.cav_tuning},
-            {"custom_tuning",
-             {{"r_des", c.cav_custom_tuning.r_des},
-              {"dt_des_s", c.cav_custom_tuning.dt_des_s},
-              {"dt_fea_s", c.cav_custom_tuning.dt_fea_s}}},
-            {"traffic_perception_m", c.cav_traffic_perception_m},
-            {"time_gap_s", c.cav_time_gap_s},
-            {"standstill_gap_m", c.cav_standstill_gap_m},
-            {"stop_comfort_decel_mps2", c.cav_stop_comfort_decel_mps2}}}};
-}
-
 std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& options, const std::string& sumo_version) {
-  ordered_json signals = ordered_json::array();
-  for (const auto& s : sc.signals) signals.push_back(SignalJson(s));
-  ordered_json automated = sc.automated_ids;
-  const auto& w = sc.w99;
+  // "scenario": every key of the scenario format with the value in force, written from the
+  // loader's field list (LoadScenario reads it back); "derived": what the run computed from it.
   ordered_json j = {
-      {"scenario",
-       {{"name", sc.name},
-        {"source_file", sc.source_file},
-        {"seed", sc.seed},
-        {"step_ms", sc.step_ms},
-        {"max_duration_s", sc.max_duration_s},
-        {"max_steps", sc.max_steps},
-        {"road",
-         {{"speed_limit_mps", sc.speed_limit_mps},
-          {"network_start_m", sc.network_start_m},
-          {"stop_sign_m", sc.stop_sign_m},
-          {"after_stop_m", sc.after_stop_m}}},
-        {"start_signal", SignalJson(sc.start_signal)},
-        {"signals", signals},
-        {"traffic",
-         {{"virtual_vehicles", sc.virtual_vehicles},
-          {"automated_ids", automated},
-          {"automated_controller", sc.automated_controller ? core::ToString(*sc.automated_controller) : "auto"},
-          {"ego_controller", core::ToString(sc.ego_kind)},
-          {"v2i_range_m", sc.v2i_range_m},
-          {"vehicle_length_m", sc.vehicle_length_m},
-          {"queue_spacing_m", sc.queue_spacing_m},
-          {"human_parameters", sc.human_parameter_set},
-          {"w99",
-           {{"cc0_m", w.cc0_m}, {"cc1_s", w.cc1_s}, {"cc2_m", w.cc2_m}, {"cc3_s", w.cc3_s},
-            {"cc4_mps", w.cc4_mps}, {"cc5_mps", w.cc5_mps}, {"cc6", w.cc6}, {"cc7_mps2", w.cc7_mps2},
-            {"cc8_mps2", w.cc8_mps2}, {"cc9_mps2", w.cc9_mps2}}}}},
-        {"human_heterogeneity",
-         {{"speed_factor_sd", sc.human_heterogeneity.speed_factor_sd},
-          {"cc0_sd_m", sc.human_heterogeneity.cc0_sd_m},
-          {"cc1_sd_s", sc.human_heterogeneity.cc1_sd_s},
-          {"distributions", "truncated normal at +-2 sd: speed factor around 1, CC0 and CC1 around the w99 set"}}},
+      {"scenario", ordered_json::parse(core::ScenarioToJson(sc))},
+      {"derived",
+       {{"source_file", sc.source_file},
+        {"w99",
+         {{"cc0_m", sc.w99.cc0_m}, {"cc1_s", sc.w99.cc1_s}, {"cc2_m", sc.w99.cc2_m}, {"cc3_s", sc.w99.cc3_s},
+          {"cc4_mps", sc.w99.cc4_mps}, {"cc5_mps", sc.w99.cc5_mps}, {"cc6", sc.w99.cc6},
+          {"cc7_mps2", sc.w99.cc7_mps2}, {"cc8_mps2", sc.w99.cc8_mps2}, {"cc9_mps2", sc.w99.cc9_mps2}}},
+        {"human_distributions", "truncated normal at +-2 sd: speed factor around 1, CC0 and CC1 around the w99 set"},
         {"human_drivers", HumanDriversJson(sc)},
-        {"controllers", ControllersJson(sc)},
-        {"fuel", {{"primary_model", "MidSUV"}, {"sumo_emission_class", sc.sumo_emission_class}}},
-        {"measurement_window",
-         {{"start_s", sc.StartGreenTime()}, {"end_position_m", sc.WindowEndPosition()}}}}},
+        {"fuel_primary_model", "MidSUV"},
+        {"measurement_window", {{"start_s", sc.StartGreenTime()}, {"end_position_m", sc.WindowEndPosition()}}}}},
       {"versions", VersionsJson(sumo_version)},
       {"command_line", options.command_line},
   };
@@ -186,45 +132,25 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
   copt.gui = options.gui;
   auto corridor_ptr = std::make_unique<sim::Corridor>(sc, copt);
   sim::Corridor& corridor = *corridor_ptr;
-  r.sumo_version = sim::Corridor::SumoVersion();
   const auto hosted = AttachBehaviours(corridor, sc);
   if (options.setup) options.setup(corridor);
 
-  MetricsAccumulator metrics(sc);
-  std::unique_ptr<core::AtomicFileWriter> traj;
-  const bool write_traj = write && sc.output.trajectories;
-  if (write_traj) {
-    traj = std::make_unique<core::AtomicFileWriter>(r.run_dir + "/trajectories.csv");
-    traj->Write(kTrajectoryHeader);
-  }
+  RunRecorder recorder(sc, r.run_dir, write, /*check_write_every_steps=*/1000);  // a full disk stops the run early
   const auto max_ms = core::FromSeconds(sc.max_duration_s);
   const auto wall0 = std::chrono::steady_clock::now();
-  r.step_wall_us.reserve(static_cast<std::size_t>(max_ms / sc.step_ms) + 1);
-  std::string line;
+  std::vector<double> step_wall_us;
+  step_wall_us.reserve(static_cast<std::size_t>(max_ms / sc.step_ms) + 1);
   while (corridor.now_ms() < max_ms && !corridor.AllArrived()) {
     const auto t0 = std::chrono::steady_clock::now();
     corridor.Step();
     const auto t1 = std::chrono::steady_clock::now();
-    r.step_wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-    ++r.steps;
-    const double t_s = core::ToSeconds(corridor.now_ms());
-    metrics.Observe(t_s, corridor.vehicles(), corridor.spat(), corridor.colliding_ids());
-    if (write_traj) {
-      line.clear();
-      AppendTrajectoryRows(t_s, corridor.vehicles(), &line);
-      traj->Write(line);
-      if (r.steps % 1000 == 0) traj->Check();  // a full disk stops the run early
-    }
+    step_wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    recorder.Observe(corridor);
   }
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  r.simulated_s = core::ToSeconds(corridor.now_ms());
-  r.vehicles = metrics.metrics();
-  r.collisions = metrics.total_collisions();
-  r.red_violations = metrics.total_red_violations();
-  r.ego_reached_end = r.ego().window_complete;
-  for (const auto& h : hosted) {
-    r.controllers.push_back({h.id, h.kind, h.behaviour->step_wall_us(), h.behaviour->unusable_steps()});
-  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  r = recorder.Result(corridor, hosted);
+  r.step_wall_us = std::move(step_wall_us);
+  r.wall_s = wall_s;
   if (!write) return r;
   corridor_ptr.reset();  // closes SUMO: fcd.xml and tripinfo.xml are complete now
   if (copt.fcd_output && copt.fcd_gzip) {
@@ -237,17 +163,26 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
     CheckSumoOutput(r.run_dir + "/fcd.xml", "</fcd-export>");
   }
   if (copt.tripinfo_output) CheckSumoOutput(r.run_dir + "/tripinfo.xml", "</tripinfos>");
-  if (traj) traj->Commit();
-
-  WriteRunOutputs(sc, options, r);
+  recorder.Commit(options, r);
   return r;
 }
 
-void AppendTrajectoryRows(double t_s, const std::vector<sim::VehicleState>& vehicles, std::string* out) {
+std::string FormatTrajectoryTime(core::SimTimeMs now_ms, core::SimTimeMs step_ms) {
+  const int decimals = step_ms % 100 == 0 ? 1 : step_ms % 10 == 0 ? 2 : 3;
+  const long long divisor = decimals == 1 ? 100 : decimals == 2 ? 10 : 1;
+  const long long ms = std::llabs(static_cast<long long>(now_ms));
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%s%lld.%0*lld", now_ms < 0 ? "-" : "", ms / 1000, decimals, (ms % 1000) / divisor);
+  return buf;
+}
+
+void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms, const std::vector<sim::VehicleState>& vehicles,
+                          std::string* out) {
   std::string& line = *out;
+  const std::string time = FormatTrajectoryTime(now_ms, step_ms);
   for (const auto& v : vehicles) {
     if (!v.present) continue;
-    line += Fixed(t_s, 1) + "," + v.id + "," + core::ToString(v.kind) + "," + Fixed(v.s_m, 3) + "," +
+    line += time + "," + v.id + "," + core::ToString(v.kind) + "," + Fixed(v.s_m, 3) + "," +
             Fixed(v.x_m, 3) + "," + Fixed(v.y_m, 3) + "," + Fixed(v.speed_mps, 4) + "," +
             Fixed(v.accel_mps2, 4) + "," + Fixed(control::FuelRate(v.speed_mps, v.accel_mps2), 5) + "," +
             Fixed(v.sumo_fuel_mgps * 1e-3, 5) + "," + v.leader_id + "," + Fixed(v.gap_m, 3) + "\n";
