@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "bridge/fixed.h"
+#include "core/signal.h"
 #include "core/sim_time.h"
 
 namespace ecovil::bridge {
@@ -78,10 +79,9 @@ enum class PhaseState : std::uint8_t {
   kCautionConflictingTraffic,
 };
 
-struct GreenWindow {
-  core::SimTimeMs start_ms = 0;
-  core::SimTimeMs end_ms = 0;
-};
+// [start_ms, end_ms): green onset to the end of the following amber (core/signal.h); its layout is
+// checked against the IDL's GreenWindow in ros2_names.cpp.
+using GreenWindow = core::GreenWindow;
 
 struct SignalTiming {
   FixedId signal_id;

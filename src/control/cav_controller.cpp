@@ -113,11 +113,7 @@ void CavController::BuildPreview(const ControllerInput& in) {
   for (int i = 0; i < count; ++i) {
     const SignalAhead& s = in.signals[i];
     if (s.position_m <= in.position_m) continue;  // passed
-    planner::SignalSpat spat;
-    spat.position_m = s.position_m;
-    spat.num_windows = std::clamp(s.num_green_windows, 0, planner::kMaxWindows);
-    for (int w = 0; w < spat.num_windows; ++w) spat.windows[w] = s.green_windows[w];
-    if (!planner::AddSignal(preview_, spat)) break;
+    if (!planner::AddSignal(preview_, planner::ToPlannerSpat(s))) break;
   }
 }
 
@@ -180,15 +176,16 @@ ControllerOutput CavController::Step(const ControllerInput& in, core::SimTimeMs 
     // With SPaT: no bound if the light turns green before the vehicle reaches the line holding a_ref.
     double next_green_s = kNoBound;
     const double now_s = core::ToSeconds(in.now_ms);
-    for (int w = 0; w < std::min(sig.num_green_windows, planner::kMaxWindows); ++w) {
-      if (sig.green_windows[w].start_s > now_s) {
-        next_green_s = sig.green_windows[w].start_s - now_s;
+    for (int w = 0; w < std::min(sig.num_windows, planner::kMaxWindows); ++w) {
+      const double start_s = core::ToSeconds(sig.windows[w].start_ms);
+      if (start_s > now_s) {
+        next_green_s = start_s - now_s;
         break;
       }
     }
     // The current state must agree: at red the change is to green, so neither source may say
     // earlier than the other (a stale or inconsistent SPaT never opens the light).
-    if (sig.state == LightState::kRed) next_green_s = std::max(next_green_s, sig.time_to_change_s);
+    if (sig.state == LightState::kRed) next_green_s = std::max(next_green_s, sig.TimeToChangeS(in.now_ms));
     const double arrival_s = ArrivalTime(light.distance_m, v, a);
     info_.green_before_arrival = next_green_s < kNoBound && arrival_s >= next_green_s;
     if (!info_.green_before_arrival) {

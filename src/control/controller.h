@@ -7,6 +7,7 @@
 #include <optional>
 #include <string_view>
 
+#include "core/signal.h"
 #include "core/sim_time.h"
 #include "core/status.h"
 #include "planner/signal_preview.h"
@@ -15,16 +16,12 @@ namespace ecovil::control {
 
 inline constexpr int kMaxSignalsAhead = planner::kMaxRouteSignals;
 
-enum class LightState { kRed, kAmber, kGreen };
+using core::LightState;
 
-// One signal on the route (SPaT as far as the host knows it).
-struct SignalAhead {
-  double position_m = 0.0;         // stop line along the route
-  LightState state = LightState::kGreen;
-  double time_to_change_s = 1e9;   // until the current state ends (large if unknown)
-  int num_green_windows = 0;       // upcoming green windows [onset, onset + green + amber), absolute s
-  std::array<planner::GreenWindow, planner::kMaxWindows> green_windows{};
-};
+// One signal on the route: its SPaT as far as the host knows it (core/signal.h), absolute times on
+// the sim clock. Beyond the V2I range only the position, state and next change are known
+// (num_windows = 0).
+using SignalAhead = core::SignalSpat;
 
 // The preceding vehicle as the ego's sensors see it.
 struct LeaderObservation {

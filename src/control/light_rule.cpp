@@ -36,7 +36,7 @@ LightDecision EvaluateLightRule(const ControllerInput& in, double control_step_s
       break;
     case LightState::kAmber:
       // Clearable amber: at the current speed the line is reached before the amber ends.
-      d.stop = v * std::max(sig.time_to_change_s, 0.0) < d.distance_m;
+      d.stop = v * std::max(sig.TimeToChangeS(in.now_ms), 0.0) < d.distance_m;
       break;
     case LightState::kRed:
       d.stop = true;

@@ -32,11 +32,11 @@ double SignalSpec::CycleStartAt(double t_s) const {
   return green_onset_s + k * cycle_s;
 }
 
-char SignalSpec::StateAt(double t_s) const {
+LightState SignalSpec::StateAt(double t_s) const {
   const double into = t_s - CycleStartAt(t_s);
-  if (into < green_s) return 'G';
-  if (into < green_s + amber_s) return 'y';
-  return 'r';
+  if (into < green_s) return LightState::kGreen;
+  if (into < green_s + amber_s) return LightState::kAmber;
+  return LightState::kRed;
 }
 
 std::vector<SignalSpec> Scenario::AllSignals() const {

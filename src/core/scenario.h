@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/signal.h"
 #include "core/sim_time.h"
 
 namespace ecovil::core {
@@ -28,8 +29,8 @@ struct SignalSpec {
 
   // Green onset of the cycle that contains time t (onset <= t < onset + cycle).
   [[nodiscard]] double CycleStartAt(double t_s) const;
-  // 'G', 'y' or 'r' at time t.
-  [[nodiscard]] char StateAt(double t_s) const;
+  // The programme's light at time t.
+  [[nodiscard]] LightState StateAt(double t_s) const;
 };
 
 // Wiedemann 99 parameters (CONTROLLERS.md); cc0 is SUMO's minGap.

@@ -61,7 +61,7 @@ class MetricsAccumulator {
   double step_s_;
   std::vector<VehicleMetrics> metrics_;
   std::vector<Track> tracks_;
-  std::vector<char> prev_state_;  // per signal, state before this step
+  std::vector<core::LightState> prev_state_;  // per signal, state before this step
   bool have_prev_spat_ = false;
 };
 

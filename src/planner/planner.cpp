@@ -87,7 +87,7 @@ double FallbackAcceleration(const VehicleState& state, double v0, const WindowSe
     const double gap_m = p.position_m[0] - state.s_m;
     const double reach_s = gap_m / std::max({v0, v_des, 0.1});
     for (int w = 0; w < std::min(first.num_windows, kMaxWindows); ++w) {
-      const GreenWindow& win = first.windows[w];
+      const TimeWindow& win = first.windows[w];
       if (win.start_s <= state.t_s && state.t_s + reach_s < win.end_s - o.dt_grnf_s) {
         stop_ahead = false;
         break;

@@ -23,6 +23,16 @@ SignalSpat MakePeriodicSpat(const PeriodicTiming& timing, double now_s, int num_
   return spat;
 }
 
+SignalSpat ToPlannerSpat(const core::SignalSpat& spat) {
+  SignalSpat out;
+  out.position_m = spat.position_m;
+  out.num_windows = std::clamp(spat.num_windows, 0, kMaxWindows);
+  for (int w = 0; w < out.num_windows; ++w) {
+    out.windows[w] = {core::ToSeconds(spat.windows[w].start_ms), core::ToSeconds(spat.windows[w].end_ms)};
+  }
+  return out;
+}
+
 bool AddSignal(SignalPreview& preview, const SignalSpat& signal) {
   if (preview.num_signals >= kMaxRouteSignals) return false;
   int i = preview.num_signals++;

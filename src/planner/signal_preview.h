@@ -1,15 +1,22 @@
 #pragma once
 // SPaT-like signal input of the planner (PLANNER.md §1-2): per signal its stop-line position and a
 // fixed-capacity list of upcoming green windows [onset, onset + green + amber) in absolute seconds.
+// This is the planner's seconds view of core::SignalSpat (core/signal.h, integer ms): the planner's
+// equations are in seconds, and its own test problems (MakePeriodicSpat, the regression cases) have
+// onsets that are not whole milliseconds, so the view is kept rather than rounding them. It is
+// made from the sim clock's SPaT in one place, ToPlannerSpat.
 
 #include <array>
 
+#include "core/signal.h"
+
 namespace ecovil::planner {
 
-inline constexpr int kMaxWindows = 6;        // green windows kept per signal (>= 3 cycles)
+inline constexpr int kMaxWindows = core::kMaxGreenWindows;  // green windows kept per signal
 inline constexpr int kMaxRouteSignals = 16;  // signals a preview may list (only kMaxSignals are used)
 
-struct GreenWindow {
+// [start_s, end_s) in absolute seconds: a green window, or the usable part of one.
+struct TimeWindow {
   double start_s = 0.0;  // green onset g
   double end_s = 0.0;    // g + Delta_t_grn (green + amber), exclusive
 };
@@ -17,7 +24,7 @@ struct GreenWindow {
 struct SignalSpat {
   double position_m = 0.0;  // stop line s_i
   int num_windows = 0;      // windows sorted by start, non-overlapping
-  std::array<GreenWindow, kMaxWindows> windows{};
+  std::array<TimeWindow, kMaxWindows> windows{};
 };
 
 struct SignalPreview {
@@ -38,6 +45,10 @@ struct PeriodicTiming {
 // possibly in progress. Invalid timing (cycle <= 0, green + amber <= 0) gives no windows.
 [[nodiscard]] SignalSpat MakePeriodicSpat(const PeriodicTiming& timing, double now_s,
                                           int num_windows = kMaxWindows);
+
+// The planner's view of a signal's SPaT: position and windows, ms -> s by core::ToSeconds (exact
+// for whole seconds; the same doubles the SUMO adapter produced before the ms vocabulary).
+[[nodiscard]] SignalSpat ToPlannerSpat(const core::SignalSpat& spat);
 
 // Appends a signal (keeps the preview sorted by position). Returns false when full.
 bool AddSignal(SignalPreview& preview, const SignalSpat& signal);

@@ -12,7 +12,7 @@ bool Finite(double x) { return std::isfinite(x); }
 // Usable part of a green window (margins dt_grn0 after the onset, dt_grnf before the red). The onset
 // margin guards against arriving before the green starts; once the light is green at t0 it is not
 // needed (otherwise a vehicle a step away from the line early in the green would be told to brake).
-GreenWindow Usable(const GreenWindow& w, double t0_s, const SelectorOptions& o) {
+TimeWindow Usable(const TimeWindow& w, double t0_s, const SelectorOptions& o) {
   return {t0_s >= w.start_s ? w.start_s : w.start_s + o.dt_grn0_s, w.end_s - o.dt_grnf_s};
 }
 
@@ -129,7 +129,7 @@ WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const Sig
     if (i == 0 && o.commit_decel_mps2 > 0.0) {
       const double l_1 = p.position_m[0] - s0_m;
       for (int w = 0; w < spat.num_windows && w < kMaxWindows; ++w) {
-        const GreenWindow& win = spat.windows[w];
+        const TimeWindow& win = spat.windows[w];
         const bool green_now = win.start_s <= t0_s && t0_s < win.end_s;
         if (green_now && v0_mps * v0_mps >= 2.0 * o.commit_decel_mps2 * l_1 && t0_s + p.xi_min_s[0] <= win.end_s) {
           sel.selected[0] = {win.start_s, win.end_s};  // committed: no margins
@@ -142,7 +142,7 @@ WindowSelection SelectWindows(double t0_s, double s0_m, double v0_mps, const Sig
       if (found >= 0) continue;
     }
     for (int w = 0; w < spat.num_windows && w < kMaxWindows; ++w) {
-      const GreenWindow u = Usable(spat.windows[w], t0_s, o);
+      const TimeWindow u = Usable(spat.windows[w], t0_s, o);
       if (u.end_s > u.start_s && u.end_s >= c) {
         found = w;
         break;

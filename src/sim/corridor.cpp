@@ -110,7 +110,7 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
     const auto logics = Sumo("getAllProgramLogics", [&] { return libsumo::TrafficLight::getAllProgramLogics(s.id); });
     if (logics.empty()) throw std::runtime_error("signal '" + s.id + "' has no program in the network");
     for (const auto& ph : logics.front().phases) {
-      p.phases.push_back({ph->duration, ph->state.empty() ? 'r' : ph->state[0]});
+      p.phases.push_back({core::FromSeconds(ph->duration), core::LightStateFromSumo(ph->state.empty() ? 'r' : ph->state[0])});
     }
     programs_.push_back(std::move(p));
   }
@@ -290,13 +290,12 @@ void Corridor::Refresh() {
 }
 
 void Corridor::RefreshSpat() {
-  const double now_s = core::ToSeconds(now_ms_);
   spat_.resize(programs_.size());
   for (std::size_t i = 0; i < programs_.size(); ++i) {
     const auto& p = programs_[i];
     const int phase = Sumo("getPhase", [&] { return libsumo::TrafficLight::getPhase(p.id); });
     const double next = Sumo("getNextSwitch", [&] { return libsumo::TrafficLight::getNextSwitch(p.id); });
-    spat_[i] = BuildSpat(p.phases, phase, next, now_s);
+    spat_[i] = BuildSpat(p.phases, phase, core::FromSeconds(next), now_ms_);
     spat_[i].id = p.id;
     spat_[i].position_m = p.position_m;
   }

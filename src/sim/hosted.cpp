@@ -4,18 +4,6 @@
 
 namespace ecovil::sim {
 
-namespace {
-
-control::LightState ToLight(char c) {
-  switch (c) {
-    case 'G': return control::LightState::kGreen;
-    case 'y': return control::LightState::kAmber;
-    default: return control::LightState::kRed;
-  }
-}
-
-}  // namespace
-
 control::ControllerInput MakeControllerInput(const BehaviourInput& in, double v2i_range_m, bool stop_sign_released) {
   control::ControllerInput c;
   const VehicleState& self = *in.self;
@@ -30,20 +18,11 @@ control::ControllerInput MakeControllerInput(const BehaviourInput& in, double v2
   if (in.follower != nullptr && in.follower->gap_m >= 0.0) {
     c.follower = control::FollowerObservation{in.follower->gap_m, in.follower->speed_mps};
   }
-  const double now_s = core::ToSeconds(in.now_ms);
   if (in.signals != nullptr) {
     for (const auto& sp : *in.signals) {
       if (sp.position_m <= self.s_m) continue;  // passed
-      control::SignalAhead a;
-      a.position_m = sp.position_m;
-      a.state = ToLight(sp.state);
-      a.time_to_change_s = sp.next_change_s - now_s;
-      if (v2i_range_m > 0.0 && sp.position_m <= self.s_m + v2i_range_m) {
-        a.num_green_windows = std::min<int>(sp.num_windows, static_cast<int>(a.green_windows.size()));
-        for (int w = 0; w < a.num_green_windows; ++w) {
-          a.green_windows[w] = {sp.windows[w].start_s, sp.windows[w].end_s};
-        }
-      }
+      control::SignalAhead a = sp;  // the SPaT as the corridor built it
+      if (!(v2i_range_m > 0.0 && sp.position_m <= self.s_m + v2i_range_m)) a.num_windows = 0;
       if (!control::AddSignal(c, a)) break;
     }
   }

@@ -22,14 +22,14 @@ bridge::VehicleKind ToVehicleKind(core::DriverKind k) {
   return bridge::VehicleKind::kHv;
 }
 
-// SUMO's normalised light -> SAE J2735 MovementPhaseState (protected movement, one lane).
-bridge::PhaseState ToPhaseState(char c) {
-  switch (c) {
-    case 'G': return bridge::PhaseState::kProtectedMovementAllowed;
-    case 'y': return bridge::PhaseState::kProtectedClearance;
-    case 'r': return bridge::PhaseState::kStopAndRemain;
-    default: return bridge::PhaseState::kUnavailable;
+// Light state -> SAE J2735 MovementPhaseState (protected movement, one lane).
+bridge::PhaseState ToPhaseState(core::LightState s) {
+  switch (s) {
+    case core::LightState::kGreen: return bridge::PhaseState::kProtectedMovementAllowed;
+    case core::LightState::kAmber: return bridge::PhaseState::kProtectedClearance;
+    case core::LightState::kRed: return bridge::PhaseState::kStopAndRemain;
   }
+  return bridge::PhaseState::kUnavailable;
 }
 
 bridge::ReferenceMode ToReferenceMode(control::DrivingMode m) {
@@ -42,8 +42,6 @@ bridge::ReferenceMode ToReferenceMode(control::DrivingMode m) {
 }
 
 constexpr double kRoadEndMargin_m = 5.0;
-
-core::SimTimeMs SecondsToMs(double s) { return static_cast<core::SimTimeMs>(std::llround(s * 1000.0)); }
 
 }  // namespace
 
@@ -199,7 +197,6 @@ void Session::BuildOutputs(const TickInput& in) {
   const auto& vehicles = corridor_->vehicles();
   const sim::VehicleState& ego = vehicles.back();
   const core::SimTimeMs now_ms = corridor_->now_ms();
-  const double now_s = core::ToSeconds(now_ms);
   const std::int64_t stamp_ns = in.tick_time_ns + static_cast<std::int64_t>(scenario_.step_ms) * 1'000'000;
   // Surroundings: vehicles within range of the ego (all present ones while the ego is absent).
   surroundings_.tick = in.tick;
@@ -252,11 +249,11 @@ void Session::BuildOutputs(const TickInput& in) {
     st.distance_from_ego_m = dist_m;
     st.event_state = ToPhaseState(sp.state);
     // Fixed time: min = max = likely end time (J2735), absolute on the sim clock.
-    st.min_end_time_ms = st.max_end_time_ms = st.likely_end_time_ms = SecondsToMs(sp.next_change_s);
-    st.time_to_change_ms = SecondsToMs(sp.next_change_s - now_s);
-    st.cycle_ms = static_cast<std::int32_t>(SecondsToMs(sp.cycle_s));
+    st.min_end_time_ms = st.max_end_time_ms = st.likely_end_time_ms = sp.next_change_ms;
+    st.time_to_change_ms = sp.next_change_ms - now_ms;
+    st.cycle_ms = static_cast<std::int32_t>(sp.cycle_ms);
     for (int w = 0; w < sp.num_windows; ++w) {
-      if (!st.green_windows.push_back({SecondsToMs(sp.windows[w].start_s), SecondsToMs(sp.windows[w].end_s)})) break;
+      if (!st.green_windows.push_back(sp.windows[w])) break;
     }
     spat_.push_back(st);
   }

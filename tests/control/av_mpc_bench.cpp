@@ -32,7 +32,7 @@ std::vector<control::ControllerInput> MakeInputs(int count) {
       const double r = u01(rng);
       s.state = r < 0.4 ? control::LightState::kRed
                         : (r < 0.6 ? control::LightState::kAmber : control::LightState::kGreen);
-      s.time_to_change_s = uni(0.5, 30.0);
+      s.next_change_ms = in.now_ms + core::FromSeconds(uni(0.5, 30.0));
       (void)control::AddSignal(in, s);
     }
   }
@@ -91,9 +91,11 @@ void BM_CavStep(benchmark::State& state) {
       control::SignalAhead sig;
       sig.position_m = t.position_m;
       sig.state = control::LightState::kRed;
-      sig.time_to_change_s = t.green_onset_s;
-      sig.num_green_windows = spat.num_windows;
-      for (int w = 0; w < spat.num_windows; ++w) sig.green_windows[w] = spat.windows[w];
+      sig.next_change_ms = in.now_ms + core::FromSeconds(t.green_onset_s);
+      sig.num_windows = spat.num_windows;
+      for (int w = 0; w < spat.num_windows; ++w) {
+        sig.windows[w] = {core::FromSeconds(spat.windows[w].start_s), core::FromSeconds(spat.windows[w].end_s)};
+      }
       (void)control::AddSignal(in, sig);
     }
   }

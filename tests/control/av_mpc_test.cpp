@@ -32,7 +32,7 @@ TEST(AvMpc, StopsBeforeRedLine) {
   VehicleModel ego({}, {0.0, 15.0, 0.0});
   const double line_m = 300.0;
   const auto signals = [&](double, ControllerInput& in) {
-    (void)AddSignal(in, Signal(line_m, LightState::kRed, 1e6));
+    (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kRed, 1e6));
   };
   const auto log = RunClosedLoop(mpc, ego, 60.0, kStepMs, signals);
   EXPECT_LT(log.max_position_m, line_m);
@@ -48,9 +48,9 @@ TEST(AvMpc, StopsForAmberItCannotClearAndGoesOnGreen) {
   VehicleModel ego({}, {0.0, 15.0, 0.0});
   const double line_m = 80.0;  // 15 m/s * 4 s = 60 m < 80 m: cannot clear
   const auto signals = [&](double t, ControllerInput& in) {
-    if (t < 4.0) (void)AddSignal(in, Signal(line_m, LightState::kAmber, 4.0 - t));
-    else if (t < 40.0) (void)AddSignal(in, Signal(line_m, LightState::kRed, 40.0 - t));
-    else (void)AddSignal(in, Signal(line_m, LightState::kGreen, 80.0 - t));
+    if (t < 4.0) (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kAmber, 4.0 - t));
+    else if (t < 40.0) (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kRed, 40.0 - t));
+    else (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kGreen, 80.0 - t));
   };
   auto log = RunClosedLoop(mpc, ego, 39.0, kStepMs, signals);
   EXPECT_LT(log.max_position_m, line_m);
@@ -59,7 +59,7 @@ TEST(AvMpc, StopsForAmberItCannotClearAndGoesOnGreen) {
   AvMpc mpc2;
   VehicleModel ego2(ego.params(), ego.state());
   const auto green = [&](double, ControllerInput& in) {
-    (void)AddSignal(in, Signal(line_m, LightState::kGreen, 40.0));
+    (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kGreen, 40.0));
   };
   log = RunClosedLoop(mpc2, ego2, 20.0, kStepMs, green);
   EXPECT_GT(ego2.state().position_m, line_m + 50.0);
@@ -72,8 +72,8 @@ TEST(AvMpc, ClearsAmberItCanClear) {
   double cross_time_s = -1.0;
   const auto signals = [&](double t, ControllerInput& in) {
     if (cross_time_s < 0.0 && in.position_m > line_m) cross_time_s = t;
-    if (t < 4.0) (void)AddSignal(in, Signal(line_m, LightState::kAmber, 4.0 - t));
-    else (void)AddSignal(in, Signal(line_m, LightState::kRed, 30.0));
+    if (t < 4.0) (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kAmber, 4.0 - t));
+    else (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kRed, 30.0));
   };
   const auto log = RunClosedLoop(mpc, ego, 10.0, kStepMs, signals);
   ASSERT_GT(cross_time_s, 0.0);
@@ -221,7 +221,7 @@ TEST(AvMpc, StepDoesNotAllocate) {
   in.speed_mps = 12.0;
   in.speed_limit_mps = 15.0;
   in.leader = LeaderObservation{20.0, 10.0, -1.0};
-  (void)AddSignal(in, Signal(150.0, LightState::kRed, 20.0));
+  (void)AddSignal(in, Signal(in.now_ms, 150.0, LightState::kRed, 20.0));
   (void)mpc.Step(in, kStepMs);  // warm-up outside the counter
   long allocations = 0;
   int solves = 0;

@@ -25,18 +25,16 @@ SignalAhead PeriodicSignal(const planner::PeriodicTiming& p, double t_s, bool wi
   if (phase < 0.0) phase += p.cycle_s;
   if (phase < p.green_s) {
     s.state = LightState::kGreen;
-    s.time_to_change_s = p.green_s - phase;
+    s.next_change_ms = core::FromSeconds(t_s + p.green_s - phase);
   } else if (phase < p.green_s + p.amber_s) {
     s.state = LightState::kAmber;
-    s.time_to_change_s = p.green_s + p.amber_s - phase;
+    s.next_change_ms = core::FromSeconds(t_s + p.green_s + p.amber_s - phase);
   } else {
     s.state = LightState::kRed;
-    s.time_to_change_s = p.cycle_s - phase;
+    s.next_change_ms = core::FromSeconds(t_s + p.cycle_s - phase);
   }
   if (with_spat) {
-    const planner::SignalSpat spat = planner::MakePeriodicSpat(p, t_s);
-    s.num_green_windows = spat.num_windows;
-    for (int w = 0; w < spat.num_windows; ++w) s.green_windows[w] = spat.windows[w];
+    test::SetWindows(s, planner::MakePeriodicSpat(p, t_s));
   }
   return s;
 }

@@ -72,12 +72,22 @@ inline void MoveLeader(LeaderTrack& l, double accel_mps2, double dt_s) {
   l.accel_mps2 = a;
 }
 
-inline control::SignalAhead Signal(double position_m, control::LightState state, double time_to_change_s) {
+// A signal seen at now_ms whose current state ends time_to_change_s later (no SPaT windows).
+inline control::SignalAhead Signal(core::SimTimeMs now_ms, double position_m, control::LightState state,
+                                   double time_to_change_s) {
   control::SignalAhead s;
   s.position_m = position_m;
   s.state = state;
-  s.time_to_change_s = time_to_change_s;
+  s.next_change_ms = now_ms + core::FromSeconds(time_to_change_s);
   return s;
+}
+
+// The SPaT windows of a planner-side (seconds) signal on the sim clock.
+inline void SetWindows(control::SignalAhead& s, const planner::SignalSpat& spat) {
+  s.num_windows = spat.num_windows;
+  for (int w = 0; w < spat.num_windows; ++w) {
+    s.windows[w] = {core::FromSeconds(spat.windows[w].start_s), core::FromSeconds(spat.windows[w].end_s)};
+  }
 }
 
 }  // namespace ecovil::test

@@ -37,7 +37,7 @@ ControllerInput RandomMpcInput(std::mt19937& rng) {
     s.position_m = in.position_m + uni(1.0, 400.0);
     const double r = u01(rng);
     s.state = r < 0.4 ? LightState::kRed : (r < 0.7 ? LightState::kAmber : LightState::kGreen);
-    s.time_to_change_s = uni(0.5, 30.0);
+    s.next_change_ms = in.now_ms + core::FromSeconds(uni(0.5, 30.0));
     (void)AddSignal(in, s);
   }
   return in;

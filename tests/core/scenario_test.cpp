@@ -72,14 +72,14 @@ TEST(ScenarioLoader, SyntheticOnsetsAreShiftedByTheTimeBase) {
   EXPECT_DOUBLE_EQ(s.StartGreenTime(), 40.0);
   // Table: signal 1 first green 57 s after the start signal turns green.
   EXPECT_DOUBLE_EQ(s.signals[0].green_onset_s, 97.0);
-  EXPECT_EQ(s.signals[0].StateAt(97.0), 'G');
-  EXPECT_EQ(s.signals[0].StateAt(96.9), 'r');
-  EXPECT_EQ(s.signals[0].StateAt(97.0 + 46.0), 'y');
-  EXPECT_EQ(s.signals[0].StateAt(97.0 + 51.0), 'r');
-  EXPECT_EQ(s.signals[0].StateAt(97.0 - 90.0 + 1.0), 'G');  // the -33 s onset of the table
+  EXPECT_EQ(s.signals[0].StateAt(97.0), LightState::kGreen);
+  EXPECT_EQ(s.signals[0].StateAt(96.9), LightState::kRed);
+  EXPECT_EQ(s.signals[0].StateAt(97.0 + 46.0), LightState::kAmber);
+  EXPECT_EQ(s.signals[0].StateAt(97.0 + 51.0), LightState::kRed);
+  EXPECT_EQ(s.signals[0].StateAt(97.0 - 90.0 + 1.0), LightState::kGreen);  // the -33 s onset of the table
   // The start signal is red from t = 0 until it turns green.
-  EXPECT_EQ(s.start_signal.StateAt(0.0), 'r');
-  EXPECT_EQ(s.start_signal.StateAt(39.9), 'r');
+  EXPECT_EQ(s.start_signal.StateAt(0.0), LightState::kRed);
+  EXPECT_EQ(s.start_signal.StateAt(39.9), LightState::kRed);
 }
 
 TEST(ScenarioLoader, PartialAutomationIsCavWithRangeAndAvWithout) {

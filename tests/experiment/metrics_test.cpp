@@ -11,11 +11,11 @@ namespace {
 
 core::Scenario Peachtree() { return core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/peachtree.yaml"); }
 
-sim::SignalSpat Spat(const std::string& id, double pos, char state) {
+sim::SignalSpat Spat(const std::string& id, double pos, char sumo_state) {
   sim::SignalSpat s;
   s.id = id;
   s.position_m = pos;
-  s.state = state;
+  s.state = core::LightStateFromSumo(sumo_state);
   return s;
 }
 
