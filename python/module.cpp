@@ -134,8 +134,7 @@ planner::PlannerOptions ReadTuning(const py::dict& d) {
       "virtual_point_m, stop_time_factor, cf_horizon_s, time_gap_s, standstill_gap_m, "
       "accel_min_mps2, accel_max_mps2, step_s, fallback_decel_mps2, commit_decel_mps2, "
       "min_segment_time_s");
-  if (const std::string err = planner::ValidatePlannerOptions(o); !err.empty())
-    throw py::value_error("tuning: " + err);
+  if (std::string why; !o.IsValid(&why)) throw py::value_error("tuning: " + why);
   return o;
 }
 

@@ -1,17 +1,18 @@
 #include "bridge/ego_monitor.h"
 
+#include "core/check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace ecovil::bridge {
 
-void Validate(const EgoMonitorOptions& o) {
-  Validate(o.validator);
-  if (o.stale_after_ns <= 0)
-    throw std::invalid_argument("EgoMonitorOptions: stale_after_ns must be > 0");
-  if (o.max_extrapolation_ns < 0)
-    throw std::invalid_argument("EgoMonitorOptions: max_extrapolation_ns < 0");
+bool EgoMonitorOptions::IsValid(std::string* why) const {
+  if (!core::NestedValid(validator, "validator", why)) return false;
+  if (stale_after_ns <= 0) return core::Invalid(why, "stale_after_ns", "must be > 0");
+  if (max_extrapolation_ns < 0) return core::Invalid(why, "max_extrapolation_ns", "must be >= 0");
+  return true;
 }
 
 EgoState ExtrapolateEgo(const EgoState& s, std::int64_t to_ns, std::int64_t max_extrapolation_ns) {
@@ -33,7 +34,7 @@ EgoState ExtrapolateEgo(const EgoState& s, std::int64_t to_ns, std::int64_t max_
 
 EgoMonitor::EgoMonitor(const EgoMonitorOptions& options)
     : options_(options), validator_(options.validator) {
-  Validate(options_);
+  core::RequireValid(options_, "EgoMonitorOptions");
 }
 
 EgoTick EgoMonitor::Finish(EgoTick t, std::int64_t now_ns) {

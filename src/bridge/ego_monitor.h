@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 
 #include "bridge/ego_validator.h"
 #include "bridge/messages.h"
@@ -20,10 +21,10 @@ struct EgoMonitorOptions {
   // Extrapolation never reaches further than this from the sample's stamp (a stale sample is
   // not flown forward indefinitely).
   std::int64_t max_extrapolation_ns = 500'000'000;
-};
 
-// Throws std::invalid_argument (set-up time).
-void Validate(const EgoMonitorOptions& options);
+  // False (and *why = "field: problem"); EgoMonitor throws core::ConfigError (set-up time).
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
+};
 
 struct EgoTick {
   EgoHealth health = EgoHealth::kNoData;

@@ -1,5 +1,7 @@
 #include "bridge/ego_validator.h"
 
+#include "core/check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -35,22 +37,21 @@ std::string_view ToString(EgoRejection r) {
   return "unknown";
 }
 
-void Validate(const EgoValidatorOptions& o) {
-  auto require = [](bool ok, const char* what) {
-    if (!ok) throw std::invalid_argument(std::string("EgoValidatorOptions: ") + what);
-  };
-  require(std::isfinite(o.min_speed_mps) && std::isfinite(o.max_speed_mps) &&
-              o.min_speed_mps < o.max_speed_mps,
-          "need finite min_speed_mps < max_speed_mps");
-  require(std::isfinite(o.max_abs_accel_mps2) && o.max_abs_accel_mps2 > 0.0,
-          "max_abs_accel_mps2 must be > 0");
-  require(std::isfinite(o.jump_margin_m) && o.jump_margin_m >= 0.0, "jump_margin_m must be >= 0");
-  require(std::isfinite(o.speed_jump_margin_mps) && o.speed_jump_margin_mps >= 0.0,
-          "speed_jump_margin_mps must be >= 0");
-  require(o.continuity_window_ns > 0, "continuity_window_ns must be > 0");
-  require(o.owner_silence_ns > 0, "owner_silence_ns must be > 0");
-  require(std::isfinite(o.max_distance_to_road_m) && o.max_distance_to_road_m >= 0.0,
-          "max_distance_to_road_m must be >= 0");
+bool EgoValidatorOptions::IsValid(std::string* why) const {
+  using core::Invalid;
+  if (!std::isfinite(min_speed_mps)) return Invalid(why, "min_speed_mps", "must be finite");
+  if (!std::isfinite(max_speed_mps) || !(min_speed_mps < max_speed_mps))
+    return Invalid(why, "max_speed_mps", "must be finite and > min_speed_mps");
+  if (!std::isfinite(max_abs_accel_mps2) || !(max_abs_accel_mps2 > 0.0))
+    return Invalid(why, "max_abs_accel_mps2", "must be > 0");
+  if (!std::isfinite(jump_margin_m) || !(jump_margin_m >= 0.0)) return Invalid(why, "jump_margin_m", "must be >= 0");
+  if (!std::isfinite(speed_jump_margin_mps) || !(speed_jump_margin_mps >= 0.0))
+    return Invalid(why, "speed_jump_margin_mps", "must be >= 0");
+  if (continuity_window_ns <= 0) return Invalid(why, "continuity_window_ns", "must be > 0");
+  if (owner_silence_ns <= 0) return Invalid(why, "owner_silence_ns", "must be > 0");
+  if (!std::isfinite(max_distance_to_road_m) || !(max_distance_to_road_m >= 0.0))
+    return Invalid(why, "max_distance_to_road_m", "must be >= 0");
+  return true;
 }
 
 EgoVerdict CheckEgoSample(const EgoState& s, std::int64_t arrival_ns, const EgoHistory& h,
@@ -106,7 +107,7 @@ EgoVerdict CheckEgoSample(const EgoState& s, std::int64_t arrival_ns, const EgoH
 }
 
 EgoValidator::EgoValidator(const EgoValidatorOptions& options) : options_(options) {
-  Validate(options_);
+  core::RequireValid(options_, "EgoValidatorOptions");
 }
 
 EgoVerdict EgoValidator::Check(const EgoSample& sample, std::optional<double> distance_to_road_m) {

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "bridge/messages.h"
@@ -47,10 +48,11 @@ struct EgoValidatorOptions {
   // has been silent this long (arrival time); before that its samples are kForeignPublisher.
   std::int64_t owner_silence_ns = 1'000'000'000;
   double max_distance_to_road_m = 5.0;
-};
 
-// Throws std::invalid_argument for inconsistent options (set-up time).
-void Validate(const EgoValidatorOptions& options);
+  // False (and *why = "field: problem") for inconsistent options; EgoValidator throws
+  // core::ConfigError for them (set-up time).
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
+};
 
 // The last accepted sample.
 struct EgoHistory {

@@ -1,18 +1,20 @@
 #include "bridge/qos.h"
 
+#include "core/check.h"
+
 #include <cmath>
 #include <stdexcept>
 
 namespace ecovil::bridge {
 
-void Validate(const QosOptions& o) {
-  if (o.ego_period_ns <= 0) throw std::invalid_argument("QosOptions: ego_period_ns must be > 0");
-  if (!(o.ego_deadline_periods >= 0.0) || !std::isfinite(o.ego_deadline_periods))
-    throw std::invalid_argument("QosOptions: ego_deadline_periods must be finite and >= 0");
-  if (o.ego_reader_depth < 1)
-    throw std::invalid_argument("QosOptions: ego_reader_depth must be >= 1");
-  if (o.reliable_max_blocking_ns < 0)
-    throw std::invalid_argument("QosOptions: reliable_max_blocking_ns < 0");
+bool QosOptions::IsValid(std::string* why) const {
+  using core::Invalid;
+  if (ego_period_ns <= 0) return Invalid(why, "ego_period_ns", "must be > 0");
+  if (!(ego_deadline_periods >= 0.0) || !std::isfinite(ego_deadline_periods))
+    return Invalid(why, "ego_deadline_periods", "must be finite and >= 0");
+  if (ego_reader_depth < 1) return Invalid(why, "ego_reader_depth", "must be >= 1");
+  if (reliable_max_blocking_ns < 0) return Invalid(why, "reliable_max_blocking_ns", "must be >= 0");
+  return true;
 }
 
 std::int64_t EgoDeadlineNs(const QosOptions& o) {
@@ -22,7 +24,7 @@ std::int64_t EgoDeadlineNs(const QosOptions& o) {
 }
 
 Qos EgoStateQos(const QosOptions& o, bool for_reader) {
-  Validate(o);
+  core::RequireValid(o, "QosOptions");
   Qos q;
   dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
@@ -44,7 +46,7 @@ Qos SurroundingsQos() {
 
 namespace {
 Qos ReliableKeepLast1(const QosOptions& o, dds_durability_kind_t durability) {
-  Validate(o);
+  core::RequireValid(o, "QosOptions");
   Qos q;
   dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, o.reliable_max_blocking_ns);
   dds_qset_durability(q.get(), durability);

@@ -3,6 +3,7 @@
 // QoS, so every offered/requested pair is compatible (deadline: offered <= requested).
 
 #include <cstdint>
+#include <string>
 
 #include "bridge/dds.h"
 
@@ -26,10 +27,11 @@ struct QosOptions {
   // ego id never reaches this history: the writer binding drops it, bridge/writer_guard.h.)
   std::int32_t ego_reader_depth = 4;
   std::int64_t reliable_max_blocking_ns = 0;  // a reliable write never blocks the tick
-};
 
-// Throws std::invalid_argument for a non-positive period, deadline or depth.
-void Validate(const QosOptions& options);
+  // False (and *why = "field: problem") for a non-positive period, deadline or depth; the QoS
+  // builders and VilBridge throw core::ConfigError for it.
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
+};
 
 // DDS_INFINITY when ego_deadline_periods is 0.
 [[nodiscard]] std::int64_t EgoDeadlineNs(const QosOptions& options);

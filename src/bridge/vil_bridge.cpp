@@ -1,5 +1,7 @@
 #include "bridge/vil_bridge.h"
 
+#include "core/check.h"
+
 #include <cstddef>
 #include <cstring>
 #include <memory>
@@ -14,7 +16,7 @@ const std::string& CheckedEgoId(const BridgeOptions& o) {
   if (o.ego_id.empty() || o.ego_id.size() > kMaxIdLength)
     throw std::invalid_argument("BridgeOptions: ego_id must have 1.." +
                                 std::to_string(kMaxIdLength) + " characters");
-  Validate(o.qos);
+  core::RequireValid(o.qos, "BridgeOptions.qos");
   return o.ego_id;
 }
 

@@ -1,5 +1,7 @@
 #include "control/av_mpc.h"
 
+#include "core/check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -48,31 +50,42 @@ int NumVars(int n) { return n + kNumSlacks; }
 int NumRows(int n) { return kRowsPerStep * n + kNumSlacks; }
 }  // namespace
 
-void AvMpcOptions::Validate() const {
-  auto fail = [](const std::string& what) { throw std::invalid_argument("AvMpcOptions: " + what); };
-  if (horizon_steps < 1 || horizon_steps > kMaxMpcHorizon) fail("horizon_steps out of [1, 40]");
-  if (control_step_ms <= 0) fail("control_step_ms must be > 0");
-  if (!(lag_time_constant_s >= 0.0)) fail("lag_time_constant_s must be >= 0");
-  if (!(accel_weight > 0.0)) fail("accel_weight must be > 0 (strictly convex QP)");
-  if (!(gap_weight >= 0.0)) fail("gap_weight must be >= 0");
-  if (!(min_gap_m >= 0.0) || !(reference_gap_m >= 0.0)) fail("gaps must be >= 0");
-  if (!(limits.min_accel_mps2 < 0.0) || !(limits.max_accel_mps2 > limits.min_accel_mps2))
-    fail("acceleration limits must satisfy min < 0 < max");
-  if (!(slack_position_weight > 0.0) || !(slack_min_speed_weight > 0.0) ||
-      !(slack_max_speed_weight > 0.0) || !(slack_quadratic_ratio > 0.0))
-    fail("slack weights must be > 0");
-  if (!(virtual_leader_headway_s > 0.0) || !(desired_speed_ratio > 0.0))
-    fail("virtual leader headway and desired speed ratio must be > 0");
-  if (!(lights.lookahead_m >= 0.0) || !(lights.stop_margin_m >= 0.0)) fail("light rule distances");
-  if (!(lights.close_brake_accel_mps2 < 0.0)) fail("close_brake_accel_mps2 must be < 0");
-  if (qp.max_iterations < 1) fail("qp.max_iterations must be >= 1");
+bool AvMpcOptions::IsValid(std::string* why) const {
+  using core::Invalid;
+  if (horizon_steps < 1 || horizon_steps > kMaxMpcHorizon)
+    return Invalid(why, "horizon_steps", "must be in [1, " + std::to_string(kMaxMpcHorizon) + "]");
+  if (control_step_ms <= 0) return Invalid(why, "control_step_ms", "must be > 0");
+  if (!(lag_time_constant_s >= 0.0)) return Invalid(why, "lag_time_constant_s", "must be >= 0");
+  if (!(accel_weight > 0.0)) return Invalid(why, "accel_weight", "must be > 0 (strictly convex QP)");
+  if (!(gap_weight >= 0.0)) return Invalid(why, "gap_weight", "must be >= 0");
+  if (!(min_gap_m >= 0.0)) return Invalid(why, "min_gap_m", "must be >= 0");
+  if (!(reference_gap_m >= 0.0)) return Invalid(why, "reference_gap_m", "must be >= 0");
+  if (!(limits.min_accel_mps2 < 0.0)) return Invalid(why, "limits.min_accel_mps2", "must be < 0");
+  if (!(limits.max_accel_mps2 > limits.min_accel_mps2))
+    return Invalid(why, "limits.max_accel_mps2", "must be > limits.min_accel_mps2");
+  if (!(slack_position_weight > 0.0)) return Invalid(why, "slack_position_weight", "must be > 0");
+  if (!(slack_min_speed_weight > 0.0)) return Invalid(why, "slack_min_speed_weight", "must be > 0");
+  if (!(slack_max_speed_weight > 0.0)) return Invalid(why, "slack_max_speed_weight", "must be > 0");
+  if (!(slack_quadratic_ratio > 0.0)) return Invalid(why, "slack_quadratic_ratio", "must be > 0");
+  if (!(virtual_leader_headway_s > 0.0)) return Invalid(why, "virtual_leader_headway_s", "must be > 0");
+  if (!(desired_speed_ratio > 0.0)) return Invalid(why, "desired_speed_ratio", "must be > 0");
+  if (!(lights.lookahead_m >= 0.0)) return Invalid(why, "lights.lookahead_m", "must be >= 0");
+  if (!(lights.stop_margin_m >= 0.0)) return Invalid(why, "lights.stop_margin_m", "must be >= 0");
+  if (!(lights.close_brake_accel_mps2 < 0.0)) return Invalid(why, "lights.close_brake_accel_mps2", "must be < 0");
+  return core::NestedValid(qp, "qp", why);
 }
 
+namespace {
+// The constructor's options, checked before any member is sized from them.
+const AvMpcOptions& Checked(const AvMpcOptions& o) {
+  core::RequireValid(o, "AvMpcOptions");
+  return o;
+}
+}  // namespace
+
 AvMpc::AvMpc(const AvMpcOptions& options)
-    : options_(options),
-      solver_(NumVars(std::clamp(options.horizon_steps, 1, kMaxMpcHorizon)),
-              NumRows(std::clamp(options.horizon_steps, 1, kMaxMpcHorizon))) {
-  options_.Validate();
+    : options_(Checked(options)),
+      solver_(NumVars(options.horizon_steps), NumRows(options.horizon_steps)) {
   n_ = options_.horizon_steps;
   dt_s_ = core::ToSeconds(options_.control_step_ms);
   problem_.Resize(NumVars(n_), NumRows(n_));

@@ -6,6 +6,7 @@
 // step. Fixed capacity: Step() does not allocate.
 
 #include <Eigen/Core>
+#include <string>
 
 #include "control/accel_limits.h"
 #include "control/controller.h"
@@ -52,8 +53,9 @@ struct AvMpcOptions {
   // Safe fallback when the QP output may not be used.
   double fallback_accel_mps2 = -4.5;
 
-  // Throws std::invalid_argument on a bad value (configuration time, never per step).
-  void Validate() const;
+  // False (and *why = "field: problem") on a bad value; the AvMpc constructor throws
+  // core::ConfigError for it (configuration time, never per step).
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
 };
 
 // Everything the QP was built from and what it returned; kept for tests and logging.

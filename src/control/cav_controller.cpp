@@ -1,5 +1,7 @@
 #include "control/cav_controller.h"
 
+#include "core/check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -55,22 +57,28 @@ const char* ToString(TrafficSituation s) {
   return "?";
 }
 
-void CavOptions::Validate() const {
+bool CavOptions::IsValid(std::string* why) const {
+  using core::Invalid;
   if (!(traffic_perception_m >= 0.0) || !std::isfinite(traffic_perception_m))
-    throw std::invalid_argument("CavOptions: traffic_perception_m must be finite and >= 0");
-  for (const planner::Tuning* t : {&tuning_upstream, &tuning_both, &tuning_downstream, &tuning_no_traffic})
-    if (!planner::IsValidTuning(*t)) throw std::invalid_argument("CavOptions: a tuning needs r_des in (0, 1], dt_des_s, dt_fea_s >= 0");
-  if (!(stop_sign_decel_mps2 > 0.0)) throw std::invalid_argument("CavOptions: stop_sign_decel_mps2 must be > 0");
-  if (!(light_decel_mps2 > 0.0)) throw std::invalid_argument("CavOptions: light_decel_mps2 must be > 0");
-  if (control_step_ms <= 0) throw std::invalid_argument("CavOptions: control_step_ms must be > 0");
-  if (!(planner.v2i_range_m >= 0.0)) throw std::invalid_argument("CavOptions: v2i_range_m must be >= 0");
-  if (!(hold_speed_mps >= 0.0)) throw std::invalid_argument("CavOptions: hold_speed_mps must be >= 0");
-  av.Validate();
+    return Invalid(why, "traffic_perception_m", "must be finite and >= 0");
+  const std::pair<const char*, const planner::Tuning*> tunings[] = {{"tuning_upstream", &tuning_upstream},
+                                                                    {"tuning_both", &tuning_both},
+                                                                    {"tuning_downstream", &tuning_downstream},
+                                                                    {"tuning_no_traffic", &tuning_no_traffic}};
+  for (const auto& [name, tuning] : tunings) {
+    if (!core::NestedValid(*tuning, name, why)) return false;
+  }
+  if (!(stop_sign_decel_mps2 > 0.0)) return Invalid(why, "stop_sign_decel_mps2", "must be > 0");
+  if (!(light_decel_mps2 > 0.0)) return Invalid(why, "light_decel_mps2", "must be > 0");
+  if (control_step_ms <= 0) return Invalid(why, "control_step_ms", "must be > 0");
+  if (!(planner.v2i_range_m >= 0.0)) return Invalid(why, "planner.v2i_range_m", "must be >= 0");
+  if (!(hold_speed_mps >= 0.0)) return Invalid(why, "hold_speed_mps", "must be >= 0");
+  return core::NestedValid(av, "av", why);
 }
 
 CavController::CavController(const CavOptions& options)
     : options_(options), planner_(options.planner), av_(options.av) {
-  options_.Validate();
+  core::RequireValid(options_, "CavOptions");
   options_.planner.step_s = core::ToSeconds(options_.control_step_ms);
   options_.planner.accel_min_mps2 = std::max(options_.planner.accel_min_mps2, options_.av.limits.min_accel_mps2);
   planner_ = planner::Planner(options_.planner);
@@ -101,7 +109,7 @@ void CavController::ChooseTuning(const ControllerInput& in) {
     case TrafficSituation::kDownstream: info_.tuning = options_.tuning_downstream; break;
     case TrafficSituation::kNone: info_.tuning = options_.tuning_no_traffic; break;
   }
-  (void)planner_.SetTuning(info_.tuning);  // validated in CavOptions::Validate
+  (void)planner_.SetTuning(info_.tuning);  // validated in CavOptions::IsValid
 }
 
 void CavController::BuildPreview(const ControllerInput& in) {

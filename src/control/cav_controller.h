@@ -4,6 +4,8 @@
 // CAV never runs a red light, even when traffic spoils its plan. With V2I range 0 it has no
 // preview and is the AV (the AV MPC drives it). Step() does not allocate.
 
+#include <string>
+
 #include "control/av_mpc.h"
 #include "control/controller.h"
 #include "planner/planner.h"
@@ -41,7 +43,9 @@ struct CavOptions {
   double stop_sign_decel_mps2 = 2.0;
   double hold_speed_mps = 0.1;
 
-  void Validate() const;  // throws std::invalid_argument
+  // False (and *why = "field: problem") on a bad value; the constructor throws core::ConfigError.
+  // planner is checked by the Planner (after the controller sets its step and limits).
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
 };
 
 // What the safety net did on the last step (for tests and logs).

@@ -1,10 +1,23 @@
 #include "control/qp_solver.h"
 
+#include <cmath>
+
+#include "core/check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace ecovil::control {
+
+bool QpOptions::IsValid(std::string* why) const {
+  if (max_iterations < 1) return core::Invalid(why, "max_iterations", "must be >= 1");
+  if (!std::isfinite(feasibility_tol) || feasibility_tol < 0.0)
+    return core::Invalid(why, "feasibility_tol", "must be finite and >= 0");
+  if (!std::isfinite(dependence_tol) || dependence_tol < 0.0)
+    return core::Invalid(why, "dependence_tol", "must be finite and >= 0");
+  return true;
+}
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();

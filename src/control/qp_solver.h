@@ -7,6 +7,7 @@
 // problems within the capacity. Outcomes are status values; nothing throws.
 
 #include <Eigen/Core>
+#include <string>
 
 #include "core/status.h"
 
@@ -39,6 +40,9 @@ struct QpOptions {
   int max_iterations = 500;             // active-set changes (adds + drops)
   double feasibility_tol = 1e-11;       // a row counts as violated when (Ax - b)_i > tol * (1 + |b_i|)
   double dependence_tol = 1e-12;        // |J2' n| <= tol |J' n|: new normal in the span of the active ones
+
+  // max_iterations >= 1, tolerances finite and >= 0 (core/check.h).
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
 };
 
 struct QpSolution {

@@ -1,16 +1,18 @@
 #pragma once
-// Bad configuration is an exception thrown at load time (STYLE.md), naming the file, the key and
-// the problem.
+// Bad configuration is an exception thrown at load time (STYLE.md), naming the file (or the options
+// struct), the key and the problem. The one exception for configuration: IsValid of an options
+// struct is turned into it by core::RequireValid (core/check.h). An invalid_argument: the caller
+// passed it.
 
 #include <stdexcept>
 #include <string>
 
 namespace ecovil::core {
 
-class ConfigError : public std::runtime_error {
+class ConfigError : public std::invalid_argument {
  public:
   ConfigError(const std::string& file, const std::string& key, const std::string& problem)
-      : std::runtime_error(file + ": " + (key.empty() ? std::string() : key + ": ") + problem),
+      : std::invalid_argument(file + ": " + (key.empty() ? std::string() : key + ": ") + problem),
         file_(file), key_(key), problem_(problem) {}
   const std::string& file() const { return file_; }
   const std::string& key() const { return key_; }

@@ -59,12 +59,10 @@ std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const
       return nullptr;
     case core::DriverKind::kAutomated: {
       control::AvMpcOptions o = HostedAvOptions(sc.controllers);
-      o.Validate();
       return std::make_unique<control::AvMpc>(o);
     }
     case core::DriverKind::kConnectedAutomated: {
       control::CavOptions o = CavOptionsFor(sc);
-      o.Validate();
       return std::make_unique<control::CavController>(o);
     }
   }

@@ -1,5 +1,7 @@
 #include "planner/planner.h"
 
+#include "core/check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -10,40 +12,8 @@ namespace {
 bool Finite(double x) { return std::isfinite(x); }
 }  // namespace
 
-std::string ValidatePlannerOptions(const PlannerOptions& o) {
-  auto bad = [](double x) { return !std::isfinite(x); };
-  if (bad(o.v2i_range_m) || o.v2i_range_m < 0.0) return "v2i_range_m must be finite and >= 0";
-  if (bad(o.speed_limit_mps) || o.speed_limit_mps <= 0.0) return "speed_limit_mps must be > 0";
-  if (bad(o.r_des) || o.r_des <= 0.0 || o.r_des > 1.0) return "r_des must be in (0, 1]";
-  if (bad(o.dt_grn0_s) || bad(o.dt_grnf_s) || o.dt_grn0_s < 0.0 || o.dt_grnf_s < 0.0)
-    return "dt_grn0_s and dt_grnf_s must be >= 0";
-  if (bad(o.dt_des_s) || bad(o.dt_fea_s) || o.dt_des_s < 0.0 || o.dt_fea_s < 0.0)
-    return "dt_des_s and dt_fea_s must be >= 0";
-  if (bad(o.virtual_point_m) || o.virtual_point_m <= 0.0) return "virtual_point_m must be > 0";
-  if (bad(o.stop_time_factor) || o.stop_time_factor < 1.0) return "stop_time_factor must be >= 1";
-  if (bad(o.stop_comfort_decel_mps2) || o.stop_comfort_decel_mps2 <= 0.0) return "stop_comfort_decel_mps2 must be > 0";
-  if (bad(o.cf_horizon_s) || o.cf_horizon_s <= 0.0) return "cf_horizon_s must be > 0";
-  if (bad(o.time_gap_s) || o.time_gap_s < 0.0) return "time_gap_s must be >= 0";
-  if (bad(o.standstill_gap_m) || o.standstill_gap_m < 0.0) return "standstill_gap_m must be >= 0";
-  if (bad(o.accel_min_mps2) || bad(o.accel_max_mps2) || o.accel_min_mps2 >= 0.0 || o.accel_max_mps2 <= 0.0)
-    return "accel_min_mps2 must be < 0 < accel_max_mps2";
-  if (bad(o.step_s) || o.step_s <= 0.0) return "step_s must be > 0";
-  if (bad(o.fallback_decel_mps2) || o.fallback_decel_mps2 <= 0.0) return "fallback_decel_mps2 must be > 0";
-  if (bad(o.min_segment_time_s) || o.min_segment_time_s <= 0.0) return "min_segment_time_s must be > 0";
-  if (o.speed_limits.num_zones < 0 || o.speed_limits.num_zones > kMaxSpeedZones) return "too many speed-limit zones";
-  for (int z = 0; z < o.speed_limits.num_zones; ++z) {
-    const SpeedLimitZone& zone = o.speed_limits.zones[z];
-    if (bad(zone.start_m) || bad(zone.limit_mps) || zone.limit_mps <= 0.0) return "speed-limit zones need a finite start and limit > 0";
-    if (z > 0 && zone.start_m <= o.speed_limits.zones[z - 1].start_m) return "speed-limit zones must be sorted by start_m";
-  }
-  if (o.timing.max_iterations < 1 || o.timing.bounded_max_iterations < 1 || o.timing.inner_max_iterations < 1)
-    return "timing iteration limits must be positive";
-  return {};
-}
-
 Planner::Planner(const PlannerOptions& o) : options_(o) {
-  if (const std::string err = ValidatePlannerOptions(o); !err.empty())
-    throw std::invalid_argument("PlannerOptions: " + err);
+  core::RequireValid(o, "PlannerOptions");
   selector_.commit_decel_mps2 = o.commit_decel_mps2;
   selector_.min_segment_time_s = o.min_segment_time_s;
   selector_.v2i_range_m = o.v2i_range_m;
@@ -60,13 +30,8 @@ Planner::Planner(const PlannerOptions& o) : options_(o) {
   configured_ = {o.r_des, o.dt_des_s, o.dt_fea_s};
 }
 
-bool IsValidTuning(const Tuning& t) {
-  return t.r_des > 0.0 && t.r_des <= 1.0 && t.dt_des_s >= 0.0 && t.dt_fea_s >= 0.0 && std::isfinite(t.dt_des_s) &&
-         std::isfinite(t.dt_fea_s);
-}
-
 bool Planner::SetTuning(const Tuning& t) {
-  if (!IsValidTuning(t)) return false;
+  if (!t.IsValid()) return false;
   options_.r_des = selector_.r_des = t.r_des;
   options_.dt_des_s = selector_.dt_des_s = t.dt_des_s;
   options_.dt_fea_s = selector_.dt_fea_s = t.dt_fea_s;
@@ -107,7 +72,8 @@ PlanResult Planner::Plan(const VehicleState& state, const SignalPreview& signals
   const PlannerOptions& o = options_;
   PlanResult r;
   const double v0 = Finite(state.v_mps) ? std::max(0.0, state.v_mps) : 0.0;
-  const double dt = o.step_s > 0.0 ? o.step_s : 0.1;
+  ECOVIL_DEMAND(o.step_s > 0.0);  // PlannerOptions::IsValid, checked by the constructor
+  const double dt = o.step_s;
 
   r.selection = SelectWindows(state.t_s, state.s_m, v0, signals, stop_sign_m, selector_);
   const bool state_ok = Finite(state.t_s) && Finite(state.s_m) && Finite(state.v_mps);

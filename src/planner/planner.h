@@ -40,6 +40,10 @@ struct PlannerOptions {
   double commit_decel_mps2 = 3.0;    // point of no return at a green first signal (SelectorOptions)
   double min_segment_time_s = 0.05;  // floor on xi_min (signal at the current position, xi near 0)
   TimingOptions timing;            // outer solver tolerances
+
+  // False (and *why = "field: problem") if the options are unusable; the Planner constructor
+  // throws core::ConfigError for them.
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
 };
 
 // The traffic-related tuning of PLANNER.md E4 (r_des, dt_des, dt_fea), chosen per vehicle at every
@@ -48,18 +52,15 @@ struct Tuning {
   double r_des = 0.9;
   double dt_des_s = 5.0;
   double dt_fea_s = 20.0;
+
+  // r_des in (0, 1], dt_des_s and dt_fea_s finite and >= 0 (Planner::SetTuning, CavOptions).
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
 };
 // The paper's reference tunings. "Upstream" traffic is traffic behind the vehicle.
 inline constexpr Tuning kTuningUpstream{0.9, 5.0, 2.0};
 inline constexpr Tuning kTuningUpstreamDownstream{0.9, 1.0, 2.0};
 inline constexpr Tuning kTuningNoTraffic{0.9, 5.0, 20.0};
 inline constexpr Tuning kTuningLowSpeedNoTraffic{0.7, 5.0, 20.0};
-
-// r_des in (0, 1], dt_des_s and dt_fea_s finite and >= 0 (Planner::SetTuning, CavOptions::Validate).
-[[nodiscard]] bool IsValidTuning(const Tuning& tuning);
-
-// Empty if the options are usable, else what is wrong (checked once, by the Planner constructor).
-[[nodiscard]] std::string ValidatePlannerOptions(const PlannerOptions& options);
 
 struct VehicleState {
   double t_s = 0.0;

@@ -36,6 +36,8 @@
 // whose unconstrained optimum meets the bounds and whose late iterates stay near them never enter
 // the bounded stage (their result is the same with the bounds switched off).
 
+#include <string>
+
 #include "core/status.h"
 #include "planner/segment.h"
 #include "planner/timing_problem.h"
@@ -53,6 +55,9 @@ struct TimingOptions {
   double bounded_stall_rel = 1e-13;  // bounded stage: 3 iterations with less relative decrease end it
   int inner_max_iterations = 30;     // projected-Newton iterations of the inner speed problem E21
   double inner_step_tol_mps = 1e-10; // inner convergence: max |speed step|
+
+  // Iteration limits >= 1, tolerances finite and >= 0 (planner/validation.cpp).
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
 };
 
 // E8: entering speeds v_1..v_N for fixed segment durations xi_1..xi_N+1 (index i-1 for segment i);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "control/vehicle_model.h"
+#include "core/check.h"
 #include "experiment/behaviours.h"
 
 namespace ecovil::vil {
@@ -82,7 +83,7 @@ void ApplyRate(SessionOptions* o, core::Scenario* sc) {
   if (o->reference_points < 1 || o->reference_points > static_cast<int>(bridge::kMaxTrajectoryPoints)) {
     throw std::invalid_argument("reference_points out of range");
   }
-  bridge::Validate(o->monitor);
+  core::RequireValid(o->monitor, "SessionOptions.monitor");
 }
 
 ResolvedSession ResolveSession(const std::string& scenario_file, int rate_hz, EgoControllerMode mode,

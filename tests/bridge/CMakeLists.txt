@@ -23,3 +23,4 @@ ecovil_add_bench(bridge_bench SOURCES bridge_bench.cpp LIBS ecovil_bridge)
 # files (src/bridge builds them as ecovil_msgs_dds.h).
 ecovil_add_test(bridge_ros2_names_test SOURCES ros2_names_dds_test.cpp LIBS ecovil_bridge LABELS dds
                 TIMEOUT 60)
+ecovil_add_test(bridge_options_test SOURCES options_test.cpp LIBS ecovil_bridge LABELS unit)

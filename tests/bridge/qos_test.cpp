@@ -76,7 +76,7 @@ TEST(VilQos, RejectsANonPositivePeriodOrDepth) {
   EXPECT_THROW((void)EgoStateQos(o, true), std::invalid_argument);
   o = {};
   o.ego_deadline_periods = -1.0;
-  EXPECT_THROW(Validate(o), std::invalid_argument);
+  EXPECT_FALSE(o.IsValid());
 }
 
 }  // namespace

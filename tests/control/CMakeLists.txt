@@ -9,3 +9,4 @@ ecovil_add_test(qp_ipopt_test SOURCES qp_ipopt_test.cpp LIBS ecovil_control ecov
 ecovil_add_test(cav_controller_test SOURCES cav_controller_test.cpp LIBS ecovil_control ecovil_alloc_counter LABELS unit)
 # Benchmark (not run by ctest): AV MPC per-step solve time, median and p99.
 ecovil_add_bench(av_mpc_bench SOURCES av_mpc_bench.cpp LIBS ecovil_control)
+ecovil_add_test(control_options_test SOURCES options_test.cpp LIBS ecovil_control LABELS unit)

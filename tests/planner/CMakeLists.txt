@@ -7,3 +7,4 @@ ecovil_add_test(planner_planner_test SOURCES planner_test.cpp LIBS ecovil_planne
 ecovil_add_test(planner_no_alloc_test SOURCES no_alloc_test.cpp LIBS ecovil_planner LABELS unit)
 ecovil_add_test(planner_golden_test SOURCES golden_test.cpp LIBS ecovil_planner LABELS golden)
 ecovil_add_test(planner_speed_limits_test SOURCES speed_limits_test.cpp LIBS ecovil_planner LABELS unit)
+ecovil_add_test(planner_validation_test SOURCES validation_test.cpp LIBS ecovil_planner LABELS unit)

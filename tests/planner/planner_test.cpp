@@ -276,9 +276,9 @@ TEST(Planner, RandomInputsGiveBoundedFiniteCommands) {
 
 TEST(Planner, RejectsInvalidOptionsAtConstruction) {
   PlannerOptions o;
-  EXPECT_TRUE(ValidatePlannerOptions(o).empty());
+  EXPECT_TRUE(o.IsValid());
   o.r_des = 1.5;
-  EXPECT_FALSE(ValidatePlannerOptions(o).empty());
+  EXPECT_FALSE(o.IsValid());
   EXPECT_THROW(Planner{o}, std::invalid_argument);
   o = PlannerOptions{};
   o.cf_horizon_s = 0.0;

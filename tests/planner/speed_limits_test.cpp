@@ -88,7 +88,9 @@ TEST(SpeedLimits, RejectsUnsortedZones) {
   o.speed_limits.num_zones = 2;
   o.speed_limits.zones[0] = {500.0, 10.0};
   o.speed_limits.zones[1] = {0.0, 20.0};
-  EXPECT_FALSE(ValidatePlannerOptions(o).empty());
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "speed_limits.zones[1]: zones must be sorted by start_m");
 }
 
 }  // namespace
