@@ -72,6 +72,8 @@ bool AvMpcOptions::IsValid(std::string* why) const {
   if (!(lights.lookahead_m >= 0.0)) return Invalid(why, "lights.lookahead_m", "must be >= 0");
   if (!(lights.stop_margin_m >= 0.0)) return Invalid(why, "lights.stop_margin_m", "must be >= 0");
   if (!(lights.close_brake_accel_mps2 < 0.0)) return Invalid(why, "lights.close_brake_accel_mps2", "must be < 0");
+  if (!(max_iterate_violation >= 0.0) || !std::isfinite(max_iterate_violation))
+    return Invalid(why, "max_iterate_violation", "must be finite and >= 0");
   return core::NestedValid(qp, "qp", why);
 }
 
@@ -279,6 +281,8 @@ core::SolveStatus AvMpc::Solve(const ControllerInput& in) {
   plan_.has_leader_input = in.leader.has_value();
   plan_.leader_accel_mps2 = in.leader ? in.leader->accel_mps2 : 0.0;
   has_plan_ = true;
+  plan_.iterate_rejected = false;
+  plan_.qp_max_violation = 0.0;
   const bool finite = std::isfinite(in.position_m) && std::isfinite(in.speed_mps) &&
                       std::isfinite(in.accel_mps2) && std::isfinite(in.speed_limit_mps) &&
                       (!in.leader || (std::isfinite(in.leader->gap_m) &&
@@ -294,6 +298,11 @@ core::SolveStatus AvMpc::Solve(const ControllerInput& in) {
     const QpSolution& sol = solver_.Solve(problem_, options_.qp);
     plan_.status = sol.status;
     plan_.qp_iterations = sol.iterations;
+    plan_.qp_max_violation = sol.max_violation;
+    // An iterate at the iteration cap is usable only if it (nearly) meets the constraints.
+    plan_.iterate_rejected = sol.status == core::SolveStatus::kMaxIterations &&
+                             !(sol.max_violation <= options_.max_iterate_violation);
+    if (plan_.iterate_rejected) plan_.status = core::SolveStatus::kNumericalError;
     plan_.cost = sol.objective + tracking_constant_;
     for (int k = 0; k < n_; ++k) plan_.input_mps2[k] = sol.x(kInput + k);
     plan_.slack_position_m = sol.x(n_ + kSlackPosition);

@@ -52,6 +52,10 @@ struct AvMpcOptions {
   bool resolve_on_light_change = true;
   // Safe fallback when the QP output may not be used.
   double fallback_accel_mps2 = -4.5;
+  // A QP stopped at qp.max_iterations returns its last iterate; the dual active-set method's
+  // iterates are primal infeasible until the end, so the iterate is applied only if it violates
+  // no constraint row by more than this (m, m/s or m/s^2 by row); else the safe fallback.
+  double max_iterate_violation = 1e-6;
 
   // False (and *why = "field: problem") on a bad value; the AvMpc constructor throws
   // core::ConfigError for it (configuration time, never per step).
@@ -70,6 +74,8 @@ struct AvMpcPlan {
   double slack_position_m = 0.0, slack_min_speed_mps = 0.0, slack_max_speed_mps = 0.0;
   double cost = 0.0;          // full objective including the constant tracking term
   int qp_iterations = 0;
+  double qp_max_violation = 0.0;  // max_i (A x - b)_i of the QP's output, clipped at 0
+  bool iterate_rejected = false;  // a kMaxIterations iterate over max_iterate_violation (status kNumericalError)
   DrivingMode mode = DrivingMode::kFreeFlow;
   LightDecision light;
   bool real_leader = false;

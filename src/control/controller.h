@@ -53,15 +53,6 @@ struct ControllerInput {
 
 enum class DrivingMode { kFreeFlow, kCarFollowing, kStopping };
 
-[[nodiscard]] constexpr std::string_view ToString(DrivingMode m) {
-  switch (m) {
-    case DrivingMode::kFreeFlow: return "free_flow";
-    case DrivingMode::kCarFollowing: return "car_following";
-    case DrivingMode::kStopping: return "stopping";
-  }
-  return "unknown";
-}
-
 struct ControllerOutput {
   // Acceleration to realise over the next simulation step: for kinematic hosts (SUMO's
   // setSpeed(v + a dt)). Already clamped to the acceleration limits and so that v + a dt >= 0.

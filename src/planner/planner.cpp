@@ -104,9 +104,7 @@ PlanResult Planner::Plan(const VehicleState& state, const SignalPreview& signals
     // approach v_des over the car-following horizon.
     r.source = PlanSource::kFallback;
     r.num_segments = 0;
-    r.status = state_ok ? (r.timing_status == core::SolveStatus::kInvalidInput ? core::SolveStatus::kInvalidInput
-                                                                                : r.timing_status)
-                        : core::SolveStatus::kInvalidInput;
+    r.status = state_ok ? r.timing_status : core::SolveStatus::kInvalidInput;
     if (r.status == core::SolveStatus::kSolved) r.status = core::SolveStatus::kNumericalError;
     r.a_ff_mps2 = state_ok ? FallbackAcceleration(state, v0, r.selection, signals, o) : -o.fallback_decel_mps2;
   }

@@ -197,6 +197,49 @@ TEST(AvMpc, BadOptionsThrowAtConstruction) {
   EXPECT_THROW(AvMpc{o}, std::invalid_argument);
 }
 
+// A close braking leader and a red light make the dual active-set solver add several rows; with
+// a cap of one iteration its last iterate still violates them.
+ControllerInput CrowdedInput() {
+  ControllerInput in;
+  in.speed_mps = 14.0;
+  in.speed_limit_mps = 15.0;
+  in.leader = LeaderObservation{6.0, 8.0, -3.0};
+  (void)AddSignal(in, Signal(in.now_ms, 40.0, LightState::kRed, 20.0));
+  return in;
+}
+
+TEST(AvMpc, RejectsAnIterationCapIterateThatViolatesTheConstraints) {
+  AvMpcOptions o;
+  o.qp.max_iterations = 1;
+  AvMpc mpc(o);
+  const ControllerOutput out = mpc.Step(CrowdedInput(), kStepMs);
+  ASSERT_GT(mpc.plan().qp_max_violation, o.max_iterate_violation);
+  EXPECT_TRUE(mpc.plan().iterate_rejected);
+  EXPECT_EQ(out.status, core::SolveStatus::kNumericalError);
+  EXPECT_FALSE(core::IsUsable(out.status));
+  EXPECT_DOUBLE_EQ(out.command_mps2, o.fallback_accel_mps2);  // the safe fallback, not the iterate
+  EXPECT_EQ(out.mode, DrivingMode::kStopping);
+}
+
+TEST(AvMpc, AppliesAnIterationCapIterateWithinTheViolationTolerance) {
+  AvMpcOptions o;
+  o.qp.max_iterations = 1;
+  o.max_iterate_violation = 1e12;  // accept any iterate: the pre-issue-13 behaviour
+  AvMpc mpc(o);
+  const ControllerOutput out = mpc.Step(CrowdedInput(), kStepMs);
+  EXPECT_FALSE(mpc.plan().iterate_rejected);
+  EXPECT_EQ(out.status, core::SolveStatus::kMaxIterations);
+  EXPECT_TRUE(core::IsUsable(out.status));  // the iterate (clamped to the limits) is applied
+}
+
+TEST(AvMpc, ASolvedQpMeetsTheConstraints) {
+  AvMpc mpc;
+  const ControllerOutput out = mpc.Step(CrowdedInput(), kStepMs);
+  EXPECT_EQ(out.status, core::SolveStatus::kSolved);
+  EXPECT_LE(mpc.plan().qp_max_violation, AvMpcOptions{}.max_iterate_violation);
+  EXPECT_FALSE(mpc.plan().iterate_rejected);
+}
+
 TEST(AvMpc, NonFiniteInputGivesFallbackBraking) {
   AvMpc mpc;
   ControllerInput in;

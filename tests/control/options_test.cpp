@@ -86,6 +86,7 @@ INSTANTIATE_TEST_SUITE_P(
         AvBad{"lights.lookahead_m", [](AvMpcOptions& o) { o.lights.lookahead_m = -1.0; }},
         AvBad{"lights.stop_margin_m", [](AvMpcOptions& o) { o.lights.stop_margin_m = -1.0; }},
         AvBad{"lights.close_brake_accel_mps2", [](AvMpcOptions& o) { o.lights.close_brake_accel_mps2 = 0.0; }},
+        AvBad{"max_iterate_violation", [](AvMpcOptions& o) { o.max_iterate_violation = -1.0; }},
         AvBad{"qp.max_iterations", [](AvMpcOptions& o) { o.qp.max_iterations = 0; }},
         AvBad{"qp.feasibility_tol", [](AvMpcOptions& o) { o.qp.feasibility_tol = -1.0; }}),
     [](const ::testing::TestParamInfo<AvBad>& info) {
