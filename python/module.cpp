@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config_error.h"
 #include "core/install_paths.h"
 #include "core/scenario.h"
 #include "experiment/run.h"
@@ -278,6 +279,9 @@ py::dict RunScenario(const std::string& scenario_file, const std::string& out_di
 PYBIND11_MODULE(_ecovil, m) {
   using namespace ecovil::python;
   m.doc() = "ecovil native module: eco-speed planner and headless scenario runs";
+  // A bad scenario or option (core::ConfigError, a C++ invalid_argument) stays a RuntimeError
+  // "<file>: <key>: <problem>" here, as documented (pybind11 would make it a ValueError).
+  py::register_exception<ecovil::core::ConfigError>(m, "ConfigError", PyExc_RuntimeError);
   m.def("plan", &Plan, py::arg("signals"), py::arg("state"), py::arg("tuning") = py::dict(),
         py::arg("stop_sign_m") = -1.0, py::arg("leader") = py::none(), py::arg("sample_s") = 0.0,
         "One planning step of the CAV eco-speed planner (PLANNER.md). Returns a dict.");
