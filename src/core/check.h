@@ -2,7 +2,8 @@
 // Internal invariants and caller errors (Drake's DRAKE_DEMAND / DRAKE_THROW_UNLESS), and the one
 // validation shape of every Options/config struct (Ceres' Solver::Options::IsValid):
 //
-//   [[nodiscard]] bool IsValid(std::string* why) const;  // false: *why names the field and the problem
+//   [[nodiscard]] bool IsValid(std::string* why) const;  // false: *why names the field and the
+//   problem
 //
 // - ECOVIL_DEMAND(cond): a programming error if false (an invariant that validation already
 //   established, e.g. a step length > 0 inside the real-time step). Prints file:line and the
@@ -51,8 +52,10 @@ void RequireValid(const Options& options, const std::string& source) {
 
 }  // namespace ecovil::core
 
-#define ECOVIL_DEMAND(condition) \
-  ((condition) ? static_cast<void>(0) : ::ecovil::core::internal::AbortDemand(#condition, __FILE__, __LINE__))
+#define ECOVIL_DEMAND(condition)      \
+  ((condition) ? static_cast<void>(0) \
+               : ::ecovil::core::internal::AbortDemand(#condition, __FILE__, __LINE__))
 
 #define ECOVIL_THROW_UNLESS(condition) \
-  ((condition) ? static_cast<void>(0) : ::ecovil::core::internal::ThrowUnless(#condition, __FILE__, __LINE__))
+  ((condition) ? static_cast<void>(0)  \
+               : ::ecovil::core::internal::ThrowUnless(#condition, __FILE__, __LINE__))

@@ -26,9 +26,12 @@ enum class LightState : std::uint8_t { kRed, kAmber, kGreen };
 
 [[nodiscard]] constexpr std::string_view ToString(LightState s) {
   switch (s) {
-    case LightState::kRed: return "red";
-    case LightState::kAmber: return "amber";
-    case LightState::kGreen: return "green";
+    case LightState::kRed:
+      return "red";
+    case LightState::kAmber:
+      return "amber";
+    case LightState::kGreen:
+      return "green";
   }
   return "unknown";
 }
@@ -39,19 +42,21 @@ struct GreenWindow {
   SimTimeMs end_ms = 0;
 };
 
-inline constexpr int kMaxGreenWindows = 6;  // windows kept per signal (>= 3 cycles of the programmes)
+// Windows kept per signal (>= 3 cycles of the programmes).
+inline constexpr int kMaxGreenWindows = 6;
 
 // next_change_ms of a signal whose change time is unknown: 1e9 s ahead.
 inline constexpr SimTimeMs kUnknownChangeMs = 1'000'000'000'000;
 
 // The SPaT of one signal as far as the receiver knows it.
 struct SignalSpat {
-  double position_m = 0.0;              // stop line along the route
+  double position_m = 0.0;  // stop line along the route
   LightState state = LightState::kGreen;
-  SimTimeMs state_start_ms = 0;         // when the current state began
-  SimTimeMs next_change_ms = kUnknownChangeMs;  // when it ends (J2735 min = likely = max for fixed time)
+  SimTimeMs state_start_ms = 0;  // when the current state began
+  // When the current state ends (J2735 min = likely = max end time for fixed time).
+  SimTimeMs next_change_ms = kUnknownChangeMs;
   SimTimeMs cycle_ms = 0;
-  int num_windows = 0;                  // windows ending after now, ascending, the current one first
+  int num_windows = 0;  // windows ending after now, ascending, the current one first
   std::array<GreenWindow, kMaxGreenWindows> windows{};
 
   // Seconds until the current state ends. Written as the difference of the two seconds values (not

@@ -6,11 +6,10 @@
 #include <functional>
 #include <string>
 
-#include "core/config_error.h"
-
 #include "bridge/ego_monitor.h"
 #include "bridge/ego_validator.h"
 #include "bridge/qos.h"
+#include "core/config_error.h"
 
 namespace ecovil::bridge {
 namespace {
@@ -50,10 +49,11 @@ TEST_P(QosOptionsIsValid, RejectsTheFieldAndNamesIt) {
 }
 INSTANTIATE_TEST_SUITE_P(
     EachField, QosOptionsIsValid,
-    ::testing::Values(QosBad{"ego_period_ns", [](QosOptions& o) { o.ego_period_ns = 0; }},
-                      QosBad{"ego_deadline_periods", [](QosOptions& o) { o.ego_deadline_periods = kNan; }},
-                      QosBad{"ego_reader_depth", [](QosOptions& o) { o.ego_reader_depth = 0; }},
-                      QosBad{"reliable_max_blocking_ns", [](QosOptions& o) { o.reliable_max_blocking_ns = -1; }}),
+    ::testing::Values(
+        QosBad{"ego_period_ns", [](QosOptions& o) { o.ego_period_ns = 0; }},
+        QosBad{"ego_deadline_periods", [](QosOptions& o) { o.ego_deadline_periods = kNan; }},
+        QosBad{"ego_reader_depth", [](QosOptions& o) { o.ego_reader_depth = 0; }},
+        QosBad{"reliable_max_blocking_ns", [](QosOptions& o) { o.reliable_max_blocking_ns = -1; }}),
     ParamName<QosOptions>);
 
 using MonBad = BadField<EgoMonitorOptions>;
@@ -69,14 +69,22 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         MonBad{"stale_after_ns", [](EgoMonitorOptions& o) { o.stale_after_ns = 0; }},
         MonBad{"max_extrapolation_ns", [](EgoMonitorOptions& o) { o.max_extrapolation_ns = -1; }},
-        MonBad{"validator.min_speed_mps", [](EgoMonitorOptions& o) { o.validator.min_speed_mps = kNan; }},
-        MonBad{"validator.max_speed_mps", [](EgoMonitorOptions& o) { o.validator.max_speed_mps = o.validator.min_speed_mps; }},
-        MonBad{"validator.max_abs_accel_mps2", [](EgoMonitorOptions& o) { o.validator.max_abs_accel_mps2 = 0.0; }},
-        MonBad{"validator.jump_margin_m", [](EgoMonitorOptions& o) { o.validator.jump_margin_m = -1.0; }},
-        MonBad{"validator.speed_jump_margin_mps", [](EgoMonitorOptions& o) { o.validator.speed_jump_margin_mps = kNan; }},
-        MonBad{"validator.continuity_window_ns", [](EgoMonitorOptions& o) { o.validator.continuity_window_ns = 0; }},
-        MonBad{"validator.owner_silence_ns", [](EgoMonitorOptions& o) { o.validator.owner_silence_ns = 0; }},
-        MonBad{"validator.max_distance_to_road_m", [](EgoMonitorOptions& o) { o.validator.max_distance_to_road_m = -1.0; }}),
+        MonBad{"validator.min_speed_mps",
+               [](EgoMonitorOptions& o) { o.validator.min_speed_mps = kNan; }},
+        MonBad{"validator.max_speed_mps",
+               [](EgoMonitorOptions& o) { o.validator.max_speed_mps = o.validator.min_speed_mps; }},
+        MonBad{"validator.max_abs_accel_mps2",
+               [](EgoMonitorOptions& o) { o.validator.max_abs_accel_mps2 = 0.0; }},
+        MonBad{"validator.jump_margin_m",
+               [](EgoMonitorOptions& o) { o.validator.jump_margin_m = -1.0; }},
+        MonBad{"validator.speed_jump_margin_mps",
+               [](EgoMonitorOptions& o) { o.validator.speed_jump_margin_mps = kNan; }},
+        MonBad{"validator.continuity_window_ns",
+               [](EgoMonitorOptions& o) { o.validator.continuity_window_ns = 0; }},
+        MonBad{"validator.owner_silence_ns",
+               [](EgoMonitorOptions& o) { o.validator.owner_silence_ns = 0; }},
+        MonBad{"validator.max_distance_to_road_m",
+               [](EgoMonitorOptions& o) { o.validator.max_distance_to_road_m = -1.0; }}),
     ParamName<EgoMonitorOptions>);
 
 }  // namespace

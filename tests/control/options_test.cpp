@@ -7,11 +7,10 @@
 #include <functional>
 #include <string>
 
-#include "core/config_error.h"
-
 #include "control/av_mpc.h"
 #include "control/cav_controller.h"
 #include "control/qp_solver.h"
+#include "core/config_error.h"
 
 namespace ecovil::control {
 namespace {
@@ -44,11 +43,12 @@ const double kNan = std::nan("");
 using QpBad = BadField<QpOptions>;
 class QpOptionsIsValid : public ::testing::TestWithParam<QpBad> {};
 TEST_P(QpOptionsIsValid, RejectsTheFieldAndNamesIt) { ExpectRejected(GetParam()); }
-INSTANTIATE_TEST_SUITE_P(EachField, QpOptionsIsValid,
-                         ::testing::Values(QpBad{"max_iterations", [](QpOptions& o) { o.max_iterations = 0; }},
-                                           QpBad{"feasibility_tol", [](QpOptions& o) { o.feasibility_tol = kNan; }},
-                                           QpBad{"dependence_tol", [](QpOptions& o) { o.dependence_tol = -1.0; }}),
-                         ParamName<QpOptions>);
+INSTANTIATE_TEST_SUITE_P(
+    EachField, QpOptionsIsValid,
+    ::testing::Values(QpBad{"max_iterations", [](QpOptions& o) { o.max_iterations = 0; }},
+                      QpBad{"feasibility_tol", [](QpOptions& o) { o.feasibility_tol = kNan; }},
+                      QpBad{"dependence_tol", [](QpOptions& o) { o.dependence_tol = -1.0; }}),
+    ParamName<QpOptions>);
 
 using AvBad = BadField<AvMpcOptions>;
 class AvMpcOptionsIsValid : public ::testing::TestWithParam<AvBad> {};
@@ -81,11 +81,13 @@ INSTANTIATE_TEST_SUITE_P(
         AvBad{"slack_min_speed_weight", [](AvMpcOptions& o) { o.slack_min_speed_weight = 0.0; }},
         AvBad{"slack_max_speed_weight", [](AvMpcOptions& o) { o.slack_max_speed_weight = 0.0; }},
         AvBad{"slack_quadratic_ratio", [](AvMpcOptions& o) { o.slack_quadratic_ratio = 0.0; }},
-        AvBad{"virtual_leader_headway_s", [](AvMpcOptions& o) { o.virtual_leader_headway_s = 0.0; }},
+        AvBad{"virtual_leader_headway_s",
+              [](AvMpcOptions& o) { o.virtual_leader_headway_s = 0.0; }},
         AvBad{"desired_speed_ratio", [](AvMpcOptions& o) { o.desired_speed_ratio = 0.0; }},
         AvBad{"lights.lookahead_m", [](AvMpcOptions& o) { o.lights.lookahead_m = -1.0; }},
         AvBad{"lights.stop_margin_m", [](AvMpcOptions& o) { o.lights.stop_margin_m = -1.0; }},
-        AvBad{"lights.close_brake_accel_mps2", [](AvMpcOptions& o) { o.lights.close_brake_accel_mps2 = 0.0; }},
+        AvBad{"lights.close_brake_accel_mps2",
+              [](AvMpcOptions& o) { o.lights.close_brake_accel_mps2 = 0.0; }},
         AvBad{"max_iterate_violation", [](AvMpcOptions& o) { o.max_iterate_violation = -1.0; }},
         AvBad{"qp.max_iterations", [](AvMpcOptions& o) { o.qp.max_iterations = 0; }},
         AvBad{"qp.feasibility_tol", [](AvMpcOptions& o) { o.qp.feasibility_tol = -1.0; }}),
@@ -107,7 +109,8 @@ INSTANTIATE_TEST_SUITE_P(
         CavBad{"traffic_perception_m", [](CavOptions& o) { o.traffic_perception_m = kNan; }},
         CavBad{"tuning_upstream.r_des", [](CavOptions& o) { o.tuning_upstream.r_des = 0.0; }},
         CavBad{"tuning_both.dt_des_s", [](CavOptions& o) { o.tuning_both.dt_des_s = -1.0; }},
-        CavBad{"tuning_downstream.dt_fea_s", [](CavOptions& o) { o.tuning_downstream.dt_fea_s = kNan; }},
+        CavBad{"tuning_downstream.dt_fea_s",
+               [](CavOptions& o) { o.tuning_downstream.dt_fea_s = kNan; }},
         CavBad{"tuning_no_traffic.r_des", [](CavOptions& o) { o.tuning_no_traffic.r_des = 2.0; }},
         CavBad{"stop_sign_decel_mps2", [](CavOptions& o) { o.stop_sign_decel_mps2 = 0.0; }},
         CavBad{"light_decel_mps2", [](CavOptions& o) { o.light_decel_mps2 = 0.0; }},

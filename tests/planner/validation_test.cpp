@@ -7,7 +7,6 @@
 #include <string>
 
 #include "core/config_error.h"
-
 #include "planner/planner.h"
 #include "planner/timing_solver.h"
 
@@ -25,7 +24,8 @@ TEST(PlannerOptionsIsValidDefaults, AreValid) {
   EXPECT_TRUE(PlannerOptions{}.IsValid());
   EXPECT_TRUE(Tuning{}.IsValid());
   EXPECT_TRUE(TimingOptions{}.IsValid());
-  for (const Tuning& t : {kTuningUpstream, kTuningUpstreamDownstream, kTuningNoTraffic, kTuningLowSpeedNoTraffic})
+  for (const Tuning& t :
+       {kTuningUpstream, kTuningUpstreamDownstream, kTuningNoTraffic, kTuningLowSpeedNoTraffic})
     EXPECT_TRUE(t.IsValid());
 }
 
@@ -58,30 +58,42 @@ INSTANTIATE_TEST_SUITE_P(
         BadPlannerField{"dt_grnf_s", [](PlannerOptions& o) { o.dt_grnf_s = kNan; }},
         BadPlannerField{"virtual_point_m", [](PlannerOptions& o) { o.virtual_point_m = 0.0; }},
         BadPlannerField{"stop_time_factor", [](PlannerOptions& o) { o.stop_time_factor = 0.5; }},
-        BadPlannerField{"stop_comfort_decel_mps2", [](PlannerOptions& o) { o.stop_comfort_decel_mps2 = 0.0; }},
+        BadPlannerField{"stop_comfort_decel_mps2",
+                        [](PlannerOptions& o) { o.stop_comfort_decel_mps2 = 0.0; }},
         BadPlannerField{"cf_horizon_s", [](PlannerOptions& o) { o.cf_horizon_s = 0.0; }},
         BadPlannerField{"time_gap_s", [](PlannerOptions& o) { o.time_gap_s = -0.1; }},
         BadPlannerField{"standstill_gap_m", [](PlannerOptions& o) { o.standstill_gap_m = -1.0; }},
         BadPlannerField{"accel_min_mps2", [](PlannerOptions& o) { o.accel_min_mps2 = 0.0; }},
         BadPlannerField{"accel_max_mps2", [](PlannerOptions& o) { o.accel_max_mps2 = 0.0; }},
         BadPlannerField{"step_s", [](PlannerOptions& o) { o.step_s = 0.0; }},
-        BadPlannerField{"fallback_decel_mps2", [](PlannerOptions& o) { o.fallback_decel_mps2 = -2.0; }},
-        BadPlannerField{"min_segment_time_s", [](PlannerOptions& o) { o.min_segment_time_s = 0.0; }},
-        BadPlannerField{"speed_limits", [](PlannerOptions& o) { o.speed_limits.num_zones = kMaxSpeedZones + 1; }},
+        BadPlannerField{"fallback_decel_mps2",
+                        [](PlannerOptions& o) { o.fallback_decel_mps2 = -2.0; }},
+        BadPlannerField{"min_segment_time_s",
+                        [](PlannerOptions& o) { o.min_segment_time_s = 0.0; }},
+        BadPlannerField{"speed_limits",
+                        [](PlannerOptions& o) { o.speed_limits.num_zones = kMaxSpeedZones + 1; }},
         BadPlannerField{"speed_limits.zones[0]",
                         [](PlannerOptions& o) {
                           o.speed_limits.num_zones = 1;
                           o.speed_limits.zones[0] = {0.0, 0.0};
                         }},
-        BadPlannerField{"timing.max_iterations", [](PlannerOptions& o) { o.timing.max_iterations = 0; }},
-        BadPlannerField{"timing.bounded_max_iterations", [](PlannerOptions& o) { o.timing.bounded_max_iterations = 0; }},
-        BadPlannerField{"timing.inner_max_iterations", [](PlannerOptions& o) { o.timing.inner_max_iterations = 0; }},
+        BadPlannerField{"timing.max_iterations",
+                        [](PlannerOptions& o) { o.timing.max_iterations = 0; }},
+        BadPlannerField{"timing.bounded_max_iterations",
+                        [](PlannerOptions& o) { o.timing.bounded_max_iterations = 0; }},
+        BadPlannerField{"timing.inner_max_iterations",
+                        [](PlannerOptions& o) { o.timing.inner_max_iterations = 0; }},
         BadPlannerField{"timing.step_tol_s", [](PlannerOptions& o) { o.timing.step_tol_s = -1.0; }},
-        BadPlannerField{"timing.multiplier_tol", [](PlannerOptions& o) { o.timing.multiplier_tol = kNan; }},
-        BadPlannerField{"timing.decrease_tol", [](PlannerOptions& o) { o.timing.decrease_tol = -1.0; }},
-        BadPlannerField{"timing.speed_tol_mps", [](PlannerOptions& o) { o.timing.speed_tol_mps = -1.0; }},
-        BadPlannerField{"timing.bounded_stall_rel", [](PlannerOptions& o) { o.timing.bounded_stall_rel = kNan; }},
-        BadPlannerField{"timing.inner_step_tol_mps", [](PlannerOptions& o) { o.timing.inner_step_tol_mps = -1.0; }}),
+        BadPlannerField{"timing.multiplier_tol",
+                        [](PlannerOptions& o) { o.timing.multiplier_tol = kNan; }},
+        BadPlannerField{"timing.decrease_tol",
+                        [](PlannerOptions& o) { o.timing.decrease_tol = -1.0; }},
+        BadPlannerField{"timing.speed_tol_mps",
+                        [](PlannerOptions& o) { o.timing.speed_tol_mps = -1.0; }},
+        BadPlannerField{"timing.bounded_stall_rel",
+                        [](PlannerOptions& o) { o.timing.bounded_stall_rel = kNan; }},
+        BadPlannerField{"timing.inner_step_tol_mps",
+                        [](PlannerOptions& o) { o.timing.inner_step_tol_mps = -1.0; }}),
     [](const ::testing::TestParamInfo<BadPlannerField>& info) {
       std::string name;
       for (char c : info.param.field) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
