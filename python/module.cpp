@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config_error.h"
 #include "core/install_paths.h"
 #include "core/scenario.h"
 #include "experiment/run.h"
@@ -134,8 +135,7 @@ planner::PlannerOptions ReadTuning(const py::dict& d) {
       "virtual_point_m, stop_time_factor, cf_horizon_s, time_gap_s, standstill_gap_m, "
       "accel_min_mps2, accel_max_mps2, step_s, fallback_decel_mps2, commit_decel_mps2, "
       "min_segment_time_s");
-  if (const std::string err = planner::ValidatePlannerOptions(o); !err.empty())
-    throw py::value_error("tuning: " + err);
+  if (std::string why; !o.IsValid(&why)) throw py::value_error("tuning: " + why);
   return o;
 }
 
@@ -279,6 +279,9 @@ py::dict RunScenario(const std::string& scenario_file, const std::string& out_di
 PYBIND11_MODULE(_ecovil, m) {
   using namespace ecovil::python;
   m.doc() = "ecovil native module: eco-speed planner and headless scenario runs";
+  // A bad scenario or option (core::ConfigError, a C++ invalid_argument) stays a RuntimeError
+  // "<file>: <key>: <problem>" here, as documented (pybind11 would make it a ValueError).
+  py::register_exception<ecovil::core::ConfigError>(m, "ConfigError", PyExc_RuntimeError);
   m.def("plan", &Plan, py::arg("signals"), py::arg("state"), py::arg("tuning") = py::dict(),
         py::arg("stop_sign_m") = -1.0, py::arg("leader") = py::none(), py::arg("sample_s") = 0.0,
         "One planning step of the CAV eco-speed planner (PLANNER.md). Returns a dict.");

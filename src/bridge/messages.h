@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "bridge/fixed.h"
+#include "core/signal.h"
 #include "core/sim_time.h"
 
 namespace ecovil::bridge {
@@ -124,13 +125,10 @@ enum class PhaseState : std::uint8_t {
   kCautionConflictingTraffic,
 };
 
-// [start_ms, end_ms): the green starts at start_ms; end_ms is the end of the amber that follows
-// it (the green a vehicle may still enter), as sim/spat.cpp publishes it.
-struct GreenWindow {
-  core::SimTimeMs start_ms = 0;
-  core::SimTimeMs end_ms = 0;
-  friend bool operator==(const GreenWindow&, const GreenWindow&) = default;
-};
+// [start_ms, end_ms): green onset to the end of the following amber (core/signal.h: the green a
+// vehicle may still enter, as sim/spat.cpp publishes it); its layout is checked against the IDL's
+// GreenWindow in ros2_names.cpp.
+using GreenWindow = core::GreenWindow;
 // clang-format off
 #define ECOVIL_GREEN_WINDOW_FIELDS(X, C) \
   X(C, start_ms)                         \

@@ -1,5 +1,7 @@
 #include "control/cav_controller.h"
 
+#include "core/check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -55,23 +57,29 @@ const char* ToString(TrafficSituation s) {
   return "?";
 }
 
-void CavOptions::Validate() const {
+bool CavOptions::IsValid(std::string* why) const {
+  using core::Invalid;
   if (!(traffic_perception_m >= 0.0) || !std::isfinite(traffic_perception_m))
-    throw std::invalid_argument("CavOptions: traffic_perception_m must be finite and >= 0");
-  for (const planner::Tuning* t : {&tuning_upstream, &tuning_both, &tuning_downstream, &tuning_no_traffic})
-    if (!planner::IsValidTuning(*t)) throw std::invalid_argument("CavOptions: a tuning needs r_des in (0, 1], dt_des_s, dt_fea_s >= 0");
-  if (!(stop_sign_decel_mps2 > 0.0)) throw std::invalid_argument("CavOptions: stop_sign_decel_mps2 must be > 0");
-  if (!(light_decel_mps2 > 0.0)) throw std::invalid_argument("CavOptions: light_decel_mps2 must be > 0");
-  if (control_step_ms <= 0) throw std::invalid_argument("CavOptions: control_step_ms must be > 0");
-  if (!(planner.v2i_range_m >= 0.0)) throw std::invalid_argument("CavOptions: v2i_range_m must be >= 0");
-  if (!(hold_speed_mps >= 0.0)) throw std::invalid_argument("CavOptions: hold_speed_mps must be >= 0");
-  av.Validate();
-  queue.Validate();
+    return Invalid(why, "traffic_perception_m", "must be finite and >= 0");
+  const std::pair<const char*, const planner::Tuning*> tunings[] = {{"tuning_upstream", &tuning_upstream},
+                                                                    {"tuning_both", &tuning_both},
+                                                                    {"tuning_downstream", &tuning_downstream},
+                                                                    {"tuning_no_traffic", &tuning_no_traffic}};
+  for (const auto& [name, tuning] : tunings) {
+    if (!core::NestedValid(*tuning, name, why)) return false;
+  }
+  if (!(stop_sign_decel_mps2 > 0.0)) return Invalid(why, "stop_sign_decel_mps2", "must be > 0");
+  if (!(light_decel_mps2 > 0.0)) return Invalid(why, "light_decel_mps2", "must be > 0");
+  if (control_step_ms <= 0) return Invalid(why, "control_step_ms", "must be > 0");
+  if (!(planner.v2i_range_m >= 0.0)) return Invalid(why, "planner.v2i_range_m", "must be >= 0");
+  if (!(hold_speed_mps >= 0.0)) return Invalid(why, "hold_speed_mps", "must be >= 0");
+  if (!core::NestedValid(queue, "queue", why)) return false;
+  return core::NestedValid(av, "av", why);
 }
 
 CavController::CavController(const CavOptions& options)
     : options_(options), planner_(options.planner), av_(options.av) {
-  options_.Validate();
+  core::RequireValid(options_, "CavOptions");
   options_.planner.step_s = core::ToSeconds(options_.control_step_ms);
   options_.planner.accel_min_mps2 = std::max(options_.planner.accel_min_mps2, options_.av.limits.min_accel_mps2);
   planner_ = planner::Planner(options_.planner);
@@ -102,7 +110,7 @@ void CavController::ChooseTuning(const ControllerInput& in) {
     case TrafficSituation::kDownstream: info_.tuning = options_.tuning_downstream; break;
     case TrafficSituation::kNone: info_.tuning = options_.tuning_no_traffic; break;
   }
-  (void)planner_.SetTuning(info_.tuning);  // validated in CavOptions::Validate
+  (void)planner_.SetTuning(info_.tuning);  // validated in CavOptions::IsValid
 }
 
 void CavController::BuildPreview(const ControllerInput& in) {
@@ -115,10 +123,7 @@ void CavController::BuildPreview(const ControllerInput& in) {
   for (int i = 0; i < count; ++i) {
     const SignalAhead& s = in.signals[i];
     if (s.position_m <= in.position_m) continue;  // passed
-    planner::SignalSpat spat;
-    spat.position_m = s.position_m;
-    spat.num_windows = std::clamp(s.num_green_windows, 0, planner::kMaxWindows);
-    for (int w = 0; w < spat.num_windows; ++w) spat.windows[w] = s.green_windows[w];
+    planner::SignalSpat spat = planner::ToPlannerSpat(s);
     if (options_.queue_aware) {
       ApplyQueueEstimate(queue_, i, options_.planner.dt_grn0_s, options_.planner.dt_grnf_s, 1.0, spat);
     }
@@ -185,15 +190,16 @@ ControllerOutput CavController::Step(const ControllerInput& in, core::SimTimeMs 
     // With SPaT: no bound if the light turns green before the vehicle reaches the line holding a_ref.
     double next_green_s = kNoBound;
     const double now_s = core::ToSeconds(in.now_ms);
-    for (int w = 0; w < std::min(sig.num_green_windows, planner::kMaxWindows); ++w) {
-      if (sig.green_windows[w].start_s > now_s) {
-        next_green_s = sig.green_windows[w].start_s - now_s;
+    for (int w = 0; w < std::min(sig.num_windows, planner::kMaxWindows); ++w) {
+      const double start_s = core::ToSeconds(sig.windows[w].start_ms);
+      if (start_s > now_s) {
+        next_green_s = start_s - now_s;
         break;
       }
     }
     // The current state must agree: at red the change is to green, so neither source may say
     // earlier than the other (a stale or inconsistent SPaT never opens the light).
-    if (sig.state == LightState::kRed) next_green_s = std::max(next_green_s, sig.time_to_change_s);
+    if (sig.state == LightState::kRed) next_green_s = std::max(next_green_s, sig.TimeToChangeS(in.now_ms));
     const double arrival_s = ArrivalTime(light.distance_m, v, a);
     info_.green_before_arrival = next_green_s < kNoBound && arrival_s >= next_green_s;
     if (!info_.green_before_arrival) {

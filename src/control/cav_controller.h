@@ -4,6 +4,8 @@
 // CAV never runs a red light, even when traffic spoils its plan. With V2I range 0 it has no
 // preview and is the AV (the AV MPC drives it). Step() does not allocate.
 
+#include <string>
+
 #include "control/av_mpc.h"
 #include "control/controller.h"
 #include "control/queue_estimate.h"
@@ -46,7 +48,9 @@ struct CavOptions {
   bool queue_aware = false;
   QueueModel queue;
 
-  void Validate() const;  // throws std::invalid_argument
+  // False (and *why = "field: problem") on a bad value; the constructor throws core::ConfigError.
+  // planner is checked by the Planner (after the controller sets its step and limits).
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
 };
 
 // What the safety net did on the last step (for tests and logs).

@@ -2,35 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <string>
+
+#include "core/check.h"
 
 namespace ecovil::control {
 
-namespace {
-void Require(bool ok, const char* field, const char* problem) {
-  if (!ok) throw std::invalid_argument(std::string("QueueModel: ") + field + " " + problem);
-}
-}  // namespace
-
-void QueueModel::Validate() const {
-  Require(std::isfinite(saturation_headway_s) && saturation_headway_s > 0.0 &&
-              saturation_headway_s <= 10.0,
-          "saturation_headway_s", "must be in (0, 10]");
-  Require(std::isfinite(startup_lost_time_s) && startup_lost_time_s >= -5.0 &&
-              startup_lost_time_s <= 20.0,
-          "startup_lost_time_s", "must be in [-5, 20]");
-  Require(std::isfinite(jam_spacing_m) && jam_spacing_m >= 1.0 && jam_spacing_m <= 50.0,
-          "jam_spacing_m", "must be in [1, 50]");
-  Require(std::isfinite(queued_speed_mps) && queued_speed_mps > 0.0 && queued_speed_mps <= 10.0,
-          "queued_speed_mps", "must be in (0, 10]");
-  Require(std::isfinite(perception_m) && perception_m >= 0.0 && perception_m <= 10000.0,
-          "perception_m", "must be in [0, 10000]");
-  Require(
-      std::isfinite(green_end_margin_s) && green_end_margin_s >= 0.0 && green_end_margin_s <= 60.0,
-      "green_end_margin_s", "must be in [0, 60]");
-  Require(std::isfinite(delay_threshold_s) && delay_threshold_s >= 0.0 && delay_threshold_s <= 60.0,
-          "delay_threshold_s", "must be in [0, 60]");
+bool QueueModel::IsValid(std::string* why) const {
+  const auto in = [](double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; };
+  if (!(in(saturation_headway_s, 0.0, 10.0) && saturation_headway_s > 0.0))
+    return core::Invalid(why, "saturation_headway_s", "must be in (0, 10]");
+  if (!in(startup_lost_time_s, -5.0, 20.0)) return core::Invalid(why, "startup_lost_time_s", "must be in [-5, 20]");
+  if (!in(jam_spacing_m, 1.0, 50.0)) return core::Invalid(why, "jam_spacing_m", "must be in [1, 50]");
+  if (!(in(queued_speed_mps, 0.0, 10.0) && queued_speed_mps > 0.0))
+    return core::Invalid(why, "queued_speed_mps", "must be in (0, 10]");
+  if (!in(perception_m, 0.0, 10000.0)) return core::Invalid(why, "perception_m", "must be in [0, 10000]");
+  if (!in(green_end_margin_s, 0.0, 60.0)) return core::Invalid(why, "green_end_margin_s", "must be in [0, 60]");
+  if (!in(delay_threshold_s, 0.0, 60.0)) return core::Invalid(why, "delay_threshold_s", "must be in [0, 60]");
+  return true;
 }
 
 bool AddVehicleAhead(ControllerInput& input, const VehicleAhead& vehicle) {
@@ -56,12 +45,12 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
   bool first_ahead = true;
   for (int i = 0; i < out.num_signals; ++i) {
     const SignalAhead& sig = in.signals[i];
-    const int nw = std::clamp(sig.num_green_windows, 0, planner::kMaxWindows);
+    const int nw = std::clamp(sig.num_windows, 0, planner::kMaxWindows);
     out.vehicles_considered[i] = 0;
     out.ego_in_queue[i] = false;
     for (int w = 0; w < planner::kMaxWindows; ++w) {
       out.discharge_s[i][w] = kNoQueue;
-      out.enter_s[i][w] = w < nw ? sig.green_windows[w].start_s : 0.0;
+      out.enter_s[i][w] = w < nw ? core::ToSeconds(sig.windows[w].start_ms) : 0.0;
       out.queued[i][w] = 0;
     }
     const double x = sig.position_m;
@@ -95,8 +84,8 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
       int earlier =
           0;  // vehicles ahead of it served in earlier windows: the queue moved up by them
       for (int w = 0; w < nw; ++w) {
-        const double start = sig.green_windows[w].start_s;
-        const double last = sig.green_windows[w].end_s - m.green_end_margin_s;
+        const double start = core::ToSeconds(sig.windows[w].start_ms);
+        const double last = core::ToSeconds(sig.windows[w].end_ms) - m.green_end_margin_s;
         if (w > 0) earlier += served_count[w - 1];
         if (c >= last) continue;
         if (c < start) c = std::max(c, start + lost + h);  // held by the red
@@ -124,7 +113,7 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
     if (out.ego_in_queue[i]) continue;
     for (int w = 0; w < nw; ++w) {
       if (out.discharge_s[i][w] > kNoQueue) {
-        out.enter_s[i][w] = std::max(sig.green_windows[w].start_s, out.discharge_s[i][w] + h);
+        out.enter_s[i][w] = std::max(core::ToSeconds(sig.windows[w].start_ms), out.discharge_s[i][w] + h);
       }
     }
   }

@@ -7,6 +7,7 @@
 // fixed margins dt_des / dt_fea of PLANNER.md E4. Allocation-free; never throws in Estimate.
 
 #include <array>
+#include <string>
 
 #include "control/controller.h"
 #include "planner/signal_preview.h"
@@ -28,7 +29,7 @@ struct QueueModel {
   double green_end_margin_s = 2.0;  // nobody crosses in the last seconds of a window (dt_grnf)
   double delay_threshold_s = 0.5;   // held this much beyond its free arrival: it was queued
 
-  void Validate() const;  // throws std::invalid_argument naming the field
+  [[nodiscard]] bool IsValid(std::string* why) const;  // core/check.h's shape
 };
 
 // Per connected signal ahead (index into ControllerInput::signals) and green window.

@@ -60,14 +60,12 @@ std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const
       return nullptr;
     case core::DriverKind::kAutomated: {
       control::AvMpcOptions o = HostedAvOptions(sc.controllers);
-      o.Validate();
       return std::make_unique<control::AvMpc>(o);
     }
     case core::DriverKind::kConnectedAutomated:
     case core::DriverKind::kConnectedAutomatedQueue: {
       control::CavOptions o = CavOptionsFor(sc);
       o.queue_aware = kind == core::DriverKind::kConnectedAutomatedQueue;
-      o.Validate();
       return std::make_unique<control::CavController>(o);
     }
   }

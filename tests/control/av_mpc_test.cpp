@@ -32,7 +32,7 @@ TEST(AvMpc, StopsBeforeRedLine) {
   VehicleModel ego({}, {0.0, 15.0, 0.0});
   const double line_m = 300.0;
   const auto signals = [&](double, ControllerInput& in) {
-    (void)AddSignal(in, Signal(line_m, LightState::kRed, 1e6));
+    (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kRed, 1e6));
   };
   const auto log = RunClosedLoop(mpc, ego, 60.0, kStepMs, signals);
   EXPECT_LT(log.max_position_m, line_m);
@@ -48,9 +48,9 @@ TEST(AvMpc, StopsForAmberItCannotClearAndGoesOnGreen) {
   VehicleModel ego({}, {0.0, 15.0, 0.0});
   const double line_m = 80.0;  // 15 m/s * 4 s = 60 m < 80 m: cannot clear
   const auto signals = [&](double t, ControllerInput& in) {
-    if (t < 4.0) (void)AddSignal(in, Signal(line_m, LightState::kAmber, 4.0 - t));
-    else if (t < 40.0) (void)AddSignal(in, Signal(line_m, LightState::kRed, 40.0 - t));
-    else (void)AddSignal(in, Signal(line_m, LightState::kGreen, 80.0 - t));
+    if (t < 4.0) (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kAmber, 4.0 - t));
+    else if (t < 40.0) (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kRed, 40.0 - t));
+    else (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kGreen, 80.0 - t));
   };
   auto log = RunClosedLoop(mpc, ego, 39.0, kStepMs, signals);
   EXPECT_LT(log.max_position_m, line_m);
@@ -59,7 +59,7 @@ TEST(AvMpc, StopsForAmberItCannotClearAndGoesOnGreen) {
   AvMpc mpc2;
   VehicleModel ego2(ego.params(), ego.state());
   const auto green = [&](double, ControllerInput& in) {
-    (void)AddSignal(in, Signal(line_m, LightState::kGreen, 40.0));
+    (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kGreen, 40.0));
   };
   log = RunClosedLoop(mpc2, ego2, 20.0, kStepMs, green);
   EXPECT_GT(ego2.state().position_m, line_m + 50.0);
@@ -72,8 +72,8 @@ TEST(AvMpc, ClearsAmberItCanClear) {
   double cross_time_s = -1.0;
   const auto signals = [&](double t, ControllerInput& in) {
     if (cross_time_s < 0.0 && in.position_m > line_m) cross_time_s = t;
-    if (t < 4.0) (void)AddSignal(in, Signal(line_m, LightState::kAmber, 4.0 - t));
-    else (void)AddSignal(in, Signal(line_m, LightState::kRed, 30.0));
+    if (t < 4.0) (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kAmber, 4.0 - t));
+    else (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kRed, 30.0));
   };
   const auto log = RunClosedLoop(mpc, ego, 10.0, kStepMs, signals);
   ASSERT_GT(cross_time_s, 0.0);
@@ -197,6 +197,49 @@ TEST(AvMpc, BadOptionsThrowAtConstruction) {
   EXPECT_THROW(AvMpc{o}, std::invalid_argument);
 }
 
+// A close braking leader and a red light make the dual active-set solver add several rows; with
+// a cap of one iteration its last iterate still violates them.
+ControllerInput CrowdedInput() {
+  ControllerInput in;
+  in.speed_mps = 14.0;
+  in.speed_limit_mps = 15.0;
+  in.leader = LeaderObservation{6.0, 8.0, -3.0};
+  (void)AddSignal(in, Signal(in.now_ms, 40.0, LightState::kRed, 20.0));
+  return in;
+}
+
+TEST(AvMpc, RejectsAnIterationCapIterateThatViolatesTheConstraints) {
+  AvMpcOptions o;
+  o.qp.max_iterations = 1;
+  AvMpc mpc(o);
+  const ControllerOutput out = mpc.Step(CrowdedInput(), kStepMs);
+  ASSERT_GT(mpc.plan().qp_max_violation, o.max_iterate_violation);
+  EXPECT_TRUE(mpc.plan().iterate_rejected);
+  EXPECT_EQ(out.status, core::SolveStatus::kNumericalError);
+  EXPECT_FALSE(core::IsUsable(out.status));
+  EXPECT_DOUBLE_EQ(out.command_mps2, o.fallback_accel_mps2);  // the safe fallback, not the iterate
+  EXPECT_EQ(out.mode, DrivingMode::kStopping);
+}
+
+TEST(AvMpc, AppliesAnIterationCapIterateWithinTheViolationTolerance) {
+  AvMpcOptions o;
+  o.qp.max_iterations = 1;
+  o.max_iterate_violation = 1e12;  // accept any iterate: the pre-issue-13 behaviour
+  AvMpc mpc(o);
+  const ControllerOutput out = mpc.Step(CrowdedInput(), kStepMs);
+  EXPECT_FALSE(mpc.plan().iterate_rejected);
+  EXPECT_EQ(out.status, core::SolveStatus::kMaxIterations);
+  EXPECT_TRUE(core::IsUsable(out.status));  // the iterate (clamped to the limits) is applied
+}
+
+TEST(AvMpc, ASolvedQpMeetsTheConstraints) {
+  AvMpc mpc;
+  const ControllerOutput out = mpc.Step(CrowdedInput(), kStepMs);
+  EXPECT_EQ(out.status, core::SolveStatus::kSolved);
+  EXPECT_LE(mpc.plan().qp_max_violation, AvMpcOptions{}.max_iterate_violation);
+  EXPECT_FALSE(mpc.plan().iterate_rejected);
+}
+
 TEST(AvMpc, NonFiniteInputGivesFallbackBraking) {
   AvMpc mpc;
   ControllerInput in;
@@ -221,7 +264,7 @@ TEST(AvMpc, StepDoesNotAllocate) {
   in.speed_mps = 12.0;
   in.speed_limit_mps = 15.0;
   in.leader = LeaderObservation{20.0, 10.0, -1.0};
-  (void)AddSignal(in, Signal(150.0, LightState::kRed, 20.0));
+  (void)AddSignal(in, Signal(in.now_ms, 150.0, LightState::kRed, 20.0));
   (void)mpc.Step(in, kStepMs);  // warm-up outside the counter
   long allocations = 0;
   int solves = 0;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <stdexcept>
+#include <string>
 
 #include "testing/alloc_counter.h"
 #include "control/cav_controller.h"
@@ -29,10 +30,10 @@ ControllerInput RedSignalInput() {
   SignalAhead s;
   s.position_m = kLine_m;
   s.state = LightState::kRed;
-  s.time_to_change_s = 20.0;
-  s.num_green_windows = 2;
-  s.green_windows[0] = {30.0, 60.0};
-  s.green_windows[1] = {90.0, 120.0};
+  s.next_change_ms = in.now_ms + 20000;
+  s.num_windows = 2;
+  s.windows[0] = {30000, 60000};
+  s.windows[1] = {90000, 120000};
   EXPECT_TRUE(AddSignal(in, s));
   return in;
 }
@@ -75,7 +76,7 @@ TEST(QueueEstimate, VehiclesMovingFreelyThroughAGreenGiveNoQueue) {
   const QueueModel m = Textbook();
   ControllerInput in = RedSignalInput();
   in.signals[0].state = LightState::kGreen;
-  in.signals[0].green_windows[0] = {0.0, 60.0};  // green since t = 0, until 60 s
+  in.signals[0].windows[0] = {0, 60000};  // green since t = 0, until 60 s
   for (double p : {350.0, 420.0, 480.0}) ASSERT_TRUE(AddVehicleAhead(in, {p, 15.0}));
   QueueEstimate q;
   EstimateQueues(in, m, q);
@@ -105,7 +106,7 @@ TEST(QueueEstimate, IgnoresVehiclesBeyondPerceptionBehindTheEgoOrPastTheLine) {
 TEST(QueueEstimate, AQueueLongerThanTheGreenSpillsIntoTheNextWindow) {
   const QueueModel m = Textbook();
   ControllerInput in = RedSignalInput();
-  in.signals[0].green_windows[0] = {30.0, 40.0};  // 10 s: last crossing before 38 s
+  in.signals[0].windows[0] = {30000, 40000};  // 10 s: last crossing before 38 s
   AddStandingQueue(in, 5);                        // 34, 36 in the first window; 3 left for the next
   QueueEstimate q;
   EstimateQueues(in, m, q);
@@ -117,8 +118,8 @@ TEST(QueueEstimate, AQueueLongerThanTheGreenSpillsIntoTheNextWindow) {
   planner::SignalSpat spat;
   spat.position_m = kLine_m;
   spat.num_windows = 2;
-  spat.windows[0] = in.signals[0].green_windows[0];
-  spat.windows[1] = in.signals[0].green_windows[1];
+  spat.windows[0] = {30.0, 40.0};  // in.signals[0]'s windows in seconds
+  spat.windows[1] = {90.0, 120.0};
   ApplyQueueEstimate(q, 0, 1.0, 2.0, 1.0, spat);
   ASSERT_EQ(spat.num_windows, 1);
   EXPECT_NEAR(spat.windows[0].start_s + 1.0, q.enter_s[0][1], 1e-9);
@@ -166,16 +167,16 @@ TEST(QueueEstimate, AnEgoStandingInTheQueueItselfKeepsTheWindowsAsSpatGivesThem)
 
 TEST(QueueModel, RejectsNonPositiveHeadwayNamingTheField) {
   QueueModel m;
+  std::string why;
+  EXPECT_TRUE(m.IsValid(&why));
   m.saturation_headway_s = 0.0;
-  try {
-    m.Validate();
-    FAIL() << "accepted h_s = 0";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("saturation_headway_s"), std::string::npos);
-  }
+  EXPECT_FALSE(m.IsValid(&why));
+  EXPECT_NE(why.find("saturation_headway_s"), std::string::npos) << why;
   CavOptions o;
   o.queue.perception_m = -1.0;
-  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("queue.perception_m"), std::string::npos) << why;
+  EXPECT_THROW(CavController{o}, core::ConfigError);
 }
 
 TEST(CavQ, EntersAfterTheQueueInsteadOfAtTheOnsetAndDoesNotAllocate) {
