@@ -125,7 +125,7 @@ void ApplyQueueEstimate(const QueueEstimate& q, int i, double dt_grn0_s, double 
   int kept = 0;
   const int n = std::clamp(spat.num_windows, 0, planner::kMaxWindows);
   for (int w = 0; w < n; ++w) {
-    planner::GreenWindow g = spat.windows[w];
+    planner::TimeWindow g = spat.windows[w];
     g.start_s = std::max(g.start_s, q.enter_s[i][w] - dt_grn0_s);
     const bool usable = g.end_s - dt_grnf_s - (g.start_s + dt_grn0_s) >= min_usable_s;
     if (!usable && !(w == n - 1 && kept == 0)) continue;

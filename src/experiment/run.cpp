@@ -59,14 +59,9 @@ std::string Fixed(double v, int digits) {
 }  // namespace
 
 std::string GitRevision() {
-  // An installed binary reports the revision it was built from, not that of whatever checkout
-  // happens to sit at the build's source path.
-  if (!core::IsBuildTreeBinary()) return core::BuildRevision();
-  std::string rev =
-      core::CaptureProcessOutput({"git", "-C", core::build::kSourceDir, "rev-parse", "--short=12", "HEAD"});
-  if (rev.size() > 64) rev.clear();
-  while (!rev.empty() && (rev.back() == '\n' || rev.back() == '\r')) rev.pop_back();
-  return rev.empty() ? core::build::kGitRevision : rev;
+  // The revision the binary was built from, with its dirty flag (generated at build time), not that
+  // of whatever checkout sits at the build's source path when it runs.
+  return core::BuildRevisionText();
 }
 
 static ordered_json HumanDriversJson(const core::Scenario& sc) {

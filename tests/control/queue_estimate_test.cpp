@@ -7,6 +7,7 @@
 
 #include "testing/alloc_counter.h"
 #include "control/cav_controller.h"
+#include "core/config_error.h"
 
 namespace ecovil::control {
 namespace {
