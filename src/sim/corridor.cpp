@@ -91,7 +91,17 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
     }
     // libsumo's GUI mode (the Debian build links sumo-gui): same simulation, drawn as it steps.
     args.front() = "sumo-gui";
-    args.insert(args.end(), {"--start", "true", "--window-size", "1280,720"});
+    args.insert(args.end(), {"--window-size", "1280,720"});
+    // SUMO 1.15's libsumo::GUI::start copies the arguments into a new char*[n], and FOX's
+    // FXApp::init then writes one pointer past its end (valgrind: "invalid write of size 8, 0 bytes
+    // after a block of size 8n"). glibc's chunk padding absorbs that write only when n is even; with
+    // an odd count it overwrote the next chunk's header and the process aborted later in free()
+    // (`serve --gui` with a long --out). So the count is kept even: "--start" alone or with "true".
+    if (args.size() % 2 == 0) {
+      args.insert(args.end(), {"--start", "true"});
+    } else {
+      args.push_back("--start");
+    }
   }
   Sumo("start", [&] { libsumo::Simulation::start(args); });
   running_ = true;

@@ -79,7 +79,7 @@ TEST(WriteRoutes, TheAutomatedMinGapIsTheOneConstant) {
   f.route_edges = {"e"};
   WriteRoutes(sc, f);
   const std::string rou = Read(f.routes_file);
-  const auto type = rou.find("<vType id=\"automated\"");
+  const auto type = rou.find("<vType id=\"av\"");
   ASSERT_NE(type, std::string::npos) << rou;
   const auto gap = rou.find("minGap=\"", type);
   ASSERT_NE(gap, std::string::npos);
