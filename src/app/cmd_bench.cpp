@@ -25,7 +25,8 @@ int CmdBench(int argc, char** argv) {
   double v2i_range_m = -1.0;
   cli.add_option("scenario", scenario_file, "scenario YAML")->required();
   cli.add_option("--repeats", repeats, "runs (each in a fresh SUMO)")->check(CLI::Range(1, 50));
-  cli.add_option("--ego-controller", ego, "override the ego controller")->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "glosa"}));
+  cli.add_option("--ego-controller", ego, "override the ego controller")
+      ->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "glosa"}));
   cli.add_option("--automated-ids", automated_ids, "virtual vehicles run as AV (range 0) or CAV");
   cli.add_option("--v2i-range", v2i_range_m, "override the V2I range [m]")->check(CLI::Range(0.0, 10000.0));
   try {

@@ -16,6 +16,7 @@
 #include "control/cav_controller.h"
 #include "core/scenario.h"
 #include "experiment/behaviours.h"
+#include "experiment/controller_behaviour.h"
 #include "experiment/run.h"
 #include "planner/planner.h"
 #include "reference/comparison.h"
@@ -23,7 +24,6 @@
 #include "reference/random_problems.h"
 #include "reference/regression_case.h"
 #include "sim/corridor.h"
-#include "experiment/controller_behaviour.h"
 #include "sim/network.h"
 
 namespace ecovil::app {
@@ -177,8 +177,8 @@ struct RecordedPlan {
 // simulated time (a fresh plan from the free-flow trajectory with at least one connected signal).
 class RecordingBehaviour final : public sim::HostedBehaviour {
  public:
-  RecordingBehaviour(std::unique_ptr<experiment::ControllerBehaviour> inner, core::SimTimeMs period_ms, std::string route,
-                     std::vector<RecordedPlan>* out)
+  RecordingBehaviour(std::unique_ptr<experiment::ControllerBehaviour> inner,
+                     core::SimTimeMs period_ms, std::string route, std::vector<RecordedPlan>* out)
       : inner_(std::move(inner)), period_ms_(period_ms), route_(std::move(route)), out_(out) {}
 
   double CommandAccel(const sim::BehaviourInput& in) override {
@@ -254,7 +254,8 @@ std::string JsonEscape(const std::string& s) {
 
 // The fuel-gap table (tools/report.py section_fuel_gap reads fuel_gap.json from a sweep directory):
 // JSON when `path` ends in .json, else CSV. Returns false when the file cannot be written.
-bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows, const std::string& command) {
+bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows,
+                    const std::string& command) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) return false;
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
@@ -262,46 +263,58 @@ bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows, c
     return core::IsUsable(x.status) ? std::string() : "Ipopt: " + x.ipopt_status_name;
   };
   if (!json) {
-    std::fprintf(f, "case,route,t0_s,num_signals,end,horizon_s,plan_fuel_g,optimum_fuel_g,gap_pct,ok,problem\n");
+    std::fprintf(f,
+                 "case,route,t0_s,num_signals,end,horizon_s,plan_fuel_g,optimum_fuel_g,gap_pct,ok,"
+                 "problem\n");
     for (const FuelRow& r : rows) {
       const bool ok = core::IsUsable(r.fuel.status);
       std::fprintf(f, "\"%s\",%s,%.1f,%d,%s,%.2f,%.4f,%.4f,%s,%d,%s\n", r.plan->label.c_str(),
                    r.plan->route.c_str(), r.plan->problem.t0_s, r.plan->problem.num_signals,
-                   r.plan->problem.fixed_final_speed ? "stop" : "free", r.fuel.duration_s, r.fuel.plan.exact_g,
-                   ok ? r.fuel.optimum.exact_g : 0.0, ok ? std::to_string(100.0 * r.fuel.gap_rel).c_str() : "",
-                   ok ? 1 : 0, problem(r.fuel).c_str());
+                   r.plan->problem.fixed_final_speed ? "stop" : "free", r.fuel.duration_s,
+                   r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
+                   ok ? std::to_string(100.0 * r.fuel.gap_rel).c_str() : "", ok ? 1 : 0,
+                   problem(r.fuel).c_str());
     }
     return std::fclose(f) == 0;
   }
-  std::fprintf(f, "{\n  \"command\": \"%s\",\n  \"git_revision\": \"%s\",\n  \"planner_only\": [", JsonEscape(command).c_str(),
-               JsonEscape(experiment::GitRevision()).c_str());
+  std::fprintf(f, "{\n  \"command\": \"%s\",\n  \"git_revision\": \"%s\",\n  \"planner_only\": [",
+               JsonEscape(command).c_str(), JsonEscape(experiment::GitRevision()).c_str());
   bool first = true;
   for (const FuelRow& r : rows) {
     if (!r.plan->route.empty()) continue;
     const bool ok = core::IsUsable(r.fuel.status);
-    std::fprintf(f, "%s\n    {\"case\": \"%s\", \"num_signals\": %d, \"horizon_s\": %.3f, \"plan_fuel_g\": %.4f, "
+    std::fprintf(f,
+                 "%s\n    {\"case\": \"%s\", \"num_signals\": %d, \"horizon_s\": %.3f, "
+                 "\"plan_fuel_g\": %.4f, "
                  "\"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, \"problem\": \"%s\"}",
-                 first ? "" : ",", JsonEscape(r.plan->label).c_str(), r.plan->problem.num_signals, r.fuel.duration_s,
-                 r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0, ok ? 100.0 * r.fuel.gap_rel : 0.0,
-                 ok ? "true" : "false", JsonEscape(problem(r.fuel)).c_str());
+                 first ? "" : ",", JsonEscape(r.plan->label).c_str(), r.plan->problem.num_signals,
+                 r.fuel.duration_s, r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
+                 ok ? 100.0 * r.fuel.gap_rel : 0.0, ok ? "true" : "false",
+                 JsonEscape(problem(r.fuel)).c_str());
     first = false;
   }
   std::fprintf(f, "\n  ],\n  \"routes\": [");
   std::vector<std::string> routes;
   for (const FuelRow& r : rows)
-    if (!r.plan->route.empty() && std::find(routes.begin(), routes.end(), r.plan->route) == routes.end())
+    if (!r.plan->route.empty() &&
+        std::find(routes.begin(), routes.end(), r.plan->route) == routes.end())
       routes.push_back(r.plan->route);
   for (std::size_t k = 0; k < routes.size(); ++k) {
-    std::fprintf(f, "%s\n    {\"route\": \"%s\", \"replans\": [", k ? "," : "", JsonEscape(routes[k]).c_str());
+    std::fprintf(f, "%s\n    {\"route\": \"%s\", \"replans\": [", k ? "," : "",
+                 JsonEscape(routes[k]).c_str());
     first = true;
     for (const FuelRow& r : rows) {
       if (r.plan->route != routes[k]) continue;
       const bool ok = core::IsUsable(r.fuel.status);
-      std::fprintf(f, "%s\n      {\"t_s\": %.1f, \"s_m\": %.1f, \"num_signals\": %d, \"horizon_s\": %.3f, "
-                   "\"plan_fuel_g\": %.4f, \"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, \"problem\": \"%s\"}",
-                   first ? "" : ",", r.plan->problem.t0_s, r.plan->problem.s0_m, r.plan->problem.num_signals,
-                   r.fuel.duration_s, r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
-                   ok ? 100.0 * r.fuel.gap_rel : 0.0, ok ? "true" : "false", JsonEscape(problem(r.fuel)).c_str());
+      std::fprintf(
+          f,
+          "%s\n      {\"t_s\": %.1f, \"s_m\": %.1f, \"num_signals\": %d, \"horizon_s\": %.3f, "
+          "\"plan_fuel_g\": %.4f, \"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, "
+          "\"problem\": \"%s\"}",
+          first ? "" : ",", r.plan->problem.t0_s, r.plan->problem.s0_m, r.plan->problem.num_signals,
+          r.fuel.duration_s, r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
+          ok ? 100.0 * r.fuel.gap_rel : 0.0, ok ? "true" : "false",
+          JsonEscape(problem(r.fuel)).c_str());
       first = false;
     }
     std::fprintf(f, "\n    ]}");
@@ -311,7 +324,8 @@ bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows, c
 }
 
 int RunFuelReference(const std::vector<std::string>& scenarios, double period_s, int max_per_route,
-                     const std::string& out_dir, const std::string& table_path, const std::string& command) {
+                     const std::string& out_dir, const std::string& table_path,
+                     const std::string& command) {
   reference::FuelReferenceOptions fo;
   const reference::SmoothingError se = reference::SmoothingErrorOnGrid(
       22.2, fo.accel_min_mps2, fo.accel_max_mps2, fo.fuel, fo.smoothing);
@@ -385,7 +399,8 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
                 compared, failed, 100.0 * sum_gap / compared, 100.0 * min_gap, 100.0 * max_gap);
   if (!table_path.empty()) {
     if (!WriteFuelTable(table_path, rows, command)) {
-      std::fprintf(stderr, "ecovil reference: error: cannot write the fuel table '%s'\n", table_path.c_str());
+      std::fprintf(stderr, "ecovil reference: error: cannot write the fuel table '%s'\n",
+                   table_path.c_str());
       return 2;
     }
     std::printf("fuel table written to %s\n", table_path.c_str());
@@ -449,7 +464,8 @@ int CmdReference(int argc, char** argv) {
   cli.add_option("--fuel-out", fuel_out, "work directory of the headless runs");
   std::string fuel_table;
   cli.add_option("--fuel-table", fuel_table,
-                 "with --fuel: also write the table to this file (.json, else CSV); as SWEEP_DIR/fuel_gap.json "
+                 "with --fuel: also write the table to this file (.json, else CSV); as "
+                 "SWEEP_DIR/fuel_gap.json "
                  "tools/report.py adds it to the sweep report");
   cli.add_option("--tolerance", tolerance, "accepted relative cost difference")->check(CLI::PositiveNumber);
   try {
@@ -461,7 +477,8 @@ int CmdReference(int argc, char** argv) {
     if (fuel_scenarios.empty()) fuel_scenarios = {"scenarios/synthetic.yaml", "scenarios/peachtree.yaml"};
     std::string command = "ecovil reference";
     for (int k = 1; k < argc; ++k) command += std::string(" ") + argv[k];
-    return RunFuelReference(fuel_scenarios, fuel_period_s, fuel_max_per_route, fuel_out, fuel_table, command);
+    return RunFuelReference(fuel_scenarios, fuel_period_s, fuel_max_per_route, fuel_out, fuel_table,
+                            command);
   }
   if (random_count == 0 && !regression && cf_count == 0) {
     std::fprintf(

@@ -28,7 +28,8 @@ int CmdRun(int argc, char** argv) {
   cli.add_option("--out", out_dir, "run directory (default: the scenario's output.dir)");
   cli.add_option("--seed", seed, "override the scenario's seed (0 .. 2147483647)")
       ->check(CLI::Range(0LL, static_cast<long long>(core::kMaxSeed)));
-  cli.add_option("--ego-controller", ego, "override the ego controller")->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "glosa"}));
+  cli.add_option("--ego-controller", ego, "override the ego controller")
+      ->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "glosa"}));
   auto* v2i_opt = cli.add_option("--v2i-range", v2i_range_m, "override the V2I range of every connected vehicle [m]")
                       ->check(CLI::Range(0.0, core::kMaxV2iRange_m));
   auto* ids_opt =

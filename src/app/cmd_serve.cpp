@@ -64,10 +64,13 @@ int CmdServe(int argc, char** argv) {
   cli.add_flag("--no-status-line", no_status, "no 1 Hz status line");
   cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
   cli.add_flag("--quiet", o.quiet, "print only errors");
-  cli.add_flag("--gui", o.gui.enabled,
-               "watch the session live in sumo-gui (needs a display; docs/watching-and-reopening.md)");
-  cli.add_option("--gui-screenshot", o.gui.screenshot_file, "with --gui: save a screenshot of the view (PNG)");
-  cli.add_option("--gui-screenshot-at", o.gui.screenshot_s, "simulation time of that screenshot [s] (default 60)")
+  cli.add_flag(
+      "--gui", o.gui.enabled,
+      "watch the session live in sumo-gui (needs a display; docs/watching-and-reopening.md)");
+  cli.add_option("--gui-screenshot", o.gui.screenshot_file,
+                 "with --gui: save a screenshot of the view (PNG)");
+  cli.add_option("--gui-screenshot-at", o.gui.screenshot_s,
+                 "simulation time of that screenshot [s] (default 60)")
       ->check(CLI::Range(0.0, 1e6));
   try {
     cli.parse(argc, argv);

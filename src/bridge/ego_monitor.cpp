@@ -1,10 +1,10 @@
 #include "bridge/ego_monitor.h"
 
-#include "core/check.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "core/check.h"
 
 namespace ecovil::bridge {
 

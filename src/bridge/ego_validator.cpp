@@ -1,11 +1,11 @@
 #include "bridge/ego_validator.h"
 
-#include "core/check.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "core/check.h"
 
 namespace ecovil::bridge {
 
@@ -44,7 +44,8 @@ bool EgoValidatorOptions::IsValid(std::string* why) const {
     return Invalid(why, "max_speed_mps", "must be finite and > min_speed_mps");
   if (!std::isfinite(max_abs_accel_mps2) || !(max_abs_accel_mps2 > 0.0))
     return Invalid(why, "max_abs_accel_mps2", "must be > 0");
-  if (!std::isfinite(jump_margin_m) || !(jump_margin_m >= 0.0)) return Invalid(why, "jump_margin_m", "must be >= 0");
+  if (!std::isfinite(jump_margin_m) || !(jump_margin_m >= 0.0))
+    return Invalid(why, "jump_margin_m", "must be >= 0");
   if (!std::isfinite(speed_jump_margin_mps) || !(speed_jump_margin_mps >= 0.0))
     return Invalid(why, "speed_jump_margin_mps", "must be >= 0");
   if (continuity_window_ns <= 0) return Invalid(why, "continuity_window_ns", "must be > 0");

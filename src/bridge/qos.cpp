@@ -1,9 +1,9 @@
 #include "bridge/qos.h"
 
-#include "core/check.h"
-
 #include <cmath>
 #include <stdexcept>
+
+#include "core/check.h"
 
 namespace ecovil::bridge {
 

@@ -1,13 +1,12 @@
 #include "bridge/vil_bridge.h"
 
-#include "core/check.h"
-
 #include <cstddef>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
 
 #include "bridge/security.h"
+#include "core/check.h"
 
 namespace ecovil::bridge {
 namespace {

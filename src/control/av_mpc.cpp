@@ -1,13 +1,12 @@
 #include "control/av_mpc.h"
 
-#include "core/check.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "control/vehicle_model.h"
+#include "core/check.h"
 
 namespace ecovil::control {
 
@@ -56,7 +55,8 @@ bool AvMpcOptions::IsValid(std::string* why) const {
     return Invalid(why, "horizon_steps", "must be in [1, " + std::to_string(kMaxMpcHorizon) + "]");
   if (control_step_ms <= 0) return Invalid(why, "control_step_ms", "must be > 0");
   if (!(lag_time_constant_s >= 0.0)) return Invalid(why, "lag_time_constant_s", "must be >= 0");
-  if (!(accel_weight > 0.0)) return Invalid(why, "accel_weight", "must be > 0 (strictly convex QP)");
+  if (!(accel_weight > 0.0))
+    return Invalid(why, "accel_weight", "must be > 0 (strictly convex QP)");
   if (!(gap_weight >= 0.0)) return Invalid(why, "gap_weight", "must be >= 0");
   if (!(min_gap_m >= 0.0)) return Invalid(why, "min_gap_m", "must be >= 0");
   if (!(reference_gap_m >= 0.0)) return Invalid(why, "reference_gap_m", "must be >= 0");
@@ -67,11 +67,13 @@ bool AvMpcOptions::IsValid(std::string* why) const {
   if (!(slack_min_speed_weight > 0.0)) return Invalid(why, "slack_min_speed_weight", "must be > 0");
   if (!(slack_max_speed_weight > 0.0)) return Invalid(why, "slack_max_speed_weight", "must be > 0");
   if (!(slack_quadratic_ratio > 0.0)) return Invalid(why, "slack_quadratic_ratio", "must be > 0");
-  if (!(virtual_leader_headway_s > 0.0)) return Invalid(why, "virtual_leader_headway_s", "must be > 0");
+  if (!(virtual_leader_headway_s > 0.0))
+    return Invalid(why, "virtual_leader_headway_s", "must be > 0");
   if (!(desired_speed_ratio > 0.0)) return Invalid(why, "desired_speed_ratio", "must be > 0");
   if (!(lights.lookahead_m >= 0.0)) return Invalid(why, "lights.lookahead_m", "must be >= 0");
   if (!(lights.stop_margin_m >= 0.0)) return Invalid(why, "lights.stop_margin_m", "must be >= 0");
-  if (!(lights.close_brake_accel_mps2 < 0.0)) return Invalid(why, "lights.close_brake_accel_mps2", "must be < 0");
+  if (!(lights.close_brake_accel_mps2 < 0.0))
+    return Invalid(why, "lights.close_brake_accel_mps2", "must be < 0");
   if (!(max_iterate_violation >= 0.0) || !std::isfinite(max_iterate_violation))
     return Invalid(why, "max_iterate_violation", "must be finite and >= 0");
   return core::NestedValid(qp, "qp", why);

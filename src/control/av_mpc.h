@@ -75,7 +75,8 @@ struct AvMpcPlan {
   double cost = 0.0;          // full objective including the constant tracking term
   int qp_iterations = 0;
   double qp_max_violation = 0.0;  // max_i (A x - b)_i of the QP's output, clipped at 0
-  bool iterate_rejected = false;  // a kMaxIterations iterate over max_iterate_violation (status kNumericalError)
+  bool iterate_rejected =
+      false;  // a kMaxIterations iterate over max_iterate_violation (status kNumericalError)
   DrivingMode mode = DrivingMode::kFreeFlow;
   LightDecision light;
   bool real_leader = false;

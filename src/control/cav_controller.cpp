@@ -1,11 +1,11 @@
 #include "control/cav_controller.h"
 
-#include "core/check.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include "core/check.h"
 
 namespace ecovil::control {
 
@@ -61,10 +61,11 @@ bool CavOptions::IsValid(std::string* why) const {
   using core::Invalid;
   if (!(traffic_perception_m >= 0.0) || !std::isfinite(traffic_perception_m))
     return Invalid(why, "traffic_perception_m", "must be finite and >= 0");
-  const std::pair<const char*, const planner::Tuning*> tunings[] = {{"tuning_upstream", &tuning_upstream},
-                                                                    {"tuning_both", &tuning_both},
-                                                                    {"tuning_downstream", &tuning_downstream},
-                                                                    {"tuning_no_traffic", &tuning_no_traffic}};
+  const std::pair<const char*, const planner::Tuning*> tunings[] = {
+      {"tuning_upstream", &tuning_upstream},
+      {"tuning_both", &tuning_both},
+      {"tuning_downstream", &tuning_downstream},
+      {"tuning_no_traffic", &tuning_no_traffic}};
   for (const auto& [name, tuning] : tunings) {
     if (!core::NestedValid(*tuning, name, why)) return false;
   }
@@ -125,7 +126,8 @@ void CavController::BuildPreview(const ControllerInput& in) {
     if (s.position_m <= in.position_m) continue;  // passed
     planner::SignalSpat spat = planner::ToPlannerSpat(s);
     if (options_.queue_aware) {
-      ApplyQueueEstimate(queue_, i, options_.planner.dt_grn0_s, options_.planner.dt_grnf_s, 1.0, spat);
+      ApplyQueueEstimate(queue_, i, options_.planner.dt_grn0_s, options_.planner.dt_grnf_s, 1.0,
+                         spat);
     }
     if (!planner::AddSignal(preview_, spat)) break;
   }
@@ -199,7 +201,8 @@ ControllerOutput CavController::Step(const ControllerInput& in, core::SimTimeMs 
     }
     // The current state must agree: at red the change is to green, so neither source may say
     // earlier than the other (a stale or inconsistent SPaT never opens the light).
-    if (sig.state == LightState::kRed) next_green_s = std::max(next_green_s, sig.TimeToChangeS(in.now_ms));
+    if (sig.state == LightState::kRed)
+      next_green_s = std::max(next_green_s, sig.TimeToChangeS(in.now_ms));
     const double arrival_s = ArrivalTime(light.distance_m, v, a);
     info_.green_before_arrival = next_green_s < kNoBound && arrival_s >= next_green_s;
     if (!info_.green_before_arrival) {

@@ -75,11 +75,15 @@ class CavController final : public Controller {
 
   [[nodiscard]] ControllerOutput Step(const ControllerInput& input, core::SimTimeMs step_ms) override;
   void Reset() override;
-  [[nodiscard]] std::string_view name() const override { return options_.queue_aware ? "cav-q" : "cav"; }
+  [[nodiscard]] std::string_view name() const override {
+    return options_.queue_aware ? "cav-q" : "cav";
+  }
 
   [[nodiscard]] const CavStepInfo& info() const { return info_; }
   [[nodiscard]] const CavOptions& options() const { return options_; }
-  [[nodiscard]] const QueueEstimate& queue_estimate() const { return queue_; }  // cav-q, last replan
+  [[nodiscard]] const QueueEstimate& queue_estimate() const {
+    return queue_;
+  }  // cav-q, last replan
 
  private:
   void BuildPreview(const ControllerInput& input);

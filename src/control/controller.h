@@ -56,7 +56,8 @@ struct ControllerInput {
   std::array<SignalAhead, kMaxSignalsAhead> signals{};
   double speed_limit_mps = 17.8;
   std::optional<double> stop_sign_position_m;  // next stop sign along the route, if any
-  // Vehicles ahead within the host's surroundings range, ascending position (only cav-q reads them).
+  // Vehicles ahead within the host's surroundings range, ascending position (only cav-q reads
+  // them).
   int num_vehicles_ahead = 0;
   std::array<VehicleAhead, kMaxVehiclesAhead> vehicles_ahead{};
 };

@@ -1,12 +1,10 @@
 #include "control/qp_solver.h"
 
-#include <cmath>
-
-#include "core/check.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "core/check.h"
 
 namespace ecovil::control {
 

@@ -9,16 +9,23 @@
 namespace ecovil::control {
 
 bool QueueModel::IsValid(std::string* why) const {
-  const auto in = [](double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; };
+  const auto in = [](double x, double lo, double hi) {
+    return std::isfinite(x) && x >= lo && x <= hi;
+  };
   if (!(in(saturation_headway_s, 0.0, 10.0) && saturation_headway_s > 0.0))
     return core::Invalid(why, "saturation_headway_s", "must be in (0, 10]");
-  if (!in(startup_lost_time_s, -5.0, 20.0)) return core::Invalid(why, "startup_lost_time_s", "must be in [-5, 20]");
-  if (!in(jam_spacing_m, 1.0, 50.0)) return core::Invalid(why, "jam_spacing_m", "must be in [1, 50]");
+  if (!in(startup_lost_time_s, -5.0, 20.0))
+    return core::Invalid(why, "startup_lost_time_s", "must be in [-5, 20]");
+  if (!in(jam_spacing_m, 1.0, 50.0))
+    return core::Invalid(why, "jam_spacing_m", "must be in [1, 50]");
   if (!(in(queued_speed_mps, 0.0, 10.0) && queued_speed_mps > 0.0))
     return core::Invalid(why, "queued_speed_mps", "must be in (0, 10]");
-  if (!in(perception_m, 0.0, 10000.0)) return core::Invalid(why, "perception_m", "must be in [0, 10000]");
-  if (!in(green_end_margin_s, 0.0, 60.0)) return core::Invalid(why, "green_end_margin_s", "must be in [0, 60]");
-  if (!in(delay_threshold_s, 0.0, 60.0)) return core::Invalid(why, "delay_threshold_s", "must be in [0, 60]");
+  if (!in(perception_m, 0.0, 10000.0))
+    return core::Invalid(why, "perception_m", "must be in [0, 10000]");
+  if (!in(green_end_margin_s, 0.0, 60.0))
+    return core::Invalid(why, "green_end_margin_s", "must be in [0, 60]");
+  if (!in(delay_threshold_s, 0.0, 60.0))
+    return core::Invalid(why, "delay_threshold_s", "must be in [0, 60]");
   return true;
 }
 
@@ -113,7 +120,8 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
     if (out.ego_in_queue[i]) continue;
     for (int w = 0; w < nw; ++w) {
       if (out.discharge_s[i][w] > kNoQueue) {
-        out.enter_s[i][w] = std::max(core::ToSeconds(sig.windows[w].start_ms), out.discharge_s[i][w] + h);
+        out.enter_s[i][w] =
+            std::max(core::ToSeconds(sig.windows[w].start_ms), out.discharge_s[i][w] + h);
       }
     }
   }

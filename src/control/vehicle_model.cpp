@@ -5,7 +5,8 @@
 
 namespace ecovil::control {
 
-void PredictHeldCommand(const VehicleState& x0, double u, double dt_s, double tau_s, std::span<VehicleState> out) {
+void PredictHeldCommand(const VehicleState& x0, double u, double dt_s, double tau_s,
+                        std::span<VehicleState> out) {
   VehicleState x = x0;
   for (VehicleState& y : out) {
     x = PropagateLag(x, u, dt_s, tau_s);

@@ -13,7 +13,9 @@ class ConfigError : public std::invalid_argument {
  public:
   ConfigError(const std::string& file, const std::string& key, const std::string& problem)
       : std::invalid_argument(file + ": " + (key.empty() ? std::string() : key + ": ") + problem),
-        file_(file), key_(key), problem_(problem) {}
+        file_(file),
+        key_(key),
+        problem_(problem) {}
   const std::string& file() const { return file_; }
   const std::string& key() const { return key_; }
   const std::string& problem() const { return problem_; }

@@ -19,8 +19,10 @@ const char* ToString(DriverKind k) {
     case DriverKind::kHuman: return "hv";
     case DriverKind::kAutomated: return "av";
     case DriverKind::kConnectedAutomated: return "cav";
-    case DriverKind::kGlosa: return "glosa";
-    case DriverKind::kConnectedAutomatedQueue: return "cav-q";
+    case DriverKind::kGlosa:
+      return "glosa";
+    case DriverKind::kConnectedAutomatedQueue:
+      return "cav-q";
   }
   return "?";
 }
@@ -224,9 +226,9 @@ Rule Range(double lo, double hi, bool lo_open, bool hi_open) {
   r.hi_open = hi_open;
   return r;
 }
-Rule In(double lo, double hi) { return Range(lo, hi, false, false); }      // [lo, hi]
-Rule Above(double lo, double hi) { return Range(lo, hi, true, false); }    // (lo, hi]
-Rule Between(double lo, double hi) { return Range(lo, hi, true, true); }   // (lo, hi)
+Rule In(double lo, double hi) { return Range(lo, hi, false, false); }     // [lo, hi]
+Rule Above(double lo, double hi) { return Range(lo, hi, true, false); }   // (lo, hi]
+Rule Between(double lo, double hi) { return Range(lo, hi, true, true); }  // (lo, hi)
 Rule SumoName(const char* extra = "") {
   Rule r;
   r.kind = Rule::Kind::kName;
@@ -245,8 +247,8 @@ constexpr Presence kRequired = Presence::kRequired;
 constexpr Presence kOptional = Presence::kOptional;
 constexpr Presence kLegacy = Presence::kLegacy;
 
-const std::vector<const char*> kCavTuningNames = {"auto", "upstream", "upstream_downstream", "no_traffic",
-                                                  "low_speed", "custom"};
+const std::vector<const char*> kCavTuningNames = {"auto",       "upstream",  "upstream_downstream",
+                                                  "no_traffic", "low_speed", "custom"};
 
 std::string NameList(const std::vector<const char*>& names) {  // "a, b or c"
   std::string out;
@@ -257,9 +259,12 @@ std::string NameList(const std::vector<const char*>& names) {  // "a, b or c"
 }
 
 std::string RangeText(const Rule& r, bool integral) {
-  const auto num = [&](double v) { return integral ? std::to_string(static_cast<long long>(v)) : Text(v); };
+  const auto num = [&](double v) {
+    return integral ? std::to_string(static_cast<long long>(v)) : Text(v);
+  };
   if (!r.lo_open && !r.hi_open) return num(r.lo) + " .. " + num(r.hi);
-  return std::string(r.lo_open ? "(" : "[") + num(r.lo) + ", " + num(r.hi) + (r.hi_open ? ")" : "]");
+  return std::string(r.lo_open ? "(" : "[") + num(r.lo) + ", " + num(r.hi) +
+         (r.hi_open ? ")" : "]");
 }
 
 template <typename T>
@@ -268,14 +273,16 @@ void CheckRule(const Rule& r, const std::string& file, const std::string& key, c
     if (r.kind == Rule::Kind::kName) CheckName(file, key, v, r.extra);
     if (r.kind == Rule::Kind::kChoice &&
         std::none_of(r.names.begin(), r.names.end(), [&](const char* n) { return v == n; })) {
-      throw ConfigError(file, key, "unknown " + std::string(r.what) + " '" + v + "' (" + NameList(r.names) + ")");
+      throw ConfigError(
+          file, key, "unknown " + std::string(r.what) + " '" + v + "' (" + NameList(r.names) + ")");
     }
   } else if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
     if (r.kind != Rule::Kind::kRange) return;
     const double x = static_cast<double>(v);
     if constexpr (std::is_floating_point_v<T>) CheckFinite(file, key, x);
     if ((r.lo_open ? x <= r.lo : x < r.lo) || (r.hi_open ? x >= r.hi : x > r.hi)) {
-      const std::string value = std::is_integral_v<T> ? std::to_string(static_cast<long long>(v)) : Text(x);
+      const std::string value =
+          std::is_integral_v<T> ? std::to_string(static_cast<long long>(v)) : Text(x);
       throw ConfigError(file, key, value + " outside " + RangeText(r, std::is_integral_v<T>));
     }
   }
@@ -285,7 +292,8 @@ template <typename A, typename S>  // S: SignalSpec or const SignalSpec
 void VisitSignal(A& a, S& s) {
   a.Field("id", s.id, kRequired, SumoName());
   a.Field("position_m", s.position_m, kRequired, In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
-  // The durations' checks (non-negative, at most an hour, adding up, whole ms) are in ValidateSignal.
+  // The durations' checks (non-negative, at most an hour, adding up, whole ms) are in
+  // ValidateSignal.
   a.Field("cycle_s", s.cycle_s, kRequired);
   a.Field("green_s", s.green_s, kRequired);
   a.Field("amber_s", s.amber_s, kRequired);
@@ -302,7 +310,8 @@ void VisitScenario(A& a, S& s) {
   a.Field("max_steps", s.max_steps, kOptional, In(1, kMaxStepsLimit));
   a.Section("road", kRequired, [&](auto& r) {
     r.Field("speed_limit_mps", s.speed_limit_mps, kRequired, Between(0.0, 70.0));
-    r.Field("network_start_m", s.network_start_m, kRequired, In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
+    r.Field("network_start_m", s.network_start_m, kRequired,
+            In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
     r.Field("stop_sign_m", s.stop_sign_m, kRequired, In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
     r.Field("after_stop_m", s.after_stop_m, kOptional, In(5.0, 1000.0));
   });
@@ -313,12 +322,15 @@ void VisitScenario(A& a, S& s) {
   a.Section("traffic", kRequired, [&](auto& t) {
     t.Field("virtual_vehicles", s.virtual_vehicles, kRequired, In(0, 100));
     t.List("automated_ids", s.automated_ids, kOptional);
-    t.Field("automated_controller", s.automated_controller, kOptional);  // absent or "auto": nullopt
+    t.Field("automated_controller", s.automated_controller,
+            kOptional);  // absent or "auto": nullopt
     t.Field("ego_controller", s.ego_kind, kRequired);
-    t.Field("v2i_range_m", s.v2i_range_m, kLegacy, In(0.0, kMaxV2iRange_m));  // now controllers.v2i_range_m
+    t.Field("v2i_range_m", s.v2i_range_m, kLegacy,
+            In(0.0, kMaxV2iRange_m));  // now controllers.v2i_range_m
     t.Field("vehicle_length_m", s.vehicle_length_m, kOptional, Between(1.0, 20.0));
     t.Field("queue_spacing_m", s.queue_spacing_m, kOptional, In(0.0, 100.0));
-    t.Field("human_parameters", s.human_parameter_set, kOptional, OneOf("parameter set", {"vissim", "sumo"}));
+    t.Field("human_parameters", s.human_parameter_set, kOptional,
+            OneOf("parameter set", {"vissim", "sumo"}));
     t.Section("human_heterogeneity", kOptional, [&](auto& h) {
       h.Field("speed_factor_sd", s.human_heterogeneity.speed_factor_sd, kOptional, In(0.0, 0.2));
       h.Field("cc0_sd_m", s.human_heterogeneity.cc0_sd_m, kOptional, In(0.0, 1.0));
@@ -327,7 +339,8 @@ void VisitScenario(A& a, S& s) {
   });
   auto& c = s.controllers;
   a.Section("controllers", kOptional, [&](auto& m) {
-    m.Field("v2i_range_m", s.v2i_range_m, kOptional, In(0.0, kMaxV2iRange_m));  // required here or in traffic
+    m.Field("v2i_range_m", s.v2i_range_m, kOptional,
+            In(0.0, kMaxV2iRange_m));  // required here or in traffic
     m.Field("stop_sign_wait_s", c.stop_sign_wait_s, kOptional, In(0.0, 10.0));
     m.Section("av", kOptional, [&](auto& av) {
       av.Field("time_headway_s", c.av_time_headway_s, kOptional, In(0.0, 5.0));
@@ -364,7 +377,8 @@ void VisitScenario(A& a, S& s) {
     v.Field("track_offset_x_m", s.vil.track_offset_x_m, kOptional, In(-1e7, 1e7));
     v.Field("track_offset_y_m", s.vil.track_offset_y_m, kOptional, In(-1e7, 1e7));
     v.Field("track_rotation_deg", s.vil.track_rotation_deg, kOptional, In(-360.0, 360.0));
-    v.Field("surroundings_range_m", s.vil.surroundings_range_m, kOptional, Above(0.0, kMaxV2iRange_m));
+    v.Field("surroundings_range_m", s.vil.surroundings_range_m, kOptional,
+            Above(0.0, kMaxV2iRange_m));
   });
 }
 
@@ -386,7 +400,8 @@ class YamlReader {
       const auto kind = ParseDriverKind(name);
       if (!kind) m_.Fail(key, "unknown controller '" + name + "' (hv, av, cav, cav-q or glosa)");
       v = *kind;
-    } else if constexpr (std::is_same_v<T, std::optional<DriverKind>>) {  // automated: "auto" = nullopt
+    } else if constexpr (std::is_same_v<T, std::optional<DriverKind>>) {  // automated: "auto" =
+                                                                          // nullopt
       const std::string name = m_.Required<std::string>(key);
       v.reset();
       if (name != "auto") {
@@ -400,7 +415,8 @@ class YamlReader {
       const long long x = m_.Required<long long>(key);
       CheckRule(rule, m_.file(), m_.KeyPath(key), x);
       if (x < static_cast<long long>(std::numeric_limits<T>::min()) ||
-          static_cast<unsigned long long>(x) > static_cast<unsigned long long>(std::numeric_limits<T>::max())) {
+          static_cast<unsigned long long>(x) >
+              static_cast<unsigned long long>(std::numeric_limits<T>::max())) {
         m_.Fail(key, std::to_string(x) + " does not fit");
       }
       v = static_cast<T>(x);
@@ -457,7 +473,9 @@ class RangeChecker {
       if (p != kLegacy) CheckRule(rule, file_, Key(key), v);
     }
   }
-  void Onset(const std::string& key, double v, const Rule& rule) { CheckRule(rule, file_, Key(key), v); }
+  void Onset(const std::string& key, double v, const Rule& rule) {
+    CheckRule(rule, file_, Key(key), v);
+  }
   void TimeBase(const std::string&, const Rule&) {}
   template <typename F>
   void Section(const std::string& key, Presence, F&& visit) {
@@ -554,7 +572,8 @@ void ValidateSignal(const std::string& file, const std::string& key, const Signa
 }  // namespace
 
 bool IsCavTuningName(const std::string& s) {
-  return std::any_of(kCavTuningNames.begin(), kCavTuningNames.end(), [&](const char* n) { return s == n; });
+  return std::any_of(kCavTuningNames.begin(), kCavTuningNames.end(),
+                     [&](const char* n) { return s == n; });
 }
 
 void ValidateScenario(const Scenario& s) {
@@ -661,7 +680,8 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   VisitScenario(reader, s);
   top.Finish();
   s.w99 = s.human_parameter_set == "sumo" ? W99Parameters::Sumo() : W99Parameters::Vissim();
-  if (s.controllers.cav_tuning == "custom" && !state.present.count("controllers.cav.custom_tuning")) {
+  if (s.controllers.cav_tuning == "custom" &&
+      !state.present.count("controllers.cav.custom_tuning")) {
     throw ConfigError(path, "controllers.cav.custom_tuning",
                       "tuning 'custom' needs custom_tuning: {r_des, dt_des_s, dt_fea_s}");
   }

@@ -20,7 +20,9 @@ enum class DriverKind { kHuman, kAutomated, kConnectedAutomated, kGlosa, kConnec
 [[nodiscard]] std::optional<DriverKind> ParseDriverKind(const std::string& s);
 // Driven by SUMO's W99 with its own drawn driver (traffic.human_heterogeneity), no hosted
 // controller: hv, and glosa (the same driver with SUMO's device.glosa adapting its speed factor).
-[[nodiscard]] constexpr bool IsHumanDriven(DriverKind k) { return k == DriverKind::kHuman || k == DriverKind::kGlosa; }
+[[nodiscard]] constexpr bool IsHumanDriven(DriverKind k) {
+  return k == DriverKind::kHuman || k == DriverKind::kGlosa;
+}
 // A connected vehicle (receives SPaT within the V2I range): cav and cav-q.
 [[nodiscard]] constexpr bool IsConnected(DriverKind k) {
   return k == DriverKind::kConnectedAutomated || k == DriverKind::kConnectedAutomatedQueue;

@@ -9,8 +9,8 @@
 #include "control/cav_controller.h"
 #include "control/controller.h"
 #include "core/scenario.h"
-#include "sim/corridor.h"
 #include "experiment/controller_behaviour.h"
+#include "sim/corridor.h"
 
 namespace ecovil::experiment {
 

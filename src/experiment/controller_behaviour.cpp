@@ -4,8 +4,8 @@
 
 namespace ecovil::experiment {
 
-control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in, double v2i_range_m, bool stop_sign_released,
-                                             double surroundings_range_m) {
+control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in, double v2i_range_m,
+                                             bool stop_sign_released, double surroundings_range_m) {
   control::ControllerInput c;
   const sim::VehicleState& self = *in.self;
   c.now_ms = in.now_ms;
@@ -22,7 +22,7 @@ control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in, doub
   if (in.signals != nullptr) {
     for (const auto& sp : *in.signals) {
       if (sp.position_m <= self.s_m) continue;  // passed
-      control::SignalAhead a = sp;  // the SPaT as the corridor built it
+      control::SignalAhead a = sp;              // the SPaT as the corridor built it
       if (!(v2i_range_m > 0.0 && sp.position_m <= self.s_m + v2i_range_m)) a.num_windows = 0;
       if (!control::AddSignal(c, a)) break;
     }
@@ -30,7 +30,8 @@ control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in, doub
   if (!stop_sign_released && self.s_m < in.stop_sign_m) c.stop_sign_position_m = in.stop_sign_m;
   if (in.vehicles != nullptr && surroundings_range_m > 0.0) {
     for (const auto& o : *in.vehicles) {
-      if (!o.present || &o == &self || o.s_m <= self.s_m || o.s_m > self.s_m + surroundings_range_m) continue;
+      if (!o.present || &o == &self || o.s_m <= self.s_m || o.s_m > self.s_m + surroundings_range_m)
+        continue;
       if (!control::AddVehicleAhead(c, {o.s_m, o.speed_mps})) break;
     }
   }
@@ -51,8 +52,8 @@ double ControllerBehaviour::CommandAccel(const sim::BehaviourInput& in) {
     stopped_at_sign_s_ += dt;
     if (stopped_at_sign_s_ >= options_.stop_sign_wait_s) stop_sign_released_ = true;
   }
-  const control::ControllerInput input =
-      MakeControllerInput(in, options_.v2i_range_m, stop_sign_released_, options_.surroundings_range_m);
+  const control::ControllerInput input = MakeControllerInput(
+      in, options_.v2i_range_m, stop_sign_released_, options_.surroundings_range_m);
   const auto t0 = std::chrono::steady_clock::now();
   last_ = controller_->Step(input, core::FromSeconds(dt));
   const auto t1 = std::chrono::steady_clock::now();

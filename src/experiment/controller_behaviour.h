@@ -1,8 +1,8 @@
 #pragma once
 // Hosting a control::Controller (AV MPC, CAV) as a SUMO vehicle behaviour (experiment glue: the
 // sim layer knows only the HostedBehaviour interface, not control/): builds the controller's
-// input from the corridor (own state, leader, SPaT within the V2I range, stop sign), and returns the
-// acceleration that Corridor applies as setSpeed(v + a dt) under speed mode 32.
+// input from the corridor (own state, leader, SPaT within the V2I range, stop sign), and returns
+// the acceleration that Corridor applies as setSpeed(v + a dt) under speed mode 32.
 
 #include <chrono>
 #include <memory>
@@ -35,7 +35,8 @@ struct HostedOptions {
 };
 
 // Builds the controller input for `in.self` (exposed for tests).
-[[nodiscard]] control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in, double v2i_range_m,
+[[nodiscard]] control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in,
+                                                           double v2i_range_m,
                                                            bool stop_sign_released,
                                                            double surroundings_range_m = 0.0);
 

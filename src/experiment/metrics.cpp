@@ -69,7 +69,8 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
         if (tr.prev_s_m < line && v.s_m >= line) {
           m.signal_crossings.push_back(spat[k].id);
           const core::LightState before = have_prev_spat_ ? prev_state_[k] : spat[k].state;
-          if (before == core::LightState::kRed && spat[k].state == core::LightState::kRed) ++m.red_violations;
+          if (before == core::LightState::kRed && spat[k].state == core::LightState::kRed)
+            ++m.red_violations;
         }
       }
     }

@@ -14,8 +14,8 @@
 
 #include "control/fuel_model.h"
 #include "core/build_info.h"
-#include "core/install_paths.h"
 #include "core/file_io.h"
+#include "core/install_paths.h"
 #include "core/process.h"
 #include "experiment/behaviours.h"
 #include "experiment/recorder.h"
@@ -80,13 +80,22 @@ std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& optio
       {"derived",
        {{"source_file", sc.source_file},
         {"w99",
-         {{"cc0_m", sc.w99.cc0_m}, {"cc1_s", sc.w99.cc1_s}, {"cc2_m", sc.w99.cc2_m}, {"cc3_s", sc.w99.cc3_s},
-          {"cc4_mps", sc.w99.cc4_mps}, {"cc5_mps", sc.w99.cc5_mps}, {"cc6", sc.w99.cc6},
-          {"cc7_mps2", sc.w99.cc7_mps2}, {"cc8_mps2", sc.w99.cc8_mps2}, {"cc9_mps2", sc.w99.cc9_mps2}}},
-        {"human_distributions", "truncated normal at +-2 sd: speed factor around 1, CC0 and CC1 around the w99 set"},
+         {{"cc0_m", sc.w99.cc0_m},
+          {"cc1_s", sc.w99.cc1_s},
+          {"cc2_m", sc.w99.cc2_m},
+          {"cc3_s", sc.w99.cc3_s},
+          {"cc4_mps", sc.w99.cc4_mps},
+          {"cc5_mps", sc.w99.cc5_mps},
+          {"cc6", sc.w99.cc6},
+          {"cc7_mps2", sc.w99.cc7_mps2},
+          {"cc8_mps2", sc.w99.cc8_mps2},
+          {"cc9_mps2", sc.w99.cc9_mps2}}},
+        {"human_distributions",
+         "truncated normal at +-2 sd: speed factor around 1, CC0 and CC1 around the w99 set"},
         {"human_drivers", HumanDriversJson(sc)},
         {"fuel_primary_model", "MidSUV"},
-        {"measurement_window", {{"start_s", sc.StartGreenTime()}, {"end_position_m", sc.WindowEndPosition()}}}}},
+        {"measurement_window",
+         {{"start_s", sc.StartGreenTime()}, {"end_position_m", sc.WindowEndPosition()}}}}},
       {"versions", VersionsJson(sumo_version)},
       {"command_line", options.command_line},
   };
@@ -130,7 +139,8 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
   const auto hosted = AttachBehaviours(corridor, sc);
   if (options.setup) options.setup(corridor);
 
-  RunRecorder recorder(sc, r.run_dir, write, /*check_write_every_steps=*/1000);  // a full disk stops the run early
+  RunRecorder recorder(sc, r.run_dir, write,
+                       /*check_write_every_steps=*/1000);  // a full disk stops the run early
   const auto max_ms = core::FromSeconds(sc.max_duration_s);
   const auto wall0 = std::chrono::steady_clock::now();
   std::vector<double> step_wall_us;
@@ -142,7 +152,8 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
     step_wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     recorder.Observe(corridor);
   }
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   r = recorder.Result(corridor, hosted);
   r.step_wall_us = std::move(step_wall_us);
   r.wall_s = wall_s;
@@ -167,20 +178,22 @@ std::string FormatTrajectoryTime(core::SimTimeMs now_ms, core::SimTimeMs step_ms
   const long long divisor = decimals == 1 ? 100 : decimals == 2 ? 10 : 1;
   const long long ms = std::llabs(static_cast<long long>(now_ms));
   char buf[48];
-  std::snprintf(buf, sizeof buf, "%s%lld.%0*lld", now_ms < 0 ? "-" : "", ms / 1000, decimals, (ms % 1000) / divisor);
+  std::snprintf(buf, sizeof buf, "%s%lld.%0*lld", now_ms < 0 ? "-" : "", ms / 1000, decimals,
+                (ms % 1000) / divisor);
   return buf;
 }
 
-void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms, const std::vector<sim::VehicleState>& vehicles,
-                          std::string* out) {
+void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms,
+                          const std::vector<sim::VehicleState>& vehicles, std::string* out) {
   std::string& line = *out;
   const std::string time = FormatTrajectoryTime(now_ms, step_ms);
   for (const auto& v : vehicles) {
     if (!v.present) continue;
     line += time + "," + v.id + "," + core::ToString(v.kind) + "," + Fixed(v.s_m, 3) + "," +
             Fixed(v.x_m, 3) + "," + Fixed(v.y_m, 3) + "," + Fixed(v.speed_mps, 4) + "," +
-            Fixed(v.accel_mps2, 4) + "," + Fixed(control::FuelRate(v.speed_mps, v.accel_mps2), 5) + "," +
-            Fixed(v.sumo_fuel_mgps * 1e-3, 5) + "," + v.leader_id + "," + Fixed(v.gap_m, 3) + "\n";
+            Fixed(v.accel_mps2, 4) + "," + Fixed(control::FuelRate(v.speed_mps, v.accel_mps2), 5) +
+            "," + Fixed(v.sumo_fuel_mgps * 1e-3, 5) + "," + v.leader_id + "," + Fixed(v.gap_m, 3) +
+            "\n";
   }
 }
 

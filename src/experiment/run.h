@@ -57,8 +57,8 @@ struct RunResult {
 // appended to *out. Written by the RunRecorder (`ecovil run`, `ecovil serve` / `replay`).
 inline constexpr const char* kTrajectoryHeader =
     "time_s,vehicle_id,kind,s_m,x_m,y_m,speed_mps,accel_mps2,fuel_midsuv_gps,fuel_sumo_gps,leader_id,gap_m\n";
-void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms, const std::vector<sim::VehicleState>& vehicles,
-                          std::string* out);
+void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms,
+                          const std::vector<sim::VehicleState>& vehicles, std::string* out);
 // time_s of a row: exact, with as many decimals as the step needs (100 ms: "12.3", 50 ms: "12.35",
 // 25 ms: "12.325"); from the integer clock, so no two steps print alike.
 [[nodiscard]] std::string FormatTrajectoryTime(core::SimTimeMs now_ms, core::SimTimeMs step_ms);

@@ -24,8 +24,8 @@ struct SweepRoute {
 struct TrafficLevel {
   std::string name;                // "none", "partial"
   std::vector<int> automated_ids;  // empty: all virtual vehicles human
-  // Map form `name: {vehicles: [..], controller: cav-q}`: what they run (traffic.automated_controller);
-  // nullopt: "auto" (the list form).
+  // Map form `name: {vehicles: [..], controller: cav-q}`: what they run
+  // (traffic.automated_controller); nullopt: "auto" (the list form).
   std::optional<core::DriverKind> controller;
 };
 

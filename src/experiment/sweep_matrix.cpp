@@ -102,7 +102,8 @@ std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
   }
   if (automated_controller) {
     a.push_back("--set");
-    a.push_back(std::string("traffic.automated_controller=") + core::ToString(*automated_controller));
+    a.push_back(std::string("traffic.automated_controller=") +
+                core::ToString(*automated_controller));
   }
   for (const auto& o : overrides) {
     a.push_back("--set");
@@ -169,7 +170,8 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
         if (c != "auto") {
           const auto k = core::ParseDriverKind(c);
           if (!k || *k == core::DriverKind::kHuman)
-            level.Fail("controller", "unknown controller '" + c + "' (auto, av, cav, cav-q or glosa)");
+            level.Fail("controller",
+                       "unknown controller '" + c + "' (auto, av, cav, cav-q or glosa)");
           t.controller = *k;
         }
         level.Finish();
@@ -195,7 +197,8 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
 
   for (const auto& e : m.List<std::string>("ego_controllers", true)) {
     const auto k = core::ParseDriverKind(e);
-    if (!k) m.Fail("ego_controllers", "unknown controller '" + e + "' (hv, av, cav, cav-q or glosa)");
+    if (!k)
+      m.Fail("ego_controllers", "unknown controller '" + e + "' (hv, av, cav, cav-q or glosa)");
     if (std::find(out.ego_controllers.begin(), out.ego_controllers.end(), *k) !=
         out.ego_controllers.end()) {
       m.Fail("ego_controllers", "'" + e + "' listed twice");

@@ -1,10 +1,10 @@
 #include "planner/planner.h"
 
-#include "core/check.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "core/check.h"
 
 namespace ecovil::planner {
 

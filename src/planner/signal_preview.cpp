@@ -28,7 +28,8 @@ SignalSpat ToPlannerSpat(const core::SignalSpat& spat) {
   out.position_m = spat.position_m;
   out.num_windows = std::clamp(spat.num_windows, 0, kMaxWindows);
   for (int w = 0; w < out.num_windows; ++w) {
-    out.windows[w] = {core::ToSeconds(spat.windows[w].start_ms), core::ToSeconds(spat.windows[w].end_ms)};
+    out.windows[w] = {core::ToSeconds(spat.windows[w].start_ms),
+                      core::ToSeconds(spat.windows[w].end_ms)};
   }
   return out;
 }

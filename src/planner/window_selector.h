@@ -46,7 +46,8 @@ struct WindowSelection {
   core::SolveStatus status = core::SolveStatus::kInvalidInput;
   int num_signals = 0;                                // N connected signals in the horizon
   std::array<int, kMaxSignals> signal_index{};        // index into SignalPreview::signals
-  std::array<TimeWindow, kMaxSignals> selected{};    // usable part [glo_i, ghi_i] of the selected window
+  std::array<TimeWindow, kMaxSignals>
+      selected{};  // usable part [glo_i, ghi_i] of the selected window
   std::array<double, kMaxPoints> xi_des_s{};          // E1 desired segment times (N+1)
   std::array<double, kMaxPoints> t_des_s{};           // E2 desired entering times, t_f at index N
   std::array<double, kMaxSignals> t_min_s{};          // E3

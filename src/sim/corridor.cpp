@@ -86,16 +86,18 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
     // Without a display FOX fails inside SUMO and the process dies with a heap error: say so first.
     const char* display = std::getenv("DISPLAY");
     if (display == nullptr || *display == '\0') {
-      throw std::runtime_error("--gui needs a display, and DISPLAY is not set (on a machine without one: "
-                               "xvfb-run -a ecovil ... --gui --gui-screenshot shot.png)");
+      throw std::runtime_error(
+          "--gui needs a display, and DISPLAY is not set (on a machine without one: "
+          "xvfb-run -a ecovil ... --gui --gui-screenshot shot.png)");
     }
     // libsumo's GUI mode (the Debian build links sumo-gui): same simulation, drawn as it steps.
     args.front() = "sumo-gui";
     args.insert(args.end(), {"--window-size", "1280,720"});
     // SUMO 1.15's libsumo::GUI::start copies the arguments into a new char*[n], and FOX's
     // FXApp::init then writes one pointer past its end (valgrind: "invalid write of size 8, 0 bytes
-    // after a block of size 8n"). glibc's chunk padding absorbs that write only when n is even; with
-    // an odd count it overwrote the next chunk's header and the process aborted later in free()
+    // after a block of size 8n"). glibc's chunk padding absorbs that write only when n is even;
+    // with an odd count it overwrote the next chunk's header and the process aborted later in
+    // free()
     // (`serve --gui` with a long --out). So the count is kept even: "--start" alone or with "true".
     if (args.size() % 2 == 0) {
       args.insert(args.end(), {"--start", "true"});
@@ -126,7 +128,8 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
     const auto logics = Sumo("getAllProgramLogics", [&] { return libsumo::TrafficLight::getAllProgramLogics(s.id); });
     if (logics.empty()) throw std::runtime_error("signal '" + s.id + "' has no program in the network");
     for (const auto& ph : logics.front().phases) {
-      p.phases.push_back({core::FromSeconds(ph->duration), core::LightStateFromSumo(ph->state.empty() ? 'r' : ph->state[0])});
+      p.phases.push_back({core::FromSeconds(ph->duration),
+                          core::LightStateFromSumo(ph->state.empty() ? 'r' : ph->state[0])});
     }
     programs_.push_back(std::move(p));
   }
@@ -236,8 +239,15 @@ BehaviourInput Corridor::BehaviourInputFor(const VehicleState& self) const {
     if (o.id == self.leader_id) leader = &o;
     if (o.leader_id == self.id && (follower == nullptr || o.gap_m < follower->gap_m)) follower = &o;
   }
-  return {now_ms_, core::ToSeconds(scenario_.step_ms), &self, leader, &spat_, scenario_.speed_limit_mps,
-          scenario_.stop_sign_m, follower, &vehicles_};
+  return {now_ms_,
+          core::ToSeconds(scenario_.step_ms),
+          &self,
+          leader,
+          &spat_,
+          scenario_.speed_limit_mps,
+          scenario_.stop_sign_m,
+          follower,
+          &vehicles_};
 }
 
 void Corridor::UpdateGui() {

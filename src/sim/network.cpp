@@ -29,7 +29,8 @@ std::string Num(double v) {
   return buf;
 }
 
-std::string Num1(double v) {  // one decimal, as the committed routes files write the automated minGap
+std::string Num1(
+    double v) {  // one decimal, as the committed routes files write the automated minGap
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.1f", v);
   return buf;
@@ -138,8 +139,10 @@ const char* VehicleColor(core::DriverKind kind, bool ego) {
     case core::DriverKind::kHuman: return "0,114,178";      // blue
     case core::DriverKind::kAutomated: return "230,159,0";  // orange
     case core::DriverKind::kConnectedAutomated: return "0,158,115";  // green
-    case core::DriverKind::kGlosa: return "204,121,167";    // reddish purple
-    case core::DriverKind::kConnectedAutomatedQueue: return "86,180,233";  // sky blue
+    case core::DriverKind::kGlosa:
+      return "204,121,167";  // reddish purple
+    case core::DriverKind::kConnectedAutomatedQueue:
+      return "86,180,233";  // sky blue
   }
   return "128,128,128";
 }
@@ -148,36 +151,44 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
   const auto& w = sc.w99;
   std::ostringstream r;
   r << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<routes>\n";
-  // One vType per kind, named as the kind ("hv", "av", "cav", "cav-q", "glosa"), so tripinfo's vType
-  // attribute, and SUMO's tools that split by it (tools/output/tripinfoByType.py), say the kind.
-  // Humans: Wiedemann 99 (CONTROLLERS.md); cc0 is minGap. Desired speed = the limit x speedFactor.
-  const auto w99_type = [&](const std::string& id, double cc0_m, double cc1_s, const std::string& speed_factor,
-                            const std::string& children) {
-    r << "  <vType id=\"" << Xml(id) << "\" carFollowModel=\"W99\" length=\"" << Num(sc.vehicle_length_m)
-      << "\" minGap=\"" << Num(cc0_m) << "\" cc1=\"" << Num(cc1_s) << "\" cc2=\"" << Num(w.cc2_m) << "\" cc3=\""
-      << Num(w.cc3_s) << "\" cc4=\"" << Num(w.cc4_mps) << "\" cc5=\"" << Num(w.cc5_mps) << "\" cc6=\"" << Num(w.cc6)
-      << "\" cc7=\"" << Num(w.cc7_mps2) << "\" cc8=\"" << Num(w.cc8_mps2) << "\" cc9=\"" << Num(w.cc9_mps2)
-      << "\" accel=\"" << Num(std::max(3.5, w.cc8_mps2)) << "\" decel=\"4.5\" emergencyDecel=\"9.0\""
+  // One vType per kind, named as the kind ("hv", "av", "cav", "cav-q", "glosa"), so tripinfo's
+  // vType attribute, and SUMO's tools that split by it (tools/output/tripinfoByType.py), say the
+  // kind. Humans: Wiedemann 99 (CONTROLLERS.md); cc0 is minGap. Desired speed = the limit x
+  // speedFactor.
+  const auto w99_type = [&](const std::string& id, double cc0_m, double cc1_s,
+                            const std::string& speed_factor, const std::string& children) {
+    r << "  <vType id=\"" << Xml(id) << "\" carFollowModel=\"W99\" length=\""
+      << Num(sc.vehicle_length_m) << "\" minGap=\"" << Num(cc0_m) << "\" cc1=\"" << Num(cc1_s)
+      << "\" cc2=\"" << Num(w.cc2_m) << "\" cc3=\"" << Num(w.cc3_s) << "\" cc4=\"" << Num(w.cc4_mps)
+      << "\" cc5=\"" << Num(w.cc5_mps) << "\" cc6=\"" << Num(w.cc6) << "\" cc7=\""
+      << Num(w.cc7_mps2) << "\" cc8=\"" << Num(w.cc8_mps2) << "\" cc9=\"" << Num(w.cc9_mps2)
+      << "\" accel=\"" << Num(std::max(3.5, w.cc8_mps2))
+      << "\" decel=\"4.5\" emergencyDecel=\"9.0\""
       << " speedFactor=\"" << speed_factor << "\" speedDev=\"0\" maxSpeed=\"50\" emissionClass=\""
-      << Xml(sc.sumo_emission_class) << "\"" << (children.empty() ? "/>\n" : ">\n" + children + "  </vType>\n");
+      << Xml(sc.sumo_emission_class) << "\""
+      << (children.empty() ? "/>\n" : ">\n" + children + "  </vType>\n");
   };
   // glosa: the same W99 driver with SUMO's green-light advisory (device.glosa, range = the V2I
   // range; max-speedfactor and min-speed are SUMO 1.15's defaults, written out): before a red it is
-  // meant to slow down to arrive at the green onset, before a green to speed up to pass. Measured on
-  // these corridors, SUMO 1.15's device never changes a speed (docs/controllers.md).
-  const std::string glosa_device = "    <param key=\"has.glosa.device\" value=\"true\"/>\n"
-                                   "    <param key=\"device.glosa.range\" value=\"" + Num(sc.v2i_range_m) + "\"/>\n"
-                                   "    <param key=\"device.glosa.max-speedfactor\" value=\"1.1\"/>\n"
-                                   "    <param key=\"device.glosa.min-speed\" value=\"5.0\"/>\n";
+  // meant to slow down to arrive at the green onset, before a green to speed up to pass. Measured
+  // on these corridors, SUMO 1.15's device never changes a speed (docs/controllers.md).
+  const std::string glosa_device =
+      "    <param key=\"has.glosa.device\" value=\"true\"/>\n"
+      "    <param key=\"device.glosa.range\" value=\"" +
+      Num(sc.v2i_range_m) +
+      "\"/>\n"
+      "    <param key=\"device.glosa.max-speedfactor\" value=\"1.1\"/>\n"
+      "    <param key=\"device.glosa.min-speed\" value=\"5.0\"/>\n";
   w99_type("hv", w.cc0_m, w.cc1_s, "1", "");
   w99_type("glosa", w.cc0_m, w.cc1_s, "1", glosa_device);
   // Automated vehicles, one type per kind: commanded by the project each step (speed mode 32); the
   // CF model is unused.
   for (const char* id : {"av", "cav", "cav-q"}) {
-    r << "  <vType id=\"" << id << "\" length=\"" << Num(sc.vehicle_length_m)
-      << "\" minGap=\"" << Num1(kAutomatedMinGap_m) << "\" accel=\"3.0\" decel=\"4.5\" emergencyDecel=\"9.0\" sigma=\"0\""
-      << " speedFactor=\"1\" speedDev=\"0\" maxSpeed=\"50\" emissionClass=\"" << Xml(sc.sumo_emission_class)
-      << "\"/>\n";
+    r << "  <vType id=\"" << id << "\" length=\"" << Num(sc.vehicle_length_m) << "\" minGap=\""
+      << Num1(kAutomatedMinGap_m)
+      << "\" accel=\"3.0\" decel=\"4.5\" emergencyDecel=\"9.0\" sigma=\"0\""
+      << " speedFactor=\"1\" speedDev=\"0\" maxSpeed=\"50\" emissionClass=\""
+      << Xml(sc.sumo_emission_class) << "\"/>\n";
   }
   // Humans that differ (CONTROLLERS.md): one vType per driver with its drawn CC0 (minGap), CC1 and
   // desired-speed factor, every other term as the kind's type; a driver equal to the parameter set
@@ -190,7 +201,8 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
     const bool ego = d.vehicle_id == kEgoId;
     const core::DriverKind kind = ego ? sc.ego_kind : sc.VirtualKind(std::stoi(d.vehicle_id));
     const std::string base = core::ToString(kind);
-    const bool same = Num(d.cc0_m) == Num(w.cc0_m) && Num(d.cc1_s) == Num(w.cc1_s) && Num(d.speed_factor) == Num(1.0);
+    const bool same = Num(d.cc0_m) == Num(w.cc0_m) && Num(d.cc1_s) == Num(w.cc1_s) &&
+                      Num(d.speed_factor) == Num(1.0);
     if (same) {
       type_of[d.vehicle_id] = base;
       continue;
@@ -210,10 +222,12 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
     const core::DriverKind kind = ego ? sc.ego_kind : sc.VirtualKind(k);
     const double pos = first_edge_len - 5.0 - (k - 1) * sc.queue_spacing_m;
     const std::string id = ego ? std::string(kEgoId) : std::to_string(k);
-    const std::string type = core::IsHumanDriven(kind) ? type_of.at(id) : std::string(core::ToString(kind));
-    r << "  <vehicle id=\"" << Xml(id) << "\" type=\"" << Xml(type) << "\" route=\"corridor\" depart=\"0\""
-      << " departPos=\"" << Num(pos) << "\" departSpeed=\"0\" departLane=\"0\" color=\"" << VehicleColor(kind, ego)
-      << "\"/>\n";
+    const std::string type =
+        core::IsHumanDriven(kind) ? type_of.at(id) : std::string(core::ToString(kind));
+    r << "  <vehicle id=\"" << Xml(id) << "\" type=\"" << Xml(type)
+      << "\" route=\"corridor\" depart=\"0\""
+      << " departPos=\"" << Num(pos) << "\" departSpeed=\"0\" departLane=\"0\" color=\""
+      << VehicleColor(kind, ego) << "\"/>\n";
   }
   r << "</routes>\n";
   WriteFile(f.routes_file, r.str());

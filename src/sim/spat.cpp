@@ -5,8 +5,8 @@ namespace ecovil::sim {
 using core::LightState;
 using core::SimTimeMs;
 
-SignalSpat BuildSpat(const std::vector<ProgramPhase>& phases, int current_phase, SimTimeMs next_switch_ms,
-                     SimTimeMs now_ms, int min_cycles) {
+SignalSpat BuildSpat(const std::vector<ProgramPhase>& phases, int current_phase,
+                     SimTimeMs next_switch_ms, SimTimeMs now_ms, int min_cycles) {
   SignalSpat out;
   out.state = LightState::kRed;
   out.next_change_ms = 0;

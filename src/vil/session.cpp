@@ -18,10 +18,12 @@ namespace {
 bridge::VehicleKind ToVehicleKind(core::DriverKind k) {
   switch (k) {
     case core::DriverKind::kHuman: return bridge::VehicleKind::kHv;
-    case core::DriverKind::kGlosa: return bridge::VehicleKind::kHv;  // a human with an advisory
+    case core::DriverKind::kGlosa:
+      return bridge::VehicleKind::kHv;  // a human with an advisory
     case core::DriverKind::kAutomated: return bridge::VehicleKind::kAv;
     case core::DriverKind::kConnectedAutomated:
-    case core::DriverKind::kConnectedAutomatedQueue: return bridge::VehicleKind::kCav;
+    case core::DriverKind::kConnectedAutomatedQueue:
+      return bridge::VehicleKind::kCav;
   }
   return bridge::VehicleKind::kHv;
 }
@@ -29,9 +31,12 @@ bridge::VehicleKind ToVehicleKind(core::DriverKind k) {
 // Light state -> SAE J2735 MovementPhaseState (protected movement, one lane).
 bridge::PhaseState ToPhaseState(core::LightState s) {
   switch (s) {
-    case core::LightState::kGreen: return bridge::PhaseState::kProtectedMovementAllowed;
-    case core::LightState::kAmber: return bridge::PhaseState::kProtectedClearance;
-    case core::LightState::kRed: return bridge::PhaseState::kStopAndRemain;
+    case core::LightState::kGreen:
+      return bridge::PhaseState::kProtectedMovementAllowed;
+    case core::LightState::kAmber:
+      return bridge::PhaseState::kProtectedClearance;
+    case core::LightState::kRed:
+      return bridge::PhaseState::kStopAndRemain;
   }
   return bridge::PhaseState::kUnavailable;
 }
@@ -108,8 +113,10 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
       transform_(TrackTransform::FromScenario(scenario.vil)),
       run_dir_(options.out_dir.empty() ? scenario.output.dir : options.out_dir),
       monitor_(options.monitor) {
-  if (options_.reference_points < 1 || options_.reference_points > static_cast<int>(bridge::kMaxTrajectoryPoints)) {
-    throw std::invalid_argument("reference_points must be in 1.." + std::to_string(bridge::kMaxTrajectoryPoints));
+  if (options_.reference_points < 1 ||
+      options_.reference_points > static_cast<int>(bridge::kMaxTrajectoryPoints)) {
+    throw std::invalid_argument("reference_points must be in 1.." +
+                                std::to_string(bridge::kMaxTrajectoryPoints));
   }
   std::filesystem::create_directories(run_dir_);
   if (options_.write_outputs) experiment::RemoveStaleRunOutputs(run_dir_);
@@ -133,7 +140,8 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
         experiment::MakeController(scenario_.ego_kind, scenario_), ho);
   }
   // The recorder of `ecovil run`; a failed trajectory write surfaces at Finish, not in a tick.
-  recorder_ = std::make_unique<experiment::RunRecorder>(scenario_, run_dir_, options_.write_outputs);
+  recorder_ =
+      std::make_unique<experiment::RunRecorder>(scenario_, run_dir_, options_.write_outputs);
   spat_in_range_.assign(corridor_->spat().size(), false);
   surroundings_.ego_id.Assign(sim::kEgoId);
   reference_.vehicle_id.Assign(sim::kEgoId);
@@ -277,14 +285,16 @@ void Session::BuildOutputs(const TickInput& in) {
   // The command held through the lag model the ego controller is configured with (CONTROLLERS.md):
   // speed at the next tick, and a short trajectory of reference_points steps.
   std::array<control::VehicleState, bridge::kMaxTrajectoryPoints> predicted;
-  const std::span<control::VehicleState> points(predicted.data(), static_cast<std::size_t>(options_.reference_points));
+  const std::span<control::VehicleState> points(
+      predicted.data(), static_cast<std::size_t>(options_.reference_points));
   control::PredictHeldCommand({ego.s_m, ego.speed_mps, ego.accel_mps2}, command, step_s,
                               ego_controller_->options().vehicle.lag_time_constant_s, points);
   reference_.accel_mps2 = command;
   reference_.speed_mps = points[0].speed_mps;
   for (std::size_t k = 0; k < points.size(); ++k) {
-    (void)reference_.trajectory.push_back({static_cast<std::int32_t>((k + 1) * scenario_.step_ms), points[k].position_m,
-                                           points[k].speed_mps, points[k].accel_mps2});
+    (void)reference_.trajectory.push_back({static_cast<std::int32_t>((k + 1) * scenario_.step_ms),
+                                           points[k].position_m, points[k].speed_mps,
+                                           points[k].accel_mps2});
   }
   has_reference_ = true;
 }

@@ -135,7 +135,8 @@ class Session {
   bool ever_ok_ = false;
   Pose injected_;
   std::uint64_t ticks_ = 0;
-  std::unique_ptr<experiment::RunRecorder> recorder_;  // metrics, trajectories.csv; after the corridor
+  std::unique_ptr<experiment::RunRecorder>
+      recorder_;  // metrics, trajectories.csv; after the corridor
 
   bridge::Surroundings surroundings_;
   bridge::FixedVector<bridge::SignalTiming, 16> spat_;

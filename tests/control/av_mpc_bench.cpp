@@ -94,7 +94,8 @@ void BM_CavStep(benchmark::State& state) {
       sig.next_change_ms = in.now_ms + core::FromSeconds(t.green_onset_s);
       sig.num_windows = spat.num_windows;
       for (int w = 0; w < spat.num_windows; ++w) {
-        sig.windows[w] = {core::FromSeconds(spat.windows[w].start_s), core::FromSeconds(spat.windows[w].end_s)};
+        sig.windows[w] = {core::FromSeconds(spat.windows[w].start_s),
+                          core::FromSeconds(spat.windows[w].end_s)};
       }
       (void)control::AddSignal(in, sig);
     }

@@ -48,9 +48,12 @@ TEST(AvMpc, StopsForAmberItCannotClearAndGoesOnGreen) {
   VehicleModel ego({}, {0.0, 15.0, 0.0});
   const double line_m = 80.0;  // 15 m/s * 4 s = 60 m < 80 m: cannot clear
   const auto signals = [&](double t, ControllerInput& in) {
-    if (t < 4.0) (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kAmber, 4.0 - t));
-    else if (t < 40.0) (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kRed, 40.0 - t));
-    else (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kGreen, 80.0 - t));
+    if (t < 4.0)
+      (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kAmber, 4.0 - t));
+    else if (t < 40.0)
+      (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kRed, 40.0 - t));
+    else
+      (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kGreen, 80.0 - t));
   };
   auto log = RunClosedLoop(mpc, ego, 39.0, kStepMs, signals);
   EXPECT_LT(log.max_position_m, line_m);
@@ -72,8 +75,10 @@ TEST(AvMpc, ClearsAmberItCanClear) {
   double cross_time_s = -1.0;
   const auto signals = [&](double t, ControllerInput& in) {
     if (cross_time_s < 0.0 && in.position_m > line_m) cross_time_s = t;
-    if (t < 4.0) (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kAmber, 4.0 - t));
-    else (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kRed, 30.0));
+    if (t < 4.0)
+      (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kAmber, 4.0 - t));
+    else
+      (void)AddSignal(in, Signal(in.now_ms, line_m, LightState::kRed, 30.0));
   };
   const auto log = RunClosedLoop(mpc, ego, 10.0, kStepMs, signals);
   ASSERT_GT(cross_time_s, 0.0);

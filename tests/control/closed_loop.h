@@ -73,8 +73,8 @@ inline void MoveLeader(LeaderTrack& l, double accel_mps2, double dt_s) {
 }
 
 // A signal seen at now_ms whose current state ends time_to_change_s later (no SPaT windows).
-inline control::SignalAhead Signal(core::SimTimeMs now_ms, double position_m, control::LightState state,
-                                   double time_to_change_s) {
+inline control::SignalAhead Signal(core::SimTimeMs now_ms, double position_m,
+                                   control::LightState state, double time_to_change_s) {
   control::SignalAhead s;
   s.position_m = position_m;
   s.state = state;
@@ -86,7 +86,8 @@ inline control::SignalAhead Signal(core::SimTimeMs now_ms, double position_m, co
 inline void SetWindows(control::SignalAhead& s, const planner::SignalSpat& spat) {
   s.num_windows = spat.num_windows;
   for (int w = 0; w < spat.num_windows; ++w) {
-    s.windows[w] = {core::FromSeconds(spat.windows[w].start_s), core::FromSeconds(spat.windows[w].end_s)};
+    s.windows[w] = {core::FromSeconds(spat.windows[w].start_s),
+                    core::FromSeconds(spat.windows[w].end_s)};
   }
 }
 

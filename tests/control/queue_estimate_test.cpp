@@ -5,9 +5,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "testing/alloc_counter.h"
 #include "control/cav_controller.h"
 #include "core/config_error.h"
+#include "testing/alloc_counter.h"
 
 namespace ecovil::control {
 namespace {
@@ -108,7 +108,7 @@ TEST(QueueEstimate, AQueueLongerThanTheGreenSpillsIntoTheNextWindow) {
   const QueueModel m = Textbook();
   ControllerInput in = RedSignalInput();
   in.signals[0].windows[0] = {30000, 40000};  // 10 s: last crossing before 38 s
-  AddStandingQueue(in, 5);                        // 34, 36 in the first window; 3 left for the next
+  AddStandingQueue(in, 5);                    // 34, 36 in the first window; 3 left for the next
   QueueEstimate q;
   EstimateQueues(in, m, q);
   EXPECT_EQ(q.queued[0][0], 2);

@@ -71,7 +71,8 @@ TEST(ScenarioLoader, SyntheticOnsetsAreShiftedByTheTimeBase) {
   EXPECT_EQ(s.signals[0].StateAt(96.9), LightState::kRed);
   EXPECT_EQ(s.signals[0].StateAt(97.0 + 46.0), LightState::kAmber);
   EXPECT_EQ(s.signals[0].StateAt(97.0 + 51.0), LightState::kRed);
-  EXPECT_EQ(s.signals[0].StateAt(97.0 - 90.0 + 1.0), LightState::kGreen);  // the -33 s onset of the table
+  EXPECT_EQ(s.signals[0].StateAt(97.0 - 90.0 + 1.0),
+            LightState::kGreen);  // the -33 s onset of the table
   // The start signal is red from t = 0 until it turns green.
   EXPECT_EQ(s.start_signal.StateAt(0.0), LightState::kRed);
   EXPECT_EQ(s.start_signal.StateAt(39.9), LightState::kRed);
@@ -87,7 +88,8 @@ TEST(ScenarioLoader, PartialAutomationIsCavWithRangeAndAvWithout) {
 }
 
 TEST(ScenarioLoader, AutomatedControllerFixesWhatTheAutomatedVehiclesRun) {
-  Scenario s = LoadScenario(kPeachtree, {"traffic.automated_controller=cav-q", "traffic.automated_ids=[1, 11]"});
+  Scenario s = LoadScenario(
+      kPeachtree, {"traffic.automated_controller=cav-q", "traffic.automated_ids=[1, 11]"});
   EXPECT_EQ(s.automated_controller, DriverKind::kConnectedAutomatedQueue);
   EXPECT_EQ(s.VirtualKind(11), DriverKind::kConnectedAutomatedQueue);
   EXPECT_EQ(s.VirtualKind(2), DriverKind::kHuman);
@@ -146,12 +148,16 @@ Scenario RoundTrip(const Scenario& s, const std::string& name) {
 // comes back equal, field for field.
 TEST(ScenarioFieldList, EveryScenarioRoundTripsThroughTheResolvedDocument) {
   int loaded = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(std::string(ECOVIL_SOURCE_DIR) + "/scenarios")) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(ECOVIL_SOURCE_DIR) + "/scenarios")) {
     const std::string file = entry.path().filename().string();
-    if (entry.path().extension() != ".yaml" || file.rfind("matrix", 0) == 0) continue;  // matrices are not scenarios
+    if (entry.path().extension() != ".yaml" || file.rfind("matrix", 0) == 0)
+      continue;  // matrices are not scenarios
     const Scenario s = LoadScenario(entry.path().string());
     const Scenario back = RoundTrip(s, file);
-    EXPECT_TRUE(back == s) << file << "\nwritten:\n" << ScenarioToJson(s) << "\nreloaded:\n" << ScenarioToJson(back);
+    EXPECT_TRUE(back == s) << file << "\nwritten:\n"
+                           << ScenarioToJson(s) << "\nreloaded:\n"
+                           << ScenarioToJson(back);
     ++loaded;
   }
   EXPECT_GE(loaded, 3);
@@ -163,24 +169,32 @@ TEST(ScenarioFieldList, EveryKeyOffItsDefaultRoundTrips) {
   const Scenario s = LoadScenario(
       kSynthetic,
       {"step_ms=50", "max_steps=200000", "road.after_stop_m=40", "traffic.automated_ids=[2, 3]",
-       "traffic.vehicle_length_m=5", "traffic.queue_spacing_m=7.75", "traffic.human_parameters=sumo",
+       "traffic.vehicle_length_m=5", "traffic.queue_spacing_m=7.75",
+       "traffic.human_parameters=sumo",
        "traffic.human_heterogeneity={speed_factor_sd: 0.05, cc0_sd_m: 0.2, cc1_sd_s: 0.1}",
        "controllers.stop_sign_wait_s=1.5",
-       "controllers.av={time_headway_s: 0.5, accel_weight: 400, gap_weight: 2, reference_gap_m: 3, min_gap_m: 2.5}",
+       "controllers.av={time_headway_s: 0.5, accel_weight: 400, gap_weight: 2, reference_gap_m: 3, "
+       "min_gap_m: 2.5}",
        "controllers.cav={tuning: custom, custom_tuning: {r_des: 0.7, dt_des_s: 4, dt_fea_s: 15}, "
-       "traffic_perception_m: 150, time_gap_s: 1.4, standstill_gap_m: 2.5, stop_comfort_decel_mps2: 2.5}",
+       "traffic_perception_m: 150, time_gap_s: 1.4, standstill_gap_m: 2.5, "
+       "stop_comfort_decel_mps2: 2.5}",
        "fuel.sumo_emission_class=HBEFA3/PC_G_EU4",
-       "output={dir: runs/elsewhere, fcd: false, fcd_gzip: true, tripinfo: false, trajectories: false, plot: false}",
-       "vil={track_offset_x_m: 12.5, track_offset_y_m: -3, track_rotation_deg: 45, surroundings_range_m: 150}"});
+       "output={dir: runs/elsewhere, fcd: false, fcd_gzip: true, tripinfo: false, trajectories: "
+       "false, plot: false}",
+       "vil={track_offset_x_m: 12.5, track_offset_y_m: -3, track_rotation_deg: 45, "
+       "surroundings_range_m: 150}"});
   EXPECT_EQ(s.output.dir, "runs/elsewhere");
   EXPECT_EQ(s.controllers.cav_tuning, "custom");
   EXPECT_DOUBLE_EQ(s.w99.cc0_m, W99Parameters::Sumo().cc0_m);
   const Scenario back = RoundTrip(s, "every_key");
-  EXPECT_TRUE(back == s) << "written:\n" << ScenarioToJson(s) << "\nreloaded:\n" << ScenarioToJson(back);
+  EXPECT_TRUE(back == s) << "written:\n"
+                         << ScenarioToJson(s) << "\nreloaded:\n"
+                         << ScenarioToJson(back);
   // The written document names every section, output: and vil: included.
   const std::string json = ScenarioToJson(s);
-  for (const char* key : {"\"road\"", "\"traffic\"", "\"human_heterogeneity\"", "\"controllers\"", "\"custom_tuning\"",
-                          "\"fuel\"", "\"output\"", "\"fcd_gzip\"", "\"vil\"", "\"surroundings_range_m\""}) {
+  for (const char* key : {"\"road\"", "\"traffic\"", "\"human_heterogeneity\"", "\"controllers\"",
+                          "\"custom_tuning\"", "\"fuel\"", "\"output\"", "\"fcd_gzip\"", "\"vil\"",
+                          "\"surroundings_range_m\""}) {
     EXPECT_THAT(json, HasSubstr(key));
   }
 }
@@ -190,7 +204,8 @@ TEST(ScenarioFieldList, EveryKeyOffItsDefaultRoundTrips) {
 TEST(ScenarioFieldList, AnOutOfRangeValueOrUnknownKeyIsNamedByTheLoaderAndByValidate) {
   EXPECT_THAT(ErrorAfterEdit("  stop_sign_m: 1420\n", "  stop_sign_m: 1420\n  lanes: 2\n"),
               HasSubstr("road.lanes: unknown key"));
-  EXPECT_THAT(ErrorAfterEdit("seed: 1\n", "seed: 1\nmax_steps: 0\n"), HasSubstr("max_steps: 0 outside 1 .. 10000000"));
+  EXPECT_THAT(ErrorAfterEdit("seed: 1\n", "seed: 1\nmax_steps: 0\n"),
+              HasSubstr("max_steps: 0 outside 1 .. 10000000"));
   EXPECT_THAT(ErrorAfterEdit("vehicle_length_m: 4.5", "vehicle_length_m: 25"),
               HasSubstr("traffic.vehicle_length_m: 25 outside (1, 20)"));
   Scenario s = LoadScenario(kPeachtree);
@@ -346,8 +361,10 @@ TEST(ScenarioLoader, RejectsNumbersOutsideTheirStatedRanges) {
   EXPECT_THAT(ErrorAfterEdit("seed: 1\n", "seed: 4294967296\n"), HasSubstr("seed: 4294967296 outside 0 .. 2147483647"));
   EXPECT_THAT(ErrorAfterEdit("seed: 1\n", "seed: 2147483648\n"), HasSubstr("seed: 2147483648 outside"));
   EXPECT_THAT(ErrorAfterEdit("seed: 1\n", "seed: -1\n"), HasSubstr("seed: -1 outside"));
-  EXPECT_THAT(ErrorAfterEdit("v2i_range_m: 300", "v2i_range_m: .nan"), HasSubstr("controllers.v2i_range_m: must be a finite"));
-  EXPECT_THAT(ErrorAfterEdit("v2i_range_m: 300", "v2i_range_m: 1e6"), HasSubstr("controllers.v2i_range_m: 1e+06 outside"));
+  EXPECT_THAT(ErrorAfterEdit("v2i_range_m: 300", "v2i_range_m: .nan"),
+              HasSubstr("controllers.v2i_range_m: must be a finite"));
+  EXPECT_THAT(ErrorAfterEdit("v2i_range_m: 300", "v2i_range_m: 1e6"),
+              HasSubstr("controllers.v2i_range_m: 1e+06 outside"));
   EXPECT_THAT(ErrorAfterEdit("green_onset_s: 3}", "green_onset_s: 1e9}"), HasSubstr("signals[0].green_onset_s"));
 }
 

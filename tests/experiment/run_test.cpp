@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 
@@ -89,7 +89,8 @@ TEST(RunScenario, At20HzEveryTrajectoryRowOfTheEgoHasItsOwnTime) {
     auto back = core::LoadScenario(doc);
     back.source_file = sc.source_file;
     EXPECT_TRUE(back == sc) << cfg.at("scenario").dump(2);
-    EXPECT_EQ(cfg.at("derived").at("measurement_window").at("start_s").get<double>(), sc.StartGreenTime());
+    EXPECT_EQ(cfg.at("derived").at("measurement_window").at("start_s").get<double>(),
+              sc.StartGreenTime());
   }
   const std::string csv = Read(opt.run_dir + "/trajectories.csv");
   std::istringstream in(csv);
@@ -102,7 +103,8 @@ TEST(RunScenario, At20HzEveryTrajectoryRowOfTheEgoHasItsOwnTime) {
   }
   ASSERT_GE(times.size(), 3u) << csv.substr(0, 2000);
   for (std::size_t i = 1; i < times.size(); ++i) {
-    EXPECT_NEAR(std::stod(times[i]) - std::stod(times[i - 1]), 0.05, 1e-9) << times[i - 1] << " -> " << times[i];
+    EXPECT_NEAR(std::stod(times[i]) - std::stod(times[i - 1]), 0.05, 1e-9)
+        << times[i - 1] << " -> " << times[i];
   }
 }
 

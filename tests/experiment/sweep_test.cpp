@@ -187,7 +187,8 @@ TEST(SweepMatrix, RangeMattersOnlyWithAConnectedVehicle) {
 
 TEST(SweepMatrix, TrafficMapFormSaysWhatTheAutomatedVehiclesRun) {
   const auto m = LoadSweepMatrix(WriteMatrix(
-      "mapform", Replace(kFull, "partial: [1, 11]}", "partial: [1, 11], partial-q: {vehicles: [1, 11], controller: cav-q}}")));
+      "mapform", Replace(kFull, "partial: [1, 11]}",
+                         "partial: [1, 11], partial-q: {vehicles: [1, 11], controller: cav-q}}")));
   ASSERT_EQ(m.traffic.size(), 3u);
   EXPECT_EQ(m.traffic[2].controller, core::DriverKind::kConnectedAutomatedQueue);
   bool seen = false;
@@ -195,13 +196,16 @@ TEST(SweepMatrix, TrafficMapFormSaysWhatTheAutomatedVehiclesRun) {
     if (r.traffic != "partial-q") continue;
     seen = true;
     const auto a = r.WorkerArgs("d");
-    EXPECT_NE(std::find(a.begin(), a.end(), "traffic.automated_controller=cav-q"), a.end()) << r.Id();
+    EXPECT_NE(std::find(a.begin(), a.end(), "traffic.automated_controller=cav-q"), a.end())
+        << r.Id();
   }
   EXPECT_TRUE(seen);
-  EXPECT_THAT(LoadError(Replace(kFull, "partial: [1, 11]}", "partial: {vehicles: [1, 11], controller: bus}}")),
+  EXPECT_THAT(LoadError(Replace(kFull, "partial: [1, 11]}",
+                                "partial: {vehicles: [1, 11], controller: bus}}")),
               HasSubstr("traffic.partial.controller: unknown controller 'bus'"));
-  EXPECT_THAT(LoadError(Replace(kFull, "partial: [1, 11]}", "partial: {vehicles: [1, 11], colour: red}}")),
-              HasSubstr("colour: unknown key"));
+  EXPECT_THAT(
+      LoadError(Replace(kFull, "partial: [1, 11]}", "partial: {vehicles: [1, 11], colour: red}}")),
+      HasSubstr("colour: unknown key"));
 }
 
 TEST(SweepMatrix, BadMatricesAreFileKeyProblemErrors) {

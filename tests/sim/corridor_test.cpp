@@ -71,13 +71,18 @@ TEST_P(CorridorOnRoute, SpatMatchesTheTimingTable) {
       ASSERT_EQ(p.state, s.StateAt(t)) << s.id << " t=" << t;
       ASSERT_GE(p.num_windows, 3) << s.id;
       // The first window is the current one in green/amber, else the next one.
-      const double first = p.state == core::LightState::kRed ? s.CycleStartAt(t) + s.cycle_s : s.CycleStartAt(t);
+      const double first =
+          p.state == core::LightState::kRed ? s.CycleStartAt(t) + s.cycle_s : s.CycleStartAt(t);
       for (int w = 0; w < 3; ++w) {
-        EXPECT_NEAR(core::ToSeconds(p.windows[w].start_ms), first + w * s.cycle_s, 1e-6) << s.id << " t=" << t << " w=" << w;
-        EXPECT_NEAR(core::ToSeconds(p.windows[w].end_ms - p.windows[w].start_ms), s.green_s + s.amber_s, 1e-6);
+        EXPECT_NEAR(core::ToSeconds(p.windows[w].start_ms), first + w * s.cycle_s, 1e-6)
+            << s.id << " t=" << t << " w=" << w;
+        EXPECT_NEAR(core::ToSeconds(p.windows[w].end_ms - p.windows[w].start_ms),
+                    s.green_s + s.amber_s, 1e-6);
       }
-      const double change = s.CycleStartAt(t) +
-                            (p.state == core::LightState::kGreen ? s.green_s : p.state == core::LightState::kAmber ? s.green_s + s.amber_s : s.cycle_s);
+      const double change =
+          s.CycleStartAt(t) + (p.state == core::LightState::kGreen   ? s.green_s
+                               : p.state == core::LightState::kAmber ? s.green_s + s.amber_s
+                                                                     : s.cycle_s);
       EXPECT_NEAR(core::ToSeconds(p.next_change_ms), change, 1e-6) << s.id << " t=" << t;
     }
   }

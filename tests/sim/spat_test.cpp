@@ -79,7 +79,8 @@ TEST(LightStateFromSumo, MapsEverySumoStateCharacter) {
   EXPECT_EQ(core::LightStateFromSumo('g'), LightState::kGreen);
   EXPECT_EQ(core::LightStateFromSumo('y'), LightState::kAmber);
   EXPECT_EQ(core::LightStateFromSumo('Y'), LightState::kAmber);
-  for (char c : {'r', 'u', 's', 'o', 'O', '?'}) EXPECT_EQ(core::LightStateFromSumo(c), LightState::kRed) << c;
+  for (char c : {'r', 'u', 's', 'o', 'O', '?'})
+    EXPECT_EQ(core::LightStateFromSumo(c), LightState::kRed) << c;
 }
 
 }  // namespace
