@@ -480,8 +480,9 @@ def main():
     return 0
 
 
-def vehicle_tt_changes(sw, route, traffic, rng):
-    """vehicle id -> per-seed travel-time change [s] (HV ego, `traffic` at `rng` vs all-human)."""
+def vehicle_changes(sw, route, traffic, rng, change):
+    """vehicle id -> per-seed change(all-human vehicle row, `traffic` vehicle row) (HV ego, `traffic` at `rng`
+    vs all-human, same seed)."""
     res = defaultdict(list)
     for seed in sw.seeds:
         a = sw.ok.get((route, sw.baseline_traffic, "hv", "n/a", seed))
@@ -491,8 +492,14 @@ def vehicle_tt_changes(sw, route, traffic, rng):
         for vid, vb in sw.veh[b["run_id"]].items():
             va = sw.veh[a["run_id"]].get(vid)
             if va is not None:
-                res[vid].append(fnum(vb["travel_time_s"]) - fnum(va["travel_time_s"]))
+                res[vid].append(change(va, vb))
     return res
+
+
+def vehicle_tt_changes(sw, route, traffic, rng):
+    """vehicle id -> per-seed travel-time change [s] (HV ego, `traffic` at `rng` vs all-human)."""
+    return vehicle_changes(sw, route, traffic, rng,
+                           lambda va, vb: fnum(vb["travel_time_s"]) - fnum(va["travel_time_s"]))
 
 
 def id_order(vid):
@@ -541,17 +548,8 @@ def section_followers(sw, md, out):
 
 def vehicle_fuel_changes(sw, route, traffic, rng, model="midsuv"):
     """vehicle id -> per-seed fuel improvement [%] (HV ego, `traffic` at `rng` vs all-human)."""
-    res = defaultdict(list)
-    for seed in sw.seeds:
-        a = sw.ok.get((route, sw.baseline_traffic, "hv", "n/a", seed))
-        b = sw.ok.get((route, traffic, "hv", rng, seed))
-        if not a or not b:
-            continue
-        for vid, vb in sw.veh[b["run_id"]].items():
-            va = sw.veh[a["run_id"]].get(vid)
-            if va is not None:
-                res[vid].append(saving_pct(fnum(va[f"fuel_{model}_g"]), fnum(vb[f"fuel_{model}_g"])))
-    return res
+    key = f"fuel_{model}_g"
+    return vehicle_changes(sw, route, traffic, rng, lambda va, vb: saving_pct(fnum(va[key]), fnum(vb[key])))
 
 
 def section_vehicle_bars(sw, md, out, figs):

@@ -10,35 +10,15 @@
 #include "bridge/ego_validator.h"
 #include "bridge/qos.h"
 #include "core/config_error.h"
+#include "testing/bad_field.h"
 
 namespace ecovil::bridge {
 namespace {
 
-template <class Options>
-struct BadField {
-  std::string field;
-  std::function<void(Options&)> spoil;
-};
-
-template <class Options>
-std::string ParamName(const ::testing::TestParamInfo<BadField<Options>>& info) {
-  std::string name;
-  for (char c : info.param.field) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-  return name;
-}
-
-template <class Options>
-void ExpectRejected(const BadField<Options>& bad) {
-  Options o;
-  ASSERT_TRUE(o.IsValid());
-  bad.spoil(o);
-  std::string why;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_EQ(why.substr(0, bad.field.size() + 2), bad.field + ": ") << why;
-}
-
-const double kNan = std::nan("");
-
+using ecovil::testing::BadField;
+using ecovil::testing::ExpectRejected;
+using ecovil::testing::kNan;
+using ecovil::testing::ParamName;
 using QosBad = BadField<QosOptions>;
 class QosOptionsIsValid : public ::testing::TestWithParam<QosBad> {};
 TEST_P(QosOptionsIsValid, RejectsTheFieldAndNamesIt) {

@@ -11,35 +11,15 @@
 #include "control/cav_controller.h"
 #include "control/qp_solver.h"
 #include "core/config_error.h"
+#include "testing/bad_field.h"
 
 namespace ecovil::control {
 namespace {
 
-template <class Options>
-struct BadField {
-  std::string field;
-  std::function<void(Options&)> spoil;
-};
-
-template <class Options>
-std::string ParamName(const ::testing::TestParamInfo<BadField<Options>>& info) {
-  std::string name;
-  for (char c : info.param.field) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-  return name;
-}
-
-template <class Options>
-void ExpectRejected(const BadField<Options>& bad) {
-  Options o;
-  ASSERT_TRUE(o.IsValid());
-  bad.spoil(o);
-  std::string why;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_EQ(why.substr(0, bad.field.size() + 2), bad.field + ": ") << why;
-}
-
-const double kNan = std::nan("");
-
+using ecovil::testing::BadField;
+using ecovil::testing::ExpectRejected;
+using ecovil::testing::kNan;
+using ecovil::testing::ParamName;
 using QpBad = BadField<QpOptions>;
 class QpOptionsIsValid : public ::testing::TestWithParam<QpBad> {};
 TEST_P(QpOptionsIsValid, RejectsTheFieldAndNamesIt) { ExpectRejected(GetParam()); }
