@@ -7,9 +7,10 @@
 namespace ecovil::planner {
 
 namespace {
-// E6/E7 divide by powers of xi: a zero or negative duration is floored (see kMinSegmentDurationS).
+// E6/E7 divide by powers of xi: a zero or negative duration is floored (see kMinSegmentDuration_s).
 double Floored(double duration_s) {
-  return std::isfinite(duration_s) ? std::max(duration_s, kMinSegmentDurationS) : kMinSegmentDurationS;
+  return std::isfinite(duration_s) ? std::max(duration_s, kMinSegmentDuration_s)
+                                   : kMinSegmentDuration_s;
 }
 }  // namespace
 
@@ -141,7 +142,7 @@ ArcData Arc(double l, double xi, double va, double vb, double v, double sigma) {
   r.d = sigma * (v * xi - l);
   // Boundary speeds on the wrong side of the bound (beyond round-off), or no distance deficit: no
   // profile with a flat arc at this bound exists.
-  if (r.a < -kSpeedBoundTolMps || r.b < -kSpeedBoundTolMps || !(r.d > 0.0)) return r;
+  if (r.a < -kSpeedBoundTol_mps || r.b < -kSpeedBoundTol_mps || !(r.d > 0.0)) return r;
   r.a = std::max(r.a, 0.0);
   r.b = std::max(r.b, 0.0);
   r.ra = std::sqrt(r.a);
@@ -174,8 +175,8 @@ SegmentCostTerms ArcTerms(const ArcData& r, double v, double sigma, int bound) {
 
 // Which closed form holds (0 E7, +1 cap, -1 floor; 2 = infeasible) for the given data.
 int Classify(double l, double xi, double va, double vb, double v_lo, double v_hi) {
-  if (va < v_lo - kSpeedBoundTolMps || va > v_hi + kSpeedBoundTolMps || vb < v_lo - kSpeedBoundTolMps ||
-      vb > v_hi + kSpeedBoundTolMps)
+  if (va < v_lo - kSpeedBoundTol_mps || va > v_hi + kSpeedBoundTol_mps ||
+      vb < v_lo - kSpeedBoundTol_mps || vb > v_hi + kSpeedBoundTol_mps)
     return 2;
   // Extremes of the E6 speed: the boundary speeds (inside the bounds here) and the vertex of
   // v(tau) at tau* = p2 / p1 where u = 0, if it lies inside (0, xi) (SegmentSpeedRange inlined).
@@ -186,8 +187,9 @@ int Classify(double l, double xi, double va, double vb, double v_lo, double v_hi
   const double tau = p2 / p1;
   if (!(tau > 0.0 && tau < xi)) return 0;
   const double v_star = va - 0.5 * p2 * tau;  // v(tau*) = va - p2 tau* + p1 tau*^2 / 2 with p1 tau* = p2
-  if (v_star > v_hi + kSpeedBoundTolMps) return 1;   // the cap form never dips below min(va, vb)
-  if (v_star < v_lo - kSpeedBoundTolMps) return -1;  // the floor form never rises above max(va, vb)
+  if (v_star > v_hi + kSpeedBoundTol_mps) return 1;  // the cap form never dips below min(va, vb)
+  if (v_star < v_lo - kSpeedBoundTol_mps)
+    return -1;  // the floor form never rises above max(va, vb)
   return 0;
 }
 

@@ -27,9 +27,9 @@ struct SegmentPolynomial {
 
 // Below this duration a segment is treated as degenerate (E6/E7 divide by xi^3): coefficients and
 // cost are evaluated at this floor instead so no caller ever sees inf/NaN.
-inline constexpr double kMinSegmentDurationS = 1e-3;
+inline constexpr double kMinSegmentDuration_s = 1e-3;
 
-// E6. `duration_s` is floored at kMinSegmentDurationS.
+// E6. `duration_s` is floored at kMinSegmentDuration_s.
 [[nodiscard]] SegmentPolynomial MakeSegment(double length_m, double duration_s, double start_speed_mps,
                                             double end_speed_mps, double start_time_s = 0.0,
                                             double start_position_m = 0.0);
@@ -61,7 +61,7 @@ struct SpeedRange {
 // ---- Speed-bounded segment (docs/planner-bounds.md, E15-E19) -------------------------------------
 
 // Tolerance on the unconstrained E6 extremes before a segment counts as bound-violating [m/s].
-inline constexpr double kSpeedBoundTolMps = 1e-9;
+inline constexpr double kSpeedBoundTol_mps = 1e-9;
 
 // Optimal cost of one segment under v_lo <= v(tau) <= v_hi (E15 problem) and its first and second
 // partial derivatives in (xi, va, vb). `bound` says which closed form holds: 0 = E7 (the E6 cubic

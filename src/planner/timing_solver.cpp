@@ -13,7 +13,7 @@ using Vec = std::array<double, kMaxSignals>;                        // entering 
 using Mat = std::array<std::array<double, kMaxSignals>, kMaxSignals>;  // dense n x n, n <= 8
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kEarlyBoundedSwitchMps = 0.05;  // see Minimise
+constexpr double kEarlyBoundedSwitch_mps = 0.05;  // see Minimise
 constexpr double kFlatDecreaseRel = 1e-12;  // predicted decrease at the level of round-off in F
 constexpr double kSaturationTol = 1e-9;      // relative: v_max xi - l <= tol l counts as xi = l / v_max
 constexpr double kSaturatedSlope = 1e4;      // m^2/s^4, stands for the -infinite slope off a saturation
@@ -255,11 +255,12 @@ class OuterSolver {
       saturated_[i] = seg_hi_[i] * xi[i] - length_m_[i] <= kSaturationTol * length_m_[i];
       if (!saturated_[i]) continue;
       const double v = seg_hi_[i];
-      if (i == 0 && std::abs(p_.v0_mps - v) > kSpeedBoundTolMps) return false;
-      if (i == n_ && p_.fixed_final_speed && std::abs(p_.final_speed_mps - v) > kSpeedBoundTolMps) return false;
+      if (i == 0 && std::abs(p_.v0_mps - v) > kSpeedBoundTol_mps) return false;
+      if (i == n_ && p_.fixed_final_speed && std::abs(p_.final_speed_mps - v) > kSpeedBoundTol_mps)
+        return false;
       for (int j : {i - 1, i}) {
         if (j < 0 || j >= m) continue;
-        if (v > hi_[j] + kSpeedBoundTolMps || v < lo_[j] - kSpeedBoundTolMps) return false;
+        if (v > hi_[j] + kSpeedBoundTol_mps || v < lo_[j] - kSpeedBoundTol_mps) return false;
         lo_[j] = hi_[j] = std::min(v, hi_[j]);
       }
     }
@@ -520,7 +521,8 @@ class OuterSolver {
       // hand over to the bounded stage now instead of converging it.
       if (!bounded_ && o_.enforce_speed_bounds && it > 0 && predicted <= 3e-2 * (1.0 + std::abs(f))) {
         Points v{};
-        if (EvalCost(x, nullptr, nullptr, v) && SpeedRanges(x, v, nullptr, nullptr) > kEarlyBoundedSwitchMps)
+        if (EvalCost(x, nullptr, nullptr, v) &&
+            SpeedRanges(x, v, nullptr, nullptr) > kEarlyBoundedSwitch_mps)
           return core::SolveStatus::kSolved;
       }
       if ((d_max <= o_.step_tol_s && predicted <= o_.decrease_tol * (1.0 + std::abs(f))) || flat) {
@@ -690,6 +692,7 @@ class OuterSolver {
     }
   }
 
+ private:
   const TimingProblem& p_;
   const TimingOptions& o_;
   int n_;

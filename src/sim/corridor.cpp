@@ -34,6 +34,7 @@ auto Sumo(const char* what, F&& f) -> decltype(f()) {
 }  // namespace ecovil::sim
 class OutputDevice {
  public:
+  // NOLINTNEXTLINE(readability-identifier-naming): SUMO's own name
   static void closeAll(bool keepErrorRetrievers);
 };
 namespace ecovil::sim {

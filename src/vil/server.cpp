@@ -90,11 +90,12 @@ void PrintEvent(const std::string& message) {
   std::fflush(stderr);
 }
 
-const char* kPlainBanner =
-    "ecovil serve: *** PLAIN DDS, NO SECURITY ***  nothing is authenticated or encrypted: any process that "
-    "reaches this DDS domain can read every topic and publish an ego state or a reference. The server binds "
-    "the ego to one DDS writer (the first one heard) and drops everything else, but only --security DIR/server "
-    "keeps strangers out. Use plain mode for development on loopback only.\n";
+constexpr const char* kPlainBanner =
+    "ecovil serve: *** PLAIN DDS, NO SECURITY ***  nothing is authenticated or encrypted: any "
+    "process that reaches this DDS domain can read every topic and publish an ego state or a "
+    "reference. The server binds the ego to one DDS writer (the first one heard) and drops "
+    "everything else, but only --security DIR/server keeps strangers out. Use plain mode for "
+    "development on loopback only.\n";
 
 // The tick's outputs as handed to the publisher (fixed capacity: a copy, no allocation).
 struct TickOutputs {
