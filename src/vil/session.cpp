@@ -75,10 +75,20 @@ EgoControllerMode ParseEgoControllerMode(const std::string& text) {
   throw std::invalid_argument("--ego-controller must be none, av or cav (got '" + text + "')");
 }
 
-void ApplyRate(SessionOptions* o, core::Scenario* sc) {
-  if (o->rate_hz != 10 && o->rate_hz != 20) {
-    throw std::invalid_argument("--rate must be 10 or 20 (got " + std::to_string(o->rate_hz) + ")");
+bool SessionOptions::IsValid(std::string* why) const {
+  if (rate_hz != 10 && rate_hz != 20) {
+    return core::Invalid(why, "rate_hz", "must be 10 or 20 (got " + std::to_string(rate_hz) + ")");
   }
+  if (!(stopping_decel_mps2 > 0.0)) return core::Invalid(why, "stopping_decel_mps2", "must be > 0");
+  if (reference_points < 1 || reference_points > static_cast<int>(bridge::kMaxTrajectoryPoints)) {
+    return core::Invalid(why, "reference_points",
+                         "must be in 1.." + std::to_string(bridge::kMaxTrajectoryPoints));
+  }
+  return core::NestedValid(monitor, "monitor", why);
+}
+
+void ApplyRate(SessionOptions* o, core::Scenario* sc) {
+  core::RequireValid(*o, "session options");
   sc->step_ms = 1000 / o->rate_hz;
   const std::int64_t period_ns = 1'000'000'000LL / o->rate_hz;
   o->monitor.stale_after_ns = 3 * period_ns;  // about three periods, as the DDS deadline
@@ -87,11 +97,7 @@ void ApplyRate(SessionOptions* o, core::Scenario* sc) {
   o->monitor.validator.owner_silence_ns = 3 * period_ns;
   if (o->ego_controller == EgoControllerMode::kAv) sc->ego_kind = core::DriverKind::kAutomated;
   if (o->ego_controller == EgoControllerMode::kCav) sc->ego_kind = core::DriverKind::kConnectedAutomated;
-  if (!(o->stopping_decel_mps2 > 0.0)) throw std::invalid_argument("stopping_decel_mps2 must be > 0");
-  if (o->reference_points < 1 || o->reference_points > static_cast<int>(bridge::kMaxTrajectoryPoints)) {
-    throw std::invalid_argument("reference_points out of range");
-  }
-  core::RequireValid(o->monitor, "SessionOptions.monitor");
+  core::RequireValid(o->monitor, "session options: monitor");  // with the stale thresholds just set
 }
 
 ResolvedSession ResolveSession(const std::string& scenario_file, int rate_hz, EgoControllerMode mode,
@@ -113,11 +119,7 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
       transform_(TrackTransform::FromScenario(scenario.vil)),
       run_dir_(options.out_dir.empty() ? scenario.output.dir : options.out_dir),
       monitor_(options.monitor) {
-  if (options_.reference_points < 1 ||
-      options_.reference_points > static_cast<int>(bridge::kMaxTrajectoryPoints)) {
-    throw std::invalid_argument("reference_points must be in 1.." +
-                                std::to_string(bridge::kMaxTrajectoryPoints));
-  }
+  core::RequireValid(options_, "session options");
   std::filesystem::create_directories(run_dir_);
   if (options_.write_outputs) experiment::RemoveStaleRunOutputs(run_dir_);
   sim::CorridorOptions copt;

@@ -54,11 +54,15 @@ struct SessionOptions {
   // Live view in sumo-gui (`ecovil serve --gui`). The serve loop paces the steps itself, so its
   // delay_ms is 0; after a GUI session the process must end with std::_Exit (sim::GuiOptions).
   sim::GuiOptions gui{};
+
+  // core/check.h's shape: rate_hz 10 or 20, stopping_decel_mps2 > 0, reference_points in
+  // 1..kMaxTrajectoryPoints, and the monitor's options.
+  [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
 };
 
-// Sets the scenario's step to 1/rate and the stale threshold to 3 periods; validates the rate.
-// The scenario's ego kind becomes the controller's (none keeps the scenario's). Throws
-// std::invalid_argument.
+// Validates the options (core::ConfigError naming the field), then sets the scenario's step to
+// 1/rate and the stale threshold to 3 periods. The scenario's ego kind becomes the controller's
+// (none keeps the scenario's).
 void ApplyRate(SessionOptions* options, core::Scenario* scenario);
 
 // Loads the scenario and resolves the session (the same for serve and replay).

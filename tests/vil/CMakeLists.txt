@@ -3,6 +3,7 @@
 # against the headless run (slow).
 ecovil_add_test(vil_frame_test SOURCES frame_test.cpp LIBS ecovil_vil LABELS unit)
 ecovil_add_test(vil_server_summary_test SOURCES server_summary_test.cpp LIBS ecovil_vil LABELS unit)
+ecovil_add_test(vil_session_options_test SOURCES session_options_test.cpp LIBS ecovil_vil LABELS unit)
 ecovil_add_test(vil_tick_alloc_test SOURCES tick_alloc_test.cpp LIBS ecovil_vil ecovil_testing_alloc
                 LABELS sumo TIMEOUT 60)
 ecovil_add_test(vil_recording_test SOURCES recording_test.cpp LIBS ecovil_vil ecovil_testing_alloc LABELS unit)
