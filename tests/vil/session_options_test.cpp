@@ -23,12 +23,13 @@ class SessionOptionsIsValid : public ::testing::TestWithParam<SessionBad> {};
 TEST_P(SessionOptionsIsValid, RejectsTheFieldAndNamesIt) { ExpectRejected(GetParam()); }
 INSTANTIATE_TEST_SUITE_P(
     Fields, SessionOptionsIsValid,
-    ::testing::Values(SessionBad{"rate_hz", [](SessionOptions& o) { o.rate_hz = 15; }},
-                      SessionBad{"rate_hz", [](SessionOptions& o) { o.rate_hz = 0; }},
-                      SessionBad{"stopping_decel_mps2", [](SessionOptions& o) { o.stopping_decel_mps2 = 0.0; }},
-                      SessionBad{"stopping_decel_mps2", [](SessionOptions& o) { o.stopping_decel_mps2 = kNan; }},
-                      SessionBad{"reference_points", [](SessionOptions& o) { o.reference_points = 0; }},
-                      SessionBad{"reference_points", [](SessionOptions& o) { o.reference_points = 100000; }}),
+    ::testing::Values(
+        SessionBad{"rate_hz", [](SessionOptions& o) { o.rate_hz = 15; }},
+        SessionBad{"rate_hz", [](SessionOptions& o) { o.rate_hz = 0; }},
+        SessionBad{"stopping_decel_mps2", [](SessionOptions& o) { o.stopping_decel_mps2 = 0.0; }},
+        SessionBad{"stopping_decel_mps2", [](SessionOptions& o) { o.stopping_decel_mps2 = kNan; }},
+        SessionBad{"reference_points", [](SessionOptions& o) { o.reference_points = 0; }},
+        SessionBad{"reference_points", [](SessionOptions& o) { o.reference_points = 100000; }}),
     [](const auto& info) { return ParamName(info) + "_" + std::to_string(info.index); });
 
 TEST(ApplyRate, ABadRateIsAConfigErrorNamingTheField) {
