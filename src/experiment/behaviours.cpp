@@ -79,7 +79,10 @@ std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core:
     if (!controller) continue;
     HostedOptions o;
     o.v2i_range_m = core::IsConnected(v.kind) ? sc.v2i_range_m : 0.0;
-    o.surroundings_range_m = sc.vil.surroundings_range_m;  // what the VIL car receives
+    // The vehicles ahead (what the VIL car receives) are read only by cav-q's queue estimate; the
+    // other controllers would get a list built every tick and never looked at.
+    if (v.kind == core::DriverKind::kConnectedAutomatedQueue)
+      o.surroundings_range_m = sc.vil.surroundings_range_m;
     o.simulate_lag = v.id == sim::kEgoId;
     o.stop_sign_wait_s = sc.controllers.stop_sign_wait_s;
     auto b = std::make_unique<ControllerBehaviour>(std::move(controller), o);
