@@ -37,6 +37,22 @@ def count_colour(img, rgb, tol=12):
     return int(np.sum(np.all(np.abs(px - np.array(rgb)) <= tol, axis=-1)))
 
 
+def check_screenshot(shot, colors, min_pixels=MIN_PIXELS):
+    """Reads the screenshot as uint8 RGB(A), checks its size and that every kind colour covers at least
+    min_pixels pixels; returns the image."""
+    assert os.path.exists(shot), "no screenshot written"
+    img = mpimg.imread(shot)
+    if img.dtype != np.uint8:
+        img = (img * 255).round().astype(np.uint8)
+    h, w = img.shape[:2]
+    assert w >= 800 and h >= 400, f"screenshot is only {w}x{h}"
+    counts = {k: count_colour(img, c) for k, c in colors.items()}
+    print(f"screenshot {w}x{h}, pixels of each kind colour: {counts}")
+    for kind, n in counts.items():
+        assert n >= min_pixels, f"{kind} colour {colors[kind]} not visible in the screenshot ({n} pixels)"
+    return img
+
+
 def body(path):
     with open(path) as f:
         text = f.read()
@@ -55,16 +71,7 @@ def main():
                                        "--gui-screenshot", shot, "--gui-screenshot-at", "60"],
                              env=env, capture_output=True, text=True, timeout=90)
         assert gui.returncode == 0, f"ecovil run --gui failed ({gui.returncode}):\n{gui.stdout}\n{gui.stderr}"
-        assert os.path.exists(shot), "no screenshot written"
-        img = mpimg.imread(shot)
-        if img.dtype != np.uint8:
-            img = (img * 255).round().astype(np.uint8)
-        h, w = img.shape[:2]
-        assert w >= 800 and h >= 400, f"screenshot is only {w}x{h}"
-        counts = {k: count_colour(img, c) for k, c in COLORS.items()}
-        print(f"screenshot {w}x{h}, pixels of each kind colour: {counts}")
-        for kind, n in counts.items():
-            assert n >= MIN_PIXELS, f"{kind} colour {COLORS[kind]} not visible in the screenshot ({n} pixels)"
+        check_screenshot(shot, COLORS)
         # The live view changes nothing: same trajectories as headless.
         headless = subprocess.run(common + ["--out", os.path.join(tmp, "headless")], capture_output=True, text=True,
                                   timeout=60)

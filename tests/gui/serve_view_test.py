@@ -15,13 +15,10 @@ import sys
 import tempfile
 import time
 
-import matplotlib.image as mpimg
 import numpy as np
 
-from live_view_test import count_colour, start_xvfb
+from live_view_test import COLORS, check_screenshot, start_xvfb
 
-COLORS = {"ego": (228, 26, 28), "hv": (0, 114, 178), "cav": (0, 158, 115)}
-MIN_PIXELS = 15
 DOMAIN = 213  # no other test uses it (tests/vil, tests/bridge: 0..212)
 DURATION_S = 16
 
@@ -78,16 +75,8 @@ def main():
             car.wait(timeout=10)
         print(log)
         assert server.returncode == 0, f"ecovil serve --gui exited {server.returncode}"
-        assert os.path.exists(shot), "no screenshot written"
-        img = mpimg.imread(shot)
-        if img.dtype != np.uint8:
-            img = (img * 255).round().astype(np.uint8)
+        img = check_screenshot(shot, COLORS)
         h, w = img.shape[:2]
-        assert w >= 800 and h >= 400, f"screenshot is only {w}x{h}"
-        counts = {k: count_colour(img, c) for k, c in COLORS.items()}
-        print(f"screenshot {w}x{h}, pixels of each kind colour: {counts}")
-        for kind, n in counts.items():
-            assert n >= MIN_PIXELS, f"{kind} colour {COLORS[kind]} not visible in the screenshot ({n} pixels)"
         # Tracked: the ego is drawn near the centre of the view (trackVehicle keeps it there).
         ego = np.all(np.abs(img[..., :3].astype(int) - np.array(COLORS["ego"])) <= 12, axis=-1)
         cx = float(np.mean(np.nonzero(ego)[1]))
