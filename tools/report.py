@@ -377,20 +377,11 @@ def section_per_vehicle(sw, md, out, figs):
             ranges = sorted({cfg[2] for cfg in sw.configs(route) if cfg[0] == traffic and cfg[1] == "hv"},
                             key=range_key)
             for rng in ranges:
-                for s in sw.seeds:
-                    a = sw.ok.get((route, sw.baseline_traffic, "hv", "n/a", s))
-                    b = sw.ok.get((route, traffic, "hv", rng, s))
-                    if not a or not b:
-                        continue
-                    for vid, vb in sw.veh[b["run_id"]].items():
-                        va = sw.veh[a["run_id"]].get(vid)
-                        if va is None:
-                            continue
+                for m, _ in MODELS:
+                    for vid, values in vehicle_fuel_changes(sw, route, traffic, rng, m).items():
+                        grid[m][(vid, rng)] = values
                         if vid not in ids:
                             ids.append(vid)
-                        for m, _ in MODELS:
-                            grid[m].setdefault((vid, rng), []).append(
-                                saving_pct(fnum(va[f"fuel_{m}_g"]), fnum(vb[f"fuel_{m}_g"])))
             if not ids:
                 continue
             ids.sort(key=lambda x: (x == "ego", int(x) if x.isdigit() else 0))
