@@ -139,18 +139,6 @@ planner::PlannerOptions ReadTuning(const py::dict& d) {
   return o;
 }
 
-const char* SourceName(planner::PlanSource s) {
-  switch (s) {
-    case planner::PlanSource::kTrajectory:
-      return "trajectory";
-    case planner::PlanSource::kBestEffort:
-      return "best_effort";
-    case planner::PlanSource::kFallback:
-      return "fallback";
-  }
-  return "unknown";
-}
-
 py::dict Plan(const py::list& signals, const py::dict& state, const py::dict& tuning,
               double stop_sign_m, const std::optional<py::dict>& leader, double sample_s) {
   planner::VehicleState st;
@@ -192,7 +180,7 @@ py::dict Plan(const py::list& signals, const py::dict& state, const py::dict& tu
   out["status"] = std::string(core::ToString(res.status));
   out["usable"] = core::IsUsable(res.status);
   out["timing_status"] = std::string(core::ToString(res.timing_status));
-  out["source"] = SourceName(res.source);
+  out["source"] = planner::ToString(res.source);
   const auto& prob = res.selection.problem;
   const int n_points = res.selection.problem.num_signals + 1;  // N signals + the end point
   std::vector<double> pos, t_enter, v_enter;

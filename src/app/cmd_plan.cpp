@@ -48,18 +48,6 @@ struct PlanCase {
                                  {0.7, 5.0, 20.0, "low speed, no traffic"}};
 };
 
-const char* SourceName(planner::PlanSource s) {
-  switch (s) {
-    case planner::PlanSource::kTrajectory:
-      return "trajectory";
-    case planner::PlanSource::kBestEffort:
-      return "best_effort";
-    case planner::PlanSource::kFallback:
-      return "fallback";
-  }
-  return "unknown";
-}
-
 int CmdPlan(int argc, char** argv) {
   CLI::App cli{
       "Planner-only regression case: plan from rest on the synthetic route for the four reference "
@@ -139,7 +127,7 @@ int CmdPlan(int argc, char** argv) {
     jt["dt_fea_s"] = tu.dt_fea_s;
     jt["status"] = std::string(core::ToString(r.status));
     jt["timing_status"] = std::string(core::ToString(r.timing_status));
-    jt["source"] = SourceName(r.source);
+    jt["source"] = planner::ToString(r.source);
     jt["cost_m2ps3"] = r.timing.cost;
     jt["arrival_time_s"] = t_f;
     jt["newton_iterations"] = r.timing.iterations;
@@ -173,7 +161,7 @@ int CmdPlan(int argc, char** argv) {
           signal ? std::to_string(r.selection.problem.t_max_s[i]).c_str() : "",
           r.timing.t_enter_s[i], r.timing.v_enter_mps[i], r.timing.v_min_mps[i],
           r.timing.v_peak_mps[i], t_f, r.timing.cost, std::string(core::ToString(r.status)).c_str(),
-          SourceName(r.source));
+          planner::ToString(r.source));
       csv << line;
     }
     doc["tunings"].push_back(jt);
@@ -197,8 +185,8 @@ int CmdPlan(int argc, char** argv) {
     }
     std::printf("%-2d %-5.2f %-6.1f %-6.1f | %-13s %-11s | %-33s | %-27s | %-8.2f %-8.4f %-5d\n",
                 index, tu.r_des, tu.dt_des_s, tu.dt_fea_s,
-                std::string(core::ToString(r.status)).c_str(), SourceName(r.source), times.c_str(),
-                speeds.c_str(), t_f, r.timing.cost, r.timing.iterations);
+                std::string(core::ToString(r.status)).c_str(), planner::ToString(r.source),
+                times.c_str(), speeds.c_str(), t_f, r.timing.cost, r.timing.iterations);
     if (r.status != core::SolveStatus::kSolved)
       std::printf(
           "   note: tuning %d: %s (speed bound violated by %.3f m/s; commanded speed is clamped)\n",

@@ -8,6 +8,18 @@
 
 namespace ecovil::planner {
 
+const char* ToString(PlanSource s) {
+  switch (s) {
+    case PlanSource::kTrajectory:
+      return "trajectory";
+    case PlanSource::kBestEffort:
+      return "best_effort";
+    case PlanSource::kFallback:
+      return "fallback";
+  }
+  return "unknown";
+}
+
 namespace {
 bool Finite(double x) { return std::isfinite(x); }
 }  // namespace

@@ -82,6 +82,8 @@ enum class PlanSource {
                 // except a first signal that is green and reachable now (then, as on an open road,
                 // approach v_des; the light rule of the host stays the safety net)
 };
+// "trajectory", "best_effort", "fallback" (the plan and Python outputs).
+[[nodiscard]] const char* ToString(PlanSource s);
 
 struct PlanResult {
   core::SolveStatus status = core::SolveStatus::kInvalidInput;  // overall: usable plan or fallback
