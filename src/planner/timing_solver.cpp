@@ -19,6 +19,8 @@ constexpr double kSaturationTol = 1e-9;      // relative: v_max xi - l <= tol l 
 constexpr double kSaturatedSlope = 1e4;      // m^2/s^4, stands for the -infinite slope off a saturation
 constexpr double kSaturationGradTol = 1e-9;  // m/s^2: a pinned speed's outside gradient counts above this
 constexpr int kMaxConstraints = 3 * kMaxSignals;
+constexpr double kInnerFlatRel = 1e-15;  // inner problem E21: predicted decrease at round-off level
+constexpr double kLeaveSaturationRel = 5e-3;  // first trial step off a saturation (see Minimise)
 
 bool Finite(double x) { return std::isfinite(x); }
 
@@ -73,15 +75,6 @@ double Dot(const Constraint& c, const Vec& x) {
     case Kind::kOrder: return x[c.i] - x[c.i - 1];
   }
   return 0.0;
-}
-
-void SetRow(const Constraint& c, int n, Vec& a) {
-  for (int k = 0; k < n; ++k) a[k] = 0.0;
-  switch (c.kind) {
-    case Kind::kLower: a[c.i] = 1.0; break;
-    case Kind::kUpper: a[c.i] = -1.0; break;
-    case Kind::kOrder: a[c.i] = 1.0; a[c.i - 1] = -1.0; break;
-  }
 }
 
 // Bi-level solver state; everything fixed-capacity (no heap).
@@ -176,7 +169,16 @@ class OuterSolver {
   bool Derivatives(const Vec& x, double& f, Vec& grad, Mat& hess) const {
     Points v{};
     if (!EvalCost(x, &f, &grad, v)) return false;
-    if (bounded_) return ImplicitHessian(terms_, fixed_, num_inner_, hess) && Finite(f);
+    if (bounded_) {
+      // Keep the inner minimiser's sensitivity to the durations (dw/dxi = -M^-1 B, E22): the inner
+      // solves of the line search start from its first-order prediction.
+      predictor_valid_ = ImplicitHessian(terms_, fixed_, num_inner_, hess, &predictor_slope_) && Finite(f);
+      if (predictor_valid_) {
+        Durations(x, predictor_xi_);
+        predictor_w_ = w_;
+      }
+      return predictor_valid_;
+    }
     Points xi{};
     Durations(x, xi);
     std::array<SegmentCostTerms, kMaxPoints> t{};
@@ -264,6 +266,14 @@ class OuterSolver {
         lo_[j] = hi_[j] = std::min(v, hi_[j]);
       }
     }
+    if (predictor_valid_) {
+      // First-order prediction from the last point with derivatives: w(xi) ~ w - Y (xi - xi_base).
+      for (int j = 0; j < m; ++j) {
+        double w = predictor_w_[j];
+        for (int i = 0; i <= n_; ++i) w -= predictor_slope_[i][j] * (xi[i] - predictor_xi_[i]);
+        w_[j] = w;
+      }
+    }
     for (int j = 0; j < m; ++j) w_[j] = std::clamp(w_[j], lo_[j], hi_[j]);
     if (!SegmentTerms(xi, w_, terms_, f)) {
       // The warm start may be infeasible for these durations (an entering speed that no longer fits
@@ -280,9 +290,14 @@ class OuterSolver {
       Points d{};
       for (int j = 0; j < m; ++j) d[j] = fixed_[j] ? 0.0 : -g[j];
       SolveTridiagonal(diag, off, d, m);
-      double step = 0.0;
-      for (int j = 0; j < m; ++j) step = std::max(step, std::abs(d[j]));
-      if (step <= o_.inner_step_tol_mps) return true;
+      double step = 0.0, predicted = 0.0;
+      for (int j = 0; j < m; ++j) {
+        step = std::max(step, std::abs(d[j]));
+        predicted -= g[j] * d[j];
+      }
+      // Converged: a negligible step, or a predicted decrease at the round-off level of Phi (the
+      // step itself may then stay above the tolerance, the gradient being noise).
+      if (step <= o_.inner_step_tol_mps || predicted <= kInnerFlatRel * (1.0 + std::abs(f))) return true;
       double alpha = 1.0;
       bool accepted = false;
       Points wt{};
@@ -353,7 +368,7 @@ class OuterSolver {
   // then mapped to the entering times (xi_i = t_i - t_i-1). t: segment terms at the inner minimiser;
   // m inner variables (v_1..v_N, plus v_N+1 with a free end), `fixed` on a bound.
   bool ImplicitHessian(const std::array<SegmentCostTerms, kMaxPoints>& t, const std::array<bool, kMaxPoints>& fixed,
-                       int m, Mat& hess) const {
+                       int m, Mat& hess, std::array<Points, kMaxPoints>* sensitivity = nullptr) const {
     Points diag{}, off{};
     for (int j = 0; j < m; ++j) {
       diag[j] = t[j].d_vb_vb + (j < n_ ? t[j + 1].d_va_va : 0.0);
@@ -389,6 +404,7 @@ class OuterSolver {
         hxi[i][k] = h;
       }
     }
+    if (sensitivity) *sensitivity = y;
     for (int a = 0; a < n_; ++a)
       for (int b = 0; b < n_; ++b) hess[a][b] = hxi[a][b] - hxi[a + 1][b] - hxi[a][b + 1] + hxi[a + 1][b + 1];
     for (int a = 0; a < n_; ++a)
@@ -487,7 +503,7 @@ class OuterSolver {
     const int n = n_;
     double f = 0.0, f_prev = kInf;
     Vec g{};
-    Mat h{}, l{};
+    Mat h{};
     bool fresh = false;  // f, g, h valid at x (a constraint was added or dropped without moving)
     int stalls = 0;
     for (int it = 0; it < max_iterations; ++it) {
@@ -496,9 +512,8 @@ class OuterSolver {
         if (!Derivatives(x, f, g, h)) return core::SolveStatus::kNumericalError;
         fresh = true;
       }
-      if (!Factor(h, l)) return core::SolveStatus::kNumericalError;
       Vec d{}, lambda{};
-      double d_max = WorkingSetStep(g, l, d, lambda);
+      double d_max = WorkingSetStep(g, h, d, lambda);
       if (!Finite(d_max)) return core::SolveStatus::kNumericalError;
       int worst = -1;
       double worst_lambda = -o_.multiplier_tol;
@@ -540,8 +555,7 @@ class OuterSolver {
         working_[worst] = working_[num_working_ - 1];
         --num_working_;
         Vec d2{}, lambda2{};
-        Mat l2{};
-        const double d2_max = Factor(h, l2) ? WorkingSetStep(g, l2, d2, lambda2) : kInf;
+        const double d2_max = WorkingSetStep(g, h, d2, lambda2);
         if (Finite(d2_max) && Dot(constraints_[dropped], d2) > 0.0) {
           d = d2;
           d_max = d2_max;
@@ -566,6 +580,13 @@ class OuterSolver {
         }
       }
       double alpha = std::min(1.0, alpha_max);
+      // Leaving a saturation (see EvalBounded): the gradient holds the stand-in slope, so the Newton
+      // step is scaled by it, not by the cost. F_b falls like -sqrt(xi - l / v_max) there, so any
+      // small lengthening of the saturated segment lowers F: the first trial lengthens it by
+      // kLeaveSaturationRel of its duration and is accepted on plain decrease.
+      const double alpha_leave = bounded_ ? LeaveSaturationStep(d) : kInf;
+      const bool leaving = alpha_leave < alpha;
+      if (leaving) alpha = alpha_leave;
       bool moved = false;
       if (alpha > 0.0) {
         // Armijo backtracking. Unconstrained stage: halving. Bounded stage: the minimiser of the
@@ -579,7 +600,8 @@ class OuterSolver {
           for (int i = 0; i < n; ++i) xt[i] += alpha * d[i];
           double ft = 0.0;
           const bool finite = Value(xt, ft);
-          if (finite && ft <= f + 1e-4 * alpha * slope + 1e-14 * std::abs(f)) {
+          const bool decrease = leaving && ls == 0 ? ft < f : ft <= f + 1e-4 * alpha * slope + 1e-14 * std::abs(f);
+          if (finite && decrease) {
             accepted = true;
             break;
           }
@@ -617,63 +639,112 @@ class OuterSolver {
     return core::SolveStatus::kMaxIterations;
   }
 
-  // Factor K = H + rho A_W' A_W (+ shift I) = L L'. On A_W d = 0 the rho term changes nothing, so
-  // the working-set step is the exact Newton step whenever the reduced Hessian Z' H Z is positive
-  // definite (F is not convex everywhere, so the full H may be indefinite); only if it is not is
-  // a diagonal (Levenberg) shift added.
-  bool Factor(const Mat& h, Mat& l) const {
-    const int n = n_, m = num_working_;
+  // Largest step along d that lengthens a saturated segment the problem wants to leave by at most
+  // kLeaveSaturationRel of its duration (infinite if there is none, or d does not lengthen it).
+  double LeaveSaturationStep(const Vec& d) const {
+    double alpha = kInf;
+    for (int i = 0; i <= n_; ++i) {
+      if (!saturated_[i] || terms_[i].d_xi != -kSaturatedSlope) continue;
+      const double rate = (i < n_ ? d[i] : 0.0) - (i > 0 ? d[i - 1] : 0.0);  // d xi_i / d alpha
+      if (rate > 0.0) alpha = std::min(alpha, kLeaveSaturationRel * length_m_[i] / seg_hi_[i] / rate);
+    }
+    return alpha;
+  }
+
+  // Working-set Newton step: min g'd + d'Hd/2 s.t. A_W d = 0, in the null space of the working set.
+  // Every working constraint fixes one entering time (t_ent,i = bound) or ties two neighbours
+  // (t_ent,i - t_ent,i-1 = xi_min,i), so the entering times fall into chains of tied neighbours: a
+  // chain with a fixed member does not move, every other chain moves as one reduced variable
+  // (d_i = z_c). The reduced Hessian Z'HZ (r x r, r <= n) is factored by Cholesky; F is not convex
+  // everywhere, so only if Z'HZ is not positive definite a shift Z'Z (a diagonal shift of H on
+  // the null space) is added. The multipliers follow from g + H d + shift d = A_W' lambda by
+  // one pass along each chain. Returns max |d_i| (infinite if the working set is degenerate: two
+  // fixed members in one chain, or no shift makes the reduced Hessian positive definite).
+  double WorkingSetStep(const Vec& g, const Mat& h, Vec& d, Vec& lambda) const {
+    const int n = n_;
+    std::array<int, kMaxSignals> fix{}, tie{}, group{};
+    for (int i = 0; i < n; ++i) fix[i] = tie[i] = -1;
+    for (int j = 0; j < num_working_; ++j) {
+      const Constraint& c = constraints_[working_[j]];
+      if (c.kind == Kind::kOrder) {
+        tie[c.i] = j;
+      } else {
+        if (fix[c.i] >= 0) return kInf;
+        fix[c.i] = j;
+      }
+    }
+    // Chains [start, end] of tied neighbours; group -1 for a fixed chain.
+    int r = 0;
+    std::array<int, kMaxSignals> size{};
+    for (int start = 0; start < n;) {
+      int end = start, fixes = fix[start] >= 0 ? 1 : 0;
+      while (end + 1 < n && tie[end + 1] >= 0) fixes += fix[++end] >= 0 ? 1 : 0;
+      if (fixes > 1) return kInf;
+      const int id = fixes == 0 ? r++ : -1;
+      for (int i = start; i <= end; ++i) group[i] = id;
+      if (id >= 0) size[id] = end - start + 1;
+      start = end + 1;
+    }
+    Mat hr{};
+    Vec gr{};
+    for (int i = 0; i < n; ++i) {
+      if (group[i] < 0) continue;
+      gr[group[i]] += g[i];
+      for (int k = 0; k < n; ++k)
+        if (group[k] >= 0) hr[group[i]][group[k]] += h[i][k];
+    }
     double scale = 0.0;
     for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(h[i][i]));
     scale = std::max(scale, 1e-9);
-    double rho = m > 0 ? 10.0 * scale : 0.0, shift = 0.0;
-    for (int tries = 0; tries < 40; ++tries) {
-      l = h;
-      for (int j = 0; j < m; ++j) {
-        Vec a{};
-        SetRow(constraints_[working_[j]], n, a);
-        for (int r = 0; r < n; ++r)
-          if (a[r] != 0.0)
-            for (int c = 0; c < n; ++c) l[r][c] += rho * a[r] * a[c];
-      }
-      for (int i = 0; i < n; ++i) l[i][i] += shift;
-      if (Cholesky(l, n)) return true;
-      if (m > 0 && tries < 2) {
-        rho *= 100.0;
-      } else {
-        shift = shift == 0.0 ? 1e-10 * scale : shift * 10.0;
-      }
+    double shift = 0.0;
+    Mat l{};
+    bool factored = false;
+    for (int tries = 0; tries < 40 && !factored; ++tries) {
+      l = hr;
+      for (int a = 0; a < r; ++a) l[a][a] += shift * size[a];
+      factored = Cholesky(l, r);
+      if (!factored) shift = shift == 0.0 ? 1e-10 * scale : shift * 10.0;
     }
-    return false;
-  }
-
-  // Working-set Newton step: min g'd + d'Hd/2 s.t. A_W d = 0 with H = L L':
-  //   lambda = (A H^-1 A')^-1 A H^-1 g,  d = -(H^-1 g - W lambda), W = H^-1 A'.
-  // Returns max |d_i| (infinite if the working set is degenerate).
-  double WorkingSetStep(const Vec& g, const Mat& l, Vec& d, Vec& lambda) const {
-    const int n = n_, m = num_working_;
-    Vec hinv_g = g;
-    CholeskySolve(l, n, hinv_g);
-    std::array<Vec, kMaxSignals> w{};
-    Mat s{};
-    for (int j = 0; j < m; ++j) {
-      SetRow(constraints_[working_[j]], n, w[j]);
-      CholeskySolve(l, n, w[j]);
-    }
-    for (int j = 0; j < m; ++j) {
-      for (int k = 0; k < m; ++k) s[j][k] = Dot(constraints_[working_[j]], w[k]);
-      lambda[j] = Dot(constraints_[working_[j]], hinv_g);
-    }
-    if (m > 0) {
-      if (!Cholesky(s, m)) return kInf;
-      CholeskySolve(s, m, lambda);
-    }
+    if (!factored) return kInf;
+    Vec dz = gr;
+    CholeskySolve(l, r, dz);
     double d_max = 0.0;
     for (int i = 0; i < n; ++i) {
-      double di = -hinv_g[i];
-      for (int j = 0; j < m; ++j) di += w[j][i] * lambda[j];
-      d[i] = di;
-      d_max = std::max(d_max, std::abs(di));
+      d[i] = group[i] >= 0 ? -dz[group[i]] : 0.0;
+      d_max = std::max(d_max, std::abs(d[i]));
+    }
+    // Residual g + (H + shift I) d, then the multipliers chain by chain: a tie at i has +1 at i and
+    // -1 at i - 1, a fix at i has +1 (lower bound) or -1 (upper bound).
+    Vec res{};
+    for (int i = 0; i < n; ++i) {
+      double v = g[i] + shift * d[i];
+      for (int k = 0; k < n; ++k) v += h[i][k] * d[k];
+      res[i] = v;
+    }
+    for (int j = 0; j < num_working_; ++j) lambda[j] = 0.0;
+    for (int start = 0; start < n;) {
+      int end = start, pin = fix[start] >= 0 ? start : -1;
+      while (end + 1 < n && tie[end + 1] >= 0) {
+        ++end;
+        if (fix[end] >= 0) pin = end;
+      }
+      const int last = pin >= 0 ? pin - 1 : end;  // forward pass: res_i = lambda_tie(i) - lambda_tie(i+1)
+      double carry = 0.0;                         // lambda of the tie at i (0 at the chain start)
+      for (int i = start; i <= last && i + 1 <= end; ++i) {
+        carry -= res[i];
+        lambda[tie[i + 1]] = carry;
+      }
+      if (pin >= 0) {
+        double back = 0.0;  // lambda of the tie at i + 1 (0 past the chain end)
+        for (int i = end; i > pin; --i) {
+          back += res[i];
+          lambda[tie[i]] = back;
+        }
+        const double before = pin > start ? lambda[tie[pin]] : 0.0;
+        const double sign = constraints_[working_[fix[pin]]].kind == Kind::kLower ? 1.0 : -1.0;
+        lambda[fix[pin]] = sign * (res[pin] - before + back);
+      }
+      start = end + 1;
     }
     return d_max;
   }
@@ -713,6 +784,11 @@ class OuterSolver {
   mutable Points cache_xi_{};
   mutable double cache_f_ = 0.0;
   mutable std::array<bool, kMaxPoints> saturated_{};  // segment at xi = l / v_max (pinned at v_max)
+  // Warm start of the inner solves (see Derivatives): sensitivity Y[i][j] = -dw_j / dxi_i at the
+  // durations predictor_xi_, where the inner minimiser was predictor_w_.
+  mutable bool predictor_valid_ = false;
+  mutable std::array<Points, kMaxPoints> predictor_slope_{};
+  mutable Points predictor_xi_{}, predictor_w_{};
   std::array<Constraint, kMaxConstraints> constraints_{};
   int num_constraints_ = 0;
   std::array<int, kMaxSignals> working_{};
