@@ -172,7 +172,8 @@ class OuterSolver {
     if (bounded_) {
       // Keep the inner minimiser's sensitivity to the durations (dw/dxi = -M^-1 B, E22): the inner
       // solves of the line search start from its first-order prediction.
-      predictor_valid_ = ImplicitHessian(terms_, fixed_, num_inner_, hess, &predictor_slope_) && Finite(f);
+      predictor_valid_ =
+          ImplicitHessian(terms_, fixed_, num_inner_, hess, &predictor_slope_) && Finite(f);
       if (predictor_valid_) {
         Durations(x, predictor_xi_);
         predictor_w_ = w_;
@@ -297,7 +298,8 @@ class OuterSolver {
       }
       // Converged: a negligible step, or a predicted decrease at the round-off level of Phi (the
       // step itself may then stay above the tolerance, the gradient being noise).
-      if (step <= o_.inner_step_tol_mps || predicted <= kInnerFlatRel * (1.0 + std::abs(f))) return true;
+      if (step <= o_.inner_step_tol_mps || predicted <= kInnerFlatRel * (1.0 + std::abs(f)))
+        return true;
       double alpha = 1.0;
       bool accepted = false;
       Points wt{};
@@ -367,8 +369,9 @@ class OuterSolver {
   //   d2F/dxi2 = J_xixi - B' M^-1 B,   M = Phi_ww (free variables), B = d2 Phi / dw dxi,
   // then mapped to the entering times (xi_i = t_i - t_i-1). t: segment terms at the inner minimiser;
   // m inner variables (v_1..v_N, plus v_N+1 with a free end), `fixed` on a bound.
-  bool ImplicitHessian(const std::array<SegmentCostTerms, kMaxPoints>& t, const std::array<bool, kMaxPoints>& fixed,
-                       int m, Mat& hess, std::array<Points, kMaxPoints>* sensitivity = nullptr) const {
+  bool ImplicitHessian(const std::array<SegmentCostTerms, kMaxPoints>& t,
+                       const std::array<bool, kMaxPoints>& fixed, int m, Mat& hess,
+                       std::array<Points, kMaxPoints>* sensitivity = nullptr) const {
     Points diag{}, off{};
     for (int j = 0; j < m; ++j) {
       diag[j] = t[j].d_vb_vb + (j < n_ ? t[j + 1].d_va_va : 0.0);
@@ -580,9 +583,9 @@ class OuterSolver {
         }
       }
       double alpha = std::min(1.0, alpha_max);
-      // Leaving a saturation (see EvalBounded): the gradient holds the stand-in slope, so the Newton
-      // step is scaled by it, not by the cost. F_b falls like -sqrt(xi - l / v_max) there, so any
-      // small lengthening of the saturated segment lowers F: the first trial lengthens it by
+      // Leaving a saturation (see EvalBounded): the gradient holds the stand-in slope, so the
+      // Newton step is scaled by it, not by the cost. F_b falls like -sqrt(xi - l / v_max) there,
+      // so any small lengthening of the saturated segment lowers F: the first trial lengthens it by
       // kLeaveSaturationRel of its duration and is accepted on plain decrease.
       const double alpha_leave = bounded_ ? LeaveSaturationStep(d) : kInf;
       const bool leaving = alpha_leave < alpha;
@@ -600,7 +603,8 @@ class OuterSolver {
           for (int i = 0; i < n; ++i) xt[i] += alpha * d[i];
           double ft = 0.0;
           const bool finite = Value(xt, ft);
-          const bool decrease = leaving && ls == 0 ? ft < f : ft <= f + 1e-4 * alpha * slope + 1e-14 * std::abs(f);
+          const bool decrease =
+              leaving && ls == 0 ? ft < f : ft <= f + 1e-4 * alpha * slope + 1e-14 * std::abs(f);
           if (finite && decrease) {
             accepted = true;
             break;
@@ -646,7 +650,8 @@ class OuterSolver {
     for (int i = 0; i <= n_; ++i) {
       if (!saturated_[i] || terms_[i].d_xi != -kSaturatedSlope) continue;
       const double rate = (i < n_ ? d[i] : 0.0) - (i > 0 ? d[i - 1] : 0.0);  // d xi_i / d alpha
-      if (rate > 0.0) alpha = std::min(alpha, kLeaveSaturationRel * length_m_[i] / seg_hi_[i] / rate);
+      if (rate > 0.0)
+        alpha = std::min(alpha, kLeaveSaturationRel * length_m_[i] / seg_hi_[i] / rate);
     }
     return alpha;
   }
@@ -728,8 +733,9 @@ class OuterSolver {
         ++end;
         if (fix[end] >= 0) pin = end;
       }
-      const int last = pin >= 0 ? pin - 1 : end;  // forward pass: res_i = lambda_tie(i) - lambda_tie(i+1)
-      double carry = 0.0;                         // lambda of the tie at i (0 at the chain start)
+      const int last =
+          pin >= 0 ? pin - 1 : end;  // forward pass: res_i = lambda_tie(i) - lambda_tie(i+1)
+      double carry = 0.0;            // lambda of the tie at i (0 at the chain start)
       for (int i = start; i <= last && i + 1 <= end; ++i) {
         carry -= res[i];
         lambda[tie[i + 1]] = carry;
