@@ -221,8 +221,10 @@ class OuterSolver {
     }
   }
 
-  // Thomas factorisation of the reduced tridiagonal matrix (fixed rows replaced by the identity);
-  // false if a pivot is not positive (Phi is convex, so only round-off can cause that).
+  // Thomas factorisation of the reduced tridiagonal matrix (fixed rows replaced by the identity):
+  // diag becomes the reciprocal pivots 1 / d_j and off[j] the elimination ratio off[j] / d_j, so
+  // the solves only multiply. False if a pivot is not positive (Phi is convex, so only round-off
+  // can cause that).
   static bool FactorTridiagonal(Points& diag, Points& off, const std::array<bool, kMaxPoints>& fixed, int m) {
     for (int j = 0; j < m; ++j) {
       if (fixed[j]) {
@@ -232,15 +234,19 @@ class OuterSolver {
       }
     }
     for (int j = 0; j < m; ++j) {
-      if (j > 0) diag[j] -= off[j - 1] * off[j - 1] / diag[j - 1];
-      if (!(diag[j] > 0.0) || !Finite(diag[j])) return false;
+      double pivot = diag[j];
+      if (j > 0) pivot -= off[j - 1] * off[j - 1] * diag[j - 1];  // off[j-1]^2 / d_j-1 (diag[j-1] = 1/d_j-1)
+      if (!(pivot > 0.0) || !Finite(pivot)) return false;
+      diag[j] = 1.0 / pivot;
     }
+    for (int j = 0; j + 1 < m; ++j) off[j] *= diag[j];
     return true;
   }
+  // Solves with the factor above: forward b_j -= r_j-1 b_j-1, back b_j = b_j / d_j - r_j b_j+1.
   static void SolveTridiagonal(const Points& diag, const Points& off, Points& b, int m) {
-    for (int j = 1; j < m; ++j) b[j] -= off[j - 1] / diag[j - 1] * b[j - 1];
-    b[m - 1] /= diag[m - 1];
-    for (int j = m - 2; j >= 0; --j) b[j] = (b[j] - off[j] * b[j + 1]) / diag[j];
+    for (int j = 1; j < m; ++j) b[j] -= off[j - 1] * b[j - 1];
+    b[m - 1] *= diag[m - 1];
+    for (int j = m - 2; j >= 0; --j) b[j] = b[j] * diag[j] - off[j] * b[j + 1];
   }
 
   // E21: the convex inner problem min_w Phi(w) over the box 0 <= w_j <= hi_j by projected Newton
@@ -271,7 +277,7 @@ class OuterSolver {
       // First-order prediction from the last point with derivatives: w(xi) ~ w - Y (xi - xi_base).
       for (int j = 0; j < m; ++j) {
         double w = predictor_w_[j];
-        for (int i = 0; i <= n_; ++i) w -= predictor_slope_[i][j] * (xi[i] - predictor_xi_[i]);
+        for (int i = 0; i <= n_; ++i) w -= predictor_slope_[j][i] * (xi[i] - predictor_xi_[i]);
         w_[j] = w;
       }
     }
@@ -385,33 +391,35 @@ class OuterSolver {
       b_va[i] = i >= 1 && i - 1 < m && !fixed[i - 1] ? t[i].d_xi_va : 0.0;
       b_vb[i] = i < m && !fixed[i] ? t[i].d_xi_vb : 0.0;
     }
-    // Y = M^-1 B column by column (Thomas, factor above; multipliers off / diag precomputed).
-    Points ratio{};
-    for (int j = 1; j < m; ++j) ratio[j] = off[j - 1] / diag[j - 1];
-    std::array<Points, kMaxPoints> y;
-    for (int i = 0; i <= n_; ++i) {
-      Points& c = y[i];
-      for (int j = 0; j < m; ++j) c[j] = 0.0;
-      if (i >= 1 && i - 1 < m) c[i - 1] = b_va[i];
-      if (i < m) c[i] = b_vb[i];
-      for (int j = 1; j < m; ++j) c[j] -= ratio[j] * c[j - 1];
-      if (m > 0) c[m - 1] /= diag[m - 1];
-      for (int j = m - 2; j >= 0; --j) c[j] = (c[j] - off[j] * c[j + 1]) / diag[j];
+    // Y = M^-1 B (Thomas with the factor above), all columns at once: row j of Y is Y[j][0..n], so
+    // the sweeps run along the rows and the columns' independent chains overlap.
+    std::array<Points, kMaxPoints> local;
+    std::array<Points, kMaxPoints>& y = sensitivity ? *sensitivity : local;
+    for (int j = 0; j < m; ++j) {
+      for (int i = 0; i <= n_; ++i) y[j][i] = 0.0;
+      if (j + 1 <= n_) y[j][j + 1] = b_va[j + 1];  // column j + 1 has b_va at row j
+      y[j][j] = b_vb[j];                           // column j has b_vb at row j
     }
+    for (int j = 1; j < m; ++j)
+      for (int i = 0; i <= n_; ++i) y[j][i] -= off[j - 1] * y[j - 1][i];
+    for (int j = m - 1; j >= 0; --j) {
+      const double r = j + 1 < m ? off[j] : 0.0;
+      for (int i = 0; i <= n_; ++i) y[j][i] = y[j][i] * diag[j] - (j + 1 < m ? r * y[j + 1][i] : 0.0);
+    }
+    // H_xi = J_xixi - B' Y (symmetric: the upper triangle is mirrored), then mapped to the entering
+    // times: H[a][b] = H_xi[a][b] - H_xi[a+1][b] - H_xi[a][b+1] + H_xi[a+1][b+1].
     std::array<Points, kMaxPoints> hxi;
     for (int i = 0; i <= n_; ++i) {
-      for (int k = 0; k <= n_; ++k) {
+      for (int k = i; k <= n_; ++k) {
         double h = i == k ? t[i].d_xi_xi : 0.0;
-        if (i >= 1 && i - 1 < m) h -= b_va[i] * y[k][i - 1];
-        if (i < m) h -= b_vb[i] * y[k][i];
-        hxi[i][k] = h;
+        if (i >= 1 && i - 1 < m) h -= b_va[i] * y[i - 1][k];
+        if (i < m) h -= b_vb[i] * y[i][k];
+        hxi[i][k] = hxi[k][i] = h;
       }
     }
-    if (sensitivity) *sensitivity = y;
     for (int a = 0; a < n_; ++a)
-      for (int b = 0; b < n_; ++b) hess[a][b] = hxi[a][b] - hxi[a + 1][b] - hxi[a][b + 1] + hxi[a + 1][b + 1];
-    for (int a = 0; a < n_; ++a)
-      for (int b = a + 1; b < n_; ++b) hess[a][b] = hess[b][a] = 0.5 * (hess[a][b] + hess[b][a]);
+      for (int b = 0; b <= a; ++b)
+        hess[a][b] = hess[b][a] = hxi[a][b] - hxi[a + 1][b] - hxi[a][b + 1] + hxi[a + 1][b + 1];
     return true;
   }
 
@@ -690,23 +698,27 @@ class OuterSolver {
       if (id >= 0) size[id] = end - start + 1;
       start = end + 1;
     }
-    Mat hr{};
+    Mat hr, l;  // only the leading r x r blocks are used (no full initialisation)
     Vec gr{};
+    for (int a = 0; a < r; ++a)
+      for (int b = 0; b < r; ++b) hr[a][b] = 0.0;
     for (int i = 0; i < n; ++i) {
-      if (group[i] < 0) continue;
-      gr[group[i]] += g[i];
+      const int a = group[i];
+      if (a < 0) continue;
+      gr[a] += g[i];
       for (int k = 0; k < n; ++k)
-        if (group[k] >= 0) hr[group[i]][group[k]] += h[i][k];
+        if (group[k] >= 0) hr[a][group[k]] += h[i][k];
     }
     double scale = 0.0;
     for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(h[i][i]));
     scale = std::max(scale, 1e-9);
     double shift = 0.0;
-    Mat l{};
     bool factored = false;
     for (int tries = 0; tries < 40 && !factored; ++tries) {
-      l = hr;
-      for (int a = 0; a < r; ++a) l[a][a] += shift * size[a];
+      for (int a = 0; a < r; ++a) {
+        for (int b = 0; b < r; ++b) l[a][b] = hr[a][b];
+        l[a][a] += shift * size[a];
+      }
       factored = Cholesky(l, r);
       if (!factored) shift = shift == 0.0 ? 1e-10 * scale : shift * 10.0;
     }
@@ -790,7 +802,7 @@ class OuterSolver {
   mutable Points cache_xi_{};
   mutable double cache_f_ = 0.0;
   mutable std::array<bool, kMaxPoints> saturated_{};  // segment at xi = l / v_max (pinned at v_max)
-  // Warm start of the inner solves (see Derivatives): sensitivity Y[i][j] = -dw_j / dxi_i at the
+  // Warm start of the inner solves (see Derivatives): sensitivity Y[j][i] = -dw_j / dxi_i at the
   // durations predictor_xi_, where the inner minimiser was predictor_w_.
   mutable bool predictor_valid_ = false;
   mutable std::array<Points, kMaxPoints> predictor_slope_{};
