@@ -109,10 +109,10 @@ double SegmentCostDurationDerivative(double length_m, double duration_s, double 
 
 namespace {
 
-// E7 and its partial derivatives (polynomial in 1/xi, va, vb).
-SegmentCostTerms FreeTerms(double l, double xi, double va, double vb) {
-  SegmentCostTerms t;
+// E7 and its partial derivatives (polynomial in 1/xi, va, vb), written into t.
+void FreeTerms(double l, double xi, double va, double vb, SegmentCostTerms& t) {
   t.feasible = true;
+  t.bound = 0;
   const double q = va * va + va * vb + vb * vb, sum = va + vb;
   const double x1 = 1.0 / xi, x2 = x1 * x1, x3 = x2 * x1, x4 = x3 * x1, x5 = x4 * x1;
   t.cost = 2.0 * q * x1 - 6.0 * l * sum * x2 + 6.0 * l * l * x3;
@@ -125,7 +125,6 @@ SegmentCostTerms FreeTerms(double l, double xi, double va, double vb) {
   t.d_va_va = 4.0 * x1;
   t.d_va_vb = 2.0 * x1;
   t.d_vb_vb = 4.0 * x1;
-  return t;
 }
 
 // E18 quantities of a flat arc at speed v (sigma = +1 cap, -1 floor): the distances from the bound
@@ -152,8 +151,7 @@ ArcData Arc(double l, double xi, double va, double vb, double v, double sigma) {
   return r;
 }
 
-SegmentCostTerms ArcTerms(const ArcData& r, double v, double sigma, int bound) {
-  SegmentCostTerms t;
+void ArcTerms(const ArcData& r, double v, double sigma, int bound, SegmentCostTerms& t) {
   t.feasible = true;
   t.bound = bound;
   const double d = r.d, k = r.k, d2 = d * d;
@@ -170,7 +168,6 @@ SegmentCostTerms ArcTerms(const ArcData& r, double v, double sigma, int bound) {
   t.d_va_va = r.a / d + k / (3.0 * d * std::max(r.ra, kRootFloor));
   t.d_va_vb = r.ra * r.rb / d;
   t.d_vb_vb = r.b / d + k / (3.0 * d * std::max(r.rb, kRootFloor));
-  return t;
 }
 
 // Which closed form holds (0 E7, +1 cap, -1 floor; 2 = infeasible) for the given data.
@@ -196,21 +193,37 @@ int Classify(double l, double xi, double va, double vb, double v_lo, double v_hi
 }  // namespace
 
 SegmentCostTerms FreeSegmentCost(double length_m, double duration_s, double start_speed_mps, double end_speed_mps) {
-  return FreeTerms(length_m, Floored(duration_s), start_speed_mps, end_speed_mps);
+  SegmentCostTerms t;
+  FreeTerms(length_m, Floored(duration_s), start_speed_mps, end_speed_mps, t);
+  return t;
 }
 
-SegmentCostTerms BoundedSegmentCost(double length_m, double duration_s, double start_speed_mps, double end_speed_mps,
-                                    double v_lo_mps, double v_hi_mps) {
+void BoundedSegmentCost(double length_m, double duration_s, double start_speed_mps,
+                        double end_speed_mps, double v_lo_mps, double v_hi_mps,
+                        SegmentCostTerms& out) {
   const double xi = Floored(duration_s);
   const int form = Classify(length_m, xi, start_speed_mps, end_speed_mps, v_lo_mps, v_hi_mps);
-  if (form == 0) return FreeTerms(length_m, xi, start_speed_mps, end_speed_mps);
+  if (form == 0) {
+    FreeTerms(length_m, xi, start_speed_mps, end_speed_mps, out);
+    return;
+  }
+  if (form != 2) {
+    const double v = form > 0 ? v_hi_mps : v_lo_mps, sigma = form > 0 ? 1.0 : -1.0;
+    const ArcData r = Arc(length_m, xi, start_speed_mps, end_speed_mps, v, sigma);
+    if (r.ok) {
+      ArcTerms(r, v, sigma, form, out);
+      return;
+    }
+  }
+  out = SegmentCostTerms{};
+  out.cost = std::numeric_limits<double>::infinity();
+}
+
+SegmentCostTerms BoundedSegmentCost(double length_m, double duration_s, double start_speed_mps,
+                                    double end_speed_mps, double v_lo_mps, double v_hi_mps) {
   SegmentCostTerms t;
-  t.cost = std::numeric_limits<double>::infinity();
-  if (form == 2) return t;
-  const double v = form > 0 ? v_hi_mps : v_lo_mps, sigma = form > 0 ? 1.0 : -1.0;
-  const ArcData r = Arc(length_m, xi, start_speed_mps, end_speed_mps, v, sigma);
-  if (!r.ok) return t;
-  return ArcTerms(r, v, sigma, form);
+  BoundedSegmentCost(length_m, duration_s, start_speed_mps, end_speed_mps, v_lo_mps, v_hi_mps, t);
+  return t;
 }
 
 SegmentPolynomial MakeBoundedSegment(double length_m, double duration_s, double start_speed_mps, double end_speed_mps,

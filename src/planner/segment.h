@@ -82,6 +82,11 @@ struct SegmentCostTerms {
 [[nodiscard]] SegmentCostTerms BoundedSegmentCost(double length_m, double duration_s, double start_speed_mps,
                                                   double end_speed_mps, double v_lo_mps, double v_hi_mps);
 
+// The same, written into `out` (the solver's inner loop: no copy of the result).
+void BoundedSegmentCost(double length_m, double duration_s, double start_speed_mps,
+                        double end_speed_mps, double v_lo_mps, double v_hi_mps,
+                        SegmentCostTerms& out);
+
 // The optimal profile of the same problem: E6 if it stays inside the bounds, else E16. Not feasible
 // (see BoundedSegmentCost): the E6 cubic is returned.
 [[nodiscard]] SegmentPolynomial MakeBoundedSegment(double length_m, double duration_s, double start_speed_mps,

@@ -19,6 +19,10 @@ constexpr double kSaturationTol = 1e-9;      // relative: v_max xi - l <= tol l 
 constexpr double kSaturatedSlope = 1e4;      // m^2/s^4, stands for the -infinite slope off a saturation
 constexpr double kSaturationGradTol = 1e-9;  // m/s^2: a pinned speed's outside gradient counts above this
 constexpr int kMaxConstraints = 3 * kMaxSignals;
+// First Levenberg shift of an indefinite reduced Hessian, relative to its largest diagonal entry
+// (then x10 until it factors): a smaller one leaves it nearly singular, and its huge step is cut
+// anyway.
+constexpr double kFirstShiftRel = 1e-3;
 constexpr double kInnerFlatRel = 1e-15;  // inner problem E21: predicted decrease at round-off level
 constexpr double kLeaveSaturationRel = 5e-3;  // first trial step off a saturation (see Minimise)
 
@@ -201,7 +205,8 @@ class OuterSolver {
                     double& f) const {
     f = 0.0;
     for (int i = 0; i <= n_; ++i) {
-      t[i] = BoundedSegmentCost(length_m_[i], xi[i], StartSpeed(i, w), EndSpeed(i, w), 0.0, seg_hi_[i]);
+      BoundedSegmentCost(length_m_[i], xi[i], StartSpeed(i, w), EndSpeed(i, w), 0.0, seg_hi_[i],
+                         t[i]);
       if (!t[i].feasible) return false;
       f += t[i].cost;
     }
@@ -235,7 +240,8 @@ class OuterSolver {
     }
     for (int j = 0; j < m; ++j) {
       double pivot = diag[j];
-      if (j > 0) pivot -= off[j - 1] * off[j - 1] * diag[j - 1];  // off[j-1]^2 / d_j-1 (diag[j-1] = 1/d_j-1)
+      if (j > 0)
+        pivot -= off[j - 1] * off[j - 1] * diag[j - 1];  // off[j-1]^2 / d_j-1 (diag[j-1] = 1/d_j-1)
       if (!(pivot > 0.0) || !Finite(pivot)) return false;
       diag[j] = 1.0 / pivot;
     }
@@ -404,7 +410,8 @@ class OuterSolver {
       for (int i = 0; i <= n_; ++i) y[j][i] -= off[j - 1] * y[j - 1][i];
     for (int j = m - 1; j >= 0; --j) {
       const double r = j + 1 < m ? off[j] : 0.0;
-      for (int i = 0; i <= n_; ++i) y[j][i] = y[j][i] * diag[j] - (j + 1 < m ? r * y[j + 1][i] : 0.0);
+      for (int i = 0; i <= n_; ++i)
+        y[j][i] = y[j][i] * diag[j] - (j + 1 < m ? r * y[j + 1][i] : 0.0);
     }
     // H_xi = J_xixi - B' Y (symmetric: the upper triangle is mirrored), then mapped to the entering
     // times: H[a][b] = H_xi[a][b] - H_xi[a+1][b] - H_xi[a][b+1] + H_xi[a+1][b+1].
@@ -720,7 +727,7 @@ class OuterSolver {
         l[a][a] += shift * size[a];
       }
       factored = Cholesky(l, r);
-      if (!factored) shift = shift == 0.0 ? 1e-10 * scale : shift * 10.0;
+      if (!factored) shift = shift == 0.0 ? kFirstShiftRel * scale : shift * 10.0;
     }
     if (!factored) return kInf;
     Vec dz = gr;
@@ -840,30 +847,34 @@ core::SolveStatus SolveEnteringSpeeds(const TimingProblem& p, const Points& xi, 
   }
   // E8: A v* = y, A symmetric tridiagonal N x N (PLANNER.md), solved by the Thomas algorithm
   // (A is strictly diagonally dominant, so no pivoting is needed).
+  std::array<double, kMaxPoints> inv_xi{};
+  for (int i = 0; i <= n; ++i) inv_xi[i] = 1.0 / xi[i];
   std::array<double, kMaxSignals> diag{}, upper{}, rhs{};
   for (int i = 0; i < n; ++i) {
     const double l_i = SegmentLength(p, i), l_next = SegmentLength(p, i + 1);
-    diag[i] = 4.0 * (1.0 / xi[i] + 1.0 / xi[i + 1]);
-    upper[i] = 2.0 / xi[i + 1];  // A[i][i+1] = A[i+1][i]
-    rhs[i] = 6.0 * l_i / (xi[i] * xi[i]) + 6.0 * l_next / (xi[i + 1] * xi[i + 1]);
+    diag[i] = 4.0 * (inv_xi[i] + inv_xi[i + 1]);
+    upper[i] = 2.0 * inv_xi[i + 1];  // A[i][i+1] = A[i+1][i]
+    rhs[i] = 6.0 * l_i * inv_xi[i] * inv_xi[i] + 6.0 * l_next * inv_xi[i + 1] * inv_xi[i + 1];
   }
-  rhs[0] -= 2.0 * p.v0_mps / xi[0];
+  rhs[0] -= 2.0 * p.v0_mps * inv_xi[0];
   if (p.fixed_final_speed) {
-    rhs[n - 1] -= 2.0 * p.final_speed_mps / xi[n];
+    rhs[n - 1] -= 2.0 * p.final_speed_mps * inv_xi[n];
   } else {  // natural condition u(t_f) = 0
-    rhs[n - 1] -= 3.0 * l_end / (xi[n] * xi[n]);
-    diag[n - 1] -= 1.0 / xi[n];
+    rhs[n - 1] -= 3.0 * l_end * inv_xi[n] * inv_xi[n];
+    diag[n - 1] -= inv_xi[n];
   }
-  // Forward elimination (lower[i] = upper[i-1] by symmetry).
-  for (int i = 1; i < n; ++i) {
-    if (!(std::abs(diag[i - 1]) > 1e-300)) return core::SolveStatus::kNumericalError;
-    const double w = upper[i - 1] / diag[i - 1];
-    diag[i] -= w * upper[i - 1];
-    rhs[i] -= w * rhs[i - 1];
+  // Forward elimination (lower[i] = upper[i-1] by symmetry); diag becomes the reciprocal pivots.
+  for (int i = 0; i < n; ++i) {
+    if (i > 0) {
+      const double w = upper[i - 1] * diag[i - 1];
+      diag[i] -= w * upper[i - 1];
+      rhs[i] -= w * rhs[i - 1];
+    }
+    if (!(std::abs(diag[i]) > 1e-300)) return core::SolveStatus::kNumericalError;
+    diag[i] = 1.0 / diag[i];
   }
-  if (!(std::abs(diag[n - 1]) > 1e-300)) return core::SolveStatus::kNumericalError;
-  v[n - 1] = rhs[n - 1] / diag[n - 1];
-  for (int i = n - 2; i >= 0; --i) v[i] = (rhs[i] - upper[i] * v[i + 1]) / diag[i];
+  v[n - 1] = rhs[n - 1] * diag[n - 1];
+  for (int i = n - 2; i >= 0; --i) v[i] = (rhs[i] - upper[i] * v[i + 1]) * diag[i];
   v[n] = p.fixed_final_speed ? p.final_speed_mps : 0.5 * (3.0 * l_end / xi[n] - v[n - 1]);
   for (int i = 0; i <= n; ++i)
     if (!Finite(v[i])) return core::SolveStatus::kNumericalError;
