@@ -113,6 +113,7 @@ namespace {
 void FreeTerms(double l, double xi, double va, double vb, SegmentCostTerms& t) {
   t.feasible = true;
   t.bound = 0;
+  t.root_a = t.root_b = t.cusp = 0.0;
   const double q = va * va + va * vb + vb * vb, sum = va + vb;
   const double x1 = 1.0 / xi, x2 = x1 * x1, x3 = x2 * x1, x4 = x3 * x1, x5 = x4 * x1;
   t.cost = 2.0 * q * x1 - 6.0 * l * sum * x2 + 6.0 * l * l * x3;
@@ -164,10 +165,12 @@ void ArcTerms(const ArcData& r, double v, double sigma, int bound, SegmentCostTe
   t.d_xi_xi = 4.0 * k * k * v * v / (9.0 * d2 * d);
   t.d_xi_va = (2.0 / 3.0) * v * k * r.ra / d2;
   t.d_xi_vb = (2.0 / 3.0) * v * k * r.rb / d2;
-  constexpr double kRootFloor = 1e-6;  // sqrt(m/s)
-  t.d_va_va = r.a / d + k / (3.0 * d * std::max(r.ra, kRootFloor));
+  t.d_va_va = r.a / d + k / (3.0 * d * std::max(r.ra, kCuspRootFloor));
   t.d_va_vb = r.ra * r.rb / d;
-  t.d_vb_vb = r.b / d + k / (3.0 * d * std::max(r.rb, kRootFloor));
+  t.d_vb_vb = r.b / d + k / (3.0 * d * std::max(r.rb, kCuspRootFloor));
+  t.root_a = r.ra;
+  t.root_b = r.rb;
+  t.cusp = k / (3.0 * d);
 }
 
 // Which closed form holds (0 E7, +1 cap, -1 floor; 2 = infeasible) for the given data.

@@ -75,7 +75,12 @@ struct SegmentCostTerms {
   double d_xi = 0.0, d_va = 0.0, d_vb = 0.0;
   double d_xi_xi = 0.0, d_xi_va = 0.0, d_xi_vb = 0.0;
   double d_va_va = 0.0, d_va_vb = 0.0, d_vb_vb = 0.0;
+  // E18 only (bound != 0): sqrt(a), sqrt(b) and cusp = K / (3 D), the coefficient of the unbounded
+  // curvature terms K / (3 D sqrt(a)) of d_va_va and d_vb_vb (sqrt floored at kCuspRootFloor
+  // there).
+  double root_a = 0.0, root_b = 0.0, cusp = 0.0;
 };
+inline constexpr double kCuspRootFloor = 1e-6;  // sqrt(m/s)
 // E7 and its first and second partial derivatives, no bounds (always feasible).
 [[nodiscard]] SegmentCostTerms FreeSegmentCost(double length_m, double duration_s, double start_speed_mps,
                                                double end_speed_mps);

@@ -32,18 +32,19 @@ double SegmentLength(const TimingProblem& p, int i) {
   return p.position_m[i] - (i == 0 ? p.s0_m : p.position_m[i - 1]);
 }
 
-// In-place Cholesky factor (lower triangle) of the leading n x n block; false unless positive definite.
+// In-place Cholesky factor L (lower triangle) of the leading n x n block, with 1 / L_jj stored on
+// the diagonal (the solves then only multiply); false unless positive definite.
 bool Cholesky(Mat& a, int n) {
   for (int j = 0; j < n; ++j) {
     double d = a[j][j];
     for (int k = 0; k < j; ++k) d -= a[j][k] * a[j][k];
     if (!(d > 0.0)) return false;
-    d = std::sqrt(d);
-    a[j][j] = d;
+    const double inv = 1.0 / std::sqrt(d);
+    a[j][j] = inv;
     for (int i = j + 1; i < n; ++i) {
       double s = a[i][j];
       for (int k = 0; k < j; ++k) s -= a[i][k] * a[j][k];
-      a[i][j] = s / d;
+      a[i][j] = s * inv;
     }
   }
   return true;
@@ -54,12 +55,12 @@ void CholeskySolve(const Mat& l, int n, Vec& b) {
   for (int i = 0; i < n; ++i) {
     double s = b[i];
     for (int k = 0; k < i; ++k) s -= l[i][k] * b[k];
-    b[i] = s / l[i][i];
+    b[i] = s * l[i][i];
   }
   for (int i = n - 1; i >= 0; --i) {
     double s = b[i];
     for (int k = i + 1; k < n; ++k) s -= l[k][i] * b[k];
-    b[i] = s / l[i][i];
+    b[i] = s * l[i][i];
   }
 }
 
@@ -223,7 +224,23 @@ class OuterSolver {
       diag[j] = t[j].d_vb_vb + (j < n_ ? t[j + 1].d_va_va : 0.0);
       off[j] = j + 1 < m ? t[j + 1].d_va_vb : 0.0;  // H[j][j+1]
       fixed[j] = lo_[j] >= hi_[j] || (w[j] <= lo_[j] && g[j] >= 0.0) || (w[j] >= hi_[j] && g[j] <= 0.0);
+      diag[j] += CuspRelief(t[j], t[j].root_b, g[j]) +
+                 (j < n_ ? CuspRelief(t[j + 1], t[j + 1].root_a, g[j]) : 0.0);
     }
+  }
+
+  // Near a cusp (a boundary speed at the flat arc's bound, sqrt(a) -> 0) the exact curvature term
+  // K / (3 D sqrt(a)) (E19) is unbounded, and Newton leaves the bound only by about sqrt(a) per
+  // step. Where the gradient g pushes the speed off the bound, the Newton direction evaluates that
+  // term at sqrt(a) >= |g| / (4 cusp) instead: from a = 0 its step is then the minimiser of the
+  // model
+  // -|g| a + (4/9) (K / D) a^1.5. Near the inner optimum g -> 0 and the exact curvature is used.
+  // Returns the change of the curvature (<= 0).
+  static double CuspRelief(const SegmentCostTerms& t, double root, double g) {
+    if (t.bound == 0 || !(t.cusp > 0.0) || !(t.bound * g > 0.0)) return 0.0;
+    const double relieved = std::abs(g) / (4.0 * t.cusp);
+    const double floored = std::max(root, kCuspRootFloor);
+    return relieved > floored ? t.cusp / relieved - t.cusp / floored : 0.0;
   }
 
   // Thomas factorisation of the reduced tridiagonal matrix (fixed rows replaced by the identity):

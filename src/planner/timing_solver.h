@@ -6,19 +6,20 @@
 //
 // Outer problem (E9): minimise F(t) = sum_i J_i*(v*(t), xi(t)) over the entering times
 // t = (t_ent,1..t_ent,N) (t_f fixed), subject to the linear constraints
-//     t_min,n,i <= t_ent,i <= t_max,n,i,   t_ent,i - t_ent,i-1 >= xi_min,i  (i = 1..N+1, t_ent,0 = t0,
-//     t_ent,N+1 = t_f),
+//     t_min,n,i <= t_ent,i <= t_max,n,i,   t_ent,i - t_ent,i-1 >= xi_min,i  (i = 1..N+1, t_ent,0 =
+//     t0, t_ent,N+1 = t_f),
 // by a primal active-set Newton method: the gradient is exact by the envelope theorem
 // (dF/dt_ent,i = dJ_i/dxi_i - dJ_i+1/dxi_i+1 at fixed v*), the Hessian is exact by implicit
 // differentiation of E8 (E22 in docs/planner-bounds.md: H = J_xixi - B' A^-1 B, N + 1 tridiagonal
-// solves; F is not convex everywhere: the factored matrix is H + rho A_W' A_W, which leaves the
-// working-set step unchanged, plus a diagonal shift only if the reduced Hessian is indefinite),
-// each step solves the equality-constrained Newton problem on the working set (dense Cholesky, n <= 8, Schur complement
-// for the multipliers), is cut at the first blocking constraint and globalised by an Armijo
+// solves). Each step solves the equality-constrained Newton problem on the working set in its null
+// space (every working constraint fixes one time or ties two neighbours, so the free times form
+// chains that move as one: reduced Hessian Z'HZ by Cholesky, multipliers by one pass along the
+// chains; F is not convex everywhere, so a shift s Z'Z is added only if Z'HZ is not positive
+// definite), is cut at the first blocking constraint and globalised by an Armijo
 // backtracking line search. A working-set constraint with a negative multiplier is dropped at a
 // working-set stationary point, or earlier if the step without it moves off it. Start point: the
-// mid-point of the smallest and the largest feasible entering times (both computed in closed form by
-// a forward/backward pass; if they cross the problem is infeasible).
+// mid-point of the smallest and the largest feasible entering times (both computed in closed form
+// by a forward/backward pass; if they cross the problem is infeasible).
 //
 // Convergence test: the working-set Newton step satisfies max_i |d_i| <= step_tol_s, its predicted
 // decrease -g'd <= decrease_tol (1 + |F|), AND every working-set multiplier is >= -multiplier_tol
@@ -27,14 +28,15 @@
 // Speed bounds (docs/planner-bounds.md, E15-E22): if the unconstrained optimum leaves [0, v_max] on
 // any segment by more than speed_tol_mps (closed-form extremes of the quadratic v(tau)), the
 // state-constrained problem is solved exactly, starting from it: each segment's cost is its
-// bounded optimum E18 (the E6 cubic where that stays inside the bounds, else cubic arc -> flat arc at
-// the bound -> cubic arc, E16), the entering speeds (and a free final speed) minimise the convex sum
-// of those costs inside 0 <= v_i <= v_max (E21, projected Newton on a tridiagonal Hessian), and the
-// same active-set Newton method runs on the entering times with the envelope gradient and the exact
-// Hessian by implicit differentiation (E22). The unconstrained stage hands over early once it is
-// near its optimum (predicted decrease < 3 %) and clearly outside the bounds (> 0.05 m/s); problems
-// whose unconstrained optimum meets the bounds and whose late iterates stay near them never enter
-// the bounded stage (their result is the same with the bounds switched off).
+// bounded optimum E18 (the E6 cubic where that stays inside the bounds, else cubic arc -> flat arc
+// at the bound -> cubic arc, E16), the entering speeds (and a free final speed) minimise the convex
+// sum of those costs inside 0 <= v_i <= v_max (E21, projected Newton on a tridiagonal Hessian,
+// warm- started from the first-order prediction of the last outer point), and the same active-set
+// Newton method runs on the entering times with the envelope gradient and the exact Hessian by
+// implicit differentiation (E22). The unconstrained stage hands over early once it is near its
+// optimum (predicted decrease < 3 %) and clearly outside the bounds (> 0.05 m/s); problems whose
+// unconstrained optimum meets the bounds and whose late iterates stay near them never enter the
+// bounded stage (their result is the same with the bounds switched off).
 
 #include <string>
 

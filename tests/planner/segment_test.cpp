@@ -232,6 +232,41 @@ TEST(BoundedSegment, CostAndSlopesAreContinuousWhereTheFlatArcAppears) {
   EXPECT_NEAR(lo.d_vb, hi.d_vb, 1e-3);
 }
 
+// The cusp data the inner solver uses (E19): sqrt(a), sqrt(b) and K / (3 D), whose quotients are
+// the unbounded parts of the curvature terms; the in-place form returns the same terms.
+TEST(BoundedSegment, CuspDataIsTheUnboundedPartOfTheCurvature) {
+  const double a = kCap - kVa, b = kCap - kVb, d = kCap * kXi - kL;
+  const double k = std::pow(a, 1.5) + std::pow(b, 1.5);
+  const SegmentCostTerms t = BoundedSegmentCost(kL, kXi, kVa, kVb, 0.0, kCap);
+  ASSERT_EQ(t.bound, 1);
+  EXPECT_NEAR(t.root_a, std::sqrt(a), 1e-12);
+  EXPECT_NEAR(t.root_b, std::sqrt(b), 1e-12);
+  EXPECT_NEAR(t.cusp, k / (3.0 * d), 1e-12 * t.cusp);
+  EXPECT_NEAR(t.d_va_va, a / d + t.cusp / t.root_a, 1e-12 * t.d_va_va);
+  EXPECT_NEAR(t.d_vb_vb, b / d + t.cusp / t.root_b, 1e-12 * t.d_vb_vb);
+  // Entering at the cap: the root is 0 and the curvature term uses the floor.
+  const SegmentCostTerms at_cap = BoundedSegmentCost(kL, kXi, kCap, kVb, 0.0, kCap);
+  ASSERT_EQ(at_cap.bound, 1);
+  EXPECT_EQ(at_cap.root_a, 0.0);
+  EXPECT_NEAR(at_cap.d_va_va, at_cap.cusp / kCuspRootFloor, 1e-9 * at_cap.d_va_va);
+  // A free segment has no cusp.
+  const SegmentCostTerms free = BoundedSegmentCost(100.0, 20.0, 5.0, 5.0, 0.0, kCap);
+  EXPECT_EQ(free.bound, 0);
+  EXPECT_EQ(free.cusp, 0.0);
+  SegmentCostTerms in_place;
+  in_place.cusp = 7.0;  // overwritten
+  for (const double vb : {kVb, 5.0, kCap, 30.0}) {
+    const SegmentCostTerms by_value = BoundedSegmentCost(kL, kXi, kVa, vb, 0.0, kCap);
+    BoundedSegmentCost(kL, kXi, kVa, vb, 0.0, kCap, in_place);
+    EXPECT_EQ(in_place.feasible, by_value.feasible) << vb;
+    EXPECT_EQ(in_place.bound, by_value.bound) << vb;
+    EXPECT_EQ(in_place.cost, by_value.cost) << vb;
+    EXPECT_EQ(in_place.d_xi_va, by_value.d_xi_va) << vb;
+    EXPECT_EQ(in_place.d_vb_vb, by_value.d_vb_vb) << vb;
+    EXPECT_EQ(in_place.cusp, by_value.cusp) << vb;
+  }
+}
+
 TEST(BoundedSegment, ReportsSegmentsThatCannotBeCoveredUnderTheCap) {
   // 400 m in 22 s needs more than 17.8 m/s on average.
   const SegmentCostTerms t = BoundedSegmentCost(400.0, 22.0, 12.0, 10.0, 0.0, kCap);

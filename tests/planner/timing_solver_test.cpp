@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace ecovil::planner {
@@ -200,6 +201,80 @@ TEST(SolveTiming, WiderFeasibleWindowNeverRaisesCost) {
     ++compared;
   }
   EXPECT_GT(compared, 100);
+}
+
+// The active-set solution is a KKT point, checked without the solver's multipliers: no feasible
+// move of any block of consecutive entering times (a block keeps the order constraints inside it,
+// so it is a feasible direction along tied neighbours too) lowers the E9 cost. A constraint wrongly
+// kept in the working set (a multiplier of the wrong sign) leaves such a move.
+TEST(SolveTiming, ActiveSetSolutionsAdmitNoFeasibleDescent) {
+  std::mt19937 rng(20261215);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int checked = 0, with_ties = 0, with_bounds = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    TimingProblem p;
+    p.v0_mps = 15.0 * u(rng);
+    p.num_signals = 2 + trial % 5;
+    const int n = p.num_signals;
+    const double v_max = 14.0 + 6.0 * u(rng);
+    double s = 0.0, t = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double l = 150.0 + 300.0 * u(rng);
+      s += l;
+      p.position_m[i] = s;
+      p.xi_min_s[i] = l / v_max;
+      t += l / (v_max * (0.7 + 0.3 * u(rng)));  // some segments near their minimum time
+      p.t_min_s[i] = t - 4.0 * u(rng);
+      p.t_max_s[i] = t + 0.5 + 4.0 * u(rng);
+    }
+    p.position_m[n] = s + 150.0;
+    p.xi_min_s[n] = 150.0 / v_max;
+    p.t_final_s = p.t_max_s[n - 1] + 150.0 / (0.6 * v_max);
+    p.fixed_final_speed = trial % 2 == 0;
+    TimingOptions o;
+    o.enforce_speed_bounds = false;
+    const TimingSolution sol = SolveTiming(p, o);
+    if (sol.status != core::SolveStatus::kSolved) continue;
+    const double* x = sol.t_enter_s.data();
+    auto feasible = [&](const double* y) {
+      double prev = p.t0_s;
+      for (int i = 0; i <= n; ++i) {
+        const double ti = i < n ? y[i] : p.t_final_s;
+        if (ti - prev < p.xi_min_s[i] - 1e-12) return false;
+        if (i < n && (ti < p.t_min_s[i] - 1e-12 || ti > p.t_max_s[i] + 1e-12)) return false;
+        prev = ti;
+      }
+      return true;
+    };
+    bool tie = false, bound = false;
+    for (int i = 0; i < n; ++i) {
+      const double prev = i == 0 ? p.t0_s : x[i - 1];
+      tie = tie || x[i] - prev - p.xi_min_s[i] < 1e-7 ||
+            (i == n - 1 && p.t_final_s - x[i] - p.xi_min_s[n] < 1e-7);
+      bound = bound || x[i] - p.t_min_s[i] < 1e-7 || p.t_max_s[i] - x[i] < 1e-7;
+    }
+    const double f0 = CostAt(p, x);
+    for (int first = 0; first < n; ++first) {
+      for (int last = first; last < n; ++last) {
+        for (const double h : {-1e-3, 1e-3}) {
+          std::array<double, kMaxSignals> y{};
+          for (int i = 0; i < n; ++i) y[i] = x[i] + (i >= first && i <= last ? h : 0.0);
+          if (!feasible(y.data())) continue;
+          EXPECT_GE(CostAt(p, y.data()), f0 - 1e-9 * (1.0 + f0))
+              << "trial " << trial << ": moving t_ent," << first + 1 << ".." << last + 1 << " by "
+              << h;
+        }
+      }
+    }
+    ++checked;
+    with_ties += tie;
+    with_bounds += bound;
+  }
+  EXPECT_GT(checked, 200);
+  std::printf("%d solutions checked, %d with a tie, %d with a time on a window bound\n", checked,
+              with_ties, with_bounds);
+  EXPECT_GT(with_ties, 20);  // the set exercises both kinds of working constraint
+  EXPECT_GT(with_bounds, 100);
 }
 
 // Dense check of a solution's stitched trajectory, independent of the solver's bookkeeping: speed
