@@ -55,7 +55,11 @@ double SmoothedFuelRate(double v, double a, const control::FuelModelParams& p,
       p.c0 + p.c1 * v + p.c2 * v * v + p.c3 * v * v * v + lin * a + quad * a_plus * a_plus;
   const double low = SmoothMax(poly, p.floor_rate_gps, o.floor_eps_gps);  // v <= v_c: fc >= beta0
   const double cut_accel = p.a0 + p.a1 * v + p.a3 * v * v;  // fuel-cut line at grade 0
-  const double high = std::max(poly, 0.0) * Logistic((a - cut_accel) / o.cut_width_mps2);
+  // max(poly, 0) is smoothed as well: at speed poly turns negative while the cut logistic is still
+  // well above 0 (at 15 m/s poly = 0 at -0.43 m/s^2, where the logistic is 0.22), and a hard max
+  // there left a kink on which Ipopt stalled (Peachtree t = 120 s ended Restoration_Failed).
+  const double high =
+      SmoothMax(poly, 0.0, o.floor_eps_gps) * Logistic((a - cut_accel) / o.cut_width_mps2);
   const double w = Logistic((v - p.cut_speed_mps) / o.cut_speed_width_mps);
   return (1.0 - w) * low + w * high;
 }

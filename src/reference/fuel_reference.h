@@ -20,7 +20,8 @@
 // Smoothing (the model is not differentiable): max(a, a_v) -> smooth max with width eps_a
 // (error <= eps_a / 2 in a+), max(fc, beta0) below v_c -> smooth max with width eps_f (<= eps_f / 2
 // g/s), the fuel cut (fc = 0 for a below the cut line above v_c) and the v_c switch -> logistic
-// blends of widths w_a, w_v. The idle branch (fc_idle = beta0) is covered by the floor. The
+// blends of widths w_a, w_v, and the clip of the polynomial at 0 above v_c -> smooth max with width
+// eps_f. The idle branch (fc_idle = beta0) is covered by the floor. The
 // smoothing error is measured, not assumed: the exact and the smoothed model are integrated along
 // both trajectories (FuelComparison fields) and a grid bound is reported by SmoothingErrorOnGrid.
 

@@ -2,3 +2,9 @@
 ecovil_add_test(cli_hardening_test SOURCES cli_hardening_test.cpp LIBS ecovil_core LABELS sumo dds TIMEOUT 300)
 target_compile_definitions(cli_hardening_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
 add_dependencies(cli_hardening_test ecovil)
+
+# `ecovil reference --fuel` from the command line (issue 14): SUMO + Ipopt, about 10 s.
+ecovil_add_test(fuel_reference_cli_test SOURCES fuel_reference_cli_test.cpp LIBS ecovil_core
+                LABELS sumo TIMEOUT 300)
+target_compile_definitions(fuel_reference_cli_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
+add_dependencies(fuel_reference_cli_test ecovil)

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "control/fuel_model.h"
@@ -27,6 +28,31 @@ TEST(SmoothedFuel, MatchesTheModelAwayFromItsSwitchingLines) {
   EXPECT_LT(e.mean_abs_gps, 5e-3);
   EXPECT_GT(e.max_abs_gps,
             e.max_abs_away_gps);  // the error sits at the switches (not assumed away)
+}
+
+// Second differences of the smoothed rate along a in [a_lo, a_hi] at speed v: bounded where the
+// model is smooth, of order |slope jump| / h at a kink.
+double MaxSecondDifference(double v, double a_lo, double a_hi, double h) {
+  const control::FuelModelParams p;
+  const SmoothFuelOptions o;
+  double worst = 0.0;
+  for (double a = a_lo; a <= a_hi; a += h / 3.0) {
+    const double d2 = (SmoothedFuelRate(v, a + h, p, o) - 2.0 * SmoothedFuelRate(v, a, p, o) +
+                       SmoothedFuelRate(v, a - h, p, o)) /
+                      (h * h);
+    worst = std::max(worst, std::abs(d2));
+  }
+  return worst;
+}
+
+TEST(SmoothedFuel, HasNoKinkWhereThePolynomialCrossesZeroInsideTheCutBlend) {
+  // At 15 m/s the polynomial is 0 at about -0.43 m/s^2, 0.07 m/s^2 below the cut line, where the
+  // cut logistic still weighs it by about 0.2. The blends of width 0.05 bend the rate by at most
+  // a few hundred g/s per (m/s^2)^2; a hard clip there jumps the slope by ~0.4, i.e. ~4000 at
+  // h=1e-4.
+  for (const double v : {12.0, 15.0, 18.0}) {
+    EXPECT_LT(MaxSecondDifference(v, -1.0, 0.0, 1e-4), 1000.0) << "v " << v;
+  }
 }
 
 TEST(FuelReference, OptimumThroughThePlannerOnlyWindowsIsNoWorseThanThePlanAndMeetsTheBounds) {
