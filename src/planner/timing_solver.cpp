@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace ecovil::planner {
 
@@ -109,6 +110,8 @@ class OuterSolver {
     }
   }
   bool bounded() const { return bounded_; }
+  // Off: a step that leaves a saturation is backtracked from the full Newton step like any other.
+  void DisableSizedLeaveStep() { sized_leave_step_ = false; }
   double SegmentLimit(int i) const { return p_.segment_v_max_mps[i] > 0.0 ? p_.segment_v_max_mps[i] : p_.v_max_mps; }
   double SegmentCap(int i) const { return seg_hi_[i]; }
 
@@ -619,7 +622,7 @@ class OuterSolver {
       // Newton step is scaled by it, not by the cost. F_b falls like -sqrt(xi - l / v_max) there,
       // so any small lengthening of the saturated segment lowers F: the first trial lengthens it by
       // kLeaveSaturationRel of its duration and is accepted on plain decrease.
-      const double alpha_leave = bounded_ ? LeaveSaturationStep(d) : kInf;
+      const double alpha_leave = bounded_ && sized_leave_step_ ? LeaveSaturationStep(d) : kInf;
       const bool leaving = alpha_leave < alpha;
       if (leaving) alpha = alpha_leave;
       bool moved = false;
@@ -814,6 +817,7 @@ class OuterSolver {
   Vec start_{};        // strictly interior start point from Setup()
   // Bounded stage (E20-E22).
   bool bounded_ = false;
+  bool sized_leave_step_ = true;  // see LeaveSaturationStep
   int num_inner_ = 0;  // inner variables: v_1..v_N (+ v_N+1 with a free end)
   Points seg_hi_{};    // cap of segment i
   Points inner_hi_{};  // upper bound of inner variable j
@@ -918,7 +922,7 @@ TimingSolution SolveTiming(const TimingProblem& problem, const TimingOptions& op
   OuterSolver solver(problem, options);
   Vec x{};
   const bool feasible = solver.Setup(x);
-  auto fill = [&](const Vec& xs) {
+  auto fill = [&](const OuterSolver& solver, const Vec& xs) {
     Points xi{};
     solver.Durations(xs, xi);
     for (int i = 0; i < n; ++i) sol.t_enter_s[i] = xs[i];
@@ -937,7 +941,7 @@ TimingSolution SolveTiming(const TimingProblem& problem, const TimingOptions& op
     return sol;
   }
   core::SolveStatus st = solver.Minimise(x, sol.iterations, options.max_iterations);
-  if (!fill(x)) {
+  if (!fill(solver, x)) {
     sol.status = core::SolveStatus::kNumericalError;
     return sol;
   }
@@ -961,8 +965,34 @@ TimingSolution SolveTiming(const TimingProblem& problem, const TimingOptions& op
       sol.status = core::SolveStatus::kInfeasible;
       return sol;
     }
+    const Vec bounded_start = xb;
     st = solver.Minimise(xb, sol.iterations, options.bounded_max_iterations);
-    if (st == core::SolveStatus::kNumericalError || !fill(xb)) {
+    const OuterSolver* result = &solver;
+    std::optional<OuterSolver> retry;  // constructed only when needed (in place, no allocation)
+    if (st == core::SolveStatus::kMaxIterations) {
+      // Rare: the sized first step off a saturation (LeaveSaturationStep) can lead Newton into a
+      // region where it crawls (seen 0.7 m before a stop line whose window opens 0.05 s later: 60
+      // iterations ending at 12.5 m^2/s^3, optimum 8.83). Solve again from the same start with
+      // plain backtracking there; keep the better of the two.
+      retry.emplace(problem, options);
+      retry->EnableBounds(unconstrained.v_enter_mps);
+      retry->DisableSizedLeaveStep();
+      Vec xr{};
+      if (retry->Setup(xr)) {
+        xr = bounded_start;
+        const core::SolveStatus rst =
+            retry->Minimise(xr, sol.iterations, options.bounded_max_iterations);
+        double f_first = kInf, f_retry = kInf;
+        Points v_unused{};
+        if (core::IsUsable(rst) && retry->EvalCost(xr, &f_retry, nullptr, v_unused) &&
+            (!solver.EvalCost(xb, &f_first, nullptr, v_unused) || f_retry < f_first)) {
+          result = &*retry;
+          xb = xr;
+          st = rst;
+        }
+      }
+    }
+    if (st == core::SolveStatus::kNumericalError || !fill(*result, xb)) {
       sol = unconstrained;
       sol.status = core::SolveStatus::kNumericalError;
       return sol;
