@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <optional>
 
 namespace ecovil::planner {
 
@@ -110,8 +109,6 @@ class OuterSolver {
     }
   }
   bool bounded() const { return bounded_; }
-  // Off: a step that leaves a saturation is backtracked from the full Newton step like any other.
-  void DisableSizedLeaveStep() { sized_leave_step_ = false; }
   double SegmentLimit(int i) const { return p_.segment_v_max_mps[i] > 0.0 ? p_.segment_v_max_mps[i] : p_.v_max_mps; }
   double SegmentCap(int i) const { return seg_hi_[i]; }
 
@@ -619,12 +616,11 @@ class OuterSolver {
       }
       double alpha = std::min(1.0, alpha_max);
       // Leaving a saturation (see EvalBounded): the gradient holds the stand-in slope, so the
-      // Newton step is scaled by it, not by the cost. F_b falls like -sqrt(xi - l / v_max) there,
-      // so any small lengthening of the saturated segment lowers F: the first trial lengthens it by
-      // kLeaveSaturationRel of its duration and is accepted on plain decrease.
-      const double alpha_leave = bounded_ && sized_leave_step_ ? LeaveSaturationStep(d) : kInf;
-      const bool leaving = alpha_leave < alpha;
-      if (leaving) alpha = alpha_leave;
+      // Newton step is scaled by it, not by the cost. The first trial lengthens the saturated
+      // segment by kLeaveSaturationRel of its duration instead, under the same Armijo test as every
+      // step (accepting it on plain decrease once sent Newton into a region where it crawled: 0.7 m
+      // before a stop line, 60 iterations ending at 12.50 instead of 8.83 m^2/s^3).
+      if (bounded_) alpha = std::min(alpha, LeaveSaturationStep(d));
       bool moved = false;
       if (alpha > 0.0) {
         // Armijo backtracking. Unconstrained stage: halving. Bounded stage: the minimiser of the
@@ -638,9 +634,7 @@ class OuterSolver {
           for (int i = 0; i < n; ++i) xt[i] += alpha * d[i];
           double ft = 0.0;
           const bool finite = Value(xt, ft);
-          const bool decrease =
-              leaving && ls == 0 ? ft < f : ft <= f + 1e-4 * alpha * slope + 1e-14 * std::abs(f);
-          if (finite && decrease) {
+          if (finite && ft <= f + 1e-4 * alpha * slope + 1e-14 * std::abs(f)) {
             accepted = true;
             break;
           }
@@ -817,7 +811,6 @@ class OuterSolver {
   Vec start_{};        // strictly interior start point from Setup()
   // Bounded stage (E20-E22).
   bool bounded_ = false;
-  bool sized_leave_step_ = true;  // see LeaveSaturationStep
   int num_inner_ = 0;  // inner variables: v_1..v_N (+ v_N+1 with a free end)
   Points seg_hi_{};    // cap of segment i
   Points inner_hi_{};  // upper bound of inner variable j
@@ -922,7 +915,7 @@ TimingSolution SolveTiming(const TimingProblem& problem, const TimingOptions& op
   OuterSolver solver(problem, options);
   Vec x{};
   const bool feasible = solver.Setup(x);
-  auto fill = [&](const OuterSolver& solver, const Vec& xs) {
+  auto fill = [&](const Vec& xs) {
     Points xi{};
     solver.Durations(xs, xi);
     for (int i = 0; i < n; ++i) sol.t_enter_s[i] = xs[i];
@@ -941,7 +934,7 @@ TimingSolution SolveTiming(const TimingProblem& problem, const TimingOptions& op
     return sol;
   }
   core::SolveStatus st = solver.Minimise(x, sol.iterations, options.max_iterations);
-  if (!fill(solver, x)) {
+  if (!fill(x)) {
     sol.status = core::SolveStatus::kNumericalError;
     return sol;
   }
@@ -965,34 +958,8 @@ TimingSolution SolveTiming(const TimingProblem& problem, const TimingOptions& op
       sol.status = core::SolveStatus::kInfeasible;
       return sol;
     }
-    const Vec bounded_start = xb;
     st = solver.Minimise(xb, sol.iterations, options.bounded_max_iterations);
-    const OuterSolver* result = &solver;
-    std::optional<OuterSolver> retry;  // constructed only when needed (in place, no allocation)
-    if (st == core::SolveStatus::kMaxIterations) {
-      // Rare: the sized first step off a saturation (LeaveSaturationStep) can lead Newton into a
-      // region where it crawls (seen 0.7 m before a stop line whose window opens 0.05 s later: 60
-      // iterations ending at 12.5 m^2/s^3, optimum 8.83). Solve again from the same start with
-      // plain backtracking there; keep the better of the two.
-      retry.emplace(problem, options);
-      retry->EnableBounds(unconstrained.v_enter_mps);
-      retry->DisableSizedLeaveStep();
-      Vec xr{};
-      if (retry->Setup(xr)) {
-        xr = bounded_start;
-        const core::SolveStatus rst =
-            retry->Minimise(xr, sol.iterations, options.bounded_max_iterations);
-        double f_first = kInf, f_retry = kInf;
-        Points v_unused{};
-        if (core::IsUsable(rst) && retry->EvalCost(xr, &f_retry, nullptr, v_unused) &&
-            (!solver.EvalCost(xb, &f_first, nullptr, v_unused) || f_retry < f_first)) {
-          result = &*retry;
-          xb = xr;
-          st = rst;
-        }
-      }
-    }
-    if (st == core::SolveStatus::kNumericalError || !fill(*result, xb)) {
+    if (st == core::SolveStatus::kNumericalError || !fill(xb)) {
       sol = unconstrained;
       sol.status = core::SolveStatus::kNumericalError;
       return sol;

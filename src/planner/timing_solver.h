@@ -31,7 +31,7 @@
 // bounded optimum E18 (the E6 cubic where that stays inside the bounds, else cubic arc -> flat arc
 // at the bound -> cubic arc, E16), the entering speeds (and a free final speed) minimise the convex
 // sum of those costs inside 0 <= v_i <= v_max (E21, projected Newton on a tridiagonal Hessian,
-// warm- started from the first-order prediction of the last outer point), and the same active-set
+// warm-started from the first-order prediction of the last outer point), and the same active-set
 // Newton method runs on the entering times with the envelope gradient and the exact Hessian by
 // implicit differentiation (E22). The unconstrained stage hands over early once it is near its
 // optimum (predicted decrease < 3 %) and clearly outside the bounds (> 0.05 m/s); problems whose

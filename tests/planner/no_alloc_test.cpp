@@ -8,8 +8,6 @@
 #include <cstdlib>
 
 #include "planner/planner.h"
-#include "planner/timing_solver.h"
-#include "recorded_problems.h"
 #include "testing/alloc_counter.h"
 
 namespace ecovil::planner {
@@ -65,17 +63,6 @@ TEST(PlannerNoAlloc, PlanDoesNotAllocate) {
   }
   EXPECT_EQ(counter.count(), 0);
   EXPECT_TRUE(std::isfinite(sink));
-}
-
-TEST(PlannerNoAlloc, BoundedStageRetryDoesNotAllocate) {
-  // The retry of a bounded stage that ended at its iteration cap builds a second solver in place.
-  const TimingProblem p = recorded::StopLineCrawl();
-  TimingSolution s = SolveTiming(p);
-  ecovil::testing::AllocationCounter counter;
-  s = SolveTiming(p);
-  EXPECT_EQ(counter.count(), 0);
-  EXPECT_EQ(s.status, core::SolveStatus::kSolved);
-  EXPECT_GT(s.iterations, 60);  // the capped first attempt plus the retry: the path under test ran
 }
 
 }  // namespace
