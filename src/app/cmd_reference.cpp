@@ -219,16 +219,14 @@ std::vector<RecordedPlan> RecordCavPlans(const std::string& scenario_file, doubl
   opt.write_outputs = false;
   opt.plot = false;
   const std::string route = std::filesystem::path(scenario_file).stem().string();
-  opt.setup = [&](sim::Corridor& corridor) {
-    // The same ego behaviour AttachBehaviours builds, wrapped by the recorder.
-    experiment::HostedOptions ho;
-    ho.v2i_range_m = sc.v2i_range_m;
-    ho.simulate_lag = true;
-    auto inner = std::make_unique<experiment::ControllerBehaviour>(
-        experiment::MakeController(core::DriverKind::kConnectedAutomated, sc), ho);
-    corridor.SetBehaviour(sim::kEgoId,
-                          std::make_unique<RecordingBehaviour>(
-                              std::move(inner), core::FromSeconds(period_s), route, &plans));
+  // The ego's behaviour as AttachBehaviours builds it for `ecovil run --ego-controller cav`,
+  // wrapped by the recorder (which owns it, so the run's controller statistics stay valid).
+  opt.wrap_behaviour = [&](const experiment::HostedVehicle& v,
+                           std::unique_ptr<experiment::ControllerBehaviour> built)
+      -> std::unique_ptr<sim::HostedBehaviour> {
+    if (v.id != sim::kEgoId) return built;
+    return std::make_unique<RecordingBehaviour>(std::move(built), core::FromSeconds(period_s),
+                                                route, &plans);
   };
   const experiment::RunResult r = experiment::RunScenario(sc, opt);
   std::printf("# %s: headless CAV run, %d steps, integrity %s, %zu replans sampled every %.0f s\n",

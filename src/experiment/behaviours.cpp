@@ -1,5 +1,7 @@
 #include "experiment/behaviours.h"
 
+#include <stdexcept>
+
 #include "control/av_mpc.h"
 #include "control/cav_controller.h"
 #include "planner/planner.h"
@@ -72,7 +74,8 @@ std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const
   return nullptr;
 }
 
-std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core::Scenario& sc) {
+std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core::Scenario& sc,
+                                            const BehaviourWrapper& wrap) {
   std::vector<HostedVehicle> hosted;
   for (const auto& v : corridor.vehicles()) {
     auto controller = MakeController(v.kind, sc);
@@ -87,7 +90,15 @@ std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core:
     o.stop_sign_wait_s = sc.controllers.stop_sign_wait_s;
     auto b = std::make_unique<ControllerBehaviour>(std::move(controller), o);
     hosted.push_back({v.id, v.kind, b.get()});
-    corridor.SetBehaviour(v.id, std::move(b));
+    if (!wrap) {
+      corridor.SetBehaviour(v.id, std::move(b));
+      continue;
+    }
+    std::unique_ptr<sim::HostedBehaviour> wrapped = wrap(hosted.back(), std::move(b));
+    if (wrapped == nullptr)
+      throw std::invalid_argument("the behaviour wrapper returned nothing for vehicle '" + v.id +
+                                  "'");
+    corridor.SetBehaviour(v.id, std::move(wrapped));
   }
   return hosted;
 }

@@ -2,6 +2,7 @@
 // Which controller drives which vehicle: every AV / CAV of a scenario (the ego or a virtual one)
 // gets its controller hosted in SUMO; HVs stay with SUMO's Wiedemann 99.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,8 +27,18 @@ struct HostedVehicle {
   const ControllerBehaviour* behaviour;  // owned by the corridor
 };
 
-// Attaches a ControllerBehaviour to every automated vehicle; the ego (no physical car) runs
-// through the lag vehicle model. Returns the hosted vehicles for statistics.
-std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core::Scenario& sc);
+// Turns the ControllerBehaviour built for a hosted vehicle into the behaviour the corridor runs
+// (e.g. a recorder around it; return `built` itself to keep it as it is). The returned behaviour
+// must own `built`: HostedVehicle::behaviour goes on pointing at it for the run's statistics.
+using BehaviourWrapper = std::function<std::unique_ptr<sim::HostedBehaviour>(
+    const HostedVehicle& vehicle, std::unique_ptr<ControllerBehaviour> built)>;
+
+// Attaches a ControllerBehaviour to every automated vehicle, through `wrap` when given; the ego
+// (no physical car) runs through the lag vehicle model. Returns the hosted vehicles for
+// statistics; each points at the ControllerBehaviour the corridor now owns (directly or wrapped),
+// so a behaviour must not be replaced afterwards with Corridor::SetBehaviour while the list is
+// used.
+std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core::Scenario& sc,
+                                            const BehaviourWrapper& wrap = {});
 
 }  // namespace ecovil::experiment

@@ -136,8 +136,7 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
   copt.gui = options.gui;
   auto corridor_ptr = std::make_unique<sim::Corridor>(sc, copt);
   sim::Corridor& corridor = *corridor_ptr;
-  const auto hosted = AttachBehaviours(corridor, sc);
-  if (options.setup) options.setup(corridor);
+  const auto hosted = AttachBehaviours(corridor, sc, options.wrap_behaviour);
 
   RunRecorder recorder(sc, r.run_dir, write,
                        /*check_write_every_steps=*/1000);  // a full disk stops the run early

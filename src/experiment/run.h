@@ -3,12 +3,12 @@
 // the run directory (summary table and JSON, trajectories CSV, SUMO FCD and tripinfo, resolved
 // config with versions and seed, time-space diagram).
 
-#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "core/scenario.h"
+#include "experiment/behaviours.h"
 #include "experiment/metrics.h"
 #include "sim/corridor.h"
 
@@ -20,8 +20,9 @@ struct RunOptions {
   bool plot = true;              // also needs scenario.output.plot
   std::vector<std::string> command_line;  // recorded in config.json
   sim::GuiOptions gui;           // live view in sumo-gui (`ecovil run --gui`)
-  // Called after the corridor is built, before the first step: attach hosted behaviours here.
-  std::function<void(sim::Corridor&)> setup;
+  // Wraps the behaviour built for each hosted vehicle (AttachBehaviours), e.g. to record what its
+  // controller planned; empty: the built behaviours run as they are.
+  BehaviourWrapper wrap_behaviour;
 };
 
 // Per-step cost of one hosted controller inside the simulation.

@@ -4,7 +4,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -36,19 +35,9 @@ TEST(FuelReferenceCli, EveryPeachtreeReplanHasAFuelOptimumAndTheTableSaysSo) {
       dir + "/runs",
       "--fuel-table",
       table};
-  auto r = ecovil::core::RunProcess(args, po);
+  const auto r = ecovil::core::RunProcess(args, po);
   ASSERT_TRUE(r.started) << r.error;
-  std::string log = ecovil::testing::ReadText(po.log_path);
-  // Known and not yet understood: in one of three full parallel test runs the command stopped
-  // before its headless run with "error: std::bad_array_new_length" (it passes alone). That one
-  // error is reported and the command run once more; any other failure fails the test at once.
-  if (r.exit_code != 0 && log.find("error: std::bad_array_new_length") != std::string::npos) {
-    std::printf("first attempt failed with std::bad_array_new_length; running once more\n%s\n",
-                log.c_str());
-    r = ecovil::core::RunProcess(args, po);
-    ASSERT_TRUE(r.started) << r.error;
-    log = ecovil::testing::ReadText(po.log_path);
-  }
+  const std::string log = ecovil::testing::ReadText(po.log_path);
   // Before the clip of the polynomial at 0 was smoothed, the replan at t = 120 s (it brakes through
   // -0.43 m/s^2 above v_c, then waits at v = 0) ended Restoration_Failed and the command exited 1.
   EXPECT_EQ(r.exit_code, 0) << log;

@@ -2,14 +2,17 @@
 
 #include <gtest/gtest.h>
 
-#include "test_dirs.h"
-
 #include <algorithm>
 #include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "experiment/behaviours.h"
 #include "experiment/run.h"
 #include "sim/corridor.h"
+#include "test_dirs.h"
 
 namespace ecovil::experiment {
 namespace {
@@ -197,6 +200,72 @@ TEST(CavInSumo, SavesFuelAgainstTheHumanEgoOnAnEmptyCorridor) {
   const auto cav = RunQuiet(sc, "empty_cav");
   EXPECT_LT(cav.ego().fuel_midsuv_g, hv.ego().fuel_midsuv_g);
   EXPECT_LT(cav.ego().stops, std::max(1, hv.ego().stops));
+}
+
+// What `ecovil reference --fuel` records through: the wrapper gets the behaviour built for each
+// hosted vehicle, the wrapped one drives, and the run's controller statistics are those of the
+// behaviour inside it. Before the wrapper existed the recorder replaced the ego's behaviour after
+// AttachBehaviours, and the statistics read the destroyed one (a use after free, which ended the
+// command with std::bad_array_new_length on some heap layouts).
+class CountingWrapper final : public sim::HostedBehaviour {
+ public:
+  CountingWrapper(std::unique_ptr<ControllerBehaviour> inner, int* calls)
+      : inner_(std::move(inner)), calls_(calls) {}
+  double CommandAccel(const sim::BehaviourInput& in) override {
+    ++*calls_;
+    return inner_->CommandAccel(in);
+  }
+
+ private:
+  std::unique_ptr<ControllerBehaviour> inner_;
+  int* calls_;
+};
+
+TEST(HostedBehaviours, AWrappedBehaviourDrivesTheVehicleAndKeepsItsStatistics) {
+  auto sc = Load("peachtree");
+  sc.automated_ids = {1};
+  sc.ego_kind = core::DriverKind::kConnectedAutomated;
+  int ego_calls = 0;
+  std::vector<std::string> offered;
+  RunOptions o;
+  o.write_outputs = false;
+  o.run_dir = Dir("wrapped");
+  o.wrap_behaviour =
+      [&](const HostedVehicle& v,
+          std::unique_ptr<ControllerBehaviour> built) -> std::unique_ptr<sim::HostedBehaviour> {
+    offered.push_back(v.id);
+    if (v.id != sim::kEgoId) return built;
+    return std::make_unique<CountingWrapper>(std::move(built), &ego_calls);
+  };
+  const RunResult wrapped = RunScenario(sc, o);
+  const RunResult plain = RunQuiet(sc, "unwrapped");
+  EXPECT_EQ(offered, (std::vector<std::string>{"1", sim::kEgoId}));
+  EXPECT_DOUBLE_EQ(wrapped.ego().fuel_midsuv_g, plain.ego().fuel_midsuv_g);
+  EXPECT_DOUBLE_EQ(wrapped.ego().travel_time_s, plain.ego().travel_time_s);
+  ASSERT_EQ(wrapped.controllers.size(), 2U);
+  const ControllerStats& ego = wrapped.controllers.back();
+  EXPECT_EQ(ego.id, sim::kEgoId);
+  EXPECT_GT(ego_calls, 1000);
+  EXPECT_EQ(ego.step_wall_us.size(), static_cast<std::size_t>(ego_calls));
+  EXPECT_EQ(ego.unusable_steps, plain.controllers.back().unusable_steps);
+}
+
+TEST(HostedBehaviours, AWrapperThatReturnsNothingIsAnErrorNamingTheVehicle) {
+  auto sc = Load("peachtree");
+  sc.virtual_vehicles = 0;
+  sc.ego_kind = core::DriverKind::kAutomated;
+  RunOptions o;
+  o.write_outputs = false;
+  o.run_dir = Dir("wrapped_null");
+  o.wrap_behaviour = [](const HostedVehicle&, std::unique_ptr<ControllerBehaviour>)
+      -> std::unique_ptr<sim::HostedBehaviour> { return nullptr; };
+  try {
+    (void)RunScenario(sc, o);
+    FAIL() << "a null behaviour was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(std::string("'") + sim::kEgoId + "'"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
