@@ -71,8 +71,8 @@ INSTANTIATE_TEST_SUITE_P(
         AvBad{"max_iterate_violation", [](AvMpcOptions& o) { o.max_iterate_violation = -1.0; }},
         AvBad{"qp.max_iterations", [](AvMpcOptions& o) { o.qp.max_iterations = 0; }},
         AvBad{"qp.feasibility_tol", [](AvMpcOptions& o) { o.qp.feasibility_tol = -1.0; }}),
-    [](const ::testing::TestParamInfo<AvBad>& info) {
-      return ParamName<AvMpcOptions>(info) + "_" + std::to_string(info.index);
+    [](const ::testing::TestParamInfo<AvBad>& param_info) {
+      return ParamName<AvMpcOptions>(param_info) + "_" + std::to_string(param_info.index);
     });
 
 using CavBad = BadField<CavOptions>;

@@ -177,7 +177,7 @@ TEST(SweepMatrix, WorkerArgumentsCarryTheRunIdentity) {
 }
 
 TEST(SweepMatrix, RangeMattersOnlyWithAConnectedVehicle) {
-  const TrafficLevel none{"none", {}}, partial{"partial", {1, 11}};
+  const TrafficLevel none{"none", {}, std::nullopt}, partial{"partial", {1, 11}, std::nullopt};
   EXPECT_FALSE(RangeMatters(core::DriverKind::kHuman, none));
   EXPECT_FALSE(RangeMatters(core::DriverKind::kAutomated, none));
   EXPECT_TRUE(RangeMatters(core::DriverKind::kConnectedAutomated, none));

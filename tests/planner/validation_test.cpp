@@ -94,9 +94,10 @@ INSTANTIATE_TEST_SUITE_P(
                         [](PlannerOptions& o) { o.timing.bounded_stall_rel = kNan; }},
         BadPlannerField{"timing.inner_step_tol_mps",
                         [](PlannerOptions& o) { o.timing.inner_step_tol_mps = -1.0; }}),
-    [](const ::testing::TestParamInfo<BadPlannerField>& info) {
+    [](const ::testing::TestParamInfo<BadPlannerField>& param_info) {
       std::string name;
-      for (char c : info.param.field) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      for (char c : param_info.param.field)
+        name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
       return name;
     });
 

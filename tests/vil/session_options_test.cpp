@@ -30,7 +30,9 @@ INSTANTIATE_TEST_SUITE_P(
         SessionBad{"stopping_decel_mps2", [](SessionOptions& o) { o.stopping_decel_mps2 = kNan; }},
         SessionBad{"reference_points", [](SessionOptions& o) { o.reference_points = 0; }},
         SessionBad{"reference_points", [](SessionOptions& o) { o.reference_points = 100000; }}),
-    [](const auto& info) { return ParamName(info) + "_" + std::to_string(info.index); });
+    [](const auto& param_info) {
+      return ParamName(param_info) + "_" + std::to_string(param_info.index);
+    });
 
 TEST(ApplyRate, ABadRateIsAConfigErrorNamingTheField) {
   SessionOptions o;
