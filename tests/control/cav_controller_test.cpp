@@ -135,7 +135,6 @@ TEST(CavController, StopsForRedBeyondV2iRangeLikeTheAv) {
   const planner::PeriodicTiming timing{300.0, 200.0, 100.0, 30.0, 3.0};  // red until t = 100 s
   CavController cav(Cav(100.0));
   VehicleModel ego({}, {0.0, 15.0, 0.0});
-  CrossingLog log;
   const auto hook = [&](double t, ControllerInput& in) {
     const bool within = timing.position_m - in.position_m <= 100.0;
     (void)AddSignal(in, PeriodicSignal(timing, t, within));
