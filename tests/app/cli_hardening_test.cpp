@@ -152,10 +152,12 @@ TEST(CliHardening, ZeroTickSessionsAndHeaderOnlyReplaysDoNotCrashAndDamageIsAnEr
   const std::string dir = ecovil::testing::FreshTestDir("cli_zero_steps");
   fs::create_directories(dir);
   setenv("CYCLONEDDS_URI", ("file://" + std::string(ECOVIL_SOURCE_DIR) + "/tests/bridge/loopback.xml").c_str(), 1);
-  // 0.04 s at 10 Hz is no tick at all.
-  const auto serve = Ecovil({"serve", kScenarios + "/vil-short.yaml", "--domain", "211", "--duration-s", "0.04",
-                             "--out", dir + "/live", "--no-plot", "--quiet"},
-                            dir + "/serve.txt");
+  // 0.04 s at 10 Hz is no tick at all. Domain 214 is this test's own (it shared 211 with
+  // VilSecurity, which counts the refused strangers in its domain).
+  const auto serve =
+      Ecovil({"serve", kScenarios + "/vil-short.yaml", "--domain", "214", "--duration-s", "0.04",
+              "--out", dir + "/live", "--no-plot", "--quiet"},
+             dir + "/serve.txt");
   ASSERT_EQ(serve.signal, 0) << serve.output;
   EXPECT_EQ(serve.exit_code, 0) << serve.output;
   EXPECT_TRUE(fs::exists(dir + "/live/summary.json"));

@@ -19,7 +19,7 @@ import numpy as np
 
 from live_view_test import COLORS, check_screenshot, start_xvfb
 
-DOMAIN = 213  # no other test uses it (tests/vil, tests/bridge: 0..212)
+DOMAIN = 213  # no other test uses it (tests/vil, tests/bridge: 150..212, 220; tests/app: 214)
 DURATION_S = 16
 
 
