@@ -250,6 +250,19 @@ std::string JsonEscape(const std::string& s) {
   return o;
 }
 
+// The per-phase fuel of both trajectories (TrajectoryFuel), as extra fields of a fuel-table row.
+std::string PhasesJson(const reference::FuelComparison& f, bool ok) {
+  if (!ok) return "";
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                ", \"plan_accel_g\": %.4f, \"optimum_accel_g\": %.4f, \"plan_hold_g\": %.4f, "
+                "\"optimum_hold_g\": %.4f, \"plan_brake_g\": %.4f, \"optimum_brake_g\": %.4f, "
+                "\"plan_fuel_cut_s\": %.2f, \"optimum_fuel_cut_s\": %.2f",
+                f.plan.accel_g, f.optimum.accel_g, f.plan.hold_g, f.optimum.hold_g, f.plan.brake_g,
+                f.optimum.brake_g, f.plan.fuel_cut_s, f.optimum.fuel_cut_s);
+  return buf;
+}
+
 // The fuel-gap table (tools/report.py section_fuel_gap reads fuel_gap.json from a sweep directory):
 // JSON when `path` ends in .json, else CSV. Returns false when the file cannot be written.
 bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows,
@@ -284,11 +297,11 @@ bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows,
     std::fprintf(f,
                  "%s\n    {\"case\": \"%s\", \"num_signals\": %d, \"horizon_s\": %.3f, "
                  "\"plan_fuel_g\": %.4f, "
-                 "\"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, \"problem\": \"%s\"}",
+                 "\"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, \"problem\": \"%s\"%s}",
                  first ? "" : ",", JsonEscape(r.plan->label).c_str(), r.plan->problem.num_signals,
                  r.fuel.duration_s, r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
                  ok ? 100.0 * r.fuel.gap_rel : 0.0, ok ? "true" : "false",
-                 JsonEscape(problem(r.fuel)).c_str());
+                 JsonEscape(problem(r.fuel)).c_str(), PhasesJson(r.fuel, ok).c_str());
     first = false;
   }
   std::fprintf(f, "\n  ],\n  \"routes\": [");
@@ -308,17 +321,56 @@ bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows,
           f,
           "%s\n      {\"t_s\": %.1f, \"s_m\": %.1f, \"num_signals\": %d, \"horizon_s\": %.3f, "
           "\"plan_fuel_g\": %.4f, \"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, "
-          "\"problem\": \"%s\"}",
+          "\"problem\": \"%s\"%s}",
           first ? "" : ",", r.plan->problem.t0_s, r.plan->problem.s0_m, r.plan->problem.num_signals,
           r.fuel.duration_s, r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
           ok ? 100.0 * r.fuel.gap_rel : 0.0, ok ? "true" : "false",
-          JsonEscape(problem(r.fuel)).c_str());
+          JsonEscape(problem(r.fuel)).c_str(), PhasesJson(r.fuel, ok).c_str());
       first = false;
     }
     std::fprintf(f, "\n    ]}");
   }
   std::fprintf(f, "\n  ]\n}\n");
   return std::fclose(f) == 0;
+}
+
+// Where the plan's extra fuel goes: means over the compared cases, stop-ending and free-ending
+// apart, of the fuel and time accelerating / holding speed / braking and of the fuel-cut time.
+void PrintFuelPhases(const std::vector<FuelRow>& rows) {
+  std::printf(
+      "where the fuel goes (means over the compared cases, exact model; accelerating a > %.2f, "
+      "holding |a| <= %.2f, braking below; plan / fuel optimum):\n",
+      reference::kPhaseAccel_mps2, reference::kPhaseAccel_mps2);
+  for (const bool stop : {true, false}) {
+    int count = 0;
+    reference::TrajectoryFuel p, o;  // sums
+    auto add = [](reference::TrajectoryFuel& sum, const reference::TrajectoryFuel& x) {
+      sum.exact_g += x.exact_g;
+      sum.accel_s += x.accel_s;
+      sum.accel_g += x.accel_g;
+      sum.hold_s += x.hold_s;
+      sum.hold_g += x.hold_g;
+      sum.brake_s += x.brake_s;
+      sum.brake_g += x.brake_g;
+      sum.fuel_cut_s += x.fuel_cut_s;
+    };
+    for (const FuelRow& r : rows) {
+      if (!core::IsUsable(r.fuel.status) || r.plan->problem.fixed_final_speed != stop) continue;
+      add(p, r.fuel.plan);
+      add(o, r.fuel.optimum);
+      ++count;
+    }
+    if (count == 0) continue;
+    const double k = 1.0 / count;
+    std::printf(
+        "  %s-ending, %d cases: total %.2f / %.2f g; accelerating %.2f / %.2f g (%.1f / %.1f s), "
+        "holding %.2f / %.2f g (%.1f / %.1f s), braking %.2f / %.2f g (%.1f / %.1f s, of it in the "
+        "fuel cut %.1f / %.1f s)\n",
+        stop ? "stop" : "free", count, k * p.exact_g, k * o.exact_g, k * p.accel_g, k * o.accel_g,
+        k * p.accel_s, k * o.accel_s, k * p.hold_g, k * o.hold_g, k * p.hold_s, k * o.hold_s,
+        k * p.brake_g, k * o.brake_g, k * p.brake_s, k * o.brake_s, k * p.fuel_cut_s,
+        k * o.fuel_cut_s);
+  }
 }
 
 int RunFuelReference(const std::vector<std::string>& scenarios, double period_s, int max_per_route,
@@ -391,6 +443,7 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
     max_gap = std::max(max_gap, f.gap_rel);
     min_gap = std::min(min_gap, f.gap_rel);
   }
+  PrintFuelPhases(rows);
   if (compared > 0)
     std::printf("summary fuel: %d cases compared (%d Ipopt failures); acceleration-optimal plan above the fuel optimum: "
                 "mean %+.2f%%, min %+.2f%%, max %+.2f%% (exact MidSUV model on both)\n",

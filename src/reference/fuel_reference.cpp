@@ -31,7 +31,20 @@ TrajectoryFuel Integrate(double t0_s, double t1_s, double step_s,
   for (int k = 0; k < steps; ++k) {
     double v = 0.0, a = 0.0;
     sample(t0_s + (k + 0.5) * h, v, a);
-    out.exact_g += control::FuelRate(v, a, 0.0, params) * h;
+    const control::FuelRateResult exact = control::EvaluateFuelRate(v, a, 0.0, params);
+    const double g = exact.rate_gps * h;
+    out.exact_g += g;
+    if (a > kPhaseAccel_mps2) {
+      out.accel_s += h;
+      out.accel_g += g;
+    } else if (a >= -kPhaseAccel_mps2) {
+      out.hold_s += h;
+      out.hold_g += g;
+    } else {
+      out.brake_s += h;
+      out.brake_g += g;
+    }
+    if (exact.branch == control::FuelBranch::kFuelCut) out.fuel_cut_s += h;
     out.smoothed_g += SmoothedFuelRate(v, a, params, smoothing) * h;
     out.max_speed_mps = std::max(out.max_speed_mps, v);
     out.min_speed_mps = std::min(out.min_speed_mps, v);

@@ -79,7 +79,15 @@ struct TrajectoryFuel {
   double min_speed_mps = 0.0;
   double max_accel_mps2 = 0.0;
   double min_accel_mps2 = 0.0;
+  // Where the fuel goes (exact model, the same grid): time and grams while accelerating
+  // (a > kPhaseAccel_mps2), holding speed (|a| <= kPhaseAccel_mps2) and braking, and the time in
+  // the fuel cut (FuelBranch::kFuelCut, part of the braking time).
+  double accel_s = 0.0, accel_g = 0.0;
+  double hold_s = 0.0, hold_g = 0.0;
+  double brake_s = 0.0, brake_g = 0.0;
+  double fuel_cut_s = 0.0;
 };
+inline constexpr double kPhaseAccel_mps2 = 0.05;
 
 struct FuelComparison {
   core::SolveStatus status = core::SolveStatus::kInvalidInput;  // of the Ipopt fuel solve

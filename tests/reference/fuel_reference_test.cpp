@@ -81,6 +81,17 @@ TEST(FuelReference, OptimumThroughThePlannerOnlyWindowsIsNoWorseThanThePlanAndMe
         << rc.tuning.label;
     EXPECT_LT(std::abs(c.plan.smoothed_g - c.plan.exact_g), 0.02 * c.plan.exact_g)
         << rc.tuning.label;
+    // The phases split the same grid: their times add up to the horizon and their grams to the
+    // total; the fuel cut is braking (its line lies below a = 0).
+    for (const TrajectoryFuel* t : {&c.plan, &c.optimum}) {
+      EXPECT_NEAR(t->accel_s + t->hold_s + t->brake_s, c.duration_s, 1e-6) << rc.tuning.label;
+      EXPECT_NEAR(t->accel_g + t->hold_g + t->brake_g, t->exact_g, 1e-9 * t->exact_g)
+          << rc.tuning.label;
+      EXPECT_GT(t->accel_g, 0.0) << rc.tuning.label;  // both leave s = 0 from rest
+      EXPECT_GT(t->brake_s, 0.0) << rc.tuning.label;  // and stop at the stop sign
+      EXPECT_GT(t->fuel_cut_s, 0.0) << rc.tuning.label;
+      EXPECT_LE(t->fuel_cut_s, t->brake_s + 1e-9) << rc.tuning.label;
+    }
     ++compared;
   }
   EXPECT_EQ(compared, 2);
