@@ -44,10 +44,16 @@ TEST(FuelReferenceCli, EveryPeachtreeReplanHasAFuelOptimumAndTheTableSaysSo) {
   EXPECT_THAT(log, HasSubstr("peachtree t=120.1 s"));
   EXPECT_THAT(log, HasSubstr("(0 Ipopt failures)"));
   EXPECT_THAT(log, Not(HasSubstr("Restoration_Failed")));
+  // Where the fuel goes: Peachtree's last replans end at the stop sign, the others free.
+  EXPECT_THAT(log, HasSubstr("where the fuel goes"));
+  EXPECT_THAT(log, HasSubstr("  stop-ending, "));
+  EXPECT_THAT(log, HasSubstr("  free-ending, "));
   const std::string json = ecovil::testing::ReadText(table);
   EXPECT_THAT(json, HasSubstr("\"route\": \"peachtree\""));
   EXPECT_THAT(json, HasSubstr("\"ok\": true"));
   EXPECT_THAT(json, Not(HasSubstr("\"ok\": false")));
+  EXPECT_THAT(json, HasSubstr("\"plan_accel_g\": "));
+  EXPECT_THAT(json, HasSubstr("\"optimum_fuel_cut_s\": "));
 }
 
 }  // namespace
