@@ -36,10 +36,24 @@ enum class LightState : std::uint8_t { kRed, kAmber, kGreen };
   return "unknown";
 }
 
-// [start_ms, end_ms) on the sim clock: green onset to the end of the amber that follows.
+// [start_ms, end_ms) on the sim clock: green onset to the end of the amber that follows. For an
+// actuated (or delay-based) programme the onset and the end are ranges, J2735's minEndTime /
+// maxEndTime style: the onset lies in [start_ms, latest_start_ms], the end in [end_ms, max_end_ms].
+// A fixed-time window has latest_start_ms == start_ms and max_end_ms == end_ms, which the default
+// member initialisers give every two-value GreenWindow{start, end}.
 struct GreenWindow {
-  SimTimeMs start_ms = 0;
-  SimTimeMs end_ms = 0;
+  SimTimeMs start_ms = 0;                // earliest possible green onset (fixed time: the onset)
+  SimTimeMs end_ms = 0;                  // earliest end of green + amber (J2735 minEndTime)
+  SimTimeMs latest_start_ms = start_ms;  // latest possible onset (fixed time: = start_ms)
+  SimTimeMs max_end_ms = end_ms;         // latest possible end (J2735 maxEndTime; fixed: = end_ms)
+
+  // Green or amber whatever the controller decides: [latest_start_ms, end_ms). Empty when the
+  // latest onset is not before the earliest end; nothing may then be planned on the window.
+  [[nodiscard]] constexpr bool HasGuaranteedPart() const { return latest_start_ms < end_ms; }
+  // Fixed time: the onset and the end are single values.
+  [[nodiscard]] constexpr bool IsFixed() const {
+    return latest_start_ms == start_ms && max_end_ms == end_ms;
+  }
   friend bool operator==(const GreenWindow&, const GreenWindow&) = default;
 };
 
@@ -54,10 +68,15 @@ struct SignalSpat {
   double position_m = 0.0;  // stop line along the route
   LightState state = LightState::kGreen;
   SimTimeMs state_start_ms = 0;  // when the current state began
-  // When the current state ends (J2735 min = likely = max end time for fixed time).
+  // Earliest end of the current state (J2735 minEndTime; min = likely = max end for fixed time).
   SimTimeMs next_change_ms = kUnknownChangeMs;
-  SimTimeMs cycle_ms = 0;
-  int num_windows = 0;  // windows ending after now, ascending, the current one first
+  // Latest end of the current state (J2735 maxEndTime; = next_change_ms for fixed time).
+  SimTimeMs next_change_max_ms = kUnknownChangeMs;
+  // Some phase of the programme has minDur != maxDur (actuated / delay-based): the windows' and
+  // the change's bounds may differ. False for fixed time.
+  bool actuated = false;
+  SimTimeMs cycle_ms = 0;  // programme cycle; 0 when actuated (not periodic)
+  int num_windows = 0;     // windows ending after now, ascending, the current one first
   std::array<GreenWindow, kMaxGreenWindows> windows{};
 
   // Seconds until the current state ends. Written as the difference of the two seconds values (not
