@@ -26,10 +26,13 @@ SignalSpat MakePeriodicSpat(const PeriodicTiming& timing, double now_s, int num_
 SignalSpat ToPlannerSpat(const core::SignalSpat& spat) {
   SignalSpat out;
   out.position_m = spat.position_m;
-  out.num_windows = std::clamp(spat.num_windows, 0, kMaxWindows);
-  for (int w = 0; w < out.num_windows; ++w) {
-    out.windows[w] = {core::ToSeconds(spat.windows[w].start_ms),
-                      core::ToSeconds(spat.windows[w].end_ms)};
+  const int n = std::clamp(spat.num_windows, 0, kMaxWindows);
+  for (int w = 0; w < n; ++w) {
+    const core::GreenWindow& g = spat.windows[w];
+    // Fixed time: the window as it is. Actuated: only its guaranteed part, if it has one.
+    if (!g.IsFixed() && !g.HasGuaranteedPart()) continue;
+    out.windows[out.num_windows++] = {core::ToSeconds(g.latest_start_ms),
+                                      core::ToSeconds(g.end_ms)};
   }
   return out;
 }

@@ -47,7 +47,11 @@ struct PeriodicTiming {
                                           int num_windows = kMaxWindows);
 
 // The planner's view of a signal's SPaT: position and windows, ms -> s by core::ToSeconds (exact
-// for whole seconds; the same doubles the SUMO adapter produced before the ms vocabulary).
+// for whole seconds; the same doubles the SUMO adapter produced before the ms vocabulary). Each
+// window becomes its guaranteed part [latest_start_ms, end_ms) (core::GreenWindow), green or amber
+// whatever an actuated controller decides; an actuated window without one is dropped, so the
+// planner never plans an entry the signal does not promise. Fixed time: [start_ms, end_ms), all
+// windows kept, as before.
 [[nodiscard]] SignalSpat ToPlannerSpat(const core::SignalSpat& spat);
 
 // Appends a signal (keeps the preview sorted by position). Returns false when full.

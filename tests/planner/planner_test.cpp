@@ -274,6 +274,73 @@ TEST(Planner, RandomInputsGiveBoundedFiniteCommands) {
   EXPECT_GT(trajectories, 500);
 }
 
+TEST(ToPlannerSpat, FixedTimeWindowsAreKeptAsTheyAre) {
+  core::SignalSpat spat;
+  spat.position_m = 300.0;
+  spat.num_windows = 3;
+  spat.windows[0] = {-5'000, 20'050};
+  spat.windows[1] = {95'000, 124'050};
+  spat.windows[2] = {190'000, 190'000};  // empty but fixed: kept, as before
+  const SignalSpat out = ToPlannerSpat(spat);
+  EXPECT_EQ(out.position_m, 300.0);
+  ASSERT_EQ(out.num_windows, 3);
+  for (int w = 0; w < 3; ++w) {
+    EXPECT_EQ(out.windows[w].start_s, core::ToSeconds(spat.windows[w].start_ms)) << w;
+    EXPECT_EQ(out.windows[w].end_s, core::ToSeconds(spat.windows[w].end_ms)) << w;
+  }
+}
+
+TEST(ToPlannerSpat, ActuatedWindowsBecomeTheirGuaranteedPart) {
+  core::SignalSpat spat;
+  spat.actuated = true;
+  spat.num_windows = 3;
+  spat.windows[0] = {0, 13'000, 0, 43'000};                // in progress: [0, 13)
+  spat.windows[1] = {63'000, 76'000, 93'000, 136'000};     // latest onset after earliest end
+  spat.windows[2] = {126'000, 200'000, 150'000, 260'000};  // [150, 200)
+  const SignalSpat out = ToPlannerSpat(spat);
+  ASSERT_EQ(out.num_windows, 2);
+  EXPECT_EQ(out.windows[0].start_s, 0.0);
+  EXPECT_EQ(out.windows[0].end_s, 13.0);
+  EXPECT_EQ(out.windows[1].start_s, 150.0);
+  EXPECT_EQ(out.windows[1].end_s, 200.0);
+}
+
+// An actuated signal whose green begins between 10 s and 30 s and lasts at least until 60 s: the
+// planner enters in the guaranteed part [30, 60), though a fixed window [10, 60) lets it enter at
+// about its free-flow arrival (300 m at 12 m/s: 25 s).
+TEST(Planner, EntersAnActuatedWindowInsideItsGuaranteedPart) {
+  core::SignalSpat actuated;
+  actuated.position_m = 300.0;
+  actuated.state = core::LightState::kRed;
+  actuated.actuated = true;
+  actuated.num_windows = 2;
+  actuated.windows[0] = {10'000, 60'000, 30'000, 90'000};
+  actuated.windows[1] = {100'000, 120'000, 150'000, 200'000};  // no guaranteed part
+  core::SignalSpat fixed = actuated;
+  fixed.actuated = false;
+  fixed.windows[0] = {10'000, 60'000};
+  fixed.windows[1] = {100'000, 120'000};
+
+  Planner planner(Tuning(0.9, 5.0, 20.0));
+  SignalPreview with_bounds;
+  ASSERT_TRUE(AddSignal(with_bounds, ToPlannerSpat(actuated)));
+  ASSERT_EQ(with_bounds.signals[0].num_windows, 1);
+  const PlanResult r = planner.Plan({0.0, 0.0, 12.0}, with_bounds, -1.0, std::nullopt);
+  ASSERT_EQ(r.status, core::SolveStatus::kSolved);
+  ASSERT_EQ(r.source, PlanSource::kTrajectory);
+  ASSERT_EQ(r.selection.num_signals, 1);
+  EXPECT_GE(r.selection.selected[0].start_s, 30.0);
+  EXPECT_GE(r.timing.t_enter_s[0], 30.0);
+  EXPECT_LT(r.timing.t_enter_s[0], 60.0);
+  ExpectFinite(r);
+
+  SignalPreview fixed_preview;
+  ASSERT_TRUE(AddSignal(fixed_preview, ToPlannerSpat(fixed)));
+  const PlanResult f = planner.Plan({0.0, 0.0, 12.0}, fixed_preview, -1.0, std::nullopt);
+  ASSERT_EQ(f.status, core::SolveStatus::kSolved);
+  EXPECT_LT(f.timing.t_enter_s[0], 30.0);  // the bounds are what moved the entry
+}
+
 TEST(Planner, RejectsInvalidOptionsAtConstruction) {
   PlannerOptions o;
   EXPECT_TRUE(o.IsValid());
