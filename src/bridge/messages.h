@@ -126,13 +126,17 @@ enum class PhaseState : std::uint8_t {
 };
 
 // [start_ms, end_ms): green onset to the end of the following amber (core/signal.h: the green a
-// vehicle may still enter, as sim/spat.cpp publishes it); its layout is checked against the IDL's
-// GreenWindow in ros2_names.cpp.
+// vehicle may still enter, as sim/spat.cpp publishes it); for an actuated signal the earliest
+// onset and end, with the latest ones in latest_start_ms / max_end_ms (J2735 minEndTime /
+// maxEndTime; equal for fixed time). Its layout is checked against the IDL's GreenWindow in
+// ros2_names.cpp.
 using GreenWindow = core::GreenWindow;
 // clang-format off
 #define ECOVIL_GREEN_WINDOW_FIELDS(X, C) \
   X(C, start_ms)                         \
-  X(C, end_ms)
+  X(C, end_ms)                           \
+  X(C, latest_start_ms)                  \
+  X(C, max_end_ms)
 // clang-format on
 
 struct SignalTiming {
@@ -147,6 +151,7 @@ struct SignalTiming {
   core::SimTimeMs likely_end_time_ms = 0;
   core::SimTimeMs time_to_change_ms = 0;
   std::int32_t cycle_ms = 0;
+  bool actuated = false;  // min and max end times (of the state and the windows) may differ
   FixedVector<GreenWindow, kMaxGreenWindows> green_windows;
   friend bool operator==(const SignalTiming&, const SignalTiming&) = default;
 };
@@ -163,6 +168,7 @@ struct SignalTiming {
   X(C, likely_end_time_ms)                \
   X(C, time_to_change_ms)                 \
   X(C, cycle_ms)                          \
+  X(C, actuated)                          \
   X(C, green_windows)
 // clang-format on
 

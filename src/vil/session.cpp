@@ -256,10 +256,13 @@ void Session::BuildOutputs(const TickInput& in) {
     st.route_position_m = sp.position_m;
     st.distance_from_ego_m = dist_m;
     st.event_state = ToPhaseState(sp.state);
-    // Fixed time: min = max = likely end time (J2735), absolute on the sim clock.
-    st.min_end_time_ms = st.max_end_time_ms = st.likely_end_time_ms = sp.next_change_ms;
+    // J2735 min / max / likely end time, absolute on the sim clock. Fixed time: min = max =
+    // likely. Actuated: the earliest and the latest end; likely = min (no prediction).
+    st.min_end_time_ms = st.likely_end_time_ms = sp.next_change_ms;
+    st.max_end_time_ms = sp.next_change_max_ms;
     st.time_to_change_ms = sp.next_change_ms - now_ms;
     st.cycle_ms = static_cast<std::int32_t>(sp.cycle_ms);
+    st.actuated = sp.actuated;
     for (int w = 0; w < sp.num_windows; ++w) {
       if (!st.green_windows.push_back(sp.windows[w])) break;
     }

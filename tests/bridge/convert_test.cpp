@@ -141,5 +141,36 @@ TEST(Convert, SpatAndReferenceRoundTrip) {
   EXPECT_EQ(r2.trajectory[0].speed_mps, 4.8);
 }
 
+TEST(Convert, ActuatedSpatCarriesTheEarliestAndLatestTimes) {
+  SignalTiming s;
+  s.signal_id = "J5";
+  s.event_state = PhaseState::kPermissiveMovementAllowed;
+  s.min_end_time_ms = s.likely_end_time_ms = 110'000;
+  s.max_end_time_ms = 140'000;
+  s.actuated = true;
+  ASSERT_TRUE(s.green_windows.push_back({100'000, 113'000, 100'000, 143'000}));
+  ASSERT_TRUE(s.green_windows.push_back({163'000, 176'000, 193'000, 236'000}));
+  IdlSpatBuffer sb;
+  ToIdl(s, &sb);
+  EXPECT_TRUE(sb.msg.actuated);
+  EXPECT_EQ(sb.msg.max_end_time_ms, 140'000);
+  EXPECT_EQ(sb.msg.green_windows._buffer[1].latest_start_ms, 193'000);
+  EXPECT_EQ(sb.msg.green_windows._buffer[1].max_end_ms, 236'000);
+  SignalTiming s2;
+  FromIdl(sb.msg, &s2);
+  EXPECT_EQ(s2, s);
+  EXPECT_FALSE(s2.green_windows[1].HasGuaranteedPart());
+}
+
+TEST(Convert, FixedTimeWindowCrossesWithEqualBounds) {
+  SignalTiming s;
+  ASSERT_TRUE(s.green_windows.push_back({70'000, 100'000}));
+  IdlSpatBuffer sb;
+  ToIdl(s, &sb);
+  EXPECT_FALSE(sb.msg.actuated);
+  EXPECT_EQ(sb.msg.green_windows._buffer[0].latest_start_ms, 70'000);
+  EXPECT_EQ(sb.msg.green_windows._buffer[0].max_end_ms, 100'000);
+}
+
 }  // namespace
 }  // namespace ecovil::bridge

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -191,6 +192,20 @@ TEST(MessageFields, EveryMemberOfEveryMessageRoundTripsThroughTheIdlTypes) {
   EXPECT_EQ(spat_idl.msg.green_windows._length, kMaxGreenWindows);
   EXPECT_EQ(spat_idl.msg.green_windows._buffer[kMaxGreenWindows - 1].end_ms,
             spat.green_windows[kMaxGreenWindows - 1].end_ms);
+  EXPECT_EQ(spat_idl.msg.green_windows._buffer[kMaxGreenWindows - 1].latest_start_ms,
+            spat.green_windows[kMaxGreenWindows - 1].latest_start_ms);
+  EXPECT_EQ(spat_idl.msg.green_windows._buffer[kMaxGreenWindows - 1].max_end_ms,
+            spat.green_windows[kMaxGreenWindows - 1].max_end_ms);
+  EXPECT_TRUE(spat_idl.msg.actuated);
+}
+
+// The SPaT bounds of actuated signals (J2735 minEndTime / maxEndTime) are in the contract.
+TEST(MessageFields, SpatCarriesTheActuatedBounds) {
+  const std::vector<std::string> window = {"start_ms", "end_ms", "latest_start_ms", "max_end_ms"};
+  EXPECT_EQ(kGreenWindow, window);
+  EXPECT_NE(std::find(kSignalTiming.begin(), kSignalTiming.end(), "actuated"), kSignalTiming.end());
+  EXPECT_NE(std::find(kSignalTiming.begin(), kSignalTiming.end(), "max_end_time_ms"),
+            kSignalTiming.end());
 }
 
 // A changed member is seen by the comparison the round trip relies on, for every member: the

@@ -17,9 +17,10 @@ int64 stamp_ns
 float64 route_position_m      # stop line, along the ego's route
 float64 distance_from_ego_m
 int32 event_state             # PHASE_*
-int64 min_end_time_ms
-int64 max_end_time_ms
-int64 likely_end_time_ms
+int64 min_end_time_ms         # J2735 minEndTime of the current state
+int64 max_end_time_ms         # J2735 maxEndTime (= min for fixed time)
+int64 likely_end_time_ms      # = min_end_time_ms
 int64 time_to_change_ms
-int32 cycle_ms                # 0 when not periodic
+int32 cycle_ms                # 0 when not periodic (actuated)
+bool actuated                 # min and max end times may differ
 GreenWindow[<=8] green_windows
