@@ -10,7 +10,7 @@ PACKAGES=(
   coinor-libipopt-dev
   cyclonedds-dev cyclonedds-tools
   libddsc0debian openssl  # DDS Security plugins (/usr/lib/<arch>/libddsc0debian), tools/vil-security.sh
-  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libexpat1-dev  # expat: reading users' SUMO networks
   python3 python3-matplotlib python3-scipy
   python3-dev python3-pybind11 pybind11-dev python3-pytest python3-pandas
   slurm-wlm munge

@@ -1,5 +1,6 @@
 configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/build_info.h @ONLY)
-ecovil_layer(core PUBLIC_DEPS yaml-cpp PRIVATE_DEPS nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+find_package(EXPAT REQUIRED)
+ecovil_layer(core PUBLIC_DEPS yaml-cpp PRIVATE_DEPS nlohmann_json::nlohmann_json EXPAT::EXPAT ${CMAKE_DL_LIBS})
 target_include_directories(ecovil_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
 
 # Git revision and dirty flag of the build (`ecovil --version`), refreshed at every build.

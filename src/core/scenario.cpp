@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -49,19 +50,32 @@ LightState SignalSpec::StateAt(double t_s) const {
 }
 
 std::vector<SignalSpec> Scenario::AllSignals() const {
+  if (imported) return {};
   std::vector<SignalSpec> all{start_signal};
   all.insert(all.end(), signals.begin(), signals.end());
   return all;
 }
 
 double Scenario::StartGreenTime() const {
+  if (imported) return -1.0;
   double g = start_signal.CycleStartAt(0.0);
   if (g < 0.0) g += start_signal.cycle_s;
   return g;
 }
 
 double Scenario::WindowEndPosition() const {
+  if (imported) {
+    const CorridorDescription& c = corridor;
+    if (c.signals.empty()) return c.end_m;
+    const double end = c.stop_sign_m >= 0.0 ? c.stop_sign_m : c.end_m;
+    return c.signals.front().position_m + 0.99 * (end - c.signals.front().position_m);
+  }
   return start_signal.position_m + 0.99 * (stop_sign_m - start_signal.position_m);
+}
+
+CorridorDescription Scenario::Describe() const {
+  if (!corridor.edges.empty()) return corridor;
+  return imported ? DescribeImported(*this) : DescribeGenerated(*this);
 }
 
 DriverKind Scenario::VirtualKind(int id) const {
@@ -308,7 +322,10 @@ void VisitScenario(A& a, S& s) {
   a.Field("step_ms", s.step_ms, kOptional, In(1, 1000));
   a.Field("max_duration_s", s.max_duration_s, kOptional, In(0.0, kMaxDuration_s));
   a.Field("max_steps", s.max_steps, kOptional, In(1, kMaxStepsLimit));
-  a.Section("road", kRequired, [&](auto& r) {
+  // The generated road (road:, start_signal:, signals:) or a user's network (network:); which
+  // one is checked in LoadScenario, and only the one in use is range-checked and written.
+  if (a.Uses(false, s.imported)) {
+  a.Section("road", kOptional, [&](auto& r) {
     r.Field("speed_limit_mps", s.speed_limit_mps, kRequired, Between(0.0, 70.0));
     r.Field("network_start_m", s.network_start_m, kRequired,
             In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
@@ -317,8 +334,30 @@ void VisitScenario(A& a, S& s) {
   });
   // Added to every green onset on reading; the resolved onsets are written (and the base omitted).
   a.TimeBase("signal_time_base_s", In(-kMaxAbsOnset_s / 2, kMaxAbsOnset_s / 2));
-  a.Section("start_signal", kRequired, [&](auto& g) { VisitSignal(g, s.start_signal); });
+  a.Section("start_signal", kOptional, [&](auto& g) { VisitSignal(g, s.start_signal); });
   a.MapList("signals", s.signals, [](auto& g, auto& signal) { VisitSignal(g, signal); });
+  }
+  if (a.Uses(true, s.imported)) {
+    auto& n = s.network;
+    a.Section("network", kOptional, [&](auto& m) {
+      m.Field("sumo_net", n.sumo_net, kRequired);
+      m.List("additional", n.additional, kOptional);
+      m.StringMap("tls_program", n.tls_program);
+      if (m.Uses(true, !n.from_edge.empty())) {
+        m.Section("route", kOptional, [&](auto& r) {
+          r.Field("from_edge", n.from_edge, kRequired);
+          r.Field("to_edge", n.to_edge, kRequired);
+        });
+      }
+      if (m.Uses(true, !n.route_edges.empty())) m.List("route_edges", n.route_edges, kOptional);
+      m.List("demand", n.demand, kOptional);
+      m.Field("begin_s", n.begin_s, kOptional, In(0.0, kMaxDuration_s));
+      m.Section("demand_automated", kOptional, [&](auto& d) {
+        d.Field("share", n.demand_automated.share, kRequired, In(0.0, 1.0));
+        d.Field("controller", n.demand_automated.controller, kRequired);
+      });
+    });
+  }
   a.Section("traffic", kRequired, [&](auto& t) {
     t.Field("virtual_vehicles", s.virtual_vehicles, kRequired, In(0, 100));
     t.List("automated_ids", s.automated_ids, kOptional);
@@ -430,6 +469,7 @@ class YamlReader {
     CheckRule(rule, m_.file(), m_.KeyPath(key), v);
   }
   void TimeBase(const std::string& key, const Rule& rule) {
+    if (m_.Has(key)) st_.present.insert(m_.KeyPath(key));
     st_.time_base_s = m_.Optional<double>(key, 0.0);
     CheckRule(rule, m_.file(), m_.KeyPath(key), st_.time_base_s);
   }
@@ -442,8 +482,19 @@ class YamlReader {
     visit(r);
     sub.Finish();
   }
+  // The reader reads whichever part the document has (LoadScenario checks which).
+  static bool Uses(bool, bool) { return true; }
+  void StringMap(const std::string& key, std::map<std::string, std::string>& out) {
+    if (!m_.Has(key)) return;
+    st_.present.insert(m_.KeyPath(key));
+    StrictMap sub = m_.Map(key);
+    out = sub.AllStrings();
+    sub.Finish();
+  }
   template <typename T, typename F>
   void MapList(const std::string& key, std::vector<T>& out, F&& visit) {
+    if (!m_.Has(key)) return;  // signals: required with road:, checked in LoadScenario
+    st_.present.insert(m_.KeyPath(key));
     for (StrictMap& m : m_.MapList(key)) {
       T item;
       YamlReader r(m, st_);
@@ -477,6 +528,8 @@ class RangeChecker {
     CheckRule(rule, file_, Key(key), v);
   }
   void TimeBase(const std::string&, const Rule&) {}
+  static bool Uses(bool part, bool in_use) { return part == in_use; }
+  void StringMap(const std::string&, const std::map<std::string, std::string>&) {}
   template <typename F>
   void Section(const std::string& key, Presence, F&& visit) {
     RangeChecker sub(file_, Key(key));
@@ -516,6 +569,12 @@ class JsonWriter {
   }
   void Onset(const std::string& key, double v, const Rule&) { j_[key] = v; }
   void TimeBase(const std::string&, const Rule&) {}
+  static bool Uses(bool part, bool in_use) { return part == in_use; }
+  void StringMap(const std::string& key, const std::map<std::string, std::string>& v) {
+    nlohmann::ordered_json m = nlohmann::ordered_json::object();
+    for (const auto& [k, x] : v) m[k] = x;
+    j_[key] = std::move(m);
+  }
   template <typename F>
   void Section(const std::string& key, Presence, F&& visit) {
     nlohmann::ordered_json sub = nlohmann::ordered_json::object();
@@ -576,22 +635,11 @@ bool IsCavTuningName(const std::string& s) {
                      [&](const char* n) { return s == n; });
 }
 
-void ValidateScenario(const Scenario& s) {
+namespace {
+
+// The generated road's checks (road:, start_signal:, signals:).
+void ValidateGeneratedRoad(const Scenario& s) {
   const std::string& f = s.source_file;
-  RangeChecker ranges(f, "");
-  VisitScenario(ranges, s);
-  // Checks relating several fields.
-  if (FromSeconds(s.max_duration_s) < s.step_ms) {
-    throw ConfigError(f, "max_duration_s", Text(s.max_duration_s) + " s is shorter than one step (" +
-                                               std::to_string(s.step_ms) + " ms)");
-  }
-  const std::int64_t steps = (FromSeconds(s.max_duration_s) + s.step_ms - 1) / s.step_ms;
-  if (steps > s.max_steps) {
-    throw ConfigError(f, "max_duration_s",
-                      Text(s.max_duration_s) + " s at step_ms " + std::to_string(s.step_ms) + " is " +
-                          std::to_string(steps) + " steps, more than max_steps " + std::to_string(s.max_steps) +
-                          " (raise max_steps explicitly for longer runs)");
-  }
   const double route_m = s.stop_sign_m + s.after_stop_m - s.network_start_m;
   if (route_m > kMaxRoute_m) {
     throw ConfigError(f, "road.stop_sign_m", "the route is " + Text(route_m) + " m long, more than 100 km");
@@ -648,6 +696,27 @@ void ValidateScenario(const Scenario& s) {
   if (s.stop_sign_m < prev + kMinSpacing_m) {
     throw ConfigError(f, "road.stop_sign_m", "stop sign must lie at least 20 m after the last signal");
   }
+}
+
+}  // namespace
+
+void ValidateScenario(const Scenario& s) {
+  const std::string& f = s.source_file;
+  RangeChecker ranges(f, "");
+  VisitScenario(ranges, s);
+  // Checks relating several fields.
+  if (FromSeconds(s.max_duration_s) < s.step_ms) {
+    throw ConfigError(f, "max_duration_s", Text(s.max_duration_s) + " s is shorter than one step (" +
+                                               std::to_string(s.step_ms) + " ms)");
+  }
+  const std::int64_t steps = (FromSeconds(s.max_duration_s) + s.step_ms - 1) / s.step_ms;
+  if (steps > s.max_steps) {
+    throw ConfigError(f, "max_duration_s",
+                      Text(s.max_duration_s) + " s at step_ms " + std::to_string(s.step_ms) + " is " +
+                          std::to_string(steps) + " steps, more than max_steps " + std::to_string(s.max_steps) +
+                          " (raise max_steps explicitly for longer runs)");
+  }
+  if (!s.imported) ValidateGeneratedRoad(s);
   std::set<int> automated;
   for (int id : s.automated_ids) {
     if (id < 1 || id > s.virtual_vehicles) {
@@ -668,6 +737,37 @@ void ValidateScenario(const Scenario& s) {
     }
   }
 }
+
+namespace {
+
+// network: paths are relative to the scenario file's folder; exactly one way to give the route;
+// the hosted share of the demand is an automated kind.
+void ResolveNetworkPaths(const std::string& path, const std::set<std::string>& present, NetworkSpec& n) {
+  const std::filesystem::path base = std::filesystem::path(path).parent_path();
+  const auto resolve = [&](std::string& p) {
+    if (p.empty()) return;
+    std::filesystem::path q(p);
+    if (q.is_relative()) q = base / q;
+    p = q.lexically_normal().string();
+  };
+  resolve(n.sumo_net);
+  for (auto& a : n.additional) resolve(a);
+  for (auto& d : n.demand) resolve(d);
+  const bool by_ends = present.count("network.route") > 0;
+  const bool by_edges = present.count("network.route_edges") > 0 || !n.route_edges.empty();
+  if (by_ends == by_edges) {
+    throw ConfigError(path, "network.route",
+                      by_ends ? "given twice (also network.route_edges); keep one"
+                              : "missing: give route: {from_edge: E1, to_edge: E2} or route_edges: [E1, ..., En]");
+  }
+  const DriverKind k = n.demand_automated.controller;
+  if (k != DriverKind::kAutomated && k != DriverKind::kConnectedAutomated && k != DriverKind::kConnectedAutomatedQueue) {
+    throw ConfigError(path, "network.demand_automated.controller",
+                      std::string("'") + ToString(k) + "' is not a hosted kind (av, cav or cav-q)");
+  }
+}
+
+}  // namespace
 
 Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
   YAML::Node root = LoadYamlFile(path);
@@ -694,7 +794,24 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   if (!range_in_traffic && !range_in_controllers) {
     throw ConfigError(path, "controllers.v2i_range_m", "missing required key (the V2I range of connected vehicles)");
   }
+  s.imported = state.present.count("network") > 0;
+  if (s.imported) {
+    for (const char* key : {"road", "start_signal", "signals", "signal_time_base_s"}) {
+      if (state.present.count(key)) {
+        throw ConfigError(path, key, "not used with network: (the network's own road and signals replace road:, "
+                                     "start_signal: and signals:); remove it");
+      }
+    }
+    ResolveNetworkPaths(path, state.present, s.network);
+  } else {
+    for (const char* key : {"road", "start_signal", "signals"}) {
+      if (!state.present.count(key)) {
+        throw ConfigError(path, key, "missing required key (or a network: section for a SUMO network of your own)");
+      }
+    }
+  }
   ValidateScenario(s);
+  s.corridor = s.imported ? DescribeImported(s) : DescribeGenerated(s);
   return s;
 }
 

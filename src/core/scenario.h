@@ -4,10 +4,12 @@
 // (t = 0 is simulation start).
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/corridor.h"
 #include "core/signal.h"
 #include "core/sim_time.h"
 
@@ -92,6 +94,28 @@ struct VilSpec {
   double track_rotation_deg = 0.0;
   double surroundings_range_m = 300.0;  // vehicles within this distance of the ego are published
   bool operator==(const VilSpec&) const = default;
+};
+
+// A seeded share of the network's own demand hosted as automated vehicles (network.demand_automated).
+struct DemandAutomatedSpec {
+  double share = 0.0;  // 0..1: each demand vehicle is hosted with this probability, seeded by (seed, id)
+  DriverKind controller = DriverKind::kConnectedAutomated;  // av, cav or cav-q
+  bool operator==(const DemandAutomatedSpec&) const = default;
+};
+
+// A user's SUMO network in place of the generated road (`network:`, docs/own-corridor.md). Paths
+// are resolved against the scenario file's folder at load; the route is from_edge -> to_edge
+// (fastest path, as SUMO routes) or the explicit route_edges.
+struct NetworkSpec {
+  std::string sumo_net;
+  std::vector<std::string> additional;
+  std::map<std::string, std::string> tls_program;  // TLS id -> program id set at start
+  std::string from_edge, to_edge;
+  std::vector<std::string> route_edges;
+  std::vector<std::string> demand;
+  double begin_s = 0.0;  // SUMO's begin time: the demand's clock and the run's t = begin
+  DemandAutomatedSpec demand_automated;
+  bool operator==(const NetworkSpec&) const = default;
 };
 
 // E4 planner tuning (PLANNER.md), as plain values.
@@ -179,12 +203,27 @@ struct Scenario {
   OutputSpec output;
   VilSpec vil;  // optional `vil:` section
 
-  // All signals in order of position: the start signal first.
+  // `network:` instead of road:/start_signal:/signals: (issue 19).
+  bool imported = false;
+  NetworkSpec network;
+  // The resolved corridor (core/corridor.h): filled by LoadScenario from either producer; a
+  // scenario built in code gets it from Describe(), which the SUMO adapter calls when empty.
+  CorridorDescription corridor;
+
+  // All signals of the generated road in order of position: the start signal first (empty for
+  // an imported network, whose signals are corridor.signals).
   [[nodiscard]] std::vector<SignalSpec> AllSignals() const;
   // Start of the measurement window: the start signal's first green onset at or after t = 0.
+  // Imported networks: known only once SUMO runs the program (< 0 here; the metrics take it from
+  // the start signal's SPaT at the first step).
   [[nodiscard]] double StartGreenTime() const;
-  // Route position where the measurement window ends: 99% of start signal -> stop sign.
+  // Route position where the measurement window ends: 99% of start signal -> stop sign (imported:
+  // -> the stop sign if the route has one, else the route's end).
   [[nodiscard]] double WindowEndPosition() const;
+  // The start time of the run on SUMO's clock [ms] (network.begin_s; 0 for the generated road).
+  [[nodiscard]] SimTimeMs BeginMs() const { return imported ? FromSeconds(network.begin_s) : 0; }
+  // The corridor description: `corridor` when resolved, else the generated road's.
+  [[nodiscard]] CorridorDescription Describe() const;
   // DriverKind of virtual vehicle `id` (1-based) given the V2I range rule of SCENARIOS.md.
   [[nodiscard]] DriverKind VirtualKind(int id) const;
   bool operator==(const Scenario&) const = default;

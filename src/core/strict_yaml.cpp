@@ -113,6 +113,16 @@ std::vector<StrictMap> StrictMap::MapList(const std::string& key) {
   return out;
 }
 
+std::map<std::string, std::string> StrictMap::AllStrings() {
+  std::map<std::string, std::string> out;
+  for (const auto& kv : node_) {
+    if (!kv.first.IsScalar()) throw ConfigError(file_, path_, "keys must be scalars");
+    const std::string key = kv.first.Scalar();
+    out[key] = Required<std::string>(key);
+  }
+  return out;
+}
+
 void StrictMap::Finish() const {
   for (const auto& kv : node_) {
     const std::string& key = kv.first.Scalar();

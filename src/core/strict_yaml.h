@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -52,6 +53,8 @@ class StrictMap {
     return out;
   }
 
+  // Every key of an open mapping (ids chosen by the user) with its string value.
+  std::map<std::string, std::string> AllStrings();
   // Throws for any key present in the mapping but never read.
   void Finish() const;
 

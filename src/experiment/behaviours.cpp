@@ -103,4 +103,17 @@ std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core:
   return hosted;
 }
 
+DemandBehaviourFactory DemandBehaviours(const core::Scenario& sc) {
+  if (!sc.imported || !(sc.network.demand_automated.share > 0.0)) return {};
+  // Copies what the behaviours need: the factory outlives the caller's scenario reference.
+  const core::Scenario scenario = sc;
+  return [scenario](const std::string&, core::DriverKind kind) -> std::unique_ptr<sim::HostedBehaviour> {
+    HostedOptions o;
+    o.v2i_range_m = core::IsConnected(kind) ? scenario.v2i_range_m : 0.0;
+    o.stop_sign_wait_s = scenario.controllers.stop_sign_wait_s;
+    o.timing_capacity = 0;  // many short-lived vehicles: no per-step timing kept
+    return std::make_unique<ControllerBehaviour>(MakeController(kind, scenario), o);
+  };
+}
+
 }  // namespace ecovil::experiment

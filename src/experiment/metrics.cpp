@@ -2,6 +2,8 @@
 
 #include "sim/network.h"
 
+#include <algorithm>
+
 namespace ecovil::experiment {
 
 MetricsAccumulator::MetricsAccumulator(const core::Scenario& scenario, MetricsOptions options)
@@ -54,6 +56,14 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
       metrics_[i].window_start_s = window_start_s_;
     }
   }
+  // An imported network's window opens when its start signal (the route's first) turns green:
+  // the green's onset as SPaT states it (exact for a fixed-time programme), not before begin.
+  if (window_start_s_ < 0.0 && scenario_.imported && !spat.empty() &&
+      spat.front().state == core::LightState::kGreen) {
+    window_start_s_ = std::max(core::ToSeconds(scenario_.BeginMs()), core::ToSeconds(spat.front().state_start_ms));
+    for (auto& m : metrics_) m.window_start_s = window_start_s_;
+  }
+  const bool window_known = window_start_s_ >= 0.0 || !scenario_.imported;
   for (std::size_t i = 0; i < vehicles.size(); ++i) {
     const auto& v = vehicles[i];
     auto& m = metrics_[i];
@@ -76,7 +86,7 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
     }
     // Measurement window: [start green, reaching 99% of start signal -> stop sign).
     const bool was_in = tr.in_window;
-    tr.in_window = !m.window_complete && t_s > window_start_s_ + 1e-9;
+    tr.in_window = window_known && !m.window_complete && t_s > window_start_s_ + 1e-9;
     if (tr.in_window) {
       // Rectangle rule over the step that ended at t_s, with the state at its end.
       m.fuel_midsuv_g += control::FuelRate(v.speed_mps, v.accel_mps2) * step_s_;

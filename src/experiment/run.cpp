@@ -64,6 +64,22 @@ std::string GitRevision() {
   return core::BuildRevisionText();
 }
 
+static ordered_json CorridorJson(const core::CorridorDescription& c) {
+  ordered_json edges = ordered_json::array();
+  for (const auto& e : c.edges) {
+    edges.push_back({{"id", e.id}, {"start_m", e.start_m}, {"length_m", e.length_m}, {"lanes", e.lanes},
+                     {"speed_mps", e.speed_mps}});
+  }
+  ordered_json signals = ordered_json::array();
+  for (const auto& g : c.signals) {
+    signals.push_back({{"id", g.id}, {"position_m", g.position_m}, {"link_index", g.link_index},
+                       {"lane_link_index", g.lane_link_index}, {"actuated", g.actuated},
+                       {"program_id", g.program_id}});
+  }
+  return {{"imported", c.imported}, {"net_file", c.net_file}, {"start_m", c.start_m}, {"end_m", c.end_m},
+          {"stop_sign_m", c.stop_sign_m}, {"string_lane", c.string_lane}, {"edges", edges}, {"signals", signals}};
+}
+
 static ordered_json HumanDriversJson(const core::Scenario& sc) {
   ordered_json a = ordered_json::array();
   for (const auto& d : core::DrawHumanDrivers(sc)) {
@@ -95,7 +111,10 @@ std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& optio
         {"human_drivers", HumanDriversJson(sc)},
         {"fuel_primary_model", "MidSUV"},
         {"measurement_window",
-         {{"start_s", sc.StartGreenTime()}, {"end_position_m", sc.WindowEndPosition()}}}}},
+         {{"start_s", sc.imported ? ordered_json("the start signal's first green onset (summary)")
+                                  : ordered_json(sc.StartGreenTime())},
+          {"end_position_m", sc.WindowEndPosition()}}},
+        {"corridor", CorridorJson(sc.corridor)}}},
       {"versions", VersionsJson(sumo_version)},
       {"command_line", options.command_line},
   };
@@ -134,13 +153,14 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
   copt.fcd_gzip = sc.output.fcd_gzip;
   copt.write_sumocfg = write;
   copt.gui = options.gui;
+  copt.demand_behaviour = DemandBehaviours(sc);
   auto corridor_ptr = std::make_unique<sim::Corridor>(sc, copt);
   sim::Corridor& corridor = *corridor_ptr;
   const auto hosted = AttachBehaviours(corridor, sc, options.wrap_behaviour);
 
   RunRecorder recorder(sc, r.run_dir, write,
                        /*check_write_every_steps=*/1000);  // a full disk stops the run early
-  const auto max_ms = core::FromSeconds(sc.max_duration_s);
+  const auto max_ms = sc.BeginMs() + core::FromSeconds(sc.max_duration_s);
   const auto wall0 = std::chrono::steady_clock::now();
   std::vector<double> step_wall_us;
   step_wall_us.reserve(static_cast<std::size_t>(max_ms / sc.step_ms) + 1);
@@ -255,7 +275,7 @@ void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const 
 std::string FormatSummaryTable(const core::Scenario& sc, const RunResult& r) {
   std::ostringstream o;
   o << "ecovil run: scenario " << sc.name << ", seed " << sc.seed << ", ego " << core::ToString(sc.ego_kind)
-    << ", window from t = " << Fixed(sc.StartGreenTime(), 1) << " s to s = " << Fixed(sc.WindowEndPosition(), 1)
+    << ", window from t = " << Fixed(r.ego().window_start_s, 1) << " s to s = " << Fixed(sc.WindowEndPosition(), 1)
     << " m\n";
   // The AV/CAV calibration is part of every result that shows AV or CAV numbers (CONTROLLERS.md).
   o << "controllers: V2I range " << Fixed(sc.v2i_range_m, 0) << " m, AV time headway "

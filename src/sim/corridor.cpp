@@ -3,6 +3,7 @@
 #include <libsumo/libsumo.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -53,14 +54,34 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
     throw std::invalid_argument("run directory '" + options_.work_dir + "' contains a comma, which SUMO cannot take");
   }
   std::filesystem::create_directories(options_.work_dir);
-  net_ = BuildNetwork(scenario_, options_.work_dir + "/net");
+  if (scenario_.corridor.edges.empty()) scenario_.corridor = scenario_.Describe();
+  std::string routes;
+  std::string additional;
+  if (scenario_.imported) {
+    const auto no_comma = [](const std::string& path) {
+      if (path.find(',') != std::string::npos) {
+        throw std::invalid_argument("'" + path + "' contains a comma, which SUMO's file lists cannot take");
+      }
+      return path;
+    };
+    net_ = PrepareImportedNetwork(scenario_, options_.work_dir + "/net");
+    routes = no_comma(net_.routes_file);
+    for (const auto& d : scenario_.network.demand) routes += "," + no_comma(d);
+    for (const auto& a : scenario_.network.additional) additional += (additional.empty() ? "" : ",") + no_comma(a);
+    speed_mode_ = kSpeedModeImported;
+  } else {
+    net_ = BuildNetwork(scenario_, options_.work_dir + "/net");
+    routes = net_.routes_file;
+  }
+  now_ms_ = scenario_.BeginMs();
 
   const double step_s = core::ToSeconds(scenario_.step_ms);
+  const std::string begin = scenario_.imported ? std::to_string(scenario_.network.begin_s) : std::string("0");
   std::vector<std::string> args = {
-      "sumo", "-n", net_.net_file, "-r", net_.routes_file,
+      "sumo", "-n", net_.net_file, "-r", routes,
       "--step-length", std::to_string(step_s),
-      "--begin", "0",
-      "--end", std::to_string(scenario_.max_duration_s),
+      "--begin", begin,
+      "--end", std::to_string(scenario_.max_duration_s + core::ToSeconds(scenario_.BeginMs())),
       "--seed", std::to_string(scenario_.seed),
       "--no-step-log", "true",
       "--time-to-teleport", "-1",
@@ -71,6 +92,7 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
       "--log", options_.work_dir + "/sumo.log",
       "--device.emissions.probability", "1",
   };
+  if (!additional.empty()) args.insert(args.end(), {"--additional-files", additional});
   if (options_.fcd_output) {
     const std::string fcd = options_.work_dir + (options_.fcd_gzip ? "/fcd.xml.gz" : "/fcd.xml");
     args.insert(args.end(), {"--fcd-output", fcd, "--fcd-output.acceleration", "true"});
@@ -124,15 +146,12 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
       if (d.vehicle_id == v.id) min_gap_m_[k - 1] = d.cc0_m;
     }
   }
-  for (const auto& s : scenario_.AllSignals()) {
-    SignalProgram p{s.id, s.position_m, {}};
-    const auto logics = Sumo("getAllProgramLogics", [&] { return libsumo::TrafficLight::getAllProgramLogics(s.id); });
-    if (logics.empty()) throw std::runtime_error("signal '" + s.id + "' has no program in the network");
-    for (const auto& ph : logics.front().phases) {
-      p.phases.push_back({core::FromSeconds(ph->duration),
-                          core::LightStateFromSumo(ph->state.empty() ? 'r' : ph->state[0])});
-    }
-    programs_.push_back(std::move(p));
+  for (const auto& [tls, program] : scenario_.network.tls_program) {
+    Sumo("setProgram", [&, &tls = tls, &program = program] { libsumo::TrafficLight::setProgram(tls, program); });
+  }
+  for (const auto& sig : scenario_.corridor.signals) {
+    programs_.push_back({sig.id, sig.position_m, sig.link_index});
+    tls_[sig.id];
   }
   Refresh();
 }
@@ -219,13 +238,14 @@ void Corridor::Step() {
     if (!behaviours_[i] || !vehicles_[i].present) continue;
     const auto& self = vehicles_[i];
     if (!speed_mode_set_[i]) {
-      Sumo("setSpeedMode", [&] { libsumo::Vehicle::setSpeedMode(self.id, 32); });
+      Sumo("setSpeedMode", [&] { libsumo::Vehicle::setSpeedMode(self.id, speed_mode_); });
       speed_mode_set_[i] = true;
     }
     const double a = behaviours_[i]->CommandAccel(BehaviourInputFor(self));
     const double v_cmd = std::max(0.0, self.speed_mps + a * step_s);
     Sumo("setSpeed", [&] { libsumo::Vehicle::setSpeed(self.id, v_cmd); });
   }
+  if (scenario_.imported) StepDemand(step_s);
   Sumo("simulationStep", [] { libsumo::Simulation::step(); });
   now_ms_ += scenario_.step_ms;
   Refresh();
@@ -240,13 +260,33 @@ BehaviourInput Corridor::BehaviourInputFor(const VehicleState& self) const {
     if (o.id == self.leader_id) leader = &o;
     if (o.leader_id == self.id && (follower == nullptr || o.gap_m < follower->gap_m)) follower = &o;
   }
+  if (!scenario_.imported) {
+    return {now_ms_,
+            core::ToSeconds(scenario_.step_ms),
+            &self,
+            leader,
+            &spat_,
+            scenario_.speed_limit_mps,
+            scenario_.stop_sign_m,
+            follower,
+            &vehicles_};
+  }
+  // Imported: the leader and follower may be the network's own traffic (lane-aware, SUMO's).
+  for (const auto& o : others_) {
+    if (leader == nullptr && o.id == self.leader_id) leader = &o;
+    if (o.leader_id == self.id && (follower == nullptr || o.gap_m < follower->gap_m)) follower = &o;
+  }
+  double limit = scenario_.corridor.speed_limit_mps;
+  if (self.route_index >= 0 && self.route_index < static_cast<int>(scenario_.corridor.edges.size())) {
+    limit = scenario_.corridor.edges[static_cast<std::size_t>(self.route_index)].speed_mps;
+  }
   return {now_ms_,
           core::ToSeconds(scenario_.step_ms),
           &self,
           leader,
           &spat_,
-          scenario_.speed_limit_mps,
-          scenario_.stop_sign_m,
+          limit,
+          scenario_.corridor.stop_sign_m,
           follower,
           &vehicles_};
 }
@@ -298,7 +338,11 @@ void Corridor::Refresh() {
     const auto pos = Sumo("getPosition", [&] { return libsumo::Vehicle::getPosition(v.id); });
     v.x_m = pos.x;
     v.y_m = pos.y;
-    v.s_m = pos.x;  // the road runs along x: route position = x
+    if (scenario_.imported) {
+      RefreshImported(v, vi);
+    } else {
+      v.s_m = pos.x;  // the road runs along x: route position = x
+    }
     v.speed_mps = Sumo("getSpeed", [&] { return libsumo::Vehicle::getSpeed(v.id); });
     v.accel_mps2 = Sumo("getAcceleration", [&] { return libsumo::Vehicle::getAcceleration(v.id); });
     const double fuel = Sumo("getFuelConsumption", [&] { return libsumo::Vehicle::getFuelConsumption(v.id); });
@@ -316,18 +360,201 @@ void Corridor::Refresh() {
   colliding_ids_ = collisions_this_step_ > 0
                        ? Sumo("getCollidingVehiclesIDList", [] { return libsumo::Simulation::getCollidingVehiclesIDList(); })
                        : std::vector<std::string>{};
+  if (scenario_.imported) {
+    for (const auto& id : colliding_ids_) {
+      if (FindAny(id) == nullptr || std::none_of(vehicles_.begin(), vehicles_.end(), [&](const VehicleState& v) { return v.id == id; })) {
+        ++background_collisions_;
+      }
+    }
+    // Leaders and followers of hosted vehicles outside the string: their state this step.
+    others_.clear();
+    for (std::size_t vi = 0; vi < vehicles_.size(); ++vi) {
+      const VehicleState& v = vehicles_[vi];
+      if (!v.present) continue;
+      const bool hosted = behaviours_[vi] != nullptr;
+      if (!v.leader_id.empty() && FindAny(v.leader_id) == nullptr) {
+        VehicleState o;
+        FillBackground(v.leader_id, o);
+        others_.push_back(o);
+      }
+      if (hosted) {
+        const auto f = Sumo("getFollower", [&] { return libsumo::Vehicle::getFollower(v.id, options_.leader_lookahead_m); });
+        if (!f.first.empty() && FindAny(f.first) == nullptr) {
+          VehicleState o;
+          FillBackground(f.first, o);
+          o.leader_id = v.id;
+          o.gap_m = f.second + kAutomatedMinGap_m;
+          others_.push_back(o);
+        }
+      }
+    }
+  }
   RefreshSpat();
+}
+
+void Corridor::RefreshTls(const std::string& id, TlsTrack& t) {
+  const std::string program = Sumo("getProgram", [&] { return libsumo::TrafficLight::getProgram(id); });
+  if (program != t.program_id || t.phases.empty()) {
+    // First sight, or a program switched during the run: follow the one in force.
+    const auto logics = Sumo("getAllProgramLogics", [&] { return libsumo::TrafficLight::getAllProgramLogics(id); });
+    const libsumo::TraCILogic* logic = nullptr;
+    for (const auto& l : logics) {
+      if (l.programID == program) logic = &l;
+    }
+    if (logic == nullptr && !logics.empty()) logic = &logics.front();
+    if (logic == nullptr) throw std::runtime_error("signal '" + id + "' has no program in the network");
+    t.program_id = program;
+    t.phases.clear();
+    for (const auto& ph : logic->phases) {
+      TlsPhase p;
+      p.duration_ms = core::FromSeconds(ph->duration);
+      if (Valid(ph->minDur) && ph->minDur >= 0.0) p.min_ms = core::FromSeconds(ph->minDur);
+      if (Valid(ph->maxDur) && ph->maxDur >= 0.0) p.max_ms = core::FromSeconds(ph->maxDur);
+      p.state = ph->state;
+      t.phases.push_back(std::move(p));
+    }
+    t.phase = -1;
+  }
+  const int phase = Sumo("getPhase", [&] { return libsumo::TrafficLight::getPhase(id); });
+  if (phase != t.phase) {
+    t.phase_start_ms = t.phase < 0 ? -1 : now_ms_;  // unknown at first sight: from the schedule
+    t.phase = phase;
+  }
+  t.next_switch_ms = core::FromSeconds(Sumo("getNextSwitch", [&] { return libsumo::TrafficLight::getNextSwitch(id); }));
+}
+
+SignalSpat Corridor::SpatFor(const TlsTrack& t, int link_index) const {
+  std::vector<ProgramPhase> phases;
+  phases.reserve(t.phases.size());
+  bool ranged = false;
+  for (const auto& ph : t.phases) {
+    const char c = link_index >= 0 && link_index < static_cast<int>(ph.state.size()) ? ph.state[static_cast<std::size_t>(link_index)] : 'r';
+    ProgramPhase p;
+    p.duration_ms = ph.duration_ms;
+    p.state = core::LightStateFromSumo(c);
+    p.min_duration_ms = ph.min_ms;
+    p.max_duration_ms = ph.max_ms;
+    ranged = ranged || (ph.min_ms >= 0 && ph.max_ms >= 0 && ph.min_ms != ph.max_ms);
+    phases.push_back(p);
+  }
+  const core::SimTimeMs start = ranged && t.phase_start_ms >= 0 ? t.phase_start_ms : kUnknownPhaseStart;
+  return BuildSpat(phases, t.phase, t.next_switch_ms, now_ms_, 3, start);
 }
 
 void Corridor::RefreshSpat() {
   spat_.resize(programs_.size());
+  for (auto& [id, t] : tls_) RefreshTls(id, t);
   for (std::size_t i = 0; i < programs_.size(); ++i) {
     const auto& p = programs_[i];
-    const int phase = Sumo("getPhase", [&] { return libsumo::TrafficLight::getPhase(p.id); });
-    const double next = Sumo("getNextSwitch", [&] { return libsumo::TrafficLight::getNextSwitch(p.id); });
-    spat_[i] = BuildSpat(p.phases, phase, core::FromSeconds(next), now_ms_);
+    spat_[i] = SpatFor(tls_.at(p.id), p.link_index);
     spat_[i].id = p.id;
     spat_[i].position_m = p.position_m;
+  }
+}
+
+const VehicleState* Corridor::FindAny(const std::string& id) const {
+  for (const auto& v : vehicles_) {
+    if (v.id == id) return &v;
+  }
+  for (const auto& h : hosted_demand_) {
+    if (h.state.id == id) return &h.state;
+  }
+  return nullptr;
+}
+
+void Corridor::FillBackground(const std::string& id, VehicleState& o) const {
+  o.id = id;
+  o.present = true;
+  o.speed_mps = Sumo("getSpeed", [&] { return libsumo::Vehicle::getSpeed(id); });
+  o.accel_mps2 = Sumo("getAcceleration", [&] { return libsumo::Vehicle::getAcceleration(id); });
+}
+
+void Corridor::RefreshImported(VehicleState& v, std::size_t vi) {
+  const std::string lane = Sumo("getLaneID", [&] { return libsumo::Vehicle::getLaneID(v.id); });
+  const int index = Sumo("getRouteIndex", [&] { return libsumo::Vehicle::getRouteIndex(v.id); });
+  const double pos = Sumo("getLanePosition", [&] { return libsumo::Vehicle::getLanePosition(v.id); });
+  const double s = scenario_.corridor.RoutePosition(lane, index, pos);
+  // Off the route's lanes (a VIL pose mapped elsewhere): keep the last known position.
+  if (std::isfinite(s)) v.s_m = s;
+  v.route_index = index;
+  (void)vi;
+}
+
+bool DemandVehicleHosted(std::uint32_t seed, const std::string& id, double share) {
+  if (!(share > 0.0)) return false;
+  std::uint64_t h = 0x9E3779B97F4A7C15ull ^ (static_cast<std::uint64_t>(seed) << 1);
+  for (unsigned char c : id) {
+    h ^= c;
+    h *= 0x100000001B3ull;  // FNV-1a step
+  }
+  h ^= h >> 30;
+  h *= 0xBF58476D1CE4E5B9ull;
+  h ^= h >> 27;
+  h *= 0x94D049BB133111EBull;
+  h ^= h >> 31;
+  const double u = static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
+  return u < share;
+}
+
+void Corridor::StepDemand(double step_s) {
+  const auto& da = scenario_.network.demand_automated;
+  if (!options_.demand_behaviour || !(da.share > 0.0)) return;
+  // Newly departed demand vehicles: the seeded draw decides which are hosted.
+  for (const auto& id : Sumo("getDepartedIDList", [] { return libsumo::Simulation::getDepartedIDList(); })) {
+    if (FindAny(id) != nullptr || !DemandVehicleHosted(scenario_.seed, id, da.share)) continue;
+    HostedDemand h;
+    h.state.id = id;
+    h.state.kind = da.controller;
+    h.behaviour = options_.demand_behaviour(id, da.controller);
+    h.depart_pos_m = Sumo("getLanePosition", [&] { return libsumo::Vehicle::getLanePosition(id); });
+    Sumo("setColor", [&] {
+      libsumo::Vehicle::setColor(id, libsumo::TraCIColor(0, 158, 115, 255));
+    });
+    hosted_demand_ids_.push_back(id);
+    hosted_demand_.push_back(std::move(h));
+  }
+  const auto arrived = Sumo("getArrivedIDList", [] { return libsumo::Simulation::getArrivedIDList(); });
+  for (auto& h : hosted_demand_) {
+    VehicleState& v = h.state;
+    if (v.arrived) continue;
+    if (std::find(arrived.begin(), arrived.end(), v.id) != arrived.end()) {
+      v.arrived = true;
+      v.present = false;
+      continue;
+    }
+    v.present = true;
+    // Its own route: distance driven from its departure; signals ahead from SUMO (getNextTLS).
+    v.s_m = h.depart_pos_m + Sumo("getDistance", [&] { return libsumo::Vehicle::getDistance(v.id); });
+    v.speed_mps = Sumo("getSpeed", [&] { return libsumo::Vehicle::getSpeed(v.id); });
+    v.accel_mps2 = Sumo("getAcceleration", [&] { return libsumo::Vehicle::getAcceleration(v.id); });
+    const auto lead = Sumo("getLeader", [&] { return libsumo::Vehicle::getLeader(v.id, options_.leader_lookahead_m); });
+    v.leader_id = lead.first;
+    v.gap_m = lead.first.empty() ? -1.0 : lead.second + kAutomatedMinGap_m;
+    VehicleState leader;
+    if (!lead.first.empty()) FillBackground(lead.first, leader);
+    h.spat.clear();
+    for (const auto& tls : Sumo("getNextTLS", [&] { return libsumo::Vehicle::getNextTLS(v.id); })) {
+      auto it = tls_.find(tls.id);
+      if (it == tls_.end()) {
+        it = tls_.emplace(tls.id, TlsTrack{}).first;
+        RefreshTls(tls.id, it->second);
+      }
+      SignalSpat sp = SpatFor(it->second, tls.tlIndex);
+      sp.id = tls.id;
+      sp.position_m = v.s_m + tls.dist;
+      h.spat.push_back(sp);
+      if (h.spat.size() >= 8) break;
+    }
+    if (!h.mode_set) {
+      Sumo("setSpeedMode", [&] { libsumo::Vehicle::setSpeedMode(v.id, speed_mode_); });
+      h.mode_set = true;
+    }
+    double limit = scenario_.corridor.speed_limit_mps;
+    limit = Sumo("getAllowedSpeed", [&] { return libsumo::Vehicle::getAllowedSpeed(v.id); });
+    BehaviourInput in{now_ms_, step_s, &v, lead.first.empty() ? nullptr : &leader, &h.spat, limit, -1.0, nullptr, nullptr};
+    const double a = h.behaviour->CommandAccel(in);
+    const double v_cmd = std::max(0.0, v.speed_mps + a * step_s);
+    Sumo("setSpeed", [&] { libsumo::Vehicle::setSpeed(v.id, v_cmd); });
   }
 }
 

@@ -4,6 +4,8 @@
 // vehicle and signal once per step. libsumo errors are translated here.
 
 #include <chrono>
+#include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -28,6 +30,7 @@ struct VehicleState {
   double sumo_fuel_mgps = 0.0;  // SUMO's emission model (getFuelConsumption, mg/s in 1.15)
   std::string leader_id;        // empty when none within the lookahead
   double gap_m = -1.0;          // bumper-to-bumper gap to the leader (minGap excluded), -1 if none
+  int route_index = -1;         // imported networks: index of its edge on the route (SUMO's)
 };
 
 // What a hosted (automated) vehicle's controller sees each step.
@@ -69,7 +72,21 @@ struct CorridorOptions {
   bool write_sumocfg = true;     // <work_dir>/run.sumocfg: reopens the run in plain sumo / sumo-gui
   double leader_lookahead_m = 250.0;
   GuiOptions gui{};  // off by default
+  // Imported networks with network.demand_automated: builds the behaviour of a demand vehicle the
+  // seeded draw hosts (kind = the share's controller); empty: the demand stays SUMO's.
+  std::function<std::unique_ptr<HostedBehaviour>(const std::string& id, core::DriverKind kind)> demand_behaviour;
 };
+
+// SUMO speed modes (CONTROLLERS.md, docs/own-corridor.md). On the generated road a hosted vehicle
+// runs under 32: its commanded speed is taken as it is (the controllers keep their own limits and
+// stop at red). On an imported network junctions have foes (cross streets, turning demand), so a
+// hosted vehicle also regards right of way (bit 3) and foes inside the junction (bit 5 clear): 8.
+inline constexpr int kSpeedModeGenerated = 32;
+inline constexpr int kSpeedModeImported = 8;
+
+// Is demand vehicle `id` hosted, for this seed and share? Deterministic (splitmix64 of seed and
+// the id's characters), independent of departure order.
+[[nodiscard]] bool DemandVehicleHosted(std::uint32_t seed, const std::string& id, double share);
 
 class Corridor {
  public:
@@ -109,6 +126,10 @@ class Corridor {
 
   // The SUMO version string libsumo reports.
   [[nodiscard]] static std::string SumoVersion();
+  // Imported networks: demand vehicles hosted so far (network.demand_automated), collisions SUMO
+  // reported among vehicles outside the string.
+  [[nodiscard]] const std::vector<std::string>& hosted_demand_ids() const { return hosted_demand_ids_; }
+  [[nodiscard]] int background_collisions() const { return background_collisions_; }
   [[nodiscard]] bool gui() const { return options_.gui.enabled; }
 
  private:
@@ -127,12 +148,44 @@ class Corridor {
   std::vector<std::unique_ptr<HostedBehaviour>> behaviours_;  // parallel to vehicles_
   std::vector<bool> speed_mode_set_;
   std::vector<double> min_gap_m_;  // per vehicle: SUMO's minGap (a human's drawn CC0), parallel to vehicles_
+  // One traffic light as SUMO runs it: the program in force, its phases, when the phase began.
+  struct TlsPhase {
+    core::SimTimeMs duration_ms = 0, min_ms = -1, max_ms = -1;
+    std::string state;
+  };
+  struct TlsTrack {
+    std::string program_id;
+    std::vector<TlsPhase> phases;
+    int phase = -1;
+    core::SimTimeMs phase_start_ms = -1;
+    core::SimTimeMs next_switch_ms = 0;
+  };
+  void RefreshTls(const std::string& id, TlsTrack& t);
+  [[nodiscard]] SignalSpat SpatFor(const TlsTrack& t, int link_index) const;
+  std::map<std::string, TlsTrack> tls_;
   struct SignalProgram {
     std::string id;
     double position_m;
-    std::vector<ProgramPhase> phases;
+    int link_index = 0;
   };
   std::vector<SignalProgram> programs_;
+  // Imported networks.
+  void RefreshImported(VehicleState& v, std::size_t index);
+  void StepDemand(double step_s);
+  int speed_mode_ = kSpeedModeGenerated;
+  std::vector<VehicleState> others_;  // non-string leaders / followers of hosted vehicles, this step
+  struct HostedDemand {
+    VehicleState state;
+    std::unique_ptr<HostedBehaviour> behaviour;
+    bool mode_set = false;
+    double depart_pos_m = 0.0;
+    std::vector<SignalSpat> spat;
+  };
+  std::vector<HostedDemand> hosted_demand_;
+  std::vector<std::string> hosted_demand_ids_;
+  int background_collisions_ = 0;
+  const VehicleState* FindAny(const std::string& id) const;
+  void FillBackground(const std::string& id, VehicleState& out) const;
   std::vector<SignalSpat> spat_;
   int collisions_this_step_ = 0;
   std::vector<std::string> colliding_ids_;

@@ -133,6 +133,17 @@ NetworkFiles BuildNetwork(const core::Scenario& sc, const std::string& dir) {
   return f;
 }
 
+NetworkFiles PrepareImportedNetwork(const core::Scenario& sc, const std::string& dir) {
+  fs::create_directories(dir);
+  NetworkFiles f;
+  f.dir = dir;
+  f.net_file = sc.corridor.net_file;
+  f.routes_file = dir + "/string.rou.xml";
+  for (const auto& e : sc.corridor.edges) f.route_edges.push_back(e.id);
+  WriteRoutes(sc, f);
+  return f;
+}
+
 const char* VehicleColor(core::DriverKind kind, bool ego) {
   if (ego) return "228,26,28";  // red, whatever its kind
   switch (kind) {
@@ -214,8 +225,12 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
   r << "  <route id=\"corridor\" edges=\"";
   for (std::size_t i = 0; i < f.route_edges.size(); ++i) r << (i ? " " : "") << Xml(f.route_edges[i]);
   r << "\"/>\n";
-  // The string queues behind the start signal: vehicle 1 in front, the ego last.
-  const double first_edge_len = sc.start_signal.position_m - sc.network_start_m;
+  // The string queues behind the start signal: vehicle 1 in front, the ego last. On an imported
+  // network: on the route's first edge, in its lowest lane leading on (core/corridor.h), at begin.
+  const double first_edge_len =
+      sc.imported ? sc.corridor.edges.front().length_m : sc.start_signal.position_m - sc.network_start_m;
+  const std::string depart = sc.imported ? Num(sc.network.begin_s) : std::string("0");
+  const std::string lane = sc.imported ? std::to_string(sc.corridor.string_lane) : std::string("0");
   const int n = sc.virtual_vehicles + 1;
   for (int k = 1; k <= n; ++k) {
     const bool ego = k == n;
@@ -225,8 +240,8 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
     const std::string type =
         core::IsHumanDriven(kind) ? type_of.at(id) : std::string(core::ToString(kind));
     r << "  <vehicle id=\"" << Xml(id) << "\" type=\"" << Xml(type)
-      << "\" route=\"corridor\" depart=\"0\""
-      << " departPos=\"" << Num(pos) << "\" departSpeed=\"0\" departLane=\"0\" color=\""
+      << "\" route=\"corridor\" depart=\"" << depart << "\""
+      << " departPos=\"" << Num(pos) << "\" departSpeed=\"0\" departLane=\"" << lane << "\" color=\""
       << VehicleColor(kind, ego) << "\"/>\n";
   }
   r << "</routes>\n";

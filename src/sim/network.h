@@ -27,6 +27,10 @@ struct NetworkFiles {
 // with netconvert's output on failure. Deterministic: same scenario, same files.
 NetworkFiles BuildNetwork(const core::Scenario& scenario, const std::string& dir);
 
+// An imported network (scenario.network, its corridor resolved): the user's net is used as it
+// is; only the string's routes file is written into `dir`.
+NetworkFiles PrepareImportedNetwork(const core::Scenario& scenario, const std::string& dir);
+
 // Writes the routes file (vTypes and the string of vehicles, front to back, ego last).
 void WriteRoutes(const core::Scenario& scenario, const NetworkFiles& files);
 // SUMO colour ("r,g,b") of a vehicle in the routes file, so sumo-gui shows kinds apart: HV blue,
