@@ -1,8 +1,8 @@
 #include "core/corridor.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <queue>
@@ -14,14 +14,16 @@
 
 namespace ecovil::core {
 
-double CorridorDescription::RoutePosition(const std::string& lane_id, int route_index, double lane_pos_m) const {
+double CorridorDescription::RoutePosition(const std::string& lane_id, int route_index,
+                                          double lane_pos_m) const {
   if (!lane_id.empty() && lane_id.front() == ':') {
     for (const auto& l : internal_lanes) {
       if (l.lane_id == lane_id) return l.start_m + lane_pos_m;
     }
     return std::numeric_limits<double>::quiet_NaN();
   }
-  if (route_index < 0 || route_index >= static_cast<int>(edges.size())) return std::numeric_limits<double>::quiet_NaN();
+  if (route_index < 0 || route_index >= static_cast<int>(edges.size()))
+    return std::numeric_limits<double>::quiet_NaN();
   return edges[static_cast<std::size_t>(route_index)].start_m + lane_pos_m;
 }
 
@@ -106,7 +108,8 @@ double EdgeSpeed(const NetEdge& e) {
 
 // Fastest path by free-flow travel time over passenger connections (what SUMO's router does
 // for an empty network).
-std::vector<std::string> FastestPath(const SumoNet& net, const std::string& from, const std::string& to) {
+std::vector<std::string> FastestPath(const SumoNet& net, const std::string& from,
+                                     const std::string& to) {
   std::map<std::string, std::vector<std::string>> next;
   for (const auto& c : net.connections) {
     if (!PassengerConnection(net, c)) continue;
@@ -161,7 +164,9 @@ CorridorDescription DescribeImported(const Scenario& s) {
     for (const auto& c : net.connections) {
       if (c.from == a && c.to == b && PassengerConnection(net, c)) out.push_back(&c);
     }
-    std::sort(out.begin(), out.end(), [](const NetConnection* x, const NetConnection* y) { return x->from_lane < y->from_lane; });
+    std::sort(out.begin(), out.end(), [](const NetConnection* x, const NetConnection* y) {
+      return x->from_lane < y->from_lane;
+    });
     return out;
   };
 
@@ -171,14 +176,18 @@ CorridorDescription DescribeImported(const Scenario& s) {
     require_edge(n.to_edge, "network.route.to_edge");
     route = FastestPath(net, n.from_edge, n.to_edge);
     if (route.empty()) {
-      throw ConfigError(f, "network.route", "no path for passenger cars from '" + n.from_edge + "' to '" + n.to_edge + "'");
+      throw ConfigError(
+          f, "network.route",
+          "no path for passenger cars from '" + n.from_edge + "' to '" + n.to_edge + "'");
     }
   } else {
-    for (std::size_t i = 0; i < route.size(); ++i) require_edge(route[i], "network.route_edges[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < route.size(); ++i)
+      require_edge(route[i], "network.route_edges[" + std::to_string(i) + "]");
     for (std::size_t i = 0; i + 1 < route.size(); ++i) {
       if (connections(route[i], route[i + 1]).empty()) {
         throw ConfigError(f, "network.route_edges[" + std::to_string(i + 1) + "]",
-                          "the route does not connect: no lane of '" + route[i] + "' leads to '" + route[i + 1] + "'");
+                          "the route does not connect: no lane of '" + route[i] + "' leads to '" +
+                              route[i + 1] + "'");
       }
     }
   }
@@ -247,7 +256,8 @@ CorridorDescription DescribeImported(const Scenario& s) {
       sig.edge_index = static_cast<int>(i);
       c.signals.push_back(sig);
     }
-    if (c.stop_sign_m < 0.0 && net.junction_type[e.to] == "allway_stop" && !c.signals.empty()) c.stop_sign_m = s_m;
+    if (c.stop_sign_m < 0.0 && net.junction_type[e.to] == "allway_stop" && !c.signals.empty())
+      c.stop_sign_m = s_m;
     s_m = next_start;
   }
   c.start_m = 0.0;
@@ -257,26 +267,31 @@ CorridorDescription DescribeImported(const Scenario& s) {
   for (const auto& [tls, program] : n.tls_program) {
     const std::string key = "network.tls_program." + tls;
     if (net.StartProgram(tls) == nullptr) {
-      throw ConfigError(f, key, "unknown traffic light '" + tls + "' (no program for it in the network or additional files)");
+      throw ConfigError(f, key,
+                        "unknown traffic light '" + tls +
+                            "' (no program for it in the network or additional files)");
     }
     if (net.Program(tls, program) == nullptr) {
       std::string known;
       for (const auto& p : net.programs) {
         if (p.tls_id == tls) known += (known.empty() ? "" : ", ") + p.program_id;
       }
-      throw ConfigError(f, key, "no program '" + program + "' for traffic light '" + tls + "' (programs: " + known + ")");
+      throw ConfigError(
+          f, key,
+          "no program '" + program + "' for traffic light '" + tls + "' (programs: " + known + ")");
     }
   }
   for (auto& sig : c.signals) {
     const auto chosen = n.tls_program.find(sig.id);
-    const NetProgram* p =
-        chosen != n.tls_program.end() ? net.Program(sig.id, chosen->second) : net.StartProgram(sig.id);
-    if (p == nullptr) throw ConfigError(f, "network.sumo_net", "traffic light '" + sig.id + "' has no program");
+    const NetProgram* p = chosen != n.tls_program.end() ? net.Program(sig.id, chosen->second)
+                                                        : net.StartProgram(sig.id);
+    if (p == nullptr)
+      throw ConfigError(f, "network.sumo_net", "traffic light '" + sig.id + "' has no program");
     for (const auto& ph : p->phases) {
       if (static_cast<int>(ph.state.size()) <= sig.link_index) {
         throw ConfigError(p->file, "tlLogic " + sig.id + " program " + p->program_id,
-                          "a phase state has " + std::to_string(ph.state.size()) + " links; the route uses link " +
-                              std::to_string(sig.link_index));
+                          "a phase state has " + std::to_string(ph.state.size()) +
+                              " links; the route uses link " + std::to_string(sig.link_index));
       }
     }
     sig.actuated = p->Actuated();
@@ -305,8 +320,9 @@ CorridorDescription DescribeImported(const Scenario& s) {
   const double needed_m = (s.virtual_vehicles + 1) * s.queue_spacing_m + 5.0;
   if (c.edges.front().length_m < needed_m) {
     throw ConfigError(f, "network.route",
-                      "the route's first edge '" + e0.id + "' is " + std::to_string(c.edges.front().length_m) +
-                          " m long; the string of " + std::to_string(s.virtual_vehicles + 1) + " vehicles needs " +
+                      "the route's first edge '" + e0.id + "' is " +
+                          std::to_string(c.edges.front().length_m) + " m long; the string of " +
+                          std::to_string(s.virtual_vehicles + 1) + " vehicles needs " +
                           std::to_string(needed_m) + " m there (start the route further upstream)");
   }
 
@@ -324,13 +340,16 @@ CorridorDescription DescribeImported(const Scenario& s) {
     for (const auto& [edge, where] : refs.edges) {
       const NetEdge* e = net.Edge(edge);
       if (e == nullptr) {
-        throw ConfigError(f, key, n.demand[i] + ": edge '" + edge + "' of " + where + " is not in " + n.sumo_net +
-                                      " (a demand file for another network?)");
+        throw ConfigError(f, key,
+                          n.demand[i] + ": edge '" + edge + "' of " + where + " is not in " +
+                              n.sumo_net + " (a demand file for another network?)");
       }
     }
     for (const auto& id : refs.vehicle_ids) {
       if (string_ids.count(id)) {
-        throw ConfigError(f, key, n.demand[i] + ": vehicle id '" + id + "' is one of the string's (1..N, ego); rename it");
+        throw ConfigError(f, key,
+                          n.demand[i] + ": vehicle id '" + id +
+                              "' is one of the string's (1..N, ego); rename it");
       }
     }
   }

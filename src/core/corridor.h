@@ -27,9 +27,10 @@ struct RouteSignal {
   double position_m = 0.0;  // stop line along the route (end of the approach edge)
   int edge_index = 0;       // the route edge that ends at the stop line
   int link_index = 0;       // the link SPaT is built for: from the string's lane (the lowest)
-  std::vector<int> lane_link_index;  // per lane of the approach edge: its link into the next route edge, -1 none
-  bool actuated = false;             // the program in force at start has duration ranges
-  std::string program_id;            // program in force at start
+  std::vector<int>
+      lane_link_index;  // per lane of the approach edge: its link into the next route edge, -1 none
+  bool actuated = false;   // the program in force at start has duration ranges
+  std::string program_id;  // program in force at start
   bool operator==(const RouteSignal&) const = default;
 };
 
@@ -42,19 +43,20 @@ struct InternalLaneOffset {
 
 struct CorridorDescription {
   bool imported = false;
-  std::string net_file;                // imported: the network SUMO loads
-  std::vector<RouteEdge> edges;        // the route, in order
+  std::string net_file;                            // imported: the network SUMO loads
+  std::vector<RouteEdge> edges;                    // the route, in order
   std::vector<InternalLaneOffset> internal_lanes;  // imported: junction lanes between route edges
-  std::vector<RouteSignal> signals;    // ascending position; signals[0] plays the start signal
-  double start_m = 0.0;                // s at the route's start
-  double end_m = 0.0;                  // s at the route's end
-  double stop_sign_m = -1.0;           // an all-way stop on the route (< 0: none)
-  int string_lane = 0;                 // lane of the first edge the string queues in
-  double speed_limit_mps = 0.0;        // the highest lane speed along the route
+  std::vector<RouteSignal> signals;  // ascending position; signals[0] plays the start signal
+  double start_m = 0.0;              // s at the route's start
+  double end_m = 0.0;                // s at the route's end
+  double stop_sign_m = -1.0;         // an all-way stop on the route (< 0: none)
+  int string_lane = 0;               // lane of the first edge the string queues in
+  double speed_limit_mps = 0.0;      // the highest lane speed along the route
 
   [[nodiscard]] double length_m() const { return end_m - start_m; }
   // s of the front bumper at `lane_pos_m` on lane `lane_id` (edge route_index), or NaN off-route.
-  [[nodiscard]] double RoutePosition(const std::string& lane_id, int route_index, double lane_pos_m) const;
+  [[nodiscard]] double RoutePosition(const std::string& lane_id, int route_index,
+                                     double lane_pos_m) const;
   bool operator==(const CorridorDescription&) const = default;
 };
 

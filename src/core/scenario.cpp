@@ -325,17 +325,18 @@ void VisitScenario(A& a, S& s) {
   // The generated road (road:, start_signal:, signals:) or a user's network (network:); which
   // one is checked in LoadScenario, and only the one in use is range-checked and written.
   if (a.Uses(false, s.imported)) {
-  a.Section("road", kOptional, [&](auto& r) {
-    r.Field("speed_limit_mps", s.speed_limit_mps, kRequired, Between(0.0, 70.0));
-    r.Field("network_start_m", s.network_start_m, kRequired,
-            In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
-    r.Field("stop_sign_m", s.stop_sign_m, kRequired, In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
-    r.Field("after_stop_m", s.after_stop_m, kOptional, In(5.0, 1000.0));
-  });
-  // Added to every green onset on reading; the resolved onsets are written (and the base omitted).
-  a.TimeBase("signal_time_base_s", In(-kMaxAbsOnset_s / 2, kMaxAbsOnset_s / 2));
-  a.Section("start_signal", kOptional, [&](auto& g) { VisitSignal(g, s.start_signal); });
-  a.MapList("signals", s.signals, [](auto& g, auto& signal) { VisitSignal(g, signal); });
+    a.Section("road", kOptional, [&](auto& r) {
+      r.Field("speed_limit_mps", s.speed_limit_mps, kRequired, Between(0.0, 70.0));
+      r.Field("network_start_m", s.network_start_m, kRequired,
+              In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
+      r.Field("stop_sign_m", s.stop_sign_m, kRequired, In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
+      r.Field("after_stop_m", s.after_stop_m, kOptional, In(5.0, 1000.0));
+    });
+    // Added to every green onset on reading; the resolved onsets are written (and the base
+    // omitted).
+    a.TimeBase("signal_time_base_s", In(-kMaxAbsOnset_s / 2, kMaxAbsOnset_s / 2));
+    a.Section("start_signal", kOptional, [&](auto& g) { VisitSignal(g, s.start_signal); });
+    a.MapList("signals", s.signals, [](auto& g, auto& signal) { VisitSignal(g, signal); });
   }
   if (a.Uses(true, s.imported)) {
     auto& n = s.network;
@@ -706,14 +707,16 @@ void ValidateScenario(const Scenario& s) {
   VisitScenario(ranges, s);
   // Checks relating several fields.
   if (FromSeconds(s.max_duration_s) < s.step_ms) {
-    throw ConfigError(f, "max_duration_s", Text(s.max_duration_s) + " s is shorter than one step (" +
-                                               std::to_string(s.step_ms) + " ms)");
+    throw ConfigError(f, "max_duration_s",
+                      Text(s.max_duration_s) + " s is shorter than one step (" +
+                          std::to_string(s.step_ms) + " ms)");
   }
   const std::int64_t steps = (FromSeconds(s.max_duration_s) + s.step_ms - 1) / s.step_ms;
   if (steps > s.max_steps) {
     throw ConfigError(f, "max_duration_s",
-                      Text(s.max_duration_s) + " s at step_ms " + std::to_string(s.step_ms) + " is " +
-                          std::to_string(steps) + " steps, more than max_steps " + std::to_string(s.max_steps) +
+                      Text(s.max_duration_s) + " s at step_ms " + std::to_string(s.step_ms) +
+                          " is " + std::to_string(steps) + " steps, more than max_steps " +
+                          std::to_string(s.max_steps) +
                           " (raise max_steps explicitly for longer runs)");
   }
   if (!s.imported) ValidateGeneratedRoad(s);
@@ -742,7 +745,8 @@ namespace {
 
 // network: paths are relative to the scenario file's folder; exactly one way to give the route;
 // the hosted share of the demand is an automated kind.
-void ResolveNetworkPaths(const std::string& path, const std::set<std::string>& present, NetworkSpec& n) {
+void ResolveNetworkPaths(const std::string& path, const std::set<std::string>& present,
+                         NetworkSpec& n) {
   const std::filesystem::path base = std::filesystem::path(path).parent_path();
   const auto resolve = [&](std::string& p) {
     if (p.empty()) return;
@@ -756,12 +760,15 @@ void ResolveNetworkPaths(const std::string& path, const std::set<std::string>& p
   const bool by_ends = present.count("network.route") > 0;
   const bool by_edges = present.count("network.route_edges") > 0 || !n.route_edges.empty();
   if (by_ends == by_edges) {
-    throw ConfigError(path, "network.route",
-                      by_ends ? "given twice (also network.route_edges); keep one"
-                              : "missing: give route: {from_edge: E1, to_edge: E2} or route_edges: [E1, ..., En]");
+    throw ConfigError(
+        path, "network.route",
+        by_ends
+            ? "given twice (also network.route_edges); keep one"
+            : "missing: give route: {from_edge: E1, to_edge: E2} or route_edges: [E1, ..., En]");
   }
   const DriverKind k = n.demand_automated.controller;
-  if (k != DriverKind::kAutomated && k != DriverKind::kConnectedAutomated && k != DriverKind::kConnectedAutomatedQueue) {
+  if (k != DriverKind::kAutomated && k != DriverKind::kConnectedAutomated &&
+      k != DriverKind::kConnectedAutomatedQueue) {
     throw ConfigError(path, "network.demand_automated.controller",
                       std::string("'") + ToString(k) + "' is not a hosted kind (av, cav or cav-q)");
   }
@@ -798,15 +805,19 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   if (s.imported) {
     for (const char* key : {"road", "start_signal", "signals", "signal_time_base_s"}) {
       if (state.present.count(key)) {
-        throw ConfigError(path, key, "not used with network: (the network's own road and signals replace road:, "
-                                     "start_signal: and signals:); remove it");
+        throw ConfigError(
+            path, key,
+            "not used with network: (the network's own road and signals replace road:, "
+            "start_signal: and signals:); remove it");
       }
     }
     ResolveNetworkPaths(path, state.present, s.network);
   } else {
     for (const char* key : {"road", "start_signal", "signals"}) {
       if (!state.present.count(key)) {
-        throw ConfigError(path, key, "missing required key (or a network: section for a SUMO network of your own)");
+        throw ConfigError(
+            path, key,
+            "missing required key (or a network: section for a SUMO network of your own)");
       }
     }
   }

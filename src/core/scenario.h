@@ -96,9 +96,11 @@ struct VilSpec {
   bool operator==(const VilSpec&) const = default;
 };
 
-// A seeded share of the network's own demand hosted as automated vehicles (network.demand_automated).
+// A seeded share of the network's own demand hosted as automated vehicles
+// (network.demand_automated).
 struct DemandAutomatedSpec {
-  double share = 0.0;  // 0..1: each demand vehicle is hosted with this probability, seeded by (seed, id)
+  double share =
+      0.0;  // 0..1: each demand vehicle is hosted with this probability, seeded by (seed, id)
   DriverKind controller = DriverKind::kConnectedAutomated;  // av, cav or cav-q
   bool operator==(const DemandAutomatedSpec&) const = default;
 };

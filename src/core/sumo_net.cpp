@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <sstream>
 
 #include "core/config_error.h"
@@ -48,7 +49,8 @@ void ParseXml(const std::string& path, const std::string& what, const StartHandl
   if (ec || !fs::exists(st)) throw ConfigError(path, "", what + " file does not exist");
   if (!fs::is_regular_file(st)) throw ConfigError(path, "", what + " file is not a regular file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, "", "cannot open the " + what + " file: " + std::strerror(errno));
+  if (!in)
+    throw ConfigError(path, "", "cannot open the " + what + " file: " + std::strerror(errno));
   if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0) {
     throw ConfigError(path, "", "compressed " + what + " files are not read; unpack it (gunzip)");
   }
@@ -66,7 +68,8 @@ void ParseXml(const std::string& path, const std::string& what, const StartHandl
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
     const auto n = in.gcount();
     const bool last = n < static_cast<std::streamsize>(buf.size());
-    if (XML_Parse(p, buf.data(), static_cast<int>(n), last ? XML_TRUE : XML_FALSE) == XML_STATUS_ERROR) {
+    if (XML_Parse(p, buf.data(), static_cast<int>(n), last ? XML_TRUE : XML_FALSE) ==
+        XML_STATUS_ERROR) {
       ok = false;
       if (ctx.error.empty()) {
         err = std::string("not a well-formed XML file: ") + XML_ErrorString(XML_GetErrorCode(p)) +
@@ -91,7 +94,8 @@ double Number(const Attrs& a, const char* key, const std::string& element, doubl
   char* end = nullptr;
   const double v = std::strtod(it->second.c_str(), &end);
   if (end == it->second.c_str() || *end != '\0' || !std::isfinite(v)) {
-    throw std::runtime_error(element + " attribute " + key + "='" + it->second + "' is not a number");
+    throw std::runtime_error(element + " attribute " + key + "='" + it->second +
+                             "' is not a number");
   }
   return v;
 }
@@ -143,7 +147,8 @@ class ProgramReader {
       NetPhase ph;
       ph.duration_s = Number(a, "duration", "phase", -1.0);
       if (!(ph.duration_s > 0.0)) {
-        throw std::runtime_error("phase of tlLogic '" + net_.programs.back().tls_id + "' has no positive duration");
+        throw std::runtime_error("phase of tlLogic '" + net_.programs.back().tls_id +
+                                 "' has no positive duration");
       }
       ph.min_dur_s = Number(a, "minDur", "phase", -1.0);
       ph.max_dur_s = Number(a, "maxDur", "phase", -1.0);
@@ -215,7 +220,8 @@ SumoNet ReadSumoNet(const std::string& path) {
       saw_net = true;
       return;
     }
-    if (!saw_net) throw std::runtime_error("not a SUMO network: the root element is <" + el + ">, not <net>");
+    if (!saw_net)
+      throw std::runtime_error("not a SUMO network: the root element is <" + el + ">, not <net>");
     if (programs.Handle(el, a)) {
       edge = nullptr;
       return;
@@ -264,7 +270,8 @@ SumoNet ReadSumoNet(const std::string& path) {
 
 void ReadAdditionalPrograms(const std::string& path, SumoNet& net) {
   ProgramReader programs(net, path);
-  ParseXml(path, "additional", [&](const std::string& el, const Attrs& a) { programs.Handle(el, a); });
+  ParseXml(path, "additional",
+           [&](const std::string& el, const Attrs& a) { programs.Handle(el, a); });
 }
 
 DemandRefs ReadDemandRefs(const std::string& path) {
@@ -291,6 +298,39 @@ DemandRefs ReadDemandRefs(const std::string& path) {
     }
   });
   return out;
+}
+
+TripTotals ReadTripTotals(const std::string& path, const std::vector<std::string>& exclude,
+                          const std::vector<std::string>& hosted) {
+  const std::set<std::string> skip(exclude.begin(), exclude.end());
+  const std::set<std::string> host(hosted.begin(), hosted.end());
+  TripTotals t;
+  bool counting = false, is_hosted = false;
+  ParseXml(path, "tripinfo", [&](const std::string& el, const Attrs& a) {
+    if (el == "tripinfo") {
+      const std::string id = Get(a, "id");
+      counting = !skip.count(id);
+      if (!counting) return;
+      is_hosted = host.count(id) > 0;
+      ++t.vehicles;
+      const double len = Number(a, "routeLength", "tripinfo", 0.0),
+                   dur = Number(a, "duration", "tripinfo", 0.0);
+      t.distance_m += len;
+      t.duration_s += dur;
+      t.time_loss_s += Number(a, "timeLoss", "tripinfo", 0.0);
+      if (is_hosted) {
+        ++t.hosted;
+        t.hosted_distance_m += len;
+        t.hosted_duration_s += dur;
+      }
+    } else if (el == "emissions" && counting) {
+      const double g = Number(a, "fuel_abs", "emissions", 0.0) * 1e-3;
+      t.fuel_g += g;
+      if (is_hosted) t.hosted_fuel_g += g;
+      counting = false;
+    }
+  });
+  return t;
 }
 
 }  // namespace ecovil::core

@@ -62,7 +62,8 @@ struct SumoNet {
   [[nodiscard]] const NetLane* Lane(const std::string& lane_id) const;
   // The program SUMO runs for `tls_id` at start (the last one loaded), or nullptr.
   [[nodiscard]] const NetProgram* StartProgram(const std::string& tls_id) const;
-  [[nodiscard]] const NetProgram* Program(const std::string& tls_id, const std::string& program_id) const;
+  [[nodiscard]] const NetProgram* Program(const std::string& tls_id,
+                                          const std::string& program_id) const;
 };
 
 // Reads a .net.xml (plain or .gz is not supported: SUMO's networks from netconvert are plain XML).
@@ -78,5 +79,21 @@ struct DemandRefs {
   int vehicles = 0;  // vehicle / trip / flow elements
 };
 [[nodiscard]] DemandRefs ReadDemandRefs(const std::string& path);
+
+// Totals of SUMO's tripinfo output over the vehicles outside `exclude` (the string): the network's
+// own traffic. Fuel from the emissions device (fuel_abs, mg in SUMO 1.15), so under the scenario's
+// cross-check class; vehicles still running at the end count when SUMO wrote them unfinished.
+struct TripTotals {
+  int vehicles = 0;
+  int hosted = 0;  // of them, in `hosted`
+  double fuel_g = 0.0;
+  double distance_m = 0.0;
+  double duration_s = 0.0;
+  double time_loss_s = 0.0;
+  double hosted_fuel_g = 0.0, hosted_distance_m = 0.0, hosted_duration_s = 0.0;
+};
+[[nodiscard]] TripTotals ReadTripTotals(const std::string& path,
+                                        const std::vector<std::string>& exclude,
+                                        const std::vector<std::string>& hosted);
 
 }  // namespace ecovil::core

@@ -107,7 +107,8 @@ DemandBehaviourFactory DemandBehaviours(const core::Scenario& sc) {
   if (!sc.imported || !(sc.network.demand_automated.share > 0.0)) return {};
   // Copies what the behaviours need: the factory outlives the caller's scenario reference.
   const core::Scenario scenario = sc;
-  return [scenario](const std::string&, core::DriverKind kind) -> std::unique_ptr<sim::HostedBehaviour> {
+  return [scenario](const std::string&,
+                    core::DriverKind kind) -> std::unique_ptr<sim::HostedBehaviour> {
     HostedOptions o;
     o.v2i_range_m = core::IsConnected(kind) ? scenario.v2i_range_m : 0.0;
     o.stop_sign_wait_s = scenario.controllers.stop_sign_wait_s;

@@ -43,8 +43,8 @@ std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core:
 
 // Imported networks with network.demand_automated: the behaviour of each hosted demand vehicle
 // (its own route, its own signals from SUMO; no lag model, no per-step timing). Empty otherwise.
-using DemandBehaviourFactory =
-    std::function<std::unique_ptr<sim::HostedBehaviour>(const std::string& id, core::DriverKind kind)>;
+using DemandBehaviourFactory = std::function<std::unique_ptr<sim::HostedBehaviour>(
+    const std::string& id, core::DriverKind kind)>;
 [[nodiscard]] DemandBehaviourFactory DemandBehaviours(const core::Scenario& sc);
 
 }  // namespace ecovil::experiment

@@ -1,8 +1,8 @@
 #include "experiment/metrics.h"
 
-#include "sim/network.h"
-
 #include <algorithm>
+
+#include "sim/network.h"
 
 namespace ecovil::experiment {
 
@@ -60,7 +60,8 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
   // the green's onset as SPaT states it (exact for a fixed-time programme), not before begin.
   if (window_start_s_ < 0.0 && scenario_.imported && !spat.empty() &&
       spat.front().state == core::LightState::kGreen) {
-    window_start_s_ = std::max(core::ToSeconds(scenario_.BeginMs()), core::ToSeconds(spat.front().state_start_ms));
+    window_start_s_ = std::max(core::ToSeconds(scenario_.BeginMs()),
+                               core::ToSeconds(spat.front().state_start_ms));
     for (auto& m : metrics_) m.window_start_s = window_start_s_;
   }
   const bool window_known = window_start_s_ >= 0.0 || !scenario_.imported;

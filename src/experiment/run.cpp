@@ -64,20 +64,54 @@ std::string GitRevision() {
   return core::BuildRevisionText();
 }
 
+// The network's own traffic (imported corridors): SUMO's fuel model (the cross-check class), per
+// vehicle and per km, travel time and time loss; the hosted share apart.
+static ordered_json NetworkJson(const core::Scenario& sc, const RunResult& r) {
+  const core::TripTotals& t = r.network;
+  const auto per = [](double a, double b) { return b > 0.0 ? Round(a / b, 4) : 0.0; };
+  ordered_json j = {{"demand_vehicles", t.vehicles},
+                    {"hosted_share", sc.network.demand_automated.share},
+                    {"hosted_controller", core::ToString(sc.network.demand_automated.controller)},
+                    {"hosted_vehicles", static_cast<int>(r.hosted_demand_ids.size())},
+                    {"background_collisions", r.background_collisions},
+                    {"fuel_model", sc.sumo_emission_class}};
+  if (r.has_network_totals) {
+    j["fuel_sumo_g_per_vehicle"] = per(t.fuel_g, t.vehicles);
+    j["fuel_sumo_g_per_km"] = per(t.fuel_g, t.distance_m * 1e-3);
+    j["travel_time_s_per_vehicle"] = per(t.duration_s, t.vehicles);
+    j["time_loss_s_per_vehicle"] = per(t.time_loss_s, t.vehicles);
+    j["distance_km"] = Round(t.distance_m * 1e-3, 3);
+    j["hosted_fuel_sumo_g_per_km"] = per(t.hosted_fuel_g, t.hosted_distance_m * 1e-3);
+  }
+  return j;
+}
+
 static ordered_json CorridorJson(const core::CorridorDescription& c) {
   ordered_json edges = ordered_json::array();
   for (const auto& e : c.edges) {
-    edges.push_back({{"id", e.id}, {"start_m", e.start_m}, {"length_m", e.length_m}, {"lanes", e.lanes},
+    edges.push_back({{"id", e.id},
+                     {"start_m", e.start_m},
+                     {"length_m", e.length_m},
+                     {"lanes", e.lanes},
                      {"speed_mps", e.speed_mps}});
   }
   ordered_json signals = ordered_json::array();
   for (const auto& g : c.signals) {
-    signals.push_back({{"id", g.id}, {"position_m", g.position_m}, {"link_index", g.link_index},
-                       {"lane_link_index", g.lane_link_index}, {"actuated", g.actuated},
+    signals.push_back({{"id", g.id},
+                       {"position_m", g.position_m},
+                       {"link_index", g.link_index},
+                       {"lane_link_index", g.lane_link_index},
+                       {"actuated", g.actuated},
                        {"program_id", g.program_id}});
   }
-  return {{"imported", c.imported}, {"net_file", c.net_file}, {"start_m", c.start_m}, {"end_m", c.end_m},
-          {"stop_sign_m", c.stop_sign_m}, {"string_lane", c.string_lane}, {"edges", edges}, {"signals", signals}};
+  return {{"imported", c.imported},
+          {"net_file", c.net_file},
+          {"start_m", c.start_m},
+          {"end_m", c.end_m},
+          {"stop_sign_m", c.stop_sign_m},
+          {"string_lane", c.string_lane},
+          {"edges", edges},
+          {"signals", signals}};
 }
 
 static ordered_json HumanDriversJson(const core::Scenario& sc) {
@@ -176,6 +210,10 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
   r = recorder.Result(corridor, hosted);
   r.step_wall_us = std::move(step_wall_us);
   r.wall_s = wall_s;
+  r.hosted_demand_ids = corridor.hosted_demand_ids();
+  r.background_collisions = corridor.background_collisions();
+  r.collisions +=
+      corridor.hosted_demand_collisions();  // hosted vehicles are ours, wherever they drive
   if (!write) return r;
   corridor_ptr.reset();  // closes SUMO: fcd.xml and tripinfo.xml are complete now
   if (copt.fcd_output && copt.fcd_gzip) {
@@ -188,6 +226,12 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
     CheckSumoOutput(r.run_dir + "/fcd.xml", "</fcd-export>");
   }
   if (copt.tripinfo_output) CheckSumoOutput(r.run_dir + "/tripinfo.xml", "</tripinfos>");
+  if (copt.tripinfo_output && sc.imported) {
+    std::vector<std::string> string_ids;
+    for (const auto& m : r.vehicles) string_ids.push_back(m.id);
+    r.network = core::ReadTripTotals(r.run_dir + "/tripinfo.xml", string_ids, r.hosted_demand_ids);
+    r.has_network_totals = true;
+  }
   recorder.Commit(options, r);
   return r;
 }
@@ -249,6 +293,7 @@ void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const 
         {"ok", r.IntegrityOk()}}},
       {"vehicles", veh},
   };
+  if (sc.imported) summary["network"] = NetworkJson(sc, r);
   WriteText(r.run_dir + "/summary.txt", FormatSummaryTable(sc, r));
   // Run-dependent fields live apart from the deterministic outputs.
   ordered_json info = {{"wall_s", r.wall_s}, {"steps", r.steps}};
@@ -274,9 +319,9 @@ void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const 
 
 std::string FormatSummaryTable(const core::Scenario& sc, const RunResult& r) {
   std::ostringstream o;
-  o << "ecovil run: scenario " << sc.name << ", seed " << sc.seed << ", ego " << core::ToString(sc.ego_kind)
-    << ", window from t = " << Fixed(r.ego().window_start_s, 1) << " s to s = " << Fixed(sc.WindowEndPosition(), 1)
-    << " m\n";
+  o << "ecovil run: scenario " << sc.name << ", seed " << sc.seed << ", ego "
+    << core::ToString(sc.ego_kind) << ", window from t = " << Fixed(r.ego().window_start_s, 1)
+    << " s to s = " << Fixed(sc.WindowEndPosition(), 1) << " m\n";
   // The AV/CAV calibration is part of every result that shows AV or CAV numbers (CONTROLLERS.md).
   o << "controllers: V2I range " << Fixed(sc.v2i_range_m, 0) << " m, AV time headway "
     << Fixed(sc.controllers.av_time_headway_s, 2) << " s, CAV tuning " << sc.controllers.cav_tuning
@@ -290,6 +335,21 @@ std::string FormatSummaryTable(const core::Scenario& sc, const RunResult& r) {
                   m.fuel_midsuv_g, m.fuel_sumo_g, m.window_complete ? Fixed(m.travel_time_s, 1).c_str() : "incomplete",
                   m.stops, m.collisions, m.red_violations);
     o << buf;
+  }
+  if (sc.imported) {
+    const core::TripTotals& t = r.network;
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "network: %d demand vehicles (%zu hosted as %s), fuel %.1f g/vehicle, %.1f g/km "
+                  "(%s), travel time "
+                  "%.1f s/vehicle, collisions outside the string %d\n",
+                  t.vehicles, r.hosted_demand_ids.size(),
+                  core::ToString(sc.network.demand_automated.controller),
+                  t.vehicles > 0 ? t.fuel_g / t.vehicles : 0.0,
+                  t.distance_m > 0 ? t.fuel_g / (t.distance_m * 1e-3) : 0.0,
+                  sc.sumo_emission_class.c_str(), t.vehicles > 0 ? t.duration_s / t.vehicles : 0.0,
+                  r.background_collisions);
+    o << line;
   }
   o << "integrity: collisions " << r.collisions << ", red-light violations " << r.red_violations
     << ", ego reached the window end: " << (r.ego_reached_end ? "yes" : "NO") << " -> "

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/scenario.h"
+#include "core/sumo_net.h"
 #include "experiment/behaviours.h"
 #include "experiment/metrics.h"
 #include "sim/corridor.h"
@@ -45,6 +46,11 @@ struct RunResult {
   double wall_s = 0.0;               // whole loop
   std::string sumo_version;
   std::vector<ControllerStats> controllers;
+  // Imported networks: the network's own traffic (from tripinfo.xml; none without it).
+  bool has_network_totals = false;
+  core::TripTotals network;
+  std::vector<std::string> hosted_demand_ids;
+  int background_collisions = 0;
 
   // The metrics hold every vehicle from construction on, so ego() is valid even after zero steps.
   [[nodiscard]] const VehicleMetrics& ego() const { return vehicles.back(); }

@@ -3,8 +3,8 @@
 #include <libsumo/libsumo.h>
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -60,14 +60,16 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
   if (scenario_.imported) {
     const auto no_comma = [](const std::string& path) {
       if (path.find(',') != std::string::npos) {
-        throw std::invalid_argument("'" + path + "' contains a comma, which SUMO's file lists cannot take");
+        throw std::invalid_argument("'" + path +
+                                    "' contains a comma, which SUMO's file lists cannot take");
       }
       return path;
     };
     net_ = PrepareImportedNetwork(scenario_, options_.work_dir + "/net");
     routes = no_comma(net_.routes_file);
     for (const auto& d : scenario_.network.demand) routes += "," + no_comma(d);
-    for (const auto& a : scenario_.network.additional) additional += (additional.empty() ? "" : ",") + no_comma(a);
+    for (const auto& a : scenario_.network.additional)
+      additional += (additional.empty() ? "" : ",") + no_comma(a);
     speed_mode_ = kSpeedModeImported;
   } else {
     net_ = BuildNetwork(scenario_, options_.work_dir + "/net");
@@ -76,21 +78,38 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
   now_ms_ = scenario_.BeginMs();
 
   const double step_s = core::ToSeconds(scenario_.step_ms);
-  const std::string begin = scenario_.imported ? std::to_string(scenario_.network.begin_s) : std::string("0");
+  const std::string begin =
+      scenario_.imported ? std::to_string(scenario_.network.begin_s) : std::string("0");
   std::vector<std::string> args = {
-      "sumo", "-n", net_.net_file, "-r", routes,
-      "--step-length", std::to_string(step_s),
-      "--begin", begin,
-      "--end", std::to_string(scenario_.max_duration_s + core::ToSeconds(scenario_.BeginMs())),
-      "--seed", std::to_string(scenario_.seed),
-      "--no-step-log", "true",
-      "--time-to-teleport", "-1",
-      "--collision.action", "warn",
-      "--collision.check-junctions", "true",
-      "--collision.mingap-factor", "0",  // a collision is bumper overlap, not a gap below minGap
-      "--xml-validation", "never",
-      "--log", options_.work_dir + "/sumo.log",
-      "--device.emissions.probability", "1",
+      "sumo",
+      "-n",
+      net_.net_file,
+      "-r",
+      routes,
+      "--step-length",
+      std::to_string(step_s),
+      "--begin",
+      begin,
+      "--end",
+      std::to_string(scenario_.max_duration_s + core::ToSeconds(scenario_.BeginMs())),
+      "--seed",
+      std::to_string(scenario_.seed),
+      "--no-step-log",
+      "true",
+      "--time-to-teleport",
+      "-1",
+      "--collision.action",
+      "warn",
+      "--collision.check-junctions",
+      "true",
+      "--collision.mingap-factor",
+      "0",  // a collision is bumper overlap, not a gap below minGap
+      "--xml-validation",
+      "never",
+      "--log",
+      options_.work_dir + "/sumo.log",
+      "--device.emissions.probability",
+      "1",
   };
   if (!additional.empty()) args.insert(args.end(), {"--additional-files", additional});
   if (options_.fcd_output) {
@@ -99,6 +118,8 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
   }
   if (options_.tripinfo_output) {
     args.insert(args.end(), {"--tripinfo-output", options_.work_dir + "/tripinfo.xml"});
+    // The network's own traffic is summarised from tripinfo: those still driving at the end count.
+    if (scenario_.imported) args.insert(args.end(), {"--tripinfo-output.write-unfinished", "true"});
   }
   if (options_.write_sumocfg) {
     std::ofstream cfg(options_.work_dir + "/run.sumocfg", std::ios::binary);
@@ -147,7 +168,8 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
     }
   }
   for (const auto& [tls, program] : scenario_.network.tls_program) {
-    Sumo("setProgram", [&, &tls = tls, &program = program] { libsumo::TrafficLight::setProgram(tls, program); });
+    Sumo("setProgram",
+         [&, &tls = tls, &program = program] { libsumo::TrafficLight::setProgram(tls, program); });
   }
   for (const auto& sig : scenario_.corridor.signals) {
     programs_.push_back({sig.id, sig.position_m, sig.link_index});
@@ -204,6 +226,12 @@ void Corridor::InjectEgo(double x_m, double y_m, double heading_deg, double spee
   ego_speed_mps_ = std::max(0.0, speed_mps);
 }
 
+void Corridor::InjectEgoAtRoute(double s_m, double speed_mps) {
+  ego_input_ = EgoInput::kRoute;
+  ego_s_m_ = s_m;
+  ego_speed_mps_ = std::max(0.0, speed_mps);
+}
+
 void Corridor::CommandEgoSpeed(double speed_mps) {
   ego_input_ = EgoInput::kSpeed;
   ego_speed_mps_ = std::max(0.0, speed_mps);
@@ -224,6 +252,18 @@ void Corridor::ApplyEgoInput() {
     // keepRoute=2: map onto the closest lane of the network, keep the route (STACK.md).
     if (input == EgoInput::kPose) {
       libsumo::Vehicle::moveToXY(id, "", 0, ego_x_m_, ego_y_m_, ego_heading_deg_, 2);
+    }
+    if (input == EgoInput::kRoute) {
+      const auto& edges = scenario_.corridor.edges;
+      std::size_t k = 0;
+      while (k + 1 < edges.size() && ego_s_m_ >= edges[k + 1].start_m) ++k;
+      const double pos = std::clamp(ego_s_m_ - edges[k].start_m, 0.0, edges[k].length_m);
+      // Its current lane when it is on that edge, else the string's lane there (lane 0 beyond).
+      std::string lane = libsumo::Vehicle::getLaneID(id);
+      if (lane.rfind(edges[k].id + "_", 0) != 0) {
+        lane = edges[k].id + "_" + std::to_string(k == 0 ? scenario_.corridor.string_lane : 0);
+      }
+      libsumo::Vehicle::moveTo(id, lane, pos);
     }
     libsumo::Vehicle::setSpeed(id, ego_speed_mps_);
   } catch (const std::exception&) {
@@ -277,18 +317,12 @@ BehaviourInput Corridor::BehaviourInputFor(const VehicleState& self) const {
     if (o.leader_id == self.id && (follower == nullptr || o.gap_m < follower->gap_m)) follower = &o;
   }
   double limit = scenario_.corridor.speed_limit_mps;
-  if (self.route_index >= 0 && self.route_index < static_cast<int>(scenario_.corridor.edges.size())) {
+  if (self.route_index >= 0 &&
+      self.route_index < static_cast<int>(scenario_.corridor.edges.size())) {
     limit = scenario_.corridor.edges[static_cast<std::size_t>(self.route_index)].speed_mps;
   }
-  return {now_ms_,
-          core::ToSeconds(scenario_.step_ms),
-          &self,
-          leader,
-          &spat_,
-          limit,
-          scenario_.corridor.stop_sign_m,
-          follower,
-          &vehicles_};
+  return {now_ms_, core::ToSeconds(scenario_.step_ms), &self,    leader,    &spat_,
+          limit,   scenario_.corridor.stop_sign_m,     follower, &vehicles_};
 }
 
 void Corridor::UpdateGui() {
@@ -362,8 +396,13 @@ void Corridor::Refresh() {
                        : std::vector<std::string>{};
   if (scenario_.imported) {
     for (const auto& id : colliding_ids_) {
-      if (FindAny(id) == nullptr || std::none_of(vehicles_.begin(), vehicles_.end(), [&](const VehicleState& v) { return v.id == id; })) {
-        ++background_collisions_;
+      if (std::any_of(vehicles_.begin(), vehicles_.end(),
+                      [&](const VehicleState& v) { return v.id == id; }))
+        continue;
+      ++background_collisions_;
+      if (std::any_of(hosted_demand_.begin(), hosted_demand_.end(),
+                      [&](const HostedDemand& h) { return h.state.id == id; })) {
+        ++hosted_demand_collisions_;
       }
     }
     // Leaders and followers of hosted vehicles outside the string: their state this step.
@@ -378,7 +417,9 @@ void Corridor::Refresh() {
         others_.push_back(o);
       }
       if (hosted) {
-        const auto f = Sumo("getFollower", [&] { return libsumo::Vehicle::getFollower(v.id, options_.leader_lookahead_m); });
+        const auto f = Sumo("getFollower", [&] {
+          return libsumo::Vehicle::getFollower(v.id, options_.leader_lookahead_m);
+        });
         if (!f.first.empty() && FindAny(f.first) == nullptr) {
           VehicleState o;
           FillBackground(f.first, o);
@@ -393,16 +434,19 @@ void Corridor::Refresh() {
 }
 
 void Corridor::RefreshTls(const std::string& id, TlsTrack& t) {
-  const std::string program = Sumo("getProgram", [&] { return libsumo::TrafficLight::getProgram(id); });
+  const std::string program =
+      Sumo("getProgram", [&] { return libsumo::TrafficLight::getProgram(id); });
   if (program != t.program_id || t.phases.empty()) {
     // First sight, or a program switched during the run: follow the one in force.
-    const auto logics = Sumo("getAllProgramLogics", [&] { return libsumo::TrafficLight::getAllProgramLogics(id); });
+    const auto logics =
+        Sumo("getAllProgramLogics", [&] { return libsumo::TrafficLight::getAllProgramLogics(id); });
     const libsumo::TraCILogic* logic = nullptr;
     for (const auto& l : logics) {
       if (l.programID == program) logic = &l;
     }
     if (logic == nullptr && !logics.empty()) logic = &logics.front();
-    if (logic == nullptr) throw std::runtime_error("signal '" + id + "' has no program in the network");
+    if (logic == nullptr)
+      throw std::runtime_error("signal '" + id + "' has no program in the network");
     t.program_id = program;
     t.phases.clear();
     for (const auto& ph : logic->phases) {
@@ -420,7 +464,8 @@ void Corridor::RefreshTls(const std::string& id, TlsTrack& t) {
     t.phase_start_ms = t.phase < 0 ? -1 : now_ms_;  // unknown at first sight: from the schedule
     t.phase = phase;
   }
-  t.next_switch_ms = core::FromSeconds(Sumo("getNextSwitch", [&] { return libsumo::TrafficLight::getNextSwitch(id); }));
+  t.next_switch_ms = core::FromSeconds(
+      Sumo("getNextSwitch", [&] { return libsumo::TrafficLight::getNextSwitch(id); }));
 }
 
 SignalSpat Corridor::SpatFor(const TlsTrack& t, int link_index) const {
@@ -428,7 +473,9 @@ SignalSpat Corridor::SpatFor(const TlsTrack& t, int link_index) const {
   phases.reserve(t.phases.size());
   bool ranged = false;
   for (const auto& ph : t.phases) {
-    const char c = link_index >= 0 && link_index < static_cast<int>(ph.state.size()) ? ph.state[static_cast<std::size_t>(link_index)] : 'r';
+    const char c = link_index >= 0 && link_index < static_cast<int>(ph.state.size())
+                       ? ph.state[static_cast<std::size_t>(link_index)]
+                       : 'r';
     ProgramPhase p;
     p.duration_ms = ph.duration_ms;
     p.state = core::LightStateFromSumo(c);
@@ -437,7 +484,8 @@ SignalSpat Corridor::SpatFor(const TlsTrack& t, int link_index) const {
     ranged = ranged || (ph.min_ms >= 0 && ph.max_ms >= 0 && ph.min_ms != ph.max_ms);
     phases.push_back(p);
   }
-  const core::SimTimeMs start = ranged && t.phase_start_ms >= 0 ? t.phase_start_ms : kUnknownPhaseStart;
+  const core::SimTimeMs start =
+      ranged && t.phase_start_ms >= 0 ? t.phase_start_ms : kUnknownPhaseStart;
   return BuildSpat(phases, t.phase, t.next_switch_ms, now_ms_, 3, start);
 }
 
@@ -472,7 +520,8 @@ void Corridor::FillBackground(const std::string& id, VehicleState& o) const {
 void Corridor::RefreshImported(VehicleState& v, std::size_t vi) {
   const std::string lane = Sumo("getLaneID", [&] { return libsumo::Vehicle::getLaneID(v.id); });
   const int index = Sumo("getRouteIndex", [&] { return libsumo::Vehicle::getRouteIndex(v.id); });
-  const double pos = Sumo("getLanePosition", [&] { return libsumo::Vehicle::getLanePosition(v.id); });
+  const double pos =
+      Sumo("getLanePosition", [&] { return libsumo::Vehicle::getLanePosition(v.id); });
   const double s = scenario_.corridor.RoutePosition(lane, index, pos);
   // Off the route's lanes (a VIL pose mapped elsewhere): keep the last known position.
   if (std::isfinite(s)) v.s_m = s;
@@ -500,20 +549,21 @@ void Corridor::StepDemand(double step_s) {
   const auto& da = scenario_.network.demand_automated;
   if (!options_.demand_behaviour || !(da.share > 0.0)) return;
   // Newly departed demand vehicles: the seeded draw decides which are hosted.
-  for (const auto& id : Sumo("getDepartedIDList", [] { return libsumo::Simulation::getDepartedIDList(); })) {
+  for (const auto& id :
+       Sumo("getDepartedIDList", [] { return libsumo::Simulation::getDepartedIDList(); })) {
     if (FindAny(id) != nullptr || !DemandVehicleHosted(scenario_.seed, id, da.share)) continue;
     HostedDemand h;
     h.state.id = id;
     h.state.kind = da.controller;
     h.behaviour = options_.demand_behaviour(id, da.controller);
     h.depart_pos_m = Sumo("getLanePosition", [&] { return libsumo::Vehicle::getLanePosition(id); });
-    Sumo("setColor", [&] {
-      libsumo::Vehicle::setColor(id, libsumo::TraCIColor(0, 158, 115, 255));
-    });
+    Sumo("setColor",
+         [&] { libsumo::Vehicle::setColor(id, libsumo::TraCIColor(0, 158, 115, 255)); });
     hosted_demand_ids_.push_back(id);
     hosted_demand_.push_back(std::move(h));
   }
-  const auto arrived = Sumo("getArrivedIDList", [] { return libsumo::Simulation::getArrivedIDList(); });
+  const auto arrived =
+      Sumo("getArrivedIDList", [] { return libsumo::Simulation::getArrivedIDList(); });
   for (auto& h : hosted_demand_) {
     VehicleState& v = h.state;
     if (v.arrived) continue;
@@ -524,10 +574,13 @@ void Corridor::StepDemand(double step_s) {
     }
     v.present = true;
     // Its own route: distance driven from its departure; signals ahead from SUMO (getNextTLS).
-    v.s_m = h.depart_pos_m + Sumo("getDistance", [&] { return libsumo::Vehicle::getDistance(v.id); });
+    v.s_m =
+        h.depart_pos_m + Sumo("getDistance", [&] { return libsumo::Vehicle::getDistance(v.id); });
     v.speed_mps = Sumo("getSpeed", [&] { return libsumo::Vehicle::getSpeed(v.id); });
     v.accel_mps2 = Sumo("getAcceleration", [&] { return libsumo::Vehicle::getAcceleration(v.id); });
-    const auto lead = Sumo("getLeader", [&] { return libsumo::Vehicle::getLeader(v.id, options_.leader_lookahead_m); });
+    const auto lead = Sumo("getLeader", [&] {
+      return libsumo::Vehicle::getLeader(v.id, options_.leader_lookahead_m);
+    });
     v.leader_id = lead.first;
     v.gap_m = lead.first.empty() ? -1.0 : lead.second + kAutomatedMinGap_m;
     VehicleState leader;
@@ -551,7 +604,9 @@ void Corridor::StepDemand(double step_s) {
     }
     double limit = scenario_.corridor.speed_limit_mps;
     limit = Sumo("getAllowedSpeed", [&] { return libsumo::Vehicle::getAllowedSpeed(v.id); });
-    BehaviourInput in{now_ms_, step_s, &v, lead.first.empty() ? nullptr : &leader, &h.spat, limit, -1.0, nullptr, nullptr};
+    BehaviourInput in{now_ms_, step_s, &v,   lead.first.empty() ? nullptr : &leader,
+                      &h.spat, limit,  -1.0, nullptr,
+                      nullptr};
     const double a = h.behaviour->CommandAccel(in);
     const double v_cmd = std::max(0.0, v.speed_mps + a * step_s);
     Sumo("setSpeed", [&] { libsumo::Vehicle::setSpeed(v.id, v_cmd); });

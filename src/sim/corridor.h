@@ -74,7 +74,8 @@ struct CorridorOptions {
   GuiOptions gui{};  // off by default
   // Imported networks with network.demand_automated: builds the behaviour of a demand vehicle the
   // seeded draw hosts (kind = the share's controller); empty: the demand stays SUMO's.
-  std::function<std::unique_ptr<HostedBehaviour>(const std::string& id, core::DriverKind kind)> demand_behaviour;
+  std::function<std::unique_ptr<HostedBehaviour>(const std::string& id, core::DriverKind kind)>
+      demand_behaviour;
 };
 
 // SUMO speed modes (CONTROLLERS.md, docs/own-corridor.md). On the generated road a hosted vehicle
@@ -106,6 +107,10 @@ class Corridor {
   // here is counted (ego_input_errors), not thrown: the session goes on.
   void InjectEgo(double x_m, double y_m, double heading_deg, double speed_mps);
   void CommandEgoSpeed(double speed_mps);
+  // Imported networks (VIL.md's mapping: distance along the track = distance along the route):
+  // places the ego's front bumper on the route at `s_m` (in its current lane on the edge there,
+  // SUMO's moveTo) and sets its speed. A position between edges goes to the next edge's start.
+  void InjectEgoAtRoute(double s_m, double speed_mps);
   [[nodiscard]] int ego_input_errors() const { return ego_input_errors_; }
 
   // Applies the hosted behaviours, advances SUMO one step, refreshes vehicles and SPaT.
@@ -128,8 +133,12 @@ class Corridor {
   [[nodiscard]] static std::string SumoVersion();
   // Imported networks: demand vehicles hosted so far (network.demand_automated), collisions SUMO
   // reported among vehicles outside the string.
-  [[nodiscard]] const std::vector<std::string>& hosted_demand_ids() const { return hosted_demand_ids_; }
+  [[nodiscard]] const std::vector<std::string>& hosted_demand_ids() const {
+    return hosted_demand_ids_;
+  }
   [[nodiscard]] int background_collisions() const { return background_collisions_; }
+  // Of them, collisions of a hosted demand vehicle (counted in the run's integrity).
+  [[nodiscard]] int hosted_demand_collisions() const { return hosted_demand_collisions_; }
   [[nodiscard]] bool gui() const { return options_.gui.enabled; }
 
  private:
@@ -173,7 +182,8 @@ class Corridor {
   void RefreshImported(VehicleState& v, std::size_t index);
   void StepDemand(double step_s);
   int speed_mode_ = kSpeedModeGenerated;
-  std::vector<VehicleState> others_;  // non-string leaders / followers of hosted vehicles, this step
+  std::vector<VehicleState>
+      others_;  // non-string leaders / followers of hosted vehicles, this step
   struct HostedDemand {
     VehicleState state;
     std::unique_ptr<HostedBehaviour> behaviour;
@@ -184,16 +194,18 @@ class Corridor {
   std::vector<HostedDemand> hosted_demand_;
   std::vector<std::string> hosted_demand_ids_;
   int background_collisions_ = 0;
+  int hosted_demand_collisions_ = 0;
   const VehicleState* FindAny(const std::string& id) const;
   void FillBackground(const std::string& id, VehicleState& out) const;
   std::vector<SignalSpat> spat_;
   int collisions_this_step_ = 0;
   std::vector<std::string> colliding_ids_;
   bool running_ = false;
-  enum class EgoInput { kNone, kPose, kSpeed };
+  enum class EgoInput { kNone, kPose, kSpeed, kRoute };
   void ApplyEgoInput();
   EgoInput ego_input_ = EgoInput::kNone;
-  double ego_x_m_ = 0.0, ego_y_m_ = 0.0, ego_heading_deg_ = 0.0, ego_speed_mps_ = 0.0;
+  double ego_x_m_ = 0.0, ego_y_m_ = 0.0, ego_heading_deg_ = 0.0, ego_speed_mps_ = 0.0,
+         ego_s_m_ = 0.0;
   int ego_input_errors_ = 0;
 };
 

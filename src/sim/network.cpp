@@ -227,8 +227,8 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
   r << "\"/>\n";
   // The string queues behind the start signal: vehicle 1 in front, the ego last. On an imported
   // network: on the route's first edge, in its lowest lane leading on (core/corridor.h), at begin.
-  const double first_edge_len =
-      sc.imported ? sc.corridor.edges.front().length_m : sc.start_signal.position_m - sc.network_start_m;
+  const double first_edge_len = sc.imported ? sc.corridor.edges.front().length_m
+                                            : sc.start_signal.position_m - sc.network_start_m;
   const std::string depart = sc.imported ? Num(sc.network.begin_s) : std::string("0");
   const std::string lane = sc.imported ? std::to_string(sc.corridor.string_lane) : std::string("0");
   const int n = sc.virtual_vehicles + 1;
@@ -241,8 +241,8 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
         core::IsHumanDriven(kind) ? type_of.at(id) : std::string(core::ToString(kind));
     r << "  <vehicle id=\"" << Xml(id) << "\" type=\"" << Xml(type)
       << "\" route=\"corridor\" depart=\"" << depart << "\""
-      << " departPos=\"" << Num(pos) << "\" departSpeed=\"0\" departLane=\"" << lane << "\" color=\""
-      << VehicleColor(kind, ego) << "\"/>\n";
+      << " departPos=\"" << Num(pos) << "\" departSpeed=\"0\" departLane=\"" << lane
+      << "\" color=\"" << VehicleColor(kind, ego) << "\"/>\n";
   }
   r << "</routes>\n";
   WriteFile(f.routes_file, r.str());

@@ -38,6 +38,10 @@ struct TrackTransform {
 // stop_sign_m + after_stop_m.
 inline constexpr double kLaneCentreY_m = -1.6;
 
+// Imported networks (issue 19): the transform's target is the route frame instead, x = distance
+// along the route (internal junction lanes included) and y the same lane-centre offset, so
+// distance along the track = distance along the route (the paper's mapping); the session places
+// the car on the route's lane at that distance and publishes surroundings back through it.
 // Distance of a network point from the road's lane centre line (0 on it).
 [[nodiscard]] double DistanceToRoad(const core::Scenario& scenario, double x_m, double y_m);
 

@@ -127,6 +127,7 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
   copt.fcd_output = options_.write_outputs && scenario_.output.fcd;
   copt.tripinfo_output = options_.write_outputs && scenario_.output.tripinfo;
   copt.gui = options_.gui;
+  copt.demand_behaviour = experiment::DemandBehaviours(scenario_);
   corridor_ = std::make_unique<sim::Corridor>(scenario_, copt);
   // Virtual AVs / CAVs are hosted as in `ecovil run`; the ego has no hosted behaviour (it is
   // injected), its controller (if any) runs here and only produces the reference.
@@ -152,7 +153,8 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
 Session::~Session() = default;
 
 bool Session::Done() const {
-  return corridor_->now_ms() >= core::FromSeconds(scenario_.max_duration_s) || corridor_->AllArrived();
+  return corridor_->now_ms() >= scenario_.BeginMs() + core::FromSeconds(scenario_.max_duration_s) ||
+         corridor_->AllArrived();
 }
 
 void Session::Tick(const TickInput& in) {
@@ -174,7 +176,11 @@ void Session::Tick(const TickInput& in) {
     injected_ = TrackToNetwork({x.x_m, x.y_m, x.heading_deg}, transform_);
     // Near the end of the road moveToXY would pin the ego to the lane end (SUMO emergency-stops
     // it there); from here on SUMO drives it off the network at the car's speed.
-    if (injected_.x_m < scenario_.stop_sign_m + scenario_.after_stop_m - kRoadEndMargin_m) {
+    const double road_end_m = scenario_.imported ? scenario_.corridor.end_m
+                                                 : scenario_.stop_sign_m + scenario_.after_stop_m;
+    if (scenario_.imported && injected_.x_m < road_end_m - kRoadEndMargin_m) {
+      corridor_->InjectEgoAtRoute(injected_.x_m, x.speed_mps);  // route frame: x = s
+    } else if (injected_.x_m < road_end_m - kRoadEndMargin_m) {
       corridor_->InjectEgo(injected_.x_m, injected_.y_m, injected_.heading_deg, x.speed_mps);
     } else {
       corridor_->CommandEgoSpeed(x.speed_mps);
@@ -228,7 +234,9 @@ void Session::BuildOutputs(const TickInput& in) {
     sv.speed_mps = v.speed_mps;
     sv.accel_mps2 = v.accel_mps2;
     sv.length_m = scenario_.vehicle_length_m;
-    const Pose p = NetworkToTrack({v.x_m, v.y_m, 90.0}, transform_);  // the road runs along +x
+    // The generated road runs along +x; an imported route is published through the route frame.
+    const Pose p = scenario_.imported ? NetworkToTrack({v.s_m, kLaneCentreY_m, 90.0}, transform_)
+                                      : NetworkToTrack({v.x_m, v.y_m, 90.0}, transform_);
     sv.x_m = p.x_m;
     sv.y_m = p.y_m;
     sv.heading_deg = p.heading_deg;

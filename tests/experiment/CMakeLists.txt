@@ -13,3 +13,6 @@ ecovil_add_test(sumocfg_test SOURCES sumocfg_test.cpp LIBS ecovil_experiment LAB
 ecovil_add_test(kinds_sumo_test SOURCES kinds_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
 target_compile_definitions(kinds_sumo_test PRIVATE ECOVIL_PYTHON="${ECOVIL_PYTHON}")
 ecovil_add_test(cav_q_sumo_test SOURCES cav_q_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
+# Imported SUMO networks (issue 19): the curved corridor (netconvert at test time) and SUMO's game
+# corridor from SUMO_HOME, with their demand; ~30 s.
+ecovil_add_test(imported_run_test SOURCES imported_run_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
