@@ -11,13 +11,16 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "bridge/vil_bridge.h"
 #include "core/scenario.h"
+#include "networks/test_networks.h"
 #include "test_dirs.h"
 #include "vil/recording.h"
 #include "vil_test_util.h"
@@ -149,6 +152,78 @@ TEST(VilServe, ServerTicksThroughCarFaultsReportsEachAndItsReplayIsByteIdentical
     const std::string live = testing::ReadAll(dir + "/live/" + f);
     ASSERT_FALSE(live.empty()) << f;
     EXPECT_TRUE(live == testing::ReadAll(dir + "/replay/" + f)) << f << " differs between the session and its replay";
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// VIL on an imported network (issue 19): the curved corridor with its demand. The stand-in car
+// drives its straight track; the server places it on the route at the track distance (the
+// route frame), accepts its samples, and the session replays byte for byte.
+TEST(VilServe, ImportedCorridorSessionAcceptsTheCarAndReplaysByteIdentical) {
+  bridge::testing::UseLoopbackConfig();
+  const int domain = 207;
+  const std::string dir = ecovil::testing::FreshTestDir("vil_imported");
+  std::filesystem::create_directories(dir);
+  const std::string net = ecovil::testing::BuildCurvedNet(dir + "/net");
+  std::ifstream in(ecovil::testing::CurvedScenario());
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const auto replace = [&](const std::string& a, const std::string& b) {
+    const auto at = yaml.find(a);
+    ASSERT_NE(at, std::string::npos) << a;
+    yaml.replace(at, a.size(), b);
+  };
+  replace("sumo_net: curved.net.xml", "sumo_net: " + net);
+  replace("demand: [curved_cross.rou.xml]",
+          "demand: [" + ecovil::testing::NetworksDir() + "/curved/curved_cross.rou.xml]");
+  const std::string scenario = dir + "/curved.yaml";
+  std::ofstream(scenario) << yaml;
+  const core::Scenario sc = core::LoadScenario(scenario);
+
+  testing::SessionMonitor monitor(domain);
+  const auto server = testing::Spawn(
+      {ECOVIL_EXE, "serve", scenario, "--rate", "10", "--domain", std::to_string(domain),
+       "--ego-controller", "cav", "--duration-s", "40", "--out", dir + "/live", "--no-plot"},
+      dir + "/serve.out");
+  ASSERT_GT(server.pid, 0);
+  std::vector<std::string> car_args = {
+      ECOVIL_STANDIN_EXE, "--domain-id", std::to_string(domain), "--rate-hz", "10",
+      "--duration-s",     "44"};
+  const auto start = testing::StandinStartArgs(sc);
+  car_args.insert(car_args.end(), start.begin(), start.end());
+  const auto car = testing::Spawn(car_args, dir + "/standin.out");
+  ASSERT_GT(car.pid, 0);
+  EXPECT_EQ(testing::WaitExit(server, 90000), 0) << testing::ReadAll(server.output_path);
+  (void)testing::WaitExit(car, 30000);
+  monitor.Stop();
+  const testing::Observed seen = monitor.Take();
+  ASSERT_FALSE(seen.status.empty()) << testing::ReadAll(server.output_path);
+  const auto& last = seen.status.back();
+  EXPECT_GT(last.faults.samples_accepted, 300u) << testing::ReadAll(server.output_path);
+  EXPECT_EQ(last.faults.rejected_off_road, 0u);
+  EXPECT_EQ(last.faults.rejected_position_jump, 0u);
+  // The ego moved along the route: its last route position is past the start signal.
+  std::ifstream traj(dir + "/live/trajectories.csv");
+  std::string line, last_ego;
+  while (std::getline(traj, line)) {
+    if (line.find(",ego,") != std::string::npos) last_ego = line;
+  }
+  ASSERT_FALSE(last_ego.empty());
+  std::stringstream row(last_ego);
+  std::string cell;
+  for (int k = 0; k < 4; ++k) std::getline(row, cell, ',');
+  EXPECT_GT(std::stod(cell), sc.corridor.signals.front().position_m) << last_ego;
+
+  const auto replay = testing::Spawn(
+      {ECOVIL_EXE, "replay", dir + "/live/session.vilrec", "--out", dir + "/replay", "--no-plot"},
+      dir + "/replay.out");
+  ASSERT_EQ(testing::WaitExit(replay, 60000), 0) << testing::ReadAll(replay.output_path);
+  for (const char* f : {"trajectories.csv", "summary.json"}) {
+    const std::string live = testing::ReadAll(dir + "/live/" + f);
+    ASSERT_FALSE(live.empty()) << f;
+    EXPECT_TRUE(live == testing::ReadAll(dir + "/replay/" + f))
+        << f << " differs between the session and its replay";
   }
   std::filesystem::remove_all(dir);
 }
