@@ -36,7 +36,8 @@ CHOSEN_STYLES = ["--", "-.", ":"]
 def load(run_dir):
     with open(f"{run_dir}/config.json") as f:
         doc = json.load(f)
-    cfg = dict(doc["scenario"], measurement_window=doc["derived"]["measurement_window"])
+    cfg = dict(doc["scenario"], measurement_window=doc["derived"]["measurement_window"],
+               corridor=doc["derived"].get("corridor"))
     rows = defaultdict(lambda: defaultdict(list))
     kinds = {}
     with open(f"{run_dir}/trajectories.csv") as f:
@@ -78,7 +79,10 @@ def main():
                              f"(ids: {', '.join(sorted(rows, key=lambda k: (len(k), k)))})")
     start_s = cfg["measurement_window"]["start_s"]
     end_m = cfg["measurement_window"]["end_position_m"]
-    start_m = cfg["start_signal"]["position_m"]
+    if "network" in cfg:  # imported: the route's first signal plays the start signal
+        start_m = cfg["corridor"]["signals"][0]["position_m"]
+    else:
+        start_m = cfg["start_signal"]["position_m"]
     step_s = cfg["step_ms"] / 1000.0
     highlighted = ["ego"] + [v for v in args.vehicle if v != "ego"]
 

@@ -55,11 +55,19 @@ def main():
             kinds[row["vehicle_id"]] = row["kind"]
     t_end = max((max(t) for t, _ in tracks.values() if t), default=cfg["max_duration_s"])
     fig, ax = plt.subplots(figsize=(11, 6.5))
-    signals = [cfg["start_signal"]] + cfg["signals"]
-    for sig in signals:
-        draw_signal(ax, sig, t_end, sig["id"])
-    ax.axhline(cfg["road"]["stop_sign_m"], color="k", ls=":", lw=1)
-    ax.text(t_end, cfg["road"]["stop_sign_m"], " stop sign", va="center", fontsize=8)
+    if "network" in cfg:
+        # An imported network: stop lines from the corridor description; the programmes are SUMO's
+        # (static or actuated), so their phases are not redrawn here.
+        for sig in doc["derived"]["corridor"]["signals"]:
+            ax.axhline(sig["position_m"], color="#d62728", ls="-", lw=0.8, alpha=0.6)
+            ax.text(t_end, sig["position_m"], " " + sig["id"] + (" (actuated)" if sig["actuated"] else ""),
+                    va="center", fontsize=8)
+    else:
+        signals = [cfg["start_signal"]] + cfg["signals"]
+        for sig in signals:
+            draw_signal(ax, sig, t_end, sig["id"])
+        ax.axhline(cfg["road"]["stop_sign_m"], color="k", ls=":", lw=1)
+        ax.text(t_end, cfg["road"]["stop_sign_m"], " stop sign", va="center", fontsize=8)
     ax.axvline(cfg["measurement_window"]["start_s"], color="grey", ls="--", lw=0.8)
     for vid, (t, s) in tracks.items():
         ego = vid == "ego"

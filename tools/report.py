@@ -812,6 +812,8 @@ def section_fuel_gap(sw, md, out):
 def window_length_km(sw, route):
     for r in sw.meta["matrix"]["routes"]:
         if r["name"] == route:
+            if "window_length_m" in r:  # written by the sweep for either kind of corridor
+                return r["window_length_m"] / 1000.0
             sc = r["scenario"]
             start = sc["start_signal"]["position_m"]
             return 0.99 * (sc["road"]["stop_sign_m"] - start) / 1000.0

@@ -69,12 +69,14 @@ std::string GitRevision() {
 static ordered_json NetworkJson(const core::Scenario& sc, const RunResult& r) {
   const core::TripTotals& t = r.network;
   const auto per = [](double a, double b) { return b > 0.0 ? Round(a / b, 4) : 0.0; };
-  ordered_json j = {{"demand_vehicles", t.vehicles},
-                    {"hosted_share", sc.network.demand_automated.share},
-                    {"hosted_controller", core::ToString(sc.network.demand_automated.controller)},
-                    {"hosted_vehicles", static_cast<int>(r.hosted_demand_ids.size())},
-                    {"background_collisions", r.background_collisions},
-                    {"fuel_model", sc.sumo_emission_class}};
+  ordered_json j = {
+      {"window_start_s", r.ego().window_start_s},  // the start signal's green, as SUMO ran it
+      {"demand_vehicles", t.vehicles},
+      {"hosted_share", sc.network.demand_automated.share},
+      {"hosted_controller", core::ToString(sc.network.demand_automated.controller)},
+      {"hosted_vehicles", static_cast<int>(r.hosted_demand_ids.size())},
+      {"background_collisions", r.background_collisions},
+      {"fuel_model", sc.sumo_emission_class}};
   if (r.has_network_totals) {
     j["fuel_sumo_g_per_vehicle"] = per(t.fuel_g, t.vehicles);
     j["fuel_sumo_g_per_km"] = per(t.fuel_g, t.distance_m * 1e-3);
@@ -261,7 +263,14 @@ void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms,
 }
 
 void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const RunResult& r) {
-  WriteText(r.run_dir + "/config.json", ResolvedConfigJson(sc, options, r.sumo_version));
+  if (sc.imported) {
+    // The window opened when the start signal turned green as SUMO ran its programme.
+    auto cfg = ordered_json::parse(ResolvedConfigJson(sc, options, r.sumo_version));
+    cfg["derived"]["measurement_window"]["start_s"] = r.ego().window_start_s;
+    WriteText(r.run_dir + "/config.json", cfg.dump(2) + "\n");
+  } else {
+    WriteText(r.run_dir + "/config.json", ResolvedConfigJson(sc, options, r.sumo_version));
+  }
   ordered_json veh = ordered_json::array();
   for (const auto& m : r.vehicles) {
     veh.push_back({{"id", m.id},

@@ -58,7 +58,10 @@ ordered_json sweep_detail::MatrixJson(const SweepMatrix& m, const std::string& s
     routes.push_back({{"name", r.name},
                       {"scenario_file", r.scenario_file},
                       {"scenario", ordered_json::parse(ResolvedConfigJson(
-                                       r.scenario, none, sumo_version))["scenario"]}});
+                                       r.scenario, none, sumo_version))["scenario"]},
+                      // The measurement window's length, whichever producer made the corridor.
+                      {"window_length_m", r.scenario.WindowEndPosition() -
+                                              r.scenario.Describe().signals.front().position_m}});
   }
   ordered_json traffic = ordered_json::array();
   for (const auto& t : m.traffic)

@@ -20,7 +20,8 @@ namespace {
 using ::testing::HasSubstr;
 
 std::string CurvedNet() {
-  static const std::string net = ecovil::testing::BuildCurvedNet(ecovil::testing::MadeTestDir("corridor_import_net"));
+  static const std::string net =
+      ecovil::testing::BuildCurvedNet(ecovil::testing::MadeTestDir("corridor_import_net"));
   return net;
 }
 
@@ -67,14 +68,17 @@ TEST(ImportedCorridor, CurvedRouteHasItsEdgesSignalsAndJunctionLanes) {
   EXPECT_EQ(c.string_lane, 0);
   EXPECT_EQ(c.signals[0].link_index, c.signals[0].lane_link_index[0]);
   EXPECT_LT(c.stop_sign_m, 0.0);  // no all-way stop on this route
-  EXPECT_NEAR(s.WindowEndPosition(), c.signals[0].position_m + 0.99 * (c.end_m - c.signals[0].position_m), 1e-9);
+  EXPECT_NEAR(s.WindowEndPosition(),
+              c.signals[0].position_m + 0.99 * (c.end_m - c.signals[0].position_m), 1e-9);
   // Route positions: on an edge from its start, on a junction lane from the chain's start.
   EXPECT_NEAR(c.RoutePosition("J1_J2_0", 1, 10.0), c.edges[1].start_m + 10.0, 1e-9);
-  EXPECT_NEAR(c.RoutePosition(c.internal_lanes.front().lane_id, 0, 1.0), c.internal_lanes.front().start_m + 1.0, 1e-9);
+  EXPECT_NEAR(c.RoutePosition(c.internal_lanes.front().lane_id, 0, 1.0),
+              c.internal_lanes.front().start_m + 1.0, 1e-9);
   EXPECT_TRUE(std::isnan(c.RoutePosition(":nowhere_0_0", 0, 1.0)));
 }
 
-// curved.yaml with its `route:` line replaced, written beside nothing (absolute paths by overrides).
+// curved.yaml with its `route:` line replaced, written beside nothing (absolute paths by
+// overrides).
 std::string CurvedWithRoute(const std::string& tag, const std::string& route_line) {
   std::ifstream in(ecovil::testing::CurvedScenario());
   std::stringstream text;
@@ -96,11 +100,12 @@ std::vector<std::string> AbsoluteCurvedFiles() {
 
 TEST(ImportedCorridor, ExplicitRouteEdgesGiveTheSameCorridorAsTheFastestPath) {
   const Scenario a = LoadCurved();
-  const Scenario b = LoadScenario(CurvedWithRoute("edges", "  route_edges: [W_J1, J1_J2, J2_J3, J3_E]"),
-                                  AbsoluteCurvedFiles());
+  const Scenario b = LoadScenario(
+      CurvedWithRoute("edges", "  route_edges: [W_J1, J1_J2, J2_J3, J3_E]"), AbsoluteCurvedFiles());
   EXPECT_EQ(a.corridor, b.corridor);
-  EXPECT_THAT(LoadError(CurvedWithRoute("gap", "  route_edges: [W_J1, J2_J3]"), AbsoluteCurvedFiles()),
-              HasSubstr("network.route_edges[1]: the route does not connect"));
+  EXPECT_THAT(
+      LoadError(CurvedWithRoute("gap", "  route_edges: [W_J1, J2_J3]"), AbsoluteCurvedFiles()),
+      HasSubstr("network.route_edges[1]: the route does not connect"));
   EXPECT_THAT(LoadError(CurvedWithRoute("none", ""), AbsoluteCurvedFiles()),
               HasSubstr("network.route: missing"));
 }
@@ -133,7 +138,8 @@ TEST(ImportedCorridorErrors, NameTheFileTheKeyAndTheProblem) {
   const std::string scen = ecovil::testing::CurvedScenario();
   EXPECT_THAT(CurvedError({"network.route.from_edge=nope"}),
               HasSubstr(scen + ": network.route.from_edge: unknown edge 'nope'"));
-  EXPECT_THAT(CurvedError({"network.route_edges=[W_J1, J1_J2]"}), HasSubstr("network.route: given twice"));
+  EXPECT_THAT(CurvedError({"network.route_edges=[W_J1, J1_J2]"}),
+              HasSubstr("network.route: given twice"));
   EXPECT_THAT(CurvedError({"network.tls_program={J9: study}"}),
               HasSubstr("network.tls_program.J9: unknown traffic light 'J9'"));
   EXPECT_THAT(CurvedError({"network.tls_program={J1: nope}"}),
@@ -142,9 +148,12 @@ TEST(ImportedCorridorErrors, NameTheFileTheKeyAndTheProblem) {
   EXPECT_THAT(CurvedError({"network.route={from_edge: J3_E, to_edge: J3_E}"}),
               HasSubstr("network.route: the route has no traffic light"));
   // The game corridor's demand on the curved network: edges it does not have.
-  EXPECT_THAT(CurvedError({"network.demand=[/usr/share/sumo/tools/game/corridor/corridor.rou.xml]"}),
-              HasSubstr("network.demand[0]: /usr/share/sumo/tools/game/corridor/corridor.rou.xml: edge 'gneE"));
-  EXPECT_THAT(CurvedError({"network.demand=[missing.rou.xml]"}), HasSubstr("demand file does not exist"));
+  EXPECT_THAT(
+      CurvedError({"network.demand=[/usr/share/sumo/tools/game/corridor/corridor.rou.xml]"}),
+      HasSubstr(
+          "network.demand[0]: /usr/share/sumo/tools/game/corridor/corridor.rou.xml: edge 'gneE"));
+  EXPECT_THAT(CurvedError({"network.demand=[missing.rou.xml]"}),
+              HasSubstr("demand file does not exist"));
   EXPECT_THAT(CurvedError({"network.demand_automated={share: 0.1, controller: hv}"}),
               HasSubstr("network.demand_automated.controller: 'hv' is not a hosted kind"));
   EXPECT_THAT(CurvedError({"network.demand_automated={share: 1.5, controller: cav}"}),
@@ -161,12 +170,15 @@ TEST(ImportedCorridorErrors, MissingOrForeignNetworkFiles) {
   EXPECT_THAT(LoadError(scen, {"network.sumo_net=/nonexistent/x.net.xml"}),
               HasSubstr("/nonexistent/x.net.xml: network file does not exist"));
   // A routes file is not a network.
-  EXPECT_THAT(LoadError(scen, {"network.sumo_net=curved_cross.rou.xml"}), HasSubstr("not a SUMO network"));
+  EXPECT_THAT(LoadError(scen, {"network.sumo_net=curved_cross.rou.xml"}),
+              HasSubstr("not a SUMO network"));
   const std::string dir = ecovil::testing::MadeTestDir("corridor_import_broken");
-  std::ofstream(dir + "/broken.net.xml") << "<net><edge id='a'><lane id='a_0' index='0' length='10'/></edge";
+  std::ofstream(dir + "/broken.net.xml")
+      << "<net><edge id='a'><lane id='a_0' index='0' length='10'/></edge";
   EXPECT_THAT(LoadError(scen, {"network.sumo_net=" + dir + "/broken.net.xml"}),
               HasSubstr("broken.net.xml: not a well-formed XML file"));
-  EXPECT_THAT(CurvedError({"network.additional=[nothere.add.xml]"}), HasSubstr("additional file does not exist"));
+  EXPECT_THAT(CurvedError({"network.additional=[nothere.add.xml]"}),
+              HasSubstr("additional file does not exist"));
 }
 
 TEST(GeneratedCorridor, DescribesTheGeneratedRoadAlongX) {

@@ -17,7 +17,8 @@ namespace ecovil::experiment {
 namespace {
 
 std::string CurvedNet() {
-  static const std::string net = ecovil::testing::BuildCurvedNet(ecovil::testing::MadeTestDir("imported_run_net"));
+  static const std::string net =
+      ecovil::testing::BuildCurvedNet(ecovil::testing::MadeTestDir("imported_run_net"));
   return net;
 }
 
@@ -55,7 +56,10 @@ TEST_P(CurvedEgo, RunsWithPartialCavsAndTheNetworksDemandWithoutCollisionOrRedVi
 }
 
 INSTANTIATE_TEST_SUITE_P(Kinds, CurvedEgo, ::testing::Values("hv", "av", "cav", "cav-q"),
-                         [](const auto& info) { return std::string(info.param[0] == 'c' && info.param[3] == '-' ? "cavq" : info.param); });
+                         [](const auto& info) {
+                           return std::string(
+                               info.param[0] == 'c' && info.param[3] == '-' ? "cavq" : info.param);
+                         });
 
 TEST(ImportedRun, EgoPositionIsDistanceAlongTheRouteThroughTheJunctions) {
   const auto sc = Curved({"traffic.ego_controller=cav"});
@@ -76,7 +80,7 @@ TEST(ImportedRun, EgoPositionIsDistanceAlongTheRouteThroughTheJunctions) {
     const double s_m = std::stod(s);
     if (rows > 0) {
       EXPECT_GE(s_m, prev - 1e-6) << "at t = " << t;  // never backwards, no jump at a junction
-      EXPECT_LT(s_m - prev, 3.0) << "at t = " << t;    // at most ~17 m/s x 0.1 s
+      EXPECT_LT(s_m - prev, 3.0) << "at t = " << t;   // at most ~17 m/s x 0.1 s
     }
     prev = s_m;
     last = s_m;
@@ -125,8 +129,9 @@ TEST(ImportedRun, ActuatedSignalCarriesEarliestAndLatestEndsAndAProgramSwitchIsF
 
 TEST(ImportedRun, GameCorridorWithItsShippedDemandRunsHvAndCavEgos) {
   for (const char* ego : {"hv", "cav"}) {
-    const auto sc = core::LoadScenario(ecovil::testing::GameCorridorScenario(),
-                                       {std::string("traffic.ego_controller=") + ego, "traffic.automated_ids=[1, 11]"});
+    const auto sc = core::LoadScenario(
+        ecovil::testing::GameCorridorScenario(),
+        {std::string("traffic.ego_controller=") + ego, "traffic.automated_ids=[1, 11]"});
     const RunResult r = RunIn(sc, std::string("game_") + ego);
     EXPECT_TRUE(r.IntegrityOk()) << ego;
     EXPECT_GT(r.network.vehicles, 100) << ego;

@@ -25,17 +25,22 @@ inline std::string BuildCurvedNet(const std::string& dir) {
   std::filesystem::create_directories(dir);
   const std::string net = dir + "/curved.net.xml";
   if (!std::filesystem::exists(net)) {
-    const std::string cmd = "sh '" + NetworksDir() + "/curved/build.sh' '" + net + "' > '" + dir + "/netconvert.out' 2>&1";
-    if (std::system(cmd.c_str()) != 0) throw std::runtime_error("netconvert failed: see " + dir + "/netconvert.out");
+    const std::string cmd = "sh '" + NetworksDir() + "/curved/build.sh' '" + net + "' > '" + dir +
+                            "/netconvert.out' 2>&1";
+    if (std::system(cmd.c_str()) != 0)
+      throw std::runtime_error("netconvert failed: see " + dir + "/netconvert.out");
   }
   return net;
 }
 
 inline std::string CurvedScenario() { return NetworksDir() + "/curved/curved.yaml"; }
-inline std::string GameCorridorScenario() { return NetworksDir() + "/game_corridor/game_corridor.yaml"; }
+inline std::string GameCorridorScenario() {
+  return NetworksDir() + "/game_corridor/game_corridor.yaml";
+}
 inline std::string GameCorridorNet() {
   const char* home = std::getenv("SUMO_HOME");
-  return std::string(home != nullptr && *home ? home : "/usr/share/sumo") + "/tools/game/corridor/corridor.net.xml";
+  return std::string(home != nullptr && *home ? home : "/usr/share/sumo") +
+         "/tools/game/corridor/corridor.net.xml";
 }
 
 }  // namespace ecovil::testing
