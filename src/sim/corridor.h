@@ -80,10 +80,13 @@ struct CorridorOptions {
 
 // SUMO speed modes (CONTROLLERS.md, docs/own-corridor.md). On the generated road a hosted vehicle
 // runs under 32: its commanded speed is taken as it is (the controllers keep their own limits and
-// stop at red). On an imported network junctions have foes (cross streets, turning demand), so a
-// hosted vehicle also regards right of way (bit 3) and foes inside the junction (bit 5 clear): 8.
+// stop at red). On an imported network junctions have foes (cross streets, turning demand): a
+// hosted vehicle runs under SUMO's default 31, so the commanded speed is an upper bound that SUMO
+// lowers for a leader (safe speed), for right of way at and inside junctions and at a red light.
+// Measured: under 8 (right of way without the safe-speed bound) hosted CAVs turning left with
+// a permissive green collided inside netgenerate grid junctions (tools/bench_imported.sh).
 inline constexpr int kSpeedModeGenerated = 32;
-inline constexpr int kSpeedModeImported = 8;
+inline constexpr int kSpeedModeImported = 31;
 
 // Is demand vehicle `id` hosted, for this seed and share? Deterministic (splitmix64 of seed and
 // the id's characters), independent of departure order.

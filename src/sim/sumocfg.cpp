@@ -1,11 +1,12 @@
 #include "sim/sumocfg.h"
 
-#include "sim/network.h"
-
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <set>
 #include <stdexcept>
+
+#include "sim/network.h"
 
 namespace ecovil::sim {
 
@@ -13,7 +14,7 @@ std::string SumoConfigXml(const std::vector<std::string>& args, const std::strin
   namespace fs = std::filesystem;
   static const std::map<std::string, std::string> kShort = {{"-n", "net-file"}, {"-r", "route-files"}};
   // Inputs point at the run's files; outputs get a replay_ prefix beside them.
-  static const std::set<std::string> kInputs = {"net-file", "route-files"};
+  static const std::set<std::string> kInputs = {"net-file", "route-files", "additional-files"};
   static const std::set<std::string> kOutputs = {"log", "fcd-output", "tripinfo-output"};
   const fs::path base = fs::absolute(run_dir);
   std::string body;
@@ -28,10 +29,23 @@ std::string SumoConfigXml(const std::vector<std::string>& args, const std::strin
     } else {
       throw std::invalid_argument("not a SUMO option: '" + key + "'");
     }
-    if (kInputs.count(key) || kOutputs.count(key)) {
+    if (kOutputs.count(key)) {
       fs::path rel = fs::absolute(value).lexically_normal().lexically_relative(base);
-      if (kOutputs.count(key)) rel = rel.parent_path() / ("replay_" + rel.filename().string());
+      rel = rel.parent_path() / ("replay_" + rel.filename().string());
       value = rel.generic_string();
+    } else if (kInputs.count(key)) {
+      // File lists (an imported network's demand and additional files): each path on its own.
+      std::string list;
+      std::size_t from = 0;
+      while (from <= value.size()) {
+        const std::size_t comma = std::min(value.find(',', from), value.size());
+        const fs::path rel = fs::absolute(value.substr(from, comma - from))
+                                 .lexically_normal()
+                                 .lexically_relative(base);
+        list += (list.empty() ? "" : ",") + rel.generic_string();
+        from = comma + 1;
+      }
+      value = list;
     }
     body += "  <" + key + " value=\"" + XmlEscape(value) + "\"/>\n";
   }
