@@ -34,12 +34,10 @@ int CmdPose(int argc, char** argv) {
     // The ego departs behind the queue of virtual vehicles (front bumper), as the session inserts
     // it.
     // Imported networks: on the route's first edge, in the route frame (x = s, issue 19).
-    const double start_m =
-        (sc.imported ? sc.corridor.edges.front().length_m : sc.start_signal.position_m) - 5.0 -
-        sc.virtual_vehicles * sc.queue_spacing_m;
+    const double start_m = sc.QueueHeadM() - 5.0 - sc.virtual_vehicles * sc.queue_spacing_m;
     const double s_m = at_m.value_or(start_m);
-    const double road_start_m = sc.imported ? sc.corridor.start_m : sc.network_start_m;
-    const double road_end_m = sc.imported ? sc.corridor.end_m : sc.stop_sign_m + sc.after_stop_m;
+    const double road_start_m = sc.RoadStartM();
+    const double road_end_m = sc.RoadEndM();
     if (!(s_m >= road_start_m && s_m <= road_end_m)) {
       std::fprintf(stderr,
                    "ecovil pose: error: --at-m %.2f is off the corridor's road [%.2f, %.2f] m\n",

@@ -7,6 +7,7 @@
 #include <limits>
 #include <queue>
 #include <set>
+#include <string_view>
 
 #include "core/config_error.h"
 #include "core/scenario.h"
@@ -27,38 +28,34 @@ double CorridorDescription::RoutePosition(const std::string& lane_id, int route_
   return edges[static_cast<std::size_t>(route_index)].start_m + lane_pos_m;
 }
 
+std::vector<GeneratedNode> GeneratedNodes(const Scenario& s) {
+  std::vector<GeneratedNode> nodes{{"road_start", s.network_start_m, "dead_end"}};
+  for (const auto& sig : s.AllSignals()) nodes.push_back({sig.id, sig.position_m, "traffic_light"});
+  nodes.push_back({"stop_sign", s.stop_sign_m, "allway_stop"});
+  nodes.push_back({"road_end", s.stop_sign_m + s.after_stop_m, "dead_end"});
+  return nodes;
+}
+
 CorridorDescription DescribeGenerated(const Scenario& s) {
   CorridorDescription c;
-  struct Node {
-    std::string id;
-    double x_m;
-  };
-  std::vector<Node> nodes{{"road_start", s.network_start_m}};
-  for (const auto& sig : s.AllSignals()) nodes.push_back({sig.id, sig.position_m});
-  nodes.push_back({"stop_sign", s.stop_sign_m});
-  nodes.push_back({"road_end", s.stop_sign_m + s.after_stop_m});
+  const auto nodes = GeneratedNodes(s);
   for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
-    RouteEdge e;
-    e.id = "e_" + nodes[i].id + "_" + nodes[i + 1].id;
-    e.start_m = nodes[i].x_m;
-    e.length_m = nodes[i + 1].x_m - nodes[i].x_m;
-    e.lanes = 1;
-    e.speed_mps = s.speed_limit_mps;
-    c.edges.push_back(e);
+    c.edges.push_back({GeneratedEdgeId(nodes[i], nodes[i + 1]), nodes[i].x_m,
+                       nodes[i + 1].x_m - nodes[i].x_m, 1, s.speed_limit_mps});
+    // A signal node ends edge i: its stop line, link 0 of the one-lane approach.
+    if (std::string_view(nodes[i + 1].type) == "traffic_light") {
+      RouteSignal r;
+      r.id = nodes[i + 1].id;
+      r.position_m = nodes[i + 1].x_m;
+      r.edge_index = static_cast<int>(i);
+      r.link_index = 0;
+      r.lane_link_index = {0};
+      r.program_id = "0";
+      c.signals.push_back(r);
+    }
   }
-  int edge = 0;
-  for (const auto& sig : s.AllSignals()) {
-    RouteSignal r;
-    r.id = sig.id;
-    r.position_m = sig.position_m;
-    r.edge_index = edge++;
-    r.link_index = 0;
-    r.lane_link_index = {0};
-    r.program_id = "0";
-    c.signals.push_back(r);
-  }
-  c.start_m = s.network_start_m;
-  c.end_m = s.stop_sign_m + s.after_stop_m;
+  c.start_m = nodes.front().x_m;
+  c.end_m = nodes.back().x_m;
   c.stop_sign_m = s.stop_sign_m;
   c.speed_limit_mps = s.speed_limit_mps;
   return c;
@@ -209,9 +206,12 @@ CorridorDescription DescribeImported(const Scenario& s) {
     s_m += r.length_m;
     if (i + 1 == route.size()) break;
     // The junction: every lane's internal chain into the next route edge starts at s_m; the next
-    // edge starts after the chain of the lowest connecting lane.
+    // edge starts after the chain of the lowest connecting lane. A signal: a controlled link from
+    // a route lane into the next route edge (its link per lane).
     double next_start = s_m;
     bool first = true;
+    RouteSignal sig;
+    sig.lane_link_index.assign(e.lanes.size(), -1);
     for (const NetConnection* conn : connections(route[i], route[i + 1])) {
       double at = s_m;
       std::string via = conn->via;
@@ -234,12 +234,6 @@ CorridorDescription DescribeImported(const Scenario& s) {
       }
       if (first) next_start = at;
       first = false;
-    }
-    // Signals: a controlled link from a route lane into the next route edge.
-    RouteSignal sig;
-    const NetEdge& en = *net.Edge(route[i]);
-    sig.lane_link_index.assign(en.lanes.size(), -1);
-    for (const NetConnection* conn : connections(route[i], route[i + 1])) {
       if (conn->tl.empty() || conn->link_index < 0) continue;
       if (sig.id.empty()) {
         sig.id = conn->tl;
@@ -256,7 +250,9 @@ CorridorDescription DescribeImported(const Scenario& s) {
       sig.edge_index = static_cast<int>(i);
       c.signals.push_back(sig);
     }
-    if (c.stop_sign_m < 0.0 && net.junction_type[e.to] == "allway_stop" && !c.signals.empty())
+    const auto junction = net.junction_type.find(e.to);
+    if (c.stop_sign_m < 0.0 && junction != net.junction_type.end() &&
+        junction->second == "allway_stop" && !c.signals.empty())
       c.stop_sign_m = s_m;
     s_m = next_start;
   }

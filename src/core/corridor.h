@@ -6,7 +6,6 @@
 // Positions s_m are distance along the route, internal junction lanes included; on the generated
 // road s = x. Lanes are carried from the start: the multi-lane work builds on edges[i].lanes.
 
-#include <map>
 #include <string>
 #include <vector>
 
@@ -61,6 +60,20 @@ struct CorridorDescription {
 };
 
 struct Scenario;
+// The generated road's junctions in order along x: road_start, the signals (start signal first),
+// stop_sign, road_end; edge i runs from node i to node i + 1 and is named e_<from>_<to>. The one
+// list sim/network.cpp writes the network from and DescribeGenerated describes.
+struct GeneratedNode {
+  std::string id;
+  double x_m = 0.0;
+  const char* type = "dead_end";  // dead_end, traffic_light, allway_stop
+};
+[[nodiscard]] std::vector<GeneratedNode> GeneratedNodes(const Scenario& s);
+[[nodiscard]] inline std::string GeneratedEdgeId(const GeneratedNode& from,
+                                                 const GeneratedNode& to) {
+  return "e_" + from.id + "_" + to.id;
+}
+
 // The generated road's description (s = x; edges e_<node>_<node> as sim/network.cpp names them).
 [[nodiscard]] CorridorDescription DescribeGenerated(const Scenario& s);
 // Reads s.network's files and describes the route through them; throws ConfigError naming the

@@ -115,6 +115,21 @@ double TruncatedNormal(std::uint64_t& state, double mean, double sd, double lo, 
 
 }  // namespace
 
+double Scenario::QueueHeadM() const {
+  if (!imported) return start_signal.position_m;
+  const RouteEdge& first = corridor.edges.front();
+  return first.start_m + first.length_m;
+}
+
+bool Scenario::DemandVehicleHosted(const std::string& id) const {
+  const double share = network.demand_automated.share;
+  if (!imported || !(share > 0.0)) return false;
+  std::uint64_t state = static_cast<std::uint64_t>(seed) << 32;
+  for (unsigned char c : id)
+    state = (state ^ c) * 0x100000001B3ull;  // the id's characters (FNV-1a)
+  return Uniform01(state) < share;
+}
+
 std::vector<HumanDriver> DrawHumanDrivers(const Scenario& s) {
   std::vector<HumanDriver> out;
   const HumanHeterogeneity& h = s.human_heterogeneity;
@@ -661,14 +676,13 @@ void ValidateGeneratedRoad(const Scenario& s) {
         throw ConfigError(f, "signals[" + std::to_string(i) + "].id", "duplicate id '" + s.signals[i].id + "'");
       }
     }
-    std::vector<std::string> nodes{"road_start", s.start_signal.id};
-    for (const auto& sig : s.signals) nodes.push_back(sig.id);
-    nodes.insert(nodes.end(), {"stop_sign", "road_end"});
+    const auto nodes = GeneratedNodes(s);
     std::set<std::string> edges;
     for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
-      if (!edges.insert(nodes[i] + "_" + nodes[i + 1]).second) {
-        throw ConfigError(f, "signals", "ids '" + nodes[i] + "' and '" + nodes[i + 1] +
-                                            "' make an edge id that another pair of signals also makes");
+      if (!edges.insert(GeneratedEdgeId(nodes[i], nodes[i + 1])).second) {
+        throw ConfigError(f, "signals",
+                          "ids '" + nodes[i].id + "' and '" + nodes[i + 1].id +
+                              "' make an edge id that another pair of signals also makes");
       }
     }
   }

@@ -224,6 +224,17 @@ struct Scenario {
   [[nodiscard]] double WindowEndPosition() const;
   // The start time of the run on SUMO's clock [ms] (network.begin_s; 0 for the generated road).
   [[nodiscard]] SimTimeMs BeginMs() const { return imported ? FromSeconds(network.begin_s) : 0; }
+  // Where the road begins and ends along the route, and the stop line the string queues behind
+  // (generated: network_start_m, stop sign + after_stop_m, the start signal; imported: the route's
+  // first edge start, its end, and the first edge's end). The string's front is 5 m before it.
+  [[nodiscard]] double RoadStartM() const { return imported ? corridor.start_m : network_start_m; }
+  [[nodiscard]] double RoadEndM() const {
+    return imported ? corridor.end_m : stop_sign_m + after_stop_m;
+  }
+  [[nodiscard]] double QueueHeadM() const;
+  // Is demand vehicle `id` hosted (network.demand_automated)? Seeded by (seed, id) with the
+  // generator of the humans' draws, so independent of departure order.
+  [[nodiscard]] bool DemandVehicleHosted(const std::string& id) const;
   // The corridor description: `corridor` when resolved, else the generated road's.
   [[nodiscard]] CorridorDescription Describe() const;
   // DriverKind of virtual vehicle `id` (1-based) given the V2I range rule of SCENARIOS.md.

@@ -102,7 +102,7 @@ double Number(const Attrs& a, const char* key, const std::string& element, doubl
 
 int Integer(const Attrs& a, const char* key, const std::string& element, int fallback) {
   const double v = Number(a, key, element, fallback);
-  if (v != static_cast<double>(static_cast<int>(v))) {
+  if (!(std::abs(v) <= 1e9) || v != std::floor(v)) {
     throw std::runtime_error(element + " attribute " + key + " is not an integer");
   }
   return static_cast<int>(v);

@@ -91,6 +91,21 @@ struct TripTotals {
   double duration_s = 0.0;
   double time_loss_s = 0.0;
   double hosted_fuel_g = 0.0, hosted_distance_m = 0.0, hosted_duration_s = 0.0;
+
+  // Per vehicle and per km (0 without vehicles or distance).
+  [[nodiscard]] double FuelPerVehicleG() const { return vehicles > 0 ? fuel_g / vehicles : 0.0; }
+  [[nodiscard]] double FuelPerKmG() const {
+    return distance_m > 0.0 ? fuel_g / (distance_m * 1e-3) : 0.0;
+  }
+  [[nodiscard]] double TravelTimePerVehicleS() const {
+    return vehicles > 0 ? duration_s / vehicles : 0.0;
+  }
+  [[nodiscard]] double TimeLossPerVehicleS() const {
+    return vehicles > 0 ? time_loss_s / vehicles : 0.0;
+  }
+  [[nodiscard]] double HostedFuelPerKmG() const {
+    return hosted_distance_m > 0.0 ? hosted_fuel_g / (hosted_distance_m * 1e-3) : 0.0;
+  }
 };
 [[nodiscard]] TripTotals ReadTripTotals(const std::string& path,
                                         const std::vector<std::string>& exclude,

@@ -67,23 +67,20 @@ std::string GitRevision() {
 // The network's own traffic (imported corridors): SUMO's fuel model (the cross-check class), per
 // vehicle and per km, travel time and time loss; the hosted share apart.
 static ordered_json NetworkJson(const core::Scenario& sc, const RunResult& r) {
-  const core::TripTotals& t = r.network;
-  const auto per = [](double a, double b) { return b > 0.0 ? Round(a / b, 4) : 0.0; };
-  ordered_json j = {
-      {"window_start_s", r.ego().window_start_s},  // the start signal's green, as SUMO ran it
-      {"demand_vehicles", t.vehicles},
-      {"hosted_share", sc.network.demand_automated.share},
-      {"hosted_controller", core::ToString(sc.network.demand_automated.controller)},
-      {"hosted_vehicles", static_cast<int>(r.hosted_demand_ids.size())},
-      {"background_collisions", r.background_collisions},
-      {"fuel_model", sc.sumo_emission_class}};
-  if (r.has_network_totals) {
-    j["fuel_sumo_g_per_vehicle"] = per(t.fuel_g, t.vehicles);
-    j["fuel_sumo_g_per_km"] = per(t.fuel_g, t.distance_m * 1e-3);
-    j["travel_time_s_per_vehicle"] = per(t.duration_s, t.vehicles);
-    j["time_loss_s_per_vehicle"] = per(t.time_loss_s, t.vehicles);
+  ordered_json j = {{"hosted_share", sc.network.demand_automated.share},
+                    {"hosted_controller", core::ToString(sc.network.demand_automated.controller)},
+                    {"hosted_vehicles", static_cast<int>(r.hosted_demand_ids.size())},
+                    {"background_collisions", r.background_collisions},
+                    {"fuel_model", sc.sumo_emission_class}};
+  if (r.network) {
+    const core::TripTotals& t = *r.network;
+    j["demand_vehicles"] = t.vehicles;
+    j["fuel_sumo_g_per_vehicle"] = Round(t.FuelPerVehicleG(), 4);
+    j["fuel_sumo_g_per_km"] = Round(t.FuelPerKmG(), 4);
+    j["travel_time_s_per_vehicle"] = Round(t.TravelTimePerVehicleS(), 4);
+    j["time_loss_s_per_vehicle"] = Round(t.TimeLossPerVehicleS(), 4);
     j["distance_km"] = Round(t.distance_m * 1e-3, 3);
-    j["hosted_fuel_sumo_g_per_km"] = per(t.hosted_fuel_g, t.hosted_distance_m * 1e-3);
+    j["hosted_fuel_sumo_g_per_km"] = Round(t.HostedFuelPerKmG(), 4);
   }
   return j;
 }
@@ -124,7 +121,9 @@ static ordered_json HumanDriversJson(const core::Scenario& sc) {
   return a;
 }
 
-std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& options, const std::string& sumo_version) {
+std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& options,
+                               const std::string& sumo_version,
+                               std::optional<double> window_start_s) {
   // "scenario": every key of the scenario format with the value in force, written from the
   // loader's field list (LoadScenario reads it back); "derived": what the run computed from it.
   ordered_json j = {
@@ -147,8 +146,9 @@ std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& optio
         {"human_drivers", HumanDriversJson(sc)},
         {"fuel_primary_model", "MidSUV"},
         {"measurement_window",
-         {{"start_s", sc.imported ? ordered_json("the start signal's first green onset (summary)")
-                                  : ordered_json(sc.StartGreenTime())},
+         {{"start_s", window_start_s ? ordered_json(*window_start_s)
+                      : sc.imported  ? ordered_json(nullptr)  // known once SUMO runs the programme
+                                     : ordered_json(sc.StartGreenTime())},
           {"end_position_m", sc.WindowEndPosition()}}},
         {"corridor", CorridorJson(sc.corridor)}}},
       {"versions", VersionsJson(sumo_version)},
@@ -232,7 +232,6 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
     std::vector<std::string> string_ids;
     for (const auto& m : r.vehicles) string_ids.push_back(m.id);
     r.network = core::ReadTripTotals(r.run_dir + "/tripinfo.xml", string_ids, r.hosted_demand_ids);
-    r.has_network_totals = true;
   }
   recorder.Commit(options, r);
   return r;
@@ -263,14 +262,9 @@ void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms,
 }
 
 void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const RunResult& r) {
-  if (sc.imported) {
-    // The window opened when the start signal turned green as SUMO ran its programme.
-    auto cfg = ordered_json::parse(ResolvedConfigJson(sc, options, r.sumo_version));
-    cfg["derived"]["measurement_window"]["start_s"] = r.ego().window_start_s;
-    WriteText(r.run_dir + "/config.json", cfg.dump(2) + "\n");
-  } else {
-    WriteText(r.run_dir + "/config.json", ResolvedConfigJson(sc, options, r.sumo_version));
-  }
+  // The window start the run found (imported: the start signal's green as SUMO ran its programme).
+  WriteText(r.run_dir + "/config.json",
+            ResolvedConfigJson(sc, options, r.sumo_version, r.ego().window_start_s));
   ordered_json veh = ordered_json::array();
   for (const auto& m : r.vehicles) {
     veh.push_back({{"id", m.id},
@@ -345,19 +339,16 @@ std::string FormatSummaryTable(const core::Scenario& sc, const RunResult& r) {
                   m.stops, m.collisions, m.red_violations);
     o << buf;
   }
-  if (sc.imported) {
-    const core::TripTotals& t = r.network;
+  if (sc.imported && r.network) {
+    const core::TripTotals& t = *r.network;
     char line[320];
-    std::snprintf(line, sizeof line,
-                  "network: %d demand vehicles (%zu hosted as %s), fuel %.1f g/vehicle, %.1f g/km "
-                  "(%s), travel time "
-                  "%.1f s/vehicle, collisions outside the string %d\n",
-                  t.vehicles, r.hosted_demand_ids.size(),
-                  core::ToString(sc.network.demand_automated.controller),
-                  t.vehicles > 0 ? t.fuel_g / t.vehicles : 0.0,
-                  t.distance_m > 0 ? t.fuel_g / (t.distance_m * 1e-3) : 0.0,
-                  sc.sumo_emission_class.c_str(), t.vehicles > 0 ? t.duration_s / t.vehicles : 0.0,
-                  r.background_collisions);
+    std::snprintf(
+        line, sizeof line,
+        "network: %d demand vehicles (%zu hosted as %s), fuel %.1f g/vehicle, %.1f g/km (%s), "
+        "travel time %.1f s/vehicle, collisions outside the string %d\n",
+        t.vehicles, r.hosted_demand_ids.size(),
+        core::ToString(sc.network.demand_automated.controller), t.FuelPerVehicleG(), t.FuelPerKmG(),
+        sc.sumo_emission_class.c_str(), t.TravelTimePerVehicleS(), r.background_collisions);
     o << line;
   }
   o << "integrity: collisions " << r.collisions << ", red-light violations " << r.red_violations

@@ -4,6 +4,7 @@
 // config with versions and seed, time-space diagram).
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,8 +48,7 @@ struct RunResult {
   std::string sumo_version;
   std::vector<ControllerStats> controllers;
   // Imported networks: the network's own traffic (from tripinfo.xml; none without it).
-  bool has_network_totals = false;
-  core::TripTotals network;
+  std::optional<core::TripTotals> network;
   std::vector<std::string> hosted_demand_ids;
   int background_collisions = 0;
 
@@ -87,9 +87,12 @@ void WriteRunOutputs(const core::Scenario& scenario, const RunOptions& options, 
 // The summary table printed to stdout and written as summary.txt.
 [[nodiscard]] std::string FormatSummaryTable(const core::Scenario& scenario, const RunResult& result);
 
-// Resolved config with versions, as written to config.json.
-[[nodiscard]] std::string ResolvedConfigJson(const core::Scenario& scenario, const RunOptions& options,
-                                             const std::string& sumo_version);
+// Resolved config with versions, as written to config.json. `window_start_s`: the measurement
+// window's start the run found (an imported network's is known only once SUMO runs; null without).
+[[nodiscard]] std::string ResolvedConfigJson(const core::Scenario& scenario,
+                                             const RunOptions& options,
+                                             const std::string& sumo_version,
+                                             std::optional<double> window_start_s = std::nullopt);
 
 // Versions written beside every output: ecovil, git revision, build type, SUMO, Cyclone DDS, Ipopt.
 [[nodiscard]] nlohmann::ordered_json VersionsJson(const std::string& sumo_version);

@@ -54,7 +54,7 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
     throw std::invalid_argument("run directory '" + options_.work_dir + "' contains a comma, which SUMO cannot take");
   }
   std::filesystem::create_directories(options_.work_dir);
-  if (scenario_.corridor.edges.empty()) scenario_.corridor = scenario_.Describe();
+  scenario_.corridor = scenario_.Describe();  // resolved by LoadScenario; built in code: here
   std::string routes;
   std::string additional;
   if (scenario_.imported) {
@@ -80,37 +80,23 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
   const double step_s = core::ToSeconds(scenario_.step_ms);
   const std::string begin =
       scenario_.imported ? std::to_string(scenario_.network.begin_s) : std::string("0");
+  // clang-format off
   std::vector<std::string> args = {
-      "sumo",
-      "-n",
-      net_.net_file,
-      "-r",
-      routes,
-      "--step-length",
-      std::to_string(step_s),
-      "--begin",
-      begin,
-      "--end",
-      std::to_string(scenario_.max_duration_s + core::ToSeconds(scenario_.BeginMs())),
-      "--seed",
-      std::to_string(scenario_.seed),
-      "--no-step-log",
-      "true",
-      "--time-to-teleport",
-      "-1",
-      "--collision.action",
-      "warn",
-      "--collision.check-junctions",
-      "true",
-      "--collision.mingap-factor",
-      "0",  // a collision is bumper overlap, not a gap below minGap
-      "--xml-validation",
-      "never",
-      "--log",
-      options_.work_dir + "/sumo.log",
-      "--device.emissions.probability",
-      "1",
+      "sumo", "-n", net_.net_file, "-r", routes,
+      "--step-length", std::to_string(step_s),
+      "--begin", begin,
+      "--end", std::to_string(scenario_.max_duration_s + core::ToSeconds(scenario_.BeginMs())),
+      "--seed", std::to_string(scenario_.seed),
+      "--no-step-log", "true",
+      "--time-to-teleport", "-1",
+      "--collision.action", "warn",
+      "--collision.check-junctions", "true",
+      "--collision.mingap-factor", "0",  // a collision is bumper overlap, not a gap below minGap
+      "--xml-validation", "never",
+      "--log", options_.work_dir + "/sumo.log",
+      "--device.emissions.probability", "1",
   };
+  // clang-format on
   if (!additional.empty()) args.insert(args.end(), {"--additional-files", additional});
   if (options_.fcd_output) {
     const std::string fcd = options_.work_dir + (options_.fcd_gzip ? "/fcd.xml.gz" : "/fcd.xml");
@@ -173,7 +159,7 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
   }
   for (const auto& sig : scenario_.corridor.signals) {
     programs_.push_back({sig.id, sig.position_m, sig.link_index});
-    tls_[sig.id];
+    tls_.try_emplace(sig.id);
   }
   Refresh();
 }
@@ -232,6 +218,29 @@ void Corridor::InjectEgoAtRoute(double s_m, double speed_mps) {
   ego_speed_mps_ = std::max(0.0, speed_mps);
 }
 
+std::pair<std::string, double> Corridor::RouteLaneAt(double s_m,
+                                                     const std::string& current_lane) const {
+  const auto& c = scenario_.corridor;
+  std::size_t k = 0;
+  while (k + 1 < c.edges.size() && s_m >= c.edges[k + 1].start_m) ++k;
+  const core::RouteEdge& e = c.edges[k];
+  if (s_m > e.start_m + e.length_m) {
+    // Inside the junction after edge k: the junction lane that starts last at or before s_m (the
+    // one the vehicle is on, when it is on one of them).
+    const core::InternalLaneOffset* best = nullptr;
+    for (const auto& l : c.internal_lanes) {
+      if (l.start_m < e.start_m + e.length_m - 1e-9 || l.start_m > s_m) continue;
+      if (best == nullptr || l.start_m > best->start_m || l.lane_id == current_lane) best = &l;
+    }
+    if (best != nullptr) return {best->lane_id, s_m - best->start_m};
+  }
+  // On edge k: its current lane there, else the string's lane on the first edge (lane 0 beyond).
+  std::string lane = current_lane;
+  if (lane.rfind(e.id + "_", 0) != 0)
+    lane = e.id + "_" + std::to_string(k == 0 ? c.string_lane : 0);
+  return {lane, std::clamp(s_m - e.start_m, 0.0, e.length_m)};
+}
+
 void Corridor::CommandEgoSpeed(double speed_mps) {
   ego_input_ = EgoInput::kSpeed;
   ego_speed_mps_ = std::max(0.0, speed_mps);
@@ -254,15 +263,7 @@ void Corridor::ApplyEgoInput() {
       libsumo::Vehicle::moveToXY(id, "", 0, ego_x_m_, ego_y_m_, ego_heading_deg_, 2);
     }
     if (input == EgoInput::kRoute) {
-      const auto& edges = scenario_.corridor.edges;
-      std::size_t k = 0;
-      while (k + 1 < edges.size() && ego_s_m_ >= edges[k + 1].start_m) ++k;
-      const double pos = std::clamp(ego_s_m_ - edges[k].start_m, 0.0, edges[k].length_m);
-      // Its current lane when it is on that edge, else the string's lane there (lane 0 beyond).
-      std::string lane = libsumo::Vehicle::getLaneID(id);
-      if (lane.rfind(edges[k].id + "_", 0) != 0) {
-        lane = edges[k].id + "_" + std::to_string(k == 0 ? scenario_.corridor.string_lane : 0);
-      }
+      const auto [lane, pos] = RouteLaneAt(ego_s_m_, libsumo::Vehicle::getLaneID(id));
       libsumo::Vehicle::moveTo(id, lane, pos);
     }
     libsumo::Vehicle::setSpeed(id, ego_speed_mps_);
@@ -300,29 +301,21 @@ BehaviourInput Corridor::BehaviourInputFor(const VehicleState& self) const {
     if (o.id == self.leader_id) leader = &o;
     if (o.leader_id == self.id && (follower == nullptr || o.gap_m < follower->gap_m)) follower = &o;
   }
-  if (!scenario_.imported) {
-    return {now_ms_,
-            core::ToSeconds(scenario_.step_ms),
-            &self,
-            leader,
-            &spat_,
-            scenario_.speed_limit_mps,
-            scenario_.stop_sign_m,
-            follower,
-            &vehicles_};
-  }
-  // Imported: the leader and follower may be the network's own traffic (lane-aware, SUMO's).
+  // Imported networks: the leader and follower may be the network's own traffic (lane-aware,
+  // SUMO's), and the speed limit is the current edge's (the generated road has one limit).
   for (const auto& o : others_) {
     if (leader == nullptr && o.id == self.leader_id) leader = &o;
     if (o.leader_id == self.id && (follower == nullptr || o.gap_m < follower->gap_m)) follower = &o;
   }
-  double limit = scenario_.corridor.speed_limit_mps;
-  if (self.route_index >= 0 &&
-      self.route_index < static_cast<int>(scenario_.corridor.edges.size())) {
-    limit = scenario_.corridor.edges[static_cast<std::size_t>(self.route_index)].speed_mps;
-  }
-  return {now_ms_, core::ToSeconds(scenario_.step_ms), &self,    leader,    &spat_,
-          limit,   scenario_.corridor.stop_sign_m,     follower, &vehicles_};
+  const auto& c = scenario_.corridor;
+  const double limit = self.route_index >= 0 && self.route_index < static_cast<int>(c.edges.size())
+                           ? c.edges[static_cast<std::size_t>(self.route_index)].speed_mps
+                           : c.speed_limit_mps;
+  return {now_ms_,       core::ToSeconds(scenario_.step_ms),
+          &self,         leader,
+          &spat_,        limit,
+          c.stop_sign_m, follower,
+          &vehicles_};
 }
 
 void Corridor::UpdateGui() {
@@ -354,7 +347,8 @@ void Corridor::UpdateGui() {
 
 void Corridor::Refresh() {
   const auto ids = Sumo("getIDList", [] { return libsumo::Vehicle::getIDList(); });
-  const auto arrived = Sumo("getArrivedIDList", [] { return libsumo::Simulation::getArrivedIDList(); });
+  arrived_ids_ = Sumo("getArrivedIDList", [] { return libsumo::Simulation::getArrivedIDList(); });
+  const auto& arrived = arrived_ids_;
   for (std::size_t vi = 0; vi < vehicles_.size(); ++vi) {
     VehicleState& v = vehicles_[vi];
     const bool present = std::find(ids.begin(), ids.end(), v.id) != ids.end();
@@ -373,7 +367,7 @@ void Corridor::Refresh() {
     v.x_m = pos.x;
     v.y_m = pos.y;
     if (scenario_.imported) {
-      RefreshImported(v, vi);
+      RefreshImported(v);
     } else {
       v.s_m = pos.x;  // the road runs along x: route position = x
     }
@@ -396,31 +390,29 @@ void Corridor::Refresh() {
                        : std::vector<std::string>{};
   if (scenario_.imported) {
     for (const auto& id : colliding_ids_) {
-      if (std::any_of(vehicles_.begin(), vehicles_.end(),
-                      [&](const VehicleState& v) { return v.id == id; }))
-        continue;
+      if (IsStringVehicle(id)) continue;
       ++background_collisions_;
       if (std::any_of(hosted_demand_.begin(), hosted_demand_.end(),
                       [&](const HostedDemand& h) { return h.state.id == id; })) {
         ++hosted_demand_collisions_;
       }
     }
-    // Leaders and followers of hosted vehicles outside the string: their state this step.
+    // Leaders and followers of hosted vehicles outside the string (the network's traffic, a
+    // hosted demand vehicle among it): their state this step.
     others_.clear();
     for (std::size_t vi = 0; vi < vehicles_.size(); ++vi) {
       const VehicleState& v = vehicles_[vi];
       if (!v.present) continue;
-      const bool hosted = behaviours_[vi] != nullptr;
-      if (!v.leader_id.empty() && FindAny(v.leader_id) == nullptr) {
+      if (!v.leader_id.empty() && !IsStringVehicle(v.leader_id)) {
         VehicleState o;
         FillBackground(v.leader_id, o);
         others_.push_back(o);
       }
-      if (hosted) {
+      if (behaviours_[vi] != nullptr) {
         const auto f = Sumo("getFollower", [&] {
           return libsumo::Vehicle::getFollower(v.id, options_.leader_lookahead_m);
         });
-        if (!f.first.empty() && FindAny(f.first) == nullptr) {
+        if (!f.first.empty() && !IsStringVehicle(f.first)) {
           VehicleState o;
           FillBackground(f.first, o);
           o.leader_id = v.id;
@@ -449,12 +441,15 @@ void Corridor::RefreshTls(const std::string& id, TlsTrack& t) {
       throw std::runtime_error("signal '" + id + "' has no program in the network");
     t.program_id = program;
     t.phases.clear();
+    t.link_phases.clear();
+    t.ranged = false;
     for (const auto& ph : logic->phases) {
       TlsPhase p;
       p.duration_ms = core::FromSeconds(ph->duration);
       if (Valid(ph->minDur) && ph->minDur >= 0.0) p.min_ms = core::FromSeconds(ph->minDur);
       if (Valid(ph->maxDur) && ph->maxDur >= 0.0) p.max_ms = core::FromSeconds(ph->maxDur);
       p.state = ph->state;
+      t.ranged = t.ranged || (p.min_ms >= 0 && p.max_ms >= 0 && p.min_ms != p.max_ms);
       t.phases.push_back(std::move(p));
     }
     t.phase = -1;
@@ -468,25 +463,28 @@ void Corridor::RefreshTls(const std::string& id, TlsTrack& t) {
       Sumo("getNextSwitch", [&] { return libsumo::TrafficLight::getNextSwitch(id); }));
 }
 
-SignalSpat Corridor::SpatFor(const TlsTrack& t, int link_index) const {
-  std::vector<ProgramPhase> phases;
-  phases.reserve(t.phases.size());
-  bool ranged = false;
-  for (const auto& ph : t.phases) {
-    const char c = link_index >= 0 && link_index < static_cast<int>(ph.state.size())
-                       ? ph.state[static_cast<std::size_t>(link_index)]
-                       : 'r';
-    ProgramPhase p;
-    p.duration_ms = ph.duration_ms;
-    p.state = core::LightStateFromSumo(c);
-    p.min_duration_ms = ph.min_ms;
-    p.max_duration_ms = ph.max_ms;
-    ranged = ranged || (ph.min_ms >= 0 && ph.max_ms >= 0 && ph.min_ms != ph.max_ms);
-    phases.push_back(p);
+SignalSpat Corridor::SpatFor(TlsTrack& t, int link_index) const {
+  // The link's phases are built once per program (RefreshTls clears them on a switch): the
+  // per-step path only looks them up.
+  auto it = t.link_phases.find(link_index);
+  if (it == t.link_phases.end()) {
+    std::vector<ProgramPhase> phases;
+    phases.reserve(t.phases.size());
+    for (const auto& ph : t.phases) {
+      const bool has = link_index >= 0 && link_index < static_cast<int>(ph.state.size());
+      ProgramPhase p;
+      p.duration_ms = ph.duration_ms;
+      p.state =
+          core::LightStateFromSumo(has ? ph.state[static_cast<std::size_t>(link_index)] : 'r');
+      p.min_duration_ms = ph.min_ms;
+      p.max_duration_ms = ph.max_ms;
+      phases.push_back(p);
+    }
+    it = t.link_phases.emplace(link_index, std::move(phases)).first;
   }
   const core::SimTimeMs start =
-      ranged && t.phase_start_ms >= 0 ? t.phase_start_ms : kUnknownPhaseStart;
-  return BuildSpat(phases, t.phase, t.next_switch_ms, now_ms_, 3, start);
+      t.ranged && t.phase_start_ms >= 0 ? t.phase_start_ms : kUnknownPhaseStart;
+  return BuildSpat(it->second, t.phase, t.next_switch_ms, now_ms_, 3, start);
 }
 
 void Corridor::RefreshSpat() {
@@ -500,14 +498,9 @@ void Corridor::RefreshSpat() {
   }
 }
 
-const VehicleState* Corridor::FindAny(const std::string& id) const {
-  for (const auto& v : vehicles_) {
-    if (v.id == id) return &v;
-  }
-  for (const auto& h : hosted_demand_) {
-    if (h.state.id == id) return &h.state;
-  }
-  return nullptr;
+bool Corridor::IsStringVehicle(const std::string& id) const {
+  return std::any_of(vehicles_.begin(), vehicles_.end(),
+                     [&](const VehicleState& v) { return v.id == id; });
 }
 
 void Corridor::FillBackground(const std::string& id, VehicleState& o) const {
@@ -517,7 +510,7 @@ void Corridor::FillBackground(const std::string& id, VehicleState& o) const {
   o.accel_mps2 = Sumo("getAcceleration", [&] { return libsumo::Vehicle::getAcceleration(id); });
 }
 
-void Corridor::RefreshImported(VehicleState& v, std::size_t vi) {
+void Corridor::RefreshImported(VehicleState& v) {
   const std::string lane = Sumo("getLaneID", [&] { return libsumo::Vehicle::getLaneID(v.id); });
   const int index = Sumo("getRouteIndex", [&] { return libsumo::Vehicle::getRouteIndex(v.id); });
   const double pos =
@@ -526,23 +519,6 @@ void Corridor::RefreshImported(VehicleState& v, std::size_t vi) {
   // Off the route's lanes (a VIL pose mapped elsewhere): keep the last known position.
   if (std::isfinite(s)) v.s_m = s;
   v.route_index = index;
-  (void)vi;
-}
-
-bool DemandVehicleHosted(std::uint32_t seed, const std::string& id, double share) {
-  if (!(share > 0.0)) return false;
-  std::uint64_t h = 0x9E3779B97F4A7C15ull ^ (static_cast<std::uint64_t>(seed) << 1);
-  for (unsigned char c : id) {
-    h ^= c;
-    h *= 0x100000001B3ull;  // FNV-1a step
-  }
-  h ^= h >> 30;
-  h *= 0xBF58476D1CE4E5B9ull;
-  h ^= h >> 27;
-  h *= 0x94D049BB133111EBull;
-  h ^= h >> 31;
-  const double u = static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
-  return u < share;
 }
 
 void Corridor::StepDemand(double step_s) {
@@ -551,7 +527,7 @@ void Corridor::StepDemand(double step_s) {
   // Newly departed demand vehicles: the seeded draw decides which are hosted.
   for (const auto& id :
        Sumo("getDepartedIDList", [] { return libsumo::Simulation::getDepartedIDList(); })) {
-    if (FindAny(id) != nullptr || !DemandVehicleHosted(scenario_.seed, id, da.share)) continue;
+    if (IsStringVehicle(id) || !scenario_.DemandVehicleHosted(id)) continue;
     HostedDemand h;
     h.state.id = id;
     h.state.kind = da.controller;
@@ -559,19 +535,19 @@ void Corridor::StepDemand(double step_s) {
     h.depart_pos_m = Sumo("getLanePosition", [&] { return libsumo::Vehicle::getLanePosition(id); });
     Sumo("setColor",
          [&] { libsumo::Vehicle::setColor(id, libsumo::TraCIColor(0, 158, 115, 255)); });
+    Sumo("setSpeedMode", [&] { libsumo::Vehicle::setSpeedMode(id, speed_mode_); });
     hosted_demand_ids_.push_back(id);
     hosted_demand_.push_back(std::move(h));
   }
-  const auto arrived =
-      Sumo("getArrivedIDList", [] { return libsumo::Simulation::getArrivedIDList(); });
+  // Those that left the network at the last step are done with (arrived_ids_: Refresh's).
+  hosted_demand_.erase(std::remove_if(hosted_demand_.begin(), hosted_demand_.end(),
+                                      [&](const HostedDemand& h) {
+                                        return std::find(arrived_ids_.begin(), arrived_ids_.end(),
+                                                         h.state.id) != arrived_ids_.end();
+                                      }),
+                       hosted_demand_.end());
   for (auto& h : hosted_demand_) {
     VehicleState& v = h.state;
-    if (v.arrived) continue;
-    if (std::find(arrived.begin(), arrived.end(), v.id) != arrived.end()) {
-      v.arrived = true;
-      v.present = false;
-      continue;
-    }
     v.present = true;
     // Its own route: distance driven from its departure; signals ahead from SUMO (getNextTLS).
     v.s_m =
@@ -587,26 +563,19 @@ void Corridor::StepDemand(double step_s) {
     if (!lead.first.empty()) FillBackground(lead.first, leader);
     h.spat.clear();
     for (const auto& tls : Sumo("getNextTLS", [&] { return libsumo::Vehicle::getNextTLS(v.id); })) {
-      auto it = tls_.find(tls.id);
-      if (it == tls_.end()) {
-        it = tls_.emplace(tls.id, TlsTrack{}).first;
-        RefreshTls(tls.id, it->second);
-      }
+      if (h.spat.size() >= kMaxSignalsAhead) break;
+      auto [it, fresh] = tls_.try_emplace(tls.id);
+      if (fresh) RefreshTls(tls.id, it->second);  // from the next step on with the route's lights
       SignalSpat sp = SpatFor(it->second, tls.tlIndex);
       sp.id = tls.id;
       sp.position_m = v.s_m + tls.dist;
       h.spat.push_back(sp);
-      if (h.spat.size() >= 8) break;
     }
-    if (!h.mode_set) {
-      Sumo("setSpeedMode", [&] { libsumo::Vehicle::setSpeedMode(v.id, speed_mode_); });
-      h.mode_set = true;
-    }
-    double limit = scenario_.corridor.speed_limit_mps;
-    limit = Sumo("getAllowedSpeed", [&] { return libsumo::Vehicle::getAllowedSpeed(v.id); });
-    BehaviourInput in{now_ms_, step_s, &v,   lead.first.empty() ? nullptr : &leader,
-                      &h.spat, limit,  -1.0, nullptr,
-                      nullptr};
+    const double limit =
+        Sumo("getAllowedSpeed", [&] { return libsumo::Vehicle::getAllowedSpeed(v.id); });
+    const BehaviourInput in{now_ms_, step_s, &v,   lead.first.empty() ? nullptr : &leader,
+                            &h.spat, limit,  -1.0, nullptr,
+                            nullptr};
     const double a = h.behaviour->CommandAccel(in);
     const double v_cmd = std::max(0.0, v.speed_mps + a * step_s);
     Sumo("setSpeed", [&] { libsumo::Vehicle::setSpeed(v.id, v_cmd); });

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/scenario.h"
@@ -88,9 +89,9 @@ struct CorridorOptions {
 inline constexpr int kSpeedModeGenerated = 32;
 inline constexpr int kSpeedModeImported = 31;
 
-// Is demand vehicle `id` hosted, for this seed and share? Deterministic (splitmix64 of seed and
-// the id's characters), independent of departure order.
-[[nodiscard]] bool DemandVehicleHosted(std::uint32_t seed, const std::string& id, double share);
+// Signals ahead a hosted demand vehicle is given (as many as the planner's preview lists,
+// planner::kMaxRouteSignals; the controller uses the nearest of them).
+inline constexpr std::size_t kMaxSignalsAhead = 16;
 
 class Corridor {
  public:
@@ -112,7 +113,7 @@ class Corridor {
   void CommandEgoSpeed(double speed_mps);
   // Imported networks (VIL.md's mapping: distance along the track = distance along the route):
   // places the ego's front bumper on the route at `s_m` (in its current lane on the edge there,
-  // SUMO's moveTo) and sets its speed. A position between edges goes to the next edge's start.
+  // or on the junction lane there; SUMO's moveTo) and sets its speed.
   void InjectEgoAtRoute(double s_m, double speed_mps);
   [[nodiscard]] int ego_input_errors() const { return ego_input_errors_; }
 
@@ -168,12 +169,14 @@ class Corridor {
   struct TlsTrack {
     std::string program_id;
     std::vector<TlsPhase> phases;
+    bool ranged = false;  // a phase with a duration range (actuated)
+    std::map<int, std::vector<ProgramPhase>> link_phases;  // per link index, built once per program
     int phase = -1;
     core::SimTimeMs phase_start_ms = -1;
     core::SimTimeMs next_switch_ms = 0;
   };
   void RefreshTls(const std::string& id, TlsTrack& t);
-  [[nodiscard]] SignalSpat SpatFor(const TlsTrack& t, int link_index) const;
+  [[nodiscard]] SignalSpat SpatFor(TlsTrack& t, int link_index) const;
   std::map<std::string, TlsTrack> tls_;
   struct SignalProgram {
     std::string id;
@@ -182,7 +185,7 @@ class Corridor {
   };
   std::vector<SignalProgram> programs_;
   // Imported networks.
-  void RefreshImported(VehicleState& v, std::size_t index);
+  void RefreshImported(VehicleState& v);
   void StepDemand(double step_s);
   int speed_mode_ = kSpeedModeGenerated;
   std::vector<VehicleState>
@@ -190,7 +193,6 @@ class Corridor {
   struct HostedDemand {
     VehicleState state;
     std::unique_ptr<HostedBehaviour> behaviour;
-    bool mode_set = false;
     double depart_pos_m = 0.0;
     std::vector<SignalSpat> spat;
   };
@@ -198,7 +200,8 @@ class Corridor {
   std::vector<std::string> hosted_demand_ids_;
   int background_collisions_ = 0;
   int hosted_demand_collisions_ = 0;
-  const VehicleState* FindAny(const std::string& id) const;
+  [[nodiscard]] bool IsStringVehicle(const std::string& id) const;
+  std::vector<std::string> arrived_ids_;  // SUMO's arrivals of the last step (Refresh)
   void FillBackground(const std::string& id, VehicleState& out) const;
   std::vector<SignalSpat> spat_;
   int collisions_this_step_ = 0;
@@ -206,6 +209,9 @@ class Corridor {
   bool running_ = false;
   enum class EgoInput { kNone, kPose, kSpeed, kRoute };
   void ApplyEgoInput();
+  // The lane and lane position of route position s_m (imported networks; InjectEgoAtRoute).
+  [[nodiscard]] std::pair<std::string, double> RouteLaneAt(double s_m,
+                                                           const std::string& current_lane) const;
   EgoInput ego_input_ = EgoInput::kNone;
   double ego_x_m_ = 0.0, ego_y_m_ = 0.0, ego_heading_deg_ = 0.0, ego_speed_mps_ = 0.0,
          ego_s_m_ = 0.0;

@@ -33,8 +33,8 @@ Pose NetworkToTrack(const Pose& p, const TrackTransform& t) {
 
 double DistanceToRoad(const core::Scenario& sc, double x_m, double y_m) {
   // Imported networks: the transform's target is the route frame (x = distance along the route).
-  const double x0 = sc.imported ? sc.corridor.start_m : sc.network_start_m;
-  const double x1 = sc.imported ? sc.corridor.end_m : sc.stop_sign_m + sc.after_stop_m;
+  const double x0 = sc.RoadStartM();
+  const double x1 = sc.RoadEndM();
   const double dx = x_m < x0 ? x0 - x_m : (x_m > x1 ? x_m - x1 : 0.0);
   const double dy = y_m - kLaneCentreY_m;
   return std::hypot(dx, dy);

@@ -176,14 +176,12 @@ void Session::Tick(const TickInput& in) {
     injected_ = TrackToNetwork({x.x_m, x.y_m, x.heading_deg}, transform_);
     // Near the end of the road moveToXY would pin the ego to the lane end (SUMO emergency-stops
     // it there); from here on SUMO drives it off the network at the car's speed.
-    const double road_end_m = scenario_.imported ? scenario_.corridor.end_m
-                                                 : scenario_.stop_sign_m + scenario_.after_stop_m;
-    if (scenario_.imported && injected_.x_m < road_end_m - kRoadEndMargin_m) {
-      corridor_->InjectEgoAtRoute(injected_.x_m, x.speed_mps);  // route frame: x = s
-    } else if (injected_.x_m < road_end_m - kRoadEndMargin_m) {
-      corridor_->InjectEgo(injected_.x_m, injected_.y_m, injected_.heading_deg, x.speed_mps);
-    } else {
+    if (injected_.x_m >= scenario_.RoadEndM() - kRoadEndMargin_m) {
       corridor_->CommandEgoSpeed(x.speed_mps);
+    } else if (scenario_.imported) {
+      corridor_->InjectEgoAtRoute(injected_.x_m, x.speed_mps);  // route frame: x = s
+    } else {
+      corridor_->InjectEgo(injected_.x_m, injected_.y_m, injected_.heading_deg, x.speed_mps);
     }
     ego_action_ = EgoAction::kInjected;
     ever_ok_ = true;

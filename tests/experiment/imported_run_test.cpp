@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <libsumo/libsumo.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -45,10 +46,10 @@ TEST_P(CurvedEgo, RunsWithPartialCavsAndTheNetworksDemandWithoutCollisionOrRedVi
   EXPECT_TRUE(r.ego_reached_end);
   EXPECT_EQ(r.background_collisions, 0);
   // The demand ran beside the string and is summarised apart from it; a seeded tenth is hosted.
-  ASSERT_TRUE(r.has_network_totals);
-  EXPECT_GT(r.network.vehicles, 15);  // ~130 s of 520 veh/h, those still driving included
-  EXPECT_GT(r.network.fuel_g, 0.0);
-  EXPECT_GT(r.network.distance_m, 1000.0);
+  ASSERT_TRUE(r.network.has_value());
+  EXPECT_GT(r.network->vehicles, 15);  // ~130 s of 520 veh/h, those still driving included
+  EXPECT_GT(r.network->fuel_g, 0.0);
+  EXPECT_GT(r.network->distance_m, 1000.0);
   EXPECT_GT(r.hosted_demand_ids.size(), 0u);
   EXPECT_EQ(r.vehicles.size(), 14u);
   // The window opened at the start signal's green (J1 red until t = 20 s, offset 20).
@@ -56,9 +57,10 @@ TEST_P(CurvedEgo, RunsWithPartialCavsAndTheNetworksDemandWithoutCollisionOrRedVi
 }
 
 INSTANTIATE_TEST_SUITE_P(Kinds, CurvedEgo, ::testing::Values("hv", "av", "cav", "cav-q"),
-                         [](const auto& info) {
-                           return std::string(
-                               info.param[0] == 'c' && info.param[3] == '-' ? "cavq" : info.param);
+                         [](const auto& param_info) {  // gtest names: letters and digits only
+                           std::string name = param_info.param;
+                           name.erase(std::remove(name.begin(), name.end(), '-'), name.end());
+                           return name;
                          });
 
 TEST(ImportedRun, EgoPositionIsDistanceAlongTheRouteThroughTheJunctions) {
@@ -134,7 +136,8 @@ TEST(ImportedRun, GameCorridorWithItsShippedDemandRunsHvAndCavEgos) {
         {std::string("traffic.ego_controller=") + ego, "traffic.automated_ids=[1, 11]"});
     const RunResult r = RunIn(sc, std::string("game_") + ego);
     EXPECT_TRUE(r.IntegrityOk()) << ego;
-    EXPECT_GT(r.network.vehicles, 100) << ego;
+    ASSERT_TRUE(r.network.has_value()) << ego;
+    EXPECT_GT(r.network->vehicles, 100) << ego;
     EXPECT_EQ(r.background_collisions, 0) << ego;
   }
 }

@@ -203,6 +203,9 @@ TEST(VilServe, ImportedCorridorSessionAcceptsTheCarAndReplaysByteIdentical) {
   EXPECT_GT(last.faults.samples_accepted, 300u) << testing::ReadAll(server.output_path);
   EXPECT_EQ(last.faults.rejected_off_road, 0u);
   EXPECT_EQ(last.faults.rejected_position_jump, 0u);
+  // Every placement on the route was taken by SUMO, on the edges and on the junction lanes (no
+  // hosted virtual vehicles here: the count is the ego's input errors and step errors).
+  EXPECT_EQ(last.faults.hosted_vehicle_errors, 0u);
   // The ego moved along the route: its last route position is past the start signal.
   std::ifstream traj(dir + "/live/trajectories.csv");
   std::string line, last_ego;

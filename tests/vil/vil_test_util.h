@@ -35,9 +35,7 @@ inline constexpr auto ReadAll = &ecovil::testing::ReadText;
 // start_signal - 5 - N * queue_spacing on the lane centre, heading east), in its track frame.
 inline std::vector<std::string> StandinStartArgs(const core::Scenario& sc) {
   // Imported networks: the route frame (x = distance along the route), string on the first edge.
-  const double stop_m =
-      sc.imported ? sc.corridor.edges.front().length_m : sc.start_signal.position_m;
-  const double x = stop_m - 5.0 - sc.virtual_vehicles * sc.queue_spacing_m;
+  const double x = sc.QueueHeadM() - 5.0 - sc.virtual_vehicles * sc.queue_spacing_m;
   const Pose track = NetworkToTrack({x, kLaneCentreY_m, 90.0}, TrackTransform::FromScenario(sc.vil));
   auto num = [](double v) {
     std::ostringstream o;
