@@ -193,7 +193,8 @@ ControllerOutput CavController::Step(const ControllerInput& in, core::SimTimeMs 
     double next_green_s = kNoBound;
     const double now_s = core::ToSeconds(in.now_ms);
     for (int w = 0; w < std::min(sig.num_windows, planner::kMaxWindows); ++w) {
-      const double start_s = core::ToSeconds(sig.windows[w].start_ms);
+      // The latest onset (actuated: the green may come that late; fixed time: the onset).
+      const double start_s = core::ToSeconds(sig.windows[w].latest_start_ms);
       if (start_s > now_s) {
         next_green_s = start_s - now_s;
         break;

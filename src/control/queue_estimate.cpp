@@ -55,9 +55,10 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
     const int nw = std::clamp(sig.num_windows, 0, planner::kMaxWindows);
     out.vehicles_considered[i] = 0;
     out.ego_in_queue[i] = false;
+    // Onsets: the latest (an actuated green may start that late; fixed time: the onset).
     for (int w = 0; w < planner::kMaxWindows; ++w) {
       out.discharge_s[i][w] = kNoQueue;
-      out.enter_s[i][w] = w < nw ? core::ToSeconds(sig.windows[w].start_ms) : 0.0;
+      out.enter_s[i][w] = w < nw ? core::ToSeconds(sig.windows[w].latest_start_ms) : 0.0;
       out.queued[i][w] = 0;
     }
     const double x = sig.position_m;
@@ -91,7 +92,7 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
       int earlier =
           0;  // vehicles ahead of it served in earlier windows: the queue moved up by them
       for (int w = 0; w < nw; ++w) {
-        const double start = core::ToSeconds(sig.windows[w].start_ms);
+        const double start = core::ToSeconds(sig.windows[w].latest_start_ms);
         const double last = core::ToSeconds(sig.windows[w].end_ms) - m.green_end_margin_s;
         if (w > 0) earlier += served_count[w - 1];
         if (c >= last) continue;
@@ -121,7 +122,7 @@ void EstimateQueues(const ControllerInput& in, const QueueModel& m, QueueEstimat
     for (int w = 0; w < nw; ++w) {
       if (out.discharge_s[i][w] > kNoQueue) {
         out.enter_s[i][w] =
-            std::max(core::ToSeconds(sig.windows[w].start_ms), out.discharge_s[i][w] + h);
+            std::max(core::ToSeconds(sig.windows[w].latest_start_ms), out.discharge_s[i][w] + h);
       }
     }
   }

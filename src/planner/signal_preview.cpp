@@ -26,13 +26,15 @@ SignalSpat MakePeriodicSpat(const PeriodicTiming& timing, double now_s, int num_
 SignalSpat ToPlannerSpat(const core::SignalSpat& spat) {
   SignalSpat out;
   out.position_m = spat.position_m;
-  const int n = std::clamp(spat.num_windows, 0, kMaxWindows);
-  for (int w = 0; w < n; ++w) {
+  out.num_windows = std::clamp(spat.num_windows, 0, kMaxWindows);
+  for (int w = 0; w < out.num_windows; ++w) {
     const core::GreenWindow& g = spat.windows[w];
-    // Fixed time: the window as it is. Actuated: only its guaranteed part, if it has one.
-    if (!g.IsFixed() && !g.HasGuaranteedPart()) continue;
-    out.windows[out.num_windows++] = {core::ToSeconds(g.latest_start_ms),
-                                      core::ToSeconds(g.end_ms)};
+    // Fixed time: the window as it is. Actuated: only its guaranteed part; without one, an empty
+    // window at its earliest end, which the selector never uses (a window keeps its index, so the
+    // queue estimate of window w, control/queue_estimate.h, stays that of window w).
+    const bool empty = !g.IsFixed() && !g.HasGuaranteedPart();
+    out.windows[w] = {core::ToSeconds(empty ? g.end_ms : g.latest_start_ms),
+                      core::ToSeconds(g.end_ms)};
   }
   return out;
 }

@@ -49,9 +49,9 @@ struct PeriodicTiming {
 // The planner's view of a signal's SPaT: position and windows, ms -> s by core::ToSeconds (exact
 // for whole seconds; the same doubles the SUMO adapter produced before the ms vocabulary). Each
 // window becomes its guaranteed part [latest_start_ms, end_ms) (core::GreenWindow), green or amber
-// whatever an actuated controller decides; an actuated window without one is dropped, so the
-// planner never plans an entry the signal does not promise. Fixed time: [start_ms, end_ms), all
-// windows kept, as before.
+// whatever an actuated controller decides; an actuated window without one becomes empty
+// [end_ms, end_ms) (kept in place, never selected), so the planner never plans an entry the signal
+// does not promise. Fixed time: [start_ms, end_ms), all windows kept, as before.
 [[nodiscard]] SignalSpat ToPlannerSpat(const core::SignalSpat& spat);
 
 // Appends a signal (keeps the preview sorted by position). Returns false when full.

@@ -298,11 +298,14 @@ TEST(ToPlannerSpat, ActuatedWindowsBecomeTheirGuaranteedPart) {
   spat.windows[1] = {63'000, 76'000, 93'000, 136'000};     // latest onset after earliest end
   spat.windows[2] = {126'000, 200'000, 150'000, 260'000};  // [150, 200)
   const SignalSpat out = ToPlannerSpat(spat);
-  ASSERT_EQ(out.num_windows, 2);
+  ASSERT_EQ(out.num_windows, 3);  // each window keeps its index
   EXPECT_EQ(out.windows[0].start_s, 0.0);
   EXPECT_EQ(out.windows[0].end_s, 13.0);
-  EXPECT_EQ(out.windows[1].start_s, 150.0);
-  EXPECT_EQ(out.windows[1].end_s, 200.0);
+  // No guaranteed part: empty at its earliest end, so no entry can be planned into it.
+  EXPECT_EQ(out.windows[1].start_s, 76.0);
+  EXPECT_EQ(out.windows[1].end_s, 76.0);
+  EXPECT_EQ(out.windows[2].start_s, 150.0);
+  EXPECT_EQ(out.windows[2].end_s, 200.0);
 }
 
 // An actuated signal whose green begins between 10 s and 30 s and lasts at least until 60 s: the
@@ -324,7 +327,8 @@ TEST(Planner, EntersAnActuatedWindowInsideItsGuaranteedPart) {
   Planner planner(Tuning(0.9, 5.0, 20.0));
   SignalPreview with_bounds;
   ASSERT_TRUE(AddSignal(with_bounds, ToPlannerSpat(actuated)));
-  ASSERT_EQ(with_bounds.signals[0].num_windows, 1);
+  ASSERT_EQ(with_bounds.signals[0].num_windows, 2);
+  EXPECT_EQ(with_bounds.signals[0].windows[1].start_s, with_bounds.signals[0].windows[1].end_s);
   const PlanResult r = planner.Plan({0.0, 0.0, 12.0}, with_bounds, -1.0, std::nullopt);
   ASSERT_EQ(r.status, core::SolveStatus::kSolved);
   ASSERT_EQ(r.source, PlanSource::kTrajectory);
