@@ -23,7 +23,8 @@ inline CLI::Validator Finite() {
   return CLI::Validator(
       [](std::string& value) -> std::string {
         double x = 0.0;
-        if (!CLI::detail::lexical_cast(value, x) || !std::isfinite(x)) return value + " is not a finite number";
+        if (!CLI::detail::lexical_cast(value, x) || !std::isfinite(x))
+          return value + " is not a finite number";
         return std::string();
       },
       "", "Finite");
