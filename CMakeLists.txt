@@ -64,7 +64,7 @@ else()
   set(ECOVIL_PYTHON python3)
 endif()
 
-# One static library per layer (STYLE.md). Sources are every .cpp under the layer's folder;
+# One static library per layer (README.md, "Layout"). Sources are every .cpp under the layer's folder;
 # headers are included as "layer/file.h" from src/.
 function(ecovil_layer name)
   cmake_parse_arguments(L "" "" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})

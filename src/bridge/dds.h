@@ -81,7 +81,7 @@ class Qos {
 
 class Participant {
  public:
-  // domain_id: a distinct id per concurrently running test (STYLE.md); DDS_DOMAIN_DEFAULT for the
+  // domain_id: a distinct id per concurrently running test; DDS_DOMAIN_DEFAULT for the
   // configured default. The configuration comes from CYCLONEDDS_URI. qos: e.g. the DDS Security
   // properties (security.h); null for none.
   explicit Participant(dds_domainid_t domain_id, const Qos* qos = nullptr);

@@ -1,5 +1,5 @@
 #pragma once
-// Bad configuration is an exception thrown at load time (STYLE.md), naming the file (or the options
+// Bad configuration is an exception thrown at load time, naming the file (or the options
 // struct), the key and the problem. The one exception for configuration: IsValid of an options
 // struct is turned into it by core::RequireValid (core/check.h). An invalid_argument: the caller
 // passed it.

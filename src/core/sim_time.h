@@ -1,5 +1,5 @@
 #pragma once
-// Simulation time is an integer count of milliseconds, as SUMO's SUMOTime (STYLE.md).
+// Simulation time is an integer count of milliseconds, as SUMO's SUMOTime.
 
 #include <cstdint>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Solver and step outcomes (STYLE.md): a status value that says whether the output may be used.
+// Solver and step outcomes: a status value that says whether the output may be used.
 
 #include <string_view>
 

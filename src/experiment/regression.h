@@ -1,5 +1,5 @@
 #pragma once
-// Scenario regression goldens (STYLE.md "Scenario golden files"): a fixed subset of the matrix, run
+// Scenario regression goldens (one folder per case under tests/golden/): a fixed subset of the matrix, run
 // in-process one after another, compared with tests/golden/<case>/summary.json within stated
 // tolerances. `ecovil regress --bless` rewrites the goldens.
 

@@ -1,1 +1,1 @@
-ecovil_layer(planner PUBLIC_DEPS ecovil_core Eigen3::Eigen)
+ecovil_layer(planner PUBLIC_DEPS ecovil_core)
