@@ -16,6 +16,7 @@ PACKAGES=(
   slurm-wlm munge
   clang-14 libfuzzer-14-dev
   clang-format-14 clang-tidy-14  # tools/check-format.sh (CI), tools/check-tidy.sh
+  shellcheck                # tools/check-shell.sh (tools/test.sh)
   xvfb                      # sumo-gui live-view test (tests/gui) under a virtual display
 )
 

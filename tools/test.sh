@@ -1,14 +1,21 @@
 #!/usr/bin/env bash
 # Sets up (Debian packages), checks the format of the C++ lines changed since tools/format-base
-# (tools/check-format.sh), builds (dev preset) and runs the whole test suite with ctest, then
-# the sanitizer job: the asan preset (clang-14, ASan + UBSan) builds only the unit-test targets and
-# the libFuzzer targets and runs them (labels unit and fuzz: the bounded, deterministic fuzz runs).
+# (tools/check-format.sh), runs the doc, layering and shellcheck checks (tools/check-docs.py,
+# tools/check-layering.py, tools/check-shell.sh), builds (dev preset) and runs the whole test
+# suite with ctest, then the sanitizer job: the asan preset (clang-14, ASan + UBSan) builds only
+# the unit-test targets and the libFuzzer targets and runs them (labels unit and fuzz: the bounded,
+# deterministic fuzz runs).
 # Usage: sudo bash tools/test.sh [extra ctest args for the dev run, e.g. -L unit]
 #        ECOVIL_SKIP_ASAN=1 bash tools/test.sh    # dev build and tests only
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
 bash tools/check-format.sh
+# Static checks (seconds, before the build): every link and cited file of README.md and docs/*.md
+# exists, no include from a lower layer of src/ to a higher one, shellcheck over tools/*.sh.
+python3 tools/check-docs.py
+python3 tools/check-layering.py
+bash tools/check-shell.sh
 export SUMO_HOME=/usr/share/sumo
 cmake --preset dev
 cmake --build --preset dev
