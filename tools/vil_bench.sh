@@ -12,7 +12,8 @@
 # publishing that long before each deadline (README "Sample phase").
 # SPIN_US (default 300): the server spins (instead of sleeping) that long before each tick deadline.
 # The server runs with --defer-run-outputs (the real-time configuration: FCD / CSV outputs come
-# from `ecovil replay` of the recording).
+# from `ecovil replay` of the recording). If the server fails, the script prints the tail of its log
+# (and of the stand-in's) and exits with the server's status.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$here/build/release}"
@@ -50,9 +51,18 @@ for rate in 10 20; do
   "$standin" --domain-id "$domain" --rate-hz "$rate" --duration-s "$((duration + 5))" \
       --origin-x-m 67.5 --origin-y-m -1.6 --heading-deg 90 --phase-lead-ms "$lead" "${car_sec[@]}" > "$out/standin_$rate.log" 2>&1 &
   car=$!
-  wait "$server"
+  rc=0
+  wait "$server" || rc=$?
   kill -TERM "$car" 2>/dev/null || true
   wait "$car" 2>/dev/null || true
+  if [ "$rc" -ne 0 ]; then
+    # The server's own words say why (a DDS, scenario or permission error): never hide them.
+    echo "vil_bench: ecovil serve failed at $rate Hz (exit status $rc); last 40 lines of $out/serve_$rate.log:" >&2
+    tail -n 40 "$out/serve_$rate.log" >&2
+    echo "vil_bench: last 10 lines of the stand-in's log $out/standin_$rate.log:" >&2
+    tail -n 10 "$out/standin_$rate.log" >&2
+    exit "$rc"
+  fi
   echo "=== $rate Hz, $duration s, rt priority $rt, $mode, spin $spin us, phase lead $lead ms (outputs in $out/serve_$rate) ==="
   cat "$out/serve_$rate.log"
 done
