@@ -59,8 +59,10 @@ for rate in 10 20; do
     # The server's own words say why (a DDS, scenario or permission error): never hide them.
     echo "vil_bench: ecovil serve failed at $rate Hz (exit status $rc); last 40 lines of $out/serve_$rate.log:" >&2
     tail -n 40 "$out/serve_$rate.log" >&2
-    echo "vil_bench: last 10 lines of the stand-in's log $out/standin_$rate.log:" >&2
-    tail -n 10 "$out/standin_$rate.log" >&2
+    if [ -s "$out/standin_$rate.log" ]; then
+      echo "vil_bench: last 10 lines of the stand-in's log $out/standin_$rate.log:" >&2
+      tail -n 10 "$out/standin_$rate.log" >&2
+    fi
     exit "$rc"
   fi
   echo "=== $rate Hz, $duration s, rt priority $rt, $mode, spin $spin us, phase lead $lead ms (outputs in $out/serve_$rate) ==="
