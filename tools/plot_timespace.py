@@ -40,6 +40,40 @@ def draw_signal(ax, sig, t_end, label):
     ax.text(t_end, sig["position_m"], " " + label, va="center", fontsize=8)
 
 
+def read_switches(path):
+    """{tls id: [(time_s, state string), ...]} from SUMO's SaveTLSSwitchStates output; {} if absent."""
+    import xml.etree.ElementTree as ET
+
+    out = defaultdict(list)
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError):
+        return {}
+    for e in root.iter("tlsState"):
+        out[e.get("id")].append((float(e.get("time")), e.get("state")))
+    return out
+
+
+def link_color(ch):
+    if ch in "Gg":
+        return COLORS["G"]
+    if ch in "yY":
+        return COLORS["y"]
+    return COLORS["r"]
+
+
+def draw_switches(ax, sig, switches, t_end):
+    """Bars of the route link's driven state between recorded switches; False if none recorded."""
+    k = sig["link_index"]
+    drawn = False
+    for i, (t, state) in enumerate(switches):
+        b = min(switches[i + 1][0] if i + 1 < len(switches) else t_end, t_end)
+        if k < len(state) and b > t:
+            ax.plot([t, b], [sig["position_m"]] * 2, color=link_color(state[k]), lw=4, solid_capstyle="butt")
+            drawn = True
+    return drawn
+
+
 def main():
     run_dir = sys.argv[1]
     with open(f"{run_dir}/config.json") as f:
@@ -56,12 +90,14 @@ def main():
     t_end = max((max(t) for t, _ in tracks.values() if t), default=cfg["max_duration_s"])
     fig, ax = plt.subplots(figsize=(11, 6.5))
     if "network" in cfg:
-        # An imported network: stop lines from the corridor description; the programmes are SUMO's
-        # (static or actuated), so their phases are not redrawn here.
+        # An imported network: the programmes run in SUMO (static, actuated, switched during the
+        # run), so the phases drawn are the driven ones SUMO recorded at every switch.
+        switches = read_switches(f"{run_dir}/tls_switches.xml")
         for sig in doc["derived"]["corridor"]["signals"]:
-            ax.axhline(sig["position_m"], color="#d62728", ls="-", lw=0.8, alpha=0.6)
-            ax.text(t_end, sig["position_m"], " " + sig["id"] + (" (actuated)" if sig["actuated"] else ""),
-                    va="center", fontsize=8)
+            label = sig["id"] + (" (actuated)" if sig["actuated"] else "")
+            if not draw_switches(ax, sig, switches.get(sig["id"], []), t_end):
+                ax.axhline(sig["position_m"], color="#d62728", ls="-", lw=0.8, alpha=0.6)
+            ax.text(t_end, sig["position_m"], " " + label, va="center", fontsize=8)
     else:
         signals = [cfg["start_signal"]] + cfg["signals"]
         for sig in signals:

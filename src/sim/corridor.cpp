@@ -70,6 +70,8 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
     for (const auto& d : scenario_.network.demand) routes += "," + no_comma(d);
     for (const auto& a : scenario_.network.additional)
       additional += (additional.empty() ? "" : ",") + no_comma(a);
+    // After the user's files, so that their programs are loaded when the recording attaches.
+    additional += (additional.empty() ? "" : ",") + no_comma(net_.tls_record_file);
     speed_mode_ = kSpeedModeImported;
   } else {
     net_ = BuildNetwork(scenario_, options_.work_dir + "/net");

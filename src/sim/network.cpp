@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -128,6 +129,20 @@ NetworkFiles PrepareImportedNetwork(const core::Scenario& sc, const std::string&
   f.routes_file = dir + "/string.rou.xml";
   for (const auto& e : sc.corridor.edges) f.route_edges.push_back(e.id);
   WriteRoutes(sc, f);
+  // The programs run in SUMO (static, actuated, switched): their driven phases are recorded at
+  // every switch of each route signal's traffic light. A relative dest is resolved against this
+  // file.
+  f.tls_record_file = dir + "/tls_record.add.xml";
+  std::ostringstream add;
+  add << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<additional>\n";
+  std::set<std::string> seen;
+  for (const auto& s : sc.corridor.signals) {
+    if (!seen.insert(s.id).second) continue;
+    add << "  <timedEvent type=\"SaveTLSSwitchStates\" source=\"" << Xml(s.id)
+        << "\" dest=\"../tls_switches.xml\"/>\n";
+  }
+  add << "</additional>\n";
+  WriteFile(f.tls_record_file, add.str());
   return f;
 }
 

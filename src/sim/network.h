@@ -16,6 +16,7 @@ struct NetworkFiles {
   std::string tllogic_file;
   std::string net_file;
   std::string routes_file;
+  std::string tls_record_file;  // imported networks: the additional file recording signal switches
   std::vector<std::string> route_edges;  // the single route, start to end
 };
 
@@ -28,7 +29,9 @@ struct NetworkFiles {
 NetworkFiles BuildNetwork(const core::Scenario& scenario, const std::string& dir);
 
 // An imported network (scenario.network, its corridor resolved): the user's net is used as it
-// is; only the string's routes file is written into `dir`.
+// is; only the string's routes file and `tls_record.add.xml` (SUMO writes every switch of the
+// route's traffic lights to `<dir>/../tls_switches.xml`, which the time-space diagram draws) go
+// into `dir`.
 NetworkFiles PrepareImportedNetwork(const core::Scenario& scenario, const std::string& dir);
 
 // Writes the routes file (vTypes and the string of vehicles, front to back, ego last).

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "experiment/run.h"
@@ -91,6 +92,30 @@ TEST(ImportedRun, EgoPositionIsDistanceAlongTheRouteThroughTheJunctions) {
   EXPECT_GT(rows, 100);
   EXPECT_GE(last, sc.WindowEndPosition());
   EXPECT_LE(last, sc.corridor.end_m + 1.0);
+
+  // The driven phases of every route signal are recorded at each switch (the time-space diagram
+  // draws them): the start signal J1's route link turns green when the window opens (t = 20 s).
+  std::ifstream sw(r.run_dir + "/tls_switches.xml");
+  ASSERT_TRUE(sw) << "no tls_switches.xml";
+  std::map<std::string, int> switches;
+  double j1_green_s = -1.0;
+  const auto attr = [](const std::string& l, const std::string& key) {
+    const auto at = l.find(" " + key + "=\"");
+    if (at == std::string::npos) return std::string();
+    const auto from = at + key.size() + 3;
+    return l.substr(from, l.find('"', from) - from);
+  };
+  while (std::getline(sw, line)) {
+    const std::string id = attr(line, "id");
+    if (id.empty()) continue;
+    ++switches[id];
+    const std::string state = attr(line, "state");
+    const auto k = static_cast<std::size_t>(sc.corridor.signals[0].link_index);
+    if (id == "J1" && j1_green_s < 0.0 && k < state.size() && (state[k] == 'G' || state[k] == 'g'))
+      j1_green_s = std::stod(attr(line, "time"));
+  }
+  for (const auto& sig : sc.corridor.signals) EXPECT_GT(switches[sig.id], 2) << sig.id;
+  EXPECT_NEAR(j1_green_s, r.ego().window_start_s, 1e-9);
 }
 
 TEST(ImportedRun, ActuatedSignalCarriesEarliestAndLatestEndsAndAProgramSwitchIsFollowed) {
