@@ -4,9 +4,11 @@
 // resumable, with every run's integrity checked and reported. Writes runs.csv, vehicles.csv and
 // sweep.json in the sweep directory; tools/report.py turns them into the report.
 
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -48,19 +50,40 @@ struct SweepMatrix {
   // A variant matters only when an automated vehicle is present (AV/CAV ego or automated traffic);
   // otherwise the combination runs once, under the first variant's name.
   std::vector<ControllerVariant> controller_variants;
+  // Optional axis (imported corridors only): network.demand_automated.share of each run, passed as
+  // `--set network.demand_automated.share=<share>`; empty: the scenarios' own share (ids
+  // unchanged).
+  std::vector<double> demand_automated_shares;
   std::vector<std::uint32_t>
       plot_seeds;  // runs with these seeds also draw their time-space diagram
   std::string output_dir = "runs/matrix";
 };
 
 // Loads a matrix strictly (core::StrictMap): unknown keys, duplicate keys (a route named twice),
-// missing fields and bad values throw core::ConfigError "file: key: problem". Every route's scenario
-// is loaded and validated here. Seeds 0 .. 2147483647, ranges 0 .. 10000 m, at most kMaxMatrixRuns.
+// missing fields and bad values throw core::ConfigError "file: key: problem". Every route's
+// scenario is loaded and validated here. Seeds 0 .. 2147483647, ranges 0 .. 10000 m, shares 0 .. 1,
+// at most kMaxMatrixRuns (counted over every axis, variants and shares included).
 inline constexpr int kMaxMatrixRuns = 100000;
 [[nodiscard]] SweepMatrix LoadSweepMatrix(const std::string& path);
 
-// One run of the matrix. Identity = (route, traffic, ego, range, seed); range is empty ("n/a")
-// when it changes nothing.
+// The run key: the columns of runs.csv that identify a run, in this order. RunSpec::Id() is a
+// one-to-one spelling of the same values; sweep.json records the list as `run_key` and
+// tools/report.py groups by exactly these columns (and refuses a runs.csv where two rows share
+// one).
+inline constexpr std::array<const char*, 7> kRunKeyColumns = {"route",
+                                                              "traffic",
+                                                              "ego_controller",
+                                                              "v2i_range_m",
+                                                              "controller_variant",
+                                                              "demand_automated_share",
+                                                              "seed"};
+
+// A range or share as it appears in run ids, runs.csv and the worker's arguments: the shortest
+// fixed-point text that reads back as exactly the same double ("300", "1234.5678", "300.0001").
+[[nodiscard]] std::string ExactLabel(double v);
+
+// One run of the matrix, identified by kRunKeyColumns; range is empty ("n/a") when it changes
+// nothing, variant and share are empty when the matrix has no such axis.
 struct RunSpec {
   std::string route;
   std::string scenario_file;
@@ -73,9 +96,13 @@ struct RunSpec {
   bool plot = false;
   std::string variant;                 // controller variant name; empty: none defined
   std::vector<std::string> overrides;  // its --set arguments
+  std::optional<double> demand_automated_share;  // the matrix's share axis; nullopt: none
 
-  // "<route>_<traffic>_<ego>_r<range|na>_s<seed>[_<variant>]", e.g. "peachtree_partial_cav_r300_s2".
+  // "<route>_<traffic>_<ego>_r<range|na>_s<seed>[_<variant>][_share<share>]", e.g.
+  // "peachtree_partial_cav_r300_s2"; names use letters, digits and '-', so the id is one-to-one.
   [[nodiscard]] std::string Id() const;
+  // The values of kRunKeyColumns, in that order ("" for an absent variant or share).
+  [[nodiscard]] std::array<std::string, kRunKeyColumns.size()> Key() const;
   // "300", "n/a"
   [[nodiscard]] std::string RangeText() const;
   // Arguments after the executable: run <scenario> --out <dir> --seed .. --ego-controller ..
@@ -89,6 +116,16 @@ struct RunSpec {
 // Every run of the matrix in a fixed order (route, traffic, ego, range, seed); range-independent
 // combinations appear once with an empty range.
 [[nodiscard]] std::vector<RunSpec> ExpandMatrix(const SweepMatrix& matrix);
+
+// What produced a run, as sweep_fingerprint.json beside its results records it: the binary's
+// revision and build-time library versions, the worker's arguments (the run directory masked) and
+// the content hash of every input file (the scenario file, and an imported corridor's net,
+// additional and demand files). These determine config.json and the results, so a run is reused
+// only when its stored fingerprint equals the one computed for it now. `inputs` is
+// RouteInputsJson of the run's route.
+[[nodiscard]] std::string RunFingerprint(const RunSpec& spec, const std::string& inputs_json);
+// {"<file>": "<fnv1a-64 hex>", ...} of a route's scenario and the files it names.
+[[nodiscard]] std::string RouteInputsJson(const SweepRoute& route);
 
 // A run directory is complete when its summary.json exists, parses and holds every field runs.csv
 // needs with the right type (RunScenario writes it last, atomically).
@@ -107,7 +144,11 @@ struct RunOutcome {
   std::string run_dir;
   std::string log_path;
   RunStatus status = RunStatus::kError;
-  bool skipped = false;        // already complete when the sweep started
+  bool skipped = false;  // already complete (and unchanged) when the sweep started
+  // Complete, but what produced it changed since (RunFingerprint differs or is missing): rerun.
+  // `changed_why` says what ("scenario file", "revision", "arguments", "no fingerprint").
+  bool changed = false;
+  std::string changed_why;
   bool held_elsewhere = false;  // sharded: another live sweep holds its claim (experiment/shard.h)
   int exit_code = 0;           // worker exit code, or the signal number when crashed
   double wall_s = 0.0;         // stepping loop, from run_info.json (NaN when missing)
@@ -116,8 +157,19 @@ struct RunOutcome {
   std::string problem;  // why a run with a summary is still an error (e.g. a badly typed summary.json)
 };
 
+// Thrown by RunSweep under SweepOptions::refuse_changed, naming the changed runs and why.
+class ChangedRunsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct SweepOptions {
   int jobs = 1;
+  // A complete run is skipped only when its fingerprint (RunFingerprint) matches. A run whose
+  // fingerprint differs is rerun, unless refuse_changed: then RunSweep throws ChangedRunsError
+  // naming the changed runs before anything runs. force: rerun every run, complete or not.
+  bool refuse_changed = false;
+  bool force = false;
   std::string out_dir;  // empty: the matrix's output_dir
   std::string executable = "/proc/self/exe";
   bool report = true;                     // call tools/report.py at the end
@@ -139,6 +191,7 @@ struct SweepResult {
   std::vector<RunOutcome> runs;  // in ExpandMatrix order
   int executed = 0;
   int skipped = 0;
+  int rerun_changed = 0;  // complete runs rerun because their fingerprint changed
   int integrity_failures = 0;
   int worker_failures = 0;  // kError + kCrashed
   int held_elsewhere = 0;   // sharded: runs left to the sweep holding their claim
@@ -149,10 +202,11 @@ struct SweepResult {
   [[nodiscard]] int ExitCode() const;
 };
 
-// Runs the matrix with at most `jobs` worker processes at once, skipping complete runs, then writes
-// runs.csv, vehicles.csv, sweep.json (each atomically) and (if asked) the report. Holds an exclusive
-// lock on <out>/sweep.lock: a second sweep into the same directory throws std::runtime_error.
-// Workers are killed if the sweep process dies.
+// Runs the matrix with at most `jobs` worker processes at once, skipping complete runs whose
+// fingerprint matches (see SweepOptions::refuse_changed / force), then writes
+// runs.csv, vehicles.csv, sweep.json (each atomically) and (if asked) the report. Holds an
+// exclusive lock on <out>/sweep.lock: a second sweep into the same directory throws
+// std::runtime_error. Workers are killed if the sweep process dies.
 [[nodiscard]] SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options);
 
 }  // namespace ecovil::experiment

@@ -2,11 +2,15 @@
 // identity / worker arguments of one run.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <set>
 
+#include "core/build_info.h"
 #include "core/config_error.h"
+#include "core/install_paths.h"
 #include "core/strict_yaml.h"
 #include "experiment/run.h"
 #include "experiment/sweep.h"
@@ -19,18 +23,24 @@ using nlohmann::ordered_json;
 
 namespace sweep_detail {
 
-std::string RangeLabel(double r_m) {
-  char buf[32];
-  if (r_m == std::floor(r_m))
-    std::snprintf(buf, sizeof buf, "%.0f", r_m);
-  else
-    std::snprintf(buf, sizeof buf, "%g", r_m);
-  return buf;
-}
+std::string RangeLabel(double r_m) { return ExactLabel(r_m); }
 
 }  // namespace sweep_detail
 
 using sweep_detail::RangeLabel;
+
+std::string ExactLabel(double v) {
+  if (!std::isfinite(v)) return std::to_string(v);  // "nan", "inf": only ever in an error message
+  char buf[400];
+  // Fewest decimals that read back as the same double: 300 -> "300", 1234.5678 -> "1234.5678".
+  for (int decimals = 0; decimals <= 340; ++decimals) {
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  std::string s = buf;
+  if (s == "-0") s = "0";
+  return s;
+}
 
 namespace {
 
@@ -70,10 +80,18 @@ ordered_json sweep_detail::MatrixJson(const SweepMatrix& m, const std::string& s
                        {"controller", t.controller ? core::ToString(*t.controller) : "auto"}});
   ordered_json egos = ordered_json::array();
   for (auto e : m.ego_controllers) egos.push_back(core::ToString(e));
-  return {{"name", m.name},     {"source_file", m.source_file}, {"routes", routes},
-          {"traffic", traffic}, {"ego_controllers", egos},      {"v2i_ranges_m", m.v2i_ranges_m},
-          {"seeds", m.seeds},   {"plot_seeds", m.plot_seeds},   {"output_dir", m.output_dir},
-          {"controller_variants", VariantsJson(m)}};
+  return {{"name", m.name},
+          {"source_file", m.source_file},
+          {"routes", routes},
+          {"traffic", traffic},
+          {"ego_controllers", egos},
+          {"v2i_ranges_m", m.v2i_ranges_m},
+          {"seeds", m.seeds},
+          {"plot_seeds", m.plot_seeds},
+          {"output_dir", m.output_dir},
+          {"controller_variants", VariantsJson(m)},
+          {"demand_automated_shares", m.demand_automated_shares},
+          {"run_key", kRunKeyColumns}};
 }
 
 std::string RunSpec::RangeText() const { return v2i_range_m ? RangeLabel(*v2i_range_m) : "n/a"; }
@@ -81,7 +99,62 @@ std::string RunSpec::RangeText() const { return v2i_range_m ? RangeLabel(*v2i_ra
 std::string RunSpec::Id() const {
   return route + "_" + traffic + "_" + core::ToString(ego) + "_r" +
          (v2i_range_m ? RangeLabel(*v2i_range_m) : "na") + "_s" + std::to_string(seed) +
-         (variant.empty() ? "" : "_" + variant);
+         (variant.empty() ? "" : "_" + variant) +
+         (demand_automated_share ? "_share" + ExactLabel(*demand_automated_share) : "");
+}
+
+std::array<std::string, kRunKeyColumns.size()> RunSpec::Key() const {
+  return {route,
+          traffic,
+          core::ToString(ego),
+          RangeText(),
+          variant,
+          demand_automated_share ? ExactLabel(*demand_automated_share) : "",
+          std::to_string(seed)};
+}
+
+namespace {
+
+// FNV-1a 64 of a file's bytes, as hex; "missing" when it cannot be read.
+std::string FileHash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "missing";
+  std::uint64_t h = 1469598103934665603ULL;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ULL;
+    }
+  }
+  char out[20];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+}  // namespace
+
+std::string RouteInputsJson(const SweepRoute& route) {
+  ordered_json j = ordered_json::object();
+  j[route.scenario_file] = FileHash(route.scenario_file);
+  if (route.scenario.imported) {
+    const auto& n = route.scenario.network;
+    j[n.sumo_net] = FileHash(n.sumo_net);
+    for (const auto& f : n.additional) j[f] = FileHash(f);
+    for (const auto& f : n.demand) j[f] = FileHash(f);
+  }
+  return j.dump();
+}
+
+std::string RunFingerprint(const RunSpec& spec, const std::string& inputs_json) {
+  ordered_json j = {{"revision", core::BuildRevisionText()},
+                    {"versions",
+                     {{"sumo", core::build::kSumoVersion},
+                      {"cyclonedds", core::build::kCycloneDdsVersion},
+                      {"ipopt", core::build::kIpoptVersion}}},
+                    {"arguments", spec.WorkerArgs("<run dir>")},
+                    {"inputs", ordered_json::parse(inputs_json)}};
+  return j.dump(2) + "\n";
 }
 
 std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
@@ -111,6 +184,10 @@ std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
   for (const auto& o : overrides) {
     a.push_back("--set");
     a.push_back(o);
+  }
+  if (demand_automated_share) {
+    a.push_back("--set");
+    a.push_back("network.demand_automated.share=" + ExactLabel(*demand_automated_share));
   }
   return a;
 }
@@ -267,61 +344,104 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
     }
     variants.Finish();
   }
+  // demand_automated_share: [0, 0.1, ..] (imported corridors: a share of the network's own demand
+  // hosted as automated vehicles, network.demand_automated)
+  if (m.Has("demand_automated_share")) {
+    out.demand_automated_shares = m.List<double>("demand_automated_share", true);
+    if (out.demand_automated_shares.empty())
+      m.Fail("demand_automated_share", "needs at least one share (or leave the key out)");
+    for (std::size_t i = 0; i < out.demand_automated_shares.size(); ++i) {
+      const double a = out.demand_automated_shares[i];
+      if (!std::isfinite(a) || a < 0.0 || a > 1.0)
+        m.Fail("demand_automated_share", "share " + ExactLabel(a) + " outside 0..1");
+      for (std::size_t j = 0; j < i; ++j) {
+        if (out.demand_automated_shares[j] == a)
+          m.Fail("demand_automated_share", "share " + ExactLabel(a) + " listed twice");
+      }
+    }
+    for (const auto& r : out.routes) {
+      if (!r.scenario.imported) {
+        m.Fail("demand_automated_share",
+               "route " + r.name +
+                   " is a generated corridor (no network: section); the share axis needs "
+                   "imported corridors with demand");
+      }
+      if (r.scenario.network.demand.empty()) {
+        m.Fail("demand_automated_share",
+               "route " + r.name + " has no network.demand: there is no demand to host");
+      }
+    }
+  }
   out.output_dir = m.Required<std::string>("output_dir");
   if (out.output_dir.empty()) m.Fail("output_dir", "must not be empty");
   m.Finish();
   // An upper bound of ExpandMatrix's size, checked before anything is expanded.
-  const double runs = static_cast<double>(out.routes.size()) * static_cast<double>(out.traffic.size()) *
-                      static_cast<double>(out.ego_controllers.size()) *
-                      static_cast<double>(out.v2i_ranges_m.size()) * static_cast<double>(out.seeds.size());
+  const double runs =
+      static_cast<double>(out.routes.size()) * static_cast<double>(out.traffic.size()) *
+      static_cast<double>(out.ego_controllers.size()) *
+      static_cast<double>(out.v2i_ranges_m.size()) * static_cast<double>(out.seeds.size()) *
+      static_cast<double>(std::max<std::size_t>(1, out.controller_variants.size())) *
+      static_cast<double>(std::max<std::size_t>(1, out.demand_automated_shares.size()));
   if (runs > static_cast<double>(kMaxMatrixRuns)) {
-    m.Fail("seeds", "the matrix has up to " + RangeLabel(runs) + " runs, more than " +
+    m.Fail("seeds", "the matrix has up to " + RangeLabel(runs) +
+                        " runs (routes x traffic x egos x ranges x seeds x variants x shares), "
+                        "more than " +
                         std::to_string(kMaxMatrixRuns));
   }
   return out;
 }
 
 std::vector<RunSpec> ExpandMatrix(const SweepMatrix& m) {
+  std::vector<std::optional<double>> shares;
+  for (double a : m.demand_automated_shares) shares.emplace_back(a);
+  if (shares.empty()) shares.emplace_back(std::nullopt);  // the scenarios' own share
   std::vector<RunSpec> runs;
   for (const auto& route : m.routes) {
+    const core::DriverKind hosted = route.scenario.network.demand_automated.controller;
     for (const auto& traffic : m.traffic) {
       for (const auto ego : m.ego_controllers) {
-        std::vector<std::optional<double>> ranges;
-        if (RangeMatters(ego, traffic)) {
-          for (double r : m.v2i_ranges_m) ranges.emplace_back(r);
-        } else {
-          ranges.emplace_back(std::nullopt);  // runs once, range n/a
-        }
-        // Controller variants matter only with an automated vehicle present.
-        std::vector<const ControllerVariant*> variants;
-        const bool automated = !core::IsHumanDriven(ego) || !traffic.automated_ids.empty();
-        if (m.controller_variants.empty()) {
-          variants.push_back(nullptr);
-        } else if (!automated) {
-          variants.push_back(&m.controller_variants.front());
-        } else {
-          for (const auto& v : m.controller_variants) variants.push_back(&v);
-        }
-        for (const auto& range : ranges) {
-          for (const ControllerVariant* variant : variants) {
-          for (auto seed : m.seeds) {
-            RunSpec s;
-            if (variant != nullptr) {
-              s.variant = variant->name;
-              s.overrides = variant->overrides;
-            }
-            s.route = route.name;
-            s.scenario_file = route.scenario_file;
-            s.traffic = traffic.name;
-            s.automated_ids = traffic.automated_ids;
-            s.automated_controller = traffic.controller;
-            s.ego = ego;
-            s.v2i_range_m = range;
-            s.seed = seed;
-            s.plot =
-                std::find(m.plot_seeds.begin(), m.plot_seeds.end(), seed) != m.plot_seeds.end();
-            runs.push_back(std::move(s));
+        for (const auto& share : shares) {
+          // Hosted demand vehicles are automated; connected ones make the range matter too.
+          const bool hosting = share && *share > 0.0;
+          std::vector<std::optional<double>> ranges;
+          if (RangeMatters(ego, traffic) || (hosting && core::IsConnected(hosted))) {
+            for (double r : m.v2i_ranges_m) ranges.emplace_back(r);
+          } else {
+            ranges.emplace_back(std::nullopt);  // runs once, range n/a
           }
+          // Controller variants matter only with an automated vehicle present.
+          std::vector<const ControllerVariant*> variants;
+          const bool automated =
+              !core::IsHumanDriven(ego) || !traffic.automated_ids.empty() || hosting;
+          if (m.controller_variants.empty()) {
+            variants.push_back(nullptr);
+          } else if (!automated) {
+            variants.push_back(&m.controller_variants.front());
+          } else {
+            for (const auto& v : m.controller_variants) variants.push_back(&v);
+          }
+          for (const auto& range : ranges) {
+            for (const ControllerVariant* variant : variants) {
+              for (auto seed : m.seeds) {
+                RunSpec s;
+                if (variant != nullptr) {
+                  s.variant = variant->name;
+                  s.overrides = variant->overrides;
+                }
+                s.route = route.name;
+                s.scenario_file = route.scenario_file;
+                s.traffic = traffic.name;
+                s.automated_ids = traffic.automated_ids;
+                s.automated_controller = traffic.controller;
+                s.ego = ego;
+                s.v2i_range_m = range;
+                s.seed = seed;
+                s.demand_automated_share = share;
+                s.plot =
+                    std::find(m.plot_seeds.begin(), m.plot_seeds.end(), seed) != m.plot_seeds.end();
+                runs.push_back(std::move(s));
+              }
+            }
           }
         }
       }

@@ -12,8 +12,11 @@
 #include <csignal>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -165,8 +168,42 @@ class SweepLock {
   int fd_ = -1;
 };
 
-}  // namespace
+constexpr const char* kFingerprintFile = "/sweep_fingerprint.json";
 
+std::string StoredFingerprint(const std::string& run_dir) {
+  std::ifstream in(run_dir + kFingerprintFile, std::ios::binary);
+  if (!in) return {};
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// What differs between a stored fingerprint and the expected one: "scenario file peachtree.yaml",
+// "revision", "arguments", "no fingerprint"...
+std::string FingerprintChange(const std::string& stored, const std::string& expected) {
+  if (stored.empty())
+    return "no fingerprint (run by an older ecovil, or the sweep died before recording it)";
+  const auto a = nlohmann::json::parse(stored, nullptr, /*allow_exceptions=*/false);
+  const auto b = nlohmann::json::parse(expected);
+  if (a.is_discarded() || !a.is_object()) return "unreadable fingerprint";
+  std::vector<std::string> what;
+  for (const char* k : {"revision", "versions", "arguments"}) {
+    if (!a.contains(k) || a[k] != b[k]) what.emplace_back(k);
+  }
+  if (a.contains("inputs") && a["inputs"].is_object()) {
+    for (const auto& [file, hash] : b["inputs"].items()) {
+      if (!a["inputs"].contains(file) || a["inputs"][file] != hash)
+        what.push_back("file " + fs::path(file).filename().string());
+    }
+  } else {
+    what.emplace_back("inputs");
+  }
+  std::string s;
+  for (const auto& w : what) s += (s.empty() ? "" : ", ") + w;
+  return s.empty() ? "fingerprint text" : s;
+}
+
+}  // namespace
 
 const char* ToString(RunStatus s) {
   switch (s) {
@@ -206,12 +243,27 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
   if (sharded) specs = ShardRuns(specs, shard);
   std::vector<std::size_t> pending;
   std::vector<std::size_t> waiting;  // unsharded: claimed by another live sweep, retried
+  // What each run's fingerprint must be for its results to be reused (RunFingerprint).
+  std::map<std::string, std::string> inputs;
+  for (const auto& r : matrix.routes) inputs[r.name] = RouteInputsJson(r);
+  std::vector<std::string> fingerprints;
+  const auto up_to_date = [&](const RunOutcome& o, std::size_t i) {
+    return !options.force && IsRunComplete(o.run_dir) &&
+           StoredFingerprint(o.run_dir) == fingerprints[i];
+  };
+  std::vector<std::string> changed;
   for (std::size_t i = 0; i < specs.size(); ++i) {
     RunOutcome o;
     o.spec = specs[i];
     o.run_dir = res.out_dir + "/runs/" + specs[i].Id();
     o.log_path = o.run_dir + "/worker.log";
-    if (IsRunComplete(o.run_dir)) {
+    fingerprints.push_back(RunFingerprint(specs[i], inputs.at(specs[i].route)));
+    if (!options.force && IsRunComplete(o.run_dir) && !up_to_date(o, i)) {
+      o.changed = true;
+      o.changed_why = FingerprintChange(StoredFingerprint(o.run_dir), fingerprints[i]);
+      changed.push_back(o.spec.Id() + ": " + o.changed_why);
+    }
+    if (up_to_date(o, i)) {
       o.skipped = true;
       o.worker_wall_s = std::numeric_limits<double>::quiet_NaN();
       ReadRunFiles(o);
@@ -223,6 +275,16 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
     res.runs.push_back(std::move(o));
   }
   std::reverse(pending.begin(), pending.end());  // pop_back in matrix order
+  if (!changed.empty() && options.refuse_changed) {
+    std::string list;
+    for (std::size_t k = 0; k < changed.size() && k < 10; ++k) list += "\n  " + changed[k];
+    if (changed.size() > 10) list += "\n  ... and " + std::to_string(changed.size() - 10) + " more";
+    throw ChangedRunsError(
+        "sweep: " + std::to_string(changed.size()) + " complete run(s) in " + res.out_dir +
+        " were produced by a different scenario, binary or arguments than this sweep would use "
+        "(--refuse-changed):" +
+        list + "\nrerun without --refuse-changed to redo exactly these runs, or use another --out");
+  }
 
   const int total = static_cast<int>(specs.size());
   int done = res.skipped;
@@ -230,8 +292,18 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
   for (const auto& o : res.runs) failed += o.status == RunStatus::kIntegrityFailed ? 1 : 0;
   Progress progress(options.progress, total, res.skipped);
   if (options.progress) {
-    std::fprintf(options.progress, "sweep %s: %d runs (%d already complete), %d jobs, output %s\n",
-                 matrix.name.c_str(), total, res.skipped, options.jobs, res.out_dir.c_str());
+    std::fprintf(options.progress,
+                 "sweep %s: %d runs (%d already complete%s), %d jobs, output %s\n",
+                 matrix.name.c_str(), total, res.skipped,
+                 changed.empty() ? ""
+                                 : (", " + std::to_string(changed.size()) +
+                                    " complete but changed since they ran: rerun")
+                                       .c_str(),
+                 options.jobs, res.out_dir.c_str());
+    for (std::size_t k = 0; k < changed.size() && k < 10; ++k)
+      std::fprintf(options.progress, "  changed: %s\n", changed[k].c_str());
+    if (options.force && total > res.skipped)
+      std::fprintf(options.progress, "  --force: every run is redone\n");
   }
 
   std::map<pid_t, std::size_t> running;
@@ -252,7 +324,7 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
         }
         continue;
       }
-      if (IsRunComplete(o.run_dir)) {
+      if (up_to_date(o, i)) {  // finished meanwhile by the sweep that held the claim
         claims.Release(o.spec.Id());
         o.skipped = true;
         o.worker_wall_s = std::numeric_limits<double>::quiet_NaN();
@@ -264,6 +336,8 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
         continue;
       }
       fs::create_directories(o.run_dir);
+      // The old fingerprint goes first: until the worker has finished, the directory is stale.
+      fs::remove(o.run_dir + kFingerprintFile);
       const pid_t pid = Spawn(options.executable, o.spec.WorkerArgs(o.run_dir), o.log_path);
       if (pid < 0) {
         claims.Release(o.spec.Id());
@@ -281,7 +355,8 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
     int wstatus = 0;
     const pid_t pid = ::waitpid(-1, &wstatus, WNOHANG);
     if (pid > 0 && running.count(pid)) {
-      RunOutcome& o = res.runs[running[pid]];
+      const std::size_t running_index = running[pid];
+      RunOutcome& o = res.runs[running_index];
       running.erase(pid);
       o.worker_wall_s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
@@ -300,7 +375,12 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
         o.exit_code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
         if (!have_summary || (o.exit_code != 0 && o.exit_code != 3)) o.status = RunStatus::kError;
       }
-      if (o.status == RunStatus::kError || o.status == RunStatus::kCrashed) ++res.worker_failures;
+      if (o.status == RunStatus::kError || o.status == RunStatus::kCrashed) {
+        ++res.worker_failures;
+      } else {  // a complete run: record what produced it (the key to reusing it)
+        core::WriteFileAtomic(o.run_dir + kFingerprintFile, fingerprints[running_index]);
+      }
+      if (o.changed) ++res.rerun_changed;
       if (o.status != RunStatus::kOk) ++failed;
       ++done;
       progress.Finished(o, done, failed, static_cast<int>(running.size()));
@@ -348,11 +428,11 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
   }
   if (options.progress) {
     std::fprintf(options.progress,
-                 "sweep: %d runs (%d executed, %d skipped): %d integrity failures, %d worker "
-                 "failures; wall %.1f s; "
+                 "sweep: %d runs (%d executed, %d skipped, %d rerun as changed): %d integrity "
+                 "failures, %d worker failures; wall %.1f s; "
                  "real-time factor median %.1f (min %.1f, max %.1f) over %zu runs\n",
-                 total, res.executed, res.skipped, res.integrity_failures, res.worker_failures,
-                 res.wall_s, rtf.empty() ? 0.0 : Percentile(rtf, 0.5),
+                 total, res.executed, res.skipped, res.rerun_changed, res.integrity_failures,
+                 res.worker_failures, res.wall_s, rtf.empty() ? 0.0 : Percentile(rtf, 0.5),
                  rtf.empty() ? 0.0 : *std::min_element(rtf.begin(), rtf.end()),
                  rtf.empty() ? 0.0 : *std::max_element(rtf.begin(), rtf.end()), rtf.size());
     for (const auto& o : res.runs) {

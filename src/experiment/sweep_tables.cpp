@@ -17,7 +17,6 @@ namespace ecovil::experiment {
 
 using nlohmann::json;
 using nlohmann::ordered_json;
-using sweep_detail::RangeLabel;
 using sweep_detail::ReadJson;
 
 namespace {
@@ -122,6 +121,32 @@ std::string ControllerColumns(const std::string& run_dir) {
   return Num(th, 3) + "," + Csv(tuning);
 }
 
+// The network-wide columns of an imported corridor's run (summary.json "network"), empty for a
+// generated corridor or a run without a summary.
+constexpr const char* kNetworkColumns =
+    "network_demand_vehicles,network_hosted_vehicles,network_fuel_sumo_g_per_vehicle,"
+    "network_fuel_sumo_g_per_km,network_travel_time_s_per_vehicle,network_time_loss_s_per_vehicle";
+constexpr int kNetworkColumnCount = 6;
+
+std::string NetworkColumns(const std::optional<json>& summary) {
+  const std::string empty(kNetworkColumnCount - 1, ',');
+  if (!summary || !summary->is_object() || !summary->contains("network")) return empty;
+  const json& n = (*summary)["network"];
+  if (!n.is_object() || !n.contains("demand_vehicles")) return empty;
+  std::string out;
+  const auto add = [&](const char* key, int digits) {
+    const bool ok = n.contains(key) && n[key].is_number();
+    out += (out.empty() ? "" : ",") + (ok ? Num(n[key].get<double>(), digits) : std::string());
+  };
+  add("demand_vehicles", 0);
+  add("hosted_vehicles", 0);
+  add("fuel_sumo_g_per_vehicle", 4);
+  add("fuel_sumo_g_per_km", 4);
+  add("travel_time_s_per_vehicle", 4);
+  add("time_loss_s_per_vehicle", 4);
+  return out;
+}
+
 }  // namespace
 
 std::optional<json> sweep_detail::ReadJson(const std::string& path) {
@@ -168,31 +193,38 @@ void sweep_detail::WriteTables(const SweepResult& res) {
       "run_id,route,traffic,automated_ids,ego_controller,v2i_range_m,seed,status,exit_code,"
       "ego_fuel_midsuv_g,ego_fuel_sumo_g,ego_travel_time_s,ego_stops,ego_reached_end,collisions,"
       "red_violations,integrity_ok,simulated_s,wall_s,real_time_factor,worker_wall_s,run_dir,"
-      "log,controller_variant,av_time_headway_s,cav_tuning\n";
+      "log,controller_variant,av_time_headway_s,cav_tuning,demand_automated_share," +
+      std::string(kNetworkColumns) + "\n";
   std::string veh =
       "run_id,route,traffic,ego_controller,v2i_range_m,seed,vehicle_id,kind,window_complete,"
-      "fuel_midsuv_g,fuel_sumo_g,travel_time_s,stops,collisions,red_violations,controller_variant\n";
+      "fuel_midsuv_g,fuel_sumo_g,travel_time_s,stops,collisions,red_violations,controller_variant,"
+      "demand_automated_share\n";
   for (const auto& o : res.runs) {
     const auto& s = o.spec;
     const std::string id_cols = Csv(o.spec.Id()) + "," + s.route + "," + s.traffic;
-    const std::string range = s.v2i_range_m ? RangeLabel(*s.v2i_range_m) : "n/a";
+    const std::string range = s.RangeText();
+    const std::string share = s.Key()[5];
     std::string ego_cols(kEgoColumns - 1, ',');
     const auto sum = ReadJson(o.run_dir + "/summary.json");
     const auto cols = sum ? ParseSummary(*sum, nullptr) : std::nullopt;
     if (cols && o.status != RunStatus::kError && o.status != RunStatus::kCrashed) {
       ego_cols = cols->ego_cols;
       for (const auto& v : cols->vehicle_cols) {
-        veh += id_cols + "," + core::ToString(s.ego) + "," + range + "," + std::to_string(s.seed) + "," + v + "," +
-               s.variant + "\n";
+        veh += id_cols + "," + core::ToString(s.ego) + "," + range + "," + std::to_string(s.seed) +
+               "," + v + "," + s.variant + "," + share + "\n";
       }
     }
     const double rtf = (std::isfinite(o.wall_s) && o.wall_s > 0.0) ? o.simulated_s / o.wall_s : NAN;
     std::ostringstream row;
     row << id_cols << "," << Csv(IdsText(s.automated_ids)) << "," << core::ToString(s.ego) << ","
-         << range << "," << s.seed << "," << ToString(o.status) << "," << o.exit_code << ","
-         << ego_cols << "," << Num(o.simulated_s, 3) << "," << Num(o.wall_s, 3) << ","
-         << Num(rtf, 2) << "," << Num(o.worker_wall_s, 3) << "," << Csv(o.run_dir) << ","
-         << Csv(o.log_path) << "," << s.variant << "," << ControllerColumns(o.run_dir) << "\n";
+        << range << "," << s.seed << "," << ToString(o.status) << "," << o.exit_code << ","
+        << ego_cols << "," << Num(o.simulated_s, 3) << "," << Num(o.wall_s, 3) << "," << Num(rtf, 2)
+        << "," << Num(o.worker_wall_s, 3) << "," << Csv(o.run_dir) << "," << Csv(o.log_path) << ","
+        << s.variant << "," << ControllerColumns(o.run_dir) << "," << share << ","
+        << NetworkColumns(cols && o.status != RunStatus::kError && o.status != RunStatus::kCrashed
+                              ? sum
+                              : std::nullopt)
+        << "\n";
     runs += row.str();
   }
   core::WriteFileAtomic(res.out_dir + "/runs.csv", runs);
