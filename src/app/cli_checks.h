@@ -10,12 +10,25 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
+#include <exception>
+#include <stdexcept>
 #include <string>
 
 namespace ecovil::app {
 
-// Exit code of bad input (a command-line or configuration error), for every command.
+// Exit code of bad input, for every command: a command-line error, a configuration error
+// (core::ConfigError), a damaged input file (vil::RecordingError): each a std::invalid_argument.
+// Other failures (I/O, SUMO, DDS) exit with 1.
 inline constexpr int kBadInputExitCode = 2;
+inline constexpr int kFailureExitCode = 1;
+
+// Prints "ecovil <command>: error: <what>" and returns the exit code of that error.
+inline int ErrorExit(const std::string& command, const std::exception& e) {
+  std::fprintf(stderr, "ecovil %s: error: %s\n", command.c_str(), e.what());
+  return dynamic_cast<const std::invalid_argument*>(&e) != nullptr ? kBadInputExitCode
+                                                                   : kFailureExitCode;
+}
 
 // Accepts a value that reads as a finite double; refuses nan, inf and non-numbers with
 // "<value> is not a finite number". Checks each element of a vector option.
@@ -28,6 +41,23 @@ inline CLI::Validator Finite() {
         return std::string();
       },
       "", "Finite");
+}
+
+// An output folder SUMO can take: not empty, at most 1024 characters, no control character and no
+// comma (SUMO splits its file lists at commas). Checked before anything is created.
+inline CLI::Validator OutputDir() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        if (value.empty()) return "the output folder must not be empty";
+        if (value.size() > 1024) return "the output folder is longer than 1024 characters";
+        for (const char c : value) {
+          if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f || c == ',')
+            return "'" + value +
+                   "' holds a control character or a comma (SUMO splits file lists at commas)";
+        }
+        return std::string();
+      },
+      "", "OutputDir");
 }
 
 // Prints CLI11's message (or the help) and returns the exit code: 0 for --help, 2 otherwise

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
 #include "core/scenario.h"
 #include "sim/network.h"
@@ -16,11 +17,11 @@ int CmdNet(int argc, char** argv) {
       "Generate the SUMO network of a scenario (nodes, edges, signal programs -> netconvert)."};
   std::string scenario_file, out_dir;
   cli.add_option("scenario", scenario_file, "scenario YAML")->required();
-  cli.add_option("--out", out_dir, "output directory")->required();
+  cli.add_option("--out", out_dir, "output directory")->required()->check(OutputDir());
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return ParseExit(cli, e);
   }
   const auto sc = core::LoadScenario(scenario_file);
   const auto f = sim::BuildNetwork(sc, out_dir);

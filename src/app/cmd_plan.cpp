@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
 #include "core/build_info.h"
 #include "core/file_io.h"
@@ -56,19 +57,24 @@ int CmdPlan(int argc, char** argv) {
   bool no_plot = false;
   double sample_s = 0.25;
   PlanCase pc;
-  cli.add_option("--out", out_dir, "output directory (created)")->required();
-  cli.add_option("--v2i-range-m", pc.v2i_range_m, "V2I range [m]")->check(CLI::Range(0.0, 1e5));
+  cli.add_option("--out", out_dir, "output directory (created)")->required()->check(OutputDir());
+  cli.add_option("--v2i-range-m", pc.v2i_range_m, "V2I range [m]")
+      ->check(Finite())
+      ->check(CLI::Range(0.0, 1e5));
   cli.add_option("--speed-limit-mps", pc.speed_limit_mps, "speed limit [m/s]")
+      ->check(Finite())
       ->check(CLI::Range(1.0, 60.0));
   cli.add_option("--stop-sign-m", pc.stop_sign_m, "stop sign position [m]")
+      ->check(Finite())
       ->check(CLI::Range(1.0, 1e5));
   cli.add_option("--sample-s", sample_s, "trajectory sampling period [s]")
+      ->check(Finite())
       ->check(CLI::Range(0.01, 10.0));
   cli.add_flag("--no-plot", no_plot, "do not call tools/plot_plan.py");
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return ParseExit(cli, e);
   }
   fs::create_directories(out_dir);
 

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
 #include "core/scenario.h"
 #include "vil/frame.h"
@@ -23,11 +24,12 @@ int CmdPose(int argc, char** argv) {
   cli.add_option("scenario", scenario_file, "scenario YAML (e.g. scenarios/peachtree.yaml)")
       ->required();
   cli.add_option("--at-m", at_m,
-                 "route position of the car's front bumper [m] (default: the ego's start)");
+                 "route position of the car's front bumper [m] (default: the ego's start)")
+      ->check(Finite());
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return ParseExit(cli, e);
   }
   try {
     const core::Scenario sc = core::LoadScenario(scenario_file);
@@ -57,8 +59,7 @@ int CmdPose(int argc, char** argv) {
                 track.x_m, track.y_m, track.heading_deg,
                 at_m ? "  (with --initial-position-m 0 at this position)" : "");
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "ecovil pose: error: %s\n", e.what());
-    return 1;
+    return ErrorExit("pose", e);
   }
   return 0;
 }

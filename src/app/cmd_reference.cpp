@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
 #include "control/cav_controller.h"
 #include "core/scenario.h"
@@ -464,7 +465,7 @@ int CmdReference(int argc, char** argv) {
       "Compare the PMP planner with the Ipopt reference solutions (cost, entering times, speeds, "
       "time)."};
   int random_count = 0;
-  std::uint64_t seed = 1;
+  long long seed = 1;
   bool regression = false;
   int min_signals = 1, max_signals = 6;
   int intervals = 12, constrained_intervals = 24;
@@ -480,7 +481,8 @@ int CmdReference(int argc, char** argv) {
   bool show_problem = false;
   cli.add_option("--random", random_count, "number of random feasible problems")
       ->check(CLI::Range(1, 100000));
-  cli.add_option("--seed", seed, "seed of the random problems");
+  cli.add_option("--seed", seed, "seed of the random problems (0 .. 2147483647)")
+      ->check(CLI::Range(0LL, static_cast<long long>(core::kMaxSeed)));
   cli.add_flag("--regression", regression, "the planner-only regression case, four tunings");
   cli.add_option("--min-signals", min_signals, "random problems: fewest signals")
       ->check(CLI::Range(0, 8));
@@ -508,21 +510,24 @@ int CmdReference(int argc, char** argv) {
                  "scenario(s) for the CAV run (default: synthetic and peachtree)");
   cli.add_option("--fuel-period", fuel_period_s,
                  "sample a replan every this many simulated seconds")
+      ->check(Finite())
       ->check(CLI::PositiveNumber);
   cli.add_option("--fuel-max-per-route", fuel_max_per_route,
                  "at most this many replans per route (0 = all)")
       ->check(CLI::NonNegativeNumber);
-  cli.add_option("--fuel-out", fuel_out, "work directory of the headless runs");
+  cli.add_option("--fuel-out", fuel_out, "work directory of the headless runs")->check(OutputDir());
   std::string fuel_table;
   cli.add_option("--fuel-table", fuel_table,
                  "with --fuel: also write the table to this file (.json, else CSV); as "
                  "SWEEP_DIR/fuel_gap.json "
                  "tools/report.py adds it to the sweep report");
-  cli.add_option("--tolerance", tolerance, "accepted relative cost difference")->check(CLI::PositiveNumber);
+  cli.add_option("--tolerance", tolerance, "accepted relative cost difference")
+      ->check(Finite())
+      ->check(CLI::PositiveNumber);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return ParseExit(cli, e);
   }
   if (fuel) {
     if (fuel_scenarios.empty()) fuel_scenarios = {"scenarios/synthetic.yaml", "scenarios/peachtree.yaml"};
@@ -581,7 +586,8 @@ int CmdReference(int argc, char** argv) {
   ro.max_signals = max_signals;
   for (int i = 0; i < random_count; ++i) {
     Report("random " + std::to_string(i) + " (seed " + std::to_string(seed) + ")",
-           reference::RandomTimingProblem(seed, i, ro), opt, tolerance, show_problem, sum);
+           reference::RandomTimingProblem(static_cast<std::uint64_t>(seed), i, ro), opt, tolerance,
+           show_problem, sum);
   }
   if (sum.problems > 0) {
     std::printf(
@@ -624,7 +630,8 @@ int CmdReference(int argc, char** argv) {
   if (cf_count > 0) {
     double max_rel = 0.0, sum_rel = 0.0, max_da = 0.0;
     for (int i = 0; i < cf_count; ++i) {
-      const planner::CarFollowingProblem cp = reference::RandomCarFollowingProblem(seed, i);
+      const planner::CarFollowingProblem cp =
+          reference::RandomCarFollowingProblem(static_cast<std::uint64_t>(seed), i);
       const reference::CarFollowingComparison c = reference::CompareCarFollowing(cp);
       const bool ok = core::IsUsable(c.closed_form.status) && core::IsUsable(c.ipopt.status);
       std::printf(

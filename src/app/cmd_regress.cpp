@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
 #include "core/build_info.h"
 #include "experiment/regression.h"
@@ -22,20 +23,23 @@ int CmdRegress(int argc, char** argv) {
   opt.out_dir = "runs/regress";
   bool verbose = false;
   cli.add_flag("--bless", opt.bless, "rewrite the goldens from this build's results");
-  cli.add_option("--out", opt.out_dir, "where the case run directories go (default runs/regress)");
+  cli.add_option("--out", opt.out_dir, "where the case run directories go (default runs/regress)")
+      ->check(OutputDir());
   cli.add_option("--golden-dir", opt.golden_dir, "golden folder (default <source>/tests/golden)");
   cli.add_option("--case", opt.only, "run only these cases (e.g. peachtree_cav)");
   cli.add_option("--fuel-rel-tol", opt.tolerances.fuel_rel,
                  "relative fuel tolerance (default 0.005)")
+      ->check(Finite())
       ->check(CLI::Range(0.0, 1.0));
   cli.add_option("--travel-time-tol", opt.tolerances.travel_time_s,
                  "travel time tolerance [s] (default 0.5)")
+      ->check(Finite())
       ->check(CLI::Range(0.0, 100.0));
   cli.add_flag("--verbose,-v", verbose, "also list fields that changed within tolerance");
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return ParseExit(cli, e);
   }
   const auto results = experiment::RunRegression(opt);
   std::fflush(stderr);

@@ -7,6 +7,7 @@
 #include <exception>
 #include <string>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
 #include "vil/replay.h"
 
@@ -21,12 +22,12 @@ int CmdReplay(int argc, char** argv) {
   cli.add_option("recording", o.recording_path,
                  "the session's recording (<run dir>/session.vilrec)")
       ->required();
-  cli.add_option("--out", o.out_dir, "output directory")->required();
+  cli.add_option("--out", o.out_dir, "output directory")->required()->check(OutputDir());
   cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return ParseExit(cli, e);
   }
   o.plot = !no_plot;
   for (int i = 0; i < argc; ++i) o.command_line.emplace_back(argv[i]);
@@ -45,8 +46,7 @@ int CmdReplay(int argc, char** argv) {
     std::printf("outputs in %s\n", o.out_dir.c_str());
     return s.mismatches == 0 ? 0 : 4;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "ecovil replay: error: %s\n", e.what());
-    return 1;
+    return ErrorExit("replay", e);
   }
 }
 

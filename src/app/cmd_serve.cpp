@@ -10,7 +10,9 @@
 #include <exception>
 #include <string>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
+#include "bridge/security.h"
 #include "core/scenario.h"
 #include "vil/server.h"
 
@@ -30,7 +32,10 @@ int CmdServe(int argc, char** argv) {
   cli.add_option("scenario", o.scenario_file, "scenario YAML (e.g. scenarios/peachtree.yaml)")->required();
   cli.add_option("--rate", o.rate_hz, "tick rate [Hz] = 1 / SUMO step")->check(CLI::IsMember({10, 20}))
       ->capture_default_str();
-  cli.add_option("--domain", o.domain_id, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  cli.add_option("--domain", o.domain_id,
+                 "DDS domain id (0 .. 232, the range tools/vil-security.sh's governance covers)")
+      ->check(CLI::Range(0, bridge::kMaxDomainId))
+      ->capture_default_str();
   cli.add_flag("--ros2-names", o.ros2_names,
                "ROS 2 names: topics rt/ecovil/<name>, types ecovil_msgs::msg::dds_::<Type>_ "
                "(ros2/ecovil_msgs), plain CDR");
@@ -40,20 +45,26 @@ int CmdServe(int argc, char** argv) {
       ->capture_default_str();
   cli.add_option("--duration-s", o.duration_s,
                  "stop after this long (0: until all vehicles arrived; at most 86400)")
+      ->check(Finite())
       ->check(CLI::Range(0.0, core::kMaxDuration_s));
-  cli.add_option("--out", o.out_dir, "run directory (default: the scenario's output.dir)");
+  cli.add_option("--out", o.out_dir, "run directory (default: the scenario's output.dir)")
+      ->check(OutputDir());
   cli.add_option("--rt-priority", o.rt_priority, "run the tick loop under SCHED_FIFO at this priority (0: off)")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
   double ahead_ms = 0.0;
   cli.add_option("--extrapolate-ahead-ms", ahead_ms,
                  "extrapolate the ego pose to the tick deadline + this (< 0: one step)")
+      ->check(Finite())
+      ->check(CLI::Range(-1e4, 1e4))
       ->capture_default_str();
   cli.add_option("--security", o.security_dir,
                  "DDS Security identity directory (tools/vil-security.sh init DIR, then DIR/server); without it "
                  "the server runs PLAIN DDS (development only, announced)");
   double spin_us = 0.0;
-  cli.add_option("--spin-us", spin_us, "spin instead of sleeping this long before each tick deadline")
+  cli.add_option("--spin-us", spin_us,
+                 "spin instead of sleeping this long before each tick deadline")
+      ->check(Finite())
       ->check(CLI::Range(0.0, 5000.0))
       ->capture_default_str();
   cli.add_flag("--defer-run-outputs", o.defer_run_outputs,
@@ -71,26 +82,24 @@ int CmdServe(int argc, char** argv) {
                  "with --gui: save a screenshot of the view (PNG)");
   cli.add_option("--gui-screenshot-at", o.gui.screenshot_s,
                  "simulation time of that screenshot [s] (default 60)")
+      ->check(Finite())
       ->check(CLI::Range(0.0, 1e6));
   try {
     cli.parse(argc, argv);
     o.ego_controller = vil::ParseEgoControllerMode(ego);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return ParseExit(cli, e);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "ecovil serve: error: %s\n", e.what());
-    return 2;
+    return kBadInputExitCode;
   }
-  // CLI11's Range lets nan through (every comparison with nan is false).
-  if (!(o.duration_s >= 0.0 && o.duration_s <= core::kMaxDuration_s)) {
-    std::fprintf(stderr, "ecovil serve: error: --duration-s: %g is not a number in 0 .. %g\n", o.duration_s,
-                 core::kMaxDuration_s);
-    return 2;
-  }
-  if (!(ahead_ms >= -1e4 && ahead_ms <= 1e4)) {
-    std::fprintf(stderr, "ecovil serve: error: --extrapolate-ahead-ms: %g is not a number in -10000 .. 10000\n",
-                 ahead_ms);
-    return 2;
+  if (!o.security_dir.empty()) {
+    const std::string problem = bridge::SecurityNamingProblem(
+        o.ros2_names ? bridge::TopicNaming::kRos2 : bridge::TopicNaming::kEcovil);
+    if (!problem.empty()) {
+      std::fprintf(stderr, "ecovil serve: error: %s\n", problem.c_str());
+      return kBadInputExitCode;
+    }
   }
   if (!o.gui.screenshot_file.empty() && !o.gui.enabled) {
     std::fprintf(stderr, "ecovil serve: error: --gui-screenshot needs --gui\n");
@@ -115,8 +124,7 @@ int CmdServe(int argc, char** argv) {
     const vil::ServerSummary s = vil::RunServer(o, g_serve_stop);
     if (!o.quiet) std::fputs(vil::FormatServerSummary(s).c_str(), stdout);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "ecovil serve: error: %s\n", e.what());
-    rc = 1;
+    rc = ErrorExit("serve", e);
   }
   if (o.gui.enabled) {
     // As `ecovil run --gui`: SUMO 1.15's static destructors abort at exit after libsumo's GUI

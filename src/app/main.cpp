@@ -6,6 +6,7 @@
 #include <exception>
 #include <string>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
 #include "core/build_info.h"
 #include "core/install_paths.h"
@@ -63,8 +64,7 @@ int main(int argc, char** argv) {
     try {
       return c.fn(argc - 1, argv + 1);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "ecovil %s: error: %s\n", name.c_str(), e.what());
-      return 1;
+      return ErrorExit(name, e);  // bad input (a std::invalid_argument) 2, other failures 1
     }
   }
   std::fprintf(stderr, "ecovil: unknown command '%s'\n\n", name.c_str());

@@ -80,6 +80,13 @@ std::string SecurityPluginDir() {
   return {};
 }
 
+std::string SecurityNamingProblem(TopicNaming naming) {
+  if (naming != TopicNaming::kRos2) return {};
+  return "--ros2-names with --security: the permissions (tools/vil-security.sh) grant the "
+         "ecovil_* topics only, not the ROS 2 names rt/ecovil/*; run secured sessions with the "
+         "ecovil names, or ROS 2 names without --security";
+}
+
 Qos SecureParticipantQos(const std::string& identity_dir) {
   const fs::path dir(identity_dir);
   std::error_code ec;

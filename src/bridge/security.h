@@ -19,6 +19,7 @@
 #include <string>
 
 #include "bridge/dds.h"
+#include "bridge/ros2_names.h"
 
 namespace ecovil::bridge {
 
@@ -29,6 +30,15 @@ inline constexpr const char* kSecurityFiles[] = {"identity_ca.pem",  "permission
 // The directory holding libdds_security_{auth,ac,crypto}.so; empty when none is installed.
 // ECOVIL_DDS_SECURITY_LIB_DIR overrides the search.
 [[nodiscard]] std::string SecurityPluginDir();
+
+// The DDS domain ids the governance of tools/vil-security.sh covers by default (--domains MIN-MAX
+// narrows it) and `ecovil serve --domain` accepts: Cyclone's port mapping ends at 232.
+inline constexpr int kMaxDomainId = 232;
+
+// Why DDS Security cannot run with this topic naming, or "" when it can: the permissions of
+// tools/vil-security.sh grant the ecovil_* topics, not the ROS 2 names rt/ecovil/* (whose
+// security is SROS 2's enclaves, not this project's permissions).
+[[nodiscard]] std::string SecurityNamingProblem(TopicNaming naming);
 
 // Participant QoS with the security properties of identity_dir. Throws std::invalid_argument
 // naming the missing file, or saying the plugins are not installed.

@@ -4,7 +4,9 @@
 // IoError naming the path and the OS error ("x/summary.json: write: No space left on device") and
 // removes the temporary file, so a full disk can never look like success.
 
+#include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -15,6 +17,7 @@ class IoError : public std::runtime_error {
  public:
   // what(): "<path>: <operation>: <strerror(errnum)>"
   IoError(const std::string& path, const std::string& operation, int errnum);
+  explicit IoError(const std::string& message) : std::runtime_error(message) {}
 };
 
 // Writes `text` to `path` atomically (temporary file + fsync + rename). Throws IoError.
@@ -47,5 +50,20 @@ class AtomicFileWriter {
 
 // Removes `path` if it exists (a file); throws IoError when it exists and cannot be removed.
 void RemoveIfExists(const std::string& path);
+
+// Input files (scenarios, recordings, matrices): the file must be a regular file (symbolic links
+// followed) of at most max_bytes, or a ConfigError "<path>: <problem>" says why not: it does not
+// exist, a symbolic link loop, not a regular file (a FIFO, a device such as /dev/zero, a folder),
+// larger than max_bytes, no permission. `what` names the kind of file ("scenario", "recording").
+// The file is opened without blocking (a FIFO never hangs) and checked on the open descriptor.
+void CheckInputFile(const std::string& path, std::uintmax_t max_bytes, const std::string& what);
+// CheckInputFile, then the whole text; never more than max_bytes (a file that grows meanwhile is
+// refused too).
+[[nodiscard]] std::string ReadInputFile(const std::string& path, std::uintmax_t max_bytes,
+                                        const std::string& what);
+
+// Free bytes for an unprivileged writer in the file system holding `path` (statvfs f_bavail);
+// nullopt when it cannot be read.
+[[nodiscard]] std::optional<std::uint64_t> FreeBytes(const std::string& path);
 
 }  // namespace ecovil::core

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <system_error>
 
+#include "core/file_io.h"
+
 namespace ecovil::core {
 
 namespace {
@@ -36,26 +38,13 @@ int CountDocuments(const std::string& text) {
 }  // namespace
 
 YAML::Node LoadYamlFile(const std::string& path) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw ConfigError(path, "", "cannot open file (it does not exist)");
-  if (!std::filesystem::is_regular_file(status)) throw ConfigError(path, "", "not a regular file");
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw ConfigError(path, "", "cannot read the file size: " + ec.message());
-  if (size > kMaxYamlFileBytes) {
-    throw ConfigError(path, "", "file is " + std::to_string(size) + " bytes, more than the " +
-                                    std::to_string(kMaxYamlFileBytes) + " a configuration may have");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, "", "cannot open file");
-  std::stringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ConfigError(path, "", "cannot read file");
+  // A missing file, a symbolic link loop, a FIFO or device, an oversized file: core/file_io.h.
+  const std::string text = ReadInputFile(path, kMaxYamlFileBytes, "");
   YAML::Node root;
   int documents = 0;
   try {
-    root = YAML::Load(text.str());
-    if (root.IsMap()) documents = CountDocuments(text.str());
+    root = YAML::Load(text);
+    if (root.IsMap()) documents = CountDocuments(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(path, "", std::string("not valid YAML: ") + e.what());
   }

@@ -1,15 +1,18 @@
 #include "vil/recording.h"
 
-#include <cerrno>
-#include <cinttypes>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-#include <stdexcept>
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <cinttypes>
+#include <cstdarg>
+#include <cstdlib>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "core/config_error.h"
 #include "core/file_io.h"
 
 namespace ecovil::vil {
@@ -114,91 +117,189 @@ bool ParseOutput(const std::string& line, TickOutputRecord* o) {
 
 }  // namespace
 
-RecordingWriter::RecordingWriter(const std::string& path, const std::string& header_json, int flush_every_ticks)
-    : path_(path), buffer_(1 << 16), flush_every_ticks_(flush_every_ticks < 1 ? 1 : flush_every_ticks) {
+RecordingWriter::RecordingWriter(const std::string& path, const std::string& header_json,
+                                 int flush_every_ticks)
+    : path_(path),
+      buffer_(kBufferBytes),
+      flush_every_ticks_(flush_every_ticks < 1 ? 1 : flush_every_ticks) {
   if (header_json.find('\n') != std::string::npos) throw std::invalid_argument("recording header must be one line");
-  file_ = std::fopen(path.c_str(), "wbe");
-  if (file_ == nullptr) throw core::IoError(path, "create", errno);
-  std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
-  std::fprintf(file_, "%s\nH %s\n", kMagic, header_json.c_str());
-  Flush();
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw core::IoError(path, "create", errno);
+  const std::string head = std::string(kMagic) + "\nH " + header_json + "\n";
+  std::size_t done = 0;
+  while (done < head.size()) {
+    const ssize_t n = ::write(fd_, head.data() + done, head.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      ::close(fd_);
+      fd_ = -1;
+      ::unlink(path.c_str());
+      throw core::IoError(path, "write the header", err);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  file_bytes_ = last_whole_ = head.size();
 }
 
 RecordingWriter::~RecordingWriter() {
-  if (file_ != nullptr) {
-    std::fflush(file_);
-    std::fclose(file_);
+  if (fd_ >= 0) {
+    (void)WriteOut();
+    ::close(fd_);
   }
+}
+
+void RecordingWriter::InjectDiskFullForTest(std::uint64_t bytes, int failed_writes) {
+  inject_at_ = bytes;
+  inject_failures_ = failed_writes;
+}
+
+void RecordingWriter::Append(const char* format, ...) {
+  if (!ok_) return;
+  if (buffer_.size() - used_ < kMaxLineBytes && !WriteOut()) return;
+  va_list args;
+  va_start(args, format);
+  const int n = std::vsnprintf(buffer_.data() + used_, buffer_.size() - used_, format, args);
+  va_end(args);
+  if (n < 0 || static_cast<std::size_t>(n) >= buffer_.size() - used_) {
+    Stop(EOVERFLOW, file_bytes_);  // a line longer than kMaxLineBytes: cannot happen
+    return;
+  }
+  used_ += static_cast<std::size_t>(n);
+}
+
+// A whole tick is in the buffer: remember where it ends.
+void RecordingWriter::EndGroup() {
+  if (!ok_) return;
+  ++ticks_written_;
+  pending_[n_pending_++] = {file_bytes_ + used_, ticks_written_};
+  if (n_pending_ == kMaxPendingGroups) (void)WriteOut();
+}
+
+bool RecordingWriter::WriteOut() {
+  if (!ok_ || fd_ < 0) return false;
+  std::size_t done = 0;
+  while (done < used_) {
+    std::size_t want = used_ - done;
+    ssize_t n = 0;
+    if (file_bytes_ + done + want > inject_at_ && inject_failures_ != 0) {  // the test seam
+      want = file_bytes_ + done >= inject_at_
+                 ? 0
+                 : static_cast<std::size_t>(inject_at_ - file_bytes_ - done);
+      if (want == 0) {
+        if (inject_failures_ > 0) --inject_failures_;
+        errno = ENOSPC;
+        n = -1;
+      }
+    }
+    if (n == 0) n = ::write(fd_, buffer_.data() + done, want);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      Stop(n < 0 ? errno : EIO, file_bytes_ + done);
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  file_bytes_ += used_;
+  used_ = 0;
+  if (n_pending_ > 0) {
+    last_whole_ = pending_[n_pending_ - 1].offset;
+    ticks_kept_ = pending_[n_pending_ - 1].ticks;
+  }
+  n_pending_ = 0;
+  return true;
+}
+
+// The first failed write: cut the file back to the last whole tick that reached it and record
+// nothing more.
+void RecordingWriter::Stop(int err, std::uint64_t on_disk) {
+  if (!ok_) return;
+  ok_ = false;
+  errno_ = err != 0 ? err : EIO;
+  std::uint64_t cut = last_whole_;  // the end of the last whole tick written out before
+  for (std::size_t i = 0; i < n_pending_; ++i) {
+    if (pending_[i].offset > on_disk) break;
+    cut = pending_[i].offset;
+    ticks_kept_ = pending_[i].ticks;
+  }
+  (void)::ftruncate(fd_, static_cast<off_t>(cut));  // shrinking needs no space
+  file_bytes_ = cut;
+  used_ = 0;
+  n_pending_ = 0;
 }
 
 void RecordingWriter::WriteInputs(std::uint64_t tick, std::int64_t now_ns, std::int64_t tick_time_ns,
                                   std::span<const bridge::EgoSample> samples) {
-  int rc = std::fprintf(file_, "T %" PRIu64 " %" PRId64 " %" PRId64 " %zu\n", tick, now_ns, tick_time_ns,
-                        samples.size());
+  if (!ok_) return;
+  Append("T %" PRIu64 " %" PRId64 " %" PRId64 " %zu\n", tick, now_ns, tick_time_ns, samples.size());
   for (const auto& s : samples) {
     const auto& e = s.state;
     const auto id = e.vehicle_id.view();
-    rc |= std::fprintf(file_, "S %" PRId64 " %" PRId64 " %" PRIu64 " %" PRIu64 " %" PRIu32 " %" PRId64
-                              " %a %a %a %a %a %d %a %zu:%.*s\n",
-                       s.arrival_ns, s.source_stamp_ns, s.publication_handle, e.publisher_id, e.sequence_number,
-                       e.stamp_ns, e.x_m, e.y_m, e.heading_deg, e.speed_mps, e.accel_mps2,
-                       e.has_route_position ? 1 : 0, e.route_position_m, id.size(), static_cast<int>(id.size()),
-                       id.data());
-  }
-  if (rc < 0) {
-    if (ok_) errno_ = errno;
-    ok_ = false;
+    Append("S %" PRId64 " %" PRId64 " %" PRIu64 " %" PRIu64 " %" PRIu32 " %" PRId64
+           " %a %a %a %a %a %d %a %zu:%.*s\n",
+           s.arrival_ns, s.source_stamp_ns, s.publication_handle, e.publisher_id, e.sequence_number,
+           e.stamp_ns, e.x_m, e.y_m, e.heading_deg, e.speed_mps, e.accel_mps2,
+           e.has_route_position ? 1 : 0, e.route_position_m, id.size(), static_cast<int>(id.size()),
+           id.data());
   }
 }
 
 void RecordingWriter::WriteOutputs(const TickOutputRecord& o) {
-  const int rc = std::fprintf(file_, "O %" PRIu64 " %" PRId64 " %d %d %d %a %a %a %a %a %u %u\n", o.tick,
-                              o.sim_time_ms, o.ego_action, o.ego_health, o.ego_present ? 1 : 0, o.ego_s_m,
-                              o.ego_speed_mps, o.ego_accel_mps2, o.ref_accel_mps2, o.ref_speed_mps,
-                              o.surroundings, o.spat);
-  if (rc < 0) {
-    if (ok_) errno_ = errno;
-    ok_ = false;
-  }
+  if (!ok_) return;
+  Append("O %" PRIu64 " %" PRId64 " %d %d %d %a %a %a %a %a %u %u\n", o.tick, o.sim_time_ms,
+         o.ego_action, o.ego_health, o.ego_present ? 1 : 0, o.ego_s_m, o.ego_speed_mps,
+         o.ego_accel_mps2, o.ref_accel_mps2, o.ref_speed_mps, o.surroundings, o.spat);
+  EndGroup();
   if (++since_flush_ >= flush_every_ticks_) Flush();
 }
 
 void RecordingWriter::WriteEnd(const std::string& summary_json) {
-  if (std::fprintf(file_, "Z %s\n", summary_json.c_str()) < 0) ok_ = false;
+  if (!ok_) return;
+  // Written whole or not at all: the end record is the recording's mark of a clean shutdown.
+  if (!WriteOut()) return;
+  const std::string z = "Z " + summary_json + "\n";
+  if (z.size() > buffer_.size()) {
+    Stop(EOVERFLOW, file_bytes_);
+    return;
+  }
+  std::memcpy(buffer_.data(), z.data(), z.size());
+  used_ = z.size();
   Flush();
 }
 
 void RecordingWriter::Flush() {
   since_flush_ = 0;
-  if (std::fflush(file_) != 0) {
-    if (ok_) errno_ = errno;
-    ok_ = false;
-  }
+  (void)WriteOut();
 }
 
 void RecordingWriter::Close() {
-  if (file_ == nullptr) return;
+  if (fd_ < 0) return;
   Flush();
-  if (ok_ && ::fsync(fileno(file_)) != 0) {
-    errno_ = errno;
+  if (::fsync(fd_) != 0 && ok_) Stop(errno, file_bytes_);  // the prefix is synced after a stop too
+  if (::close(fd_) != 0 && ok_) {
     ok_ = false;
-  }
-  if (std::fclose(file_) != 0 && ok_) {
     errno_ = errno;
-    ok_ = false;
   }
-  file_ = nullptr;
-  if (!ok_) throw core::IoError(path_, "write", errno_ != 0 ? errno_ : EIO);
+  fd_ = -1;
+  if (!ok_) {
+    throw core::IoError(
+        path_,
+        "write (recording stopped after " + std::to_string(ticks_kept_) +
+            " whole ticks; the file holds ticks 0.." +
+            (ticks_kept_ > 0 ? std::to_string(ticks_kept_ - 1) : std::string("(none)")) +
+            ", which `ecovil replay` replays)",
+        errno_);
+  }
 }
 
 Recording ReadRecording(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw RecordingError(path + " is a directory, not a recording");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RecordingError("cannot open recording " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseRecording(ss.str(), path);
+  std::string text;
+  try {
+    text = core::ReadInputFile(path, kMaxRecordingBytes, "recording");
+  } catch (const core::ConfigError& e) {  // missing, a FIFO, a device, a folder, too large
+    throw RecordingError(e.what());
+  }
+  return ParseRecording(text, path);
 }
 
 Recording ParseRecording(const std::string& text, const std::string& name) {
@@ -221,6 +322,11 @@ Recording ParseRecording(const std::string& text, const std::string& name) {
   if (!next_line(&line) || line != kMagic) throw RecordingError(name + " is not an ecovil VIL recording");
   if (!next_line(&line) || line.rfind("H ", 0) != 0) throw RecordingError(name + ": recording header missing");
   r.header_json = line.substr(2);
+  {
+    const auto h = nlohmann::json::parse(r.header_json, nullptr, /*allow_exceptions=*/false);
+    if (h.is_discarded()) damaged("the header (H) is not valid JSON");
+    if (!h.is_object()) damaged("the header (H) is not a JSON object");
+  }
   std::size_t good = pos;  // end of the last complete record group
   RecordedTick* open_tick = nullptr;
   std::size_t samples_left = 0;
@@ -228,6 +334,13 @@ Recording ParseRecording(const std::string& text, const std::string& name) {
     if (r.clean_end) damaged("data after the end record (Z)");
     if (line.empty()) damaged("empty line");
     if (line.find('\0') != std::string::npos) damaged("NUL byte");
+    // Every tick but a cut last one has its output record: a T (or Z) while the open tick has
+    // none means its O line is gone.
+    if ((line[0] == 'T' || line[0] == 'Z') && samples_left == 0 && open_tick != nullptr &&
+        !open_tick->has_output) {
+      damaged("tick " + std::to_string(open_tick->tick) +
+              " has no output record (O): expected it before this line");
+    }
     if (line[0] == 'T' && samples_left == 0) {
       RecordedTick t;
       std::int64_t n = 0;
@@ -237,6 +350,13 @@ Recording ParseRecording(const std::string& text, const std::string& name) {
       }
       if (n < 0 || n > static_cast<std::int64_t>(kMaxSamplesPerTick)) damaged("sample count out of range");
       if (!r.ticks.empty() && t.tick <= r.ticks.back().tick) damaged("tick numbers do not increase");
+      // The server records every tick from 0: a gap is a lost tick group, not a cut.
+      const std::uint64_t expected = r.ticks.empty() ? 0 : r.ticks.back().tick + 1;
+      if (t.tick != expected) {
+        damaged("tick " + std::to_string(t.tick) + " where tick " + std::to_string(expected) +
+                " was expected: ticks " + std::to_string(expected) + ".." +
+                std::to_string(t.tick - 1) + " are missing");
+      }
       r.ticks.push_back(std::move(t));
       open_tick = &r.ticks.back();
       samples_left = static_cast<std::size_t>(n);

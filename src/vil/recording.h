@@ -11,11 +11,14 @@
 //   Z <one-line JSON: end-of-session summary>     only after a clean shutdown
 //
 // Doubles are written as hexadecimal floats (%a): they read back bit for bit. The writer flushes
-// every flush_every_ticks ticks, so a killed process loses at most those ticks. The reader accepts
-// an incomplete tail only (a last line without its newline, a last tick without all its samples)
-// and returns everything before it; any complete line that does not fit (garbage, a record out of
-// sequence, data after Z) is damage and a RecordingError naming the line.
+// every flush_every_ticks ticks, so a killed process loses at most those ticks. On the first failed
+// write (a full disk) it cuts the file back to the last whole tick (T, its S lines and its O) and
+// records nothing more: the file stays a replayable prefix, never a recording with a hole. The
+// reader accepts an incomplete tail only (a last line without its newline, a last tick without all
+// its samples) and returns everything before it; any complete line that does not fit (garbage, a
+// record out of sequence, data after Z) is damage and a RecordingError naming the line.
 
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <span>
@@ -27,13 +30,17 @@
 
 namespace ecovil::vil {
 
-// A recording that is missing, not a recording, or damaged.
-class RecordingError : public std::runtime_error {
+// A recording that is missing, not a recording, or damaged: bad input (an invalid_argument, as
+// core::ConfigError; `ecovil replay` exits with 2).
+class RecordingError : public std::invalid_argument {
  public:
-  using std::runtime_error::runtime_error;
+  using std::invalid_argument::invalid_argument;
 };
 
 inline constexpr std::size_t kMaxSamplesPerTick = 100000;
+// A recording read by `ecovil replay` is at most this large (a day at 20 Hz with a sample per tick
+// is about 1 GB).
+inline constexpr std::uint64_t kMaxRecordingBytes = std::uint64_t{4} << 30;
 inline constexpr std::size_t kMaxVehicleIdBytes = bridge::kMaxIdLength;
 
 struct TickOutputRecord {
@@ -71,7 +78,7 @@ struct Recording {
 
 class RecordingWriter {
  public:
-  // Creates the file and writes the magic and header lines (flushed). Throws std::runtime_error.
+  // Creates the file and writes the magic and header lines (flushed). Throws core::IoError.
   RecordingWriter(const std::string& path, const std::string& header_json, int flush_every_ticks);
   ~RecordingWriter();
   RecordingWriter(const RecordingWriter&) = delete;
@@ -83,18 +90,53 @@ class RecordingWriter {
   void WriteOutputs(const TickOutputRecord& out);  // flushes every flush_every_ticks
   void WriteEnd(const std::string& summary_json);  // flushes
   void Flush();
-  // Flushes, fsyncs and closes; throws core::IoError (path, OS error) if any write failed.
+  // Flushes, fsyncs and closes; throws core::IoError naming the file, the OS error and the last
+  // tick kept if any write failed.
   void Close();
+  // false after the first failed write: recording stopped (the file holds ticks_kept() whole
+  // ticks).
   [[nodiscard]] bool ok() const { return ok_; }
+  [[nodiscard]] int error() const { return errno_; }  // errno of the first failed write
+  // Whole ticks in the file when recording stopped (valid once !ok()).
+  [[nodiscard]] std::uint64_t ticks_kept() const { return ticks_kept_; }
+  [[nodiscard]] const std::string& path() const { return path_; }
+  // Bytes handed to the OS so far.
+  [[nodiscard]] std::uint64_t bytes_written() const { return file_bytes_; }
+
+  // Test seam: once the file holds `bytes`, writes fail with ENOSPC (the bytes up to it are
+  // written, as a filling disk does), and succeed again after `failed_writes` failed calls
+  // (space freed by someone else).
+  void InjectDiskFullForTest(std::uint64_t bytes, int failed_writes);
 
  private:
+  struct GroupEnd {
+    std::uint64_t offset;  // end of a whole tick in the file's byte stream
+    std::uint64_t ticks;   // whole ticks up to there
+  };
+  static constexpr std::size_t kMaxPendingGroups = 64;
+  static constexpr std::size_t kBufferBytes = std::size_t{1} << 20;
+  static constexpr std::size_t kMaxLineBytes = 512 + kMaxVehicleIdBytes;
+
+  void Append(const char* format, ...) __attribute__((format(printf, 2, 3)));
+  void EndGroup();
+  bool WriteOut();  // the buffer to the file; false (and recording stopped) on a failure
+  void Stop(int err, std::uint64_t on_disk);
   std::string path_;
-  int errno_ = 0;  // the first failed write's error
-  std::FILE* file_ = nullptr;
+  int fd_ = -1;
   std::vector<char> buffer_;
+  std::size_t used_ = 0;
+  std::uint64_t file_bytes_ = 0;  // bytes in the file
+  std::array<GroupEnd, kMaxPendingGroups> pending_{};
+  std::size_t n_pending_ = 0;
+  std::uint64_t ticks_written_ = 0;  // whole ticks handed to the buffer
+  std::uint64_t ticks_kept_ = 0;
+  std::uint64_t last_whole_ = 0;  // file offset of the end of the last whole tick written out
   int flush_every_ticks_;
   int since_flush_ = 0;
+  int errno_ = 0;  // the first failed write's error
   bool ok_ = true;
+  std::uint64_t inject_at_ = ~std::uint64_t{0};
+  int inject_failures_ = 0;
 };
 
 // Reads a recording; throws RecordingError when the file is missing, not a recording or damaged.

@@ -8,9 +8,11 @@
 #include <array>
 #include <cerrno>
 #include <condition_variable>
+#include <cstring>
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -20,6 +22,7 @@
 #include "bridge/vil_bridge.h"
 #include "core/file_io.h"
 #include "core/install_paths.h"
+#include "core/strict_yaml.h"
 #include "experiment/run.h"
 #include "vil/latency_stats.h"
 #include "vil/recording.h"
@@ -53,12 +56,10 @@ Percentiles Snapshot(const LatencyStats& s) {
   return {s.Percentile(0.50), s.Percentile(0.99), s.max_ns(), s.count()};
 }
 
+// The scenario's text for the recording's header, with the loader's checks (a FIFO, /dev/zero or an
+// oversized file is an error naming it, before anything starts).
 std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return core::ReadInputFile(path, core::kMaxYamlFileBytes, "scenario");
 }
 
 ordered_json PercentilesJson(const Percentiles& p) {
@@ -235,11 +236,23 @@ std::string RecordingHeaderJson(const ServerOptions& o, const std::string& scena
   return j.dump();  // one line
 }
 
+std::string FreeSpaceProblem(const std::string& dir, std::uint64_t free_bytes, bool* refuse) {
+  *refuse = free_bytes < kMinFreeBytes;
+  if (free_bytes >= kLowFreeBytes) return {};
+  const auto mib = [](std::uint64_t b) { return std::to_string(b >> 20) + " MiB"; };
+  return dir + ": only " + mib(free_bytes) + " free " +
+         (*refuse ? "(a session needs at least " + mib(kMinFreeBytes) +
+                        "): free some space or use another --out"
+                  : "(less than " + mib(kLowFreeBytes) +
+                        "): the recording stops cleanly if the disk fills up");
+}
+
 ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   // A bad identity directory is an error before SUMO starts (names the missing file).
   if (!o.security_dir.empty()) (void)bridge::SecureParticipantQos(o.security_dir);
   const std::string scenario_yaml = ReadText(o.scenario_file);
-  ResolvedSession rs = ResolveSession(o.scenario_file, o.rate_hz, o.ego_controller, o.out_dir, o.extrapolate_ahead_ns);
+  ResolvedSession rs = ResolveSession(o.scenario_file, o.rate_hz, o.ego_controller, o.out_dir,
+                                      o.extrapolate_ahead_ns);
   rs.options.plot = o.plot;
   rs.options.gui = o.gui;
   rs.options.write_outputs = !o.defer_run_outputs;
@@ -269,6 +282,15 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   ServerSummary sum;
   sum.run_dir = run_dir;
   sum.recording_path = run_dir + "/session.vilrec";
+  const std::optional<std::uint64_t> free0 = core::FreeBytes(run_dir);
+  if (free0) {
+    bool refuse = false;
+    const std::string problem = FreeSpaceProblem(run_dir, *free0, &refuse);
+    if (refuse) throw core::IoError(run_dir, problem, ENOSPC);
+    if (!problem.empty()) std::fprintf(stderr, "ecovil serve: warning: %s\n", problem.c_str());
+  }
+  std::uint64_t free_bytes = free0.value_or(~std::uint64_t{0});
+  bool reported_stop = false;
   RecordingWriter rec(sum.recording_path, RecordingHeaderJson(o, scenario_yaml), std::max(1, o.rate_hz / 2));
 
   std::array<bridge::EgoSample, 16> samples{};
@@ -349,6 +371,15 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
     ++tick;
     const std::int64_t end = MonoNs();
     phase_record.Add(end - t_pub);
+    if (!rec.ok() && !reported_stop) {  // once, at the tick it happened, loudly
+      reported_stop = true;
+      std::fprintf(stderr,
+                   "ecovil serve: ERROR: RECORDING STOPPED: %s: write: %s; the recording keeps "
+                   "ticks 0..%lld "
+                   "(whole ticks, replayable); the session goes on unrecorded\n",
+                   rec.path().c_str(), std::strerror(rec.error()),
+                   static_cast<long long>(rec.ticks_kept()) - 1);
+    }
     compute.Add(end - wake);
     publisher.Kick();
     // Operator output, after the tick's measured compute: the writer binding, the first rejection
@@ -375,22 +406,36 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
                    bound_writer != 0 ? " (hand-over: the previous writer was silent for one deadline)" : "");
       bound_writer = b;
     }
+    if (tick % static_cast<std::uint64_t>(o.rate_hz) == 0 && free0) {  // once a second: free space
+      const std::uint64_t was = free_bytes;
+      free_bytes = core::FreeBytes(run_dir).value_or(free_bytes);
+      if (free_bytes < kLowFreeBytes && was >= kLowFreeBytes) {
+        std::fprintf(stderr, "ecovil serve: warning: %s: disk space low, %llu MiB free\n",
+                     run_dir.c_str(), static_cast<unsigned long long>(free_bytes >> 20));
+      }
+    }
     if (o.status_line && !o.quiet && tick % static_cast<std::uint64_t>(o.rate_hz) == 0) {
       const bridge::FaultCounters& f = status.faults;
       const std::string_view last_why =
           last_rejection == bridge::EgoRejection::kNone ? std::string_view("-") : bridge::ToString(last_rejection);
-      std::snprintf(line, sizeof line,
-                    "[%s] t %7.1f s  tick %6llu  late p99 %6.2f ms  compute p99 %5.2f ms  overruns %llu  ego %-8s "
-                    "+%llu/s  last reject %.*s  foreign %llu  unknown %llu  refused %llu\n",
-                    bridge.secure() ? "secure" : "PLAIN", core::ToSeconds(session.corridor().now_ms()),
-                    static_cast<unsigned long long>(tick), status.tick_stats.wake_late_p99_ns * 1e-6,
-                    status.tick_stats.compute_p99_ns * 1e-6, static_cast<unsigned long long>(overruns),
-                    HealthName(status.ego_health),
-                    static_cast<unsigned long long>(f.samples_accepted - prev_faults.samples_accepted),
-                    static_cast<int>(last_why.size()), last_why.data(),
-                    static_cast<unsigned long long>(f.rejected_foreign_writer),
-                    static_cast<unsigned long long>(f.rejected_unknown_vehicle),
-                    static_cast<unsigned long long>(f.refused_writers));
+      std::snprintf(
+          line, sizeof line,
+          "[%s] t %7.1f s  tick %6llu  late p99 %6.2f ms  compute p99 %5.2f ms  overruns %llu  ego "
+          "%-8s "
+          "+%llu/s  last reject %.*s  foreign %llu  unknown %llu  refused %llu%s%s\n",
+          bridge.secure() ? "secure" : "PLAIN", core::ToSeconds(session.corridor().now_ms()),
+          static_cast<unsigned long long>(tick), status.tick_stats.wake_late_p99_ns * 1e-6,
+          status.tick_stats.compute_p99_ns * 1e-6, static_cast<unsigned long long>(overruns),
+          HealthName(status.ego_health),
+          static_cast<unsigned long long>(f.samples_accepted - prev_faults.samples_accepted),
+          static_cast<int>(last_why.size()), last_why.data(),
+          static_cast<unsigned long long>(f.rejected_foreign_writer),
+          static_cast<unsigned long long>(f.rejected_unknown_vehicle),
+          static_cast<unsigned long long>(f.refused_writers),
+          free_bytes < kLowFreeBytes
+              ? ("  DISK LOW " + std::to_string(free_bytes >> 20) + " MiB free").c_str()
+              : "",
+          rec.ok() ? "" : "  RECORDING STOPPED (disk full?)");
       std::fputs(line, stdout);
       if (bridge.secure()) {
         std::fprintf(stdout, "         security refusals %llu%s%s\n", static_cast<unsigned long long>(f.security_refusals),
@@ -432,7 +477,27 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   sum.ego_writers = bridge.EgoWriterCounters();
   if (session.step_errors() > 0) {
     std::fprintf(stderr, "ecovil serve: %llu SUMO step errors, the first: %s\n",
-                 static_cast<unsigned long long>(session.step_errors()), session.first_step_error().c_str());
+                 static_cast<unsigned long long>(session.step_errors()),
+                 session.first_step_error().c_str());
+  }
+  sum.recording_stopped = !rec.ok();
+  sum.recording_ticks_kept = rec.ticks_kept();
+  if (sum.recording_stopped) {
+    // The recording is the session's record: its failure is the error, named first; the run
+    // outputs (likely failing on the same full disk) are tried and their error reported too.
+    std::string outputs = "run outputs written";
+    try {
+      sum.result = session.Finish();
+      core::WriteFileAtomic(run_dir + "/session.json", ServerSummaryJson(sum) + "\n");
+    } catch (const std::exception& e) {
+      outputs = std::string("run outputs failed too: ") + e.what();
+    }
+    try {
+      rec.Close();
+    } catch (const core::IoError& e) {
+      throw core::IoError(std::string(e.what()) + "; " + outputs);
+    }
+    throw core::IoError(sum.recording_path + ": recording stopped; " + outputs);
   }
   sum.result = session.Finish();
   const std::string summary_json = ServerSummaryJson(sum);

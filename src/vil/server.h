@@ -16,6 +16,12 @@
 
 namespace ecovil::vil {
 
+// Free space of the run folder's file system: below kMinFreeBytes a session does not start; below
+// kLowFreeBytes it starts with a warning and the 1 Hz status line shows the free space (a session
+// records about 5 kB/s, SUMO's FCD output more with many vehicles).
+inline constexpr std::uint64_t kMinFreeBytes = std::uint64_t{64} << 20;
+inline constexpr std::uint64_t kLowFreeBytes = std::uint64_t{1} << 30;
+
 struct ServerOptions {
   std::string scenario_file;
   int rate_hz = 10;
@@ -81,7 +87,15 @@ struct ServerSummary {
   std::string recording_path;
   std::string run_dir;
   experiment::RunResult result;
+  // The recording stopped at its first failed write (a full disk) after this many whole ticks.
+  bool recording_stopped = false;
+  std::uint64_t recording_ticks_kept = 0;
 };
+
+// The free-space verdict for a run folder before a session: "" when fine, else the warning or
+// (refuse = true) the error text naming the folder and the free and needed bytes.
+[[nodiscard]] std::string FreeSpaceProblem(const std::string& dir, std::uint64_t free_bytes,
+                                           bool* refuse);
 
 // Runs a session until done, duration_s or *stop. Throws on set-up errors (scenario, DDS, files).
 ServerSummary RunServer(const ServerOptions& options, const std::atomic<bool>& stop);

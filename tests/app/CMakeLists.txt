@@ -3,6 +3,11 @@ ecovil_add_test(cli_hardening_test SOURCES cli_hardening_test.cpp LIBS ecovil_co
 target_compile_definitions(cli_hardening_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
 add_dependencies(cli_hardening_test ecovil)
 
+# Bad command-line values and input files (issue 24): each refused before anything runs.
+ecovil_add_test(cli_input_test SOURCES cli_input_test.cpp LIBS ecovil_core LABELS unit TIMEOUT 300)
+target_compile_definitions(cli_input_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
+add_dependencies(cli_input_test ecovil)
+
 # `ecovil reference --fuel` from the command line (issue 14): SUMO + Ipopt, about 10 s.
 ecovil_add_test(fuel_reference_cli_test SOURCES fuel_reference_cli_test.cpp LIBS ecovil_core
                 LABELS sumo TIMEOUT 300)

@@ -16,66 +16,17 @@
 #include <string>
 #include <vector>
 
-#include "core/process.h"
+#include "ecovil_exe.h"
 #include "test_dirs.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using ecovil::testing::Ecovil;
+using ecovil::testing::Read;
 using ::testing::HasSubstr;
 
 const std::string kScenarios = std::string(ECOVIL_SOURCE_DIR) + "/scenarios";
-
-std::string Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Outcome {
-  int exit_code = -1;
-  int signal = 0;
-  std::string output;  // stdout + stderr
-};
-
-// ecovil <args>, output captured; with file_limit_bytes > 0 under RLIMIT_FSIZE (SIGXFSZ ignored,
-// so writes fail with EFBIG as they fail with ENOSPC on a full disk).
-Outcome Ecovil(const std::vector<std::string>& args, const std::string& log, rlim_t file_limit_bytes = 0) {
-  // ECOVIL_TEST_EXE runs the same checks against another build (e.g. the code before issue 10).
-  const char* exe = std::getenv("ECOVIL_TEST_EXE");
-  std::vector<std::string> argv{exe != nullptr ? exe : ECOVIL_EXE};
-  argv.insert(argv.end(), args.begin(), args.end());
-  Outcome o;
-  if (file_limit_bytes == 0) {
-    ecovil::core::ProcessOptions po;
-    po.log_path = log;
-    const auto r = ecovil::core::RunProcess(argv, po);
-    o.exit_code = r.exit_code;
-    o.signal = r.signal;
-  } else {
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      std::FILE* f = std::freopen(log.c_str(), "w", stdout);
-      if (f == nullptr) ::_exit(90);
-      ::dup2(STDOUT_FILENO, STDERR_FILENO);
-      std::signal(SIGXFSZ, SIG_IGN);
-      rlimit lim{file_limit_bytes, file_limit_bytes};
-      ::setrlimit(RLIMIT_FSIZE, &lim);
-      std::vector<char*> cargv;
-      for (auto& a : argv) cargv.push_back(a.data());
-      cargv.push_back(nullptr);
-      ::execv(cargv[0], cargv.data());
-      ::_exit(91);
-    }
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    o.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
-  }
-  o.output = Read(log);
-  return o;
-}
 
 // Peachtree cut to `duration_s`, with the given outputs.
 std::string ShortScenario(const std::string& dir, double duration_s, bool fcd, bool trajectories) {
@@ -179,7 +130,7 @@ TEST(CliHardening, ZeroTickSessionsAndHeaderOnlyReplaysDoNotCrashAndDamageIsAnEr
                                                            << rec.substr(h_end);
   const auto bad = Ecovil({"replay", dir + "/garbage.vilrec", "--out", dir + "/replay2", "--no-plot"},
                           dir + "/replay2.txt");
-  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;  // damaged input is bad input
   EXPECT_THAT(bad.output, HasSubstr("line 3: unexpected record"));
   EXPECT_THAT(bad.output, ::testing::Not(HasSubstr("cut short")));
 }

@@ -4,15 +4,25 @@
 
 #include "vil/recording.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <array>
+#include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <vector>
 
+#include "core/file_io.h"
 #include "test_dirs.h"
 #include "testing/alloc_counter.h"
 #include "vil/latency_stats.h"
@@ -191,9 +201,186 @@ TEST(Recording, NotARecordingIsAnError) {
   const std::string dir = ecovil::testing::FreshTestDir("vil_rec_bad");
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/x.txt") << "hello\n";
-  EXPECT_THROW((void)ReadRecording(dir + "/x.txt"), std::runtime_error);
-  EXPECT_THROW((void)ReadRecording(dir + "/missing"), std::runtime_error);
+  EXPECT_THROW((void)ReadRecording(dir + "/x.txt"), RecordingError);
+  EXPECT_THROW((void)ReadRecording(dir + "/missing"), RecordingError);
   EXPECT_THROW((void)ReadRecording(dir), RecordingError);  // a directory
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 24 item 16: a lost output record, a lost tick group and a damaged header are damage at a
+// line, not a "complete" replay or raw JSON library text.
+TEST(Recording, ALostOutputRecordOrTickGroupOrABadHeaderIsDamageAtALine) {
+  const std::string dir = ecovil::testing::FreshTestDir("vil_rec_lost");
+  std::filesystem::create_directories(dir);
+  const std::string full = WriteSession(dir + "/full.vilrec", 9, true);
+  const auto write = [&](const std::string& text) {
+    std::ofstream(dir + "/d.vilrec", std::ios::binary | std::ios::trunc) << text;
+    return dir + "/d.vilrec";
+  };
+  const auto line_of = [&](const std::string& text, std::size_t at) {
+    return 1 +
+           static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  };
+  const auto erase_line = [](std::string text, std::size_t at) {
+    return text.erase(at, text.find('\n', at) + 1 - at);
+  };
+  // Tick 4's output record deleted.
+  const std::size_t o4 = full.find("\nO 4 ") + 1;
+  const std::string no_o4 = erase_line(full, o4);
+  // Tick 5's group (T 5, its samples, O 5) deleted.
+  const std::size_t t5 = full.find("\nT 5 ") + 1, t6 = full.find("\nT 6 ") + 1;
+  const std::string no_t5 = full.substr(0, t5) + full.substr(t6);
+  // The first tick's group deleted.
+  const std::size_t t0 = full.find("\nT 0 ") + 1, t1 = full.find("\nT 1 ") + 1;
+  const std::string no_t0 = full.substr(0, t0) + full.substr(t1);
+  // The last output record deleted before the end record.
+  const std::size_t o8 = full.find("\nO 8 ") + 1;
+  const std::string no_o8 = erase_line(full, o8);
+  const std::size_t h = full.find("\nH ") + 1;
+  const std::string bad_header =
+      full.substr(0, h) + "H {\"rate_hz\": 10,\n" + full.substr(full.find('\n', h) + 1);
+  const std::string array_header =
+      full.substr(0, h) + "H [1]\n" + full.substr(full.find('\n', h) + 1);
+  const std::vector<std::pair<std::string, std::string>> damaged = {
+      {no_o4, "line " + std::to_string(line_of(no_o4, o4)) + ": tick 4 has no output record (O)"},
+      {no_t5, "line " + std::to_string(line_of(no_t5, t5)) +
+                  ": tick 6 where tick 5 was expected: ticks 5..5 are missing"},
+      {no_t0, "line 3: tick 1 where tick 0 was expected"},
+      {no_o8, "tick 8 has no output record (O)"},
+      {bad_header, "d.vilrec: line 2: the header (H) is not valid JSON"},
+      {array_header, "d.vilrec: line 2: the header (H) is not a JSON object"},
+  };
+  for (const auto& [text, why] : damaged) {
+    try {
+      (void)ReadRecording(write(text));
+      ADD_FAILURE() << "no error for: " << why;
+    } catch (const RecordingError& e) {
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr(why));
+    }
+  }
+  // A cut inside tick 8 (after its samples, before its O) is a cut, not damage.
+  const Recording cut = ReadRecording(write(full.substr(0, o8)));
+  ASSERT_EQ(cut.ticks.size(), 9u);
+  EXPECT_FALSE(cut.ticks.back().has_output);
+  EXPECT_FALSE(cut.clean_end);
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 24 item 10: on a filling disk the writer stops at its first failed write with the file cut
+// back to whole ticks, so it replays; when space comes back (another program freed some) nothing
+// more is appended, so there is never a hole; Close names the recording and the OS error.
+TEST(Recording, AFullDiskStopsTheRecordingAtAWholeTickPrefix) {
+  const std::string dir = ecovil::testing::FreshTestDir("vil_rec_full");
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/session.vilrec";
+  const std::string reference = WriteSession(dir + "/ref.vilrec", 40, true);
+  const std::size_t t17 = reference.find("\nT 17 ") + 1;
+  for (const std::size_t limit : {t17 - 1, t17, t17 + 20, t17 + 200}) {
+    RecordingWriter w(path, R"({"rate_hz":10,"note":"test"})", 5);
+    w.InjectDiskFullForTest(limit, 3);  // three writes fail, then space is back
+    std::vector<bridge::EgoSample> s;
+    int next = 0;
+    std::uint64_t stopped_at = 0;
+    for (int k = 0; k < 40; ++k) {
+      s.clear();
+      for (int j = 0; j < k % 3; ++j) s.push_back(MakeSample(next++));
+      w.WriteInputs(static_cast<std::uint64_t>(k), 1000 + k, 2000 + k, s);
+      TickOutputRecord o;
+      o.tick = static_cast<std::uint64_t>(k);
+      o.sim_time_ms = 100 * (k + 1);
+      o.ego_s_m = 67.5 + k / 3.0;
+      o.ref_accel_mps2 = -1.0 / 3.0;
+      o.surroundings = static_cast<std::uint32_t>(k % 7);
+      w.WriteOutputs(o);
+      if (!w.ok() && stopped_at == 0) stopped_at = static_cast<std::uint64_t>(k) + 1;
+    }
+    w.WriteEnd("{}");
+    ASSERT_FALSE(w.ok()) << limit;
+    EXPECT_EQ(w.error(), ENOSPC);
+    try {
+      w.Close();
+      ADD_FAILURE() << "Close must fail";
+    } catch (const core::IoError& e) {
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr(path + ": write"));
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("No space left on device"));
+      EXPECT_THAT(std::string(e.what()),
+                  ::testing::HasSubstr("ticks 0.." + std::to_string(w.ticks_kept() - 1)));
+    }
+    const Recording r = ReadRecording(path);
+    EXPECT_EQ(r.bytes_ignored, 0u) << limit;
+    EXPECT_FALSE(r.clean_end);
+    ASSERT_EQ(r.ticks.size(), w.ticks_kept()) << limit;
+    EXPECT_GE(r.ticks.size(), 10u);  // at least the ticks flushed before the limit
+    EXPECT_LE(r.ticks.size(), 17u);  // the limit is inside tick 17's group or before it
+    for (std::size_t k = 0; k < r.ticks.size(); ++k) {
+      EXPECT_EQ(r.ticks[k].tick, k);
+      EXPECT_TRUE(r.ticks[k].has_output);
+    }
+    // The file is byte for byte the reference's prefix.
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_EQ(ss.str(), reference.substr(0, ss.str().size()));
+    EXPECT_LE(ss.str().size(), limit);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// The same with a real file size limit (RLIMIT_FSIZE, SIGXFSZ ignored: EFBIG, the error path of a
+// full disk), in a child process.
+TEST(Recording, AFileSizeLimitStopsTheRecordingAtAWholeTickPrefix) {
+  const std::string dir = ecovil::testing::FreshTestDir("vil_rec_fsize");
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/session.vilrec";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);
+    rlimit lim{3000, 3000};
+    if (::setrlimit(RLIMIT_FSIZE, &lim) != 0) ::_exit(90);
+    RecordingWriter w(path, "{}", 2);
+    std::array<bridge::EgoSample, 2> samples{MakeSample(0), MakeSample(1)};
+    for (int k = 0; k < 100; ++k) {
+      w.WriteInputs(static_cast<std::uint64_t>(k), k, k, samples);
+      TickOutputRecord o;
+      o.tick = static_cast<std::uint64_t>(k);
+      w.WriteOutputs(o);
+    }
+    if (w.ok()) ::_exit(91);
+    try {
+      w.Close();
+    } catch (const core::IoError&) {
+      ::_exit(w.error() == EFBIG ? 0 : 92);
+    }
+    ::_exit(93);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  const Recording r = ReadRecording(path);
+  EXPECT_EQ(r.bytes_ignored, 0u);
+  ASSERT_GT(r.ticks.size(), 2u);
+  for (std::size_t k = 0; k < r.ticks.size(); ++k) {
+    EXPECT_EQ(r.ticks[k].tick, k);
+    EXPECT_TRUE(r.ticks[k].has_output);
+    EXPECT_EQ(r.ticks[k].samples.size(), 2u);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 24 item 11: a FIFO, a device and a folder are refused at once (never read or waited on).
+TEST(Recording, AFifoOrADeviceIsRefusedWithoutReading) {
+  const std::string dir = ecovil::testing::FreshTestDir("vil_rec_fifo");
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(::mkfifo((dir + "/fifo.vilrec").c_str(), 0600), 0);
+  for (const std::string& p : {dir + "/fifo.vilrec", std::string("/dev/zero"), dir}) {
+    try {
+      (void)ReadRecording(p);
+      ADD_FAILURE() << p;
+    } catch (const RecordingError& e) {
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr(p + ": not a regular file"));
+    }
+  }
   std::filesystem::remove_all(dir);
 }
 
