@@ -3,18 +3,46 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <map>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "app/command.h"
+#include "core/config_error.h"
+#include "core/run_overrides.h"
 #include "core/scenario.h"
 #include "experiment/run.h"
 
 namespace ecovil::app {
 namespace {
+
+// A fresh directory under $TMPDIR (or /tmp), made with mkdtemp, removed with its contents.
+struct BenchDir {
+  std::string path;
+  BenchDir() {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string templ =
+        std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/ecovil-bench-XXXXXX";
+    if (::mkdtemp(templ.data()) == nullptr) {
+      throw std::runtime_error(templ +
+                               ": cannot create the bench directory: " + std::strerror(errno));
+    }
+    path = templ;
+  }
+  ~BenchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  BenchDir(const BenchDir&) = delete;
+  BenchDir& operator=(const BenchDir&) = delete;
+};
 
 int CmdBench(int argc, char** argv) {
   CLI::App cli{"Benchmark a headless corridor run: mean and p99 step time, real-time factor."};
@@ -28,24 +56,35 @@ int CmdBench(int argc, char** argv) {
   cli.add_option("--ego-controller", ego, "override the ego controller")
       ->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "glosa"}));
   cli.add_option("--automated-ids", automated_ids, "virtual vehicles run as AV (range 0) or CAV");
-  cli.add_option("--v2i-range", v2i_range_m, "override the V2I range [m]")->check(CLI::Range(0.0, 10000.0));
+  auto* v2i_opt = cli.add_option("--v2i-range", v2i_range_m, "override the V2I range [m]")
+                      ->check(CLI::Range(0.0, core::kMaxV2iRange_m));
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return cli.exit(e);
   }
-  core::Scenario sc = core::LoadScenario(scenario_file);
-  if (!ego.empty()) sc.ego_kind = *core::ParseDriverKind(ego);
-  if (!automated_ids.empty()) sc.automated_ids = automated_ids;
-  if (v2i_range_m >= 0.0) sc.v2i_range_m = v2i_range_m;
-  core::ValidateScenario(sc);
+  // The overrides of `ecovil run`, checked (NaN refused) and applied by the same function.
+  core::RunOverrides ov;
+  if (!ego.empty()) ov.ego_controller = ego;
+  if (!automated_ids.empty()) ov.automated_ids = automated_ids;
+  if (v2i_opt->count() > 0) ov.v2i_range_m = v2i_range_m;
+  try {
+    core::CheckRunOverrides(ov, "ecovil bench");
+  } catch (const core::ConfigError& e) {
+    std::fprintf(stderr, "ecovil bench: error: %s: %s\n", e.key().c_str(), e.problem().c_str());
+    return 2;
+  }
+  const core::Scenario sc = core::LoadScenarioWithOverrides(scenario_file, ov, "ecovil bench");
+  // SUMO's network and configuration files go to a directory of this invocation alone (two benches
+  // of one scenario at once must not share one), removed at the end.
+  const BenchDir work;
   std::vector<double> steps;
   std::map<std::string, std::vector<double>> controller_us;  // per controller kind
   double sim_s = 0.0, wall_s = 0.0;
   for (int i = 0; i < repeats; ++i) {
     experiment::RunOptions opt;
     opt.write_outputs = false;
-    opt.run_dir = "/tmp/ecovil-bench-" + sc.name;
+    opt.run_dir = work.path;
     const auto r = experiment::RunScenario(sc, opt);
     steps.insert(steps.end(), r.step_wall_us.begin(), r.step_wall_us.end());
     sim_s += r.simulated_s;

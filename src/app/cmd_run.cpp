@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "app/command.h"
+#include "core/config_error.h"
+#include "core/run_overrides.h"
 #include "core/scenario.h"
 #include "experiment/run.h"
 
@@ -53,19 +55,22 @@ int CmdRun(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return cli.exit(e);
   }
-  // CLI11's Range lets nan through (every comparison with nan is false).
-  if (v2i_opt->count() > 0 && !(v2i_range_m >= 0.0 && v2i_range_m <= core::kMaxV2iRange_m)) {
-    std::fprintf(stderr, "ecovil run: error: --v2i-range: %g is not a number in 0 .. %g\n", v2i_range_m,
-                 core::kMaxV2iRange_m);
+  // One place checks and applies the overrides (CLI11's Range lets nan through): cmd_bench, the
+  // Python module and, through this command, the sweep workers share it.
+  core::RunOverrides ov;
+  if (seed >= 0) ov.seed = seed;
+  if (!ego.empty()) ov.ego_controller = ego;
+  if (v2i_opt->count() > 0) ov.v2i_range_m = v2i_range_m;
+  if (!automated_ids.empty()) ov.automated_ids = automated_ids;
+  ov.no_automated = no_automated;
+  ov.set = overrides;
+  try {
+    core::CheckRunOverrides(ov, "ecovil run");
+  } catch (const core::ConfigError& e) {
+    std::fprintf(stderr, "ecovil run: error: %s: %s\n", e.key().c_str(), e.problem().c_str());
     return 2;
   }
-  core::Scenario sc = core::LoadScenario(scenario_file, overrides);
-  if (seed >= 0) sc.seed = static_cast<std::uint32_t>(seed);
-  if (!ego.empty()) sc.ego_kind = *core::ParseDriverKind(ego);
-  if (v2i_opt->count() > 0) sc.v2i_range_m = v2i_range_m;
-  if (no_automated) sc.automated_ids.clear();
-  if (!automated_ids.empty()) sc.automated_ids = automated_ids;
-  core::ValidateScenario(sc);
+  const core::Scenario sc = core::LoadScenarioWithOverrides(scenario_file, ov, "ecovil run");
   experiment::RunOptions opt;
   opt.run_dir = out_dir;
   opt.plot = !no_plot;
