@@ -6,6 +6,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -16,6 +18,7 @@
 
 #include "core/config_error.h"
 #include "core/install_paths.h"
+#include "core/run_overrides.h"
 #include "core/scenario.h"
 #include "experiment/run.h"
 #include "planner/planner.h"
@@ -24,6 +27,15 @@ namespace py = pybind11;
 
 namespace ecovil::python {
 namespace {
+
+// The most points plan(sample_s=...) returns (a 1 h plan at 0.01 s is 360001).
+constexpr int kMaxTrajectorySamples = 1'000'000;
+
+// A path handed to C++ ends at its first NUL; one with a NUL inside is refused, not truncated.
+void RequireNoNul(const std::string& text, const std::string& what) {
+  if (text.find('\0') != std::string::npos)
+    throw py::value_error(what + ": contains a NUL character");
+}
 
 // Reads named numbers out of a dict, refusing keys it does not know.
 class DictReader {
@@ -82,11 +94,26 @@ planner::SignalSpat ReadSignal(const py::handle& h, int index, double now_s) {
     // Explicit green windows [(start_s, end_s), ...] (SPaT as received).
     planner::SignalSpat spat;
     spat.position_m = t.position_m;
+    // Any other type (a number, a string, pairs of strings) is the documented ValueError, not
+    // the RuntimeError pybind11's cast would raise.
+    const std::string pairs = what + ": windows are (start_s, end_s) pairs with end_s > start_s";
+    if (!py::isinstance<py::list>(*windows) && !py::isinstance<py::tuple>(*windows))
+      throw py::value_error(what + ": windows must be a list of (start_s, end_s) pairs");
     for (const auto& w : *windows) {
-      auto pair = w.cast<std::vector<double>>();
-      if (pair.size() != 2 || !std::isfinite(pair[0]) || !std::isfinite(pair[1]) ||
-          pair[1] <= pair[0])
-        throw py::value_error(what + ": windows are (start_s, end_s) pairs with end_s > start_s");
+      if (!py::isinstance<py::list>(w) && !py::isinstance<py::tuple>(w))
+        throw py::value_error(pairs);
+      const py::sequence seq = py::reinterpret_borrow<py::sequence>(w);
+      if (seq.size() != 2) throw py::value_error(pairs);
+      std::array<double, 2> pair{};
+      for (std::size_t i = 0; i < 2; ++i) {
+        const py::object item = seq[i];
+        if (py::isinstance<py::bool_>(item) ||
+            !(py::isinstance<py::float_>(item) || py::isinstance<py::int_>(item)))
+          throw py::value_error(pairs + " (numbers)");
+        pair[i] = item.cast<double>();
+      }
+      if (!std::isfinite(pair[0]) || !std::isfinite(pair[1]) || pair[1] <= pair[0])
+        throw py::value_error(pairs);
       if (spat.num_windows == planner::kMaxWindows)
         throw py::value_error(what + ": at most " + std::to_string(planner::kMaxWindows) +
                               " windows");
@@ -205,9 +232,22 @@ py::dict Plan(const py::list& signals, const py::dict& state, const py::dict& tu
   out["v_ref_mps"] = res.v_ref_mps;
   out["cost"] = res.cost;
   if (sample_s > 0.0 && !t_enter.empty()) {
-    std::vector<double> ts, ss, vs, as;
     const double tf = t_enter.back();
-    for (int k = 0;; ++k) {
+    // The sample count is bounded before anything is allocated: a tiny sample_s (or a t_s so
+    // large that t_s + sample_s == t_s) would otherwise grow the lists without end.
+    const double span_s = std::max(0.0, tf - st.t_s);
+    const double count = std::ceil(span_s / sample_s) + 1.0;
+    if (!(count <= static_cast<double>(kMaxTrajectorySamples)))
+      throw py::value_error("sample_s: " + std::to_string(sample_s) + " s gives more than " +
+                            std::to_string(kMaxTrajectorySamples) + " samples over the " +
+                            std::to_string(span_s) + " s plan; use a larger sample_s");
+    const int n = static_cast<int>(count);
+    std::vector<double> ts, ss, vs, as;
+    ts.reserve(n);
+    ss.reserve(n);
+    vs.reserve(n);
+    as.reserve(n);
+    for (int k = 0; k < n; ++k) {
       const double t = std::min(st.t_s + k * sample_s, tf);
       const auto pt = planner::EvaluateTrajectory(res, t);
       ts.push_back(t);
@@ -230,20 +270,22 @@ py::dict RunScenario(const std::string& scenario_file, const std::string& out_di
                      std::optional<long long> seed, std::optional<std::string> ego_controller,
                      std::optional<double> v2i_range_m,
                      std::optional<std::vector<int>> automated_ids, bool plot) {
-  core::Scenario sc = core::LoadScenario(scenario_file);
-  if (seed) {
-    if (*seed < 0 || *seed > 2147483647LL) throw py::value_error("seed must be in 0..2147483647");
-    sc.seed = static_cast<std::uint32_t>(*seed);
+  RequireNoNul(scenario_file, "scenario_file");
+  RequireNoNul(out_dir, "out_dir");
+  // The overrides of `ecovil run` (core/run_overrides.h), named as these keywords; a bad value is
+  // a ValueError, a bad scenario file a RuntimeError "<file>: <key>: <problem>".
+  core::RunOverrides ov;
+  ov.seed = seed;
+  ov.ego_controller = ego_controller;
+  ov.v2i_range_m = v2i_range_m;
+  ov.automated_ids = automated_ids;
+  try {
+    core::CheckRunOverrides(ov, "run_scenario", core::OverrideNaming::kPython);
+  } catch (const core::ConfigError& e) {
+    throw py::value_error(e.what());
   }
-  if (ego_controller) {
-    const auto k = core::ParseDriverKind(*ego_controller);
-    if (!k)
-      throw py::value_error("ego_controller: unknown '" + *ego_controller + "' (hv, av or cav)");
-    sc.ego_kind = *k;
-  }
-  if (v2i_range_m) sc.v2i_range_m = *v2i_range_m;
-  if (automated_ids) sc.automated_ids = *automated_ids;
-  core::ValidateScenario(sc);
+  const core::Scenario sc = core::LoadScenarioWithOverrides(scenario_file, ov, "run_scenario",
+                                                            core::OverrideNaming::kPython);
   experiment::RunOptions opt;
   opt.run_dir = out_dir;
   opt.plot = plot;

@@ -15,7 +15,12 @@ SignalSpat MakePeriodicSpat(const PeriodicTiming& timing, double now_s, int num_
   // Earliest onset whose window [g, g + width) has not ended at now_s: g + width > now_s.
   const double k = std::floor((now_s - width - timing.green_onset_s) / timing.cycle_s) + 1.0;
   double onset = timing.green_onset_s + k * timing.cycle_s;
-  while (onset + width <= now_s) onset += timing.cycle_s;  // guard round-off
+  // Round-off of k can leave the onset a cycle off; one step either way corrects it. Where a cycle
+  // is below the resolution of the clock (|now_s| of about 1e17 s and more, where onset + cycle ==
+  // onset) no window can be told from the next: none is given rather than looping for ever.
+  if (onset + width <= now_s) onset += timing.cycle_s;
+  if (onset - timing.cycle_s + width > now_s) onset -= timing.cycle_s;
+  if (!(onset + width > now_s) || !(onset + timing.cycle_s > onset)) return spat;
   for (int w = 0; w < num_windows; ++w, onset += timing.cycle_s) {
     spat.windows[w] = {onset, onset + std::min(width, timing.cycle_s)};
     spat.num_windows = w + 1;

@@ -135,3 +135,54 @@ def test_load_sweep_uses_pandas_when_installed(tmp_path):
     (d / "vehicles.csv").write_text("run_id\na\n")
     (d / "sweep.json").write_text("{}")
     assert isinstance(ecovil.load_sweep(d)["runs"], pd.DataFrame)
+
+
+# Issue 24, item 13: plan() at huge times, tiny sample steps, bad window types, NUL in paths.
+def test_plan_at_a_huge_time_returns_instead_of_hanging():
+    # MakePeriodicSpat's round-off guard looped for ever once a cycle fell below the clock's
+    # resolution (t_s >= ~1.2e18, onset + cycle == onset), with the GIL held.
+    for t_s in (1.2e18, 1e300):
+        p = ecovil.plan(SIGNALS, dict(t_s=t_s, s_m=0, v_mps=10), dict(v2i_range_m=1500),
+                        stop_sign_m=1500)
+        assert p["status"]
+    # Large but representable times keep their windows (the selected one is still to come).
+    p = ecovil.plan(SIGNALS[:1], dict(t_s=1e9, s_m=0, v_mps=10), dict(v2i_range_m=1500))
+    start, end = p["green_windows_s"][0]
+    assert p["usable"] and 1e9 - 51 < start < end < 1e9 + 90 + 51
+
+
+def test_plan_refuses_a_sample_step_that_would_allocate_without_bound():
+    with pytest.raises(ValueError, match="sample_s"):
+        ecovil.plan(SIGNALS, FROM_REST, dict(v2i_range_m=1500), stop_sign_m=1500, sample_s=1e-300)
+    ok = ecovil.plan(SIGNALS, FROM_REST, dict(v2i_range_m=1500), stop_sign_m=1500, sample_s=0.01)
+    assert ok["trajectory"]["t_s"][-1] == pytest.approx(ok["t_enter_s"][-1])
+
+
+@pytest.mark.parametrize("windows", [5, "ab", [5], [("a", "b")], [(1, 2, 3)], [None], [{1: 2}],
+                                     [(True, 3)]])
+def test_bad_window_types_raise_value_error(windows):
+    with pytest.raises(ValueError, match="windows"):
+        ecovil.plan([dict(position_m=200, windows=windows)], dict(t_s=0, s_m=0, v_mps=12),
+                    dict(v2i_range_m=500))
+
+
+def test_a_nul_in_a_path_is_refused_not_truncated(tmp_path):
+    scenario = os.path.join(SRC, "scenarios/synthetic.yaml")
+    with pytest.raises(ValueError, match="out_dir: contains a NUL"):
+        ecovil.run_scenario(scenario, out_dir=str(tmp_path / "a") + "\0b")
+    with pytest.raises(ValueError, match="scenario_file: contains a NUL"):
+        ecovil.run_scenario(scenario + "\0x", out_dir=tmp_path / "c")
+    assert not (tmp_path / "a").exists()
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(v2i_range_m=float("nan")), "run_scenario: v2i_range_m: nan is not a number"),
+    (dict(v2i_range_m=-1.0), "v2i_range_m: -1 is not a number in 0 .. 10000"),
+    (dict(seed=-1), "run_scenario: seed: -1 is not in 0 .. 2147483647"),
+    (dict(ego_controller="pilot"), "ego_controller: unknown controller 'pilot'"),
+])
+def test_run_scenario_overrides_are_checked_by_the_shared_function(tmp_path, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        ecovil.run_scenario(os.path.join(SRC, "scenarios/synthetic.yaml"),
+                            out_dir=tmp_path / "r", **kwargs)
+    assert not (tmp_path / "r").exists()
