@@ -8,6 +8,13 @@ PNG figures and report.md. Every comparison is given under both fuel models (Mid
 as mean and spread (std, min, max) over seeds, paired by seed (same seed = same human drivers).
 Baseline: HV ego behind all-human traffic. Runs that fail integrity are listed, never dropped; the
 comparisons use only runs whose integrity is ok and say how many seeds went into each number.
+
+Runs are keyed by the sweep's run key (sweep.json `run_key`: route, traffic, ego controller, V2I
+range, controller variant, demand_automated share, seed; experiment/sweep.h kRunKeyColumns): a
+cell is one value of every key column but the seed, never two variants or shares merged, and a
+runs.csv in which two rows share a key is refused. Fuel is reported both as *saving*
+(1 - fuel / baseline, ecovil's measure) and as *economy gain* (baseline / fuel - 1 for the same
+distance: distance per fuel, the paper's measure; a 30 % saving is a 42.9 % economy gain).
 """
 import csv
 import json
@@ -32,6 +39,14 @@ MODELS = [("midsuv", "MidSUV"), ("sumo", "SUMO cross-check")]
 TT_FLAG_S = 5.0
 TT_FLAG_PCT = 3.0
 EGO_ORDER = {"hv": 0, "av": 1, "cav": 2, "cav-q": 3, "glosa": 4}
+# The run key as experiment/sweep.h kRunKeyColumns lists it (sweep.json `run_key`; this default only
+# for sweeps written before the key was recorded).
+DEFAULT_RUN_KEY = ["route", "traffic", "ego_controller", "v2i_range_m", "controller_variant",
+                   "demand_automated_share", "seed"]
+
+
+class ReportError(Exception):
+    """Input the report cannot be built from without merging or guessing (printed, exit 2)."""
 
 
 def read_csv(path):
@@ -93,20 +108,58 @@ def tt_flag(c):
 
 
 def saving_pct(base, x):
+    """Fuel saving [%]: 1 - fuel / baseline (ecovil's measure)."""
     return 100.0 * (base - x) / base if base > 0 else math.nan
+
+
+def economy_gain_pct(base, x):
+    """Fuel economy gain [%]: distance per fuel against the baseline's for the same distance,
+    baseline / fuel - 1 (the paper's measure). A 30 % saving is a 42.9 % economy gain."""
+    return 100.0 * (base / x - 1.0) if base > 0 and x > 0 else math.nan
+
+
+def group_label(group):
+    """' / th05 / share 0.1' for a (controller variant, demand_automated share) group, '' for none."""
+    variant, share = group
+    return (f" / {variant}" if variant else "") + (f" / share {share}" if share else "")
 
 
 class Sweep:
     def __init__(self, d):
         self.dir = d
-        self.runs = read_csv(os.path.join(d, "runs.csv"))
+        runs_csv = os.path.join(d, "runs.csv")
+        self.runs = read_csv(runs_csv)
         self.vehicles = read_csv(os.path.join(d, "vehicles.csv"))
         with open(os.path.join(d, "sweep.json")) as f:
             self.meta = json.load(f)
-        self.ok = {}  # (route, traffic, ego, range, seed) -> run row, integrity ok only
+        key_cols = self.meta["matrix"].get("run_key") or DEFAULT_RUN_KEY
+        unknown = [c for c in key_cols if c not in DEFAULT_RUN_KEY]
+        if unknown:
+            raise ReportError(f"{os.path.join(d, 'sweep.json')}: run_key: column(s) {', '.join(unknown)} unknown to "
+                              "this report.py (it would merge runs that differ in them); update tools/report.py")
+        for r in self.runs + self.vehicles:
+            for c in ("controller_variant", "demand_automated_share"):
+                if r.get(c) is None:
+                    r[c] = ""  # a runs.csv written before the column existed
+        seen = {}
         for r in self.runs:
+            k = tuple(r[c] for c in key_cols)
+            if k in seen:
+                raise ReportError(f"{runs_csv}: run key: rows {seen[k]} and {r['run_id']} share the key "
+                                  + ", ".join(f"{c}={v}" for c, v in zip(key_cols, k))
+                                  + " (the report would merge them into one cell)")
+            seen[k] = r["run_id"]
+        self.ok = {}  # (route, traffic, ego, range, variant, share, seed) -> run row, integrity ok only
+        self.variants_of = defaultdict(list)  # (route, traffic, ego, range, share) -> variants that ran
+        self.groups = []  # (variant, share) in runs.csv order
+        for r in self.runs:
+            k = self.key(r)
+            if k[4] not in self.variants_of[k[:4] + (k[5],)]:
+                self.variants_of[k[:4] + (k[5],)].append(k[4])
+            if k[4:6] not in self.groups:
+                self.groups.append(k[4:6])
             if r["status"] == "ok":
-                self.ok[(r["route"], r["traffic"], r["ego_controller"], r["v2i_range_m"], int(r["seed"]))] = r
+                self.ok[k] = r
         self.veh = defaultdict(dict)  # run_id -> vehicle id -> row
         for v in self.vehicles:
             self.veh[v["run_id"]][v["vehicle_id"]] = v
@@ -116,24 +169,57 @@ class Sweep:
         self.baseline_traffic = baseline[0] if baseline else None
         self.routes = [r["name"] for r in self.meta["matrix"]["routes"]]
         self.seeds = self.meta["matrix"]["seeds"]
-        self.ranges = [("%g" % x) for x in self.meta["matrix"]["v2i_ranges_m"]]
+        # The labels the sweep used in run ids and runs.csv (exact; never re-printed with fewer digits).
+        self.ranges = self.meta["matrix"].get("v2i_range_labels") or [
+            ("%.0f" % x if x == int(x) else repr(float(x))) for x in self.meta["matrix"]["v2i_ranges_m"]]
+
+    @staticmethod
+    def key(r):
+        return (r["route"], r["traffic"], r["ego_controller"], r["v2i_range_m"], r["controller_variant"],
+                r["demand_automated_share"], int(r["seed"]))
+
+    def resolve(self, route, cfg):
+        """The configuration that ran for cfg = (traffic, ego, range, variant, share): cfg itself, else the
+        same at range n/a (the range changes nothing there), and the variant the sweep ran it under when it
+        ran only once (no automated vehicle: variants change nothing); None when nothing ran."""
+        traffic, ego, rng, variant, share = cfg
+        for r in ([rng, "n/a"] if rng != "n/a" else [rng]):
+            vs = self.variants_of.get((route, traffic, ego, r, share))
+            if not vs:
+                continue
+            if variant in vs:
+                return (traffic, ego, r, variant, share)
+            if len(vs) == 1:
+                return (traffic, ego, r, vs[0], share)
+        return None
+
+    def get(self, route, cfg, seed):
+        """The ok run of cfg (resolved) and seed, or None."""
+        c = self.resolve(route, cfg)
+        return self.ok.get((route,) + c + (seed,)) if c else None
 
     def configs(self, route):
-        """(traffic, ego, range) combinations present in runs.csv for a route, in matrix order."""
+        """(traffic, ego, range, variant, share) cells present in runs.csv for a route, in matrix order."""
         seen = []
         for r in self.runs:
             if r["route"] != route:
                 continue
-            k = (r["traffic"], r["ego_controller"], r["v2i_range_m"])
+            k = self.key(r)[1:6]
             if k not in seen:
                 seen.append(k)
-        return sorted(seen, key=lambda k: (self.traffic.index(k[0]), EGO_ORDER.get(k[1], 9), range_key(k[2])))
+        return sorted(seen, key=lambda k: (self.groups.index(k[3:5]), self.traffic.index(k[0]),
+                                           EGO_ORDER.get(k[1], 9), range_key(k[2])))
+
+    def groups_of(self, route, traffic, ego):
+        """(variant, share) groups with runs of (route, traffic, ego)."""
+        return [g for g in self.groups if any(c[0] == traffic and c[1] == ego and c[3:5] == g
+                                              for c in self.configs(route))]
 
     def paired(self, route, a, b, field):
-        """Per seed: (a value, b value) where both runs are ok. a/b = (traffic, ego, range)."""
+        """Per seed: (a value, b value) where both runs are ok. a/b = (traffic, ego, range, variant, share)."""
         out = []
         for s in self.seeds:
-            ra, rb = self.ok.get((route,) + a + (s,)), self.ok.get((route,) + b + (s,))
+            ra, rb = self.get(route, a, s), self.get(route, b, s)
             if ra and rb:
                 out.append((fnum(ra[field]), fnum(rb[field])))
         return out
@@ -160,11 +246,13 @@ def stat_row(s):
 
 
 def comparison(sw, route, ref, cfg):
-    """Fuel saving [%] (both models) and travel-time change [s] of cfg relative to ref, per seed."""
+    """Fuel saving [%] and fuel economy gain [%] (`<model>_economy`), both models, and travel-time change [s]
+    of cfg relative to ref, per seed."""
     res = {}
     for m, _ in MODELS:
         pairs = sw.paired(route, ref, cfg, f"ego_fuel_{m}_g")
         res[m] = stats([saving_pct(b, x) for b, x in pairs])
+        res[f"{m}_economy"] = stats([economy_gain_pct(b, x) for b, x in pairs])
     pairs = sw.paired(route, ref, cfg, "ego_travel_time_s")
     res["tt"] = stats([x - b for b, x in pairs])
     res["tt_pct"] = stats([100.0 * (x - b) / b for b, x in pairs if b > 0])
@@ -172,8 +260,8 @@ def comparison(sw, route, ref, cfg):
 
 
 def label(cfg):
-    traffic, ego, rng = cfg
-    return f"{ego.upper()} / {traffic}" + ("" if rng == "n/a" else f" / {rng} m")
+    traffic, ego, rng = cfg[:3]
+    return f"{ego.upper()} / {traffic}" + ("" if rng == "n/a" else f" / {rng} m") + group_label(tuple(cfg[3:5]))
 
 
 def section_header(sw, md):
@@ -199,6 +287,11 @@ def section_header(sw, md):
               "comparison (n = seeds used). Fuel saving > 0 means less fuel than the reference; travel-time change "
               f"> 0 means slower. **⚠** marks a comparison whose travel time changed by more than {TT_FLAG_S:g} s or "
               f"{TT_FLAG_PCT:g} %: its fuel change is partly bought with time and is not a like-for-like saving.")
+    md.append("- fuel measures: **fuel saving** = 1 − fuel / baseline fuel (ecovil's measure) and **fuel economy "
+              "gain** = baseline fuel / fuel − 1 (distance per fuel for the same distance; the paper's measure: "
+              "a 30 % saving is a 42.9 % economy gain, and the economy gain can exceed 100 %)")
+    md.append("- cells: one per run key (route, traffic, ego, range, controller variant, demand_automated share); "
+              "variants and shares are never merged")
     th = sorted({r.get("av_time_headway_s", "") for r in sw.runs if r.get("av_time_headway_s", "")})
     tunings = sorted({r.get("cav_tuning", "") for r in sw.runs if r.get("cav_tuning", "")})
     md.append(f"- **AV/CAV calibration**: AV MPC time headway TH = {', '.join(th) or 'unknown'} s (the original cost "
@@ -259,27 +352,35 @@ def section_integrity(sw, md, out):
         md.append(f"All {n_total} runs pass.\n")
 
 
-def baseline_cfg(sw):
-    return (sw.baseline_traffic, "hv", "n/a")
+def baseline_cfg(sw, group=("", "")):
+    """The HV ego behind all-human traffic in a (variant, share) group (resolved to where it ran)."""
+    return (sw.baseline_traffic, "hv", "n/a") + tuple(group)
+
+
+def same_cell(sw, route, a, b):
+    return sw.resolve(route, a) == sw.resolve(route, b)
 
 
 def section_savings(sw, md, out, figs):
     """Ego saving vs the HV baseline per configuration; returns route -> [(cfg, comparison)]."""
-    base_cfg = baseline_cfg(sw)
     rows = []
     per_route = {}
     for route in sw.routes:
         per_route[route] = []
         for cfg in sw.configs(route):
-            if cfg == base_cfg or sw.baseline_traffic is None:
+            base_cfg = baseline_cfg(sw, cfg[3:5])
+            if sw.baseline_traffic is None or same_cell(sw, route, cfg, base_cfg):
                 continue
             c = comparison(sw, route, base_cfg, cfg)
             per_route[route].append((cfg, c))
-            rows.append([route, cfg[0], cfg[1], cfg[2], c["midsuv"]["n"]] + stat_row(c["midsuv"]) +
-                        stat_row(c["sumo"]) + stat_row(c["tt"]) + stat_row(c["tt_pct"]) + [tt_flag(c)])
+            rows.append([route, cfg[0], cfg[1], cfg[2], cfg[3], cfg[4], c["midsuv"]["n"]] + stat_row(c["midsuv"]) +
+                        stat_row(c["sumo"]) + stat_row(c["midsuv_economy"]) + stat_row(c["sumo_economy"]) +
+                        stat_row(c["tt"]) + stat_row(c["tt_pct"]) + [tt_flag(c)])
     write_table(os.path.join(out, "savings_vs_hv_baseline.csv"),
-                ["route", "traffic", "ego_controller", "v2i_range_m", "n_seeds"] +
+                ["route", "traffic", "ego_controller", "v2i_range_m", "controller_variant", "demand_automated_share",
+                 "n_seeds"] +
                 stat_header("fuel_saving_midsuv_pct") + stat_header("fuel_saving_sumo_pct") +
+                stat_header("fuel_economy_gain_midsuv_pct") + stat_header("fuel_economy_gain_sumo_pct") +
                 stat_header("travel_time_change_s") + stat_header("travel_time_change_pct") + ["travel_time_flag"], rows)
     md.append("## Ego fuel saving and travel-time change relative to the HV baseline\n")
     md.append(f"Baseline: HV ego behind {sw.baseline_traffic} traffic (same route, same seed). "
@@ -288,11 +389,11 @@ def section_savings(sw, md, out, figs):
     for route in sw.routes:
         md.append(f"### {route}\n")
         md.append("| ego / traffic / range | n | fuel saving MidSUV [%] | fuel saving cross-check [%] | "
-                  "travel-time change [s] | flag |")
-        md.append("|---|---|---|---|---|---|")
+                  "fuel economy gain MidSUV [%] | travel-time change [s] | flag |")
+        md.append("|---|---|---|---|---|---|---|")
         for cfg, c in per_route[route]:
-            md.append(f"| {label(cfg)} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | {fmt(c['sumo'])} | {fmt(c['tt'])} | "
-                      f"{tt_flag(c)} |")
+            md.append(f"| {label(cfg)} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | {fmt(c['sumo'])} | "
+                      f"{fmt(c['midsuv_economy'])} | {fmt(c['tt'])} | {tt_flag(c)} |")
         md.append("")
         if per_route[route]:
             fig = plot_savings(out, route, per_route[route])
@@ -315,23 +416,26 @@ def section_cav_vs_av(sw, md, out, figs):
                   "travel-time change [s] | flag |")
         md.append("|---|---|---|---|---|---|---|")
         for cfg in sw.configs(route):
-            traffic, ego, rng = cfg
+            traffic, ego, rng = cfg[:3]
             if ego != "cav":
                 continue
-            av_range = rng if (route, traffic, "av", rng) in {(k[0], k[1], k[2], k[3]) for k in sw.ok} else "n/a"
-            ref = (traffic, "av", av_range)
+            ref = (traffic, "av", rng) + cfg[3:5]
+            resolved = sw.resolve(route, ref)
+            av_range = resolved[2] if resolved else "n/a"
             c = comparison(sw, route, ref, cfg)
+            where = f"{traffic}{group_label(cfg[3:5])}"
             if c["midsuv"]["n"] == 0:
-                md.append(f"| {traffic} | {rng} | 0 | no seed with both runs ok (see Integrity) | – | – |")
+                md.append(f"| {where} | {rng} | 0 | no seed with both runs ok (see Integrity) | – | – |")
                 continue
-            cav_av[(route, traffic)].append((range_key(rng), c))
-            rows.append([route, traffic, rng, av_range, c["midsuv"]["n"]] + stat_row(c["midsuv"]) +
+            cav_av[(route, traffic) + cfg[3:5]].append((range_key(rng), c))
+            rows.append([route, traffic, rng, av_range, cfg[3], cfg[4], c["midsuv"]["n"]] + stat_row(c["midsuv"]) +
                         stat_row(c["sumo"]) + stat_row(c["tt"]))
-            md.append(f"| {traffic} | {rng} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | {fmt(c['sumo'])} | "
+            md.append(f"| {where} | {rng} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | {fmt(c['sumo'])} | "
                       f"{fmt(c['tt'])} | {tt_flag(c)} |")
         md.append("")
     write_table(os.path.join(out, "cav_vs_av.csv"),
-                ["route", "traffic", "v2i_range_m", "av_reference_range_m", "n_seeds"] +
+                ["route", "traffic", "v2i_range_m", "av_reference_range_m", "controller_variant",
+                 "demand_automated_share", "n_seeds"] +
                 stat_header("fuel_saving_midsuv_pct") + stat_header("fuel_saving_sumo_pct") +
                 stat_header("travel_time_change_s"), rows)
     if cav_av:
@@ -352,14 +456,15 @@ def section_hv_behind_partial(sw, md, out, per_route):
         for cfg, c in per_route[route]:
             if cfg[1] != "hv":
                 continue
-            rows.append([route, cfg[0], cfg[2], c["midsuv"]["n"]] + stat_row(c["midsuv"]) + stat_row(c["sumo"]) +
-                        stat_row(c["tt"]))
-            md.append(f"| {route} | {cfg[0]} | {cfg[2]} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | "
+            rows.append([route, cfg[0], cfg[2], cfg[3], cfg[4], c["midsuv"]["n"]] + stat_row(c["midsuv"]) +
+                        stat_row(c["sumo"]) + stat_row(c["tt"]))
+            md.append(f"| {route} | {cfg[0]}{group_label(cfg[3:5])} | {cfg[2]} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | "
                       f"{fmt(c['sumo'])} | {fmt(c['tt'])} | {tt_flag(c)} |")
     md.append("\nTable `hv_behind_partial.csv`. At range 0 the automated vehicles are AVs, above 0 CAVs.\n")
     write_table(os.path.join(out, "hv_behind_partial.csv"),
-                ["route", "traffic", "v2i_range_m", "n_seeds"] + stat_header("fuel_saving_midsuv_pct") +
-                stat_header("fuel_saving_sumo_pct") + stat_header("travel_time_change_s"), rows)
+                ["route", "traffic", "v2i_range_m", "controller_variant", "demand_automated_share", "n_seeds"] +
+                stat_header("fuel_saving_midsuv_pct") + stat_header("fuel_saving_sumo_pct") +
+                stat_header("travel_time_change_s"), rows)
 
 
 def section_per_vehicle(sw, md, out, figs):
@@ -371,14 +476,14 @@ def section_per_vehicle(sw, md, out, figs):
     rows = []
     for route in sw.routes:
         partial = [t for t in sw.traffic if t != sw.baseline_traffic]
-        for traffic in partial:
+        for traffic, group in [(t, g) for t in partial for g in sw.groups_of(route, t, "hv")]:
             grid = {m: {} for m, _ in MODELS}
             ids = []
-            ranges = sorted({cfg[2] for cfg in sw.configs(route) if cfg[0] == traffic and cfg[1] == "hv"},
-                            key=range_key)
+            ranges = sorted({cfg[2] for cfg in sw.configs(route) if cfg[0] == traffic and cfg[1] == "hv" and
+                             cfg[3:5] == group}, key=range_key)
             for rng in ranges:
                 for m, _ in MODELS:
-                    for vid, values in vehicle_fuel_changes(sw, route, traffic, rng, m).items():
+                    for vid, values in vehicle_fuel_changes(sw, route, traffic, rng, m, group).items():
                         grid[m][(vid, rng)] = values
                         if vid not in ids:
                             ids.append(vid)
@@ -388,20 +493,20 @@ def section_per_vehicle(sw, md, out, figs):
             kinds = {}
             for vid in ids:
                 for rng in ranges:
-                    b = sw.ok.get((route, traffic, "hv", rng, sw.seeds[0]))
+                    b = sw.get(route, (traffic, "hv", rng) + group, sw.seeds[0])
                     if b and vid in sw.veh[b["run_id"]]:
                         kinds.setdefault(vid, set()).add(sw.veh[b["run_id"]][vid]["kind"])
             for vid in ids:
                 for rng in ranges:
                     sm = stats(grid["midsuv"].get((vid, rng), []))
                     ss = stats(grid["sumo"].get((vid, rng), []))
-                    rows.append([route, traffic, vid, rng, sm["n"]] + stat_row(sm) + stat_row(ss))
-            fig = plot_heatmap(out, route, traffic, ids, ranges, grid, kinds)
+                    rows.append([route, traffic, vid, rng, group[0], group[1], sm["n"]] + stat_row(sm) + stat_row(ss))
+            fig = plot_heatmap(out, route, traffic, ids, ranges, grid, kinds, group)
             figs.append(fig)
             md.append(f"![per-vehicle improvement, {route}]({fig})\n")
     write_table(os.path.join(out, "per_vehicle_improvement.csv"),
-                ["route", "traffic", "vehicle_id", "v2i_range_m", "n_seeds"] + stat_header("improvement_midsuv_pct") +
-                stat_header("improvement_sumo_pct"), rows)
+                ["route", "traffic", "vehicle_id", "v2i_range_m", "controller_variant", "demand_automated_share",
+                 "n_seeds"] + stat_header("improvement_midsuv_pct") + stat_header("improvement_sumo_pct"), rows)
 
 
 def section_timespace(sw, md, out):
@@ -443,7 +548,11 @@ def main():
     if len(sys.argv) != 2:
         print(__doc__, file=sys.stderr)
         return 2
-    sw = Sweep(sys.argv[1])
+    try:
+        sw = Sweep(sys.argv[1])
+    except ReportError as e:
+        print(f"report.py: {e}", file=sys.stderr)
+        return 2
     out = os.path.join(sw.dir, "report")
     os.makedirs(out, exist_ok=True)
     md = []
@@ -458,6 +567,7 @@ def main():
     section_vehicle_bars(sw, md, out, figs)
     section_followers(sw, md, out)
     network = section_network(sw, md, out)
+    section_network_imported(sw, md, out)
     section_fidelity(sw, md, out, per_route, cav_av, network)
     section_fuel_models(md, out)
     section_glosa(sw, md, out, figs)
@@ -471,13 +581,13 @@ def main():
     return 0
 
 
-def vehicle_changes(sw, route, traffic, rng, change):
+def vehicle_changes(sw, route, traffic, rng, change, group=("", "")):
     """vehicle id -> per-seed change(all-human vehicle row, `traffic` vehicle row) (HV ego, `traffic` at `rng`
-    vs all-human, same seed)."""
+    vs all-human, same seed, same (variant, share) group)."""
     res = defaultdict(list)
     for seed in sw.seeds:
-        a = sw.ok.get((route, sw.baseline_traffic, "hv", "n/a", seed))
-        b = sw.ok.get((route, traffic, "hv", rng, seed))
+        a = sw.get(route, baseline_cfg(sw, group), seed)
+        b = sw.get(route, (traffic, "hv", rng) + tuple(group), seed)
         if not a or not b:
             continue
         for vid, vb in sw.veh[b["run_id"]].items():
@@ -487,10 +597,10 @@ def vehicle_changes(sw, route, traffic, rng, change):
     return res
 
 
-def vehicle_tt_changes(sw, route, traffic, rng):
+def vehicle_tt_changes(sw, route, traffic, rng, group=("", "")):
     """vehicle id -> per-seed travel-time change [s] (HV ego, `traffic` at `rng` vs all-human)."""
     return vehicle_changes(sw, route, traffic, rng,
-                           lambda va, vb: fnum(vb["travel_time_s"]) - fnum(va["travel_time_s"]))
+                           lambda va, vb: fnum(vb["travel_time_s"]) - fnum(va["travel_time_s"]), group)
 
 
 def id_order(vid):
@@ -504,25 +614,26 @@ def section_followers(sw, md, out):
               "marked *.\n")
     rows = []
     for route in sw.routes:
-        for traffic in [t for t in sw.traffic if t != sw.baseline_traffic]:
+        for traffic, group in [(t, g) for t in sw.traffic if t != sw.baseline_traffic
+                               for g in sw.groups_of(route, t, "hv")]:
             auto = set()
             for t in sw.meta["matrix"]["traffic"]:
                 if t["name"] == traffic:
                     auto = {str(i) for i in t["automated_ids"]}
-            ranges = sorted({cfg[2] for cfg in sw.configs(route) if cfg[0] == traffic and cfg[1] == "hv"},
-                            key=range_key)
+            ranges = sorted({cfg[2] for cfg in sw.configs(route) if cfg[0] == traffic and cfg[1] == "hv" and
+                             cfg[3:5] == group}, key=range_key)
             if not ranges:
                 continue
-            grid = {rng: vehicle_tt_changes(sw, route, traffic, rng) for rng in ranges}
+            grid = {rng: vehicle_tt_changes(sw, route, traffic, rng, group) for rng in ranges}
             ids = sorted({vid for g in grid.values() for vid in g}, key=id_order)
-            md.append(f"### {route}, {traffic}\n")
+            md.append(f"### {route}, {traffic}{group_label(group)}\n")
             md.append("| vehicle | " + " | ".join(f"{r} m" for r in ranges) + " |")
             md.append("|---|" + "---|" * len(ranges))
             for vid in ids:
                 cells = []
                 for rng in ranges:
                     st = stats(grid[rng].get(vid, []))
-                    rows.append([route, traffic, vid, rng, st["n"]] + stat_row(st))
+                    rows.append([route, traffic, vid, rng, group[0], group[1], st["n"]] + stat_row(st))
                     cells.append("–" if st["n"] == 0 else f"{st['mean']:+.1f}" + (" ⚠" if st["mean"] > 10 else ""))
                 md.append(f"| {vid}{'*' if vid in auto else ''} | " + " | ".join(cells) + " |")
             md.append("")
@@ -534,26 +645,28 @@ def section_followers(sw, md, out):
                 md.append(f"Largest follower loss at ranges ≥ 300 m: vehicle {w[1]} at {w[2]} m, {w[0]:+.1f} s "
                           f"({'within' if w[0] <= 10 else 'above'} the +10 s bound).\n")
     write_table(os.path.join(out, "per_vehicle_travel_time.csv"),
-                ["route", "traffic", "vehicle_id", "v2i_range_m", "n_seeds"] + stat_header("travel_time_change_s"), rows)
+                ["route", "traffic", "vehicle_id", "v2i_range_m", "controller_variant", "demand_automated_share",
+                 "n_seeds"] + stat_header("travel_time_change_s"), rows)
 
 
-def vehicle_fuel_changes(sw, route, traffic, rng, model="midsuv"):
+def vehicle_fuel_changes(sw, route, traffic, rng, model="midsuv", group=("", "")):
     """vehicle id -> per-seed fuel improvement [%] (HV ego, `traffic` at `rng` vs all-human)."""
     key = f"fuel_{model}_g"
-    return vehicle_changes(sw, route, traffic, rng, lambda va, vb: saving_pct(fnum(va[key]), fnum(vb[key])))
+    return vehicle_changes(sw, route, traffic, rng, lambda va, vb: saving_pct(fnum(va[key]), fnum(vb[key])), group)
 
 
 def section_vehicle_bars(sw, md, out, figs):
     """Per-vehicle bars beside the heat maps: fuel improvement and travel-time change per vehicle id."""
     made = False
     for route in sw.routes:
-        for traffic in [t for t in sw.traffic if t != sw.baseline_traffic]:
-            ranges = sorted({cfg[2] for cfg in sw.configs(route) if cfg[0] == traffic and cfg[1] == "hv"},
-                            key=range_key)
+        for traffic, group in [(t, g) for t in sw.traffic if t != sw.baseline_traffic
+                               for g in sw.groups_of(route, t, "hv")]:
+            ranges = sorted({cfg[2] for cfg in sw.configs(route) if cfg[0] == traffic and cfg[1] == "hv" and
+                             cfg[3:5] == group}, key=range_key)
             if not ranges:
                 continue
-            fuel = {rng: vehicle_fuel_changes(sw, route, traffic, rng) for rng in ranges}
-            tt = {rng: vehicle_tt_changes(sw, route, traffic, rng) for rng in ranges}
+            fuel = {rng: vehicle_fuel_changes(sw, route, traffic, rng, "midsuv", group) for rng in ranges}
+            tt = {rng: vehicle_tt_changes(sw, route, traffic, rng, group) for rng in ranges}
             ids = sorted({vid for g in fuel.values() for vid in g}, key=id_order)
             if not ids:
                 continue
@@ -567,12 +680,12 @@ def section_vehicle_bars(sw, md, out, figs):
                           "mean over seeds, whisker = 95 % CI over seeds): MidSUV fuel improvement [%] and "
                           "travel-time change [s]; automated vehicles marked *. PNG and SVG side by side.\n")
                 made = True
-            fig = plot_vehicle_bars(out, route, traffic, ids, ranges, fuel, tt, auto)
+            fig = plot_vehicle_bars(out, route, traffic, ids, ranges, fuel, tt, auto, group)
             figs.append(fig)
-            md.append(f"![per-vehicle bars, {route}, {traffic}]({fig}) ([SVG]({fig[:-4]}.svg))\n")
+            md.append(f"![per-vehicle bars, {route}, {traffic}{group_label(group)}]({fig}) ([SVG]({fig[:-4]}.svg))\n")
 
 
-def plot_vehicle_bars(out, route, traffic, ids, ranges, fuel, tt, auto):
+def plot_vehicle_bars(out, route, traffic, ids, ranges, fuel, tt, auto, group=("", "")):
     fig, axes = plt.subplots(2, 1, figsize=(max(8.0, 0.75 * len(ids) + 2.5), 7.5), sharex=True)
     x = np.arange(len(ids))
     width = 0.8 / len(ranges)
@@ -594,9 +707,10 @@ def plot_vehicle_bars(out, route, traffic, ids, ranges, fuel, tt, auto):
     axes[1].set_xticks(x)
     axes[1].set_xticklabels([f"{vid}*" if vid in auto else vid for vid in ids])
     axes[1].set_xlabel("vehicle id (* = automated in the partial case)")
-    fig.suptitle(f"{route}: per vehicle, {traffic} vs all-human, HV ego (simulated; mean, 95 % CI over seeds)")
+    fig.suptitle(f"{route}: per vehicle, {traffic}{group_label(group)} vs all-human, HV ego (simulated; mean, "
+                 "95 % CI over seeds)")
     fig.tight_layout()
-    name = f"per_vehicle_bars_{route}_{traffic}.png"
+    name = f"per_vehicle_bars_{route}_{traffic}{group_suffix(group)}.png"
     fig.savefig(os.path.join(out, name), dpi=110)
     fig.savefig(os.path.join(out, name[:-4] + ".svg"))
     plt.close(fig)
@@ -646,15 +760,16 @@ def section_glosa(sw, md, out, figs):
     acting = []
     for route in sw.routes:
         for cfg in sw.configs(route):
-            traffic, ego, rng = cfg
+            traffic, ego, rng = cfg[:3]
             if ego != "glosa":
                 continue
-            hv_range = rng if any(k[:4] == (route, traffic, "hv", rng) for k in sw.ok) else "n/a"
-            ref = (traffic, "hv", hv_range)
+            ref = (traffic, "hv", rng) + cfg[3:5]
+            resolved = sw.resolve(route, ref)
+            hv_range = resolved[2] if resolved else "n/a"
             c = comparison(sw, route, ref, cfg)
             changed, max_dv, first = 0, [], []
             for s in sw.seeds:
-                a, b = sw.ok.get((route,) + ref + (s,)), sw.ok.get((route,) + cfg + (s,))
+                a, b = sw.get(route, ref, s), sw.get(route, cfg, s)
                 if not a or not b:
                     continue
                 d = ego_speed_difference(a, b)
@@ -667,14 +782,15 @@ def section_glosa(sw, md, out, figs):
             dv = max(max_dv) if max_dv else math.nan
             t0 = min(first) if first else math.nan
             if changed:
-                acting.append((route, traffic, rng))
-            rows.append([route, traffic, rng, hv_range, c["midsuv"]["n"]] + stat_row(c["midsuv"]) +
+                acting.append((route, traffic + group_label(cfg[3:5]), rng))
+            rows.append([route, traffic, rng, hv_range, cfg[3], cfg[4], c["midsuv"]["n"]] + stat_row(c["midsuv"]) +
                         stat_row(c["sumo"]) + stat_row(c["tt"]) + [changed, len(max_dv), f"{dv:.3f}", f"{t0:.1f}"])
-            md.append(f"| {route} | {traffic} | {rng} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | {fmt(c['sumo'])} | "
-                      f"{fmt(c['tt'])} | {changed} of {len(max_dv)} | {dv:.2f} | "
+            md.append(f"| {route} | {traffic}{group_label(cfg[3:5])} | {rng} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | "
+                      f"{fmt(c['sumo'])} | {fmt(c['tt'])} | {changed} of {len(max_dv)} | {dv:.2f} | "
                       f"{'–' if math.isnan(t0) else f'{t0:.1f}'} |")
     write_table(os.path.join(out, "glosa_vs_hv.csv"),
-                ["route", "traffic", "v2i_range_m", "hv_reference_range_m", "n_seeds"] +
+                ["route", "traffic", "v2i_range_m", "hv_reference_range_m", "controller_variant",
+                 "demand_automated_share", "n_seeds"] +
                 stat_header("fuel_saving_midsuv_pct") + stat_header("fuel_saving_sumo_pct") +
                 stat_header("travel_time_change_s") + ["seeds_speed_changed", "seeds_compared", "max_dv_mps",
                                                        "first_dv_s"], rows)
@@ -692,14 +808,14 @@ def section_glosa(sw, md, out, figs):
                   "best-lanes list when it enters a lane; fixed in SUMO 1.21.0). Where the glosa ego differs from the "
                   "HV ego in the tables above, it is through its leaders (the automated vehicles of the traffic "
                   "level), not the advisory.\n")
-def followers_pairs(sw, route, traffic_a, traffic_b, rng, auto_ids):
+def followers_pairs(sw, route, traffic_a, traffic_b, rng, auto_ids, group=("", "")):
     """Per seed (HV ego): (a, b) of the followers' total MidSUV fuel [g] and mean travel time [s]; followers are
     the human vehicles behind the first automated one, the ego included, complete in both runs."""
     first = min(int(i) for i in auto_ids) if auto_ids else 0
     fuel, tt = [], []
     for seed in sw.seeds:
-        ra = sw.ok.get((route, traffic_a, "hv", rng, seed))
-        rb = sw.ok.get((route, traffic_b, "hv", rng, seed))
+        ra = sw.get(route, (traffic_a, "hv", rng) + tuple(group), seed)
+        rb = sw.get(route, (traffic_b, "hv", rng) + tuple(group), seed)
         if not ra or not rb:
             continue
         va, vb = sw.veh[ra["run_id"]], sw.veh[rb["run_id"]]
@@ -731,18 +847,21 @@ def section_cav_q(sw, md, out):
         md.append(f"### {route}: ego\n")
         md.append("| traffic / range | n | fuel saving MidSUV [%] | fuel saving cross-check [%] | travel-time change [s] | flag |")
         md.append("|---|---|---|---|---|---|")
-        for traffic in sw.traffic:
+        for traffic, group in [(t, g) for t in sw.traffic for g in sw.groups]:
             for rng in sw.ranges:
-                a, b = (traffic, "cav", rng), (traffic, "cav-q", rng)
+                a, b = (traffic, "cav", rng) + group, (traffic, "cav-q", rng) + group
+                if not sw.resolve(route, b) or sw.resolve(route, b)[3:5] != group:
+                    continue  # no cav-q run in this group
                 c = comparison(sw, route, a, b)
                 if c["midsuv"]["n"] == 0:
                     continue
                 flag = tt_flag(c)
                 if flag == "⚠ slower" and c["midsuv"]["mean"] > 0:
                     flag = "⚠ slower (saving bought with time)"
-                rows.append([route, "ego", traffic, rng, c["midsuv"]["n"]] + stat_row(c["midsuv"]) + stat_row(c["sumo"]) +
-                            stat_row(c["tt"]) + [flag])
-                md.append(f"| {traffic} / {rng} m | {c['midsuv']['n']} | {fmt(c['midsuv'])} | {fmt(c['sumo'])} | "
+                rows.append([route, "ego", traffic, rng, group[0], group[1], c["midsuv"]["n"]] + stat_row(c["midsuv"]) +
+                            stat_row(c["sumo"]) + stat_row(c["tt"]) + [flag])
+                md.append(f"| {traffic} / {rng} m{group_label(group)} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | "
+                          f"{fmt(c['sumo'])} | "
                           f"{fmt(c['tt'])} | {flag} |")
         md.append("")
         for lq in q_levels:
@@ -758,10 +877,10 @@ def section_cav_q(sw, md, out):
                       "MidSUV fuel; travel time: their mean window travel time.\n")
             md.append("| range | n | followers' fuel saving [%] | followers' travel-time change [s] | flag |")
             md.append("|---|---|---|---|---|")
-            for rng in sw.ranges:
+            for rng, group in [(r, g) for r in sw.ranges for g in sw.groups]:
                 if rng == "0":
                     continue  # at range 0 both are the AV
-                fuel, tt = followers_pairs(sw, route, pa, lq["name"], rng, auto)
+                fuel, tt = followers_pairs(sw, route, pa, lq["name"], rng, auto, group)
                 if not fuel:
                     continue
                 fs = stats([saving_pct(x, y) for x, y in fuel])
@@ -770,12 +889,13 @@ def section_cav_q(sw, md, out):
                 flag = tt_flag({"tt": ts, "tt_pct": tp})
                 if flag == "⚠ slower" and fs["mean"] > 0:
                     flag = "⚠ slower (saving bought with time)"
-                rows.append([route, "followers", f"{lq['name']} vs {pa}", rng, fs["n"]] + stat_row(fs) +
-                            [math.nan] * len(STAT_COLS) + stat_row(ts) + [flag])
-                md.append(f"| {rng} m | {fs['n']} | {fmt(fs)} | {fmt(ts)} | {flag} |")
+                rows.append([route, "followers", f"{lq['name']} vs {pa}", rng, group[0], group[1], fs["n"]] +
+                            stat_row(fs) + [math.nan] * len(STAT_COLS) + stat_row(ts) + [flag])
+                md.append(f"| {rng} m{group_label(group)} | {fs['n']} | {fmt(fs)} | {fmt(ts)} | {flag} |")
             md.append("")
     write_table(os.path.join(out, "cav_q.csv"),
-                ["route", "who", "traffic", "v2i_range_m", "n_seeds"] + stat_header("fuel_saving_midsuv_pct") +
+                ["route", "who", "traffic", "v2i_range_m", "controller_variant", "demand_automated_share", "n_seeds"] +
+                stat_header("fuel_saving_midsuv_pct") +
                 stat_header("fuel_saving_sumo_pct") + stat_header("travel_time_change_s") + ["travel_time_flag"], rows)
 
 
@@ -830,7 +950,6 @@ def section_network(sw, md, out):
     md.append("| route | ego / traffic / range | n | fuel per vehicle MidSUV [g] | per km [g/km] | saving MidSUV [%] | "
               "saving cross-check [%] | mean travel-time change [s] | flag |")
     md.append("|---|---|---|---|---|---|---|---|---|")
-    base_cfg = (sw.baseline_traffic, "hv", "n/a")
     for route in sw.routes:
         km = window_length_km(sw, route)
 
@@ -840,13 +959,14 @@ def section_network(sw, md, out):
             return sum(vals) / len(vals) if vals else math.nan
 
         for cfg in sw.configs(route):
-            if cfg == base_cfg:
+            base_cfg = baseline_cfg(sw, cfg[3:5])
+            if same_cell(sw, route, cfg, base_cfg):
                 continue
             sav = {m: [] for m, _ in MODELS}
             tt, fuel = [], []
             for seed in sw.seeds:
-                a = sw.ok.get((route,) + base_cfg + (seed,))
-                b = sw.ok.get((route,) + cfg + (seed,))
+                a = sw.get(route, base_cfg, seed)
+                b = sw.get(route, cfg, seed)
                 if not a or not b:
                     continue
                 for m, _ in MODELS:
@@ -858,27 +978,94 @@ def section_network(sw, md, out):
             c["tt_pct"] = {"mean": math.nan}
             f = stats(fuel)
             result[(route, cfg)] = c
-            rows.append([route, cfg[0], cfg[1], cfg[2], c["midsuv"]["n"], f["mean"], f["mean"] / km] +
+            rows.append([route, cfg[0], cfg[1], cfg[2], cfg[3], cfg[4], c["midsuv"]["n"], f["mean"], f["mean"] / km] +
                         stat_row(c["midsuv"]) + stat_row(c["sumo"]) + stat_row(c["tt"]))
             md.append(f"| {route} | {label(cfg)} | {c['midsuv']['n']} | {f['mean']:.1f} | {f['mean'] / km:.1f} | "
                       f"{fmt(c['midsuv'])} | {fmt(c['sumo'])} | {fmt(c['tt'])} | {tt_flag(c)} |")
     md.append("")
     write_table(os.path.join(out, "network_wide.csv"),
-                ["route", "traffic", "ego_controller", "v2i_range_m", "n_seeds", "fuel_per_vehicle_midsuv_g",
+                ["route", "traffic", "ego_controller", "v2i_range_m", "controller_variant", "demand_automated_share",
+                 "n_seeds", "fuel_per_vehicle_midsuv_g",
                  "fuel_per_vehicle_km_midsuv_gpkm"] + stat_header("saving_midsuv_pct") + stat_header("saving_sumo_pct") +
                 stat_header("mean_travel_time_change_s"), rows)
     return result
 
 
+NETWORK_FIELDS = [("network_fuel_sumo_g_per_vehicle", "fuel per vehicle [g]"),
+                  ("network_fuel_sumo_g_per_km", "fuel per km [g/km]"),
+                  ("network_travel_time_s_per_vehicle", "mean travel time [s]")]
+
+
+def section_network_imported(sw, md, out):
+    """Imported corridors: the network's own demand (summary.json `network`, runs.csv network_* columns, SUMO's
+    fuel model over every demand vehicle's trip). Per demand_automated share > 0: fuel per vehicle and per km and
+    mean travel time against the same demand at share 0 (same route, traffic, ego, range, variant), paired over
+    seeds with 95 % CIs. Omitted when no run has network columns (generated corridors)."""
+    imported = [r for r in sw.runs if r.get("network_fuel_sumo_g_per_vehicle", "")]
+    if not imported:
+        return
+    md.append("## Network-wide (imported corridors)\n")
+    md.append("The network's own demand (every demand vehicle's trip, SUMO's fuel model `sumo_emission_class`, the "
+              "string excluded), per run: fuel per vehicle, fuel per km and mean travel time. Where the matrix varies "
+              "`demand_automated_share` (the share of the demand hosted as automated vehicles), each share > 0 is "
+              "compared with the **same demand at share 0** (same route, traffic, ego, range, variant and seed), "
+              "paired over seeds: change of each quantity, mean [95 % CI]; fuel change < 0 means less fuel. "
+              "Table `network_imported.csv`.\n")
+    rows = []
+    md.append("| route | ego / traffic / range | share | n | fuel per vehicle [g] | Δ fuel per vehicle [%] | "
+              "fuel per km [g/km] | Δ fuel per km [%] | mean travel time [s] | Δ travel time [s] |")
+    md.append("|---|---|---|---|---|---|---|---|---|---|")
+    for route in sw.routes:
+        for cfg in sw.configs(route):
+            share = cfg[4]
+            runs = [sw.get(route, cfg, seed) for seed in sw.seeds]
+            runs = [r for r in runs if r and r.get("network_fuel_sumo_g_per_vehicle", "")]
+            if not runs:
+                continue
+            absolute = {f: stats([fnum(r[f]) for r in runs]) for f, _ in NETWORK_FIELDS}
+            change = {f: stats([]) for f, _ in NETWORK_FIELDS}
+            base = None
+            if share and fnum(share) > 0:
+                base = cfg[:4] + ("0",)
+                for f, _ in NETWORK_FIELDS:
+                    pairs = sw.paired(route, base, cfg, f)
+                    if f.endswith("travel_time_s_per_vehicle"):
+                        change[f] = stats([x - b for b, x in pairs])
+                    else:
+                        change[f] = stats([100.0 * (x - b) / b if b > 0 else math.nan for b, x in pairs])
+            n = change[NETWORK_FIELDS[0][0]]["n"] if base else absolute[NETWORK_FIELDS[0][0]]["n"]
+            rows.append([route, cfg[0], cfg[1], cfg[2], cfg[3], share, n] +
+                        [x for f, _ in NETWORK_FIELDS for x in (absolute[f]["mean"],) + tuple(stat_row(change[f]))])
+            cells = []
+            for f, _ in NETWORK_FIELDS:
+                cells.append(f"{absolute[f]['mean']:.2f}")
+                cells.append(fmt(change[f], 2) if base else "reference" if share and fnum(share) == 0 else "–")
+            md.append(f"| {route} | {label(cfg[:4] + ('',))} | {share or 'scenario'} | {n} | " + " | ".join(cells) + " |")
+    md.append("")
+    header = ["route", "traffic", "ego_controller", "v2i_range_m", "controller_variant", "demand_automated_share",
+              "n_seeds"]
+    for f, _ in NETWORK_FIELDS:
+        short = f[len("network_"):]
+        header += [f"{short}_mean"] + stat_header(f"{short}_change_vs_share0" +
+                                                  ("_s" if short.endswith("_s_per_vehicle") else "_pct"))
+    write_table(os.path.join(out, "network_imported.csv"), header, rows)
+
+
 def section_fidelity(sw, md, out, per_route, cav_av, network):
     """One verdict per qualitative finding of the study (holds / does not hold / not significant)."""
     md.append("## Fidelity: the study's findings, simulated\n")
+    md.append("**Which fuel measure the paper uses:** the paper reports *fuel economy improvement* (distance per "
+              "fuel, baseline fuel / fuel − 1 for the same distance; its per-vehicle figure goes above 100 %), while "
+              "the fuel columns of this report are *fuel savings* (1 − fuel / baseline fuel). The two differ by that "
+              "conversion (a 30 % saving is a 42.9 % economy gain), so compare the paper's percentages with the "
+              "**economy gain** column below, not with the saving.\n")
     md.append("Each finding with the simulated effect (mean [95 % CI] over seeds, both fuel models) and a plain "
               "verdict: *holds* (interval above 0 under both models, travel time within 5 s), *does not hold* "
               "(interval below 0 under a model), *not significant* (an interval spans 0), or *holds, bought with "
               "time* (significant saving but the travel time changed by more than the flag threshold).\n")
-    md.append("| finding | route | comparison | MidSUV [%] | cross-check [%] | travel time [s] | verdict |")
-    md.append("|---|---|---|---|---|---|---|")
+    md.append("| finding | route | comparison | saving MidSUV [%] | saving cross-check [%] | economy gain MidSUV [%] | "
+              "economy gain cross-check [%] | travel time [s] | verdict |")
+    md.append("|---|---|---|---|---|---|---|---|---|")
     findings = []
 
     def verdict(c):
@@ -893,26 +1080,32 @@ def section_fidelity(sw, md, out, per_route, cav_av, network):
 
     def add(finding, route, what, c):
         v = verdict(c)
-        findings.append({"finding": finding, "route": route, "comparison": what, "verdict": v})
-        md.append(f"| {finding} | {route} | {what} | {fmt(c['midsuv'])} | {fmt(c['sumo'])} | {fmt(c['tt'])} | {v} |")
+        econ = {m: c.get(f"{m}_economy", {"n": 0}) for m, _ in MODELS}
+        findings.append({"finding": finding, "route": route, "comparison": what, "verdict": v,
+                         "fuel_saving_midsuv_pct": c["midsuv"].get("mean"),
+                         "fuel_economy_gain_midsuv_pct": econ["midsuv"].get("mean")})
+        md.append(f"| {finding} | {route} | {what} | {fmt(c['midsuv'])} | {fmt(c['sumo'])} | {fmt(econ['midsuv'])} | "
+                  f"{fmt(econ['sumo'])} | {fmt(c['tt'])} | {v} |")
 
     for route in sw.routes:
         for cfg, c in per_route[route]:
-            if cfg == (sw.baseline_traffic, "av", "n/a"):
-                add("automation alone saves fuel", route, "AV ego vs HV ego, no CAVs", c)
-        for (r, traffic), pts in sorted(cav_av.items()):
+            if cfg[:3] == (sw.baseline_traffic, "av", "n/a"):
+                add("automation alone saves fuel", route, f"AV ego vs HV ego, no CAVs{group_label(cfg[3:5])}", c)
+        for (r, traffic, *group), pts in sorted(cav_av.items()):
             if r != route:
                 continue
             for rk, c in sorted(pts, key=lambda p: p[0]):
                 if rk > 0:
-                    add("preview adds to it", route, f"CAV vs AV ego, {traffic}, {rk:g} m", c)
+                    add("preview adds to it", route, f"CAV vs AV ego, {traffic}, {rk:g} m{group_label(tuple(group))}",
+                        c)
         # savings grow with range: per-seed slope of the CAV ego saving (vs HV baseline) over range > 0
-        for traffic in sw.traffic:
+        for traffic, group in [(t, g) for t in sw.traffic for g in sw.groups]:
             pts = {m: [] for m, _ in MODELS}
             for cfg, c in per_route[route]:
-                if cfg[0] == traffic and cfg[1] == "cav" and cfg[2] != "n/a" and float(cfg[2]) > 0:
+                if (cfg[0] == traffic and cfg[1] == "cav" and cfg[3:5] == group and cfg[2] != "n/a"
+                        and float(cfg[2]) > 0):
                     for m, _ in MODELS:
-                        for b, x in sw.paired(route, (sw.baseline_traffic, "hv", "n/a"), cfg, f"ego_fuel_{m}_g"):
+                        for b, x in sw.paired(route, baseline_cfg(sw, group), cfg, f"ego_fuel_{m}_g"):
                             pts[m].append((float(cfg[2]), saving_pct(b, x)))
             if len({p[0] for p in pts["midsuv"]}) < 3:
                 continue
@@ -926,13 +1119,14 @@ def section_fidelity(sw, md, out, per_route, cav_av, network):
                                                                "not significant"))
             v = "does not hold" if "does not hold" in vs else ("holds" if all(x == "holds" for x in vs) else
                                                              "not significant")
-            findings.append({"finding": "savings grow with V2I range", "route": route, "comparison": traffic,
-                             "verdict": v})
-            md.append(f"| savings grow with V2I range | {route} | CAV ego saving vs range (slope), {traffic} | "
-                      f"{cells[0]} | {cells[1]} | – | {v} |")
+            findings.append({"finding": "savings grow with V2I range", "route": route,
+                             "comparison": traffic + group_label(group), "verdict": v})
+            md.append(f"| savings grow with V2I range | {route} | CAV ego saving vs range (slope), "
+                      f"{traffic}{group_label(group)} | {cells[0]} | {cells[1]} | – | – | – | {v} |")
         for cfg, c in per_route[route]:
             if cfg[1] == "hv" and cfg[0] != sw.baseline_traffic and cfg[2] != "n/a" and float(cfg[2]) > 0:
-                add("humans behind a few CAVs save fuel", route, f"HV ego behind {cfg[0]} CAVs, {cfg[2]} m", c)
+                add("humans behind a few CAVs save fuel", route,
+                    f"HV ego behind {cfg[0]} CAVs, {cfg[2]} m{group_label(cfg[3:5])}", c)
         for cfg, c in per_route[route]:
             if cfg[1] == "cav" and cfg[2] != "n/a" and float(cfg[2]) >= 150:
                 tt = c["tt"]
@@ -941,7 +1135,7 @@ def section_fidelity(sw, md, out, per_route, cav_av, network):
                 findings.append({"finding": "travel time stays close to the human baseline", "route": route,
                                  "comparison": label(cfg), "verdict": v})
                 md.append(f"| travel time stays close to the human baseline (±{TT_FLAG_S:g} s) | {route} | "
-                          f"CAV ego {cfg[0]}, {cfg[2]} m | – | – | {fmt(tt)} | {v} |")
+                          f"CAV ego {cfg[0]}, {cfg[2]} m{group_label(cfg[3:5])} | – | – | – | – | {fmt(tt)} | {v} |")
     md.append("")
     counts = defaultdict(lambda: defaultdict(int))
     for f in findings:
@@ -1001,13 +1195,13 @@ def plot_savings(out, route, items):
 def plot_cav_vs_av(out, routes, cav_av):
     fig, axes = plt.subplots(1, len(MODELS), figsize=(12, 4.5), sharey=True)
     for ax, (m, name) in zip(axes, MODELS):
-        for (route, traffic), pts in sorted(cav_av.items()):
+        for (route, traffic, *group), pts in sorted(cav_av.items()):
             pts = sorted(pts, key=lambda p: p[0])
             r = [p[0] for p in pts]
             mean = np.array([p[1][m]["mean"] for p in pts])
             lo = np.array([p[1][m]["min"] for p in pts])
             hi = np.array([p[1][m]["max"] for p in pts])
-            line, = ax.plot(r, mean, "o-", label=f"{route}, {traffic}")
+            line, = ax.plot(r, mean, "o-", label=f"{route}, {traffic}{group_label(tuple(group))}")
             ax.fill_between(r, lo, hi, color=line.get_color(), alpha=0.15)
         ax.axhline(0, color="k", lw=0.8)
         ax.set_xlabel("V2I range [m]")
@@ -1023,7 +1217,12 @@ def plot_cav_vs_av(out, routes, cav_av):
     return name
 
 
-def plot_heatmap(out, route, traffic, ids, ranges, grid, kinds):
+def group_suffix(group):
+    """File-name part of a (variant, share) group: '_th05_share0.1', '' for none."""
+    return "".join(f"_{x}" for x in (group[0], f"share{group[1]}" if group[1] else "") if x)
+
+
+def plot_heatmap(out, route, traffic, ids, ranges, grid, kinds, group=("", "")):
     fig, axes = plt.subplots(1, len(MODELS), figsize=(4 + 1.3 * len(ranges) * len(MODELS), 0.38 * len(ids) + 2.2))
     vals = [grid[m].get((vid, rng)) for m, _ in MODELS for vid in ids for rng in ranges]
     flat = [x for v in vals if v for x in v if not math.isnan(x)]
@@ -1047,9 +1246,10 @@ def plot_heatmap(out, route, traffic, ids, ranges, grid, kinds):
         ax.set_title(f"{name} fuel model")
         fig.colorbar(im, ax=ax, label="fuel improvement [%]")
     axes[0].set_ylabel("vehicle (kind in the partial case)")
-    fig.suptitle(f"{route}: per-vehicle fuel improvement, {traffic} vs all-human (simulated; mean over seeds)")
+    fig.suptitle(f"{route}: per-vehicle fuel improvement, {traffic}{group_label(group)} vs all-human "
+                 "(simulated; mean over seeds)")
     fig.tight_layout()
-    name = f"per_vehicle_{route}_{traffic}.png"
+    name = f"per_vehicle_{route}_{traffic}{group_suffix(group)}.png"
     fig.savefig(os.path.join(out, name), dpi=110)
     plt.close(fig)
     return name

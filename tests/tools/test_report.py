@@ -2,6 +2,7 @@
 table writer (src/experiment/sweep_tables.cpp) writes, and a minimal sweep.json."""
 import csv
 import json
+import math
 import os
 import subprocess
 import sys
@@ -129,7 +130,7 @@ def test_integrity_section_lists_a_failing_run_and_keeps_it_out_of_the_pairs(tmp
     text = "\n".join(md)
     assert "**1 of 12 runs fail**" in text and "r1_none_av_rna_s2" in text
     per_route = report.section_savings(sw, md, out, [])
-    av = dict(per_route["r1"])[("none", "av", "n/a")]
+    av = dict(per_route["r1"])[("none", "av", "n/a", "", "")]
     assert av["midsuv"]["n"] == 2  # seed 2 dropped from the pairing, not from the listing
 
 
@@ -141,3 +142,136 @@ def test_every_section_is_a_function_called_by_main():
     assert len(sections) >= 10
     for s in sections:
         assert f"{s}(" in main, s
+
+
+# ---- issue 24 items 2, 6 and issue 19's network section ------------------------------------------
+
+def rewrite_runs(d, edit):
+    """Applies edit(rows) -> rows to runs.csv (columns kept; new keys become columns at the end)."""
+    path = os.path.join(d, "runs.csv")
+    rows = report.read_csv(path)
+    rows = edit(rows)
+    cols = list(rows[0].keys())
+    for r in rows:
+        cols += [k for k in r if k not in cols]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=cols)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def with_variants(d):
+    """The fixture as a two-variant matrix (the once-only rule of experiment/sweep_matrix.cpp): the HV ego behind
+    all-human traffic ran once under th1, every other cell under th1 and th05; th05's AV saves 20 %, th1's 10 %."""
+    def edit(rows):
+        out = []
+        for r in rows:
+            base = r["traffic"] == "none" and r["ego_controller"] == "hv"
+            for variant in (["th1"] if base else ["th1", "th05"]):
+                x = dict(r)
+                x["controller_variant"] = variant
+                x["run_id"] = r["run_id"] + "_" + variant
+                if variant == "th05" and r["ego_controller"] == "av" and r["traffic"] == "none":
+                    hv = next(h for h in rows if h["traffic"] == "none" and h["ego_controller"] == "hv" and
+                              h["seed"] == r["seed"])
+                    x["ego_fuel_midsuv_g"] = 0.8 * float(hv["ego_fuel_midsuv_g"])
+                out.append(x)
+        return out
+    rewrite_runs(d, edit)
+    with open(os.path.join(d, "sweep.json")) as f:
+        meta = json.load(f)
+    meta["matrix"]["controller_variants"] = [{"name": "th1", "overrides": ["controllers.av.time_headway_s=1"]},
+                                             {"name": "th05", "overrides": ["controllers.av.time_headway_s=0.5"]}]
+    meta["matrix"]["run_key"] = report.DEFAULT_RUN_KEY
+    with open(os.path.join(d, "sweep.json"), "w") as f:
+        json.dump(meta, f)
+    return d
+
+
+def test_the_report_of_two_controller_variants_shows_both_and_never_merges_them(sweep_dir):
+    with_variants(sweep_dir)
+    out = subprocess.run([sys.executable, os.path.join(TOOLS, "report.py"), sweep_dir], capture_output=True,
+                         text=True, timeout=100)
+    assert out.returncode == 0, out.stderr
+    table = os.path.join(sweep_dir, "report", "savings_vs_hv_baseline.csv")
+    th1 = row(table, traffic="none", ego_controller="av", controller_variant="th1")
+    th05 = row(table, traffic="none", ego_controller="av", controller_variant="th05")
+    assert float(th1["fuel_saving_midsuv_pct_mean"]) == pytest.approx(10.0, abs=0.01)
+    assert float(th05["fuel_saving_midsuv_pct_mean"]) == pytest.approx(20.0, abs=0.01)
+    assert th05["n_seeds"] == "3"  # paired with the baseline that ran once, under th1
+    md = open(os.path.join(sweep_dir, "report", "report.md")).read()
+    assert "| AV / none / th1 |" in md and "| AV / none / th05 |" in md
+
+
+def test_two_rows_with_one_run_key_are_refused(sweep_dir):
+    rewrite_runs(sweep_dir, lambda rows: rows + [dict(rows[0], run_id="copy_of_first")])
+    out = subprocess.run([sys.executable, os.path.join(TOOLS, "report.py"), sweep_dir], capture_output=True,
+                         text=True, timeout=100)
+    assert out.returncode == 2
+    assert "runs.csv: run key: rows r1_none_hv_rna_s1 and copy_of_first share the key" in out.stderr
+    assert not os.path.exists(os.path.join(sweep_dir, "report", "report.md"))
+
+
+def test_fuel_economy_gain_is_baseline_over_fuel_minus_one():
+    assert report.economy_gain_pct(100.0, 70.0) == pytest.approx(42.857, abs=1e-3)  # a 30 % saving
+    assert report.saving_pct(100.0, 70.0) == pytest.approx(30.0)
+    assert report.economy_gain_pct(100.0, 40.0) == pytest.approx(150.0)  # above 100 % as in the paper
+    assert math.isnan(report.economy_gain_pct(100.0, 0.0))
+
+
+def test_savings_table_and_fidelity_carry_the_economy_gain_and_say_which_the_paper_uses(sweep_dir):
+    out = subprocess.run([sys.executable, os.path.join(TOOLS, "report.py"), sweep_dir], capture_output=True,
+                         text=True, timeout=100)
+    assert out.returncode == 0, out.stderr
+    cav = row(os.path.join(sweep_dir, "report", "savings_vs_hv_baseline.csv"), traffic="none",
+              ego_controller="cav")
+    # 20 % less fuel = 25 % more distance per fuel
+    assert float(cav["fuel_saving_midsuv_pct_mean"]) == pytest.approx(20.0, abs=0.01)
+    assert float(cav["fuel_economy_gain_midsuv_pct_mean"]) == pytest.approx(25.0, abs=0.01)
+    md = open(os.path.join(sweep_dir, "report", "report.md")).read()
+    fidelity = md[md.index("## Fidelity"):]
+    assert "the paper reports *fuel economy improvement*" in fidelity
+    assert "economy gain MidSUV [%]" in fidelity
+
+
+def with_network(d, shares):
+    """Network columns as an imported corridor's runs write them, the fixture's cells once per share: fuel per
+    vehicle 40 g at share 0 and 40 * (1 - share) g above, travel time 60 s + seed."""
+    def edit(rows):
+        out = []
+        for r in rows:
+            for share in shares:
+                x = dict(r)
+                x["demand_automated_share"] = share
+                x["run_id"] = r["run_id"] + "_share" + share
+                f = 40.0 * (1.0 - float(share))
+                x.update({"network_demand_vehicles": "100", "network_hosted_vehicles": "0",
+                          "network_fuel_sumo_g_per_vehicle": f, "network_fuel_sumo_g_per_km": 2 * f,
+                          "network_travel_time_s_per_vehicle": 60.0 + int(r["seed"]) + float(share),
+                          "network_time_loss_s_per_vehicle": 5.0})
+                out.append(x)
+        return out
+    rewrite_runs(d, edit)
+    return d
+
+
+def test_network_section_compares_each_share_with_the_same_demand_at_share_zero(sweep_dir):
+    with_network(sweep_dir, ["0", "0.25"])
+    out = subprocess.run([sys.executable, os.path.join(TOOLS, "report.py"), sweep_dir], capture_output=True,
+                         text=True, timeout=100)
+    assert out.returncode == 0, out.stderr
+    table = os.path.join(sweep_dir, "report", "network_imported.csv")
+    r = row(table, traffic="none", ego_controller="hv", demand_automated_share="0.25")
+    assert r["n_seeds"] == "3"
+    assert float(r["fuel_sumo_g_per_vehicle_change_vs_share0_pct_mean"]) == pytest.approx(-25.0)
+    assert float(r["fuel_sumo_g_per_km_change_vs_share0_pct_mean"]) == pytest.approx(-25.0)
+    assert float(r["travel_time_s_per_vehicle_change_vs_share0_s_mean"]) == pytest.approx(0.25)
+    md = open(os.path.join(sweep_dir, "report", "report.md")).read()
+    assert "## Network-wide (imported corridors)" in md
+
+
+def test_network_section_is_left_out_for_generated_corridors(sweep_dir):
+    out = subprocess.run([sys.executable, os.path.join(TOOLS, "report.py"), sweep_dir], capture_output=True,
+                         text=True, timeout=100)
+    assert out.returncode == 0, out.stderr
+    assert "Network-wide (imported corridors)" not in open(os.path.join(sweep_dir, "report", "report.md")).read()
