@@ -1,7 +1,7 @@
 #pragma once
-// Scenario regression goldens (one folder per case under tests/golden/): a fixed subset of the matrix, run
-// in-process one after another, compared with tests/golden/<case>/summary.json within stated
-// tolerances. `ecovil regress --bless` rewrites the goldens.
+// Scenario regression goldens (one folder per case under tests/golden/): a fixed subset of the
+// matrix, run in-process one after another, compared with tests/golden/<case>/summary.json within
+// stated tolerances. `ecovil regress --bless` rewrites the goldens.
 
 #include <string>
 #include <vector>

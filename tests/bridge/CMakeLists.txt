@@ -25,3 +25,5 @@ ecovil_add_bench(bridge_bench SOURCES bridge_bench.cpp LIBS ecovil_bridge)
 ecovil_add_test(bridge_ros2_names_test SOURCES ros2_names_dds_test.cpp LIBS ecovil_bridge LABELS dds
                 TIMEOUT 60)
 ecovil_add_test(bridge_options_test SOURCES options_test.cpp LIBS ecovil_bridge LABELS unit)
+# The DDS tests' domain ids (dds_test_util.h), without DDS.
+ecovil_add_test(bridge_dds_domain_test SOURCES dds_domain_test.cpp LABELS unit)

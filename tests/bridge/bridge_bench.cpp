@@ -19,13 +19,16 @@
 
 #include "bridge/ego_monitor.h"
 #include "bridge/vil_bridge.h"
+#include "dds_test_util.h"
 
 extern char** environ;
 
 namespace ecovil::bridge {
 namespace {
 
-constexpr int kBenchDomain = 190;
+int BenchDomain(int k) {
+  return testing::TestDomain(testing::kBenchDomains + k);
+}  // dds_test_util.h
 constexpr std::int64_t kMs = 1'000'000;
 
 void UseLoopback() {
@@ -61,9 +64,9 @@ BENCHMARK(BM_EgoMonitorUpdate);
 // One tick's outputs: surroundings (40 vehicles), 4 SPaT, a reference (30 points), the status;
 // with a car participant matched in the same process (arg 1) or none (arg 0).
 void BM_PublishTickOutputs(benchmark::State& state) {
-  VilBridge server(Options(kBenchDomain + 1));
+  VilBridge server(Options(BenchDomain(1)));
   std::unique_ptr<CarBridge> car;
-  if (state.range(0) == 1) car = std::make_unique<CarBridge>(Options(kBenchDomain + 1));
+  if (state.range(0) == 1) car = std::make_unique<CarBridge>(Options(BenchDomain(1)));
   Surroundings sur;
   sur.ego_id = "ego";
   for (int i = 0; i < 40; ++i) {
@@ -116,7 +119,7 @@ void BM_RoundTripTwoProcesses(benchmark::State& state) {
     return;
   }
   {
-    VilBridge server(Options(kBenchDomain));
+    VilBridge server(Options(BenchDomain(0)));
     WaitSet ws(server.participant());
     ws.Attach(server.ego_reader_handle());
     // Wait for the echo car to match both ways.
@@ -167,7 +170,7 @@ BENCHMARK(BM_RoundTripTwoProcesses)
 
 // The car side of BM_RoundTripTwoProcesses.
 int EchoCar() {
-  CarBridge car(Options(kBenchDomain));
+  CarBridge car(Options(BenchDomain(0)));
   EgoReference ref;
   EgoState ego;
   ego.vehicle_id = "ego";

@@ -20,8 +20,10 @@ namespace ecovil::bridge {
 namespace {
 
 using testing::WaitUntil;
-constexpr int kRos2Domain = 220;  // its own domains (dds_test_util.h, tests/vil use 200..205)
-constexpr int kEcovilDomain = 221;
+int Ros2Domain() {
+  return testing::TestDomain(testing::kRos2Domains + 0);
+}  // its own (dds_test_util.h)
+int EcovilDomain() { return testing::TestDomain(testing::kRos2Domains + 1); }
 
 TEST(Ros2Names, TopicsAndTypesFollowTheRmwCycloneddsConventions) {
   EXPECT_EQ(TopicName(kEgoStateTopic, TopicNaming::kRos2), "rt/ecovil/ego_state");
@@ -67,8 +69,8 @@ Qos RosQos(bool reliable, bool transient_local = false) {
 void Copy(char* dst, std::size_t n, const char* src) { std::snprintf(dst, n, "%s", src); }
 
 TEST_F(Ros2NamesDds, AServerWithRos2NamesTalksToAPlainParticipantUsingTheMangledNames) {
-  VilBridge server(Server(kRos2Domain, TopicNaming::kRos2));
-  Participant ros(static_cast<dds_domainid_t>(kRos2Domain));
+  VilBridge server(Server(Ros2Domain(), TopicNaming::kRos2));
+  Participant ros(static_cast<dds_domainid_t>(Ros2Domain()));
   Topic t_state(ros, &ecovil_msgs_msg_dds__EgoState__desc, "rt/ecovil/ego_state", RosQos(false));
   Topic t_ref(ros, &ecovil_msgs_msg_dds__EgoReference__desc, "rt/ecovil/ego_reference",
               RosQos(true));
@@ -166,8 +168,8 @@ TEST_F(Ros2NamesDds, AServerWithRos2NamesTalksToAPlainParticipantUsingTheMangled
 }
 
 TEST_F(Ros2NamesDds, WithoutTheOptionTheRos2ParticipantIsNotMatched) {
-  VilBridge server(Server(kEcovilDomain, TopicNaming::kEcovil));
-  Participant ros(static_cast<dds_domainid_t>(kEcovilDomain));
+  VilBridge server(Server(EcovilDomain(), TopicNaming::kEcovil));
+  Participant ros(static_cast<dds_domainid_t>(EcovilDomain()));
   Topic t_state(ros, &ecovil_msgs_msg_dds__EgoState__desc, "rt/ecovil/ego_state", RosQos(false));
   Writer<ecovil_msgs_msg_dds__EgoState_> state_writer(ros, t_state, RosQos(false));
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // discovery on loopback: < 0.1 s

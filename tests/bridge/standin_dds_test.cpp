@@ -30,9 +30,8 @@
 namespace ecovil::bridge {
 namespace {
 
-using testing::kBridgeDomainBase;
-
-constexpr int kStandinDomainBase = kBridgeDomainBase + 20;  // 170..
+using testing::kStandinDomains;
+using testing::TestDomain;
 
 using ecovil::testing::Child;
 using ecovil::testing::WaitExit;
@@ -119,7 +118,7 @@ class StandinDds : public ::testing::Test {
 };
 
 TEST_F(StandinDds, TracksTheFakeServersReferenceSpeed) {
-  const int domain = kStandinDomainBase + 0;
+  const int domain = TestDomain(kStandinDomains + 0);
   const std::string csv =
       std::string(ECOVIL_BINARY_DIR) + "/standin_test_track_" + std::to_string(::getpid()) + ".csv";
   const Child car = SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "20",
@@ -148,7 +147,7 @@ TEST_F(StandinDds, TracksTheFakeServersReferenceSpeed) {
 }
 
 TEST_F(StandinDds, DropoutMissesTheDeadlineAndSamplesResume) {
-  const int domain = kStandinDomainBase + 1;
+  const int domain = TestDomain(kStandinDomains + 1);
   const Child car =
       SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "4",
                     "--dropout", "1.5:1.0", "--initial-speed-mps", "8"},
@@ -177,7 +176,7 @@ TEST_F(StandinDds, DropoutMissesTheDeadlineAndSamplesResume) {
 }
 
 TEST_F(StandinDds, InjectedNanAndJumpAreRejectedWithTheirReasons) {
-  const int domain = kStandinDomainBase + 2;
+  const int domain = TestDomain(kStandinDomains + 2);
   const Child car =
       SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "3",
                     "--initial-speed-mps", "8", "--nan-at-s", "1.0", "--jump-at", "2.0:40"},
@@ -196,7 +195,7 @@ TEST_F(StandinDds, InjectedNanAndJumpAreRejectedWithTheirReasons) {
 }
 
 TEST_F(StandinDds, RestartComesBackWithANewPublisherIdThatTakesOver) {
-  const int domain = kStandinDomainBase + 3;
+  const int domain = TestDomain(kStandinDomains + 3);
   const Child car =
       SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "4",
                     "--initial-speed-mps", "6", "--restart-at-s", "1.0", "--restart-gap-s", "1.5"},
@@ -213,7 +212,7 @@ TEST_F(StandinDds, RestartComesBackWithANewPublisherIdThatTakesOver) {
 }
 
 TEST_F(StandinDds, LatencyShowsUpBetweenStampAndArrival) {
-  const int domain = kStandinDomainBase + 4;
+  const int domain = TestDomain(kStandinDomains + 4);
   const Child car =
       SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "3",
                     "--latency-ms", "150", "--initial-speed-mps", "5"},
@@ -233,7 +232,7 @@ TEST_F(StandinDds, LatencyShowsUpBetweenStampAndArrival) {
 }
 
 TEST_F(StandinDds, JitterSpreadsTheDelayAroundTheLatency) {
-  const int domain = kStandinDomainBase + 6;
+  const int domain = TestDomain(kStandinDomains + 6);
   const Child car = SpawnStandin(
       {"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "3",
        "--latency-ms", "60", "--jitter-ms", "40", "--initial-speed-mps", "5", "--seed", "7"},
@@ -259,7 +258,8 @@ TEST_F(StandinDds, JitterSpreadsTheDelayAroundTheLatency) {
 
 TEST_F(StandinDds, SigtermStopsItCleanly) {
   const Child car = SpawnStandin(
-      {"--domain-id", std::to_string(kStandinDomainBase + 5), "--duration-s", "0"}, "sigterm");
+      {"--domain-id", std::to_string(TestDomain(kStandinDomains + 5)), "--duration-s", "0"},
+      "sigterm");
   ASSERT_GT(car.pid, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(800));
   ASSERT_EQ(::kill(car.pid, SIGTERM), 0);

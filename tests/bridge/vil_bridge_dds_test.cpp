@@ -18,7 +18,8 @@
 namespace ecovil::bridge {
 namespace {
 
-using testing::kBridgeDomainBase;
+using testing::kBridgeDomains;
+using testing::TestDomain;
 using testing::WaitUntil;
 
 class VilBridgeDds : public ::testing::Test {
@@ -27,7 +28,7 @@ class VilBridgeDds : public ::testing::Test {
 
   static BridgeOptions Options(int domain_offset) {
     BridgeOptions o;
-    o.domain_id = static_cast<dds_domainid_t>(kBridgeDomainBase + domain_offset);
+    o.domain_id = static_cast<dds_domainid_t>(TestDomain(kBridgeDomains + domain_offset));
     o.ego_id = "ego";
     o.qos.ego_period_ns = 100'000'000;
     return o;
@@ -350,7 +351,7 @@ TEST_F(VilBridgeDds, SamplesOfOtherVehicleIdsAreDroppedAndCounted) {
 
 TEST_F(VilBridgeDds, CarWriterWithoutDeadlineIsReportedAsIncompatible) {
   VilBridge server(Options(7));
-  Participant p(static_cast<dds_domainid_t>(kBridgeDomainBase + 7));
+  Participant p(static_cast<dds_domainid_t>(TestDomain(kBridgeDomains + 7)));
   Qos no_deadline;
   dds_qset_reliability(no_deadline.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
   Topic t(p, &ecovil_vil_EgoState_desc, kEgoStateTopic, no_deadline);
@@ -400,7 +401,7 @@ namespace ecovil::bridge {
 namespace {
 
 TEST_F(VilBridgeDds, WithoutDeadlineOnBothSidesTheCarStillMatches) {
-  BridgeOptions o = Options(9);
+  BridgeOptions o = Options(10);  // its own (it shared 9 with the flood of unknown ids)
   o.qos.ego_deadline_periods = 0.0;
   EXPECT_EQ(EgoDeadlineNs(o.qos), DDS_INFINITY);
   VilBridge server(o);

@@ -98,7 +98,7 @@ const bridge::SessionStatus* StatusAt(const std::vector<bridge::SessionStatus>& 
 
 TEST(VilAttack, EveryAttackIsRefusedOrSurvivedWithTheCarInControl) {
   bridge::testing::UseLoopbackConfig();
-  const int domain = 210;
+  const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 10);
   const std::string dir = ecovil::testing::FreshTestDir("vil_attack");
   std::filesystem::create_directories(dir);
   const core::Scenario sc = core::LoadScenario(kScenario);

@@ -28,7 +28,7 @@ const nlohmann::json* FindVehicle(const nlohmann::json& summary, const std::stri
 
 TEST(VilPeachtree, LiveCavSessionWithTheStandinCarAgreesWithTheHeadlessRun) {
   bridge::testing::UseLoopbackConfig();
-  const int domain = 205;
+  const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 5);
   const std::string scenario = std::string(ECOVIL_SOURCE_DIR) + "/scenarios/peachtree.yaml";
   const std::string dir = ecovil::testing::FreshTestDir("vil_peachtree");
   std::filesystem::create_directories(dir);

@@ -54,7 +54,7 @@ TEST(VilSecurity, OnlyTheCarWithItsIdentityDrivesAndEveryStrangerIsRefusedVisibl
   if (bridge::SecurityPluginDir().empty())
     GTEST_SKIP() << "Cyclone DDS Security plugins not installed";
   bridge::testing::UseLoopbackConfig();
-  const int domain = 211;
+  const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 11);
   const std::string d = std::to_string(domain);
   const std::string dir = ecovil::testing::FreshTestDir("vil_security");
   std::filesystem::create_directories(dir);
@@ -143,9 +143,11 @@ TEST(VilSecurity, OnlyTheCarWithItsIdentityDrivesAndEveryStrangerIsRefusedVisibl
 TEST(VilSecurity, MissingIdentityFilesAreAClearError) {
   const std::string dir = ecovil::testing::FreshTestDir("vil_security_bad");
   std::filesystem::create_directories(dir + "/empty");
-  const auto p = testing::Spawn({ECOVIL_EXE, "serve", kScenario, "--domain", "212", "--duration-s",
-                                 "1", "--out", dir + "/serve", "--security", dir + "/empty"},
-                                dir + "/serve.out");
+  const auto p = testing::Spawn(
+      {ECOVIL_EXE, "serve", kScenario, "--domain",
+       std::to_string(bridge::testing::TestDomain(bridge::testing::kVilDomains + 12)),
+       "--duration-s", "1", "--out", dir + "/serve", "--security", dir + "/empty"},
+      dir + "/serve.out");
   EXPECT_NE(testing::WaitExit(p, 30000), 0);
   const std::string out = testing::ReadAll(p.output_path);
   EXPECT_NE(out.find("identity_ca.pem is missing"), std::string::npos) << out;

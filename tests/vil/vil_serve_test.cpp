@@ -71,7 +71,7 @@ void ExpectTickingThroughout(const testing::Observed& o, std::uint64_t min_ticks
 // 14 s to 16 s. Then the same session replayed from its recording.
 TEST(VilServe, ServerTicksThroughCarFaultsReportsEachAndItsReplayIsByteIdentical) {
   bridge::testing::UseLoopbackConfig();
-  const int domain = 200;
+  const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 0);
   const std::string dir = ecovil::testing::FreshTestDir("vil_faults");
   std::filesystem::create_directories(dir);
   testing::SessionMonitor monitor(domain);
@@ -161,7 +161,7 @@ TEST(VilServe, ServerTicksThroughCarFaultsReportsEachAndItsReplayIsByteIdentical
 // route frame), accepts its samples, and the session replays byte for byte.
 TEST(VilServe, ImportedCorridorSessionAcceptsTheCarAndReplaysByteIdentical) {
   bridge::testing::UseLoopbackConfig();
-  const int domain = 207;
+  const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 7);
   const std::string dir = ecovil::testing::FreshTestDir("vil_imported");
   std::filesystem::create_directories(dir);
   const std::string net = ecovil::testing::BuildCurvedNet(dir + "/net");
@@ -235,7 +235,7 @@ TEST(VilServe, ImportedCorridorSessionAcceptsTheCarAndReplaysByteIdentical) {
 // counted while the good samples keep the ego ok.
 TEST(VilServe, BackwardStampsAndOffRoadSamplesAreRejectedAndCounted) {
   bridge::testing::UseLoopbackConfig();
-  const int domain = 201;
+  const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 1);
   const std::string dir = ecovil::testing::FreshTestDir("vil_badstamps");
   std::filesystem::create_directories(dir);
   testing::SessionMonitor monitor(domain);
@@ -298,7 +298,7 @@ TEST(VilServe, BackwardStampsAndOffRoadSamplesAreRejectedAndCounted) {
 // recording still replays without a mismatch.
 TEST(VilServe, RecordingSurvivesKill9WithAtMostASecondMissing) {
   bridge::testing::UseLoopbackConfig();
-  const int domain = 202;
+  const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 2);
   const std::string dir = ecovil::testing::FreshTestDir("vil_kill9");
   std::filesystem::create_directories(dir);
   testing::SessionMonitor monitor(domain);
@@ -338,7 +338,7 @@ TEST(VilServe, RecordingSurvivesKill9WithAtMostASecondMissing) {
 // written, and the recording ends cleanly.
 TEST(VilServe, SigtermStopsCleanlyWithOutputsAndSummary) {
   bridge::testing::UseLoopbackConfig();
-  const int domain = 204;
+  const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 4);
   const std::string dir = ecovil::testing::FreshTestDir("vil_sigterm");
   std::filesystem::create_directories(dir);
   testing::SessionMonitor monitor(domain);
@@ -372,7 +372,9 @@ TEST(VilServe, UnsupportedEgoControllerAndBadRateAreClearErrors) {
     const int rc = testing::WaitExit(c, 20000);
     return std::make_pair(rc, testing::ReadAll(dir + "/out.txt"));
   };
-  auto [rc_hv, out_hv] = run({ECOVIL_EXE, "serve", kShortScenario, "--ego-controller", "hv", "--domain", "203"});
+  auto [rc_hv, out_hv] =
+      run({ECOVIL_EXE, "serve", kShortScenario, "--ego-controller", "hv", "--domain",
+           std::to_string(bridge::testing::TestDomain(bridge::testing::kVilDomains + 3))});
   EXPECT_NE(rc_hv, 0);
   EXPECT_NE(out_hv.find("hv is not supported"), std::string::npos) << out_hv;
   auto [rc_rate, out_rate] = run({ECOVIL_EXE, "serve", kShortScenario, "--rate", "15"});
