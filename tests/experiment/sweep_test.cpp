@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -442,6 +443,145 @@ TEST(RunSweep, TheReportStartsWithoutAShellWhateverTheDirectoryIsCalled) {
   EXPECT_EQ(r.runs[0].status, RunStatus::kOk);
   EXPECT_TRUE(fs::exists(opt.out_dir + "/report.log"));  // the report ran, with its log in place
   EXPECT_FALSE(fs::exists(scratch + "/PWNED"));
+}
+
+// ---- issue 24 items 1-3, issue 19 (the share axis) ---------------------------------------------
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(SweepMatrix, RangesAreCarriedExactlyIntoIdsAndWorkerArguments) {
+  EXPECT_EQ(ExactLabel(300.0), "300");
+  EXPECT_EQ(ExactLabel(12.5), "12.5");
+  EXPECT_EQ(ExactLabel(1234.5678), "1234.5678");
+  EXPECT_EQ(ExactLabel(0.00001), "0.00001");
+  EXPECT_EQ(std::strtod(ExactLabel(0.1 + 0.2).c_str(), nullptr), 0.1 + 0.2);
+  const auto m = LoadSweepMatrix(
+      WriteMatrix("exact", Replace(kFull, "v2i_ranges_m: [0, 150, 300, 600, 1200]",
+                                   "v2i_ranges_m: [1234.5678, 300.0001, 300.0002]")));
+  std::set<std::string> ids;
+  std::set<std::string> ranges_passed;
+  for (const auto& r : ExpandMatrix(m)) {
+    EXPECT_TRUE(ids.insert(r.Id()).second) << "two runs share " << r.Id();
+    const auto a = r.WorkerArgs("/tmp/x");
+    const auto it = std::find(a.begin(), a.end(), "--v2i-range");
+    ASSERT_NE(it, a.end());
+    if (r.v2i_range_m) ranges_passed.insert(*(it + 1));
+  }
+  EXPECT_EQ(ranges_passed, (std::set<std::string>{"1234.5678", "300.0001", "300.0002"}));
+  EXPECT_TRUE(ids.count("peachtree_none_cav_r300.0001_s1"));
+  EXPECT_TRUE(ids.count("peachtree_none_cav_r300.0002_s1"));
+  EXPECT_TRUE(ids.count("peachtree_none_cav_r1234.5678_s1"));
+  EXPECT_THAT(LoadError(Replace(kFull, "v2i_ranges_m: [0, 150, 300, 600, 1200]",
+                                "v2i_ranges_m: [300.0001, 300.0001]")),
+              HasSubstr("v2i_ranges_m: range 300.0001 listed twice"));
+}
+
+TEST(SweepMatrix, TheRunCountLimitCountsTheVariantAxis) {
+  // 2 routes x 2 traffic x 3 egos x 5 ranges x 170 seeds = 10200 runs, x 10 variants > 100000.
+  std::string seeds = "seeds: [";
+  for (int i = 0; i < 170; ++i) seeds += std::to_string(i) + (i + 1 < 170 ? ", " : "]\n");
+  std::string variants = "controller_variants:\n";
+  for (int i = 0; i < 10; ++i) variants += "  v" + std::to_string(i) + ": {av.time_headway_s: 1}\n";
+  const std::string body = Replace(Replace(kFull, "seeds: [1, 2, 3, 4, 5]\n", seeds),
+                                   "output_dir: runs/x", variants + "output_dir: runs/x");
+  EXPECT_THAT(LoadError(body), HasSubstr("seeds: the matrix has up to 102000 runs"));
+  EXPECT_THAT(LoadError(body), HasSubstr("variants"));
+}
+
+TEST(SweepMatrix, TheRunKeyIsOneTupleForIdsAndColumns) {
+  const std::string body = Replace(kFull, "output_dir: runs/x",
+                                   "controller_variants:\n  th1: {av.time_headway_s: 1.0}\n"
+                                   "  th05: {av.time_headway_s: 0.5}\noutput_dir: runs/x");
+  std::set<std::array<std::string, kRunKeyColumns.size()>> keys;
+  for (const auto& r : ExpandMatrix(LoadSweepMatrix(WriteMatrix("key", body)))) {
+    EXPECT_TRUE(keys.insert(r.Key()).second) << r.Id();
+    const auto k = r.Key();
+    EXPECT_EQ(k[4], r.variant);
+    EXPECT_THAT(r.Id(), HasSubstr("_" + k[4]));  // the variant is part of the id and of the key
+  }
+  EXPECT_EQ(std::string(kRunKeyColumns[4]), "controller_variant");
+}
+
+TEST(SweepMatrix, DemandShareAxisNeedsImportedCorridorsAndIsPartOfTheKey) {
+  EXPECT_THAT(LoadError(Replace(kFull, "output_dir: runs/x",
+                                "demand_automated_share: [0, 0.1]\noutput_dir: runs/x")),
+              HasSubstr("demand_automated_share: route synthetic is a generated corridor"));
+  const std::string game =
+      std::string(ECOVIL_SOURCE_DIR) + "/tests/networks/game_corridor/game_corridor.yaml";
+  const std::string body = "name: shares\nroutes: {game: " + game +
+                           "}\ntraffic: {none: []}\nego_controllers: [hv]\nv2i_ranges_m: [0]\n"
+                           "seeds: [1]\ndemand_automated_share: [0, 0.1]\noutput_dir: runs/x\n";
+  EXPECT_THAT(LoadError(Replace(body, "[0, 0.1]", "[0, 1.5]")),
+              HasSubstr("share 1.5 outside 0..1"));
+  EXPECT_THAT(LoadError(Replace(body, "[0, 0.1]", "[0.1, 0.1]")),
+              HasSubstr("share 0.1 listed twice"));
+  const auto runs = ExpandMatrix(LoadSweepMatrix(WriteMatrix("shares", body)));
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].Id(), "game_none_hv_rna_s1_share0");
+  // A hosted CAV share makes the range matter.
+  EXPECT_EQ(runs[1].Id(), "game_none_hv_r0_s1_share0.1");
+  EXPECT_EQ(runs[1].Key()[5], "0.1");
+  EXPECT_THAT(runs[1].WorkerArgs("/tmp/x"),
+              ::testing::Contains("network.demand_automated.share=0.1"));
+  EXPECT_THAT(runs[1].WorkerArgs("/tmp/x"),
+              ::testing::Contains("network.demand_automated.controller=cav"));
+}
+
+// Two routes, one run each (the fake worker's ok seed): only the route whose scenario changed
+// reruns.
+TEST(RunSweep, RerunsExactlyTheRunsWhoseScenarioChanged) {
+  const std::string path = WriteMatrix("fingerprint", R"(name: fp
+routes: {synthetic: synthetic.yaml, peachtree: peachtree.yaml}
+traffic: {none: []}
+ego_controllers: [hv]
+v2i_ranges_m: [0]
+seeds: [1]
+output_dir: runs/fp
+)");
+  const auto m = LoadSweepMatrix(path);
+  SweepOptions opt = FakeOptions("sweep_test_fingerprint");
+  const auto first = RunSweep(m, opt);
+  ASSERT_EQ(first.executed, 2);
+  const std::string fp = first.runs[1].run_dir + "/sweep_fingerprint.json";
+  EXPECT_THAT(Slurp(fp), HasSubstr("peachtree.yaml"));
+  EXPECT_THAT(Slurp(fp), HasSubstr("\"revision\""));
+  EXPECT_EQ(RunSweep(m, opt).skipped, 2);  // nothing changed
+
+  // Edit peachtree's speed limit (17.8 -> 13.0), as a user would between two sweeps.
+  const std::string scenario = (fs::path(path).parent_path() / "peachtree.yaml").string();
+  const std::string text = Slurp(scenario);
+  std::ofstream(scenario) << Replace(text, "speed_limit_mps: 17.8", "speed_limit_mps: 13.0");
+
+  SweepOptions refuse = opt;
+  refuse.refuse_changed = true;
+  try {
+    (void)RunSweep(m, refuse);
+    ADD_FAILURE() << "a changed run was not refused";
+  } catch (const ChangedRunsError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("peachtree_none_hv_rna_s1: file peachtree.yaml"));
+    EXPECT_THAT(std::string(e.what()), ::testing::Not(HasSubstr("synthetic_none_hv_rna_s1")));
+  }
+
+  const auto again = RunSweep(m, opt);
+  EXPECT_EQ(again.executed, 1);
+  EXPECT_EQ(again.skipped, 1);
+  EXPECT_EQ(again.rerun_changed, 1);
+  EXPECT_TRUE(again.runs[0].skipped);      // synthetic: unchanged
+  EXPECT_FALSE(again.runs[1].skipped);     // peachtree: rerun
+  EXPECT_EQ(RunSweep(m, opt).skipped, 2);  // and recorded as up to date
+
+  // A complete run without a fingerprint (an older sweep) is not trusted either; --force redoes
+  // all.
+  fs::remove(fp);
+  EXPECT_EQ(RunSweep(m, opt).executed, 1);
+  SweepOptions force = opt;
+  force.force = true;
+  EXPECT_EQ(RunSweep(m, force).executed, 2);
 }
 
 #endif  // !ECOVIL_SWEEP_E2E
