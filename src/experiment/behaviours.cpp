@@ -74,20 +74,31 @@ std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const
   return nullptr;
 }
 
+HostedOptions HostedOptionsFor(const core::Scenario& sc, core::DriverKind kind,
+                               bool simulated_ego) {
+  HostedOptions o;
+  o.v2i_range_m = core::IsConnected(kind) ? sc.v2i_range_m : 0.0;
+  // The vehicles ahead (what the VIL car receives) are read only by cav-q's queue estimate; the
+  // other controllers would get a list built every tick and never looked at.
+  if (kind == core::DriverKind::kConnectedAutomatedQueue)
+    o.surroundings_range_m = sc.vil.surroundings_range_m;
+  o.simulate_lag = simulated_ego;
+  o.stop_sign_wait_s = sc.controllers.stop_sign_wait_s;
+  return o;
+}
+
 std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core::Scenario& sc,
-                                            const BehaviourWrapper& wrap) {
+                                            const BehaviourWrapper& wrap, bool ego_injected) {
   std::vector<HostedVehicle> hosted;
   for (const auto& v : corridor.vehicles()) {
+    const bool ego = v.id == sim::kEgoId;
+    if (ego && ego_injected) {
+      corridor.SetBehaviour(v.id, nullptr);  // the car drives it
+      continue;
+    }
     auto controller = MakeController(v.kind, sc);
     if (!controller) continue;
-    HostedOptions o;
-    o.v2i_range_m = core::IsConnected(v.kind) ? sc.v2i_range_m : 0.0;
-    // The vehicles ahead (what the VIL car receives) are read only by cav-q's queue estimate; the
-    // other controllers would get a list built every tick and never looked at.
-    if (v.kind == core::DriverKind::kConnectedAutomatedQueue)
-      o.surroundings_range_m = sc.vil.surroundings_range_m;
-    o.simulate_lag = v.id == sim::kEgoId;
-    o.stop_sign_wait_s = sc.controllers.stop_sign_wait_s;
+    const HostedOptions o = HostedOptionsFor(sc, v.kind, /*simulated_ego=*/ego);
     auto b = std::make_unique<ControllerBehaviour>(std::move(controller), o);
     hosted.push_back({v.id, v.kind, b.get()});
     if (!wrap) {
@@ -109,9 +120,7 @@ DemandBehaviourFactory DemandBehaviours(const core::Scenario& sc) {
   const core::Scenario scenario = sc;
   return [scenario](const std::string&,
                     core::DriverKind kind) -> std::unique_ptr<sim::HostedBehaviour> {
-    HostedOptions o;
-    o.v2i_range_m = core::IsConnected(kind) ? scenario.v2i_range_m : 0.0;
-    o.stop_sign_wait_s = scenario.controllers.stop_sign_wait_s;
+    HostedOptions o = HostedOptionsFor(scenario, kind, /*simulated_ego=*/false);
     o.timing_capacity = 0;  // many short-lived vehicles: no per-step timing kept
     return std::make_unique<ControllerBehaviour>(MakeController(kind, scenario), o);
   };

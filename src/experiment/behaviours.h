@@ -33,13 +33,22 @@ struct HostedVehicle {
 using BehaviourWrapper = std::function<std::unique_ptr<sim::HostedBehaviour>(
     const HostedVehicle& vehicle, std::unique_ptr<ControllerBehaviour> built)>;
 
+// The hosting options of a vehicle of `kind` in the scenario: its V2I range (connected kinds),
+// the surroundings range (read by cav-q's queue estimate only), controllers.stop_sign_wait_s and,
+// for the `simulated_ego` (headless: no physical car), the lag vehicle model. Every hosted
+// vehicle, the VIL ego's controller and the hosted demand vehicles take them from here.
+[[nodiscard]] HostedOptions HostedOptionsFor(const core::Scenario& sc, core::DriverKind kind,
+                                             bool simulated_ego);
+
 // Attaches a ControllerBehaviour to every automated vehicle, through `wrap` when given; the ego
-// (no physical car) runs through the lag vehicle model. Returns the hosted vehicles for
+// (no physical car) runs through the lag vehicle model. `ego_injected` (VIL): the ego gets no
+// hosted behaviour (the car drives it) and is not listed. Returns the hosted vehicles for
 // statistics; each points at the ControllerBehaviour the corridor now owns (directly or wrapped),
 // so a behaviour must not be replaced afterwards with Corridor::SetBehaviour while the list is
 // used.
 std::vector<HostedVehicle> AttachBehaviours(sim::Corridor& corridor, const core::Scenario& sc,
-                                            const BehaviourWrapper& wrap = {});
+                                            const BehaviourWrapper& wrap = {},
+                                            bool ego_injected = false);
 
 // Imported networks with network.demand_automated: the behaviour of each hosted demand vehicle
 // (its own route, its own signals from SUMO; no lag model, no per-step timing). Empty otherwise.

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "control/cav_controller.h"
+
 namespace ecovil::experiment {
 
 control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in, double v2i_range_m,
@@ -38,7 +40,46 @@ control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in, doub
   return c;
 }
 
-ControllerBehaviour::ControllerBehaviour(std::unique_ptr<control::Controller> controller, HostedOptions options)
+const char* ToString(CommandSource s) {
+  switch (s) {
+    case CommandSource::kSolution:
+      return "solution";
+    case CommandSource::kBestEffort:
+      return "best_effort";
+    case CommandSource::kSpatExhausted:
+      return "spat_exhausted";
+    case CommandSource::kFallback:
+      return "fallback";
+  }
+  return "fallback";
+}
+
+const planner::PlanResult* PlanOf(const control::Controller& controller,
+                                  const control::ControllerOutput& out) {
+  // The CAV's output carries the status of the plan it drives, unless it stood in for it (no
+  // V2I range: the AV's status; non-finite input: kInvalidInput without a new plan). A stale
+  // plan with the same status is harmless: kInvalidInput comes only from a fallback plan.
+  const auto* cav = dynamic_cast<const control::CavController*>(&controller);
+  if (cav == nullptr || cav->info().used_av || out.status != cav->info().plan.status)
+    return nullptr;
+  return &cav->info().plan;
+}
+
+CommandSource ClassifyCommand(const control::ControllerOutput& out,
+                              const planner::PlanResult* plan) {
+  if (core::IsUsable(out.status)) return CommandSource::kSolution;
+  if (plan == nullptr || plan->source == planner::PlanSource::kFallback)
+    return CommandSource::kFallback;
+  // The horizon ends at rest on a signal's line, not at the stop sign: that signal's SPaT lists
+  // no usable green left (window_selector.h). Otherwise the trajectory is the least violating
+  // one: the speed guard (PlanSource::kBestEffort) or the E3/E4 bounds could not be met.
+  const bool exhausted =
+      plan->selection.problem.fixed_final_speed && !plan->selection.ends_at_stop_sign;
+  return exhausted ? CommandSource::kSpatExhausted : CommandSource::kBestEffort;
+}
+
+ControllerBehaviour::ControllerBehaviour(std::unique_ptr<control::Controller> controller,
+                                         HostedOptions options)
     : controller_(std::move(controller)), options_(options) {
   step_wall_us_.reserve(options_.timing_capacity);
 }
@@ -60,7 +101,20 @@ double ControllerBehaviour::CommandAccel(const sim::BehaviourInput& in) {
   if (step_wall_us_.size() < step_wall_us_.capacity()) {
     step_wall_us_.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
-  if (!core::IsUsable(last_.status)) ++unusable_steps_;
+  last_source_ = ClassifyCommand(last_, PlanOf(*controller_, last_));
+  switch (last_source_) {
+    case CommandSource::kSolution:
+      break;
+    case CommandSource::kBestEffort:
+      ++counts_.best_effort_steps;
+      break;
+    case CommandSource::kSpatExhausted:
+      ++counts_.spat_exhausted_steps;
+      break;
+    case CommandSource::kFallback:
+      ++counts_.fallback_steps;
+      break;
+  }
   if (!options_.simulate_lag) return last_.accel_mps2;
   // Simulated ego: SUMO realises speed exactly; the lag state (actual acceleration) is ours.
   if (!model_initialised_) {
@@ -69,7 +123,8 @@ double ControllerBehaviour::CommandAccel(const sim::BehaviourInput& in) {
   }
   model_.position_m = self.s_m;
   model_.speed_mps = self.speed_mps;
-  model_ = control::PropagateLag(model_, last_.command_mps2, dt, options_.vehicle.lag_time_constant_s);
+  model_ =
+      control::PropagateLag(model_, last_.command_mps2, dt, options_.vehicle.lag_time_constant_s);
   model_.speed_mps = std::max(0.0, model_.speed_mps);
   return (model_.speed_mps - self.speed_mps) / dt;
 }

@@ -41,8 +41,9 @@ RunResult RunRecorder::Result(const sim::Corridor& corridor,
   r.ego_reached_end = r.ego().window_complete;
   r.sumo_version = sim::Corridor::SumoVersion();
   for (const auto& h : hosted) {
-    r.controllers.push_back(
-        {h.id, h.kind, h.behaviour->step_wall_us(), h.behaviour->unusable_steps()});
+    const CommandCounts& c = h.behaviour->command_counts();
+    r.controllers.push_back({h.id, h.kind, h.behaviour->step_wall_us(), c.fallback_steps,
+                             c.best_effort_steps, c.spat_exhausted_steps});
   }
   return r;
 }

@@ -17,8 +17,7 @@
 #include "core/file_io.h"
 #include "core/install_paths.h"
 #include "core/process.h"
-#include "experiment/behaviours.h"
-#include "experiment/recorder.h"
+#include "experiment/corridor_run.h"
 
 namespace ecovil::experiment {
 
@@ -28,21 +27,6 @@ using nlohmann::ordered_json;
 namespace {
 
 void WriteText(const std::string& path, const std::string& text) { core::WriteFileAtomic(path, text); }
-
-// SUMO writes fcd.xml / tripinfo.xml itself and closes them when the simulation closes; a file
-// without its closing tag was cut short (e.g. a full disk) and must not pass as a result.
-void CheckSumoOutput(const std::string& path, const std::string& closing_tag) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw std::runtime_error(path + ": SUMO did not write this output (see sumo.log)");
-  const std::streamoff size = in.tellg();
-  const std::streamoff tail = std::min<std::streamoff>(size, 256);
-  std::string end(static_cast<std::size_t>(tail), '\0');
-  in.seekg(size - tail);
-  in.read(end.data(), tail);
-  if (!in || end.find(closing_tag) == std::string::npos) {
-    throw std::runtime_error(path + ": incomplete, SUMO could not finish writing it (disk full?); see sumo.log");
-  }
-}
 
 // Fixed precision so that outputs compare byte for byte.
 double Round(double v, int digits) {
@@ -174,28 +158,10 @@ void RemoveStaleRunOutputs(const std::string& run_dir) {
 }
 
 RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
-  RunResult r;
-  r.run_dir = options.run_dir.empty() ? sc.output.dir : options.run_dir;
-  const bool write = options.write_outputs;
-  fs::create_directories(r.run_dir);
-  // A reused run directory: the previous run's outputs go first (summary.json before anything
-  // else), so that nothing stale can sit beside the new results.
-  if (write) RemoveStaleRunOutputs(r.run_dir);
-
-  sim::CorridorOptions copt;
-  copt.work_dir = r.run_dir;
-  copt.fcd_output = write && sc.output.fcd;
-  copt.tripinfo_output = write && sc.output.tripinfo;
-  copt.fcd_gzip = sc.output.fcd_gzip;
-  copt.write_sumocfg = write;
-  copt.gui = options.gui;
-  copt.demand_behaviour = DemandBehaviours(sc);
-  auto corridor_ptr = std::make_unique<sim::Corridor>(sc, copt);
-  sim::Corridor& corridor = *corridor_ptr;
-  const auto hosted = AttachBehaviours(corridor, sc, options.wrap_behaviour);
-
-  RunRecorder recorder(sc, r.run_dir, write,
-                       /*check_write_every_steps=*/1000);  // a full disk stops the run early
+  // The harness a VIL session uses too: set-up, outputs, and the finish (SUMO closed, its files
+  // checked, summary.json last).
+  CorridorRun run(sc, HeadlessSetup(options));
+  sim::Corridor& corridor = run.corridor();
   const auto max_ms = sc.BeginMs() + core::FromSeconds(sc.max_duration_s);
   const auto wall0 = std::chrono::steady_clock::now();
   std::vector<double> step_wall_us;
@@ -205,36 +171,11 @@ RunResult RunScenario(const core::Scenario& sc, const RunOptions& options) {
     corridor.Step();
     const auto t1 = std::chrono::steady_clock::now();
     step_wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-    recorder.Observe(corridor);
+    run.Observe();
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  r = recorder.Result(corridor, hosted);
-  r.step_wall_us = std::move(step_wall_us);
-  r.wall_s = wall_s;
-  r.hosted_demand_ids = corridor.hosted_demand_ids();
-  r.background_collisions = corridor.background_collisions();
-  r.collisions +=
-      corridor.hosted_demand_collisions();  // hosted vehicles are ours, wherever they drive
-  if (!write) return r;
-  corridor_ptr.reset();  // closes SUMO: fcd.xml and tripinfo.xml are complete now
-  if (copt.fcd_output && copt.fcd_gzip) {
-    // Compressed by SUMO: the closing tag is not visible without inflating; it must exist and be
-    // more than a gzip header (a cut .gz fails its CRC when read, e.g. by the sumocfg test).
-    std::error_code ec;
-    const auto size = fs::file_size(r.run_dir + "/fcd.xml.gz", ec);
-    if (ec || size < 32) throw std::runtime_error(r.run_dir + "/fcd.xml.gz: SUMO did not write this output (see sumo.log)");
-  } else if (copt.fcd_output) {
-    CheckSumoOutput(r.run_dir + "/fcd.xml", "</fcd-export>");
-  }
-  if (copt.tripinfo_output) CheckSumoOutput(r.run_dir + "/tripinfo.xml", "</tripinfos>");
-  if (copt.tripinfo_output && sc.imported) {
-    std::vector<std::string> string_ids;
-    for (const auto& m : r.vehicles) string_ids.push_back(m.id);
-    r.network = core::ReadTripTotals(r.run_dir + "/tripinfo.xml", string_ids, r.hosted_demand_ids);
-  }
-  recorder.Commit(options, r);
-  return r;
+  return run.Finish(wall_s, std::move(step_wall_us));
 }
 
 std::string FormatTrajectoryTime(core::SimTimeMs now_ms, core::SimTimeMs step_ms) {
@@ -296,6 +237,17 @@ void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const 
         {"ok", r.IntegrityOk()}}},
       {"vehicles", veh},
   };
+  // Per hosted controller (the VIL ego's reference controller too): steps by command source, so
+  // that a plan the vehicle drove (best effort, SPaT exhausted) is not counted as a failure.
+  ordered_json controllers = ordered_json::array();
+  for (const auto& c : r.controllers) {
+    controllers.push_back({{"id", c.id},
+                           {"kind", core::ToString(c.kind)},
+                           {"fallback_steps", c.fallback_steps},
+                           {"best_effort_steps", c.best_effort_steps},
+                           {"spat_exhausted_steps", c.spat_exhausted_steps}});
+  }
+  summary["controllers"] = controllers;
   if (sc.imported) summary["network"] = NetworkJson(sc, r);
   WriteText(r.run_dir + "/summary.txt", FormatSummaryTable(sc, r));
   // Run-dependent fields live apart from the deterministic outputs.

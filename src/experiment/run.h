@@ -32,7 +32,11 @@ struct ControllerStats {
   std::string id;
   core::DriverKind kind;
   std::vector<double> step_wall_us;
-  int unusable_steps = 0;  // steps on the safe fallback (solver status not usable)
+  // Steps per command source (CommandSource): the safe fallback (the output not usable), and the
+  // plans the vehicle drove although their status is not usable - best effort, SPaT exhausted.
+  int fallback_steps = 0;
+  int best_effort_steps = 0;
+  int spat_exhausted_steps = 0;
 };
 
 struct RunResult {

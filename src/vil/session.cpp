@@ -9,7 +9,6 @@
 
 #include "control/vehicle_model.h"
 #include "core/check.h"
-#include "experiment/behaviours.h"
 
 namespace ecovil::vil {
 
@@ -113,39 +112,35 @@ ResolvedSession ResolveSession(const std::string& scenario_file, int rate_hz, Eg
   return r;
 }
 
+experiment::CorridorRunSetup CorridorRunSetupFor(const SessionOptions& o) {
+  experiment::CorridorRunSetup s;
+  s.run_dir = o.out_dir;
+  s.write_outputs = o.write_outputs;
+  s.clean_run_dir = true;  // also deferred: no earlier run's summary / CSV beside the new recording
+  s.plot = o.plot;
+  s.command_line = o.command_line;
+  s.gui = o.gui;
+  s.ego_injected = true;
+  s.check_write_every_steps = 0;  // a tick never throws: a failed write surfaces at Finish
+  return s;
+}
+
 Session::Session(const core::Scenario& scenario, const SessionOptions& options)
     : scenario_(scenario),
       options_(options),
       transform_(TrackTransform::FromScenario(scenario.vil)),
-      run_dir_(options.out_dir.empty() ? scenario.output.dir : options.out_dir),
       monitor_(options.monitor) {
   core::RequireValid(options_, "session options");
-  std::filesystem::create_directories(run_dir_);
-  if (options_.write_outputs) experiment::RemoveStaleRunOutputs(run_dir_);
-  sim::CorridorOptions copt;
-  copt.work_dir = run_dir_;
-  copt.fcd_output = options_.write_outputs && scenario_.output.fcd;
-  copt.tripinfo_output = options_.write_outputs && scenario_.output.tripinfo;
-  copt.gui = options_.gui;
-  copt.demand_behaviour = experiment::DemandBehaviours(scenario_);
-  corridor_ = std::make_unique<sim::Corridor>(scenario_, copt);
-  // Virtual AVs / CAVs are hosted as in `ecovil run`; the ego has no hosted behaviour (it is
-  // injected), its controller (if any) runs here and only produces the reference.
-  for (const auto& h : experiment::AttachBehaviours(*corridor_, scenario_)) {
-    if (h.id != sim::kEgoId) hosted_.push_back(h);
-  }
-  corridor_->SetBehaviour(sim::kEgoId, nullptr);
-  if (options_.ego_controller != EgoControllerMode::kNone) {
-    experiment::HostedOptions ho;
-    ho.v2i_range_m = core::IsConnected(scenario_.ego_kind) ? scenario_.v2i_range_m : 0.0;
-    ho.simulate_lag = false;  // the car realises the command through its own dynamics
-    ego_controller_ = std::make_unique<experiment::ControllerBehaviour>(
-        experiment::MakeController(scenario_.ego_kind, scenario_), ho);
-  }
-  // The recorder of `ecovil run`; a failed trajectory write surfaces at Finish, not in a tick.
-  recorder_ =
-      std::make_unique<experiment::RunRecorder>(scenario_, run_dir_, options_.write_outputs);
-  spat_in_range_.assign(corridor_->spat().size(), false);
+  // The corridor run of `ecovil run` (experiment/corridor_run.h): SUMO, the hosted virtual AVs /
+  // CAVs, the recorder and the outputs. The ego has no hosted behaviour (it is injected); its
+  // controller (if any) runs here with the hosting options of the headless ego, but the lag model,
+  // and only produces the reference.
+  run_ = std::make_unique<experiment::CorridorRun>(scenario_, CorridorRunSetupFor(options_));
+  if (options_.ego_controller != EgoControllerMode::kNone)
+    ego_controller_ = run_->MakeEgoController();
+  if (ego_controller_)
+    run_->CountController({sim::kEgoId, scenario_.ego_kind, ego_controller_.get()});
+  spat_in_range_.assign(run_->corridor().spat().size(), false);
   surroundings_.ego_id.Assign(sim::kEgoId);
   reference_.vehicle_id.Assign(sim::kEgoId);
 }
@@ -153,8 +148,10 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
 Session::~Session() = default;
 
 bool Session::Done() const {
-  return corridor_->now_ms() >= scenario_.BeginMs() + core::FromSeconds(scenario_.max_duration_s) ||
-         corridor_->AllArrived();
+  if (run_->finished()) return true;
+  return run_->corridor().now_ms() >=
+             scenario_.BeginMs() + core::FromSeconds(scenario_.max_duration_s) ||
+         run_->corridor().AllArrived();
 }
 
 void Session::Tick(const TickInput& in) {
@@ -166,7 +163,7 @@ void Session::Tick(const TickInput& in) {
     const Pose n = TrackToNetwork({s.x_m, s.y_m, s.heading_deg}, transform_);
     return std::optional<double>(DistanceToRoad(scenario_, n.x_m, n.y_m));
   });
-  const sim::VehicleState& ego_now = corridor_->ego();
+  const sim::VehicleState& ego_now = run_->corridor().ego();
   // 2. Inject the pose extrapolated to the tick's deadline (+ extrapolate_ahead_ns).
   if (ego_now.arrived) {
     ego_action_ = EgoAction::kGone;
@@ -177,38 +174,39 @@ void Session::Tick(const TickInput& in) {
     // Near the end of the road moveToXY would pin the ego to the lane end (SUMO emergency-stops
     // it there); from here on SUMO drives it off the network at the car's speed.
     if (injected_.x_m >= scenario_.RoadEndM() - kRoadEndMargin_m) {
-      corridor_->CommandEgoSpeed(x.speed_mps);
+      run_->corridor().CommandEgoSpeed(x.speed_mps);
     } else if (scenario_.imported) {
-      corridor_->InjectEgoAtRoute(injected_.x_m, x.speed_mps);  // route frame: x = s
+      run_->corridor().InjectEgoAtRoute(injected_.x_m, x.speed_mps);  // route frame: x = s
     } else {
-      corridor_->InjectEgo(injected_.x_m, injected_.y_m, injected_.heading_deg, x.speed_mps);
+      run_->corridor().InjectEgo(injected_.x_m, injected_.y_m, injected_.heading_deg, x.speed_mps);
     }
     ego_action_ = EgoAction::kInjected;
     ever_ok_ = true;
   } else if (!ever_ok_) {
-    corridor_->CommandEgoSpeed(0.0);  // before the first sample the ego waits at its start
+    run_->corridor().CommandEgoSpeed(0.0);  // before the first sample the ego waits at its start
     ego_action_ = EgoAction::kWaiting;
   } else {
     // Stale or rejected: keep simulating, the ego brakes as the stopping reference tells the car.
-    corridor_->CommandEgoSpeed(std::max(0.0, ego_now.speed_mps - options_.stopping_decel_mps2 * step_s));
+    run_->corridor().CommandEgoSpeed(
+        std::max(0.0, ego_now.speed_mps - options_.stopping_decel_mps2 * step_s));
     ego_action_ = EgoAction::kStopping;
   }
   // 3.-4. Hosted behaviours and the step.
   try {
-    corridor_->Step();
+    run_->corridor().Step();
   } catch (const std::exception& e) {
     if (step_errors_++ == 0) first_step_error_ = e.what();
   }
   ++ticks_;
-  recorder_->Observe(*corridor_);
+  run_->Observe();
   // 5. Outputs, once per tick.
   BuildOutputs(in);
 }
 
 void Session::BuildOutputs(const TickInput& in) {
-  const auto& vehicles = corridor_->vehicles();
-  const sim::VehicleState& ego = corridor_->ego();
-  const core::SimTimeMs now_ms = corridor_->now_ms();
+  const auto& vehicles = run_->corridor().vehicles();
+  const sim::VehicleState& ego = run_->corridor().ego();
+  const core::SimTimeMs now_ms = run_->corridor().now_ms();
   const std::int64_t stamp_ns = in.tick_time_ns + static_cast<std::int64_t>(scenario_.step_ms) * 1'000'000;
   // Surroundings: vehicles within range of the ego (all present ones while the ego is absent).
   surroundings_.tick = in.tick;
@@ -244,7 +242,7 @@ void Session::BuildOutputs(const TickInput& in) {
   // SPaT of the signals ahead within the V2I range; those that left it are disposed.
   spat_.clear();
   spat_left_.clear();
-  const auto& signals = corridor_->spat();
+  const auto& signals = run_->corridor().spat();
   for (std::size_t i = 0; i < signals.size() && i < spat_in_range_.size(); ++i) {
     const auto& sp = signals[i];
     const double dist_m = sp.position_m - ego.s_m;
@@ -288,7 +286,7 @@ void Session::BuildOutputs(const TickInput& in) {
     command = -options_.stopping_decel_mps2;
     reference_.mode = bridge::ReferenceMode::kStopping;
   } else {
-    (void)ego_controller_->CommandAccel(corridor_->BehaviourInputFor(ego));
+    (void)ego_controller_->CommandAccel(run_->corridor().BehaviourInputFor(ego));
     const auto& out = ego_controller_->last_output();
     command = out.command_mps2;
     reference_.mode = ToReferenceMode(out.mode);
@@ -314,7 +312,7 @@ TickOutputRecord Session::OutputRecord(std::uint64_t tick) const {
   const auto& e = ego();
   TickOutputRecord out;
   out.tick = tick;
-  out.sim_time_ms = corridor_->now_ms();
+  out.sim_time_ms = run_->corridor().now_ms();
   out.ego_action = static_cast<int>(ego_action_);
   out.ego_health = static_cast<int>(ego_tick_.health);
   out.ego_present = e.present;
@@ -331,24 +329,15 @@ TickOutputRecord Session::OutputRecord(std::uint64_t tick) const {
 void Session::FillStatus(bridge::SessionStatus* s) const {
   s->ego_id.Assign(sim::kEgoId);
   s->tick = ticks_;
-  s->sim_time_ms = corridor_->now_ms();
+  s->sim_time_ms = run_->corridor().now_ms();
   s->ego_health = ego_tick_.health;
   monitor_.FillFaults(&s->faults);
-  std::uint64_t hosted_errors = static_cast<std::uint64_t>(corridor_->ego_input_errors()) + step_errors_;
-  for (const auto& h : hosted_) hosted_errors += static_cast<std::uint64_t>(h.behaviour->unusable_steps());
-  s->faults.hosted_vehicle_errors = hosted_errors;
+  // SUMO errors only (the ego's injection, a hosted vehicle's step): a controller's fallback,
+  // best-effort or SPaT-exhausted steps are its command sources, counted in summary.json.
+  s->faults.hosted_vehicle_errors =
+      static_cast<std::uint64_t>(run_->corridor().ego_input_errors()) + step_errors_;
 }
 
-experiment::RunResult Session::Finish() {
-  experiment::RunResult r = recorder_->Result(*corridor_, hosted_);
-  if (finished_ || !options_.write_outputs) return r;
-  finished_ = true;
-  experiment::RunOptions ro;
-  ro.run_dir = run_dir_;
-  ro.plot = options_.plot;
-  ro.command_line = options_.command_line;
-  recorder_->Commit(ro, r);
-  return r;
-}
+experiment::RunResult Session::Finish() { return run_->Finish(); }
 
 }  // namespace ecovil::vil

@@ -18,8 +18,8 @@
 #include "bridge/ego_monitor.h"
 #include "bridge/messages.h"
 #include "core/scenario.h"
-#include "experiment/behaviours.h"
-#include "experiment/recorder.h"
+#include "experiment/controller_behaviour.h"
+#include "experiment/corridor_run.h"
 #include "experiment/run.h"
 #include "sim/corridor.h"
 #include "vil/frame.h"
@@ -64,6 +64,10 @@ struct SessionOptions {
 // 1/rate and the stale threshold to 3 periods. The scenario's ego kind becomes the controller's
 // (none keeps the scenario's).
 void ApplyRate(SessionOptions* options, core::Scenario* scenario);
+
+// The corridor-run setup of a session (the ego injected; the run directory cleaned also when the
+// outputs are deferred; no write check inside a tick).
+[[nodiscard]] experiment::CorridorRunSetup CorridorRunSetupFor(const SessionOptions& options);
 
 // Loads the scenario and resolves the session (the same for serve and replay).
 struct ResolvedSession {
@@ -112,15 +116,24 @@ class Session {
   [[nodiscard]] const bridge::EgoTick& ego_tick() const { return ego_tick_; }
   [[nodiscard]] EgoAction ego_action() const { return ego_action_; }
   [[nodiscard]] const Pose& injected_pose() const { return injected_; }  // network frame
-  [[nodiscard]] const sim::VehicleState& ego() const { return corridor_->ego(); }
-  [[nodiscard]] const sim::Corridor& corridor() const { return *corridor_; }
+  // Valid until Finish (which closes SUMO).
+  [[nodiscard]] const sim::VehicleState& ego() const { return run_->corridor().ego(); }
+  [[nodiscard]] const sim::Corridor& corridor() const { return run_->corridor(); }
+  // The corridor run both drivers share: its resolved options, the hosted vehicles.
+  [[nodiscard]] const experiment::CorridorRun& run() const { return *run_; }
+  // The server's controller of the ego's reference; nullptr for --ego-controller none.
+  [[nodiscard]] const experiment::ControllerBehaviour* ego_controller() const {
+    return ego_controller_.get();
+  }
   [[nodiscard]] std::uint64_t ticks() const { return ticks_; }
   // This tick's outputs in the recording's form.
   [[nodiscard]] TickOutputRecord OutputRecord(std::uint64_t tick) const;
   // Session fields of the status: tick, sim time, ego health, monitor and hosted fault counters.
   void FillStatus(bridge::SessionStatus* status) const;
 
-  // Writes the run outputs (when enabled) and returns the metrics as `ecovil run` does.
+  // Ends the session as `ecovil run` ends (experiment::CorridorRun::Finish): SUMO closed, its
+  // files checked, then the run outputs (when enabled), summary.json last; returns the metrics.
+  // After it only Finish (the same result again) and Done (true) may be called.
   experiment::RunResult Finish();
 
  private:
@@ -129,9 +142,7 @@ class Session {
   core::Scenario scenario_;
   SessionOptions options_;
   TrackTransform transform_;
-  std::string run_dir_;
-  std::unique_ptr<sim::Corridor> corridor_;
-  std::vector<experiment::HostedVehicle> hosted_;
+  std::unique_ptr<experiment::CorridorRun> run_;  // SUMO, hosted vehicles, recorder, outputs
   std::unique_ptr<experiment::ControllerBehaviour> ego_controller_;  // null for kNone
   bridge::EgoMonitor monitor_;
   bridge::EgoTick ego_tick_;
@@ -139,8 +150,6 @@ class Session {
   bool ever_ok_ = false;
   Pose injected_;
   std::uint64_t ticks_ = 0;
-  std::unique_ptr<experiment::RunRecorder>
-      recorder_;  // metrics, trajectories.csv; after the corridor
 
   bridge::Surroundings surroundings_;
   bridge::FixedVector<bridge::SignalTiming, 16> spat_;
@@ -148,7 +157,6 @@ class Session {
   std::vector<bool> spat_in_range_;  // per corridor signal, sized once
   bridge::EgoReference reference_;
   bool has_reference_ = false;
-  bool finished_ = false;
   std::uint64_t step_errors_ = 0;
   std::string first_step_error_;
 };

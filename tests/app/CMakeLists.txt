@@ -13,3 +13,8 @@ ecovil_add_test(fuel_reference_cli_test SOURCES fuel_reference_cli_test.cpp LIBS
                 LABELS sumo TIMEOUT 300)
 target_compile_definitions(fuel_reference_cli_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
 add_dependencies(fuel_reference_cli_test ecovil)
+
+# `ecovil bench` (issue 24): its own temp directory per invocation, --v2i-range nan refused.
+ecovil_add_test(bench_cli_test SOURCES bench_cli_test.cpp LIBS ecovil_core LABELS sumo TIMEOUT 120)
+target_compile_definitions(bench_cli_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
+add_dependencies(bench_cli_test ecovil)

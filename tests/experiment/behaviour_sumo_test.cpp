@@ -247,7 +247,8 @@ TEST(HostedBehaviours, AWrappedBehaviourDrivesTheVehicleAndKeepsItsStatistics) {
   EXPECT_EQ(ego.id, sim::kEgoId);
   EXPECT_GT(ego_calls, 1000);
   EXPECT_EQ(ego.step_wall_us.size(), static_cast<std::size_t>(ego_calls));
-  EXPECT_EQ(ego.unusable_steps, plain.controllers.back().unusable_steps);
+  EXPECT_EQ(ego.fallback_steps, plain.controllers.back().fallback_steps);
+  EXPECT_EQ(ego.best_effort_steps, plain.controllers.back().best_effort_steps);
 }
 
 TEST(HostedBehaviours, AWrapperThatReturnsNothingIsAnErrorNamingTheVehicle) {

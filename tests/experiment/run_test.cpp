@@ -52,6 +52,17 @@ TEST(RunScenario, WritesEveryOutputWithUnitsInTheColumnNames) {
     EXPECT_TRUE(fs::exists(opt.run_dir + "/timespace.png"));
   }
   EXPECT_TRUE(r.IntegrityOk());
+  // Every hosted controller's steps by command source (issue 24: a driven plan is no failure).
+  const auto summary = nlohmann::json::parse(Read(opt.run_dir + "/summary.json"));
+  ASSERT_TRUE(summary.contains("controllers"));
+  ASSERT_EQ(summary["controllers"].size(), r.controllers.size());
+  for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+    const auto& c = summary["controllers"][i];
+    EXPECT_EQ(c["id"], r.controllers[i].id);
+    EXPECT_EQ(c["fallback_steps"], r.controllers[i].fallback_steps);
+    EXPECT_EQ(c["best_effort_steps"], r.controllers[i].best_effort_steps);
+    EXPECT_EQ(c["spat_exhausted_steps"], r.controllers[i].spat_exhausted_steps);
+  }
   // The ego crosses every signal in route order.
   EXPECT_THAT(r.ego().signal_crossings, ::testing::ElementsAre("start", "s1", "s2", "s3", "s4"));
   EXPECT_GT(r.ego().fuel_midsuv_g, 50.0);

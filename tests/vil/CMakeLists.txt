@@ -6,6 +6,8 @@ ecovil_add_test(vil_server_summary_test SOURCES server_summary_test.cpp LIBS eco
 ecovil_add_test(vil_session_options_test SOURCES session_options_test.cpp LIBS ecovil_vil LABELS unit)
 ecovil_add_test(vil_tick_alloc_test SOURCES tick_alloc_test.cpp LIBS ecovil_vil ecovil_testing_alloc
                 LABELS sumo TIMEOUT 60)
+# One corridor-run harness for headless and VIL (issue 24): resolved options and the drifts; ~10 s.
+ecovil_add_test(vil_session_run_test SOURCES session_run_test.cpp LIBS ecovil_vil LABELS sumo TIMEOUT 120)
 ecovil_add_test(vil_recording_test SOURCES recording_test.cpp LIBS ecovil_vil ecovil_testing_alloc LABELS unit)
 
 if(TARGET ecovil_standin)
