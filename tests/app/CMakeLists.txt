@@ -8,6 +8,12 @@ ecovil_add_test(cli_input_test SOURCES cli_input_test.cpp LIBS ecovil_core LABEL
 target_compile_definitions(cli_input_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
 add_dependencies(cli_input_test ecovil)
 
+# A VIL session on a full disk, replay's output folder and damaged recordings (issue 24): one short
+# `ecovil serve` without a car per case, on DDS domain 215.
+ecovil_add_test(vil_faults_cli_test SOURCES vil_faults_cli_test.cpp LIBS ecovil_core LABELS sumo dds TIMEOUT 300)
+target_compile_definitions(vil_faults_cli_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
+add_dependencies(vil_faults_cli_test ecovil)
+
 # `ecovil reference --fuel` from the command line (issue 14): SUMO + Ipopt, about 10 s.
 ecovil_add_test(fuel_reference_cli_test SOURCES fuel_reference_cli_test.cpp LIBS ecovil_core
                 LABELS sumo TIMEOUT 300)

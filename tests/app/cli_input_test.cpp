@@ -177,7 +177,7 @@ TEST(CliInput, ServeAndReplayRefuseFifosDevicesAndSymlinkLoopsAtOnce) {
       if (command == "serve" || command == "replay") {
         args.insert(args.end(), {"--out", dir + "/out_" + command, "--no-plot"});
       }
-      if (command == "serve") args.insert(args.end(), {"--domain", "219", "--duration-s", "0.5"});
+      if (command == "serve") args.insert(args.end(), {"--domain", "216", "--duration-s", "0.5"});
       const auto o = Ecovil(args, dir + "/o.txt", 0, kTimeout_s);
       EXPECT_EQ(o.signal, 0) << command << " " << input << " (hung or crashed)\n" << o.output;
       EXPECT_EQ(o.exit_code, 2) << command << " " << input << "\n" << o.output;
@@ -192,7 +192,7 @@ TEST(CliInput, Ros2NamesWithSecurityIsRefused) {
   const std::string dir = ecovil::testing::FreshTestDir("cli_input_ros2sec");
   fs::create_directories(dir);
   const auto o = Ecovil({"serve", kScenarios + "/vil-short.yaml", "--out", dir + "/s",
-                         "--ros2-names", "--security", dir, "--domain", "219"},
+                         "--ros2-names", "--security", dir, "--domain", "216"},
                         dir + "/o.txt", 0, kTimeout_s);
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_THAT(o.output, HasSubstr("--ros2-names with --security"));
