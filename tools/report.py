@@ -357,6 +357,15 @@ def baseline_cfg(sw, group=("", "")):
     return (sw.baseline_traffic, "hv", "n/a") + tuple(group)
 
 
+def baseline_for(sw, route, cfg):
+    """The HV baseline of cfg: the HV ego behind all-human traffic in cfg's (variant, share) group, at range
+    n/a where it ran once, else at cfg's range (a hosted connected share makes the range matter for it too)."""
+    base = baseline_cfg(sw, cfg[3:5])
+    if sw.resolve(route, base) is None and cfg[2] != "n/a":
+        base = (sw.baseline_traffic, "hv", cfg[2]) + tuple(cfg[3:5])
+    return base
+
+
 def same_cell(sw, route, a, b):
     return sw.resolve(route, a) == sw.resolve(route, b)
 
@@ -368,7 +377,7 @@ def section_savings(sw, md, out, figs):
     for route in sw.routes:
         per_route[route] = []
         for cfg in sw.configs(route):
-            base_cfg = baseline_cfg(sw, cfg[3:5])
+            base_cfg = baseline_for(sw, route, cfg)
             if sw.baseline_traffic is None or same_cell(sw, route, cfg, base_cfg):
                 continue
             c = comparison(sw, route, base_cfg, cfg)
@@ -586,7 +595,7 @@ def vehicle_changes(sw, route, traffic, rng, change, group=("", "")):
     vs all-human, same seed, same (variant, share) group)."""
     res = defaultdict(list)
     for seed in sw.seeds:
-        a = sw.get(route, baseline_cfg(sw, group), seed)
+        a = sw.get(route, baseline_for(sw, route, (traffic, "hv", rng) + tuple(group)), seed)
         b = sw.get(route, (traffic, "hv", rng) + tuple(group), seed)
         if not a or not b:
             continue
@@ -959,7 +968,7 @@ def section_network(sw, md, out):
             return sum(vals) / len(vals) if vals else math.nan
 
         for cfg in sw.configs(route):
-            base_cfg = baseline_cfg(sw, cfg[3:5])
+            base_cfg = baseline_for(sw, route, cfg)
             if same_cell(sw, route, cfg, base_cfg):
                 continue
             sav = {m: [] for m, _ in MODELS}
@@ -1105,7 +1114,7 @@ def section_fidelity(sw, md, out, per_route, cav_av, network):
                 if (cfg[0] == traffic and cfg[1] == "cav" and cfg[3:5] == group and cfg[2] != "n/a"
                         and float(cfg[2]) > 0):
                     for m, _ in MODELS:
-                        for b, x in sw.paired(route, baseline_cfg(sw, group), cfg, f"ego_fuel_{m}_g"):
+                        for b, x in sw.paired(route, baseline_for(sw, route, cfg), cfg, f"ego_fuel_{m}_g"):
                             pts[m].append((float(cfg[2]), saving_pct(b, x)))
             if len({p[0] for p in pts["midsuv"]}) < 3:
                 continue
@@ -1169,7 +1178,7 @@ def plot_savings(out, route, items):
     w = 0.38
     for i, (m, name) in enumerate(MODELS):
         mean = [c[m]["mean"] for _, c in items]
-        err = [c[m]["std"] for _, c in items]
+        err = [0.0 if math.isnan(c[m]["std"]) else c[m]["std"] for _, c in items]  # all-NaN breaks errorbar
         axes[0].bar(x + (i - 0.5) * w, mean, w, yerr=err, capsize=2, label=f"{name} fuel model")
     for i, (_, c) in enumerate(items):
         if c["midsuv"]["n"] == 0:
@@ -1179,7 +1188,8 @@ def plot_savings(out, route, items):
     axes[0].legend()
     axes[0].set_title(f"{route}: ego vs HV ego behind all-human traffic\n(simulated; bars = mean, whiskers = std over seeds)",
                       fontsize=10)
-    axes[1].bar(x, [c["tt"]["mean"] for _, c in items], 0.6, yerr=[c["tt"]["std"] for _, c in items], capsize=2,
+    axes[1].bar(x, [c["tt"]["mean"] for _, c in items], 0.6,
+                yerr=[0.0 if math.isnan(c["tt"]["std"]) else c["tt"]["std"] for _, c in items], capsize=2,
                 color="#7f7f7f")
     axes[1].axhline(0, color="k", lw=0.8)
     axes[1].set_ylabel("ego travel-time change [s]")

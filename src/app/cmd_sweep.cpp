@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
 #include "experiment/shard.h"
 #include "experiment/sweep.h"
@@ -49,11 +50,12 @@ int CmdSweep(int argc, char** argv) {
                  "shards/*.json, no tables (a final sweep without --shard merges and reports)");
   cli.add_option("--claim-stale-after-s", stale_after_s,
                  "a run's claim whose holder has not touched it for this long is taken over")
+      ->check(Finite())
       ->check(CLI::Range(20.0, 86400.0));
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return ParseExit(cli, e);
   }
   const auto matrix = experiment::LoadSweepMatrix(matrix_file);
   std::optional<experiment::Shard> shard;

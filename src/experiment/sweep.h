@@ -97,6 +97,9 @@ struct RunSpec {
   std::string variant;                 // controller variant name; empty: none defined
   std::vector<std::string> overrides;  // its --set arguments
   std::optional<double> demand_automated_share;  // the matrix's share axis; nullopt: none
+  // What the hosted share runs: the route scenario's network.demand_automated.controller (its
+  // default, cav, when the scenario has no demand_automated section), passed with the share.
+  core::DriverKind demand_automated_controller = core::DriverKind::kConnectedAutomated;
 
   // "<route>_<traffic>_<ego>_r<range|na>_s<seed>[_<variant>][_share<share>]", e.g.
   // "peachtree_partial_cav_r300_s2"; names use letters, digits and '-', so the id is one-to-one.

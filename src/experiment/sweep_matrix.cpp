@@ -53,6 +53,13 @@ std::vector<std::string> KeysOf(const YAML::Node& n) {
   return keys;
 }
 
+// The labels of a list of ranges or shares, as run ids and runs.csv spell them.
+std::vector<std::string> Labels(const std::vector<double>& values) {
+  std::vector<std::string> out;
+  for (double v : values) out.push_back(ExactLabel(v));
+  return out;
+}
+
 ordered_json VariantsJson(const SweepMatrix& m) {
   ordered_json a = ordered_json::array();
   for (const auto& v : m.controller_variants) a.push_back({{"name", v.name}, {"overrides", v.overrides}});
@@ -91,6 +98,8 @@ ordered_json sweep_detail::MatrixJson(const SweepMatrix& m, const std::string& s
           {"output_dir", m.output_dir},
           {"controller_variants", VariantsJson(m)},
           {"demand_automated_shares", m.demand_automated_shares},
+          {"v2i_range_labels", Labels(m.v2i_ranges_m)},
+          {"demand_automated_share_labels", Labels(m.demand_automated_shares)},
           {"run_key", kRunKeyColumns}};
 }
 
@@ -188,6 +197,9 @@ std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
   if (demand_automated_share) {
     a.push_back("--set");
     a.push_back("network.demand_automated.share=" + ExactLabel(*demand_automated_share));
+    a.push_back("--set");
+    a.push_back(std::string("network.demand_automated.controller=") +
+                core::ToString(demand_automated_controller));
   }
   return a;
 }
@@ -370,6 +382,18 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
         m.Fail("demand_automated_share",
                "route " + r.name + " has no network.demand: there is no demand to host");
       }
+      for (double a : out.demand_automated_shares) {
+        try {
+          (void)core::LoadScenario(
+              r.scenario_file,
+              {"network.demand_automated.share=" + ExactLabel(a),
+               std::string("network.demand_automated.controller=") +
+                   core::ToString(r.scenario.network.demand_automated.controller)});
+        } catch (const core::ConfigError& e) {
+          m.Fail("demand_automated_share",
+                 "share " + ExactLabel(a) + " does not apply to route " + r.name + ": " + e.what());
+        }
+      }
     }
   }
   out.output_dir = m.Required<std::string>("output_dir");
@@ -437,6 +461,7 @@ std::vector<RunSpec> ExpandMatrix(const SweepMatrix& m) {
                 s.v2i_range_m = range;
                 s.seed = seed;
                 s.demand_automated_share = share;
+                s.demand_automated_controller = hosted;
                 s.plot =
                     std::find(m.plot_seeds.begin(), m.plot_seeds.end(), seed) != m.plot_seeds.end();
                 runs.push_back(std::move(s));

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -444,6 +445,145 @@ TEST(RunSweep, TheReportStartsWithoutAShellWhateverTheDirectoryIsCalled) {
   EXPECT_FALSE(fs::exists(scratch + "/PWNED"));
 }
 
+// ---- issue 24 items 1-3, issue 19 (the share axis) ---------------------------------------------
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(SweepMatrix, RangesAreCarriedExactlyIntoIdsAndWorkerArguments) {
+  EXPECT_EQ(ExactLabel(300.0), "300");
+  EXPECT_EQ(ExactLabel(12.5), "12.5");
+  EXPECT_EQ(ExactLabel(1234.5678), "1234.5678");
+  EXPECT_EQ(ExactLabel(0.00001), "0.00001");
+  EXPECT_EQ(std::strtod(ExactLabel(0.1 + 0.2).c_str(), nullptr), 0.1 + 0.2);
+  const auto m = LoadSweepMatrix(
+      WriteMatrix("exact", Replace(kFull, "v2i_ranges_m: [0, 150, 300, 600, 1200]",
+                                   "v2i_ranges_m: [1234.5678, 300.0001, 300.0002]")));
+  std::set<std::string> ids;
+  std::set<std::string> ranges_passed;
+  for (const auto& r : ExpandMatrix(m)) {
+    EXPECT_TRUE(ids.insert(r.Id()).second) << "two runs share " << r.Id();
+    const auto a = r.WorkerArgs("/tmp/x");
+    const auto it = std::find(a.begin(), a.end(), "--v2i-range");
+    ASSERT_NE(it, a.end());
+    if (r.v2i_range_m) ranges_passed.insert(*(it + 1));
+  }
+  EXPECT_EQ(ranges_passed, (std::set<std::string>{"1234.5678", "300.0001", "300.0002"}));
+  EXPECT_TRUE(ids.count("peachtree_none_cav_r300.0001_s1"));
+  EXPECT_TRUE(ids.count("peachtree_none_cav_r300.0002_s1"));
+  EXPECT_TRUE(ids.count("peachtree_none_cav_r1234.5678_s1"));
+  EXPECT_THAT(LoadError(Replace(kFull, "v2i_ranges_m: [0, 150, 300, 600, 1200]",
+                                "v2i_ranges_m: [300.0001, 300.0001]")),
+              HasSubstr("v2i_ranges_m: range 300.0001 listed twice"));
+}
+
+TEST(SweepMatrix, TheRunCountLimitCountsTheVariantAxis) {
+  // 2 routes x 2 traffic x 3 egos x 5 ranges x 170 seeds = 10200 runs, x 10 variants > 100000.
+  std::string seeds = "seeds: [";
+  for (int i = 0; i < 170; ++i) seeds += std::to_string(i) + (i + 1 < 170 ? ", " : "]\n");
+  std::string variants = "controller_variants:\n";
+  for (int i = 0; i < 10; ++i) variants += "  v" + std::to_string(i) + ": {av.time_headway_s: 1}\n";
+  const std::string body = Replace(Replace(kFull, "seeds: [1, 2, 3, 4, 5]\n", seeds),
+                                   "output_dir: runs/x", variants + "output_dir: runs/x");
+  EXPECT_THAT(LoadError(body), HasSubstr("seeds: the matrix has up to 102000 runs"));
+  EXPECT_THAT(LoadError(body), HasSubstr("variants"));
+}
+
+TEST(SweepMatrix, TheRunKeyIsOneTupleForIdsAndColumns) {
+  const std::string body = Replace(kFull, "output_dir: runs/x",
+                                   "controller_variants:\n  th1: {av.time_headway_s: 1.0}\n"
+                                   "  th05: {av.time_headway_s: 0.5}\noutput_dir: runs/x");
+  std::set<std::array<std::string, kRunKeyColumns.size()>> keys;
+  for (const auto& r : ExpandMatrix(LoadSweepMatrix(WriteMatrix("key", body)))) {
+    EXPECT_TRUE(keys.insert(r.Key()).second) << r.Id();
+    const auto k = r.Key();
+    EXPECT_EQ(k[4], r.variant);
+    EXPECT_THAT(r.Id(), HasSubstr("_" + k[4]));  // the variant is part of the id and of the key
+  }
+  EXPECT_EQ(std::string(kRunKeyColumns[4]), "controller_variant");
+}
+
+TEST(SweepMatrix, DemandShareAxisNeedsImportedCorridorsAndIsPartOfTheKey) {
+  EXPECT_THAT(LoadError(Replace(kFull, "output_dir: runs/x",
+                                "demand_automated_share: [0, 0.1]\noutput_dir: runs/x")),
+              HasSubstr("demand_automated_share: route synthetic is a generated corridor"));
+  const std::string game =
+      std::string(ECOVIL_SOURCE_DIR) + "/tests/networks/game_corridor/game_corridor.yaml";
+  const std::string body = "name: shares\nroutes: {game: " + game +
+                           "}\ntraffic: {none: []}\nego_controllers: [hv]\nv2i_ranges_m: [0]\n"
+                           "seeds: [1]\ndemand_automated_share: [0, 0.1]\noutput_dir: runs/x\n";
+  EXPECT_THAT(LoadError(Replace(body, "[0, 0.1]", "[0, 1.5]")),
+              HasSubstr("share 1.5 outside 0..1"));
+  EXPECT_THAT(LoadError(Replace(body, "[0, 0.1]", "[0.1, 0.1]")),
+              HasSubstr("share 0.1 listed twice"));
+  const auto runs = ExpandMatrix(LoadSweepMatrix(WriteMatrix("shares", body)));
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].Id(), "game_none_hv_rna_s1_share0");
+  // A hosted CAV share makes the range matter.
+  EXPECT_EQ(runs[1].Id(), "game_none_hv_r0_s1_share0.1");
+  EXPECT_EQ(runs[1].Key()[5], "0.1");
+  EXPECT_THAT(runs[1].WorkerArgs("/tmp/x"),
+              ::testing::Contains("network.demand_automated.share=0.1"));
+  EXPECT_THAT(runs[1].WorkerArgs("/tmp/x"),
+              ::testing::Contains("network.demand_automated.controller=cav"));
+}
+
+// Two routes, one run each (the fake worker's ok seed): only the route whose scenario changed
+// reruns.
+TEST(RunSweep, RerunsExactlyTheRunsWhoseScenarioChanged) {
+  const std::string path = WriteMatrix("fingerprint", R"(name: fp
+routes: {synthetic: synthetic.yaml, peachtree: peachtree.yaml}
+traffic: {none: []}
+ego_controllers: [hv]
+v2i_ranges_m: [0]
+seeds: [1]
+output_dir: runs/fp
+)");
+  const auto m = LoadSweepMatrix(path);
+  SweepOptions opt = FakeOptions("sweep_test_fingerprint");
+  const auto first = RunSweep(m, opt);
+  ASSERT_EQ(first.executed, 2);
+  const std::string fp = first.runs[1].run_dir + "/sweep_fingerprint.json";
+  EXPECT_THAT(Slurp(fp), HasSubstr("peachtree.yaml"));
+  EXPECT_THAT(Slurp(fp), HasSubstr("\"revision\""));
+  EXPECT_EQ(RunSweep(m, opt).skipped, 2);  // nothing changed
+
+  // Edit peachtree's speed limit (17.8 -> 13.0), as a user would between two sweeps.
+  const std::string scenario = (fs::path(path).parent_path() / "peachtree.yaml").string();
+  const std::string text = Slurp(scenario);
+  std::ofstream(scenario) << Replace(text, "speed_limit_mps: 17.8", "speed_limit_mps: 13.0");
+
+  SweepOptions refuse = opt;
+  refuse.refuse_changed = true;
+  try {
+    (void)RunSweep(m, refuse);
+    ADD_FAILURE() << "a changed run was not refused";
+  } catch (const ChangedRunsError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("peachtree_none_hv_rna_s1: file peachtree.yaml"));
+    EXPECT_THAT(std::string(e.what()), ::testing::Not(HasSubstr("synthetic_none_hv_rna_s1")));
+  }
+
+  const auto again = RunSweep(m, opt);
+  EXPECT_EQ(again.executed, 1);
+  EXPECT_EQ(again.skipped, 1);
+  EXPECT_EQ(again.rerun_changed, 1);
+  EXPECT_TRUE(again.runs[0].skipped);      // synthetic: unchanged
+  EXPECT_FALSE(again.runs[1].skipped);     // peachtree: rerun
+  EXPECT_EQ(RunSweep(m, opt).skipped, 2);  // and recorded as up to date
+
+  // A complete run without a fingerprint (an older sweep) is not trusted either; --force redoes
+  // all.
+  fs::remove(fp);
+  EXPECT_EQ(RunSweep(m, opt).executed, 1);
+  SweepOptions force = opt;
+  force.force = true;
+  EXPECT_EQ(RunSweep(m, force).executed, 2);
+}
+
 #endif  // !ECOVIL_SWEEP_E2E
 
 // ---- end to end (built a second time as sweep_e2e_test, label sumo) -------------------------
@@ -509,6 +649,83 @@ TEST(SweepEndToEnd, RunsTheSmokeMatrixInParallelAndSkipsCompletedRunsOnRestart) 
   EXPECT_EQ(fs::last_write_time(out / "runs" / "peachtree_none_cav_r0_s2" / "summary.json"), stamp);
   EXPECT_EQ(ReadText(redo / "summary.json"), before);  // redone, and reproducible
   EXPECT_EQ(WithoutTimings(ReadText(out / "runs.csv")), WithoutTimings(runs_csv));
+}
+
+// `ecovil sweep <matrix> <args>` with its output in `log`; the exit code.
+int SweepExe(const std::string& matrix, const std::string& args, const std::string& log) {
+  const std::string cmd =
+      std::string("'") + ECOVIL_EXE + "' sweep '" + matrix + "' " + args + " > '" + log + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// Issue 24 item 1: matrix-smoke's route twice (the second a copy to edit), HV ego, one seed: after
+// the copy's speed limit changes 17.8 -> 13.0, the rerun redoes exactly its run.
+TEST(SweepEndToEnd, ARerunAfterAScenarioEditRedoesExactlyTheChangedRuns) {
+  const std::string dir = ecovil::testing::FreshTestDir("sweep_test_e2e_changed");
+  fs::create_directories(dir);
+  fs::copy_file(kScenarios + "/peachtree.yaml", dir + "/peachtree.yaml");
+  fs::copy_file(kScenarios + "/peachtree.yaml", dir + "/peachtree-b.yaml");
+  const std::string matrix = dir + "/matrix.yaml";
+  std::ofstream(matrix)
+      << "name: matrix-smoke-two\nroutes: {peachtree: peachtree.yaml, peachtree-b: "
+         "peachtree-b.yaml}\ntraffic: {none: []}\nego_controllers: [hv]\n"
+         "v2i_ranges_m: [0]\nseeds: [1]\noutput_dir: out\n";
+  const std::string out = dir + "/out";
+  const std::string args = "--jobs 2 --no-report --out '" + out + "'";
+  ASSERT_EQ(SweepExe(matrix, args, dir + "/1.log"), 0) << ReadText(dir + "/1.log");
+  const fs::path a = fs::path(out) / "runs" / "peachtree_none_hv_rna_s1" / "summary.json";
+  const fs::path b = fs::path(out) / "runs" / "peachtree-b_none_hv_rna_s1" / "summary.json";
+  const auto a_stamp = fs::last_write_time(a);
+  const std::string b_before = ReadText(b);
+
+  const std::string text = ReadText(dir + "/peachtree-b.yaml");
+  const auto at = text.find("speed_limit_mps: 17.8");
+  ASSERT_NE(at, std::string::npos);
+  std::ofstream(dir + "/peachtree-b.yaml")
+      << text.substr(0, at) + "speed_limit_mps: 13.0" + text.substr(at + 21);
+
+  EXPECT_EQ(SweepExe(matrix, args + " --refuse-changed", dir + "/2.log"), 2);
+  EXPECT_THAT(ReadText(dir + "/2.log"),
+              HasSubstr("peachtree-b_none_hv_rna_s1: file peachtree-b.yaml"));
+  EXPECT_EQ(ReadText(b), b_before);  // refused: nothing ran
+
+  ASSERT_EQ(SweepExe(matrix, args, dir + "/3.log"), 0) << ReadText(dir + "/3.log");
+  const std::string third = ReadText(dir + "/3.log");
+  EXPECT_THAT(third,
+              HasSubstr("2 runs (1 already complete, 1 complete but changed since they ran"));
+  EXPECT_THAT(third, HasSubstr("1 executed, 1 skipped, 1 rerun as changed"));
+  EXPECT_EQ(fs::last_write_time(a), a_stamp);  // unchanged route: not rerun
+  EXPECT_NE(ReadText(b), b_before);            // the edited route ran under 13.0 m/s
+  EXPECT_THAT(ReadText(fs::path(out) / "runs" / "peachtree-b_none_hv_rna_s1" / "config.json"),
+              HasSubstr("13"));
+}
+
+// Issue 19 (the demand bullet): a share axis on SUMO's game corridor, 2 shares x 2 seeds; runs.csv
+// carries the network columns and the report compares share 0.1 with share 0 over both seeds.
+TEST(SweepEndToEnd, DemandShareAxisOnAnImportedCorridorReportsNetworkWideAgainstShareZero) {
+  const std::string dir = ecovil::testing::FreshTestDir("sweep_test_e2e_shares");
+  fs::create_directories(dir);
+  const std::string matrix = dir + "/matrix.yaml";
+  std::ofstream(matrix)
+      << "name: shares\nroutes: {game: " << ECOVIL_SOURCE_DIR
+      << "/tests/networks/game_corridor/game_corridor.yaml}\ntraffic: {none: []}\n"
+         "ego_controllers: [hv]\nv2i_ranges_m: [0]\nseeds: [1, 2]\n"
+         "demand_automated_share: [0, 0.1]\noutput_dir: out\n";
+  const std::string out = dir + "/out";
+  ASSERT_EQ(SweepExe(matrix, "--jobs 2 --out '" + out + "'", dir + "/1.log"), 0)
+      << ReadText(dir + "/1.log");
+  const std::string runs = ReadText(fs::path(out) / "runs.csv");
+  EXPECT_EQ(Lines(runs), 1 + 4);
+  EXPECT_THAT(runs, HasSubstr("network_fuel_sumo_g_per_vehicle"));
+  EXPECT_THAT(runs, HasSubstr("game_none_hv_r0_s2_share0.1"));
+  EXPECT_THAT(runs, HasSubstr("game_none_hv_rna_s1_share0"));
+  const std::string md = ReadText(fs::path(out) / "report" / "report.md");
+  EXPECT_THAT(md, HasSubstr("## Network-wide (imported corridors)"))
+      << ReadText(fs::path(out) / "report.log");
+  const std::string table = ReadText(fs::path(out) / "report" / "network_imported.csv");
+  EXPECT_THAT(table,
+              HasSubstr("game,none,hv,0,,0.1,2,"));  // share 0.1 paired with share 0 over 2 seeds
 }
 
 #endif  // ECOVIL_SWEEP_E2E
