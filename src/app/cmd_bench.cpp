@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
 #include "core/config_error.h"
 #include "core/run_overrides.h"
@@ -57,11 +58,12 @@ int CmdBench(int argc, char** argv) {
       ->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "glosa"}));
   cli.add_option("--automated-ids", automated_ids, "virtual vehicles run as AV (range 0) or CAV");
   auto* v2i_opt = cli.add_option("--v2i-range", v2i_range_m, "override the V2I range [m]")
+                      ->check(Finite())
                       ->check(CLI::Range(0.0, core::kMaxV2iRange_m));
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return ParseExit(cli, e);
   }
   // The overrides of `ecovil run`, checked (NaN refused) and applied by the same function.
   core::RunOverrides ov;

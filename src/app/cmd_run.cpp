@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "app/cli_checks.h"
 #include "app/command.h"
 #include "core/config_error.h"
 #include "core/run_overrides.h"
@@ -32,7 +33,9 @@ int CmdRun(int argc, char** argv) {
       ->check(CLI::Range(0LL, static_cast<long long>(core::kMaxSeed)));
   cli.add_option("--ego-controller", ego, "override the ego controller")
       ->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "glosa"}));
-  auto* v2i_opt = cli.add_option("--v2i-range", v2i_range_m, "override the V2I range of every connected vehicle [m]")
+  auto* v2i_opt = cli.add_option("--v2i-range", v2i_range_m,
+                                 "override the V2I range of every connected vehicle [m]")
+                      ->check(Finite())
                       ->check(CLI::Range(0.0, core::kMaxV2iRange_m));
   auto* ids_opt =
       cli.add_option("--automated-ids", automated_ids, "virtual vehicles run as AV (range 0) or CAV, e.g. 1 11");
@@ -48,12 +51,14 @@ int CmdRun(int argc, char** argv) {
                  "wall time per step in the live view [ms] (default 100: real time at 0.1 s steps; 0: fastest)")
       ->check(CLI::Range(0, 10000));
   cli.add_option("--gui-screenshot", gui.screenshot_file, "with --gui: save a screenshot of the view (PNG)");
-  cli.add_option("--gui-screenshot-at", gui.screenshot_s, "time of that screenshot [s] (default 60)")
+  cli.add_option("--gui-screenshot-at", gui.screenshot_s,
+                 "time of that screenshot [s] (default 60)")
+      ->check(Finite())
       ->check(CLI::Range(0.0, 1e6));
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return ParseExit(cli, e);
   }
   // One place checks and applies the overrides (CLI11's Range lets nan through): cmd_bench, the
   // Python module and, through this command, the sweep workers share it.

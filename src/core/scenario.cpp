@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -636,12 +637,78 @@ void ValidateSignal(const std::string& file, const std::string& key, const Signa
                       "cycle " + std::to_string(s.cycle_s) + " s != green + amber + red = " +
                           std::to_string(s.green_s + s.amber_s + s.red_s) + " s");
   }
-  // SUMO programs are integer milliseconds.
+  // netconvert keeps phase durations and program offsets to 10 ms (26.004 s would run as 26.00
+  // s while config.json records 26.004, a 1 ms amber fails in SUMO): every duration and the green
+  // onset (the offset is onset mod cycle; signal_time_base_s included) are whole 10 ms.
+  const auto whole_10ms = [](double v) {
+    return std::abs(v * 100.0 - std::round(v * 100.0)) <= 1e-6;
+  };
   for (const auto& [name, v] : durations) {
-    if (std::abs(v * 1000.0 - std::round(v * 1000.0)) > 1e-6) {
-      throw ConfigError(file, key + "." + name, "must be a whole number of milliseconds");
+    if (!whole_10ms(v)) {
+      throw ConfigError(
+          file, key + "." + name,
+          Text(v) +
+              " s is not a multiple of 10 ms (0.01 s), the resolution of SUMO's signal programs");
     }
   }
+  if (!whole_10ms(s.green_onset_s)) {
+    throw ConfigError(file, key + ".green_onset_s",
+                      Text(s.green_onset_s) +
+                          " s (with signal_time_base_s) is not a multiple of 10 ms (0.01 s), the "
+                          "resolution of SUMO's program offsets");
+  }
+}
+
+// SUMO 1.15's emission classes (its utils/emissions helpers): HBEFA3's fixed list, PHEMlight and
+// PHEMlight5 classes by their data files under $SUMO_HOME/data/emissions (the ones SUMO can load),
+// Energy/unknown, MMPEVEM, Zero; HBEFA2 and HBEFA4 by family only. "" when known, else the problem.
+std::string EmissionClassProblem(const std::string& name) {
+  static const std::set<std::string> kHbefa3 = [] {
+    std::set<std::string> c = {"Bus",        "Coach",      "HDV",      "HDV_G",
+                               "zero",       "LDV",        "PC",       "PC_Alternative",
+                               "HDV_D_East", "LDV_G_East", "PC_G_East"};
+    for (const char* f : {"HDV_D_EU", "LDV_G_EU", "LDV_D_EU", "PC_G_EU", "PC_D_EU"}) {
+      for (int k = 0; k <= 6; ++k) c.insert(f + std::to_string(k));
+    }
+    return c;
+  }();
+  if (name == "Zero" || name == "Energy/unknown" || name == "MMPEVEM") return {};
+  const auto slash = name.find('/');
+  const std::string family = name.substr(0, slash);
+  const std::string cls = slash == std::string::npos ? std::string() : name.substr(slash + 1);
+  const std::string families =
+      "HBEFA3/<class>, PHEMlight/<class>, PHEMlight5/<class>, HBEFA2/<class>, "
+      "HBEFA4/<class>, Energy/unknown, MMPEVEM or Zero";
+  if (cls.empty() || cls.find('/') != std::string::npos) {
+    return "'" + name + "' is not a SUMO emission class (" + families + ")";
+  }
+  if (family == "HBEFA3") {
+    if (kHbefa3.count(cls) > 0) return {};
+    return "'" + name + "' is not one of SUMO's HBEFA3 classes (e.g. HBEFA3/PC_G_EU4)";
+  }
+  if (family == "PHEMlight" || family == "PHEMlight5") {
+    const char* home = std::getenv("SUMO_HOME");
+    const std::filesystem::path dir =
+        std::filesystem::path(home != nullptr && *home != '\0' ? home : "/usr/share/sumo") /
+        "data" / "emissions" / family;
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) return {};  // SUMO's data not here: SUMO decides
+    if (std::filesystem::is_regular_file(dir / (cls + ".PHEMLight.veh"), ec)) return {};
+    std::string have;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+      const std::string f = e.path().filename().string();
+      const std::string suffix = ".PHEMLight.veh";
+      if (f.size() > suffix.size() &&
+          f.compare(f.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        have += (have.empty() ? "" : ", ") + family + "/" + f.substr(0, f.size() - suffix.size());
+      }
+    }
+    return "'" + name + "': SUMO has no data for this class (" +
+           (dir / (cls + ".PHEMLight.veh")).string() +
+           " does not exist; available: " + (have.empty() ? "none" : have) + ")";
+  }
+  if (family == "HBEFA2" || family == "HBEFA4") return {};
+  return "'" + name + "' is not a SUMO emission class (" + families + ")";
 }
 
 }  // namespace
@@ -745,6 +812,9 @@ void ValidateScenario(const Scenario& s) {
   }
   if (!(s.queue_spacing_m >= s.vehicle_length_m + 0.5)) {
     throw ConfigError(f, "traffic.queue_spacing_m", "must exceed the vehicle length by at least 0.5 m");
+  }
+  if (const std::string p = EmissionClassProblem(s.sumo_emission_class); !p.empty()) {
+    throw ConfigError(f, "fuel.sumo_emission_class", p);
   }
   if (s.output.dir.empty()) throw ConfigError(f, "output.dir", "must not be empty");
   if (s.output.dir.size() > 1024) throw ConfigError(f, "output.dir", "longer than 1024 characters");

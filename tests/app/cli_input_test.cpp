@@ -74,12 +74,8 @@ TEST(CliInput, EveryFloatingOptionOfEveryCommandRefusesNanAndInfWithExitCode2) {
   fs::create_directories(dir);
   const auto commands = Commands(dir);
   ASSERT_GE(commands.size(), 8u);
-  // run, bench and sweep take app/cli_checks.h's Finite() in their own change (issue 24 items 1-4,
-  // 9); remove each from this list with it.
-  const std::set<std::string> pending = {"run", "bench", "sweep"};
   int checked = 0;
   for (const auto& c : commands) {
-    if (pending.count(c) > 0) continue;
     for (const auto& opt : FloatOptions(c, dir)) {
       for (const char* value : {"nan", "inf", "-inf", "NaN"}) {
         auto args = BaseArgs(c, dir);
@@ -95,8 +91,8 @@ TEST(CliInput, EveryFloatingOptionOfEveryCommandRefusesNanAndInfWithExitCode2) {
       }
     }
   }
-  // plan (4), serve (4), reference (2), regress (2), pose (1) at least.
-  EXPECT_GE(checked, 4 * 13);
+  // plan (4), serve (4), reference (2), regress (2), run (2), pose, bench, sweep (1) at least.
+  EXPECT_GE(checked, 4 * 17);
   EXPECT_FALSE(fs::exists(dir + "/out_plan/plan.csv"));
 }
 

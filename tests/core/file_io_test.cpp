@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,7 +15,11 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "core/config_error.h"
 #include "core/process.h"
 #include "test_dirs.h"
 
@@ -129,6 +134,48 @@ TEST(RunProcess, PassesArgumentsVerbatimWithoutAShell) {
   EXPECT_THAT(missing.error, HasSubstr("No such file"));
   EXPECT_EQ(RunProcess({"sh", "-c", "exit 3"}).exit_code, 3);
   EXPECT_EQ(CaptureProcessOutput({"printf", "%s", evil}), evil);
+}
+
+}  // namespace
+}  // namespace ecovil::core
+
+namespace ecovil::core {
+namespace {
+
+// Issue 24 items 11, 17: input files are regular files of a bounded size; a FIFO, a device, a
+// folder, an oversized file and a symbolic link loop are each named, and nothing blocks.
+TEST(ReadInputFile, RefusesFifosDevicesFoldersLoopsAndOversizedFilesByName) {
+  const std::string dir = ecovil::testing::FreshTestDir("file_io_input");
+  fs::create_directories(dir);
+  std::ofstream(dir + "/ok.txt") << "hello\n";
+  EXPECT_EQ(ReadInputFile(dir + "/ok.txt", 6, "scenario"), "hello\n");
+  ASSERT_EQ(::mkfifo((dir + "/fifo").c_str(), 0600), 0);
+  fs::create_symlink(dir + "/b", dir + "/a");
+  fs::create_symlink(dir + "/a", dir + "/b");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {dir + "/fifo", "not a regular file (a FIFO)"},
+      {"/dev/zero", "not a regular file (a character device)"},
+      {dir, "not a regular file (a folder)"},
+      {dir + "/a", "cannot open the scenario file: a symbolic link loop"},
+      {dir + "/missing", "cannot open the scenario file (it does not exist)"},
+  };
+  for (const auto& [path, why] : cases) {
+    try {
+      (void)ReadInputFile(path, 1000, "scenario");
+      ADD_FAILURE() << path;
+    } catch (const ConfigError& e) {
+      EXPECT_THAT(std::string(e.what()), HasSubstr(path + ": " + why));
+    }
+    EXPECT_THROW(CheckInputFile(path, 1000, "scenario"), ConfigError) << path;
+  }
+  try {
+    (void)ReadInputFile(dir + "/ok.txt", 5, "scenario");
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("is 6 bytes, more than the 5 it may have"));
+  }
+  EXPECT_TRUE(FreeBytes(dir).has_value());
+  EXPECT_FALSE(FreeBytes(dir + "/missing/x").has_value());
 }
 
 }  // namespace

@@ -403,3 +403,72 @@ TEST(ScenarioLoader, ChecksTheFirstSignalForDuplicatesAndRejectsReservedIds) {
 
 }  // namespace
 }  // namespace ecovil::core
+
+namespace ecovil::core {
+namespace {
+
+// Issue 24 item 17: an unknown emission class failed only inside SUMO, with SUMO's text.
+TEST(ScenarioLoader, AnUnknownSumoEmissionClassIsAnErrorAtLoad) {
+  for (const char* bad :
+       {"PHEMlight5/PC_EU4_X", "HBEFA3/PC_G_EU9", "HBEFA9/PC", "PC_G_EU4", "Energy/x"}) {
+    EXPECT_THAT(ErrorAfterEdit("sumo_emission_class: PHEMlight5/PC_EU4_G",
+                               std::string("sumo_emission_class: ") + bad),
+                HasSubstr(std::string("fuel.sumo_emission_class: '") + bad + "'"))
+        << bad;
+  }
+  EXPECT_THAT(ErrorAfterEdit("sumo_emission_class: PHEMlight5/PC_EU4_G",
+                             "sumo_emission_class: PHEMlight5/PC_EU4_X"),
+              HasSubstr("available: "));
+  for (const char* good :
+       {"HBEFA3/PC_G_EU4", "PHEMlight/PC_G_EU4", "PHEMlight5/PC_EU4_D_MW", "Zero"}) {
+    std::string text = ReadFile(kPeachtree);
+    text.replace(text.find("PHEMlight5/PC_EU4_G"), 19, good);
+    EXPECT_NO_THROW((void)LoadScenario(WriteTemp("emission.yaml", text))) << good;
+  }
+}
+
+// Issue 24 item 17: netconvert keeps 10 ms of a phase and of an offset.
+TEST(ScenarioLoader, PhaseTimesAndOnsetsAreWhole10Milliseconds) {
+  EXPECT_THAT(ErrorAfterEdit("green_s: 26, amber_s: 3, red_s: 66",
+                             "green_s: 26.004, amber_s: 3, red_s: 65.996"),
+              HasSubstr("signals[0].green_s: 26.004 s is not a multiple of 10 ms"));
+  EXPECT_THAT(ErrorAfterEdit("green_s: 26, amber_s: 3, red_s: 66",
+                             "green_s: 26, amber_s: 0.001, red_s: 68.999"),
+              HasSubstr("signals[0].amber_s: 0.001 s is not a multiple of 10 ms"));
+  EXPECT_THAT(ErrorAfterEdit("red_s: 66, green_onset_s: 3}", "red_s: 66, green_onset_s: 3.004}"),
+              HasSubstr("signals[0].green_onset_s: 3.004 s (with signal_time_base_s) is not a "
+                        "multiple of 10 ms"));
+  EXPECT_THAT(ErrorAfterEdit("signal_time_base_s: 0 ", "signal_time_base_s: 0.005 "),
+              HasSubstr("green_onset_s"));
+  std::string text = ReadFile(kPeachtree);
+  text.replace(text.find("green_s: 26, amber_s: 3, red_s: 66"), 34,
+               "green_s: 26.01, amber_s: 3, red_s: 65.99");
+  const Scenario s = LoadScenario(WriteTemp("10ms.yaml", text));
+  EXPECT_DOUBLE_EQ(s.signals[0].green_s, 26.01);
+}
+
+// Issue 24 item 17: a symbolic link loop is named as one, not "does not exist".
+TEST(ScenarioLoader, ASymlinkLoopIsNamedAsOne) {
+  const std::string dir = std::filesystem::path(WriteTemp("x", "")).parent_path().string();
+  const std::string a = dir + "/loop_a.yaml", b = dir + "/loop_b.yaml";
+  std::filesystem::remove(a);
+  std::filesystem::remove(b);
+  std::filesystem::create_symlink(b, a);
+  std::filesystem::create_symlink(a, b);
+  try {
+    (void)LoadScenario(a);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()),
+                HasSubstr(a + ": cannot open the file: a symbolic link loop"));
+  }
+  try {
+    (void)LoadScenario(dir + "/missing.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("does not exist"));
+  }
+}
+
+}  // namespace
+}  // namespace ecovil::core
