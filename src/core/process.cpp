@@ -1,14 +1,13 @@
 #include "core/process.h"
 
 #include <fcntl.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstring>
-
-extern char** environ;
 
 namespace ecovil::core {
 
@@ -36,12 +35,71 @@ ProcessResult Wait(pid_t pid) {
   return r;
 }
 
-// RAII for the spawn attribute objects.
-struct FileActions {
-  posix_spawn_file_actions_t a;
-  FileActions() { posix_spawn_file_actions_init(&a); }
-  ~FileActions() { posix_spawn_file_actions_destroy(&a); }
+// What a child sets up between fork and exec (only async-signal-safe calls happen there).
+struct ChildSetup {
+  const char* log_path = nullptr;  // stdout and stderr to this file
+  const char* work_dir = nullptr;
+  int stdout_fd = -1;        // stdout to this descriptor
+  bool null_stderr = false;  // stderr to /dev/null
 };
+
+// fork + exec of argv (PATH searched), the child's stdin /dev/null. The child dies with this
+// process: PR_SET_PDEATHSIG (SIGKILL) - a plot script, report.py or netconvert never outlives an
+// ecovil killed with SIGKILL (issue 24 item 17); the getppid() check closes the race with an
+// earlier death. PDEATHSIG fires when the *thread* that forked ends; every caller here waits for
+// the child in that thread, so it fires only when the process dies. Returns the pid, or -1 with
+// *err = errno of the failed fork / open / chdir / exec (reported through a close-on-exec pipe).
+pid_t ForkExec(char* const argv[], const ChildSetup& c, int* err) {
+  int report[2];
+  if (::pipe2(report, O_CLOEXEC) != 0) {
+    *err = errno;
+    return -1;
+  }
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(report[0]);
+    const auto fail = [&](int e) {
+      (void)!::write(report[1], &e, sizeof e);
+      ::_exit(127);
+    };
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);
+    const int in = ::open("/dev/null", O_RDONLY);
+    if (in < 0 || ::dup2(in, STDIN_FILENO) < 0) fail(errno);
+    if (c.log_path != nullptr) {
+      const int fd = ::open(c.log_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd < 0 || ::dup2(fd, STDOUT_FILENO) < 0 || ::dup2(fd, STDERR_FILENO) < 0) fail(errno);
+    }
+    if (c.stdout_fd >= 0 && ::dup2(c.stdout_fd, STDOUT_FILENO) < 0) fail(errno);
+    if (c.null_stderr) {
+      const int fd = ::open("/dev/null", O_WRONLY);
+      if (fd < 0 || ::dup2(fd, STDERR_FILENO) < 0) fail(errno);
+    }
+    if (c.work_dir != nullptr && ::chdir(c.work_dir) != 0) fail(errno);
+    ::execvp(argv[0], argv);
+    fail(errno);
+  }
+  ::close(report[1]);
+  if (pid < 0) {
+    *err = errno;
+    ::close(report[0]);
+    return -1;
+  }
+  int child_errno = 0;
+  ssize_t n = 0;
+  do {
+    n = ::read(report[0], &child_errno, sizeof child_errno);
+  } while (n < 0 && errno == EINTR);
+  ::close(report[0]);
+  if (n == static_cast<ssize_t>(sizeof child_errno)) {  // the child never reached the program
+    while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
+    }
+    *err = child_errno;
+    return -1;
+  }
+  return pid;
+}
 
 }  // namespace
 
@@ -53,17 +111,13 @@ ProcessResult RunProcess(const std::vector<std::string>& argv_in, const ProcessO
   }
   std::vector<std::string> args = argv_in;
   auto argv = Argv(args);
-  FileActions fa;
-  posix_spawn_file_actions_addopen(&fa.a, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  if (!o.log_path.empty()) {
-    posix_spawn_file_actions_addopen(&fa.a, STDOUT_FILENO, o.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa.a, STDOUT_FILENO, STDERR_FILENO);
-  }
-  if (!o.work_dir.empty()) posix_spawn_file_actions_addchdir_np(&fa.a, o.work_dir.c_str());
-  pid_t pid = -1;
-  const int rc = ::posix_spawnp(&pid, argv[0], &fa.a, nullptr, argv.data(), environ);
-  if (rc != 0) {
-    r.error = args[0] + ": " + std::strerror(rc);
+  ChildSetup c;
+  if (!o.log_path.empty()) c.log_path = o.log_path.c_str();
+  if (!o.work_dir.empty()) c.work_dir = o.work_dir.c_str();
+  int err = 0;
+  const pid_t pid = ForkExec(argv.data(), c, &err);
+  if (pid < 0) {
+    r.error = args[0] + ": " + std::strerror(err);
     return r;
   }
   return Wait(pid);
@@ -75,12 +129,12 @@ std::string CaptureProcessOutput(const std::vector<std::string>& argv_in) {
   auto argv = Argv(args);
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) return {};
-  FileActions fa;
-  posix_spawn_file_actions_addopen(&fa.a, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_adddup2(&fa.a, fds[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addopen(&fa.a, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  const int rc = ::posix_spawnp(&pid, argv[0], &fa.a, nullptr, argv.data(), environ);
+  ChildSetup c;
+  c.stdout_fd = fds[1];
+  c.null_stderr = true;
+  int err = 0;
+  const pid_t pid = ForkExec(argv.data(), c, &err);
+  const int rc = pid < 0 ? err : 0;
   ::close(fds[1]);
   std::string out;
   if (rc == 0) {

@@ -1,6 +1,7 @@
 #pragma once
-// Child processes without a shell: posix_spawn with an argument vector, so no path or name is ever
-// parsed by /bin/sh (netconvert, the Python plotting and report scripts, git).
+// Child processes without a shell: fork + exec of an argument vector, so no path or name is ever
+// parsed by /bin/sh (netconvert, the Python plotting and report scripts, git). A child never
+// outlives this process (PR_SET_PDEATHSIG): kill -9 of a sweep or a run takes its scripts along.
 
 #include <string>
 #include <vector>

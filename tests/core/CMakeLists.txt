@@ -4,3 +4,4 @@ ecovil_add_test(build_revision_test SOURCES build_revision_test.cpp LIBS ecovil_
 ecovil_add_test(check_test SOURCES check_test.cpp LIBS ecovil_core LABELS unit)
 ecovil_add_test(corridor_import_test SOURCES corridor_import_test.cpp LIBS ecovil_core LABELS sumo TIMEOUT 120)
 ecovil_add_test(run_overrides_test SOURCES run_overrides_test.cpp LIBS ecovil_core LABELS unit)
+ecovil_add_test(process_test SOURCES process_test.cpp LIBS ecovil_core LABELS unit)
