@@ -80,7 +80,7 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "sumo (>= 1.15), libddsc0debian (>= 0.10), coinor-libipopt1v5, libyaml-cpp0.7, libexpat1, python3, python3-matplotlib")
+    "sumo (>= 1.15), libddsc0debian (>= 0.10), coinor-libipopt1v5, libyaml-cpp0.7, libexpat1, python3, python3-matplotlib, python3-numpy, python3-scipy")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-pandas, slurm-client")
 set(CPACK_STRIP_FILES ON)  # no debug info in the package (RelWithDebInfo builds carry ~150 MB)
 set(CPACK_DEBIAN_COMPRESSION_TYPE gzip)

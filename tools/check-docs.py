@@ -22,7 +22,8 @@ import re
 import sys
 
 # Top-level folders whose paths the docs cite. build/ and runs/ are outputs, not sources.
-CITED_ROOTS = ("src", "tools", "tests", "docs", "scenarios", "idl", "python", "ros2", "cmake", "net")
+# net/ is left out: run directories have a net/ of their own (net/tls_record.add.xml).
+CITED_ROOTS = ("src", "tools", "tests", "docs", "scenarios", "idl", "python", "ros2", "cmake")
 TOP_FILES = ("README.md", "CHANGELOG.md", "CITATION.cff", "LICENSE", "CMakeLists.txt", "CMakePresets.json")
 
 LINK = re.compile(r"!?\[(?:[^\]\\]|\\.)*\]\(\s*<?([^)\s>]+)>?(?:\s+\"[^\"]*\")?\s*\)")

@@ -13,7 +13,38 @@
 # Prints the two job ids; --wait blocks until the merge job has ended (0: it completed).
 set -euo pipefail
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit "${1:-2}"; }
+usage_text() {
+  cat << 'EOF'
+usage: tools/slurm_sweep.sh MATRIX.yaml --out DIR [--tasks N] [--cpus-per-task C] [--wait]
+                            [--ecovil PATH] [-- EXTRA SBATCH OPTIONS...]
+
+Runs an ecovil experiment matrix as a Slurm job array, then merges and reports.
+
+Array task i of N runs `ecovil sweep MATRIX --out DIR --shard i/N --jobs C` (every N-th run of the
+matrix; claim files in DIR/claims keep overlapping tasks and reruns from running a run twice, and a
+killed task's runs are taken over by whoever comes next). A second job, dependent on the whole
+array (afterany), runs the plain `ecovil sweep MATRIX --out DIR`: it redoes whatever a failed task
+left unfinished, then writes runs.csv, vehicles.csv, sweep.json and the report.
+
+options:
+  --out DIR            sweep directory, on a file system every node sees (required);
+                       Slurm's own logs go to DIR/slurm/
+  --tasks N            array tasks (default 4)
+  --cpus-per-task C    CPUs per task = worker processes per task (default 1)
+  --wait               block until the merge job has ended (exit 0: it completed)
+  --ecovil PATH        the ecovil binary (default: beside this script when installed, else PATH)
+  -h, --help           this text
+  -- ...               further options passed to both sbatch calls,
+                       e.g. -- --partition=batch --time=2:00:00
+
+Prints the two job ids.
+EOF
+}
+# --help: the text on stdout, exit 0; a usage error: on stderr, exit 2.
+usage() {
+  if [ "${1:-2}" = 0 ]; then usage_text; else usage_text >&2; fi
+  exit "${1:-2}"
+}
 
 matrix="" out="" tasks=4 cpus=1 wait=0 ecovil=""
 extra=()

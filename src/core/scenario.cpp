@@ -917,4 +917,120 @@ std::string ScenarioToJson(const Scenario& s) {
   return j.dump(2);
 }
 
+namespace {
+
+// Walks the field list for the docs (DescribeScenarioFields): type, default and rule of every key.
+class DocWriter {
+ public:
+  DocWriter(std::vector<FieldDoc>& out, std::string section, std::string prefix)
+      : out_(out), section_(std::move(section)), prefix_(std::move(prefix)) {}
+
+  template <typename T>
+  void Field(const std::string& key, const T& v, Presence p, const Rule& rule = {}) {
+    std::string type, text, rule_text = RuleText(rule, std::is_integral_v<T>);
+    if constexpr (std::is_same_v<T, DriverKind> || std::is_same_v<T, std::optional<DriverKind>>) {
+      type = "controller";
+      const bool automated = std::is_same_v<T, std::optional<DriverKind>>;
+      rule_text = automated ? "`auto` \\| `av` \\| `cav` \\| `cav-q` \\| `glosa`"
+                            : "`hv` \\| `av` \\| `cav` \\| `cav-q` \\| `glosa`";
+      if constexpr (std::is_same_v<T, DriverKind>)
+        text = ToString(v);
+      else
+        text = v ? ToString(*v) : "auto";
+    } else if constexpr (std::is_same_v<T, bool>) {
+      type = "true/false";
+      text = v ? "true" : "false";
+    } else if constexpr (std::is_integral_v<T>) {
+      type = "integer";
+      text = std::to_string(static_cast<long long>(v));
+    } else if constexpr (std::is_floating_point_v<T>) {
+      type = "number";
+      text = Text(v);
+    } else {
+      type = "string";
+      text = v;
+    }
+    // Two rules the field list cannot state, checked in LoadScenario: the V2I range is required in
+    // one of its two places, and the hosted share of a network's demand is a hosted kind.
+    if (prefix_ + key == "v2i_range_m" && section_ == "controllers") text = "required";
+    if (prefix_ + key == "demand_automated.controller") rule_text = "`av` \\| `cav` \\| `cav-q`";
+    Add(key, type,
+        p == kRequired ? "required"
+        : p == kLegacy ? "—"
+                       : text,
+        rule_text, p == kLegacy);
+  }
+  void Onset(const std::string& key, double, const Rule& rule) {
+    Add(key, "number", "required", RuleText(rule, false));
+  }
+  void TimeBase(const std::string& key, const Rule& rule) {
+    Add(key, "number", "0", RuleText(rule, false));
+  }
+  static bool Uses(bool, bool) {
+    return true;
+  }  // both the generated road and network: are documented
+  void StringMap(const std::string& key, const std::map<std::string, std::string>&) {
+    Add(key, "mapping", "{}", "");
+  }
+  template <typename F>
+  void Section(const std::string& key, Presence p, F&& visit) {
+    const std::string presence = p == kRequired ? "required" : "optional";
+    if (key == "start_signal") {  // a signal: its keys are those of the signal table
+      Add(key, "signal", presence, "");
+      return;
+    }
+    Add(key, "mapping", presence, "");
+    DocWriter sub(out_, section_.empty() ? key : section_,
+                  section_.empty() ? "" : prefix_ + key + ".");
+    visit(sub);
+  }
+  template <typename T, typename F>
+  void MapList(const std::string& key, const std::vector<T>&, F&& visit) {
+    Add(key, "list of signals", "[]", "");
+    DocWriter sub(out_, "signal", "");
+    T item;
+    visit(sub, item);
+  }
+  template <typename T>
+  void List(const std::string& key, const std::vector<T>&, Presence p) {
+    Add(key, "list", p == kRequired ? "required" : "[]", "");
+  }
+
+ private:
+  static std::string RuleText(const Rule& r, bool integral) {
+    switch (r.kind) {
+      case Rule::Kind::kRange:
+        return RangeText(r, integral);
+      case Rule::Kind::kName:
+        return std::string("1 .. 64 characters, [A-Za-z0-9] then [A-Za-z0-9_.-") + r.extra + "]";
+      case Rule::Kind::kChoice: {
+        std::string out;
+        for (const char* n : r.names)
+          out += std::string(out.empty() ? "" : " \\| ") + "`" + n + "`";
+        return out;
+      }
+      case Rule::Kind::kNone:
+        break;
+    }
+    return "";
+  }
+  void Add(const std::string& key, std::string type, std::string text, std::string rule,
+           bool legacy = false) {
+    out_.push_back(
+        {section_, prefix_ + key, std::move(type), std::move(text), std::move(rule), legacy});
+  }
+  std::vector<FieldDoc>& out_;
+  std::string section_, prefix_;
+};
+
+}  // namespace
+
+std::vector<FieldDoc> DescribeScenarioFields() {
+  std::vector<FieldDoc> out;
+  DocWriter writer(out, "", "");
+  const Scenario defaults;
+  VisitScenario(writer, defaults);
+  return out;
+}
+
 }  // namespace ecovil::core

@@ -260,4 +260,16 @@ void ValidateScenario(const Scenario& s);
 // the field list the loader reads (scenario.cpp); config.json's "scenario".
 [[nodiscard]] std::string ScenarioToJson(const Scenario& s);
 
+// One key of the field list as the docs state it (docs/scenario-format.md's tables are generated
+// from these by tools/scenario_doc). `section`: "" (top level), "road", "signal", "traffic", ...;
+// `key`: the dotted path below it ("av.time_headway_s").
+struct FieldDoc {
+  std::string section, key;
+  std::string type;          // "integer", "number", "string", "true/false", "list", "mapping", ...
+  std::string default_text;  // "required", "optional" (a section) or the default Scenario's value
+  std::string rule;          // "1 .. 1000", "(0, 70)", "`a` \| `b`", "" for none
+  bool legacy = false;       // an older place of a key that moved
+};
+[[nodiscard]] std::vector<FieldDoc> DescribeScenarioFields();
+
 }  // namespace ecovil::core
