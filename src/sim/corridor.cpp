@@ -5,12 +5,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
+#include "core/file_io.h"
 #include "sim/sumocfg.h"
 
 namespace ecovil::sim {
@@ -166,7 +169,24 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
   Refresh();
 }
 
+void Corridor::WriteCollisionEvents() const {
+  if (!scenario_.imported && collision_events_.empty()) return;
+  std::ostringstream out;
+  out << "time_s,collider,victim,type,lane,pos_m,string,hosted_demand\n";
+  for (const auto& e : collision_events_) {
+    out << core::ToSeconds(e.time_ms) << ',' << e.collider << ',' << e.victim << ',' << e.type
+        << ',' << e.lane << ',' << e.pos_m << ',' << (e.string ? 1 : 0) << ',' << (e.hosted ? 1 : 0)
+        << '\n';
+  }
+  core::WriteFileAtomic(options_.work_dir + "/collisions.csv", out.str());
+}
+
 Corridor::~Corridor() {
+  try {
+    WriteCollisionEvents();
+  } catch (...) {
+    // best effort from a destructor: the counts are in the summary either way
+  }
   if (running_ && options_.gui.enabled) {
     // SUMO 1.15's GUI::close (from Simulation::close) can wait forever: ~GUIApplicationWindow joins
     // the GUI thread while it sleeps in FOX's event loop with no event to wake it. Complete and
@@ -390,14 +410,12 @@ void Corridor::Refresh() {
   colliding_ids_ = collisions_this_step_ > 0
                        ? Sumo("getCollidingVehiclesIDList", [] { return libsumo::Simulation::getCollidingVehiclesIDList(); })
                        : std::vector<std::string>{};
+  RecordCollisions();
   if (scenario_.imported) {
     for (const auto& id : colliding_ids_) {
       if (IsStringVehicle(id)) continue;
       ++background_collisions_;
-      if (std::any_of(hosted_demand_.begin(), hosted_demand_.end(),
-                      [&](const HostedDemand& h) { return h.state.id == id; })) {
-        ++hosted_demand_collisions_;
-      }
+      if (IsHostedDemand(id)) ++hosted_demand_collisions_;
     }
     // Leaders and followers of hosted vehicles outside the string (the network's traffic, a
     // hosted demand vehicle among it): their state this step.
@@ -505,6 +523,36 @@ bool Corridor::IsStringVehicle(const std::string& id) const {
                      [&](const VehicleState& v) { return v.id == id; });
 }
 
+bool Corridor::IsHostedDemand(const std::string& id) const {
+  return std::any_of(hosted_demand_.begin(), hosted_demand_.end(),
+                     [&](const HostedDemand& h) { return h.state.id == id; });
+}
+
+void Corridor::RecordCollisions() {
+  if (collisions_this_step_ == 0) {
+    colliding_pairs_.clear();
+    return;
+  }
+  const auto now = Sumo("getCollisions", [] { return libsumo::Simulation::getCollisions(); });
+  std::set<std::pair<std::string, std::string>> pairs;
+  for (const auto& c : now) {
+    auto pair = std::minmax(c.collider, c.victim);
+    pairs.emplace(pair.first, pair.second);
+    if (colliding_pairs_.count({pair.first, pair.second}) > 0) continue;  // the same event
+    CollisionEvent e;
+    e.time_ms = now_ms_;
+    e.collider = c.collider;
+    e.victim = c.victim;
+    e.type = c.type;
+    e.lane = c.lane;
+    e.pos_m = c.pos;
+    e.string = IsStringVehicle(c.collider) || IsStringVehicle(c.victim);
+    e.hosted = IsHostedDemand(c.collider) || IsHostedDemand(c.victim);
+    collision_events_.push_back(std::move(e));
+  }
+  colliding_pairs_ = std::move(pairs);
+}
+
 void Corridor::FillBackground(const std::string& id, VehicleState& o) const {
   o.id = id;
   o.present = true;
@@ -551,6 +599,16 @@ void Corridor::StepDemand(double step_s) {
   for (auto& h : hosted_demand_) {
     VehicleState& v = h.state;
     v.present = true;
+    // Inside a junction SUMO drives it: the foes' right-of-way decisions rest on SUMO's estimate of
+    // when it leaves the conflict area (from its vType's acceleration), and a controller crossing
+    // more gently than that estimate was run into by foes that entered on it
+    // (tools/bench_imported.sh grid: hosted CAVs turning left from the wait point inside the
+    // junction).
+    const std::string lane = Sumo("getLaneID", [&] { return libsumo::Vehicle::getLaneID(v.id); });
+    if (!lane.empty() && lane.front() == ':') {
+      Sumo("setSpeed", [&] { libsumo::Vehicle::setSpeed(v.id, -1.0); });
+      continue;
+    }
     // Its own route: distance driven from its departure; signals ahead from SUMO (getNextTLS).
     v.s_m =
         h.depart_pos_m + Sumo("getDistance", [&] { return libsumo::Vehicle::getDistance(v.id); });

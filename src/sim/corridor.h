@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -143,6 +144,21 @@ class Corridor {
   [[nodiscard]] int background_collisions() const { return background_collisions_; }
   // Of them, collisions of a hosted demand vehicle (counted in the run's integrity).
   [[nodiscard]] int hosted_demand_collisions() const { return hosted_demand_collisions_; }
+  // Every collision SUMO reported, once per event (a pair still overlapping the next step is the
+  // same event): who, where, and whether the string or a hosted demand vehicle was involved.
+  struct CollisionEvent {
+    core::SimTimeMs time_ms = 0;
+    std::string collider, victim, type, lane;
+    double pos_m = 0.0;
+    bool string = false;  // a vehicle of the string took part
+    bool hosted = false;  // a hosted demand vehicle took part
+  };
+  [[nodiscard]] const std::vector<CollisionEvent>& collision_events() const {
+    return collision_events_;
+  }
+  // <work_dir>/collisions.csv, one row per event (imported networks always; generated ones only
+  // with a collision). Also written when the corridor closes.
+  void WriteCollisionEvents() const;
   [[nodiscard]] bool gui() const { return options_.gui.enabled; }
 
  private:
@@ -200,6 +216,10 @@ class Corridor {
   std::vector<std::string> hosted_demand_ids_;
   int background_collisions_ = 0;
   int hosted_demand_collisions_ = 0;
+  std::vector<CollisionEvent> collision_events_;
+  std::set<std::pair<std::string, std::string>> colliding_pairs_;  // last step's
+  void RecordCollisions();
+  [[nodiscard]] bool IsHostedDemand(const std::string& id) const;
   [[nodiscard]] bool IsStringVehicle(const std::string& id) const;
   std::vector<std::string> arrived_ids_;  // SUMO's arrivals of the last step (Refresh)
   void FillBackground(const std::string& id, VehicleState& out) const;
