@@ -4,7 +4,8 @@
 The layers and their order are read from the "Layout" block of README.md (its `src/<layer>` lines,
 lowest first: core, planner, control, sim, bridge, reference, experiment, vil, app). A file of a
 layer may include headers of its own layer and of layers listed before it, never of a layer
-listed after it. The math layers (core, planner, control) build and test alone: they include no
+listed after it; a layer described as "(core + libsumo only)" includes only the layers named there.
+The math layers (core, planner, control) build and test alone: they include no
 SUMO, DDS or Ipopt header.
 
 Usage: tools/check-layering.py [--root DIR]
@@ -23,20 +24,27 @@ MATH_LAYERS = ("core", "planner", "control")
 
 
 def read_layers(readme):
-    """The `src/<layer>` lines of the README's Layout code block, in order."""
+    """The `src/<layer>` lines of the README's Layout code block, in order, and for a layer whose
+    description says "(X, Y ... only)" the layers named there (what it may include besides itself)."""
     with open(readme, encoding="utf-8") as f:
         text = f.read()
     m = re.search(r"^## Layout\s*\n+```[^\n]*\n(.*?)^```", text, re.S | re.M)
     if not m:
         raise SystemExit(f"{readme}: Layout: no code block after '## Layout' listing src/<layer> lines")
-    layers = re.findall(r"^src/(\w+)\s", m.group(1), re.M)
-    if not layers:
+    entries = re.findall(r"^src/(\w+)\s+(.*(?:\n[ \t]+.*)*)", m.group(1), re.M)
+    if not entries:
         raise SystemExit(f"{readme}: Layout: no src/<layer> lines")
-    return layers
+    layers = [name for name, _ in entries]
+    only = {}
+    for name, description in entries:
+        stated = re.search(r"\(([^()]*?)\bonly\b[^()]*\)", description)
+        if stated:
+            only[name] = [w for w in re.findall(r"\w+", stated.group(1)) if w in layers]
+    return layers, only
 
 
 def check(root):
-    layers = read_layers(os.path.join(root, "README.md"))
+    layers, only = read_layers(os.path.join(root, "README.md"))
     rank = {name: i for i, name in enumerate(layers)}
     problems = []
     src = os.path.join(root, "src")
@@ -66,6 +74,11 @@ def check(root):
                             problems.append(
                                 f"{rel}:{lineno}: includes \"{header}\": layer {target} is above {layer} "
                                 f"(README.md Layout: {' < '.join(layers)})")
+                        elif (kind == '"' and target in rank and target != layer and layer in only
+                              and target not in only[layer]):
+                            problems.append(
+                                f"{rel}:{lineno}: includes \"{header}\": README.md's Layout says {layer} "
+                                f"uses only {', '.join(only[layer]) or 'no other layer'}")
                         if layer in MATH_LAYERS and FOREIGN.match(header):
                             problems.append(
                                 f"{rel}:{lineno}: includes {header}: the {layer} layer includes no SUMO, "

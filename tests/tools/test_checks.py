@@ -16,7 +16,7 @@ LAYOUT = """# x
 ```
 src/core        lowest
 src/planner     planner
-src/sim         adapter
+src/sim         adapter (core + libsumo only)
 ```
 """
 
@@ -70,7 +70,7 @@ def test_layering_check_names_an_upward_include_and_a_sumo_header_in_the_math(tm
     write(str(tmp_path / "README.md"), LAYOUT)
     write(str(tmp_path / "src/core/a.h"), '#include "core/b.h"\n')
     write(str(tmp_path / "src/planner/p.cpp"), '#include "core/a.h"\n#include <cmath>\n')
-    write(str(tmp_path / "src/sim/s.cpp"), '#include "planner/p.h"\n#include <libsumo/libsumo.h>\n')
+    write(str(tmp_path / "src/sim/s.cpp"), '#include "core/a.h"\n#include <libsumo/libsumo.h>\n')
     r = run(sys.executable, os.path.join(TOOLS, "check-layering.py"), "--root", str(tmp_path))
     assert r.returncode == 0, r.stderr  # downwards only, SUMO outside the math: fine
     write(str(tmp_path / "src/core/a.h"), '#include "core/b.h"\n\n  #  include "sim/s.h"\n')
@@ -79,6 +79,12 @@ def test_layering_check_names_an_upward_include_and_a_sumo_header_in_the_math(tm
     assert r.returncode == 1
     assert 'src/core/a.h:3: includes "sim/s.h": layer sim is above core' in r.stderr
     assert "src/planner/p.cpp:2: includes libsumo/libsumo.h" in r.stderr
+    write(str(tmp_path / "src/core/a.h"), '#include "core/b.h"\n')
+    write(str(tmp_path / "src/planner/p.cpp"), '#include "core/a.h"\n')
+    write(str(tmp_path / "src/sim/s.cpp"), '#include "core/a.h"\n#include "planner/p.h"\n')
+    r = run(sys.executable, os.path.join(TOOLS, "check-layering.py"), "--root", str(tmp_path))
+    assert r.returncode == 1  # downwards, but the Layout says sim uses core only
+    assert 'src/sim/s.cpp:2: includes "planner/p.h": README.md\'s Layout says sim uses only core' in r.stderr
     write(str(tmp_path / "src/vil/v.cpp"), "")
     r = run(sys.executable, os.path.join(TOOLS, "check-layering.py"), "--root", str(tmp_path))
     assert "src/vil: layer not listed in README.md's Layout" in r.stderr
