@@ -169,6 +169,12 @@ TEST(ImportedCorridorErrors, MissingOrForeignNetworkFiles) {
   const std::string scen = ecovil::testing::CurvedScenario();
   EXPECT_THAT(LoadError(scen, {"network.sumo_net=/nonexistent/x.net.xml"}),
               HasSubstr("/nonexistent/x.net.xml: network file does not exist"));
+  // Issue 24 item 17: a symbolic link loop is one, not "does not exist".
+  const std::string loop = ecovil::testing::MadeTestDir("corridor_import_loop");
+  std::filesystem::create_symlink(loop + "/b.net.xml", loop + "/a.net.xml");
+  std::filesystem::create_symlink(loop + "/a.net.xml", loop + "/b.net.xml");
+  EXPECT_THAT(LoadError(scen, {"network.sumo_net=" + loop + "/a.net.xml"}),
+              HasSubstr(loop + "/a.net.xml: network file: a symbolic link loop"));
   // A routes file is not a network.
   EXPECT_THAT(LoadError(scen, {"network.sumo_net=curved_cross.rou.xml"}),
               HasSubstr("not a SUMO network"));
