@@ -80,7 +80,8 @@ TEST(BenchCli, RefusesANanV2iRangeBeforeRunning) {
   const std::string sc = ShortScenario(dir, &name);
   const auto r = Ecovil({"bench", sc, "--v2i-range", "nan"}, dir + "/log.txt", dir + "/tmp");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("--v2i-range: nan is not a number in 0 .. 10000"));
+  // Refused at parse (Finite()) or by the overrides function (core/run_overrides.h), naming it.
+  EXPECT_THAT(r.output, HasSubstr("--v2i-range: nan is not a"));
   EXPECT_THAT(r.output, ::testing::Not(HasSubstr("real-time factor")));
 }
 
