@@ -269,7 +269,8 @@ py::dict Plan(const py::list& signals, const py::dict& state, const py::dict& tu
 py::dict RunScenario(const std::string& scenario_file, const std::string& out_dir,
                      std::optional<long long> seed, std::optional<std::string> ego_controller,
                      std::optional<double> v2i_range_m,
-                     std::optional<std::vector<int>> automated_ids, bool plot) {
+                     std::optional<std::vector<int>> automated_ids, bool plot, bool no_automated,
+                     const std::vector<std::string>& overrides) {
   RequireNoNul(scenario_file, "scenario_file");
   RequireNoNul(out_dir, "out_dir");
   // The overrides of `ecovil run` (core/run_overrides.h), named as these keywords; a bad value is
@@ -279,6 +280,9 @@ py::dict RunScenario(const std::string& scenario_file, const std::string& out_di
   ov.ego_controller = ego_controller;
   ov.v2i_range_m = v2i_range_m;
   ov.automated_ids = automated_ids;
+  ov.no_automated = no_automated;
+  for (const auto& o : overrides) RequireNoNul(o, "overrides");
+  ov.set = overrides;
   try {
     core::CheckRunOverrides(ov, "run_scenario", core::OverrideNaming::kPython);
   } catch (const core::ConfigError& e) {
@@ -318,7 +322,9 @@ PYBIND11_MODULE(_ecovil, m) {
   m.def("run_scenario", &RunScenario, py::arg("scenario_file"), py::arg("out_dir") = "",
         py::arg("seed") = py::none(), py::arg("ego_controller") = py::none(),
         py::arg("v2i_range_m") = py::none(), py::arg("automated_ids") = py::none(),
-        py::arg("plot") = false, "One headless SUMO run; writes the run directory.");
+        py::arg("plot") = false, py::arg("no_automated") = false,
+        py::arg("overrides") = std::vector<std::string>{},
+        "One headless SUMO run; writes the run directory.");
   m.def("version", &ecovil::core::VersionString, "'<version> (git <revision>[, dirty])'");
   m.def("data_dir", &ecovil::core::DataDir, "where the scripts and scenarios are found");
   // core::ConfigError (a bad scenario file) arrives as RuntimeError with "file: key: problem".

@@ -40,13 +40,19 @@ def plan(signals, state, tuning=None, stop_sign_m=-1.0, leader=None, sample_s=0.
 
 
 def run_scenario(scenario_file, out_dir="", seed=None, ego_controller=None, v2i_range_m=None,
-                 automated_ids=None, plot=False, pandas=None):
+                 automated_ids=None, plot=False, pandas=None, no_automated=False, overrides=()):
     """Runs a scenario headless through SUMO (like `ecovil run`) and returns load_run(run_dir).
 
-    A bad scenario file raises RuntimeError "<file>: <key>: <problem>".
+    The overrides are those of `ecovil run`, checked by the same function: seed (--seed),
+    ego_controller, v2i_range_m (--v2i-range), automated_ids, no_automated and overrides, a list
+    of "key=value" scenario keys (--set, e.g. "controllers.av.time_headway_s=0"). A bad value
+    raises ValueError naming the keyword; a bad scenario file RuntimeError "<file>: <key>: <problem>".
     """
+    if isinstance(overrides, str):
+        overrides = [overrides]
     r = _run_scenario(os.fspath(scenario_file), os.fspath(out_dir), seed, ego_controller,
-                      v2i_range_m, None if automated_ids is None else list(automated_ids), plot)
+                      v2i_range_m, None if automated_ids is None else list(automated_ids), plot,
+                      bool(no_automated), [str(o) for o in overrides])
     return load_run(r["run_dir"], pandas=pandas)
 
 

@@ -56,7 +56,18 @@ int CmdBench(int argc, char** argv) {
   cli.add_option("--repeats", repeats, "runs (each in a fresh SUMO)")->check(CLI::Range(1, 50));
   cli.add_option("--ego-controller", ego, "override the ego controller")
       ->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "glosa"}));
-  cli.add_option("--automated-ids", automated_ids, "virtual vehicles run as AV (range 0) or CAV");
+  long long seed = -1;
+  bool no_automated = false;
+  std::vector<std::string> overrides;
+  cli.add_option("--seed", seed, "override the scenario's seed (0 .. 2147483647)")
+      ->check(CLI::Range(0LL, static_cast<long long>(core::kMaxSeed)));
+  auto* ids_opt = cli.add_option("--automated-ids", automated_ids,
+                                 "virtual vehicles run as AV (range 0) or CAV");
+  cli.add_flag("--no-automated", no_automated,
+               "every virtual vehicle is human (overrides the scenario)")
+      ->excludes(ids_opt);
+  cli.add_option("--set", overrides,
+                 "override a scenario key before loading, as `ecovil run --set` (repeatable)");
   auto* v2i_opt = cli.add_option("--v2i-range", v2i_range_m, "override the V2I range [m]")
                       ->check(Finite())
                       ->check(CLI::Range(0.0, core::kMaxV2iRange_m));
@@ -67,9 +78,12 @@ int CmdBench(int argc, char** argv) {
   }
   // The overrides of `ecovil run`, checked (NaN refused) and applied by the same function.
   core::RunOverrides ov;
+  if (seed >= 0) ov.seed = seed;
   if (!ego.empty()) ov.ego_controller = ego;
   if (!automated_ids.empty()) ov.automated_ids = automated_ids;
+  ov.no_automated = no_automated;
   if (v2i_opt->count() > 0) ov.v2i_range_m = v2i_range_m;
+  ov.set = overrides;
   try {
     core::CheckRunOverrides(ov, "ecovil bench");
   } catch (const core::ConfigError& e) {

@@ -186,3 +186,16 @@ def test_run_scenario_overrides_are_checked_by_the_shared_function(tmp_path, kwa
         ecovil.run_scenario(os.path.join(SRC, "scenarios/synthetic.yaml"),
                             out_dir=tmp_path / "r", **kwargs)
     assert not (tmp_path / "r").exists()
+
+
+def test_run_scenario_takes_the_set_list_and_no_automated_of_ecovil_run(tmp_path):
+    scenario = os.path.join(SRC, "scenarios/synthetic.yaml")
+    with pytest.raises(ValueError, match="no_automated: excludes automated_ids"):
+        ecovil.run_scenario(scenario, out_dir=tmp_path / "x", automated_ids=[1], no_automated=True)
+    with pytest.raises(RuntimeError, match="max_duration_s"):
+        ecovil.run_scenario(scenario, out_dir=tmp_path / "y", overrides=["max_duration_s=nan"])
+    run = ecovil.run_scenario(scenario, out_dir=tmp_path / "r", pandas=False, no_automated=True,
+                              overrides=["max_duration_s=20", "controllers.stop_sign_wait_s=1.5"])
+    cfg = run["config"]["scenario"]
+    assert cfg["max_duration_s"] == 20 and cfg["controllers"]["stop_sign_wait_s"] == 1.5
+    assert run["summary"]["simulated_s"] <= 20 + 1e-9
