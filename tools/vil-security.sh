@@ -21,8 +21,9 @@ usage() { echo "usage: $0 init DIR [--days N] [--domains MIN-MAX]" >&2; exit 2; 
 [ $# -ge 2 ] && [ "$1" = init ] || usage
 dir="$2"; shift 2
 days=3650
-# Every id `ecovil serve --domain` accepts (bridge::kMaxDomainId: Cyclone's port mapping ends at 232).
-domains="0-232"
+# Every id `ecovil serve --domain` accepts (bridge::kMaxDomainId): Cyclone 0.10 refuses a governance
+# with ids above 230.
+domains="0-230"
 while [ $# -gt 0 ]; do
   case "$1" in
     --days) days="$2"; shift 2 ;;
@@ -33,8 +34,8 @@ done
 command -v openssl > /dev/null || { echo "$0: openssl not found (apt-get install openssl)" >&2; exit 1; }
 dmin="${domains%-*}"; dmax="${domains#*-}"
 if ! [[ "$domains" == *-* && "$dmin" =~ ^[0-9]{1,3}$ && "$dmax" =~ ^[0-9]{1,3}$ ]] ||
-  [ "$((10#$dmin))" -gt "$((10#$dmax))" ] || [ "$((10#$dmax))" -gt 232 ]; then
-  echo "$0: --domains: '$domains' is not MIN-MAX with 0 <= MIN <= MAX <= 232 (the DDS domain ids ecovil serve accepts)" >&2
+  [ "$((10#$dmin))" -gt "$((10#$dmax))" ] || [ "$((10#$dmax))" -gt 230 ]; then
+  echo "$0: --domains: '$domains' is not MIN-MAX with 0 <= MIN <= MAX <= 230 (the DDS domain ids ecovil serve accepts)" >&2
   exit 2
 fi
 dmin="$((10#$dmin))"; dmax="$((10#$dmax))"

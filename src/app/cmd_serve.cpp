@@ -33,7 +33,7 @@ int CmdServe(int argc, char** argv) {
   cli.add_option("--rate", o.rate_hz, "tick rate [Hz] = 1 / SUMO step")->check(CLI::IsMember({10, 20}))
       ->capture_default_str();
   cli.add_option("--domain", o.domain_id,
-                 "DDS domain id (0 .. 232, the range tools/vil-security.sh's governance covers)")
+                 "DDS domain id (0 .. 230, the range a DDS Security governance can cover)")
       ->check(CLI::Range(0, bridge::kMaxDomainId))
       ->capture_default_str();
   cli.add_flag("--ros2-names", o.ros2_names,

@@ -31,9 +31,10 @@ inline constexpr const char* kSecurityFiles[] = {"identity_ca.pem",  "permission
 // ECOVIL_DDS_SECURITY_LIB_DIR overrides the search.
 [[nodiscard]] std::string SecurityPluginDir();
 
-// The DDS domain ids the governance of tools/vil-security.sh covers by default (--domains MIN-MAX
-// narrows it) and `ecovil serve --domain` accepts: Cyclone's port mapping ends at 232.
-inline constexpr int kMaxDomainId = 232;
+// The DDS domain ids `ecovil serve --domain` accepts and the governance of tools/vil-security.sh
+// covers by default (--domains MIN-MAX narrows it): Cyclone 0.10's governance parser refuses ids
+// above 230 ("Can not parse governance file"), though its port mapping would take 231 and 232.
+inline constexpr int kMaxDomainId = 230;
 
 // Why DDS Security cannot run with this topic naming, or "" when it can: the permissions of
 // tools/vil-security.sh grant the ecovil_* topics, not the ROS 2 names rt/ecovil/* (whose

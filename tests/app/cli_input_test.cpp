@@ -193,12 +193,17 @@ TEST(CliInput, Ros2NamesWithSecurityIsRefused) {
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_THAT(o.output, HasSubstr("--ros2-names with --security"));
   EXPECT_FALSE(fs::exists(dir + "/s/session.vilrec"));
-  const auto d = Ecovil({"serve", kScenarios + "/vil-short.yaml", "--domain", "233"},
-                        dir + "/d.txt", 0, kTimeout_s);
-  EXPECT_EQ(d.exit_code, 2) << d.output;
+  // 231 and 232: Cyclone's port mapping takes them, no governance can cover them.
+  for (const char* id : {"231", "232"}) {
+    const auto d = Ecovil({"serve", kScenarios + "/vil-short.yaml", "--domain", id}, dir + "/d.txt",
+                          0, kTimeout_s);
+    EXPECT_EQ(d.exit_code, 2) << d.output;
+    EXPECT_THAT(d.output, HasSubstr("--domain")) << id;
+  }
 }
 
-// Item 8: the governance tools/vil-security.sh writes covers every domain `serve --domain` takes.
+// Item 8: the governance tools/vil-security.sh writes covers every domain `serve --domain` takes
+// (0 .. 230; Cyclone 0.10 cannot parse a governance with a larger id).
 TEST(CliInput, TheGovernanceCoversEveryDomainServeAccepts) {
   const std::string dir = ecovil::testing::FreshTestDir("cli_input_governance");
   fs::create_directories(dir);
@@ -209,13 +214,13 @@ TEST(CliInput, TheGovernanceCoversEveryDomainServeAccepts) {
   ASSERT_TRUE(r.ok()) << ecovil::testing::Read(po.log_path);
   const std::string gov = ecovil::testing::Read(dir + "/sec/governance.xml");
   EXPECT_THAT(gov, HasSubstr("<min>0</min>"));
-  EXPECT_THAT(gov, HasSubstr("<max>232</max>"));
+  EXPECT_THAT(gov, HasSubstr("<max>230</max>"));
   const std::string perm = ecovil::testing::Read(dir + "/sec/server/permissions.xml");
-  EXPECT_THAT(perm, HasSubstr("<max>232</max>"));
+  EXPECT_THAT(perm, HasSubstr("<max>230</max>"));
   const auto serve_help = Ecovil({"serve", "--help"}, dir + "/h.txt");
-  EXPECT_THAT(serve_help.output, HasSubstr("[0 - 232]"));
+  EXPECT_THAT(serve_help.output, HasSubstr("[0 - 230]"));
   const auto bad =
-      ecovil::core::RunProcess({"bash", script, "init", dir + "/sec2", "--domains", "0-240"}, po);
+      ecovil::core::RunProcess({"bash", script, "init", dir + "/sec2", "--domains", "0-231"}, po);
   EXPECT_EQ(bad.exit_code, 2);
 }
 
