@@ -28,7 +28,8 @@ int CmdRun(int argc, char** argv) {
   bool no_automated = false;
   std::vector<std::string> overrides;
   cli.add_option("scenario", scenario_file, "scenario YAML (e.g. scenarios/peachtree.yaml)")->required();
-  cli.add_option("--out", out_dir, "run directory (default: the scenario's output.dir)");
+  cli.add_option("--out", out_dir, "run directory (default: the scenario's output.dir)")
+      ->check(OutputDir());
   cli.add_option("--seed", seed, "override the scenario's seed (0 .. 2147483647)")
       ->check(CLI::Range(0LL, static_cast<long long>(core::kMaxSeed)));
   cli.add_option("--ego-controller", ego, "override the ego controller")

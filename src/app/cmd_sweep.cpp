@@ -34,7 +34,8 @@ int CmdSweep(int argc, char** argv) {
   double stale_after_s = 120.0;
   cli.add_option("matrix", matrix_file, "matrix YAML (e.g. scenarios/matrix.yaml)")->required();
   cli.add_option("--jobs,-j", jobs, "worker processes at once")->check(CLI::Range(1, 256));
-  cli.add_option("--out", out_dir, "sweep directory (default: the matrix's output_dir)");
+  cli.add_option("--out", out_dir, "sweep directory (default: the matrix's output_dir)")
+      ->check(OutputDir());
   cli.add_flag("--no-report", no_report, "write runs.csv / vehicles.csv / sweep.json only");
   cli.add_flag("--force", force,
                "rerun every run, even complete ones whose scenario, binary and arguments are "

@@ -144,6 +144,8 @@ TEST(CliInput, OutWithACommaIsRefusedBeforeTheFolderIsCreated) {
       {"plan", "--out", out, "--no-plot"},
       {"replay", dir + "/x.vilrec", "--out", out},
       {"regress", "--out", out, "--case", "no_such_case"},
+      {"run", kScenarios + "/synthetic.yaml", "--out", out},
+      {"sweep", kScenarios + "/matrix-smoke.yaml", "--out", out},
   };
   for (const auto& args : cases) {
     const auto o = Ecovil(args, dir + "/o.txt", 0, kTimeout_s);

@@ -26,6 +26,7 @@
 #include "test_dirs.h"
 #include "testing/alloc_counter.h"
 #include "vil/latency_stats.h"
+#include "vil/server.h"
 
 namespace ecovil::vil {
 namespace {
@@ -382,6 +383,26 @@ TEST(Recording, AFifoOrADeviceIsRefusedWithoutReading) {
     }
   }
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ecovil::vil
+
+namespace ecovil::vil {
+namespace {
+
+// Issue 24 item 10: the free-space verdict before a session (vil/server.h's stated minimum).
+TEST(ServerFreeSpace, RefusesBelowTheMinimumAndWarnsBelowTheLowMark) {
+  bool refuse = true;
+  EXPECT_EQ(FreeSpaceProblem("runs/x", kLowFreeBytes, &refuse), "");
+  EXPECT_FALSE(refuse);
+  const std::string warn = FreeSpaceProblem("runs/x", kLowFreeBytes - 1, &refuse);
+  EXPECT_FALSE(refuse);
+  EXPECT_THAT(warn, ::testing::HasSubstr("runs/x: only 1023 MiB free"));
+  const std::string error = FreeSpaceProblem("runs/x", kMinFreeBytes - 1, &refuse);
+  EXPECT_TRUE(refuse);
+  EXPECT_THAT(error,
+              ::testing::HasSubstr("runs/x: only 63 MiB free (a session needs at least 64 MiB)"));
 }
 
 }  // namespace
