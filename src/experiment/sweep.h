@@ -121,12 +121,18 @@ struct RunSpec {
 [[nodiscard]] std::vector<RunSpec> ExpandMatrix(const SweepMatrix& matrix);
 
 // What produced a run, as sweep_fingerprint.json beside its results records it: the binary's
-// revision and build-time library versions, the worker's arguments (the run directory masked) and
-// the content hash of every input file (the scenario file, and an imported corridor's net,
-// additional and demand files). These determine config.json and the results, so a run is reused
-// only when its stored fingerprint equals the one computed for it now. `inputs` is
+// revision (BinaryRevision) and build-time library versions, the worker's arguments (the run
+// directory masked) and the content hash of every input file (the scenario file, and an imported
+// corridor's net, additional and demand files). These determine config.json and the results, so a
+// run is reused only when its stored fingerprint equals the one computed for it now. `inputs` is
 // RouteInputsJson of the run's route.
-[[nodiscard]] std::string RunFingerprint(const RunSpec& spec, const std::string& inputs_json);
+[[nodiscard]] std::string RunFingerprint(const RunSpec& spec, const std::string& inputs_json,
+                                         const std::string& binary_revision);
+// The revision a fingerprint records for the worker `executable`: the build's git revision, and
+// for a build from a modified tree ("-dirty", where the revision does not pin the code) also the
+// content hash of the executable, so that a rebuild with other uncommitted code is seen as a
+// change.
+[[nodiscard]] std::string BinaryRevision(const std::string& executable);
 // {"<file>": "<fnv1a-64 hex>", ...} of a route's scenario and the files it names.
 [[nodiscard]] std::string RouteInputsJson(const SweepRoute& route);
 

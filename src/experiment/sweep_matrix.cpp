@@ -155,8 +155,16 @@ std::string RouteInputsJson(const SweepRoute& route) {
   return j.dump();
 }
 
-std::string RunFingerprint(const RunSpec& spec, const std::string& inputs_json) {
-  ordered_json j = {{"revision", core::BuildRevisionText()},
+std::string BinaryRevision(const std::string& executable) {
+  if (!core::BuildDirty()) return core::BuildRevisionText();
+  std::error_code ec;
+  const std::string path = fs::canonical(executable, ec).string();
+  return core::BuildRevisionText() + " binary " + FileHash(ec ? executable : path);
+}
+
+std::string RunFingerprint(const RunSpec& spec, const std::string& inputs_json,
+                           const std::string& binary_revision) {
+  ordered_json j = {{"revision", binary_revision},
                     {"versions",
                      {{"sumo", core::build::kSumoVersion},
                       {"cyclonedds", core::build::kCycloneDdsVersion},

@@ -246,6 +246,7 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
   // What each run's fingerprint must be for its results to be reused (RunFingerprint).
   std::map<std::string, std::string> inputs;
   for (const auto& r : matrix.routes) inputs[r.name] = RouteInputsJson(r);
+  const std::string revision = BinaryRevision(options.executable);
   std::vector<std::string> fingerprints;
   const auto up_to_date = [&](const RunOutcome& o, std::size_t i) {
     return !options.force && IsRunComplete(o.run_dir) &&
@@ -257,7 +258,7 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
     o.spec = specs[i];
     o.run_dir = res.out_dir + "/runs/" + specs[i].Id();
     o.log_path = o.run_dir + "/worker.log";
-    fingerprints.push_back(RunFingerprint(specs[i], inputs.at(specs[i].route)));
+    fingerprints.push_back(RunFingerprint(specs[i], inputs.at(specs[i].route), revision));
     if (!options.force && IsRunComplete(o.run_dir) && !up_to_date(o, i)) {
       o.changed = true;
       o.changed_why = FingerprintChange(StoredFingerprint(o.run_dir), fingerprints[i]);

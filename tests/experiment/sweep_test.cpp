@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "core/config_error.h"
+#include "core/install_paths.h"
 #include "test_dirs.h"
 #include "testing/text.h"
 
@@ -530,6 +531,22 @@ TEST(SweepMatrix, DemandShareAxisNeedsImportedCorridorsAndIsPartOfTheKey) {
               ::testing::Contains("network.demand_automated.share=0.1"));
   EXPECT_THAT(runs[1].WorkerArgs("/tmp/x"),
               ::testing::Contains("network.demand_automated.controller=cav"));
+}
+
+TEST(RunSweep, ADirtyBuildsRevisionIncludesTheExecutablesHash) {
+  const std::string dir = ecovil::testing::FreshTestDir("sweep_test_binary_revision");
+  fs::create_directories(dir);
+  std::ofstream(dir + "/a") << "one build";
+  std::ofstream(dir + "/b") << "another build";
+  const std::string a = BinaryRevision(dir + "/a"), b = BinaryRevision(dir + "/b");
+  EXPECT_THAT(a, HasSubstr(core::BuildRevisionText()));
+  if (core::BuildDirty()) {
+    EXPECT_NE(a, b);  // the revision alone does not pin uncommitted code
+    EXPECT_THAT(a, HasSubstr(" binary "));
+  } else {
+    EXPECT_EQ(a, core::BuildRevisionText());
+    EXPECT_EQ(a, b);
+  }
 }
 
 // Two routes, one run each (the fake worker's ok seed): only the route whose scenario changed
