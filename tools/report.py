@@ -298,6 +298,10 @@ def section_header(sw, md):
               "has TH = 0; TH changes the AV's savings a lot, CONTROLLERS.md); CAV planner tuning: "
               f"{', '.join(tunings) or 'unknown'} (auto = chosen per vehicle and replan from the traffic it perceives, "
               "PLANNER.md E4)")
+    shares = sw.meta["matrix"].get("demand_automated_share_labels") or []
+    if shares:
+        md.append("- demand_automated shares (matrix axis, imported corridors: the share of the network's own demand "
+                  f"hosted as automated vehicles): {', '.join(shares)} — run ids and labels carry the share")
     variants = sw.meta["matrix"].get("controller_variants", [])
     if variants:
         md.append("- controller variants (matrix axis): " + "; ".join(
