@@ -9,7 +9,7 @@
 #        ECOVIL_SKIP_ASAN=1 bash tools/test.sh    # dev build and tests only
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash tools/setup.sh
+bash tools/setup.sh --test   # the runtime packages and the test-only ones
 bash tools/check-format.sh
 # Static checks (seconds, before the build): every link and cited file of README.md and docs/*.md
 # exists, no include from a lower layer of src/ to a higher one, shellcheck over tools/*.sh.
