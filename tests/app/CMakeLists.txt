@@ -7,6 +7,10 @@ add_dependencies(cli_hardening_test ecovil)
 ecovil_add_test(cli_input_test SOURCES cli_input_test.cpp LIBS ecovil_core LABELS unit TIMEOUT 300)
 target_compile_definitions(cli_input_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
 add_dependencies(cli_input_test ecovil)
+if(TARGET ecovil_standin)
+  target_compile_definitions(cli_input_test PRIVATE ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>")
+  add_dependencies(cli_input_test ecovil_standin)
+endif()
 
 # A VIL session on a full disk, replay's output folder and damaged recordings (issue 24): one short
 # `ecovil serve` without a car per case, on DDS domain 215.

@@ -195,6 +195,15 @@ TEST(CliInput, Ros2NamesWithSecurityIsRefused) {
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_THAT(o.output, HasSubstr("--ros2-names with --security"));
   EXPECT_FALSE(fs::exists(dir + "/s/session.vilrec"));
+#ifdef ECOVIL_STANDIN_EXE
+  ecovil::core::ProcessOptions po;
+  po.log_path = dir + "/standin.txt";
+  const auto car = ecovil::core::RunProcess({ECOVIL_STANDIN_EXE, "--ros2-names", "--security", dir,
+                                             "--domain-id", "216", "--duration-s", "1"},
+                                            po);
+  EXPECT_EQ(car.exit_code, 2);
+  EXPECT_THAT(ecovil::testing::Read(po.log_path), HasSubstr("--ros2-names with --security"));
+#endif
   // 231 and 232: Cyclone's port mapping takes them, no governance can cover them.
   for (const char* id : {"231", "232"}) {
     const auto d = Ecovil({"serve", kScenarios + "/vil-short.yaml", "--domain", id}, dir + "/d.txt",

@@ -6,9 +6,11 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "bridge/security.h"
 #include "standin/standin_run.h"
 
 namespace {
@@ -97,6 +99,10 @@ int main(int argc, char** argv) {
     for (const auto& j : jumps) o.jumps.push_back(ParseJump(j));
     o.controller = controller == "cruise" ? ControllerKind::kCruise : ControllerKind::kReference;
     Validate(o);
+    if (o.ros2_names && !o.security_dir.empty()) {  // as `ecovil serve` (bridge/security.h)
+      throw std::invalid_argument(
+          ecovil::bridge::SecurityNamingProblem(ecovil::bridge::TopicNaming::kRos2));
+    }
   } catch (const CLI::ParseError& e) {
     return app.exit(e);  // prints the error (or the help) and returns its code
   } catch (const std::exception& e) {
