@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -27,6 +28,37 @@ namespace py = pybind11;
 
 namespace ecovil::python {
 namespace {
+
+// SUMO (libsumo) runs one simulation per process (STACK.md): a second one started while the first
+// runs crashes the interpreter. Every entry point that starts SUMO takes this process-wide slot
+// first; a second caller (another thread, or a run while a Simulation is open) gets
+// SimulationActiveError instead.
+class SimulationActive : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+std::atomic<bool> g_simulation_active{false};
+
+class SimulationSlot {
+ public:
+  explicit SimulationSlot(const std::string& who) {
+    bool expected = false;
+    if (!g_simulation_active.compare_exchange_strong(expected, true))
+      throw SimulationActive(
+          who +
+          ": another simulation is running in this process (SUMO allows one per process); "
+          "wait for it to end, or run the second one in another process (multiprocessing)");
+    held_ = true;
+  }
+  ~SimulationSlot() {
+    if (held_) g_simulation_active.store(false);
+  }
+  SimulationSlot(const SimulationSlot&) = delete;
+  SimulationSlot& operator=(const SimulationSlot&) = delete;
+
+ private:
+  bool held_ = false;
+};
 
 // The most points plan(sample_s=...) returns (a 1 h plan at 0.01 s is 360001).
 constexpr int kMaxTrajectorySamples = 1'000'000;
@@ -270,7 +302,8 @@ py::dict RunScenario(const std::string& scenario_file, const std::string& out_di
                      std::optional<long long> seed, std::optional<std::string> ego_controller,
                      std::optional<double> v2i_range_m,
                      std::optional<std::vector<int>> automated_ids, bool plot, bool no_automated,
-                     const std::vector<std::string>& overrides) {
+                     const std::vector<std::string>& overrides,
+                     std::optional<std::string> automated_controller) {
   RequireNoNul(scenario_file, "scenario_file");
   RequireNoNul(out_dir, "out_dir");
   // The overrides of `ecovil run` (core/run_overrides.h), named as these keywords; a bad value is
@@ -283,6 +316,11 @@ py::dict RunScenario(const std::string& scenario_file, const std::string& out_di
   ov.no_automated = no_automated;
   for (const auto& o : overrides) RequireNoNul(o, "overrides");
   ov.set = overrides;
+  // traffic.automated_controller as a keyword: the scenario key, checked by the loader.
+  if (automated_controller) {
+    RequireNoNul(*automated_controller, "automated_controller");
+    ov.set.push_back("traffic.automated_controller=" + *automated_controller);
+  }
   try {
     core::CheckRunOverrides(ov, "run_scenario", core::OverrideNaming::kPython);
   } catch (const core::ConfigError& e) {
@@ -290,6 +328,7 @@ py::dict RunScenario(const std::string& scenario_file, const std::string& out_di
   }
   const core::Scenario sc = core::LoadScenarioWithOverrides(scenario_file, ov, "run_scenario",
                                                             core::OverrideNaming::kPython);
+  SimulationSlot slot("run_scenario");  // before anything is written
   experiment::RunOptions opt;
   opt.run_dir = out_dir;
   opt.plot = plot;
@@ -316,6 +355,7 @@ PYBIND11_MODULE(_ecovil, m) {
   // A bad scenario or option (core::ConfigError, a C++ invalid_argument) stays a RuntimeError
   // "<file>: <key>: <problem>" here, as documented (pybind11 would make it a ValueError).
   py::register_exception<ecovil::core::ConfigError>(m, "ConfigError", PyExc_RuntimeError);
+  py::register_exception<SimulationActive>(m, "SimulationActiveError", PyExc_RuntimeError);
   m.def("plan", &Plan, py::arg("signals"), py::arg("state"), py::arg("tuning") = py::dict(),
         py::arg("stop_sign_m") = -1.0, py::arg("leader") = py::none(), py::arg("sample_s") = 0.0,
         "One planning step of the CAV eco-speed planner (PLANNER.md). Returns a dict.");
@@ -324,7 +364,11 @@ PYBIND11_MODULE(_ecovil, m) {
         py::arg("v2i_range_m") = py::none(), py::arg("automated_ids") = py::none(),
         py::arg("plot") = false, py::arg("no_automated") = false,
         py::arg("overrides") = std::vector<std::string>{},
+        py::arg("automated_controller") = py::none(),
         "One headless SUMO run; writes the run directory.");
+  m.def(
+      "_simulation_active", [] { return g_simulation_active.load(); },
+      "True while a simulation holds the process-wide slot (tests)");
   m.def("version", &ecovil::core::VersionString, "'<version> (git <revision>[, dirty])'");
   m.def("data_dir", &ecovil::core::DataDir, "where the scripts and scenarios are found");
   // core::ConfigError (a bad scenario file) arrives as RuntimeError with "file: key: problem".

@@ -1,5 +1,8 @@
 """ecovil from Python: plan a trajectory, run a scenario, load run and sweep directories.
 
+Names: plan, run_scenario, load_run, load_sweep, read_table, version, data_dir, ConfigError,
+SimulationActiveError (help(ecovil.<name>) for each).
+
     import ecovil
     p = ecovil.plan(signals=[dict(position_m=300, cycle_s=90, green_onset_s=57, green_s=46,
                                   amber_s=5)], state=dict(t_s=0, s_m=0, v_mps=10), stop_sign_m=600)
@@ -8,18 +11,31 @@
 
 Tables (trajectories.csv, runs.csv, vehicles.csv) come back as pandas DataFrames when pandas is
 installed, otherwise as plain dicts of column name -> list (numbers converted, empty cells None);
-`table["speed_mps"]` works with both. Pass pandas=False (or True) to choose.
+`table["speed_mps"]` works with both. Pass pandas=False (or True) to choose. A run's trajectories
+without pandas are a dict of column name -> numpy array (numbers as float64 or int64, empty cells
+NaN; text columns as str arrays), and plan()'s sampled trajectory is numpy arrays too.
+
+Errors: a bad value of a keyword raises ValueError naming it; a bad scenario file (or --set
+override) raises ecovil.ConfigError, a subclass of RuntimeError, "<file>: <key>: <problem>".
+
+One simulation per process: SUMO (libsumo) runs one simulation per process. While one runs (a
+run_scenario call in another thread), a second raises ecovil.SimulationActiveError (a subclass of
+RuntimeError) instead of crashing the interpreter; run parallel simulations in separate processes
+(multiprocessing, or `ecovil sweep --jobs N`).
 """
 
 import csv
 import json
 import os
 
-from ._ecovil import data_dir, version  # noqa: F401  (re-exported)
+import numpy as _np
+
+from ._ecovil import ConfigError, SimulationActiveError, data_dir, version  # noqa: F401
 from ._ecovil import plan as _plan
 from ._ecovil import run_scenario as _run_scenario
 
-__all__ = ["plan", "run_scenario", "load_run", "load_sweep", "read_table", "version", "data_dir"]
+__all__ = ["plan", "run_scenario", "load_run", "load_sweep", "read_table", "version", "data_dir",
+           "ConfigError", "SimulationActiveError"]
 __version__ = version().split(" ")[0]
 
 
@@ -32,27 +48,52 @@ def plan(signals, state, tuning=None, stop_sign_m=-1.0, leader=None, sample_s=0.
         v2i_range_m, speed_limit_mps}.  stop_sign_m < 0: none.  leader: {position_m, speed_mps,
         accel_mps2} or None.  sample_s > 0 adds the sampled trajectory.
     Returns a dict: status, usable, source, position_m, t_enter_s, v_enter_mps (signals then the
-    end point), green_windows_s, a_ff_mps2, a_cf_mps2, a_ref_mps2, v_ref_mps, cost[, trajectory].
-    Unknown keys or bad values raise ValueError.
+    end point), green_windows_s, a_ff_mps2, a_cf_mps2, a_ref_mps2, v_ref_mps, cost[, trajectory:
+    {t_s, s_m, v_mps, a_mps2} as numpy float64 arrays]. Unknown keys or bad values raise ValueError.
     """
-    return _plan(list(signals), dict(state), dict(tuning or {}), float(stop_sign_m),
-                 None if leader is None else dict(leader), float(sample_s))
+    p = _plan(list(signals), dict(state), dict(tuning or {}), float(stop_sign_m),
+              None if leader is None else dict(leader), float(sample_s))
+    if "trajectory" in p:
+        p["trajectory"] = {k: _np.asarray(v, dtype=float) for k, v in p["trajectory"].items()}
+    return p
+
+
+def _override_list(overrides):
+    """overrides as the --set list: a dict {key: value} or a list of "key=value" strings."""
+    if isinstance(overrides, str):
+        return [overrides]
+    if isinstance(overrides, dict):
+        out = []
+        for key, value in overrides.items():
+            if not isinstance(key, str) or not key:
+                raise ValueError(f"overrides: keys must be non-empty strings, got {key!r}")
+            if isinstance(value, bool):
+                value = "true" if value else "false"
+            elif isinstance(value, (list, tuple)):
+                value = "[" + ", ".join(str(v) for v in value) + "]"
+            out.append(f"{key}={value}")
+        return out
+    return [str(o) for o in overrides]
 
 
 def run_scenario(scenario_file, out_dir="", seed=None, ego_controller=None, v2i_range_m=None,
-                 automated_ids=None, plot=False, pandas=None, no_automated=False, overrides=()):
+                 automated_ids=None, plot=False, pandas=None, no_automated=False, overrides=(),
+                 automated_controller=None):
     """Runs a scenario headless through SUMO (like `ecovil run`) and returns load_run(run_dir).
 
     The overrides are those of `ecovil run`, checked by the same function: seed (--seed),
-    ego_controller, v2i_range_m (--v2i-range), automated_ids, no_automated and overrides, a list
-    of "key=value" scenario keys (--set, e.g. "controllers.av.time_headway_s=0"). A bad value
-    raises ValueError naming the keyword; a bad scenario file RuntimeError "<file>: <key>: <problem>".
+    ego_controller, v2i_range_m (--v2i-range), automated_ids, no_automated and overrides, the
+    scenario keys of --set as a dict {"controllers.av.time_headway_s": 0} or a list of "key=value"
+    strings. automated_controller (auto | av | cav | cav-q | glosa) is what the automated_ids
+    vehicles run (the key traffic.automated_controller). A bad value of a keyword raises
+    ValueError naming it; a bad scenario file or override ecovil.ConfigError (a RuntimeError)
+    "<file>: <key>: <problem>". While another simulation runs in this process (another thread):
+    ecovil.SimulationActiveError.
     """
-    if isinstance(overrides, str):
-        overrides = [overrides]
     r = _run_scenario(os.fspath(scenario_file), os.fspath(out_dir), seed, ego_controller,
                       v2i_range_m, None if automated_ids is None else list(automated_ids), plot,
-                      bool(no_automated), [str(o) for o in overrides])
+                      bool(no_automated), _override_list(overrides),
+                      None if automated_controller is None else str(automated_controller))
     return load_run(r["run_dir"], pandas=pandas)
 
 
@@ -81,8 +122,19 @@ def _number(text):
         return text
 
 
-def read_table(path, pandas=None):
-    """A CSV file as a DataFrame (pandas) or a dict of column name -> list."""
+def _as_array(values):
+    """A column as a numpy array: int64 if every cell is an int, float64 (empty cells NaN) if every
+    cell is a number or empty, otherwise str."""
+    if all(isinstance(v, int) for v in values):
+        return _np.asarray(values, dtype=_np.int64)
+    if all(v is None or isinstance(v, (int, float)) for v in values):
+        return _np.asarray([_np.nan if v is None else v for v in values], dtype=float)
+    return _np.asarray(["" if v is None else str(v) for v in values], dtype=str)
+
+
+def read_table(path, pandas=None, numpy=False):
+    """A CSV file as a DataFrame (pandas) or a dict of column name -> list (numpy=True: of numpy
+    arrays, see the module's help)."""
     pd = _want_pandas(pandas)
     if pd is not None:
         return pd.read_csv(path)
@@ -95,6 +147,8 @@ def read_table(path, pandas=None):
                 raise ValueError(f"{path}: row with {len(row)} cells, header has {len(header)}")
             for name, cell in zip(header, row):
                 columns[name].append(_number(cell))
+    if numpy:
+        return {name: _as_array(values) for name, values in columns.items()}
     return columns
 
 
@@ -104,7 +158,8 @@ def _json(path):
 
 
 def load_run(run_dir, pandas=None):
-    """A run directory (`ecovil run` / a sweep's runs/<id>): summary, config, run_info, trajectories."""
+    """A run directory (`ecovil run` / a sweep's runs/<id>): summary, config, run_info, trajectories
+    (a DataFrame, or without pandas a dict of column name -> numpy array)."""
     run_dir = os.fspath(run_dir)
     summary = os.path.join(run_dir, "summary.json")
     if not os.path.exists(summary):
@@ -114,7 +169,7 @@ def load_run(run_dir, pandas=None):
         p = os.path.join(run_dir, name + ".json")
         out[name] = _json(p) if os.path.exists(p) else None
     traj = os.path.join(run_dir, "trajectories.csv")
-    out["trajectories"] = read_table(traj, pandas) if os.path.exists(traj) else None
+    out["trajectories"] = read_table(traj, pandas, numpy=True) if os.path.exists(traj) else None
     return out
 
 

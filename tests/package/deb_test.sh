@@ -28,6 +28,9 @@ for f in bin/ecovil bin/ecovil_standin share/ecovil/tools/plot_timespace.py shar
   [ -e "$prefix/$f" ] || fail "$f missing from the package"
 done
 ls "$prefix"/lib/python3/dist-packages/ecovil/_ecovil*.so > /dev/null || fail "python module missing"
+for f in __init__.pyi _ecovil.pyi py.typed; do  # type stubs and the PEP 561 marker
+  [ -e "$prefix/lib/python3/dist-packages/ecovil/$f" ] || fail "ecovil/$f missing from the package"
+done
 
 # The unpacked binary, run from an empty directory: scripts come from the unpacked prefix.
 cd "$work"
@@ -52,6 +55,7 @@ assert ecovil.data_dir() == os.path.join(prefix, "share/ecovil"), ecovil.data_di
 p = ecovil.plan([dict(position_m=300, cycle_s=90, green_onset_s=57, green_s=46, amber_s=5)],
                 dict(t_s=0, s_m=0, v_mps=0), stop_sign_m=600)
 assert p["usable"], p
+assert issubclass(ecovil.ConfigError, RuntimeError)
 print("python module from the package: plan", p["status"], "t_enter_s", [round(t, 2) for t in p["t_enter_s"]])
 PY
 
