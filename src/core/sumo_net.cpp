@@ -47,7 +47,8 @@ void ParseXml(const std::string& path, const std::string& what, const StartHandl
   std::error_code ec;
   const auto st = fs::status(path, ec);
   if (ec == std::errc::too_many_symbolic_link_levels) {
-    throw ConfigError(path, "", what + " file: a symbolic link loop (too many levels of symbolic links)");
+    throw ConfigError(path, "",
+                      what + " file: a symbolic link loop (too many levels of symbolic links)");
   }
   if (ec || !fs::exists(st)) throw ConfigError(path, "", what + " file does not exist");
   if (!fs::is_regular_file(st)) throw ConfigError(path, "", what + " file is not a regular file");
