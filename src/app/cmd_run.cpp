@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <string_view>
 #include <vector>
 
 #include "app/cli_checks.h"
@@ -44,7 +46,7 @@ int CmdRun(int argc, char** argv) {
       ->excludes(ids_opt);
   cli.add_option("--set", overrides,
                  "override a scenario key before loading, e.g. --set controllers.av.time_headway_s=0 (repeatable)");
-  cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
+  cli.add_flag("--no-plot", no_plot, "skip the plots (timespace.png, run_panels.png / .svg)");
   cli.add_flag("--quiet", quiet, "print nothing on success (batch workers)");
   sim::GuiOptions gui;
   cli.add_flag("--gui", gui.enabled, "watch the run live in sumo-gui (needs a display; docs/watching-and-reopening.md)");
@@ -91,9 +93,14 @@ int CmdRun(int argc, char** argv) {
   if (!quiet) {
     std::fflush(stderr);
     std::fputs(experiment::FormatSummaryTable(sc, r).c_str(), stdout);
-    std::printf("outputs in %s (summary.json, trajectories.csv, fcd.xml, tripinfo.xml, config.json, run.sumocfg, "
-                "timespace.png, run_panels.png)\n",
-                r.run_dir.c_str());
+    // The files this run wrote, as they are on disk (--no-plot, output.fcd, fcd_gzip ...).
+    std::string written;
+    for (const char* name : experiment::kRunOutputFiles) {
+      if (std::string_view(name).find(".log") != std::string_view::npos) continue;
+      if (std::filesystem::exists(r.run_dir + "/" + name))
+        written += (written.empty() ? "" : ", ") + std::string(name);
+    }
+    std::printf("outputs in %s (%s)\n", r.run_dir.c_str(), written.c_str());
   }
   if (gui.enabled) {
     // After libsumo's GUI mode, SUMO 1.15's static destructors abort at exit (a double free in

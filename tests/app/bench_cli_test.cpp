@@ -1,6 +1,7 @@
 // `ecovil bench` from the command line (issue 24, item 9): each invocation in a directory of its
 // own (two benches of one scenario used to share /tmp/ecovil-bench-<name>), removed at the end;
-// --v2i-range nan refused by the overrides function every run command shares.
+// --v2i-range nan refused by the overrides function every run command shares; `ecovil run` lists
+// the outputs it wrote.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -83,6 +84,32 @@ TEST(BenchCli, RefusesANanV2iRangeBeforeRunning) {
   // Refused at parse (Finite()) or by the overrides function (core/run_overrides.h), naming it.
   EXPECT_THAT(r.output, HasSubstr("--v2i-range: nan is not a"));
   EXPECT_THAT(r.output, ::testing::Not(HasSubstr("real-time factor")));
+}
+
+}  // namespace
+
+namespace {
+
+// `ecovil run` lists the files it wrote, not a fixed list: with --no-plot and no FCD neither the
+// plots nor fcd.xml are named.
+TEST(RunCli, ListsTheOutputsItWroteOnly) {
+  const std::string dir = ecovil::testing::FreshTestDir("run_cli_outputs");
+  fs::create_directories(dir + "/tmp");
+  std::string name;
+  const std::string sc = ShortScenario(dir, &name);
+  const auto r =
+      Ecovil({"run", sc, "--out", dir + "/run", "--no-plot", "--set", "output.fcd=false"},
+             dir + "/log.txt", dir + "/tmp");
+  // The short scenario ends before the window does (integrity exit 3): a complete run either way.
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+  const auto at = r.output.find("outputs in ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
+  EXPECT_THAT(line, HasSubstr("summary.json"));
+  EXPECT_THAT(line, HasSubstr("trajectories.csv"));
+  EXPECT_THAT(line, ::testing::Not(HasSubstr("timespace.png")));
+  EXPECT_THAT(line, ::testing::Not(HasSubstr("run_panels")));
+  EXPECT_THAT(line, ::testing::Not(HasSubstr("fcd.xml")));
 }
 
 }  // namespace
