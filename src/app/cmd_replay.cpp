@@ -23,7 +23,7 @@ int CmdReplay(int argc, char** argv) {
                  "the session's recording (<run dir>/session.vilrec)")
       ->required();
   cli.add_option("--out", o.out_dir, "output directory")->required()->check(OutputDir());
-  cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
+  cli.add_flag("--no-plot", no_plot, "skip the plots (timespace.png, run_panels.png / .svg)");
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

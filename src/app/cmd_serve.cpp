@@ -73,7 +73,7 @@ int CmdServe(int argc, char** argv) {
   cli.add_flag("--publish-inline", publish_inline, "DDS writes in the tick thread (default: a publisher thread)");
   bool no_status = false;
   cli.add_flag("--no-status-line", no_status, "no 1 Hz status line");
-  cli.add_flag("--no-plot", no_plot, "skip the time-space diagram");
+  cli.add_flag("--no-plot", no_plot, "skip the plots (timespace.png, run_panels.png / .svg)");
   cli.add_flag("--quiet", o.quiet, "print only errors");
   cli.add_flag(
       "--gui", o.gui.enabled,
