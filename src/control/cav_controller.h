@@ -84,6 +84,10 @@ class CavController final : public Controller {
   [[nodiscard]] const QueueEstimate& queue_estimate() const {
     return queue_;
   }  // cav-q, last replan
+  // The last replan (for the plan log, experiment::RunRecorder): whether there is a plan and the
+  // simulation time it was made at; info().plan is that plan unless info().used_av.
+  [[nodiscard]] bool has_plan() const { return has_plan_; }
+  [[nodiscard]] core::SimTimeMs plan_time_ms() const { return plan_time_ms_; }
 
  private:
   void BuildPreview(const ControllerInput& input);

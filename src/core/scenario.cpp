@@ -427,6 +427,7 @@ void VisitScenario(A& a, S& s) {
     o.Field("fcd_gzip", s.output.fcd_gzip, kOptional);
     o.Field("tripinfo", s.output.tripinfo, kOptional);
     o.Field("trajectories", s.output.trajectories, kOptional);
+    o.Field("plans", s.output.plans, kOptional);
     o.Field("plot", s.output.plot, kOptional);
   });
   a.Section("vil", kOptional, [&](auto& v) {

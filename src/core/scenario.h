@@ -81,6 +81,7 @@ struct OutputSpec {
   bool fcd_gzip = false;  // fcd.xml.gz instead of fcd.xml (SUMO compresses natively)
   bool tripinfo = true;
   bool trajectories = true;
+  bool plans = true;  // plans.csv: every replan of the hosted CAVs (experiment/recorder.h)
   bool plot = true;
   bool operator==(const OutputSpec&) const = default;
 };

@@ -82,6 +82,7 @@ ControllerBehaviour::ControllerBehaviour(std::unique_ptr<control::Controller> co
                                          HostedOptions options)
     : controller_(std::move(controller)), options_(options) {
   step_wall_us_.reserve(options_.timing_capacity);
+  cav_ = dynamic_cast<const control::CavController*>(controller_.get());
 }
 
 double ControllerBehaviour::CommandAccel(const sim::BehaviourInput& in) {
@@ -114,6 +115,12 @@ double ControllerBehaviour::CommandAccel(const sim::BehaviourInput& in) {
     case CommandSource::kFallback:
       ++counts_.fallback_steps;
       break;
+  }
+  // A replan this step: the planner ran at this step's time (between replans a_ref is held).
+  if (cav_ != nullptr && !cav_->info().used_av && cav_->has_plan() &&
+      cav_->plan_time_ms() == input.now_ms) {
+    ++replans_;
+    last_replan_ = {input.now_ms, input.position_m, input.speed_mps, last_source_};
   }
   if (!options_.simulate_lag) return last_.accel_mps2;
   // Simulated ego: SUMO realises speed exactly; the lag state (actual acceleration) is ours.

@@ -14,6 +14,10 @@
 #include "planner/planner.h"
 #include "sim/corridor.h"
 
+namespace ecovil::control {
+class CavController;
+}
+
 namespace ecovil::experiment {
 
 struct HostedOptions {
@@ -83,6 +87,19 @@ class ControllerBehaviour final : public sim::HostedBehaviour {
   [[nodiscard]] const control::Controller& controller() const { return *controller_; }
   [[nodiscard]] const HostedOptions& options() const { return options_; }
 
+  // The CAV's planner replans (the plan log, plans.csv): how many so far, and the vehicle's state
+  // and the command source at the last one; its plan is cav()->info().plan. Zero replans for a
+  // controller without a planner (AV, and a CAV at V2I range 0: the AV drives it).
+  [[nodiscard]] const control::CavController* cav() const { return cav_; }
+  [[nodiscard]] int replans() const { return replans_; }
+  struct ReplanState {
+    core::SimTimeMs time_ms = 0;
+    double s_m = 0.0;
+    double speed_mps = 0.0;
+    CommandSource source = CommandSource::kSolution;
+  };
+  [[nodiscard]] const ReplanState& last_replan() const { return last_replan_; }
+
  private:
   std::unique_ptr<control::Controller> controller_;
   HostedOptions options_;
@@ -94,6 +111,9 @@ class ControllerBehaviour final : public sim::HostedBehaviour {
   CommandCounts counts_;
   CommandSource last_source_ = CommandSource::kSolution;
   std::vector<double> step_wall_us_;
+  const control::CavController* cav_ = nullptr;  // controller_ when it is a CAV
+  int replans_ = 0;
+  ReplanState last_replan_;
 };
 
 }  // namespace ecovil::experiment

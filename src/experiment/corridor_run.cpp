@@ -88,7 +88,7 @@ CorridorRun::CorridorRun(const core::Scenario& scenario, CorridorRunSetup setup)
   corridor_ = std::make_unique<sim::Corridor>(scenario_, resolved_.corridor);
   hosted_ = AttachBehaviours(*corridor_, scenario_, setup_.wrap_behaviour, setup_.ego_injected);
   recorder_ = std::make_unique<RunRecorder>(scenario_, resolved_.run_dir, setup_.write_outputs,
-                                            setup_.check_write_every_steps);
+                                            setup_.check_write_every_steps, &hosted_);
 }
 
 CorridorRun::~CorridorRun() = default;

@@ -81,7 +81,8 @@ inline constexpr const char* kRunOutputFiles[] = {
     "summary.json",    "summary.txt",   "trajectories.csv", "fcd.xml",         "tripinfo.xml",
     "config.json",     "run_info.json", "timespace.png",    "plot.log",        "sumo.log",
     "session.json",    "fcd.xml.gz",    "run.sumocfg",      "run_panels.png",  "run_panels.svg",
-    "run_panels.json", "plot_run.log",  "collisions.csv",   "tls_switches.xml"};
+    "run_panels.json", "plot_run.log",  "collisions.csv",   "tls_switches.xml", "plans.csv",
+    "timespace.svg",   "timespace.json"};
 // Removes the files above (and their .tmp) from `run_dir`; throws core::IoError.
 void RemoveStaleRunOutputs(const std::string& run_dir);
 

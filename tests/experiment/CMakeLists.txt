@@ -18,3 +18,5 @@ ecovil_add_test(cav_q_sumo_test SOURCES cav_q_sumo_test.cpp LIBS ecovil_experime
 # Imported SUMO networks (issue 19): the curved corridor (netconvert at test time) and SUMO's game
 # corridor from SUMO_HOME, with their demand; ~30 s.
 ecovil_add_test(imported_run_test SOURCES imported_run_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
+# The replan log plans.csv of a CAV run (two Peachtree runs without plots, ~10 s).
+ecovil_add_test(plans_log_test SOURCES plans_log_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)

@@ -1,0 +1,126 @@
+// The replan log (plans.csv, experiment/recorder.h): a CAV run records every replan of its
+// planner with the selected windows and the planned entering times, and the log changes nothing.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "experiment/recorder.h"
+#include "experiment/run.h"
+#include "test_dirs.h"
+#include "testing/text.h"
+
+namespace ecovil::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+core::Scenario CavPeachtree() {
+  core::Scenario sc =
+      core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/peachtree.yaml");
+  sc.ego_kind = core::DriverKind::kConnectedAutomated;
+  return sc;
+}
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) out.push_back(field);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+// plans.csv as rows of column -> value.
+std::vector<std::map<std::string, std::string>> ReadPlans(const std::string& path) {
+  std::istringstream in(ecovil::testing::ReadText(path));
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = Split(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = Split(line);
+    EXPECT_EQ(f.size(), header.size()) << line;
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < header.size() && i < f.size(); ++i) row[header[i]] = f[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(PlansLog, ACavRunRecordsEveryReplanWithItsWindowsAndEnteringTimes) {
+  const core::Scenario sc = CavPeachtree();
+  RunOptions opt;
+  opt.run_dir = ecovil::testing::FreshTestDir("plans_log_cav");
+  opt.plot = false;
+  const RunResult r = RunScenario(sc, opt);
+  ASSERT_TRUE(r.IntegrityOk());
+  const std::string path = opt.run_dir + "/plans.csv";
+  ASSERT_TRUE(fs::exists(path));
+  const std::string text = ecovil::testing::ReadText(path);
+  EXPECT_EQ(text.substr(0, text.find('\n') + 1), kPlansHeader);
+
+  const auto rows = ReadPlans(path);
+  std::set<std::string> replan_times, signals;
+  int windows = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& row = rows[i];
+    ASSERT_EQ(row.at("vehicle_id"), "ego");  // the only hosted vehicle
+    EXPECT_EQ(row.at("kind"), "cav");
+    replan_times.insert(row.at("time_s"));
+    const bool last_of_replan =
+        i + 1 == rows.size() || rows[i + 1].at("time_s") != row.at("time_s");
+    if (row.at("point_kind") == "signal") {
+      ASSERT_FALSE(last_of_replan) << "a replan ends with its end point, row " << i;
+      signals.insert(row.at("signal_id"));
+      const double start = std::stod(row.at("window_start_s"));
+      const double end = std::stod(row.at("window_end_s"));
+      EXPECT_LT(start, end);
+      if (row.at("source") == "solution") {
+        // A solved plan enters each signal within its selected (usable) window.
+        const double t = std::stod(row.at("t_enter_s"));
+        EXPECT_GE(t, start - 1e-3) << "row " << i;
+        EXPECT_LE(t, end + 1e-3) << "row " << i;
+        EXPECT_GE(t, std::stod(row.at("time_s")));
+        ++windows;
+      }
+    } else {
+      EXPECT_TRUE(last_of_replan) << "row " << i;
+      EXPECT_THAT(row.at("point_kind"),
+                  ::testing::AnyOf("stop_sign", "virtual_point", "stop_line"));
+      if (!row.at("t_enter_s").empty()) {
+        EXPECT_EQ(row.at("t_enter_s"), row.at("final_time_s"));
+      }
+    }
+  }
+  // A replan every control step (100 ms) while the ego drives with its planner.
+  EXPECT_GT(replan_times.size(), 500u);
+  EXPECT_GT(windows, 100);
+  EXPECT_THAT(signals, ::testing::IsSupersetOf({"s1", "s2", "s3", "s4"}));
+}
+
+TEST(PlansLog, TurningItOffWritesNoPlansAndTheSameResults) {
+  const core::Scenario on = CavPeachtree();
+  core::Scenario off = on;
+  off.output.plans = false;
+  RunOptions a, b;
+  a.run_dir = ecovil::testing::FreshTestDir("plans_log_on");
+  b.run_dir = ecovil::testing::FreshTestDir("plans_log_off");
+  a.plot = b.plot = false;
+  (void)RunScenario(on, a);
+  (void)RunScenario(off, b);
+  EXPECT_TRUE(fs::exists(a.run_dir + "/plans.csv"));
+  EXPECT_FALSE(fs::exists(b.run_dir + "/plans.csv"));
+  EXPECT_EQ(ecovil::testing::ReadText(a.run_dir + "/trajectories.csv"),
+            ecovil::testing::ReadText(b.run_dir + "/trajectories.csv"));
+}
+
+}  // namespace
+}  // namespace ecovil::experiment
