@@ -1,13 +1,18 @@
 #!/usr/bin/env python3
 """Per-run panels: speed, acceleration, fuel rate and cumulative fuel of the ego (and of any chosen
 vehicle) against time and against position, the measurement window shaded, every other vehicle
-drawn thin in the colour of its kind for context.
+drawn thin in the colour of its kind for context (--no-context: without them). A CAV ego's planned
+entering speeds (plans.csv, one replan per second) are drawn over its driven speed. The fuel-rate
+axes are scaled to the highlighted vehicles, so a human's spike does not squash the ego's curve.
 
-usage: plot_run.py RUN_DIR [--vehicle ID ...] [--out NAME]
-  reads  RUN_DIR/trajectories.csv, RUN_DIR/config.json
+usage: plot_run.py RUN_DIR [--vehicle ID ...] [--out NAME] [--no-context]
+  reads  RUN_DIR/trajectories.csv, RUN_DIR/config.json, RUN_DIR/plans.csv (optional)
   writes RUN_DIR/NAME.png and RUN_DIR/NAME.svg (NAME: run_panels), and RUN_DIR/NAME.json with the
          window fuel of each highlighted vehicle as integrated here (the same rectangle rule as the
-         run's metrics, so it matches summary.json up to the CSV's rounding).
+         run's metrics, so it matches summary.json up to the CSV's rounding) and, for a CAV ego,
+         "planned_vs_driven": per signal the entering speed planned at its V2I-range onset, the last
+         one planned before the crossing, and the speed driven across the line; and
+         under "ego" "fuel_rate_axis_gps", the fuel-rate panels' y range (from the highlighted vehicles).
 
 Cumulative fuel counts from the start of the measurement window (the start signal's first green)
 until the vehicle reaches the window end (99% of the start signal -> stop sign distance); its end
@@ -16,6 +21,7 @@ value is the vehicle's fuel_midsuv_g in summary.json.
 import argparse
 import csv
 import json
+import math
 from collections import defaultdict
 
 import matplotlib
@@ -31,6 +37,67 @@ KIND_NAME = {"hv": "HV (human, W99)", "av": "AV (MPC car-following)", "cav": "CA
              "cav-q": "CAV-Q (queue-aware entering times)", "glosa": "glosa (W99 + SUMO device.glosa)"}
 EGO_COLOR = "#e41a1c"
 CHOSEN_STYLES = ["--", "-.", ":"]
+ENTRY_EVERY_S = 1.0  # planned entering times drawn (and listed) for one replan per second
+
+
+# The replan log plans.csv (docs/watching-and-reopening.md), read here for both figures.
+def num(text):
+    return float(text) if text not in ("", None) else None
+
+
+def read_plans(path, vehicle="ego"):
+    """The replans of `vehicle` in plans.csv, in time order: [{time_s, s_m, source, points: [...]}]."""
+    replans = []
+    try:
+        f = open(path)
+    except OSError:
+        return replans
+    with f:
+        for row in csv.DictReader(f):
+            if row["vehicle_id"] != vehicle:
+                continue
+            t = float(row["time_s"])
+            if not replans or replans[-1]["time_s"] != t:
+                replans.append({"time_s": t, "s_m": float(row["s_m"]), "source": row["source"],
+                                "final_time_s": num(row["final_time_s"]), "points": []})
+            replans[-1]["points"].append({
+                "kind": row["point_kind"], "signal": row["signal_id"], "position_m": float(row["point_m"]),
+                "window_start_s": num(row["window_start_s"]), "window_end_s": num(row["window_end_s"]),
+                "t_enter_s": num(row["t_enter_s"]), "v_enter_mps": num(row["v_enter_mps"])})
+    return replans
+
+
+def controller_view(replans):
+    """What the diagram draws of the ego's plans: distinct selected windows per signal, planned
+    entering times (one replan per ENTRY_EVERY_S), the V2I-range onset of each signal (the first
+    replan whose horizon holds it) and the plan made then."""
+    windows, seen = [], set()
+    entries, onsets, paths = [], [], []
+    next_entry_t = -math.inf
+    for rp in replans:
+        sampled = rp["time_s"] >= next_entry_t - 1e-9
+        if sampled:
+            next_entry_t = rp["time_s"] + ENTRY_EVERY_S
+        new_signal = False
+        for p in rp["points"]:
+            if p["kind"] != "signal":
+                continue
+            key = (p["signal"], round(p["window_start_s"], 1), round(p["window_end_s"], 1))
+            if key not in seen:
+                seen.add(key)
+                windows.append({"signal": p["signal"], "position_m": p["position_m"],
+                                "start_s": p["window_start_s"], "end_s": p["window_end_s"]})
+            if p["signal"] not in {o["signal"] for o in onsets}:
+                onsets.append({"signal": p["signal"], "signal_position_m": p["position_m"],
+                               "time_s": rp["time_s"], "ego_s_m": rp["s_m"]})
+                new_signal = True
+            if sampled and p["t_enter_s"] is not None:
+                entries.append({"replan_s": rp["time_s"], "signal": p["signal"], "position_m": p["position_m"],
+                                "t_enter_s": p["t_enter_s"], "v_enter_mps": p["v_enter_mps"]})
+        if new_signal and all(p["t_enter_s"] is not None for p in rp["points"]):
+            path = [(rp["time_s"], rp["s_m"])] + [(p["t_enter_s"], p["position_m"]) for p in rp["points"]]
+            paths.append({"replan_s": rp["time_s"], "points": [[round(t, 3), round(s, 3)] for t, s in path]})
+    return windows, entries, onsets, paths
 
 
 def load(run_dir):
@@ -64,11 +131,31 @@ def window_fuel(r, start_s, end_m, step_s):
     return cum, end_t
 
 
+def planned_vs_driven(replans, entries, onsets, ego):
+    """Per signal the ego saw: the entering speed planned at its V2I onset, the last planned before
+    the crossing, and the driven speed at the line (the first sample at or past it)."""
+    out = []
+    for o in onsets:
+        pos = o["signal_position_m"]
+        at_onset = last = None
+        for rp in replans:
+            for p in rp["points"]:
+                if p["kind"] == "signal" and p["position_m"] == pos and p["v_enter_mps"] is not None:
+                    if at_onset is None and rp["time_s"] >= o["time_s"]:
+                        at_onset = p["v_enter_mps"]
+                    last = p["v_enter_mps"]
+        driven = next((v for s, v in zip(ego["s"], ego["v"]) if s >= pos), None)
+        out.append({"signal": o["signal"], "planned_at_onset_mps": at_onset, "planned_last_mps": last,
+                    "driven_mps": driven})
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run_dir")
     ap.add_argument("--vehicle", action="append", default=[], help="also highlight this vehicle id (repeatable)")
     ap.add_argument("--out", default="run_panels", help="output name without extension (default run_panels)")
+    ap.add_argument("--no-context", action="store_true", help="draw only the highlighted vehicles")
     args = ap.parse_args()
     cfg, rows, kinds = load(args.run_dir)
     if "ego" not in rows:
@@ -93,7 +180,7 @@ def main():
     for vid, r in rows.items():
         cums[vid], ends[vid] = window_fuel(r, start_s, end_m, step_s)
     # Context first (thin, kind colour), then the highlighted vehicles on top.
-    order = [v for v in rows if v not in highlighted] + highlighted
+    order = ([] if args.no_context else [v for v in rows if v not in highlighted]) + highlighted
     for vid in order:
         r = rows[vid]
         series = {"v": r["v"], "a": r["a"], "f": r["f"], "cum": cums[vid]}
@@ -107,6 +194,21 @@ def main():
         for row, (key, _) in enumerate(quantities):
             axes[row][0].plot(r["t"], series[key], **style)
             axes[row][1].plot(r["s"], series[key], **style)
+
+    # Fuel rate scaled to the highlighted vehicles (context lines beyond it are clipped).
+    f_hi = max(max(rows[v]["f"], default=0.0) for v in highlighted)
+    f_lo = min(min(rows[v]["f"], default=0.0) for v in highlighted)
+    fuel_ylim = (min(0.0, f_lo) - 0.05 * max(f_hi, 1e-3), 1.1 * max(f_hi, 1e-3))
+    for ax in axes[2]:
+        ax.set_ylim(*fuel_ylim)
+
+    # What a CAV ego planned: entering speeds at each signal, one replan per second.
+    replans = read_plans(f"{args.run_dir}/plans.csv")
+    _, entries, onsets, _ = controller_view(replans)
+    if entries:
+        for ax, key in ((axes[0][0], "t_enter_s"), (axes[0][1], "position_m")):
+            ax.scatter([e[key] for e in entries], [e["v_enter_mps"] for e in entries], marker="o", s=12,
+                       facecolors="none", edgecolors=EGO_COLOR, lw=0.7, alpha=0.7, zorder=5)
 
     ego_end = ends["ego"]
     for row, (_, label) in enumerate(quantities):
@@ -127,6 +229,7 @@ def main():
         summary[vid] = {"kind": kinds[vid], "window_fuel_midsuv_g": round(total, 4),
                         "window_complete": ends[vid] is not None}
     ego_kind = kinds["ego"]
+    planned = planned_vs_driven(replans, entries, onsets, rows["ego"])
     handles = [Line2D([], [], color=EGO_COLOR, lw=1.8,
                       label=f"ego ({ego_kind.upper()}), window fuel {summary['ego']['window_fuel_midsuv_g']:.1f} g")]
     for vid in highlighted[1:]:
@@ -138,12 +241,18 @@ def main():
     present = sorted({kinds[v] for v in rows if v != "ego"}, key=lambda k: order.index(k) if k in order else 99)
     handles += [Line2D([], [], color=KIND_COLOR.get(k, "grey"), lw=1.0, alpha=0.6, label=KIND_NAME.get(k, k))
                 for k in present]
+    if entries:
+        handles.append(Line2D([], [], color=EGO_COLOR, marker="o", mfc="none", ls="", ms=5,
+                              label="ego's planned entering speed (plans.csv, a replan per second)"))
     handles.append(Patch(color="0.92", label="measurement window"))
     fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=9, frameon=False)
     fig.suptitle(f"{cfg['name']}: seed {cfg['seed']}, ego {ego_kind.upper()} (simulated)")
     fig.tight_layout(rect=(0, 0.06, 1, 0.97))
     for ext in ("png", "svg"):
         fig.savefig(f"{args.run_dir}/{args.out}.{ext}", dpi=110)
+    if planned:
+        summary["ego"]["planned_vs_driven"] = planned
+    summary["ego"]["fuel_rate_axis_gps"] = [round(y, 4) for y in fuel_ylim]
     with open(f"{args.run_dir}/{args.out}.json", "w") as f:
         json.dump(summary, f, indent=2)
         f.write("\n")

@@ -1,21 +1,39 @@
 #!/usr/bin/env python3
 """Time-space diagram of a run directory: position over time for every vehicle, with each signal's
-red / amber / green drawn as a bar at its position (as in the paper's figures).
+red / amber / green drawn as a bar at its position (as in the paper's figures), and what the CAV ego
+planned (from plans.csv): the green windows its planner selected, the planned entering times, the
+plan made when each signal came into V2I range drawn against the driven path, and where that
+happened (the V2I-range onset). The measurement window's start and end are marked.
 
-usage: plot_timespace.py RUN_DIR   (reads trajectories.csv and config.json, writes timespace.png)
+usage: plot_timespace.py RUN_DIR [--out NAME]
+  reads  RUN_DIR/trajectories.csv, RUN_DIR/config.json, RUN_DIR/plans.csv (optional: CAV replans),
+         RUN_DIR/tls_switches.xml (imported networks: the driven phases)
+  writes RUN_DIR/NAME.png, RUN_DIR/NAME.svg and RUN_DIR/NAME.json (NAME: timespace), the JSON
+         holding what was drawn: the selected windows (as drawn, overlapping ones joined, and every
+         distinct one), the planned entering times (one replan per second), the V2I-range onsets,
+         the planned paths and the measurement window.
+
+Colours: the ego red whatever its kind, every other vehicle in its kind's colour, as sumo-gui
+shows them (src/sim/network.cpp VehicleColor; the same palette as plot_run.py).
 """
+import argparse
 import csv
 import json
 import math
-import sys
 from collections import defaultdict
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch, Rectangle  # noqa: E402
+
+# One palette and one plans.csv reader for every figure (plot_run.py).
+from plot_run import EGO_COLOR, ENTRY_EVERY_S, KIND_COLOR, KIND_NAME, controller_view, read_plans  # noqa: E402
 
 COLORS = {"G": "#2ca02c", "y": "#ffbf00", "r": "#d62728"}
+WINDOW_COLOR = "#2ca02c"
 
 
 def state_at(sig, t):
@@ -74,8 +92,26 @@ def draw_switches(ax, sig, switches, t_end):
     return drawn
 
 
+def merged_windows(windows):
+    """The selected windows of each signal with overlapping ones joined (the usable part of one green
+    shifts slightly between replans: the onset margin is dropped once green, a committed window
+    keeps its amber), as drawn."""
+    out = []
+    for w in sorted(windows, key=lambda w: (w["position_m"], w["start_s"])):
+        last = out[-1] if out else None
+        if last and last["signal"] == w["signal"] and w["start_s"] <= last["end_s"]:
+            last["end_s"] = max(last["end_s"], w["end_s"])
+        else:
+            out.append(dict(w))
+    return out
+
+
 def main():
-    run_dir = sys.argv[1]
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run_dir")
+    ap.add_argument("--out", default="timespace", help="output name without extension (default timespace)")
+    args = ap.parse_args()
+    run_dir = args.run_dir
     with open(f"{run_dir}/config.json") as f:
         doc = json.load(f)
     cfg = dict(doc["scenario"], measurement_window=doc["derived"]["measurement_window"])
@@ -88,7 +124,7 @@ def main():
             s.append(float(row["s_m"]))
             kinds[row["vehicle_id"]] = row["kind"]
     t_end = max((max(t) for t, _ in tracks.values() if t), default=cfg["max_duration_s"])
-    fig, ax = plt.subplots(figsize=(11, 6.5))
+    fig, ax = plt.subplots(figsize=(12, 7))
     if "network" in cfg:
         # An imported network: the programmes run in SUMO (static, actuated, switched during the
         # run), so the phases drawn are the driven ones SUMO recorded at every switch.
@@ -104,20 +140,79 @@ def main():
             draw_signal(ax, sig, t_end, sig["id"])
         ax.axhline(cfg["road"]["stop_sign_m"], color="k", ls=":", lw=1)
         ax.text(t_end, cfg["road"]["stop_sign_m"], " stop sign", va="center", fontsize=8)
-    ax.axvline(cfg["measurement_window"]["start_s"], color="grey", ls="--", lw=0.8)
+
+    # The measurement window: from the start signal's green until the ego reaches its end position.
+    mw = cfg["measurement_window"]
+    start_s, end_m = mw.get("start_s"), mw["end_position_m"]
+    ego_t, ego_s = tracks.get("ego", ([], []))
+    window_end_s = None
+    if start_s is not None:
+        ax.axvline(start_s, color="grey", ls="--", lw=0.8)
+        window_end_s = next((t for t, s in zip(ego_t, ego_s) if t > start_s + 1e-9 and s >= end_m), None)
+    ax.axhline(end_m, color="grey", ls="-.", lw=0.8)
+    if window_end_s is not None:
+        ax.axvline(window_end_s, color="grey", ls="-.", lw=0.8)
+
     for vid, (t, s) in tracks.items():
-        ego = vid == "ego"
-        kind = kinds[vid]
-        color = "#1f77b4" if ego else ("#9467bd" if kind != "hv" else "#7f7f7f")
-        ax.plot(t, s, color=color, lw=2.2 if ego else 0.9, label="ego (" + kind + ")" if ego else None, zorder=3 if ego else 2)
+        if vid == "ego":
+            continue
+        ax.plot(t, s, color=KIND_COLOR.get(kinds[vid], "#7f7f7f"), lw=0.9, alpha=0.8, zorder=2)
+    if ego_t:
+        ax.plot(ego_t, ego_s, color=EGO_COLOR, lw=2.2, zorder=4)
+
+    # What the ego's planner did (plans.csv: CAV egos only).
+    replans = read_plans(f"{run_dir}/plans.csv")
+    windows, entries, onsets, paths = controller_view(replans)
+    bands = merged_windows(windows)
+    for w in bands:
+        ax.add_patch(Rectangle((w["start_s"], w["position_m"] - 14), min(w["end_s"], t_end) - w["start_s"], 28,
+                               facecolor=WINDOW_COLOR, alpha=0.25, edgecolor="#1a6b1a", lw=0.8, zorder=1))
+    if entries:
+        ax.scatter([e["t_enter_s"] for e in entries], [e["position_m"] for e in entries], marker="|", s=60,
+                   color=EGO_COLOR, alpha=0.6, lw=1.0, zorder=5)
+    for p in paths:
+        ax.plot([q[0] for q in p["points"]], [q[1] for q in p["points"]], color=EGO_COLOR, ls=":", lw=1.1,
+                alpha=0.9, zorder=3)
+    for o in onsets:
+        ax.plot(o["time_s"], o["ego_s_m"], marker="v", ms=7, color=EGO_COLOR, mec="k", mew=0.6, zorder=6)
+        left = o["time_s"] < 0.05 * t_end  # keep the label inside the axes
+        ax.annotate(f"V2I {o['signal']}", (o["time_s"], o["ego_s_m"]), textcoords="offset points",
+                    xytext=(4 if left else -4, 6), ha="left" if left else "right", fontsize=7, color="k")
+
+    ego_kind = kinds.get("ego", "?")
+    handles = [Line2D([], [], color=EGO_COLOR, lw=2.2, label=f"ego ({ego_kind.upper()})")]
+    order = list(KIND_COLOR)
+    present = sorted({kinds[v] for v in tracks if v != "ego"}, key=lambda k: order.index(k) if k in order else 99)
+    handles += [Line2D([], [], color=KIND_COLOR.get(k, "#7f7f7f"), lw=1.0, label=KIND_NAME.get(k, k))
+                for k in present]
+    handles += [Line2D([], [], color=COLORS[c], lw=4, label=name)
+                for c, name in (("G", "green"), ("y", "amber"), ("r", "red"))]
+    if windows:
+        handles.append(Patch(color=WINDOW_COLOR, alpha=0.25, label="selected window (usable part)"))
+    if entries:
+        handles.append(Line2D([], [], color=EGO_COLOR, marker="|", ls="", ms=9,
+                              label=f"planned entering time (a replan per {ENTRY_EVERY_S:g} s)"))
+    if paths:
+        handles.append(Line2D([], [], color=EGO_COLOR, ls=":", lw=1.1, label="plan at each V2I onset"))
+    if onsets:
+        handles.append(Line2D([], [], color=EGO_COLOR, marker="v", mec="k", ls="", label="V2I-range onset"))
+    handles.append(Line2D([], [], color="grey", ls="--", lw=0.8, label="window start (start signal green)"))
+    handles.append(Line2D([], [], color="grey", ls="-.", lw=0.8, label="window end (position; ego's time)"))
+    ax.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.9)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("position along route [m]")
-    ax.set_title(f"{cfg['name']}: time-space diagram (seed {cfg['seed']}, grey: HV, purple: AV/CAV)")
+    ax.set_title(f"{cfg['name']}: time-space diagram (seed {cfg['seed']}, ego {ego_kind.upper()})")
     ax.set_xlim(0, t_end * 1.06)
-    ax.legend(loc="upper left")
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(f"{run_dir}/timespace.png", dpi=110)
+    for ext in ("png", "svg"):
+        fig.savefig(f"{run_dir}/{args.out}.{ext}", dpi=110)
+    drawn = {"ego_kind": ego_kind, "replans": len(replans),
+             "measurement_window": {"start_s": start_s, "end_position_m": end_m, "ego_end_s": window_end_s},
+             "windows": bands, "selected_windows": windows, "v2i_onsets": onsets, "planned_paths": paths, "entering_times": entries}
+    with open(f"{run_dir}/{args.out}.json", "w") as f:
+        json.dump(drawn, f, indent=1)
+        f.write("\n")
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
@@ -120,6 +121,51 @@ TEST(PlansLog, TurningItOffWritesNoPlansAndTheSameResults) {
   EXPECT_FALSE(fs::exists(b.run_dir + "/plans.csv"));
   EXPECT_EQ(ecovil::testing::ReadText(a.run_dir + "/trajectories.csv"),
             ecovil::testing::ReadText(b.run_dir + "/trajectories.csv"));
+}
+
+// The figures of `ecovil run` draw what the CAV ego planned: timespace.json (what
+// tools/plot_timespace.py drew) lists the selected windows, planned entering times and V2I onsets
+// of every signal, run_panels.json the planned against the driven entering speeds.
+TEST(PlansLog, TheFiguresOfACavRunShowItsWindowsAndEnteringTimes) {
+  if (!fs::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
+  const core::Scenario sc = CavPeachtree();
+  RunOptions opt;
+  opt.run_dir = ecovil::testing::FreshTestDir("plans_log_plots");
+  opt.plot = true;
+  (void)RunScenario(sc, opt);
+  const auto read = [&](const std::string& name) {
+    return ecovil::testing::ReadText(opt.run_dir + "/" + name);
+  };
+  ASSERT_TRUE(fs::exists(opt.run_dir + "/timespace.json")) << read("plot.log");
+  EXPECT_THAT(read("timespace.svg"), ::testing::EndsWith("</svg>\n"));
+  EXPECT_TRUE(fs::exists(opt.run_dir + "/timespace.png"));
+  const auto drawn = nlohmann::json::parse(read("timespace.json"));
+  EXPECT_EQ(drawn["ego_kind"], "cav");
+  std::set<std::string> with_window, with_entry, with_onset;
+  for (const auto& w : drawn["windows"]) {
+    EXPECT_LT(w["start_s"].get<double>(), w["end_s"].get<double>());
+    with_window.insert(w["signal"].get<std::string>());
+  }
+  for (const auto& e : drawn["entering_times"]) with_entry.insert(e["signal"].get<std::string>());
+  for (const auto& o : drawn["v2i_onsets"]) {
+    // Seen first within the V2I range (300 m) of its stop line.
+    EXPECT_LE(o["signal_position_m"].get<double>() - o["ego_s_m"].get<double>(),
+              sc.v2i_range_m + 1e-6);
+    with_onset.insert(o["signal"].get<std::string>());
+  }
+  const std::set<std::string> all{"start", "s1", "s2", "s3", "s4"};
+  EXPECT_EQ(with_window, all);
+  EXPECT_EQ(with_entry, all);
+  EXPECT_EQ(with_onset, all);
+  EXPECT_FALSE(drawn["planned_paths"].empty());
+  EXPECT_GT(drawn["measurement_window"]["ego_end_s"].get<double>(),
+            drawn["measurement_window"]["start_s"].get<double>());
+  const auto panels = nlohmann::json::parse(read("run_panels.json"));
+  ASSERT_EQ(panels["ego"]["planned_vs_driven"].size(), all.size()) << read("plot_run.log");
+  for (const auto& p : panels["ego"]["planned_vs_driven"]) {
+    EXPECT_TRUE(p["planned_at_onset_mps"].is_number()) << p.dump();
+    EXPECT_TRUE(p["driven_mps"].is_number()) << p.dump();
+  }
 }
 
 }  // namespace
