@@ -745,6 +745,84 @@ TEST(SweepEndToEnd, DemandShareAxisOnAnImportedCorridorReportsNetworkWideAgainst
               HasSubstr("game,none,hv,0,,0.1,2,"));  // share 0.1 paired with share 0 over 2 seeds
 }
 
+// Pids of live processes whose command line holds both `a` and `b`.
+std::vector<pid_t> ProcessesWith(const std::string& a, const std::string& b) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "cmdline", std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string cmd = ss.str();
+    if (cmd.find(a) != std::string::npos && cmd.find(b) != std::string::npos) {
+      std::ifstream stat(e.path() / "stat");
+      std::string text;
+      std::getline(stat, text);
+      const auto close = text.rfind(')');
+      if (close != std::string::npos && close + 2 < text.size() && text[close + 2] != 'Z')
+        out.push_back(static_cast<pid_t>(std::stol(name)));
+    }
+  }
+  return out;
+}
+
+// Issue 24 item 17: kill -9 of a sweep while a worker draws its plots, and while report.py runs:
+// neither script outlives it.
+TEST(SweepEndToEnd, AfterKillMinus9OfTheSweepItsPlotScriptsAndReportDie) {
+  const std::string dir = ecovil::testing::FreshTestDir("sweep_test_e2e_kill9");
+  fs::create_directories(dir);
+  const std::string matrix = dir + "/matrix.yaml";
+  std::ofstream(matrix)
+      << "name: kill9\nroutes: {peachtree: " << kScenarios
+      << "/peachtree.yaml}\ntraffic: {none: []}\nego_controllers: [hv]\n"
+         "v2i_ranges_m: [0]\nseeds: [1, 2, 3]\nplot_seeds: [1, 2, 3]\noutput_dir: out\n";
+  for (const std::string script : {"plot_", "report.py"}) {
+    const std::string out = dir + "/out-" + (script == "report.py" ? "report" : "plot");
+    const std::string log = out + ".log";
+    const pid_t sweep = ::fork();
+    if (sweep == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+      ::execl(ECOVIL_EXE, ECOVIL_EXE, "sweep", matrix.c_str(), "--out", out.c_str(), "--jobs", "1",
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    std::vector<pid_t> found;
+    for (int i = 0; i < 1200 && found.empty(); ++i) {  // up to 60 s
+      found = ProcessesWith(script, out);
+      if (found.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    ASSERT_FALSE(found.empty()) << script << " never ran: " << ReadText(log);
+    ::kill(sweep, SIGKILL);
+    ::waitpid(sweep, nullptr, 0);
+    // A script that outlived the sweep finishes its work: wait for it (up to 30 s), then its output
+    // tells whether it was killed with the sweep (no output) or kept running (output written).
+    std::vector<pid_t> left = found;
+    for (int i = 0; i < 1200 && !left.empty(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+      left = ProcessesWith(script, out);
+    }
+    for (pid_t p : left) ::kill(p, SIGKILL);
+    std::vector<std::string> written;
+    for (const auto& e : fs::recursive_directory_iterator(out)) {
+      const std::string f = e.path().filename().string();
+      // report phase: the runs' own plots are done before report.py starts
+      if (script == "report.py" ? f == "report.md"
+                                : (f == "timespace.png" || f == "run_panels.png"))
+        written.push_back(e.path().string());
+    }
+    EXPECT_TRUE(written.empty()) << script << " kept running after kill -9 of the sweep and wrote "
+                                 << written.front();
+    // and nothing else of the sweep either (workers)
+    for (int i = 0; i < 200 && !ProcessesWith("--out", out).empty(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    EXPECT_TRUE(ProcessesWith("--out", out).empty());
+    for (pid_t p : ProcessesWith("--out", out)) ::kill(p, SIGKILL);
+  }
+}
+
 #endif  // ECOVIL_SWEEP_E2E
 
 }  // namespace

@@ -3,6 +3,7 @@ ecovil_add_test(planner_timing_test SOURCES timing_solver_test.cpp LIBS ecovil_p
 ecovil_add_test(planner_window_selector_test SOURCES window_selector_test.cpp LIBS ecovil_planner LABELS unit)
 ecovil_add_test(planner_car_following_test SOURCES car_following_test.cpp LIBS ecovil_planner LABELS unit)
 ecovil_add_test(planner_planner_test SOURCES planner_test.cpp LIBS ecovil_planner LABELS unit)
+ecovil_add_test(planner_fuel_test SOURCES fuel_planner_test.cpp LIBS ecovil_planner LABELS unit)
 # Separate executable: it counts heap allocations during Planner::Plan (tests/testing/alloc_counter.h).
 ecovil_add_test(planner_no_alloc_test SOURCES no_alloc_test.cpp LIBS ecovil_planner ecovil_testing_alloc LABELS unit)
 ecovil_add_test(planner_golden_test SOURCES golden_test.cpp LIBS ecovil_planner LABELS golden)

@@ -3,10 +3,12 @@
 // statically linked planner.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
 
+#include "planner/fuel_planner.h"
 #include "planner/planner.h"
 #include "testing/alloc_counter.h"
 
@@ -63,6 +65,38 @@ TEST(PlannerNoAlloc, PlanDoesNotAllocate) {
   }
   EXPECT_EQ(counter.count(), 0);
   EXPECT_TRUE(std::isfinite(sink));
+}
+
+}  // namespace
+}  // namespace ecovil::planner
+
+namespace ecovil::planner {
+namespace {
+
+double SpeedSquaredRate(double speed_mps, double accel_mps2, const void*) {
+  return 0.2 + 0.001 * speed_mps * speed_mps + 0.1 * std::max(accel_mps2, 0.0);
+}
+
+TEST(PlannerNoAlloc, FuelTimingDoesNotAllocate) {
+  // SolveFuelTiming (E23-E27) from the bounded plan of the route, with and without virtual knots.
+  PlannerOptions o;
+  o.v2i_range_m = 1500.0;
+  Planner planner(o);
+  const PlanResult plan = planner.Plan({0.0, 0.0, 0.0}, Route(0.0), 1500.0, std::nullopt);
+  ASSERT_TRUE(core::IsUsable(plan.timing.status));
+  const FuelRateModel rate{&SpeedSquaredRate, nullptr};
+  FuelPlanOptions split;
+  split.max_evaluations = 300;
+  FuelPlanOptions plain = split;
+  plain.splits_per_segment = 0;
+  ecovil::testing::AllocationCounter counter;
+  const FuelPlan a = SolveFuelTiming(plan.selection.problem, plan.timing, rate, split);
+  const FuelPlan b = SolveFuelTiming(plan.selection.problem, plan.timing, rate, plain);
+  const FuelPlanState st = SampleFuelPlan(plan.selection.problem, a, 10.0);
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_TRUE(core::IsUsable(a.status));
+  EXPECT_TRUE(core::IsUsable(b.status));
+  EXPECT_TRUE(std::isfinite(st.speed_mps));
 }
 
 }  // namespace
