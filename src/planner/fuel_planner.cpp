@@ -12,8 +12,8 @@ namespace ecovil::planner {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kFeasTol = 1e-9;             // relative slack of the E24 tests (round-off)
-constexpr double kImproveRel = 1e-12;         // E27: a trial counts as better below this margin
+constexpr double kFeasTol = 1e-9;      // relative slack of the E24 tests (round-off)
+constexpr double kImproveRel = 1e-12;  // E27: a trial counts as better below this margin
 constexpr int kMaxSamples = 256;
 
 bool Finite(double x) { return std::isfinite(x); }
@@ -59,8 +59,8 @@ SegmentPolynomial Piece(const TimingProblem& p, const FuelPlan& plan, int j) {
 
 // E23 + E24 for the knots of `plan`; +inf if E24 fails. With `limits` null the acceleration limits
 // are not checked and the plan's extremes are written to accel_lo / accel_hi instead.
-double Evaluate(const TimingProblem& p, const FuelPlan& plan, const FuelRateModel& rate, int samples,
-                int k, const Limits* limits, double* accel_lo = nullptr,
+double Evaluate(const TimingProblem& p, const FuelPlan& plan, const FuelRateModel& rate,
+                int samples, int k, const Limits* limits, double* accel_lo = nullptr,
                 double* accel_hi = nullptr) {
   const int n = p.num_signals;
   double fuel_g = 0.0;
@@ -75,8 +75,9 @@ double Evaluate(const TimingProblem& p, const FuelPlan& plan, const FuelRateMode
     const double dt = t - t_prev;
     const double l = plan.knot_position_m[j] - s_prev;
     // E24: E1 / E4 on the real knots' times, 0 <= v <= cap at every knot, each piece can be covered
-    // under its cap (cap dt >= l, else no profile stays below it), the acceleration limits at both ends of
-    // each piece (u is monotone on E6 and on each arc of E16: its extremes are at the ends).
+    // under its cap (cap dt >= l, else no profile stays below it), the acceleration limits at both
+    // ends of each piece (u is monotone on E6 and on each arc of E16: its extremes are at the
+    // ends).
     if (!(dt > 0.0)) return kInf;
     if (real) {
       if (!(t - t_real_prev >= p.xi_min_s[i] * (1.0 - kFeasTol))) return kInf;
@@ -86,7 +87,8 @@ double Evaluate(const TimingProblem& p, const FuelPlan& plan, const FuelRateMode
       t_real_prev = t;
     }
     if (j + 1 < plan.num_knots && (v < 0.0 || v > (real ? SpeedCapOf(p, i) : cap))) return kInf;
-    // (At cap dt = l exactly only the constant speed cap fits: the speed-range test below keeps it.)
+    // (At cap dt = l exactly only the constant speed cap fits: the speed-range test below keeps
+    // it.)
     if (!(cap * dt - l >= -kFeasTol * l)) return kInf;
     const SegmentPolynomial seg = MakeBoundedSegment(l, dt, v_prev, v, 0.0, cap);
     const double u0 = SegmentAccel(seg, 0.0), u1 = SegmentAccel(seg, dt);
@@ -125,7 +127,10 @@ double TimeAtPosition(const SegmentPolynomial& seg, double target_m) {
   double lo = 0.0, hi = seg.duration_s;
   for (int it = 0; it < 80; ++it) {
     const double mid = 0.5 * (lo + hi);
-    if (SegmentPosition(seg, mid) - seg.start_position_m < target_m) lo = mid; else hi = mid;
+    if (SegmentPosition(seg, mid) - seg.start_position_m < target_m)
+      lo = mid;
+    else
+      hi = mid;
   }
   return 0.5 * (lo + hi);
 }
@@ -169,8 +174,10 @@ bool FuelPlanOptions::IsValid(std::string* why) const {
     return fail("initial_speed_step_mps: must be finite and > 0");
   if (!(min_time_step_s > 0.0) || !Finite(min_time_step_s))
     return fail("min_time_step_s: must be finite and > 0");
-  if (!(accel_min_mps2 < 0.0) || !Finite(accel_min_mps2)) return fail("accel_min_mps2: must be finite and < 0");
-  if (!(accel_max_mps2 > 0.0) || !Finite(accel_max_mps2)) return fail("accel_max_mps2: must be finite and > 0");
+  if (!(accel_min_mps2 < 0.0) || !Finite(accel_min_mps2))
+    return fail("accel_min_mps2: must be finite and < 0");
+  if (!(accel_max_mps2 > 0.0) || !Finite(accel_max_mps2))
+    return fail("accel_max_mps2: must be finite and > 0");
   return true;
 }
 
@@ -184,12 +191,12 @@ double PlanFuel(const TimingProblem& problem, const FuelPlan& plan, const FuelRa
                   &limits);
 }
 
-FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start, const FuelRateModel& rate,
-                         const FuelPlanOptions& o) {
+FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
+                         const FuelRateModel& rate, const FuelPlanOptions& o) {
   FuelPlan plan;
   const int n = p.num_signals;
-  if (!ValidProblem(p) || rate.rate_gps == nullptr || !o.IsValid() || !core::IsUsable(start.status) ||
-      start.num_signals != n)
+  if (!ValidProblem(p) || rate.rate_gps == nullptr || !o.IsValid() ||
+      !core::IsUsable(start.status) || start.num_signals != n)
     return plan;  // kInvalidInput
   const int k = o.splits_per_segment;
   // E26: the knots on the start plan (the acceleration-optimal one, ending at t_f with the end
@@ -205,8 +212,9 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start, co
       if (r == k) {
         plan.knot_position_m[j] = p.position_m[i];
         plan.knot_time_s[j] = i < n ? start.t_enter_s[i] : p.t_final_s;
-        plan.knot_speed_mps[j] = i < n ? start.v_enter_mps[i]
-                                       : (p.fixed_final_speed ? p.final_speed_mps : start.v_enter_mps[n]);
+        plan.knot_speed_mps[j] =
+            i < n ? start.v_enter_mps[i]
+                  : (p.fixed_final_speed ? p.final_speed_mps : start.v_enter_mps[n]);
         continue;
       }
       const double target = l * (r + 1) / (k + 1);

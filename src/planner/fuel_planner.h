@@ -28,26 +28,27 @@ inline constexpr int kMaxFuelSplits = 3;
 inline constexpr int kMaxFuelKnots = kMaxPoints * (kMaxFuelSplits + 1);  // knots after the start
 
 struct FuelPlanOptions {
-  int samples_per_segment = 24;        // E23: midpoint samples per segment
-  double initial_time_step_s = 1.0;    // E27: first trial step of an entering / arrival time
-  double initial_speed_step_mps = 1.0; // E27: first trial step of an entering speed
-  double min_time_step_s = 1e-3;       // E27: the search ends when the time step is below this
-  int max_evaluations = 4000;          // E27: fuel evaluations per solve
-  double accel_min_mps2 = -4.5;        // E24: vehicle limits (widened to the start plan's range)
+  int samples_per_segment = 24;         // E23: midpoint samples per segment
+  double initial_time_step_s = 1.0;     // E27: first trial step of an entering / arrival time
+  double initial_speed_step_mps = 1.0;  // E27: first trial step of an entering speed
+  double min_time_step_s = 1e-3;        // E27: the search ends when the time step is below this
+  int max_evaluations = 4000;           // E27: fuel evaluations per solve
+  double accel_min_mps2 = -4.5;         // E24: vehicle limits (widened to the start plan's range)
   double accel_max_mps2 = 2.0;
-  bool early_stop = true;              // E25: at a stop sign, the arrival time may precede t_f
-  int splits_per_segment = 1;          // E26: virtual knots per segment (0..kMaxFuelSplits)
+  bool early_stop = true;      // E25: at a stop sign, the arrival time may precede t_f
+  int splits_per_segment = 1;  // E26: virtual knots per segment (0..kMaxFuelSplits)
 
-  // samples_per_segment in 1..256, splits_per_segment in 0..kMaxFuelSplits, max_evaluations >= 1, steps > 0 and finite, accel_min < 0 <
-  // accel_max (planner/fuel_planner.cpp).
+  // samples_per_segment in 1..256, splits_per_segment in 0..kMaxFuelSplits, max_evaluations >= 1,
+  // steps > 0 and finite, accel_min < 0 < accel_max (planner/fuel_planner.cpp).
   [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
 };
 
 struct FuelPlan {
   core::SolveStatus status = core::SolveStatus::kInvalidInput;
   // Entering times and speeds; t_enter_s[N] is the arrival at the end point (E25: <= t_f at a stop,
-  // the vehicle stands still from there to t_f; = t_f with a free end). bounded = true with the
-  // segment caps in v_cap_mps, so SolutionSegment gives each segment's E6 / E16 profile.
+  // the vehicle stands still from there to t_f; = t_f with a free end), caps in v_cap_mps, cost =
+  // the E18 effort of the pieces. With virtual knots (E26) the profile between two signals is not
+  // one segment: sample it with SampleFuelPlan, not SolutionSegment.
   TimingSolution timing;
   // E26: the knots the profile passes (after the start): signals, virtual knots (evenly spaced in
   // position inside each segment) and the end point; between two knots the E6 / E16 profile.
@@ -56,9 +57,9 @@ struct FuelPlan {
   std::array<double, kMaxFuelKnots> knot_time_s{};
   std::array<double, kMaxFuelKnots> knot_speed_mps{};
   std::array<double, kMaxFuelKnots> knot_cap_mps{};  // cap of the piece ending at the knot
-  double arrival_s = 0.0;    // t_arr
-  double fuel_g = 0.0;       // E23 at the result
-  double start_fuel_g = 0.0; // E23 at the start plan (the acceleration-optimal one)
+  double arrival_s = 0.0;                            // t_arr
+  double fuel_g = 0.0;                               // E23 at the result
+  double start_fuel_g = 0.0;  // E23 at the start plan (the acceleration-optimal one)
   int evaluations = 0;
 };
 

@@ -31,7 +31,9 @@ double ConstantRate(double, double, const void* c) { return *static_cast<const d
 double SpeedRate(double v, double, const void*) { return v; }
 double EffortRate(double, double a, const void*) { return 0.5 * a * a; }
 // Moving costs 1 g/s, standing is free: the cheapest stop arrives as early as it can.
-double MovingRate(double v, double a, const void*) { return v > 1e-9 || std::abs(a) > 1e-9 ? 1.0 : 0.0; }
+double MovingRate(double v, double a, const void*) {
+  return v > 1e-9 || std::abs(a) > 1e-9 ? 1.0 : 0.0;
+}
 double DragRate(double v, double a, const void*) { return 0.01 * v * v + 0.05 * std::max(a, 0.0); }
 
 TimingSolution Start(const TimingProblem& p) {
@@ -128,7 +130,8 @@ TEST(FuelTiming, E27NeverWorseThanTheStartAndKeepsTheEffortOptimum) {
   ASSERT_TRUE(core::IsUsable(effort.status));
   EXPECT_LE(effort.fuel_g, effort.start_fuel_g);
   EXPECT_NEAR(effort.fuel_g, s.cost, 1e-3 * s.cost);
-  for (int i = 0; i < p.num_signals; ++i) EXPECT_NEAR(effort.timing.t_enter_s[i], s.t_enter_s[i], 0.05);
+  for (int i = 0; i < p.num_signals; ++i)
+    EXPECT_NEAR(effort.timing.t_enter_s[i], s.t_enter_s[i], 0.05);
   // A drag-like rate rewards a steadier speed: the search finds less fuel than the start.
   const FuelPlan drag = SolveFuelTiming(p, s, {&DragRate, nullptr});
   ASSERT_TRUE(core::IsUsable(drag.status));
@@ -145,10 +148,12 @@ TEST(FuelTiming, BadInputIsRefused) {
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_EQ(why, "splits_per_segment: must be in 0..3");
-  EXPECT_EQ(SolveFuelTiming(p, s, {&SpeedRate, nullptr}, o).status, core::SolveStatus::kInvalidInput);
+  EXPECT_EQ(SolveFuelTiming(p, s, {&SpeedRate, nullptr}, o).status,
+            core::SolveStatus::kInvalidInput);
   TimingSolution failed = s;
   failed.status = core::SolveStatus::kInfeasible;
-  EXPECT_EQ(SolveFuelTiming(p, failed, {&SpeedRate, nullptr}).status, core::SolveStatus::kInvalidInput);
+  EXPECT_EQ(SolveFuelTiming(p, failed, {&SpeedRate, nullptr}).status,
+            core::SolveStatus::kInvalidInput);
 }
 
 }  // namespace
