@@ -9,18 +9,22 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/config_error.h"
 #include "core/install_paths.h"
 #include "core/run_overrides.h"
 #include "core/scenario.h"
+#include "experiment/corridor_run.h"
 #include "experiment/run.h"
 #include "planner/planner.h"
 
@@ -298,21 +302,24 @@ py::dict Plan(const py::list& signals, const py::dict& state, const py::dict& tu
   return out;
 }
 
-py::dict RunScenario(const std::string& scenario_file, const std::string& out_dir,
-                     std::optional<long long> seed, std::optional<std::string> ego_controller,
-                     std::optional<double> v2i_range_m,
-                     std::optional<std::vector<int>> automated_ids, bool plot, bool no_automated,
-                     const std::vector<std::string>& overrides,
-                     std::optional<std::string> automated_controller) {
+// The scenario a run starts from: the file with the overrides of `ecovil run`
+// (core/run_overrides.h), named as the keywords. A bad value is a ValueError, a bad scenario file a
+// ConfigError
+// "<file>: <key>: <problem>". `who` names the entry point in errors.
+core::Scenario LoadForRun(const std::string& who, const std::string& scenario_file,
+                          const std::string& out_dir, std::optional<long long> seed,
+                          std::optional<std::string> ego_controller,
+                          std::optional<double> v2i_range_m,
+                          std::optional<std::vector<int>> automated_ids, bool no_automated,
+                          const std::vector<std::string>& overrides,
+                          const std::optional<std::string>& automated_controller) {
   RequireNoNul(scenario_file, "scenario_file");
   RequireNoNul(out_dir, "out_dir");
-  // The overrides of `ecovil run` (core/run_overrides.h), named as these keywords; a bad value is
-  // a ValueError, a bad scenario file a RuntimeError "<file>: <key>: <problem>".
   core::RunOverrides ov;
   ov.seed = seed;
-  ov.ego_controller = ego_controller;
+  ov.ego_controller = std::move(ego_controller);
   ov.v2i_range_m = v2i_range_m;
-  ov.automated_ids = automated_ids;
+  ov.automated_ids = std::move(automated_ids);
   ov.no_automated = no_automated;
   for (const auto& o : overrides) RequireNoNul(o, "overrides");
   ov.set = overrides;
@@ -322,12 +329,22 @@ py::dict RunScenario(const std::string& scenario_file, const std::string& out_di
     ov.set.push_back("traffic.automated_controller=" + *automated_controller);
   }
   try {
-    core::CheckRunOverrides(ov, "run_scenario", core::OverrideNaming::kPython);
+    core::CheckRunOverrides(ov, who, core::OverrideNaming::kPython);
   } catch (const core::ConfigError& e) {
     throw py::value_error(e.what());
   }
-  const core::Scenario sc = core::LoadScenarioWithOverrides(scenario_file, ov, "run_scenario",
-                                                            core::OverrideNaming::kPython);
+  return core::LoadScenarioWithOverrides(scenario_file, ov, who, core::OverrideNaming::kPython);
+}
+
+py::dict RunScenario(const std::string& scenario_file, const std::string& out_dir,
+                     std::optional<long long> seed, std::optional<std::string> ego_controller,
+                     std::optional<double> v2i_range_m,
+                     std::optional<std::vector<int>> automated_ids, bool plot, bool no_automated,
+                     const std::vector<std::string>& overrides,
+                     std::optional<std::string> automated_controller) {
+  const core::Scenario sc = LoadForRun(
+      "run_scenario", scenario_file, out_dir, seed, std::move(ego_controller), v2i_range_m,
+      std::move(automated_ids), no_automated, overrides, automated_controller);
   SimulationSlot slot("run_scenario");  // before anything is written
   experiment::RunOptions opt;
   opt.run_dir = out_dir;
@@ -345,6 +362,297 @@ py::dict RunScenario(const std::string& scenario_file, const std::string& out_di
   out["wall_s"] = r.wall_s;
   return out;
 }
+
+// ---- The step API: one corridor run (experiment::CorridorRun, the harness of `ecovil run` and
+// of a VIL session) stepped from Python.
+
+py::object OptionalSeconds(core::SimTimeMs ms) {
+  if (ms >= core::kUnknownChangeMs || ms <= -core::kUnknownChangeMs) return py::none();
+  return py::float_(core::ToSeconds(ms));
+}
+
+py::dict VehicleDict(const sim::VehicleState& v) {
+  py::dict d;
+  d["id"] = v.id;
+  d["kind"] = std::string(core::ToString(v.kind));
+  d["present"] = v.present;
+  d["arrived"] = v.arrived;
+  d["s_m"] = v.s_m;
+  d["x_m"] = v.x_m;
+  d["y_m"] = v.y_m;
+  d["speed_mps"] = v.speed_mps;
+  d["accel_mps2"] = v.accel_mps2;
+  d["leader_id"] = v.leader_id.empty() ? py::object(py::none()) : py::object(py::str(v.leader_id));
+  d["gap_m"] = v.gap_m < 0.0 ? py::object(py::none()) : py::object(py::float_(v.gap_m));
+  return d;
+}
+
+py::dict SpatDict(const sim::SignalSpat& s) {
+  py::dict d;
+  d["id"] = s.id;
+  d["position_m"] = s.position_m;
+  d["state"] = std::string(core::ToString(s.state));
+  d["next_change_s"] = OptionalSeconds(s.next_change_ms);
+  d["next_change_max_s"] = OptionalSeconds(s.next_change_max_ms);
+  d["actuated"] = s.actuated;
+  d["cycle_s"] = core::ToSeconds(s.cycle_ms);
+  // (start_s, end_s) of each green (+ amber) window, as plan(signals=[{windows: ...}]) takes them;
+  // actuated programmes: the earliest onset and the earliest end.
+  py::list windows;
+  for (int i = 0; i < s.num_windows; ++i)
+    windows.append(py::make_tuple(core::ToSeconds(s.windows[i].start_ms),
+                                  core::ToSeconds(s.windows[i].end_ms)));
+  d["windows"] = windows;
+  return d;
+}
+
+py::list SpatList(const std::vector<sim::SignalSpat>& spat) {
+  py::list out;
+  for (const auto& s : spat) out.append(SpatDict(s));
+  return out;
+}
+
+// Braking command of a Python ego whose controller failed this step (the error is raised by
+// step() afterwards; nothing throws inside the corridor's step).
+constexpr double kPythonEgoErrorDecel_mps2 = -4.5;
+
+// The ego's behaviour when Python drives it: the acceleration set with set_ego_accel, or the
+// controller callback's return value. Called inside Corridor::Step with the GIL released.
+class PythonEgoBehaviour final : public sim::HostedBehaviour {
+ public:
+  double CommandAccel(const sim::BehaviourInput& in) override {
+    if (!controller_) return accel_mps2_;
+    py::gil_scoped_acquire gil;
+    try {
+      py::dict view;
+      view["t_s"] = core::ToSeconds(in.now_ms);
+      view["step_s"] = in.step_s;
+      view["ego"] = VehicleDict(*in.self);
+      view["leader"] = in.leader ? py::object(VehicleDict(*in.leader)) : py::object(py::none());
+      view["signals"] = SpatList(*in.signals);
+      view["speed_limit_mps"] = in.speed_limit_mps;
+      view["stop_sign_m"] = in.stop_sign_m;
+      const py::object result = (*controller_)(view);
+      double a = 0.0;
+      try {
+        a = result.cast<double>();
+      } catch (const py::cast_error&) {
+        PyErr_SetString(PyExc_TypeError,
+                        "ego controller: must return a number (the acceleration, m/s^2)");
+        throw py::error_already_set();
+      }
+      if (!std::isfinite(a)) {
+        const std::string m =
+            "ego controller: returned " + std::to_string(a) + " (the acceleration must be finite)";
+        PyErr_SetString(PyExc_ValueError, m.c_str());
+        throw py::error_already_set();
+      }
+      return a;
+    } catch (py::error_already_set& e) {
+      if (!error_) error_ = std::make_unique<py::error_already_set>(std::move(e));
+    } catch (const std::exception& e) {
+      if (!error_) error_message_ = e.what();
+    }
+    return kPythonEgoErrorDecel_mps2;
+  }
+  // GIL held.
+  void SetAccel(double a) { accel_mps2_ = a; }
+  void SetController(std::optional<py::function> f) { controller_ = std::move(f); }
+  void RaiseIfFailed() {
+    if (error_) {
+      auto e = std::move(error_);
+      throw std::move(*e);
+    }
+    if (!error_message_.empty()) {
+      const std::string m = std::move(error_message_);
+      error_message_.clear();
+      throw std::runtime_error(m);
+    }
+  }
+  void Clear() {  // GIL held: drops the Python objects
+    controller_.reset();
+    error_.reset();
+  }
+
+ private:
+  double accel_mps2_ = 0.0;
+  std::optional<py::function> controller_;
+  std::unique_ptr<py::error_already_set> error_;
+  std::string error_message_;
+};
+
+class Simulation {
+ public:
+  Simulation(const std::string& scenario_file, const std::string& out_dir,
+             std::optional<long long> seed, std::optional<std::string> ego_controller,
+             std::optional<double> v2i_range_m, std::optional<std::vector<int>> automated_ids,
+             bool plot, bool no_automated, const std::vector<std::string>& overrides,
+             std::optional<std::string> automated_controller) {
+    // "python": the scenario's ego is a human (hv) whose commands come from Python instead of
+    // SUMO's car-following model.
+    python_ego_ = ego_controller && *ego_controller == "python";
+    if (python_ego_) ego_controller = "hv";
+    scenario_ = std::make_unique<core::Scenario>(LoadForRun(
+        "Simulation", scenario_file, out_dir, seed, std::move(ego_controller), v2i_range_m,
+        std::move(automated_ids), no_automated, overrides, automated_controller));
+    slot_ = std::make_unique<SimulationSlot>("Simulation");
+    experiment::RunOptions opt;
+    opt.run_dir = out_dir;
+    opt.plot = plot;
+    opt.command_line = {"python: ecovil.Simulation", scenario_file};
+    if (python_ego_) opt.command_line.push_back("ego_controller=python");
+    max_ms_ = scenario_->BeginMs() + core::FromSeconds(scenario_->max_duration_s);
+    {
+      py::gil_scoped_release release;
+      run_ = std::make_unique<experiment::CorridorRun>(*scenario_, experiment::HeadlessSetup(opt));
+    }
+    if (python_ego_) {
+      auto ego = std::make_unique<PythonEgoBehaviour>();
+      ego_ = ego.get();
+      run_->corridor().SetBehaviour(run_->corridor().ego().id, std::move(ego));
+    }
+    wall0_ = std::chrono::steady_clock::now();
+  }
+  ~Simulation() {
+    if (ego_) ego_->Clear();
+    if (run_) {
+      py::gil_scoped_release release;
+      run_.reset();  // SUMO closed; no outputs committed (finish() was not called)
+    }
+  }
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  [[nodiscard]] bool done() const {
+    return !run_ || run_->corridor().now_ms() >= max_ms_ || run_->corridor().AllArrived();
+  }
+
+  // One step; false (and nothing done) once the run is over.
+  bool Step() {
+    Busy busy(this, "step");
+    Running("step");
+    if (done()) return false;
+    {
+      py::gil_scoped_release release;
+      const auto t0 = std::chrono::steady_clock::now();
+      run_->corridor().Step();
+      step_wall_us_.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      run_->Observe();
+    }
+    if (ego_) ego_->RaiseIfFailed();
+    return !done();
+  }
+
+  // Steps until the run is over, then finish().
+  py::dict Run() {
+    while (Step()) {
+    }
+    return Finish();
+  }
+
+  py::dict Finish() {
+    Busy busy(this, "finish");
+    if (finished_) return finish_result_;
+    Running("finish");
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+    // The ego behaviour's Python objects go first: the corridor (and the behaviour) is destroyed
+    // below without the GIL.
+    if (ego_) ego_->Clear();
+    ego_ = nullptr;
+    experiment::RunResult r;
+    {
+      py::gil_scoped_release release;
+      r = run_->Finish(wall_s, std::move(step_wall_us_));
+      run_.reset();
+    }
+    slot_.reset();  // another simulation may start now
+    finished_ = true;
+    finish_result_["run_dir"] = r.run_dir;
+    finish_result_["simulated_s"] = r.simulated_s;
+    finish_result_["integrity_ok"] = r.IntegrityOk();
+    finish_result_["wall_s"] = r.wall_s;
+    return finish_result_;
+  }
+
+  double time_s() const { return core::ToSeconds(Corridor("time_s").now_ms()); }
+  double step_s() const { return core::ToSeconds(scenario_->step_ms); }
+  std::string run_dir() const {
+    return run_ ? run_->run_dir() : finish_result_["run_dir"].cast<std::string>();
+  }
+  bool python_ego() const { return python_ego_; }
+
+  py::list Vehicles() const {
+    py::list out;
+    for (const auto& v : Corridor("vehicles").vehicles()) out.append(VehicleDict(v));
+    return out;
+  }
+  py::dict Ego() const { return VehicleDict(Corridor("ego").ego()); }
+  py::list Spat() const { return SpatList(Corridor("spat").spat()); }
+
+  void SetEgoAccel(double a_mps2) {
+    RequirePythonEgo("set_ego_accel");
+    if (!std::isfinite(a_mps2)) throw py::value_error("set_ego_accel: a_mps2 must be finite");
+    ego_->SetAccel(a_mps2);
+  }
+  void SetEgoController(std::optional<py::function> f) {
+    RequirePythonEgo("set_ego_controller");
+    ego_->SetController(std::move(f));
+  }
+
+ private:
+  // One call at a time: step() releases the GIL, so another thread could otherwise enter.
+  class Busy {
+   public:
+    Busy(Simulation* s, const char* what) : s_(s) {
+      if (s_->busy_)
+        throw std::runtime_error(std::string("Simulation.") + what +
+                                 (s_->busy_thread_ == std::this_thread::get_id()
+                                      ? ": called from inside the ego controller"
+                                      : ": the simulation is stepping in another thread"));
+      s_->busy_ = true;
+      s_->busy_thread_ = std::this_thread::get_id();
+    }
+    ~Busy() { s_->busy_ = false; }
+    Busy(const Busy&) = delete;
+    Busy& operator=(const Busy&) = delete;
+
+   private:
+    Simulation* s_;
+  };
+  void Running(const char* what) const {
+    if (!run_)
+      throw std::runtime_error(std::string("Simulation.") + what + ": the run is finished");
+  }
+  const sim::Corridor& Corridor(const char* what) const {
+    Running(what);
+    // The ego controller (same thread, inside step()) may read the state; another thread may not.
+    if (busy_ && busy_thread_ != std::this_thread::get_id())
+      throw std::runtime_error(std::string("Simulation.") + what +
+                               ": the simulation is stepping in another thread");
+    return run_->corridor();
+  }
+  void RequirePythonEgo(const char* what) const {
+    Running(what);
+    if (!ego_)
+      throw py::value_error(std::string("Simulation.") + what +
+                            ": needs Simulation(..., ego_controller=\"python\")");
+  }
+
+  std::unique_ptr<core::Scenario> scenario_;  // outlives run_
+  std::unique_ptr<SimulationSlot> slot_;
+  std::unique_ptr<experiment::CorridorRun> run_;
+  PythonEgoBehaviour* ego_ = nullptr;  // owned by the corridor
+  bool python_ego_ = false;
+  bool finished_ = false;
+  bool busy_ = false;  // GIL held whenever it is read or written
+  std::thread::id busy_thread_;
+  core::SimTimeMs max_ms_ = 0;
+  std::chrono::steady_clock::time_point wall0_;
+  std::vector<double> step_wall_us_;
+  py::dict finish_result_;
+};
 
 }  // namespace
 }  // namespace ecovil::python
@@ -369,6 +677,32 @@ PYBIND11_MODULE(_ecovil, m) {
   m.def(
       "_simulation_active", [] { return g_simulation_active.load(); },
       "True while a simulation holds the process-wide slot (tests)");
+  py::class_<Simulation>(m, "Simulation",
+                         "One corridor run stepped from Python (the harness of `ecovil run`)")
+      .def(py::init<const std::string&, const std::string&, std::optional<long long>,
+                    std::optional<std::string>, std::optional<double>,
+                    std::optional<std::vector<int>>, bool, bool, const std::vector<std::string>&,
+                    std::optional<std::string>>(),
+           py::arg("scenario_file"), py::arg("out_dir") = "", py::arg("seed") = py::none(),
+           py::arg("ego_controller") = py::none(), py::arg("v2i_range_m") = py::none(),
+           py::arg("automated_ids") = py::none(), py::arg("plot") = false,
+           py::arg("no_automated") = false, py::arg("overrides") = std::vector<std::string>{},
+           py::arg("automated_controller") = py::none())
+      .def("step", &Simulation::Step, "one step; False once the run is over")
+      .def("run", &Simulation::Run, "steps to the end, then finish()")
+      .def("finish", &Simulation::Finish, "ends the run and commits its outputs")
+      .def_property_readonly("done", &Simulation::done)
+      .def_property_readonly("time_s", &Simulation::time_s)
+      .def_property_readonly("step_s", &Simulation::step_s)
+      .def_property_readonly("run_dir", &Simulation::run_dir)
+      .def_property_readonly("python_ego", &Simulation::python_ego)
+      .def("vehicles", &Simulation::Vehicles, "every vehicle's state, 1..N then the ego")
+      .def("ego", &Simulation::Ego, "the ego's state")
+      .def("spat", &Simulation::Spat, "every signal's SPaT, ascending position")
+      .def("set_ego_accel", &Simulation::SetEgoAccel, py::arg("a_mps2"),
+           "the Python ego's acceleration from the next step on")
+      .def("set_ego_controller", &Simulation::SetEgoController, py::arg("controller"),
+           "controller(view) -> a_mps2, called every step; None: set_ego_accel again");
   m.def("version", &ecovil::core::VersionString, "'<version> (git <revision>[, dirty])'");
   m.def("data_dir", &ecovil::core::DataDir, "where the scripts and scenarios are found");
   // core::ConfigError (a bad scenario file) arrives as RuntimeError with "file: key: problem".

@@ -1,13 +1,19 @@
 """ecovil from Python: plan a trajectory, run a scenario, load run and sweep directories.
 
-Names: plan, run_scenario, load_run, load_sweep, read_table, version, data_dir, ConfigError,
-SimulationActiveError (help(ecovil.<name>) for each).
+Names: plan, run_scenario, Simulation, load_run, load_sweep, read_table, version, data_dir,
+ConfigError, SimulationActiveError (help(ecovil.<name>) for each).
 
     import ecovil
     p = ecovil.plan(signals=[dict(position_m=300, cycle_s=90, green_onset_s=57, green_s=46,
                                   amber_s=5)], state=dict(t_s=0, s_m=0, v_mps=10), stop_sign_m=600)
     run = ecovil.run_scenario("scenarios/synthetic.yaml", out_dir="runs/py", ego_controller="cav")
     runs = ecovil.load_sweep("runs/matrix-smoke")["runs"]
+    with ecovil.Simulation("scenarios/peachtree.yaml", out_dir="runs/py-ego",
+                           ego_controller="python") as sim:
+        sim.set_ego_controller(lambda view: 0.5 if view["ego"]["speed_mps"] < 10 else 0.0)
+        while sim.step():
+            pass
+    run = sim.result  # what load_run returns
 
 Tables (trajectories.csv, runs.csv, vehicles.csv) come back as pandas DataFrames when pandas is
 installed, otherwise as plain dicts of column name -> list (numbers converted, empty cells None);
@@ -19,9 +25,9 @@ Errors: a bad value of a keyword raises ValueError naming it; a bad scenario fil
 override) raises ecovil.ConfigError, a subclass of RuntimeError, "<file>: <key>: <problem>".
 
 One simulation per process: SUMO (libsumo) runs one simulation per process. While one runs (a
-run_scenario call in another thread), a second raises ecovil.SimulationActiveError (a subclass of
-RuntimeError) instead of crashing the interpreter; run parallel simulations in separate processes
-(multiprocessing, or `ecovil sweep --jobs N`).
+run_scenario call in another thread, or a Simulation not yet finished), a second raises
+ecovil.SimulationActiveError (a subclass of RuntimeError) instead of crashing the interpreter;
+run parallel simulations in separate processes (multiprocessing, or `ecovil sweep --jobs N`).
 """
 
 import csv
@@ -31,11 +37,12 @@ import os
 import numpy as _np
 
 from ._ecovil import ConfigError, SimulationActiveError, data_dir, version  # noqa: F401
+from ._ecovil import Simulation as _Simulation
 from ._ecovil import plan as _plan
 from ._ecovil import run_scenario as _run_scenario
 
-__all__ = ["plan", "run_scenario", "load_run", "load_sweep", "read_table", "version", "data_dir",
-           "ConfigError", "SimulationActiveError"]
+__all__ = ["plan", "run_scenario", "Simulation", "load_run", "load_sweep", "read_table", "version",
+           "data_dir", "ConfigError", "SimulationActiveError"]
 __version__ = version().split(" ")[0]
 
 
@@ -95,6 +102,68 @@ def run_scenario(scenario_file, out_dir="", seed=None, ego_controller=None, v2i_
                       bool(no_automated), _override_list(overrides),
                       None if automated_controller is None else str(automated_controller))
     return load_run(r["run_dir"], pandas=pandas)
+
+
+class Simulation(_Simulation):
+    """One corridor run stepped from Python, through the harness of `ecovil run` (same set-up,
+    same outputs, same integrity checks): docs/python.md.
+
+        Simulation(scenario_file, out_dir="", seed=None, ego_controller=None, v2i_range_m=None,
+                   automated_ids=None, plot=False, no_automated=False, overrides=(),
+                   automated_controller=None, pandas=None)
+
+    The keywords are those of run_scenario. ego_controller="python": the ego is driven from
+    Python (set_ego_accel(a_mps2), or set_ego_controller(controller) with controller(view) ->
+    a_mps2 called every step; view = {t_s, step_s, ego, leader, signals, speed_limit_mps,
+    stop_sign_m}); the run's ego kind reads hv and config.json's command_line ends with
+    "ego_controller=python". SUMO applies the command as setSpeed(max(0, v + a * step_s)) with
+    no safety checks: the controller must stop for red lights and leaders itself.
+
+    step() advances one step and returns False once the run is over (every vehicle arrived or
+    max_duration_s); run() steps to the end and finishes. vehicles(), ego() (dicts: id, kind,
+    present, arrived, s_m, x_m, y_m, speed_mps, accel_mps2, leader_id, gap_m) and spat() (per
+    signal: id, position_m, state, next_change_s, next_change_max_s, actuated, cycle_s, windows
+    [(start_s, end_s), ...]) read the current step; time_s, step_s, done, run_dir, python_ego
+    (ego_controller="python"). finish()
+    ends the run, commits its outputs (summary.json last) and returns load_run(run_dir), also
+    kept as .result; leaving a `with` block finishes the run. Until then the process holds its
+    one simulation: another raises SimulationActiveError. An exception in the controller is
+    raised by the step() that called it (the ego brakes that step).
+    """
+
+    def __init__(self, scenario_file, out_dir="", seed=None, ego_controller=None, v2i_range_m=None,
+                 automated_ids=None, plot=False, no_automated=False, overrides=(),
+                 automated_controller=None, pandas=None):
+        super().__init__(os.fspath(scenario_file), os.fspath(out_dir), seed, ego_controller,
+                         v2i_range_m, None if automated_ids is None else list(automated_ids),
+                         plot, bool(no_automated), _override_list(overrides),
+                         None if automated_controller is None else str(automated_controller))
+        self._pandas = pandas
+        self.result = None
+
+    def finish(self):
+        """Ends the run (SUMO closed, outputs committed) and returns load_run(run_dir)."""
+        if self.result is None:
+            r = super().finish()
+            self.result = load_run(r["run_dir"], pandas=self._pandas)
+        return self.result
+
+    def run(self):
+        """Steps until the run is over, then finish()."""
+        while self.step():
+            pass
+        return self.finish()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if self.result is None:
+            if exc_type is None:
+                self.finish()
+            else:
+                super().finish()  # end the run and free the process's simulation; re-raise exc
+        return False
 
 
 def _want_pandas(pandas):

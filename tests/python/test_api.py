@@ -101,14 +101,31 @@ def test_stubs_and_py_typed_are_next_to_the_module():
     with open(os.path.join(PKG, "__init__.pyi")) as f:
         stub = ast.parse(f.read())
     stub_funcs = {n.name: n for n in stub.body if isinstance(n, ast.FunctionDef)}
+    stub_classes = {n.name: n for n in stub.body if isinstance(n, ast.ClassDef)}
     imported = {a.asname or a.name for n in stub.body if isinstance(n, ast.ImportFrom)
                 for a in n.names}
     for name in ecovil.__all__:
-        assert name in stub_funcs or name in imported, f"__init__.pyi lacks {name}"
+        assert name in stub_funcs or name in imported or name in stub_classes, \
+            f"__init__.pyi lacks {name}"
     for name, node in stub_funcs.items():
         real = inspect.signature(getattr(ecovil, name))
         stub_params = [a.arg for a in node.args.args]
         assert stub_params == list(real.parameters), f"{name}: stub {stub_params} vs {list(real.parameters)}"
+    # Simulation: the constructor's parameters, and every public member in one of the two stubs.
+    init = [n for n in stub_classes["Simulation"].body
+            if isinstance(n, ast.FunctionDef) and n.name == "__init__"][0]
+    real = inspect.signature(ecovil.Simulation.__init__)
+    assert [a.arg for a in init.args.args] == list(real.parameters)
+    with open(os.path.join(PKG, "_ecovil.pyi")) as f:
+        native_tree = ast.parse(f.read())
+    native_sim = [n for n in native_tree.body if isinstance(n, ast.ClassDef) and n.name == "Simulation"][0]
+    stub_members = ({n.name for n in native_sim.body if isinstance(n, ast.FunctionDef)}
+                    | {n.name for n in stub_classes["Simulation"].body
+                       if isinstance(n, ast.FunctionDef)}
+                    | {n.target.id for n in stub_classes["Simulation"].body
+                       if isinstance(n, ast.AnnAssign)})
+    public_members = {n for n in dir(ecovil.Simulation) if not n.startswith("_")}
+    assert public_members <= stub_members, f"Simulation stub lacks {public_members - stub_members}"
     with open(os.path.join(PKG, "_ecovil.pyi")) as f:
         native = {n.name for n in ast.parse(f.read()).body
                   if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
@@ -126,3 +143,5 @@ def test_help_covers_every_name():
         assert name in text, f"help(ecovil) does not show {name}"
         assert inspect.getdoc(obj), f"{name} has no docstring"
         assert name in ecovil.__doc__, f"the module docstring does not list {name}"
+    for member in (n for n in dir(ecovil.Simulation) if not n.startswith("_")):
+        assert member in inspect.getdoc(ecovil.Simulation), f"help(Simulation) lacks {member}"
