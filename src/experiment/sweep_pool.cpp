@@ -363,7 +363,6 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
       started.erase(pid);
       ++res.executed;
-      claims.Release(o.spec.Id());
       ReadRunFiles(o);
       const bool have_summary = IsRunComplete(o.run_dir);
       if (!have_summary && o.problem.empty() && fs::exists(o.run_dir + "/summary.json")) {
@@ -381,6 +380,8 @@ SweepResult RunSweep(const SweepMatrix& matrix, const SweepOptions& options) {
       } else {  // a complete run: record what produced it (the key to reusing it)
         core::WriteFileAtomic(o.run_dir + kFingerprintFile, fingerprints[running_index]);
       }
+      // Only now: a sweep waiting for the claim must find the fingerprint beside the summary.
+      claims.Release(o.spec.Id());
       if (o.changed) ++res.rerun_changed;
       if (o.status != RunStatus::kOk) ++failed;
       ++done;
