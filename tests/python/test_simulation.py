@@ -1,5 +1,6 @@
 """The step API (issue 23): a Simulation drives a full Peachtree run with a Python ego controller
-(the example of docs/python.md, run as written) and ends with the integrity of the hosted hv run;
+(the example of docs/python.md, run as written) and ends with the integrity of the hosted hv and
+av runs;
 the process-wide one-simulation guard covers an open Simulation."""
 
 import os
@@ -41,6 +42,9 @@ def test_the_documented_python_ego_completes_peachtree_like_the_hosted_hv(tmp_pa
     # The same integrity as the hosted hv run: no collision, no red-light violation, ego at the end.
     assert hv_run["summary"]["integrity"]["ok"]
     assert py_run["summary"]["integrity"] == hv_run["summary"]["integrity"]
+    av_run = ecovil.run_scenario(PEACHTREE, out_dir=tmp_path / "av", ego_controller="av",
+                                 pandas=False)
+    assert py_run["summary"]["integrity"] == av_run["summary"]["integrity"]
     assert py_run["config"]["command_line"][-1] == "ego_controller=python"
     # A complete run: every output, the ego's rows to the window end.
     for f in ("summary.json", "trajectories.csv", "fcd.xml", "tripinfo.xml", "config.json"):
