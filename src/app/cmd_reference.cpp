@@ -19,6 +19,7 @@
 #include "experiment/behaviours.h"
 #include "experiment/controller_behaviour.h"
 #include "experiment/run.h"
+#include "planner/fuel_planner.h"
 #include "planner/planner.h"
 #include "reference/comparison.h"
 #include "reference/fuel_reference.h"
@@ -240,7 +241,22 @@ std::vector<RecordedPlan> RecordCavPlans(const std::string& scenario_file, doubl
 struct FuelRow {
   const RecordedPlan* plan;
   reference::FuelComparison fuel;
+  // The fuel-aware plan (planner::SolveFuelTiming from the same plan, docs/planner-fuel.md).
+  planner::FuelPlan fuel_plan;
+  reference::TrajectoryFuel fuel_aware;
+  double fuel_aware_gap_rel = 0.0;  // (fuel_aware.exact - optimum.exact) / optimum.exact
 };
+
+// The fuel-aware plan's fields of a fuel-table row.
+std::string FuelAwareJson(const FuelRow& r, bool ok) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                ", \"fuel_aware_fuel_g\": %.4f, \"fuel_aware_gap_pct\": %.4f, "
+                "\"fuel_aware_arrival_s\": %.3f, \"fuel_aware_evaluations\": %d",
+                r.fuel_aware.exact_g, ok ? 100.0 * r.fuel_aware_gap_rel : 0.0,
+                r.fuel_plan.arrival_s, r.fuel_plan.evaluations);
+  return buf;
+}
 
 std::string JsonEscape(const std::string& s) {
   std::string o;
@@ -295,14 +311,16 @@ bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows,
   for (const FuelRow& r : rows) {
     if (!r.plan->route.empty()) continue;
     const bool ok = core::IsUsable(r.fuel.status);
-    std::fprintf(f,
-                 "%s\n    {\"case\": \"%s\", \"num_signals\": %d, \"horizon_s\": %.3f, "
-                 "\"plan_fuel_g\": %.4f, "
-                 "\"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, \"problem\": \"%s\"%s}",
-                 first ? "" : ",", JsonEscape(r.plan->label).c_str(), r.plan->problem.num_signals,
-                 r.fuel.duration_s, r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
-                 ok ? 100.0 * r.fuel.gap_rel : 0.0, ok ? "true" : "false",
-                 JsonEscape(problem(r.fuel)).c_str(), PhasesJson(r.fuel, ok).c_str());
+    std::fprintf(
+        f,
+        "%s\n    {\"case\": \"%s\", \"num_signals\": %d, \"horizon_s\": %.3f, "
+        "\"plan_fuel_g\": %.4f, "
+        "\"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, \"problem\": \"%s\"%s%s}",
+        first ? "" : ",", JsonEscape(r.plan->label).c_str(), r.plan->problem.num_signals,
+        r.fuel.duration_s, r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
+        ok ? 100.0 * r.fuel.gap_rel : 0.0, ok ? "true" : "false",
+        JsonEscape(problem(r.fuel)).c_str(), PhasesJson(r.fuel, ok).c_str(),
+        FuelAwareJson(r, ok).c_str());
     first = false;
   }
   std::fprintf(f, "\n  ],\n  \"routes\": [");
@@ -322,11 +340,12 @@ bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows,
           f,
           "%s\n      {\"t_s\": %.1f, \"s_m\": %.1f, \"num_signals\": %d, \"horizon_s\": %.3f, "
           "\"plan_fuel_g\": %.4f, \"optimum_fuel_g\": %.4f, \"gap_pct\": %.4f, \"ok\": %s, "
-          "\"problem\": \"%s\"%s}",
+          "\"problem\": \"%s\"%s%s}",
           first ? "" : ",", r.plan->problem.t0_s, r.plan->problem.s0_m, r.plan->problem.num_signals,
           r.fuel.duration_s, r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
           ok ? 100.0 * r.fuel.gap_rel : 0.0, ok ? "true" : "false",
-          JsonEscape(problem(r.fuel)).c_str(), PhasesJson(r.fuel, ok).c_str());
+          JsonEscape(problem(r.fuel)).c_str(), PhasesJson(r.fuel, ok).c_str(),
+          FuelAwareJson(r, ok).c_str());
       first = false;
     }
     std::fprintf(f, "\n    ]}");
@@ -411,20 +430,32 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
       plans.resize(max_per_route);
     cases.insert(cases.end(), plans.begin(), plans.end());
   }
-  std::printf("%-34s %2s %4s %7s %9s %9s %8s %9s %9s %6s %s\n", "case", "N", "end", "T[s]",
-              "plan[g]", "fuelopt[g]", "gap[%]", "smooth_pl", "smooth_op", "it", "ipopt");
+  std::printf("%-34s %2s %4s %7s %9s %9s %8s %9s %8s %9s %9s %6s %s\n", "case", "N", "end", "T[s]",
+              "plan[g]", "fuelopt[g]", "gap[%]", "fuelaw[g]", "gap_fa[%]", "smooth_pl", "smooth_op",
+              "it", "ipopt");
   int failed = 0, compared = 0;
   double sum_gap = 0.0, max_gap = -1e300, min_gap = 1e300;
+  double sum_gap_fa = 0.0, max_gap_fa = -1e300, min_gap_fa = 1e300;
+  const planner::FuelRateModel rate = reference::MidSuvRateModel(fo.fuel);
   std::vector<FuelRow> rows;
   for (const RecordedPlan& c : cases) {
     if (!core::IsUsable(c.timing.status)) continue;
     const reference::FuelComparison f = reference::CompareFuel(c.problem, c.timing, fo);
-    rows.push_back({&c, f});
+    FuelRow row{&c, f};
+    row.fuel_plan = planner::SolveFuelTiming(c.problem, c.timing, rate);
+    row.fuel_aware = core::IsUsable(row.fuel_plan.status)
+                         ? reference::FuelOfPlan(c.problem, row.fuel_plan, fo)
+                         : f.plan;  // no fuel-aware plan: the acceleration-optimal one is driven
+    row.fuel_aware_gap_rel = f.optimum.exact_g > 0.0
+                                 ? (row.fuel_aware.exact_g - f.optimum.exact_g) / f.optimum.exact_g
+                                 : 0.0;
+    rows.push_back(row);
     const bool ok = core::IsUsable(f.status);
     std::printf(
-        "%-34s %2d %4s %7.1f %9.3f %9.3f %8.2f %+9.4f %+9.4f %6d %s (%.2f s)%s\n", c.label.c_str(),
-        c.problem.num_signals, c.problem.fixed_final_speed ? "stop" : "free", f.duration_s,
-        f.plan.exact_g, f.optimum.exact_g, 100.0 * f.gap_rel, f.plan.smoothed_g - f.plan.exact_g,
+        "%-34s %2d %4s %7.1f %9.3f %9.3f %8.2f %9.3f %8.2f %+9.4f %+9.4f %6d %s (%.2f s)%s\n",
+        c.label.c_str(), c.problem.num_signals, c.problem.fixed_final_speed ? "stop" : "free",
+        f.duration_s, f.plan.exact_g, f.optimum.exact_g, 100.0 * f.gap_rel, row.fuel_aware.exact_g,
+        100.0 * row.fuel_aware_gap_rel, f.plan.smoothed_g - f.plan.exact_g,
         f.optimum.smoothed_g - f.optimum.exact_g, f.iterations, f.ipopt_status_name.c_str(),
         f.solve_time_s,
         (f.accel_min_used_mps2 < fo.accel_min_mps2 || f.accel_max_used_mps2 > fo.accel_max_mps2)
@@ -443,12 +474,20 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
     sum_gap += f.gap_rel;
     max_gap = std::max(max_gap, f.gap_rel);
     min_gap = std::min(min_gap, f.gap_rel);
+    sum_gap_fa += row.fuel_aware_gap_rel;
+    max_gap_fa = std::max(max_gap_fa, row.fuel_aware_gap_rel);
+    min_gap_fa = std::min(min_gap_fa, row.fuel_aware_gap_rel);
   }
   PrintFuelPhases(rows);
   if (compared > 0)
     std::printf("summary fuel: %d cases compared (%d Ipopt failures); acceleration-optimal plan above the fuel optimum: "
                 "mean %+.2f%%, min %+.2f%%, max %+.2f%% (exact MidSUV model on both)\n",
                 compared, failed, 100.0 * sum_gap / compared, 100.0 * min_gap, 100.0 * max_gap);
+  if (compared > 0)
+    std::printf(
+        "summary fuel: fuel-aware plan (planner::SolveFuelTiming) above the fuel optimum: "
+        "mean %+.2f%%, min %+.2f%%, max %+.2f%%\n",
+        100.0 * sum_gap_fa / compared, 100.0 * min_gap_fa, 100.0 * max_gap_fa);
   if (!table_path.empty()) {
     if (!WriteFuelTable(table_path, rows, command)) {
       std::fprintf(stderr, "ecovil reference: error: cannot write the fuel table '%s'\n",

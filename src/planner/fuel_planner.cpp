@@ -15,6 +15,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kFeasTol = 1e-9;      // relative slack of the E24 tests (round-off)
 constexpr double kImproveRel = 1e-12;  // E27: a trial counts as better below this margin
 constexpr int kMaxSamples = 256;
+constexpr int kMaxPatternMoves = 16;  // E27: repeats of a successful sweep's move
 
 bool Finite(double x) { return std::isfinite(x); }
 
@@ -258,8 +259,10 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
   }
   double scale = 1.0;  // common factor of all steps (halved when a sweep finds no descent)
   plan.status = core::SolveStatus::kSolved;
+  std::array<double, 2 * kMaxFuelKnots> before{};
   while (m > 0 && scale * o.initial_time_step_s >= o.min_time_step_s) {
     bool improved = false;
+    for (int q = 0; q < m; ++q) before[q] = *var[q];
     for (int q = 0; q < m; ++q) {
       const double step = scale * (is_time[q] ? o.initial_time_step_s : o.initial_speed_step_mps);
       for (double sign : {1.0, -1.0}) {
@@ -279,6 +282,22 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
     if (plan.evaluations >= o.max_evaluations) {
       plan.status = core::SolveStatus::kMaxIterations;
       break;
+    }
+    // Pattern move (Hooke-Jeeves): repeat the sweep's whole move while it lowers the fuel.
+    for (int rep = 0; improved && rep < kMaxPatternMoves && plan.evaluations < o.max_evaluations;
+         ++rep) {
+      for (int q = 0; q < m; ++q) {
+        const double move = *var[q] - before[q];
+        before[q] = *var[q];
+        *var[q] += move;
+      }
+      const double ft = Evaluate(p, plan, rate, o.samples_per_segment, k, &limits);
+      ++plan.evaluations;
+      if (!(ft < f - kImproveRel * (1.0 + std::abs(f)))) {
+        for (int q = 0; q < m; ++q) *var[q] = before[q];
+        break;
+      }
+      f = ft;
     }
     if (!improved) scale *= 0.5;
   }

@@ -198,4 +198,25 @@ FuelComparison CompareFuel(const planner::TimingProblem& problem,
   return c;
 }
 
+TrajectoryFuel FuelOfPlan(const planner::TimingProblem& problem, const planner::FuelPlan& plan,
+                          const FuelReferenceOptions& o) {
+  auto sample = [&](double t, double& v, double& a) {
+    const planner::FuelPlanState st = planner::SampleFuelPlan(problem, plan, t);
+    v = st.speed_mps;
+    a = st.accel_mps2;
+  };
+  return Integrate(problem.t0_s, problem.t_final_s, o.eval_step_s, o.fuel, o.smoothing, sample);
+}
+
+namespace {
+double MidSuvRate(double speed_mps, double accel_mps2, const void* context) {
+  return control::FuelRate(speed_mps, accel_mps2, 0.0,
+                           *static_cast<const control::FuelModelParams*>(context));
+}
+}  // namespace
+
+planner::FuelRateModel MidSuvRateModel(const control::FuelModelParams& params) {
+  return {&MidSuvRate, &params};
+}
+
 }  // namespace ecovil::reference

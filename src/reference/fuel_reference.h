@@ -30,6 +30,7 @@
 
 #include "control/fuel_model.h"
 #include "core/status.h"
+#include "planner/fuel_planner.h"
 #include "planner/timing_problem.h"
 
 namespace ecovil::reference {
@@ -108,5 +109,14 @@ struct FuelComparison {
 [[nodiscard]] FuelComparison CompareFuel(const planner::TimingProblem& problem,
                                          const planner::TimingSolution& plan,
                                          const FuelReferenceOptions& options = {});
+
+// The fuel-aware plan (planner::SolveFuelTiming) on the same fine grid and models as CompareFuel's
+// trajectories (exact and smoothed MidSUV, standing still after an early arrival at a stop).
+[[nodiscard]] TrajectoryFuel FuelOfPlan(const planner::TimingProblem& problem,
+                                        const planner::FuelPlan& plan,
+                                        const FuelReferenceOptions& options = {});
+
+// The MidSUV rate (exact, grade 0) as the planner's fuel-rate model; `params` must outlive it.
+[[nodiscard]] planner::FuelRateModel MidSuvRateModel(const control::FuelModelParams& params);
 
 }  // namespace ecovil::reference
