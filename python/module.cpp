@@ -492,9 +492,15 @@ class Simulation {
     // SUMO's car-following model.
     python_ego_ = ego_controller && *ego_controller == "python";
     if (python_ego_) ego_controller = "hv";
-    scenario_ = std::make_unique<core::Scenario>(LoadForRun(
-        "Simulation", scenario_file, out_dir, seed, std::move(ego_controller), v2i_range_m,
-        std::move(automated_ids), no_automated, overrides, automated_controller));
+    try {
+      scenario_ = std::make_unique<core::Scenario>(LoadForRun(
+          "Simulation", scenario_file, out_dir, seed, std::move(ego_controller), v2i_range_m,
+          std::move(automated_ids), no_automated, overrides, automated_controller));
+    } catch (const py::value_error& e) {
+      const std::string what = e.what();
+      if (what.find("ego_controller:") == std::string::npos) throw;
+      throw py::value_error(what + "; Simulation also takes 'python' (the ego driven from Python)");
+    }
     slot_ = std::make_unique<SimulationSlot>("Simulation");
     experiment::RunOptions opt;
     opt.run_dir = out_dir;

@@ -116,6 +116,9 @@ void RunRecorder::Observe(const sim::Corridor& corridor) {
   metrics_.Observe(t_s, corridor.vehicles(), corridor.spat(), corridor.colliding_ids());
   if (plans_ != nullptr) {
     plan_line_.clear();
+    // A controller counted after the start (CorridorRun::CountController: the VIL ego's reference
+    // controller) joins the log; the list grows once.
+    if (replans_seen_.size() < hosted_->size()) replans_seen_.resize(hosted_->size(), 0);
     for (std::size_t i = 0; i < hosted_->size(); ++i) {
       const HostedVehicle& h = (*hosted_)[i];
       if (h.behaviour == nullptr || h.behaviour->replans() == replans_seen_[i]) continue;

@@ -33,8 +33,8 @@ class RunRecorder {
   // output.trajectories) trajectories.csv is written in `run_dir` (as <file>.tmp until Commit).
   // `check_write_every_steps` > 0: a failed trajectory write throws core::IoError at the next
   // multiple of that step count (a full disk stops a headless run early); 0: only at Commit.
-  // With `hosted` (must outlive the recorder) and output.plans, every replan of their planners is
-  // a row group of plans.csv (kPlansHeader), committed with trajectories.csv.
+  // With `hosted` (must outlive the recorder; it may grow) and output.plans, every replan of their
+  // planners is a row group of plans.csv (kPlansHeader), committed with trajectories.csv.
   RunRecorder(const core::Scenario& scenario, std::string run_dir, bool write_outputs,
               int check_write_every_steps = 0, const std::vector<HostedVehicle>* hosted = nullptr);
 

@@ -112,3 +112,19 @@ def test_set_ego_accel_needs_a_python_ego(tmp_path):
             sim.set_ego_accel(1.0)
         result = sim.run()
     assert result["summary"]["ego_controller"] == "hv"
+
+
+def test_an_unknown_ego_controller_names_the_python_choice(tmp_path):
+    with pytest.raises(ValueError, match="unknown controller 'pilot'.*also takes 'python'"):
+        ecovil.Simulation(SYNTHETIC, out_dir=tmp_path / "a", ego_controller="pilot")
+    assert not ecovil._ecovil._simulation_active() and not (tmp_path / "a").exists()
+
+
+def test_a_simulation_dropped_unfinished_commits_nothing_and_frees_the_process(tmp_path):
+    sim = ecovil.Simulation(SYNTHETIC, out_dir=tmp_path / "a", ego_controller="python")
+    sim.set_ego_controller(lambda view: 0.3)
+    for _ in range(5):
+        sim.step()
+    del sim
+    assert not (tmp_path / "a" / "summary.json").exists()
+    assert not ecovil._ecovil._simulation_active()
