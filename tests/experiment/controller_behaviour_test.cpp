@@ -8,7 +8,9 @@
 #include <memory>
 #include <vector>
 
+#include "control/av_mpc.h"
 #include "control/cav_controller.h"
+#include "testing/alloc_counter.h"
 
 namespace ecovil::experiment {
 namespace {
@@ -84,6 +86,50 @@ TEST(ControllerBehaviour, CountsASpatExhaustedStopApartFromTheFallback) {
   EXPECT_EQ(b.command_counts().spat_exhausted_steps, 1);
   EXPECT_EQ(b.fallback_steps(), 0) << "a stop the CAV drives is not a failure";
   EXPECT_LT(b.last_output().command_mps2, 0.0);  // slowing for the red
+}
+
+// The plan log (plans.csv) takes a row group at every replan: at 50 ms steps the CAV's planner runs
+// every other step (control_step_ms 100); the AV has no planner. Counting does not allocate.
+TEST(ControllerBehaviour, CountsAReplanEveryControlPeriodWithoutAllocating) {
+  control::CavOptions o;
+  o.planner.v2i_range_m = 500.0;
+  HostedOptions ho;
+  ho.v2i_range_m = 500.0;
+  ControllerBehaviour cav(std::make_unique<control::CavController>(o), ho);
+  ControllerBehaviour av(std::make_unique<control::AvMpc>(control::AvMpcOptions{}), ho);
+  EXPECT_NE(cav.cav(), nullptr);
+  EXPECT_EQ(av.cav(), nullptr);
+  sim::VehicleState self;
+  self.id = "ego";
+  self.speed_mps = 10.0;
+  self.present = true;
+  std::vector<sim::SignalSpat> signals(1);
+  signals[0].id = "s1";
+  signals[0].position_m = 300.0;
+  signals[0].num_windows = 1;
+  signals[0].windows[0] = {0, 60'000};
+  sim::BehaviourInput in;
+  in.step_s = 0.05;
+  in.self = &self;
+  in.signals = &signals;
+  in.speed_limit_mps = 17.8;
+  in.stop_sign_m = 1000.0;
+  (void)cav.CommandAccel(in);  // warm-up
+  (void)av.CommandAccel(in);
+  const ecovil::testing::AllocationCounter allocations;
+  for (int k = 1; k <= 10; ++k) {
+    in.now_ms = 50 * k;
+    self.s_m = 0.5 * k;
+    (void)cav.CommandAccel(in);
+    (void)av.CommandAccel(in);
+  }
+  EXPECT_EQ(allocations.count(), 0);
+  EXPECT_EQ(cav.replans(), 1 + 5);  // at 0, 100, ..., 500 ms
+  EXPECT_EQ(cav.last_replan().time_ms, 500);
+  EXPECT_DOUBLE_EQ(cav.last_replan().s_m, 5.0);
+  EXPECT_EQ(cav.last_replan().source, CommandSource::kSolution);
+  EXPECT_EQ(cav.cav()->info().plan.selection.num_signals, 1);
+  EXPECT_EQ(av.replans(), 0);
 }
 
 }  // namespace
