@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Plots of the planner-only regression case written by `ecovil plan --out DIR`.
 
-Reads DIR/plan.json and DIR/plan_trajectory.csv, writes
+Reads DIR/plan.json and DIR/plan_trajectory.csv, writes (PNG and SVG, the phase colours of
+tools/plot_timespace.py)
   DIR/plan_time_space.png  position over time over the signal phases, one panel per tuning, with the
                            selected (usable) green windows and the E4 feasible windows shaded
   DIR/plan_speed.png       speed over position for the four tunings
@@ -54,9 +55,9 @@ def main():
         k = k0
         while g + k * cyc < t_end:
             on = g + k * cyc
-            out.append((on, on + gr, "#3cb44b"))
-            out.append((on + gr, on + gr + am, "#ffd700"))
-            out.append((on + gr + am, on + cyc, "#e6194b"))
+            out.append((on, on + gr, "#2ca02c"))
+            out.append((on + gr, on + gr + am, "#ffbf00"))
+            out.append((on + gr + am, on + cyc, "#d62728"))
             k += 1
         return [(max(a, 0.0), min(b, t_end), c) for a, b, c in out if b > 0.0 and a < t_end]
 
@@ -97,8 +98,8 @@ def main():
             ax.set_xlabel("time t [s]")
     for j in range(n, rows * cols):
         axes[j // cols][j % cols].axis("off")
-    handles = [Patch(color="#3cb44b", label="green"), Patch(color="#ffd700", label="amber"),
-               Patch(color="#e6194b", label="red"),
+    handles = [Patch(color="#2ca02c", label="green"), Patch(color="#ffbf00", label="amber"),
+               Patch(color="#d62728", label="red"),
                Patch(facecolor="#9be39b", alpha=0.45, label="selected green window (usable part)"),
                Patch(facecolor="none", edgecolor="#1b7a1b", hatch="////", label="feasible window (E4)"),
                Line2D([], [], marker="o", ls="", color="k", label="entering time"),
@@ -106,7 +107,8 @@ def main():
     fig.legend(handles=handles, loc="lower center", ncol=7, fontsize=8)
     fig.suptitle("Eco-speed planner from rest, synthetic route (planner only)")
     fig.tight_layout(rect=(0, 0.04, 1, 0.97))
-    fig.savefig(os.path.join(args.dir, "plan_time_space.png"), dpi=110)
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(args.dir, "plan_time_space." + ext), dpi=110)
     plt.close(fig)
 
     # 2. Speed over position.
@@ -128,7 +130,8 @@ def main():
     ax.legend(fontsize=8, title="(r_des, dt_des, dt_fea)", title_fontsize=8)
     ax.set_title("Planned speed over position (signals dotted, stop sign dashed)")
     fig.tight_layout()
-    fig.savefig(os.path.join(args.dir, "plan_speed.png"), dpi=110)
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(args.dir, "plan_speed." + ext), dpi=110)
     plt.close(fig)
     print(f"wrote {args.dir}/plan_time_space.png, {args.dir}/plan_speed.png")
     return 0
