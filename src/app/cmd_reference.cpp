@@ -239,7 +239,7 @@ std::vector<RecordedPlan> RecordCavPlans(const std::string& scenario_file, doubl
 
 // One compared case, for --fuel-table.
 struct FuelRow {
-  const RecordedPlan* plan;
+  const RecordedPlan* plan = nullptr;
   reference::FuelComparison fuel;
   // The fuel-aware plan (planner::SolveFuelTiming from the same plan, docs/planner-fuel.md).
   planner::FuelPlan fuel_plan;
@@ -395,7 +395,7 @@ void PrintFuelPhases(const std::vector<FuelRow>& rows) {
 
 int RunFuelReference(const std::vector<std::string>& scenarios, double period_s, int max_per_route,
                      const std::string& out_dir, const std::string& table_path,
-                     const std::string& command) {
+                     const std::string& command, const planner::FuelPlanOptions& fuel_aware) {
   reference::FuelReferenceOptions fo;
   const reference::SmoothingError se = reference::SmoothingErrorOnGrid(
       22.2, fo.accel_min_mps2, fo.accel_max_mps2, fo.fuel, fo.smoothing);
@@ -417,6 +417,11 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
       "switching "
       "lines), max %.4f g/s away from them, mean %.4f g/s\n",
       fo.accel_min_mps2, fo.accel_max_mps2, se.max_abs_gps, se.max_abs_away_gps, se.mean_abs_gps);
+  std::printf(
+      "# Fuel-aware plan (docs/planner-fuel.md E23-E27): %d virtual knot(s) per segment, %d "
+      "midpoint "
+      "samples per piece, compass search from the plan, at most %d evaluations\n",
+      fuel_aware.splits_per_segment, fuel_aware.samples_per_segment, fuel_aware.max_evaluations);
   std::vector<RecordedPlan> cases;
   for (const reference::RegressionCase& rc : reference::BuildRegressionCases()) {
     if (rc.selection.status != core::SolveStatus::kSolved) continue;
@@ -441,8 +446,10 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
   for (const RecordedPlan& c : cases) {
     if (!core::IsUsable(c.timing.status)) continue;
     const reference::FuelComparison f = reference::CompareFuel(c.problem, c.timing, fo);
-    FuelRow row{&c, f};
-    row.fuel_plan = planner::SolveFuelTiming(c.problem, c.timing, rate);
+    FuelRow row;
+    row.plan = &c;
+    row.fuel = f;
+    row.fuel_plan = planner::SolveFuelTiming(c.problem, c.timing, rate, fuel_aware);
     row.fuel_aware = core::IsUsable(row.fuel_plan.status)
                          ? reference::FuelOfPlan(c.problem, row.fuel_plan, fo)
                          : f.plan;  // no fuel-aware plan: the acceleration-optimal one is driven
@@ -555,6 +562,13 @@ int CmdReference(int argc, char** argv) {
                  "at most this many replans per route (0 = all)")
       ->check(CLI::NonNegativeNumber);
   cli.add_option("--fuel-out", fuel_out, "work directory of the headless runs")->check(OutputDir());
+  planner::FuelPlanOptions fuel_aware;
+  cli.add_option("--fuel-aware-splits", fuel_aware.splits_per_segment,
+                 "with --fuel: virtual knots per segment of the fuel-aware plan (E26)")
+      ->check(CLI::Range(0, planner::kMaxFuelSplits));
+  cli.add_option("--fuel-aware-evaluations", fuel_aware.max_evaluations,
+                 "with --fuel: fuel evaluations of the fuel-aware search (E27)")
+      ->check(CLI::Range(1, 10000000));
   std::string fuel_table;
   cli.add_option("--fuel-table", fuel_table,
                  "with --fuel: also write the table to this file (.json, else CSV); as "
@@ -573,7 +587,7 @@ int CmdReference(int argc, char** argv) {
     std::string command = "ecovil reference";
     for (int k = 1; k < argc; ++k) command += std::string(" ") + argv[k];
     return RunFuelReference(fuel_scenarios, fuel_period_s, fuel_max_per_route, fuel_out, fuel_table,
-                            command);
+                            command, fuel_aware);
   }
   if (random_count == 0 && !regression && cf_count == 0) {
     std::fprintf(

@@ -1,10 +1,13 @@
 // Full replan (planner::Planner::Plan: horizon, window selector E1-E4, PMP E6-E9 with the exact
-// speed-bounded stage E15-E22 where the bound is active, ensemble E14) for N = 1..6 connected signals.
+// speed-bounded stage E15-E22 where the bound is active, ensemble E14) for N = 1..6 connected
+// signals.
 //
 // Corridor: N fixed-time signals 300 m apart (cycle 90 s = 46 g + 5 a + 39 r, first green onsets
 // 57/47/73/59/65/52 s: the synthetic route's timings extended), stop sign 300 m after the last
 // signal, speed limit 17.8 m/s, V2I range covering all N signals, default tuning (0.9, 5, 20).
-// States: from rest at s = 0, t = 0 (the regression case) and moving at 10 m/s.
+// BM_FuelPlan*: the same replan followed by planner::SolveFuelTiming (MidSUV,
+// docs/planner-fuel.md). States: from rest at s = 0, t = 0 (the regression case) and moving at 10
+// m/s.
 //
 // Each call is timed individually; the per-call median and p99 are reported as counters
 // (median_us, p99_us; Google Benchmark's own time column is the mean).
@@ -16,6 +19,8 @@
 #include <optional>
 #include <vector>
 
+#include "control/fuel_model.h"
+#include "planner/fuel_planner.h"
 #include "planner/planner.h"
 
 namespace {
@@ -34,7 +39,14 @@ SignalPreview Corridor(int n) {
   return sp;
 }
 
-void RunPlan(benchmark::State& state, double v0_mps) {
+double MidSuvRate(double speed_mps, double accel_mps2, const void* context) {
+  return ecovil::control::FuelRate(speed_mps, accel_mps2, 0.0,
+                                   *static_cast<const ecovil::control::FuelModelParams*>(context));
+}
+
+// fuel_aware: Plan, then planner::SolveFuelTiming from its plan (MidSUV, default options): the
+// per-replan cost of a fuel-aware CAV (docs/planner-fuel.md).
+void RunPlan(benchmark::State& state, double v0_mps, bool fuel_aware = false) {
   const int n = static_cast<int>(state.range(0));
   PlannerOptions o;
   o.v2i_range_m = 300.0 * n;
@@ -46,10 +58,20 @@ void RunPlan(benchmark::State& state, double v0_mps) {
   int iterations = 0;
   int solved = 0;
   int bound_active = 0;
+  const ecovil::control::FuelModelParams fuel_params;
+  const ecovil::planner::FuelRateModel rate{&MidSuvRate, &fuel_params};
+  double fuel_gain_pct = 0.0;
+  int fuel_evaluations = 0;
   for (auto _ : state) {
     planner.Reset();
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = planner.Plan({0.0, 0.0, v0_mps}, sp, stop_sign_m, std::nullopt);
+    if (fuel_aware) {
+      const auto f = ecovil::planner::SolveFuelTiming(r.selection.problem, r.timing, rate);
+      benchmark::DoNotOptimize(f.fuel_g);
+      fuel_gain_pct = f.start_fuel_g > 0.0 ? 100.0 * (1.0 - f.fuel_g / f.start_fuel_g) : 0.0;
+      fuel_evaluations = f.evaluations;
+    }
     const auto t1 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(r.a_ref_mps2);
     if (samples_us.size() < samples_us.capacity())
@@ -67,13 +89,21 @@ void RunPlan(benchmark::State& state, double v0_mps) {
   state.counters["newton_iters"] = iterations;
   state.counters["solved"] = solved;
   state.counters["bound_active"] = bound_active;
+  if (fuel_aware) {
+    state.counters["fuel_gain_pct"] = fuel_gain_pct;
+    state.counters["fuel_evals"] = fuel_evaluations;
+  }
 }
 
 void BM_PlanFromRest(benchmark::State& state) { RunPlan(state, 0.0); }
 void BM_PlanMoving10(benchmark::State& state) { RunPlan(state, 10.0); }
+void BM_FuelPlanFromRest(benchmark::State& state) { RunPlan(state, 0.0, true); }
+void BM_FuelPlanMoving10(benchmark::State& state) { RunPlan(state, 10.0, true); }
 
 BENCHMARK(BM_PlanFromRest)->DenseRange(1, 6)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PlanMoving10)->DenseRange(1, 6)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FuelPlanFromRest)->DenseRange(1, 6)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FuelPlanMoving10)->DenseRange(1, 6)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
