@@ -29,7 +29,17 @@ struct TrafficLevel {
   // Map form `name: {vehicles: [..], controller: cav-q}`: what they run
   // (traffic.automated_controller); nullopt: "auto" (the list form).
   std::optional<core::DriverKind> controller;
+  // A level of the matrix's `automated_share` axis ("pen<share>"): the automated ids are chosen
+  // per route by PenetrationIds(share, virtual vehicles); automated_ids is then empty here.
+  std::optional<double> automated_share;
 };
+
+// The virtual vehicles automated at penetration `share` of `virtual_vehicles` (ids 1..N from the
+// front): k = round(share * N) ids, evenly spaced over the string, id_i = floor((i + 0.5) N / k) +
+// 1 for i = 0..k-1 (0.1 of 13: 7; 0.3 of 13: 2, 5, 9, 12). A fixed choice, not drawn per seed: a
+// seed is a set of human drivers, and paired comparisons over seeds must differ in the drivers
+// only.
+[[nodiscard]] std::vector<int> PenetrationIds(double share, int virtual_vehicles);
 
 // A named set of controller options (a matrix axis): "dotted.key: value" overrides of the route
 // scenarios' `controllers:` section, e.g. th0: {av.time_headway_s: 0}.
@@ -54,8 +64,16 @@ struct SweepMatrix {
   // `--set network.demand_automated.share=<share>`; empty: the scenarios' own share (ids
   // unchanged).
   std::vector<double> demand_automated_shares;
+  // Optional axis: penetration, the share of the virtual vehicles that are automated (AV at range
+  // 0, CAV above), expanded into traffic levels "pen<share>" after the listed ones.
+  std::vector<double> automated_shares;
   std::vector<std::uint32_t>
       plot_seeds;  // runs with these seeds also draw their time-space diagram
+  // `outputs: compact` (the default): every run writes fcd.xml.gz instead of fcd.xml, and runs
+  // outside plot_seeds write no trajectories.csv and no plans.csv (summary.json, config.json,
+  // tripinfo.xml and the rest stay: all the tables, the report, --list and resume need).
+  // `outputs: full`: the route scenarios' own output settings.
+  bool compact_outputs = true;
   std::string output_dir = "runs/matrix";
 };
 
@@ -90,6 +108,9 @@ struct RunSpec {
   std::string traffic;
   std::vector<int> automated_ids;
   std::optional<core::DriverKind> automated_controller;  // TrafficLevel::controller
+  std::optional<double> automated_share;  // TrafficLevel::automated_share; nullopt: listed ids
+  int virtual_vehicles = 0;               // of the route's scenario (runs.csv automated_share)
+  bool compact_outputs = false;           // SweepMatrix::compact_outputs
   core::DriverKind ego = core::DriverKind::kHuman;
   std::optional<double> v2i_range_m;
   std::uint32_t seed = 1;
@@ -108,6 +129,8 @@ struct RunSpec {
   [[nodiscard]] std::array<std::string, kRunKeyColumns.size()> Key() const;
   // "300", "n/a"
   [[nodiscard]] std::string RangeText() const;
+  // The penetration: automated_share's label, else automated ids / virtual vehicles ("0.1538").
+  [[nodiscard]] std::string PenetrationText() const;
   // Arguments after the executable: run <scenario> --out <dir> --seed .. --ego-controller ..
   [[nodiscard]] std::vector<std::string> WorkerArgs(const std::string& run_dir) const;
 };

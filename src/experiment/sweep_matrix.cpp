@@ -81,10 +81,27 @@ ordered_json sweep_detail::MatrixJson(const SweepMatrix& m, const std::string& s
                                               r.scenario.Describe().signals.front().position_m}});
   }
   ordered_json traffic = ordered_json::array();
-  for (const auto& t : m.traffic)
-    traffic.push_back({{"name", t.name},
-                       {"automated_ids", t.automated_ids},
-                       {"controller", t.controller ? core::ToString(*t.controller) : "auto"}});
+  for (const auto& t : m.traffic) {
+    // A penetration level lists the first route's ids here, every route's below.
+    ordered_json level = {
+        {"name", t.name},
+        {"automated_ids",
+         t.automated_share && !m.routes.empty()
+             ? PenetrationIds(*t.automated_share, m.routes.front().scenario.virtual_vehicles)
+             : t.automated_ids},
+        {"controller", t.controller ? core::ToString(*t.controller) : "auto"}};
+    if (t.automated_share) {
+      // The ids each route ran with (PenetrationIds: evenly spaced, the same for every seed).
+      ordered_json by_route = ordered_json::object();
+      for (const auto& r : m.routes)
+        by_route[r.name] = PenetrationIds(*t.automated_share, r.scenario.virtual_vehicles);
+      level["automated_share"] = ExactLabel(*t.automated_share);
+      level["automated_ids_by_route"] = by_route;
+      level["automated_ids_rule"] =
+          "k = round(share * N) of the N virtual vehicles, id_i = floor((i + 0.5) N / k) + 1";
+    }
+    traffic.push_back(level);
+  }
   ordered_json egos = ordered_json::array();
   for (auto e : m.ego_controllers) egos.push_back(core::ToString(e));
   return {{"name", m.name},
@@ -100,7 +117,28 @@ ordered_json sweep_detail::MatrixJson(const SweepMatrix& m, const std::string& s
           {"demand_automated_shares", m.demand_automated_shares},
           {"v2i_range_labels", Labels(m.v2i_ranges_m)},
           {"demand_automated_share_labels", Labels(m.demand_automated_shares)},
+          {"automated_shares", m.automated_shares},
+          {"automated_share_labels", Labels(m.automated_shares)},
+          {"outputs", m.compact_outputs ? "compact" : "full"},
           {"run_key", kRunKeyColumns}};
+}
+
+std::vector<int> PenetrationIds(double share, int virtual_vehicles) {
+  const int n = std::max(0, virtual_vehicles);
+  const int k = std::clamp(static_cast<int>(std::lround(share * n)), 0, n);
+  std::vector<int> ids;
+  // id_i = floor((i + 0.5) N / k) + 1, in integers: (2i + 1) N / (2k) + 1.
+  for (int i = 0; i < k; ++i) ids.push_back((2 * i + 1) * n / (2 * k) + 1);
+  return ids;
+}
+
+std::string RunSpec::PenetrationText() const {
+  if (automated_share) return ExactLabel(*automated_share);
+  if (virtual_vehicles <= 0) return "";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g",
+                static_cast<double>(automated_ids.size()) / static_cast<double>(virtual_vehicles));
+  return buf;
 }
 
 std::string RunSpec::RangeText() const { return v2i_range_m ? RangeLabel(*v2i_range_m) : "n/a"; }
@@ -187,6 +225,11 @@ std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
                                 RangeLabel(v2i_range_m.value_or(0.0)),
                                 "--quiet"};
   if (!plot) a.push_back("--no-plot");
+  if (compact_outputs) {  // SweepMatrix::compact_outputs: what the tables and the report need
+    a.insert(a.end(), {"--set", "output.fcd_gzip=true"});
+    if (!plot)
+      a.insert(a.end(), {"--set", "output.trajectories=false", "--set", "output.plans=false"});
+  }
   if (automated_ids.empty()) {
     a.push_back("--no-automated");
   } else {
@@ -293,6 +336,39 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
       out.traffic.push_back(std::move(t));
     }
     traffic.Finish();
+  }
+
+  // automated_share: [0, 0.1, 0.3] (penetration: traffic levels "pen<share>", ids PenetrationIds)
+  if (m.Has("automated_share")) {
+    out.automated_shares = m.List<double>("automated_share", true);
+    if (out.automated_shares.empty())
+      m.Fail("automated_share", "needs at least one share (or leave the key out)");
+    for (std::size_t i = 0; i < out.automated_shares.size(); ++i) {
+      const double a = out.automated_shares[i];
+      if (!std::isfinite(a) || a < 0.0 || a > 1.0)
+        m.Fail("automated_share", "share " + ExactLabel(a) + " outside 0..1");
+      for (std::size_t j = 0; j < i; ++j) {
+        if (out.automated_shares[j] == a)
+          m.Fail("automated_share", "share " + ExactLabel(a) + " listed twice");
+        for (const auto& r : out.routes) {
+          const int n = r.scenario.virtual_vehicles;
+          if (PenetrationIds(out.automated_shares[j], n) == PenetrationIds(a, n)) {
+            m.Fail("automated_share",
+                   "shares " + ExactLabel(out.automated_shares[j]) + " and " + ExactLabel(a) +
+                       " automate the same " + std::to_string(PenetrationIds(a, n).size()) +
+                       " of route " + r.name + "'s " + std::to_string(n) + " virtual vehicles");
+          }
+        }
+      }
+      TrafficLevel t;
+      t.name = "pen" + ExactLabel(a);
+      t.automated_share = a;
+      for (const auto& other : out.traffic) {
+        if (other.name == t.name)
+          m.Fail("automated_share", "level name " + t.name + " is also a traffic level's name");
+      }
+      out.traffic.push_back(std::move(t));
+    }
   }
 
   for (const auto& e : m.List<std::string>("ego_controllers", true)) {
@@ -404,6 +480,12 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
       }
     }
   }
+  {
+    const std::string outputs = m.Optional<std::string>("outputs", "compact");
+    if (outputs != "compact" && outputs != "full")
+      m.Fail("outputs", "unknown value '" + outputs + "' (compact or full)");
+    out.compact_outputs = outputs == "compact";
+  }
   out.output_dir = m.Required<std::string>("output_dir");
   if (out.output_dir.empty()) m.Fail("output_dir", "must not be empty");
   m.Finish();
@@ -430,7 +512,11 @@ std::vector<RunSpec> ExpandMatrix(const SweepMatrix& m) {
   std::vector<RunSpec> runs;
   for (const auto& route : m.routes) {
     const core::DriverKind hosted = route.scenario.network.demand_automated.controller;
-    for (const auto& traffic : m.traffic) {
+    for (const auto& level : m.traffic) {
+      TrafficLevel traffic = level;  // a penetration level's ids are the route's
+      if (level.automated_share)
+        traffic.automated_ids =
+            PenetrationIds(*level.automated_share, route.scenario.virtual_vehicles);
       for (const auto ego : m.ego_controllers) {
         for (const auto& share : shares) {
           // Hosted demand vehicles are automated; connected ones make the range matter too.
@@ -465,6 +551,9 @@ std::vector<RunSpec> ExpandMatrix(const SweepMatrix& m) {
                 s.traffic = traffic.name;
                 s.automated_ids = traffic.automated_ids;
                 s.automated_controller = traffic.controller;
+                s.automated_share = traffic.automated_share;
+                s.virtual_vehicles = route.scenario.virtual_vehicles;
+                s.compact_outputs = m.compact_outputs;
                 s.ego = ego;
                 s.v2i_range_m = range;
                 s.seed = seed;

@@ -194,7 +194,7 @@ void sweep_detail::WriteTables(const SweepResult& res) {
       "ego_fuel_midsuv_g,ego_fuel_sumo_g,ego_travel_time_s,ego_stops,ego_reached_end,collisions,"
       "red_violations,integrity_ok,simulated_s,wall_s,real_time_factor,worker_wall_s,run_dir,"
       "log,controller_variant,av_time_headway_s,cav_tuning,demand_automated_share," +
-      std::string(kNetworkColumns) + "\n";
+      std::string(kNetworkColumns) + ",automated_share\n";
   std::string veh =
       "run_id,route,traffic,ego_controller,v2i_range_m,seed,vehicle_id,kind,window_complete,"
       "fuel_midsuv_g,fuel_sumo_g,travel_time_s,stops,collisions,red_violations,controller_variant,"
@@ -224,7 +224,7 @@ void sweep_detail::WriteTables(const SweepResult& res) {
         << NetworkColumns(cols && o.status != RunStatus::kError && o.status != RunStatus::kCrashed
                               ? sum
                               : std::nullopt)
-        << "\n";
+        << "," << s.PenetrationText() << "\n";
     runs += row.str();
   }
   core::WriteFileAtomic(res.out_dir + "/runs.csv", runs);

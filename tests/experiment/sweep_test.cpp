@@ -167,6 +167,12 @@ TEST(SweepMatrix, WorkerArgumentsCarryTheRunIdentity) {
                                            "150",
                                            "--quiet",
                                            "--no-plot",
+                                           "--set",
+                                           "output.fcd_gzip=true",
+                                           "--set",
+                                           "output.trajectories=false",
+                                           "--set",
+                                           "output.plans=false",
                                            "--automated-ids",
                                            "1",
                                            "11"};
@@ -508,6 +514,68 @@ TEST(SweepMatrix, TheRunKeyIsOneTupleForIdsAndColumns) {
   EXPECT_EQ(std::string(kRunKeyColumns[4]), "controller_variant");
 }
 
+TEST(SweepMatrix, CompactOutputsKeepFullOutputsForPlotSeedsOnly) {
+  const std::string plot =
+      Replace(kFull, "output_dir: runs/x", "plot_seeds: [1]\noutput_dir: runs/x");
+  const auto runs = ExpandMatrix(LoadSweepMatrix(WriteMatrix("compact", plot)));
+  for (const auto& r : runs) {
+    const auto a = r.WorkerArgs("/tmp/x");
+    EXPECT_THAT(a, ::testing::Contains("output.fcd_gzip=true")) << r.Id();
+    const bool drops = std::find(a.begin(), a.end(), "output.trajectories=false") != a.end() &&
+                       std::find(a.begin(), a.end(), "output.plans=false") != a.end();
+    EXPECT_EQ(drops, r.seed != 1) << r.Id();
+  }
+  const auto full = ExpandMatrix(LoadSweepMatrix(WriteMatrix(
+      "full-out", Replace(plot, "output_dir: runs/x", "outputs: full\noutput_dir: runs/x"))));
+  for (const auto& r : full)
+    EXPECT_THAT(r.WorkerArgs("/tmp/x"), ::testing::Not(::testing::Contains("--set"))) << r.Id();
+  EXPECT_THAT(LoadError(Replace(kFull, "output_dir: runs/x", "outputs: small\noutput_dir: runs/x")),
+              HasSubstr("outputs: unknown value 'small' (compact or full)"));
+}
+
+TEST(SweepMatrix, PenetrationIdsAreEvenlySpacedAndTheSameForEverySeed) {
+  EXPECT_EQ(PenetrationIds(0.0, 13), std::vector<int>{});
+  EXPECT_EQ(PenetrationIds(0.1, 13), std::vector<int>{7});
+  EXPECT_EQ(PenetrationIds(0.3, 13), (std::vector<int>{2, 5, 9, 12}));
+  EXPECT_EQ(PenetrationIds(1.0, 13).size(), 13u);
+  EXPECT_EQ(PenetrationIds(1.0, 13).back(), 13);
+}
+
+TEST(SweepMatrix, AutomatedShareIsAPenetrationAxisInTheRunKey) {
+  const std::string body =
+      Replace(kFull, "output_dir: runs/x", "automated_share: [0, 0.1, 0.3]\noutput_dir: runs/x");
+  const auto m = LoadSweepMatrix(WriteMatrix("pen", body));
+  ASSERT_EQ(m.traffic.size(), 5u);
+  EXPECT_EQ(m.traffic[3].name, "pen0.1");
+  const auto runs = ExpandMatrix(m);
+  std::set<std::array<std::string, kRunKeyColumns.size()>> keys;
+  for (const auto& r : runs) EXPECT_TRUE(keys.insert(r.Key()).second) << r.Id();
+  const auto it = std::find_if(runs.begin(), runs.end(), [](const RunSpec& r) {
+    return r.Id() == "peachtree_pen0.3_hv_r300_s2";  // automated traffic: the range matters
+  });
+  ASSERT_NE(it, runs.end());
+  EXPECT_EQ(it->Key()[1], "pen0.3");
+  EXPECT_EQ(it->automated_ids, (std::vector<int>{2, 5, 9, 12}));
+  EXPECT_EQ(it->PenetrationText(), "0.3");
+  const auto a = it->WorkerArgs("/tmp/x");
+  const auto ids = std::find(a.begin(), a.end(), "--automated-ids");
+  ASSERT_NE(ids, a.end());
+  EXPECT_EQ(std::vector<std::string>(ids + 1, ids + 5),
+            (std::vector<std::string>{"2", "5", "9", "12"}));
+  // Share 0 automates nobody: the range changes nothing for the HV ego there.
+  EXPECT_TRUE(std::any_of(runs.begin(), runs.end(),
+                          [](const RunSpec& r) { return r.Id() == "synthetic_pen0_hv_rna_s1"; }));
+  EXPECT_THAT(
+      LoadError(Replace(body, "[0, 0.1, 0.3]", "[0, 0.01]")),
+      HasSubstr("automated_share: shares 0 and 0.01 automate the same 0 of route synthetic's "
+                "13 virtual vehicles"));
+  EXPECT_THAT(LoadError(Replace(body, "[0, 0.1, 0.3]", "[0, 1.2]")),
+              HasSubstr("automated_share: share 1.2 outside 0..1"));
+  EXPECT_THAT(LoadError(Replace(Replace(body, "partial: [1, 11]", "pen0: [1, 11]"), "[0, 0.1, 0.3]",
+                                "[0]")),
+              HasSubstr("automated_share: level name pen0 is also a traffic level's name"));
+}
+
 TEST(SweepMatrix, DemandShareAxisNeedsImportedCorridorsAndIsPartOfTheKey) {
   EXPECT_THAT(LoadError(Replace(kFull, "output_dir: runs/x",
                                 "demand_automated_share: [0, 0.1]\noutput_dir: runs/x")),
@@ -635,7 +703,8 @@ int RunSweepExe(const std::string& out, const std::string& log) {
 TEST(SweepEndToEnd, RunsTheSmokeMatrixInParallelAndSkipsCompletedRunsOnRestart) {
   const fs::path out = ecovil::testing::TestScratchPath("sweep_test_e2e");
   fs::remove_all(out);
-  const std::string log1 = (fs::path(ecovil::testing::TestScratchPath("sweep_test_e2e_1").string() + ".log")).string();
+  const std::string log1 =
+      (fs::path(ecovil::testing::TestScratchPath("sweep_test_e2e_1").string() + ".log")).string();
   const int rc1 = RunSweepExe(out.string(), log1);
   EXPECT_EQ(rc1, 0) << ReadText(log1);
   const std::string runs_csv = ReadText(out / "runs.csv");
@@ -658,7 +727,8 @@ TEST(SweepEndToEnd, RunsTheSmokeMatrixInParallelAndSkipsCompletedRunsOnRestart) 
   fs::remove(redo / "summary.json");
   const auto stamp =
       fs::last_write_time(out / "runs" / "peachtree_none_cav_r0_s2" / "summary.json");
-  const std::string log2 = (fs::path(ecovil::testing::TestScratchPath("sweep_test_e2e_2").string() + ".log")).string();
+  const std::string log2 =
+      (fs::path(ecovil::testing::TestScratchPath("sweep_test_e2e_2").string() + ".log")).string();
   EXPECT_EQ(RunSweepExe(out.string(), log2), 0) << ReadText(log2);
   const std::string second = ReadText(log2);
   EXPECT_THAT(second, HasSubstr("6 runs (5 already complete)"));
