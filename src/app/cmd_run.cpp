@@ -9,6 +9,7 @@
 
 #include "app/cli_checks.h"
 #include "app/command.h"
+#include "app/compare.h"
 #include "core/config_error.h"
 #include "core/run_overrides.h"
 #include "core/scenario.h"
@@ -29,6 +30,7 @@ int CmdRun(int argc, char** argv) {
   std::vector<int> automated_ids;
   bool no_automated = false;
   std::vector<std::string> overrides;
+  std::string baseline_dir;
   cli.add_option("scenario", scenario_file, "scenario YAML (e.g. scenarios/peachtree.yaml)")->required();
   cli.add_option("--out", out_dir, "run directory (default: the scenario's output.dir)")
       ->check(OutputDir());
@@ -47,6 +49,9 @@ int CmdRun(int argc, char** argv) {
   cli.add_option("--set", overrides,
                  "override a scenario key before loading, e.g. --set controllers.av.time_headway_s=0 (repeatable)");
   cli.add_flag("--no-plot", no_plot, "skip the plots (timespace.png, run_panels.png / .svg)");
+  cli.add_option(
+      "--baseline", baseline_dir,
+      "after the run, print its comparison with this run directory (as ecovil compare DIR RUN)");
   cli.add_flag("--quiet", quiet, "print nothing on success (batch workers)");
   sim::GuiOptions gui;
   cli.add_flag("--gui", gui.enabled, "watch the run live in sumo-gui (needs a display; docs/watching-and-reopening.md)");
@@ -79,6 +84,12 @@ int CmdRun(int argc, char** argv) {
     return 2;
   }
   const core::Scenario sc = core::LoadScenarioWithOverrides(scenario_file, ov, "ecovil run");
+  try {  // before the run, not after it
+    if (!baseline_dir.empty())
+      CheckComparableRunDir(baseline_dir, out_dir.empty() ? sc.output.dir : out_dir);
+  } catch (const CompareError& e) {
+    return ErrorExit("run", e);
+  }
   experiment::RunOptions opt;
   opt.run_dir = out_dir;
   opt.plot = !no_plot;
@@ -89,7 +100,7 @@ int CmdRun(int argc, char** argv) {
   opt.gui = gui;
   for (int i = 0; i < argc; ++i) opt.command_line.emplace_back(argv[i]);
   const auto r = experiment::RunScenario(sc, opt);
-  const int rc = r.IntegrityOk() ? 0 : 3;
+  int rc = r.IntegrityOk() ? 0 : 3;
   if (!quiet) {
     std::fflush(stderr);
     std::fputs(experiment::FormatSummaryTable(sc, r).c_str(), stdout);
@@ -102,6 +113,8 @@ int CmdRun(int argc, char** argv) {
     }
     std::printf("outputs in %s (%s)\n", r.run_dir.c_str(), written.c_str());
   }
+  if (!baseline_dir.empty() && PrintComparison("run", baseline_dir, r.run_dir, false) != 0)
+    rc = kBadInputExitCode;
   if (gui.enabled) {
     // After libsumo's GUI mode, SUMO 1.15's static destructors abort at exit (a double free in
     // libproj's finaliser). Every output is closed by now: leave without running them.
