@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "control/fuel_model.h"
+#include "planner/fuel_planner.h"
 #include "planner/timing_solver.h"
 #include "reference/regression_case.h"
 
@@ -95,6 +96,37 @@ TEST(FuelReference, OptimumThroughThePlannerOnlyWindowsIsNoWorseThanThePlanAndMe
     ++compared;
   }
   EXPECT_EQ(compared, 2);
+}
+
+TEST(FuelAwarePlan, MidSuvRateModelIsTheControlLayersRate) {
+  const control::FuelModelParams params;
+  const planner::FuelRateModel rate = MidSuvRateModel(params);
+  for (double v : {0.0, 5.0, 9.0, 12.0, 17.8})
+    for (double a : {-2.0, -0.3, 0.0, 0.5, 1.5})
+      EXPECT_EQ(rate(v, a), control::FuelRate(v, a, 0.0, params));
+}
+
+TEST(FuelAwarePlan, SavesFuelOnThePlannerOnlyCasesOnTheFineGrid) {
+  // The planner-only cases (stop-ending): the fuel-aware plan burns less than the
+  // acceleration-optimal plan on the reference's own 0.01 s grid (not only under E23), and the
+  // start of its search integrates to the plan's fuel there (same trajectory).
+  const control::FuelModelParams params;
+  const planner::FuelRateModel rate = MidSuvRateModel(params);
+  for (const RegressionCase& rc : BuildRegressionCases()) {
+    const planner::TimingProblem& p = rc.selection.problem;
+    const planner::TimingSolution s = planner::SolveTiming(p);
+    ASSERT_TRUE(core::IsUsable(s.status)) << rc.tuning.label;
+    planner::FuelPlanOptions start_only;
+    start_only.max_evaluations = 1;
+    const planner::FuelPlan start = planner::SolveFuelTiming(p, s, rate, start_only);
+    const planner::FuelPlan fuel = planner::SolveFuelTiming(p, s, rate);
+    ASSERT_TRUE(core::IsUsable(fuel.status)) << rc.tuning.label;
+    const double start_g = FuelOfPlan(p, start).exact_g;
+    const double fuel_g = FuelOfPlan(p, fuel).exact_g;
+    EXPECT_NEAR(start_g, start.start_fuel_g, 5e-3 * start_g)
+        << rc.tuning.label;  // E23 vs fine grid
+    EXPECT_LT(fuel_g, start_g - 0.002 * start_g) << rc.tuning.label;
+  }
 }
 
 }  // namespace
