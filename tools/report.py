@@ -5,7 +5,10 @@ usage: report.py SWEEP_DIR
 
 Reads SWEEP_DIR/runs.csv, vehicles.csv and sweep.json; writes SWEEP_DIR/report/ with CSV tables,
 PNG figures and report.md. Every comparison is given under both fuel models (MidSUV and SUMO's),
-as mean and spread (std, min, max) over seeds, paired by seed (same seed = same human drivers).
+as the mean over seeds with its t-based 95 % confidence interval, paired by seed (same seed = same
+human drivers); every interval, bar whisker and band in the report is that 95 % t interval (the CSV
+tables add std, min and max). A section without data is left out or says in one line why it is
+empty.
 Baseline: HV ego behind all-human traffic. Runs that fail integrity are listed, never dropped; the
 comparisons use only runs whose integrity is ok and say how many seeds went into each number.
 
@@ -75,6 +78,14 @@ def stats(values):
     half = float(sps.t.ppf(0.975, v.size - 1) * std / math.sqrt(v.size)) if v.size > 1 else math.nan
     return {"n": int(v.size), "mean": float(v.mean()), "std": std, "min": float(v.min()), "max": float(v.max()),
             "ci_lo": float(v.mean()) - half, "ci_hi": float(v.mean()) + half}
+
+
+CI_CAPTION = "95 % t interval of the mean over seeds"
+
+
+def ci_half(s):
+    """Half width of the 95 % t interval (0 where there is none: n < 2), for whiskers and bands."""
+    return 0.0 if s["n"] < 2 or math.isnan(s["ci_hi"]) else s["ci_hi"] - s["mean"]
 
 
 def fmt(s, digits=1, unit=""):
@@ -282,6 +293,8 @@ def section_header(sw, md):
               "all-human traffic); such runs ran once per seed")
     md.append(f"- versions: ecovil {v.get('ecovil')} (git {v.get('git_revision')}, {v.get('build_type')}), "
               f"{v.get('sumo')}, Cyclone DDS {v.get('cyclonedds')}, Ipopt {v.get('ipopt')}")
+    md.append("- uncertainty: every interval, bar whisker and band in this report (tables and figures) is the t-based "
+              "95 % confidence interval of the mean over seeds; a cell with n = 1 has none and says so")
     md.append("- statistics: mean [t-based 95 % confidence interval] over seeds, paired by seed (a seed is a set of "
               "human drivers with their own desired speeds and W99 headways); only runs with integrity ok enter a "
               "comparison (n = seeds used). Fuel saving > 0 means less fuel than the reference; travel-time change "
@@ -434,7 +447,9 @@ def section_cav_vs_av(sw, md, out, figs):
                 continue
             ref = (traffic, "av", rng) + cfg[3:5]
             resolved = sw.resolve(route, ref)
-            av_range = resolved[2] if resolved else "n/a"
+            if resolved is None:
+                continue  # no AV ego ran in this cell (e.g. a matrix without the av ego): nothing to pair
+            av_range = resolved[2]
             c = comparison(sw, route, ref, cfg)
             where = f"{traffic}{group_label(cfg[3:5])}"
             if c["midsuv"]["n"] == 0:
@@ -551,6 +566,113 @@ def section_timespace(sw, md, out):
     return picked
 
 
+def penetration_of(sw, route, traffic):
+    """Share of the route's virtual vehicles automated in a traffic level: runs.csv `automated_share` (the
+    matrix's penetration axis, or automated ids / virtual vehicles), else from sweep.json's ids; NaN when
+    unknown."""
+    for r in sw.runs:
+        if r["route"] == route and r["traffic"] == traffic and r.get("automated_share", ""):
+            return fnum(r["automated_share"])
+    route_meta = next((r for r in sw.meta["matrix"]["routes"] if r["name"] == route), {})
+    n = route_meta.get("scenario", {}).get("traffic", {}).get("virtual_vehicles")
+    for t in sw.meta["matrix"]["traffic"]:
+        if t["name"] == traffic and n:
+            ids = t.get("automated_ids_by_route", {}).get(route, t["automated_ids"])
+            return len(ids) / n
+    return math.nan
+
+
+def section_study_table(sw, md, out):
+    """The study's table: ego fuel saving (both fuel models) and travel-time change against the HV baseline,
+    by V2I range x penetration, one table per route and ego kind, each cell mean [95 % CI] with n."""
+    rows = []
+    md.append("## The study's table: fuel saving by V2I range × penetration\n")
+    md.append("Ego fuel saving relative to the HV ego behind all-human traffic (same route, same seed; "
+              f"mean [{CI_CAPTION}], n = seeds paired), under both fuel models, with the ego's travel-time change "
+              "beside it. Penetration = share of the virtual vehicles that are automated (AV at range 0, CAV "
+              "above; the matrix's traffic levels and its `automated_share` axis). Table `study_table.csv`.\n")
+    for route in sw.routes:
+        for ego in sorted({c[1] for c in sw.configs(route)}, key=lambda e: EGO_ORDER.get(e, 9)):
+            for group in sw.groups:
+                cells = []
+                for cfg in sw.configs(route):
+                    if cfg[1] != ego or cfg[3:5] != group:
+                        continue
+                    base = baseline_for(sw, route, cfg)
+                    if sw.baseline_traffic is None or same_cell(sw, route, cfg, base):
+                        continue
+                    c = comparison(sw, route, base, cfg)
+                    cells.append((penetration_of(sw, route, cfg[0]), range_key(cfg[2]), cfg, c))
+                if not cells:
+                    continue
+                cells.sort(key=lambda x: (math.inf if math.isnan(x[0]) else x[0], x[1]))
+                md.append(f"### {route}, {ego.upper()} ego{group_label(group)}\n")
+                md.append("| penetration (traffic) | V2I range [m] | n | fuel saving MidSUV [%] | "
+                          "fuel saving cross-check [%] | travel-time change [s] | flag |")
+                md.append("|---|---|---|---|---|---|---|")
+                for pen, _, cfg, c in cells:
+                    pen_text = "?" if math.isnan(pen) else f"{100 * pen:.3g} %"
+                    md.append(f"| {pen_text} ({cfg[0]}) | {cfg[2]} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | "
+                              f"{fmt(c['sumo'])} | {fmt(c['tt'])} | {tt_flag(c)} |")
+                    rows.append([route, ego, cfg[0], pen, cfg[2], cfg[3], cfg[4], c["midsuv"]["n"],
+                                 c["midsuv"]["mean"], c["midsuv"]["ci_lo"], c["midsuv"]["ci_hi"],
+                                 c["sumo"]["mean"], c["sumo"]["ci_lo"], c["sumo"]["ci_hi"],
+                                 c["tt"]["mean"], c["tt"]["ci_lo"], c["tt"]["ci_hi"]])
+                md.append("")
+    write_table(os.path.join(out, "study_table.csv"),
+                ["route", "ego_controller", "traffic", "penetration", "v2i_range_m", "controller_variant",
+                 "demand_automated_share", "n_seeds", "fuel_saving_midsuv_pct_mean", "fuel_saving_midsuv_pct_ci_lo",
+                 "fuel_saving_midsuv_pct_ci_hi", "fuel_saving_sumo_pct_mean", "fuel_saving_sumo_pct_ci_lo",
+                 "fuel_saving_sumo_pct_ci_hi", "travel_time_change_s_mean", "travel_time_change_s_ci_lo",
+                 "travel_time_change_s_ci_hi"], rows)
+
+
+def is_table_row(lines, i):
+    """A markdown table line that is neither a header (followed by |---) nor the separator."""
+    line = lines[i]
+    return (line.startswith("|") and not line.startswith("|---") and
+            not (i + 1 < len(lines) and lines[i + 1].startswith("|---")))
+
+
+def prune_empty(lines):
+    """Drops tables without a row and subsections (###) left without content."""
+    out = []
+    i = 0
+    while i < len(lines):
+        if (lines[i].startswith("|") and i + 1 < len(lines) and lines[i + 1].startswith("|---") and
+                not (i + 2 < len(lines) and lines[i + 2].startswith("|"))):
+            i += 2
+            continue
+        out.append(lines[i])
+        i += 1
+    kept = []
+    for j, line in enumerate(out):
+        if line.startswith("### "):
+            rest = out[j + 1:]
+            nxt = next((k for k, x in enumerate(rest) if x.startswith("#")), len(rest))
+            if not any(x.strip() for x in rest[:nxt]):
+                continue
+        kept.append(line)
+    return kept
+
+
+def has_data(lines):
+    return any(is_table_row(lines, i) or lines[i].startswith("![") for i in range(len(lines)))
+
+
+def add_section(md, omitted, why, fn, *args):
+    """Runs a section into its own lines; keeps it when it has a table row or a figure, else notes it in
+    `omitted` with `why` (one line in the report instead of an empty section). Returns fn's result."""
+    sec = []
+    res = fn(args[0], sec, *args[1:])
+    sec = prune_empty(sec)
+    if has_data(sec):
+        md.extend(sec)
+    elif sec:
+        omitted.append(f"{sec[0].lstrip('# ').strip()} ({why})")
+    return res
+
+
 def section_files(md, out):
     md.append("## Files\n")
     md.append("Tables: " + ", ".join(f"`{f}`" for f in sorted(os.listdir(out)) if f.endswith(".csv")) + ". "
@@ -571,23 +693,29 @@ def main():
     md = []
     figs = []
 
+    omitted = []  # sections without data: one line each, after the header
     section_header(sw, md)
+    omitted_at = len(md)
     section_integrity(sw, md, out)
-    per_route = section_savings(sw, md, out, figs)
-    cav_av = section_cav_vs_av(sw, md, out, figs)
-    section_hv_behind_partial(sw, md, out, per_route)
-    section_per_vehicle(sw, md, out, figs)
-    section_vehicle_bars(sw, md, out, figs)
-    section_followers(sw, md, out)
-    network = section_network(sw, md, out)
-    section_network_imported(sw, md, out)
+    no_partial = "no traffic level with automated vehicles"
+    add_section(md, omitted, "no comparison with the HV baseline ran", section_study_table, sw, out)
+    per_route = add_section(md, omitted, "no comparison with the HV baseline ran", section_savings, sw, out, figs)
+    cav_av = add_section(md, omitted, "needs both an AV and a CAV ego", section_cav_vs_av, sw, out, figs)
+    add_section(md, omitted, "no HV ego behind automated traffic", section_hv_behind_partial, sw, out, per_route)
+    add_section(md, omitted, no_partial, section_per_vehicle, sw, out, figs)
+    add_section(md, omitted, no_partial, section_vehicle_bars, sw, out, figs)
+    add_section(md, omitted, no_partial, section_followers, sw, out)
+    network = add_section(md, omitted, "no comparison with the HV baseline ran", section_network, sw, out)
+    add_section(md, omitted, "no run on an imported corridor", section_network_imported, sw, out)
     section_fidelity(sw, md, out, per_route, cav_av, network)
     section_fuel_models(md, out)
-    section_glosa(sw, md, out, figs)
-    section_cav_q(sw, md, out)
+    add_section(md, omitted, "no glosa ego paired with an HV ego", section_glosa, sw, out, figs)
+    add_section(md, omitted, "no cav-q run paired with a cav run", section_cav_q, sw, out)
     section_fuel_gap(sw, md, out)
     picked = section_timespace(sw, md, out)
     section_files(md, out)
+    if omitted:
+        md.insert(omitted_at, "Left out, without data in this matrix: " + "; ".join(omitted) + ".\n")
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     print(f"report written to {os.path.join(out, 'report.md')} ({len(figs)} figures, {picked} time-space diagrams)")
@@ -721,7 +849,7 @@ def plot_vehicle_bars(out, route, traffic, ids, ranges, fuel, tt, auto, group=("
     axes[1].set_xticklabels([f"{vid}*" if vid in auto else vid for vid in ids])
     axes[1].set_xlabel("vehicle id (* = automated in the partial case)")
     fig.suptitle(f"{route}: per vehicle, {traffic}{group_label(group)} vs all-human, HV ego (simulated; mean, "
-                 "95 % CI over seeds)")
+                 f"whiskers = {CI_CAPTION})")
     fig.tight_layout()
     name = f"per_vehicle_bars_{route}_{traffic}{group_suffix(group)}.png"
     fig.savefig(os.path.join(out, name), dpi=110)
@@ -1182,7 +1310,7 @@ def plot_savings(out, route, items):
     w = 0.38
     for i, (m, name) in enumerate(MODELS):
         mean = [c[m]["mean"] for _, c in items]
-        err = [0.0 if math.isnan(c[m]["std"]) else c[m]["std"] for _, c in items]  # all-NaN breaks errorbar
+        err = [ci_half(c[m]) for _, c in items]  # 0 without an interval (all-NaN breaks errorbar)
         axes[0].bar(x + (i - 0.5) * w, mean, w, yerr=err, capsize=2, label=f"{name} fuel model")
     for i, (_, c) in enumerate(items):
         if c["midsuv"]["n"] == 0:
@@ -1190,10 +1318,10 @@ def plot_savings(out, route, items):
     axes[0].axhline(0, color="k", lw=0.8)
     axes[0].set_ylabel("ego fuel saving vs HV baseline [%]")
     axes[0].legend()
-    axes[0].set_title(f"{route}: ego vs HV ego behind all-human traffic\n(simulated; bars = mean, whiskers = std over seeds)",
+    axes[0].set_title(f"{route}: ego vs HV ego behind all-human traffic\n(simulated; bars = mean, whiskers = {CI_CAPTION})",
                       fontsize=10)
     axes[1].bar(x, [c["tt"]["mean"] for _, c in items], 0.6,
-                yerr=[0.0 if math.isnan(c["tt"]["std"]) else c["tt"]["std"] for _, c in items], capsize=2,
+                yerr=[ci_half(c["tt"]) for _, c in items], capsize=2,
                 color="#7f7f7f")
     axes[1].axhline(0, color="k", lw=0.8)
     axes[1].set_ylabel("ego travel-time change [s]")
@@ -1213,8 +1341,8 @@ def plot_cav_vs_av(out, routes, cav_av):
             pts = sorted(pts, key=lambda p: p[0])
             r = [p[0] for p in pts]
             mean = np.array([p[1][m]["mean"] for p in pts])
-            lo = np.array([p[1][m]["min"] for p in pts])
-            hi = np.array([p[1][m]["max"] for p in pts])
+            lo = mean - np.array([ci_half(p[1][m]) for p in pts])
+            hi = mean + np.array([ci_half(p[1][m]) for p in pts])
             line, = ax.plot(r, mean, "o-", label=f"{route}, {traffic}{group_label(tuple(group))}")
             ax.fill_between(r, lo, hi, color=line.get_color(), alpha=0.15)
         ax.axhline(0, color="k", lw=0.8)
@@ -1223,7 +1351,7 @@ def plot_cav_vs_av(out, routes, cav_av):
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("CAV ego fuel saving vs AV ego [%]")
     axes[-1].legend(fontsize=8)
-    fig.suptitle("Value of SPaT preview (simulated; mean, band = min..max over seeds)")
+    fig.suptitle(f"Value of SPaT preview (simulated; mean, band = {CI_CAPTION})")
     fig.tight_layout()
     name = "cav_vs_av.png"
     fig.savefig(os.path.join(out, name), dpi=110)
@@ -1261,7 +1389,7 @@ def plot_heatmap(out, route, traffic, ids, ranges, grid, kinds, group=("", "")):
         fig.colorbar(im, ax=ax, label="fuel improvement [%]")
     axes[0].set_ylabel("vehicle (kind in the partial case)")
     fig.suptitle(f"{route}: per-vehicle fuel improvement, {traffic}{group_label(group)} vs all-human "
-                 "(simulated; mean over seeds)")
+                 "(simulated; cells = mean over seeds, their 95 % t intervals in per_vehicle_improvement.csv)")
     fig.tight_layout()
     name = f"per_vehicle_{route}_{traffic}{group_suffix(group)}.png"
     fig.savefig(os.path.join(out, name), dpi=110)

@@ -141,7 +141,7 @@ def test_every_section_is_a_function_called_by_main():
     sections = [line.split("(")[0][4:] for line in src.splitlines() if line.startswith("def section_")]
     assert len(sections) >= 10
     for s in sections:
-        assert f"{s}(" in main, s
+        assert f"{s}(" in main or f" {s}," in main, s  # called, or run through add_section
 
 
 # ---- issue 24 items 2, 6 and issue 19's network section ------------------------------------------
