@@ -12,6 +12,7 @@
 #include "app/command.h"
 #include "core/scenario.h"
 #include "vil/frame.h"
+#include "vil/server.h"
 
 namespace ecovil::app {
 namespace {
@@ -34,9 +35,8 @@ int CmdPose(int argc, char** argv) {
   try {
     const core::Scenario sc = core::LoadScenario(scenario_file);
     // The ego departs behind the queue of virtual vehicles (front bumper), as the session inserts
-    // it.
-    // Imported networks: on the route's first edge, in the route frame (x = s, issue 19).
-    const double start_m = sc.QueueHeadM() - 5.0 - sc.virtual_vehicles * sc.queue_spacing_m;
+    // it; the server arms at this pose (vil::ScenarioStartPose).
+    const double start_m = vil::ScenarioStartPose(sc).route_position_m;
     const double s_m = at_m.value_or(start_m);
     const double road_start_m = sc.RoadStartM();
     const double road_end_m = sc.RoadEndM();
@@ -55,6 +55,10 @@ int CmdPose(int argc, char** argv) {
                 track.heading_deg);
     std::printf("network_x_m=%.3f\nnetwork_y_m=%.3f\nnetwork_heading_deg=%.3f\n", network.x_m,
                 network.y_m, network.heading_deg);
+    if (!at_m) {
+      std::printf("arming_tolerance_m=%.1f\narming_max_speed_mps=%.1f\n", vil::kArmingToleranceM,
+                  vil::kArmingMaxSpeedMps);
+    }
     std::printf("standin_args=--origin-x-m %.3f --origin-y-m %.3f --heading-deg %.3f%s\n",
                 track.x_m, track.y_m, track.heading_deg,
                 at_m ? "  (with --initial-position-m 0 at this position)" : "");

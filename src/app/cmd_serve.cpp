@@ -75,6 +75,9 @@ int CmdServe(int argc, char** argv) {
   cli.add_flag("--no-status-line", no_status, "no 1 Hz status line");
   cli.add_flag("--no-plot", no_plot, "skip the plots (timespace.png, run_panels.png / .svg)");
   cli.add_flag("--quiet", o.quiet, "print only errors");
+  cli.add_option("--ego-writer", o.ego_writer_pin,
+                 "only the DDS participant with this GUID prefix (24 hex digits, as the status "
+                 "line's 'bound' prints it) may drive the ego");
   cli.add_flag(
       "--gui", o.gui.enabled,
       "watch the session live in sumo-gui (needs a display; docs/watching-and-reopening.md)");
@@ -100,6 +103,14 @@ int CmdServe(int argc, char** argv) {
       std::fprintf(stderr, "ecovil serve: error: %s\n", problem.c_str());
       return kBadInputExitCode;
     }
+  }
+  if (bridge::GuidPrefix pin{};
+      !o.ego_writer_pin.empty() && !bridge::ParseGuidPrefix(o.ego_writer_pin, &pin)) {
+    std::fprintf(stderr,
+                 "ecovil serve: error: --ego-writer: '%s' is not a DDS GUID prefix (24 hex digits, "
+                 "e.g. 0110a2b3:c4d5e6f7:01000000)\n",
+                 o.ego_writer_pin.c_str());
+    return kBadInputExitCode;
   }
   if (!o.gui.screenshot_file.empty() && !o.gui.enabled) {
     std::fprintf(stderr, "ecovil serve: error: --gui-screenshot needs --gui\n");

@@ -33,6 +33,7 @@ struct EgoTick {
   std::uint32_t accepted = 0;  // samples accepted this tick
   std::uint32_t rejected = 0;  // samples rejected this tick
   EgoRejection last_rejection = EgoRejection::kNone;  // of this tick, kNone when none
+  EgoState last_rejected;     // the sample last_rejection is about (its own pose, for the log)
   bool became_stale = false;  // health turned kStale or kRejected at this tick
   bool recovered = false;     // health turned kOk again at this tick
 };
@@ -64,6 +65,7 @@ class EgoMonitor {
       } else {
         ++t.rejected;
         t.last_rejection = v.reason;
+        t.last_rejected = s.state;
       }
     }
     return Finish(t, now_ns);

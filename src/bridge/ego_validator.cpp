@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -37,6 +39,25 @@ std::string_view ToString(EgoRejection r) {
   return "unknown";
 }
 
+std::array<char, 24> BoundedNumber(double v) {
+  std::array<char, 24> out{};
+  std::snprintf(out.data(), out.size(), std::abs(v) < 1e9 ? "%.1f" : "%.3g", v);
+  return out;
+}
+
+namespace {
+
+// a - b without signed overflow: saturated at the int64 range (a stamp of INT64_MIN is then
+// far out of range, as it is, instead of undefined behaviour).
+std::int64_t SubSat(std::int64_t a, std::int64_t b) {
+  std::int64_t r = 0;
+  if (!__builtin_sub_overflow(a, b, &r)) return r;
+  return b < 0 ? std::numeric_limits<std::int64_t>::max()
+               : std::numeric_limits<std::int64_t>::min();
+}
+
+}  // namespace
+
 bool EgoValidatorOptions::IsValid(std::string* why) const {
   using core::Invalid;
   if (!std::isfinite(min_speed_mps)) return Invalid(why, "min_speed_mps", "must be finite");
@@ -52,6 +73,8 @@ bool EgoValidatorOptions::IsValid(std::string* why) const {
   if (owner_silence_ns <= 0) return Invalid(why, "owner_silence_ns", "must be > 0");
   if (!std::isfinite(max_distance_to_road_m) || !(max_distance_to_road_m >= 0.0))
     return Invalid(why, "max_distance_to_road_m", "must be >= 0");
+  if (!std::isfinite(max_rebind_reach_m) || !(max_rebind_reach_m >= 0.0))
+    return Invalid(why, "max_rebind_reach_m", "must be >= 0");
   return true;
 }
 
@@ -66,9 +89,9 @@ EgoVerdict CheckEgoSample(const EgoState& s, std::int64_t arrival_ns, const EgoH
   if (s.speed_mps < o.min_speed_mps || s.speed_mps > o.max_speed_mps)
     return {EgoRejection::kImplausibleSpeed};
   if (std::abs(s.accel_mps2) > o.max_abs_accel_mps2) return {EgoRejection::kImplausibleAccel};
-  if (o.max_stamp_age_ns > 0 && arrival_ns - s.stamp_ns > o.max_stamp_age_ns)
+  if (o.max_stamp_age_ns > 0 && SubSat(arrival_ns, s.stamp_ns) > o.max_stamp_age_ns)
     return {EgoRejection::kStampOutOfRange};
-  if (o.max_stamp_lead_ns > 0 && s.stamp_ns - arrival_ns > o.max_stamp_lead_ns)
+  if (o.max_stamp_lead_ns > 0 && SubSat(s.stamp_ns, arrival_ns) > o.max_stamp_lead_ns)
     return {EgoRejection::kStampOutOfRange};
   if (distance_to_road_m.has_value() &&
       (!std::isfinite(*distance_to_road_m) || *distance_to_road_m > o.max_distance_to_road_m))
@@ -76,25 +99,31 @@ EgoVerdict CheckEgoSample(const EgoState& s, std::int64_t arrival_ns, const EgoH
   if (!h.has_previous) return {};
 
   const EgoState& p = h.previous;
+  // After a silence the first pose lies within the kinematic reach of the gap, capped at
+  // max_rebind_reach_m (a stranger posing elsewhere, or far after a long silence, is not the ego).
+  const auto within_rebind_reach = [&](std::int64_t gap_ns) {
+    const double gap_s = static_cast<double>(std::max<std::int64_t>(gap_ns, 0)) * 1e-9;
+    const double v_max_mps = std::max(std::abs(p.speed_mps), std::abs(s.speed_mps));
+    const double reach_m = std::min(v_max_mps * gap_s + 0.5 * o.max_abs_accel_mps2 * gap_s * gap_s,
+                                    o.max_rebind_reach_m) +
+                           o.jump_margin_m;
+    return std::hypot(s.x_m - p.x_m, s.y_m - p.y_m) <= reach_m;
+  };
+  const std::int64_t arrival_gap_ns = SubSat(arrival_ns, h.previous_arrival_ns);
   if (s.publisher_id != p.publisher_id) {
     // A different program claims the ego: only after the owner fell silent (e.g. the car
     // restarted).
-    if (arrival_ns - h.previous_arrival_ns < o.owner_silence_ns)
-      return {EgoRejection::kForeignPublisher};
-    // A restarted car resumes where the car was: the new publisher's first pose must be within
-    // the kinematic bound of the gap (a stranger posing elsewhere is not accepted as the ego).
-    const std::int64_t gap_ns =
-        std::max<std::int64_t>(s.stamp_ns - p.stamp_ns, arrival_ns - h.previous_arrival_ns);
-    const double gap_s = static_cast<double>(std::max<std::int64_t>(gap_ns, 0)) * 1e-9;
-    const double v_max_mps = std::max(std::abs(p.speed_mps), std::abs(s.speed_mps));
-    const double reach_m =
-        v_max_mps * gap_s + 0.5 * o.max_abs_accel_mps2 * gap_s * gap_s + o.jump_margin_m;
-    if (std::hypot(s.x_m - p.x_m, s.y_m - p.y_m) > reach_m) return {EgoRejection::kPositionJump};
+    if (arrival_gap_ns < o.owner_silence_ns) return {EgoRejection::kForeignPublisher};
+    if (!within_rebind_reach(std::max(SubSat(s.stamp_ns, p.stamp_ns), arrival_gap_ns)))
+      return {EgoRejection::kPositionJump};
     return {EgoRejection::kNone, true};
   }
   if (s.stamp_ns <= p.stamp_ns) return {EgoRejection::kStampNotIncreasing};
-  const std::int64_t dt_ns = s.stamp_ns - p.stamp_ns;
-  if (dt_ns > o.continuity_window_ns) return {};
+  const std::int64_t dt_ns = SubSat(s.stamp_ns, p.stamp_ns);
+  if (dt_ns > o.continuity_window_ns) {
+    if (!within_rebind_reach(dt_ns)) return {EgoRejection::kPositionJump};
+    return {};
+  }
   const double dt_s = static_cast<double>(dt_ns) * 1e-9;
   // Kinematic bound on the distance travelled in dt: the faster of the two speeds plus the
   // largest plausible acceleration over dt, plus the position noise margin.

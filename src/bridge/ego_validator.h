@@ -32,6 +32,10 @@ inline constexpr std::size_t kEgoRejectionCount = static_cast<std::size_t>(EgoRe
 
 [[nodiscard]] std::string_view ToString(EgoRejection r);
 
+// A number for a log line, at most 23 characters whatever the value: "%.1f" below 1e9 in
+// magnitude, else "%.3g" (x = 1e300 is "1e+300", not 300 digits); "nan", "inf".
+[[nodiscard]] std::array<char, 24> BoundedNumber(double v);
+
 struct EgoValidatorOptions {
   double min_speed_mps = -0.5;  // wheel-speed / GNSS noise at standstill
   double max_speed_mps = 60.0;
@@ -40,14 +44,20 @@ struct EgoValidatorOptions {
   std::int64_t max_stamp_lead_ns = 200'000'000;   // stamp - arrival (clock offset); <= 0 disables
   double jump_margin_m = 2.0;          // position noise allowed on top of the kinematic bound
   double speed_jump_margin_mps = 1.0;  // speed noise allowed on top of the acceleration bound
-  // Jump checks apply only when the previous accepted sample is at most this much older (stamp);
-  // after a longer gap a consistent new track is accepted, so a real relocation does not lock the
-  // ego out forever.
+  // The per-sample jump and speed-jump checks apply when the previous accepted sample is at most
+  // this much older (stamp); after a longer gap the first pose is checked against the capped
+  // rebind reach (max_rebind_reach_m) instead.
   std::int64_t continuity_window_ns = 1'000'000'000;
   // Another publisher_id takes over (counted as a publisher change) only after the current owner
   // has been silent this long (arrival time); before that its samples are kForeignPublisher.
   std::int64_t owner_silence_ns = 1'000'000'000;
   double max_distance_to_road_m = 5.0;
+  // Issue 21: after a silence (a new publisher, or the same one beyond continuity_window_ns) the
+  // first pose must lie within min(v gap + a/2 gap^2, max_rebind_reach_m) + jump_margin_m of the
+  // last accepted one: the reach does not grow without limit with the silence (30 m: 2 s at
+  // 15 m/s). A car that comes back farther away stays rejected (position_jump) until the
+  // operator restarts the session.
+  double max_rebind_reach_m = 30.0;
 
   // False (and *why = "field: problem") for inconsistent options; EgoValidator throws
   // core::ConfigError for them (set-up time).

@@ -1,10 +1,13 @@
 #include "bridge/vil_bridge.h"
 
+#include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
 
+#include "bridge/ego_validator.h"
 #include "bridge/security.h"
 #include "core/check.h"
 
@@ -43,6 +46,26 @@ WriterGuardOptions EgoGuardOptions(const BridgeOptions& o) {
   const std::int64_t deadline_ns = EgoDeadlineNs(o.qos);
   g.hand_over_after_ns = deadline_ns == DDS_INFINITY ? 3 * o.qos.ego_period_ns : deadline_ns;
   g.on_event = o.on_event;
+  g.same_participant_only = o.ego_same_participant_only;
+  g.pin_guid_prefix = o.ego_writer_pin;
+  if (o.ego_arming) {
+    const BridgeOptions::ArmingPose a = *o.ego_arming;
+    g.arm = [a](const void* sample) {
+      const auto* s = static_cast<const ecovil_vil_EgoState*>(sample);
+      // NaN fails both comparisons: not armed.
+      return std::hypot(s->x_m - a.x_m, s->y_m - a.y_m) <= a.tolerance_m &&
+             std::abs(s->speed_mps) <= a.max_speed_mps;
+    };
+  }
+  g.describe = [](const void* sample) {
+    const auto* s = static_cast<const ecovil_vil_EgoState*>(sample);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "x %s m, y %s m, %s m/s, publisher_id %016llx",
+                  BoundedNumber(s->x_m).data(), BoundedNumber(s->y_m).data(),
+                  BoundedNumber(s->speed_mps).data(),
+                  static_cast<unsigned long long>(s->publisher_id));
+    return std::string(buf);
+  };
   return g;
 }
 

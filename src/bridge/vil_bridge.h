@@ -27,6 +27,7 @@
 // Messages (messages.h) have fixed capacity; build them once and refill them per tick.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -54,6 +55,22 @@ struct BridgeOptions {
   // The car follows a new reference writer only after the bound one was silent this long.
   std::int64_t reference_hand_over_ns = 1'000'000'000;
   TopicNaming naming = TopicNaming::kEcovil;  // kRos2: ROS 2 topic / type names (ros2_names.h)
+  // The server's ego binding (issue 21, writer_guard.h). Arming: while nothing is bound, a writer
+  // is bound only by a sample within ego_arming->tolerance_m of (x_m, y_m) in the car's track
+  // frame with |speed| <= max_speed_mps (the scenario's start pose, `ecovil pose`). Unset: the
+  // first sample binds.
+  struct ArmingPose {
+    double x_m = 0.0;
+    double y_m = 0.0;
+    double tolerance_m = 5.0;
+    double max_speed_mps = 3.0;
+  };
+  std::optional<ArmingPose> ego_arming;
+  // Only writers of this participant (GUID prefix, 24 hex digits) may drive the ego; empty: any.
+  std::string ego_writer_pin;
+  // After the first binding only writers of the bound participant are bound (no automatic
+  // hand-over to another participant); false: the old rule (any writer after one deadline).
+  bool ego_same_participant_only = true;
 };
 
 // The five topics of one participant.
@@ -100,6 +117,8 @@ class VilBridge {
     return ego_guard_.Counters().other_key;
   }
   [[nodiscard]] WriterGuardCounters EgoWriterCounters() const { return ego_guard_.Counters(); }
+  // The bound ego writer's GUID, "" when none (allocates: for operator output).
+  [[nodiscard]] std::string BoundEgoWriterText() const { return ego_guard_.BoundWriterText(); }
   // The tick's feedback to the writer binding: this writer's sample was accepted (see
   // WriterGuard::NoteAccepted).
   void NoteAcceptedEgoWriter(std::uint64_t publication_handle) {

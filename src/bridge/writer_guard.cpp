@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <cstring>
+#include <stdexcept>
 
 #include "bridge/dds.h"
 
@@ -15,15 +16,30 @@ std::int64_t MonoNs() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
 }
 
-std::string GuidText(const dds_guid_t& g) {
+std::string HexGroups(const std::uint8_t* v, std::size_t n) {
   static const char* const kHex = "0123456789abcdef";
   std::string s;
-  for (std::size_t i = 0; i < sizeof g.v; ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     if (i > 0 && i % 4 == 0) s += ':';
-    s += kHex[g.v[i] >> 4];
-    s += kHex[g.v[i] & 15];
+    s += kHex[v[i] >> 4];
+    s += kHex[v[i] & 15];
   }
   return s;
+}
+
+std::string GuidText(const dds_guid_t& g) { return HexGroups(g.v, sizeof g.v); }
+std::string GuidText(const std::array<std::uint8_t, 16>& g) {
+  return HexGroups(g.data(), g.size());
+}
+
+bool SamePrefix(const std::array<std::uint8_t, 16>& a, const std::array<std::uint8_t, 16>& b) {
+  return std::memcmp(a.data(), b.data(), 12) == 0;
+}
+
+std::uint64_t Half(const std::array<std::uint8_t, 16>& g, std::size_t at) {
+  std::uint64_t v = 0;
+  std::memcpy(&v, g.data() + at, 8);
+  return v;
 }
 
 void OnMatchedCb(dds_entity_t reader, const dds_subscription_matched_status_t status, void* arg) {
@@ -46,8 +62,8 @@ struct WriterGuardFilterAccess {
   static bool Run(const void* sample, const dds_sample_info_t* info, void* arg) {
     auto* g = static_cast<WriterGuard*>(arg);
     const char* key = static_cast<const char*>(sample) + g->key_offset_;
-    return g->Admit(key, g->key_capacity_, info != nullptr ? info->publication_handle : 0,
-                    MonoNs());
+    return g->Admit(key, g->key_capacity_, info != nullptr ? info->publication_handle : 0, MonoNs(),
+                    sample);
   }
 };
 
@@ -60,6 +76,12 @@ bool FilterFn(const void* sample, const dds_sample_info_t* info, void* arg) {
 WriterGuard::WriterGuard(WriterGuardOptions options, std::size_t key_offset,
                          std::size_t key_capacity)
     : options_(std::move(options)), key_offset_(key_offset), key_capacity_(key_capacity) {
+  if (!options_.pin_guid_prefix.empty()) {
+    if (!ParseGuidPrefix(options_.pin_guid_prefix, &pin_))
+      throw std::invalid_argument(options_.what + ": writer pin '" + options_.pin_guid_prefix +
+                                  "': not a GUID prefix (24 hex digits)");
+    has_pin_ = true;
+  }
   listener_ = dds_create_listener(this);
   dds_lset_subscription_matched_arg(listener_, &OnMatchedCb, this, false);
   dds_lset_requested_incompatible_qos_arg(listener_, &OnRequestedIncompatibleCb, this, false);
@@ -76,13 +98,14 @@ void WriterGuard::InstallFilter(dds_entity_t topic) {
 }
 
 bool WriterGuard::Admit(const char* key, std::size_t key_capacity, std::uint64_t handle,
-                        std::int64_t now_ns) {
+                        std::int64_t now_ns, const void* sample) {
   const std::size_t n = strnlen(key, key_capacity);
   if (n != options_.key.size() || std::memcmp(key, options_.key.data(), n) != 0) {
     other_key_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
-  if (!Verified(handle)) {
+  const Slot* slot = Find(handle);
+  if (slot == nullptr) {
     unverified_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
@@ -92,48 +115,112 @@ bool WriterGuard::Admit(const char* key, std::size_t key_capacity, std::uint64_t
     admitted_.fetch_add(1, std::memory_order_relaxed);
     return true;
   }
-  // The last writer with an accepted sample reclaims the binding from a newcomer at once.
+  // The last writer with an accepted sample (a writer bound before) reclaims the binding from a
+  // newcomer at once.
   if (bound != 0 && handle == trusted_.load(std::memory_order_relaxed) &&
       bound_.compare_exchange_strong(bound, handle, std::memory_order_acq_rel)) {
-    bound_last_ns_.store(now_ns, std::memory_order_relaxed);
+    Bind(handle, now_ns);
     hand_overs_.fetch_add(1, std::memory_order_relaxed);
-    admitted_.fetch_add(1, std::memory_order_relaxed);
     return true;
   }
-  // Hand-over rule: nobody bound yet, or the bound writer silent for longer than the deadline.
-  const bool free = bound == 0 || now_ns - bound_last_ns_.load(std::memory_order_relaxed) >
-                                      options_.hand_over_after_ns;
-  if (free && bound_.compare_exchange_strong(bound, handle, std::memory_order_acq_rel)) {
-    bound_last_ns_.store(now_ns, std::memory_order_relaxed);
-    if (bound != 0) hand_overs_.fetch_add(1, std::memory_order_relaxed);
-    admitted_.fetch_add(1, std::memory_order_relaxed);
+  if (bound == 0) {
+    // Arming: the first binding only by a sample the rule accepts (the ego: at its start pose).
+    if (options_.arm && (sample == nullptr || !options_.arm(sample))) {
+      foreign_.fetch_add(1, std::memory_order_relaxed);
+      Claim(handle, sample, "not at the start pose (arming rule), nothing bound yet");
+      return false;
+    }
+    if (bound_.compare_exchange_strong(bound, handle, std::memory_order_acq_rel)) {
+      Bind(handle, now_ns);
+      return true;
+    }
+  }
+  // Hand-over rule: the bound writer silent for longer than the deadline, and (the ego) the
+  // newcomer of the bound writer's participant.
+  const bool silent =
+      now_ns - bound_last_ns_.load(std::memory_order_relaxed) > options_.hand_over_after_ns;
+  std::array<std::uint8_t, 16> bound_guid{};
+  const std::uint64_t hi = bound_guid_hi_.load(std::memory_order_relaxed);
+  const std::uint64_t lo = bound_guid_lo_.load(std::memory_order_relaxed);
+  std::memcpy(bound_guid.data(), &hi, 8);
+  std::memcpy(bound_guid.data() + 8, &lo, 8);
+  const bool same = SamePrefix(slot->guid, bound_guid);
+  if (bound != 0 && silent && (same || !options_.same_participant_only) &&
+      bound_.compare_exchange_strong(bound, handle, std::memory_order_acq_rel)) {
+    Bind(handle, now_ns);
+    hand_overs_.fetch_add(1, std::memory_order_relaxed);
     return true;
   }
   foreign_.fetch_add(1, std::memory_order_relaxed);
+  Claim(handle, sample,
+        !silent ? "the bound writer is alive"
+        : !same ? "another participant than the bound writer's (no automatic hand-over)"
+                : "refused");
   return false;
 }
 
-bool WriterGuard::Verified(std::uint64_t handle) const {
-  if (handle == 0) return false;
-  for (const auto& v : verified_) {
-    if (v.load(std::memory_order_acquire) == handle) return true;
+void WriterGuard::Bind(std::uint64_t handle, std::int64_t now_ns) {
+  bound_last_ns_.store(now_ns, std::memory_order_relaxed);
+  if (const Slot* s = Find(handle)) {
+    bound_guid_hi_.store(Half(s->guid, 0), std::memory_order_relaxed);
+    bound_guid_lo_.store(Half(s->guid, 8), std::memory_order_relaxed);
   }
-  return false;
+  admitted_.fetch_add(1, std::memory_order_relaxed);
 }
 
-bool WriterGuard::Verify(std::uint64_t handle) {
+void WriterGuard::Claim(std::uint64_t handle, const void* sample, const char* why) {
+  Slot* s = Find(handle);
+  if (s == nullptr || s->alarmed.exchange(true, std::memory_order_acq_rel)) return;
+  claimants_.fetch_add(1, std::memory_order_relaxed);
+  std::string pose = options_.describe && sample != nullptr ? options_.describe(sample) : "";
+  Event("ALARM: a writer claims the " + options_.what + ": writer " + GuidText(s->guid) +
+        " (participant " + GuidText(s->guid).substr(0, 26) + ")" +
+        (pose.empty() ? "" : ", claimed pose " + pose) + "; refused: " + why +
+        (bound_.load(std::memory_order_relaxed) != 0 ? "; bound: " + BoundWriterText() : "") +
+        " (its further samples are dropped silently, counted as foreign)");
+}
+
+std::string WriterGuard::BoundWriterText() const {
+  if (bound_.load(std::memory_order_acquire) == 0) return "";
+  std::array<std::uint8_t, 16> g{};
+  const std::uint64_t hi = bound_guid_hi_.load(std::memory_order_relaxed);
+  const std::uint64_t lo = bound_guid_lo_.load(std::memory_order_relaxed);
+  std::memcpy(g.data(), &hi, 8);
+  std::memcpy(g.data() + 8, &lo, 8);
+  return GuidText(g);
+}
+
+WriterGuard::Slot* WriterGuard::Find(std::uint64_t handle) {
+  if (handle == 0 || handle == kReserved) return nullptr;
+  for (Slot& s : slots_) {
+    if (s.handle.load(std::memory_order_acquire) == handle) return &s;
+  }
+  return nullptr;
+}
+
+const WriterGuard::Slot* WriterGuard::Find(std::uint64_t handle) const {
+  return const_cast<WriterGuard*>(this)->Find(handle);
+}
+
+bool WriterGuard::Verify(std::uint64_t handle, const std::array<std::uint8_t, 16>& guid) {
+  if (handle == 0 || handle == kReserved) return false;
   if (Verified(handle)) return true;
-  for (auto& v : verified_) {
+  for (Slot& s : slots_) {
     std::uint64_t empty = 0;
-    if (v.compare_exchange_strong(empty, handle, std::memory_order_acq_rel)) return true;
+    if (s.handle.compare_exchange_strong(empty, kReserved, std::memory_order_acq_rel)) {
+      s.guid = guid;
+      s.alarmed.store(false, std::memory_order_relaxed);
+      s.handle.store(handle, std::memory_order_release);
+      return true;
+    }
   }
   return false;
 }
 
 void WriterGuard::Forget(std::uint64_t handle) {
-  for (auto& v : verified_) {
+  for (Slot& s : slots_) {
     std::uint64_t h = handle;
-    (void)v.compare_exchange_strong(h, 0, std::memory_order_acq_rel);
+    (void)s.handle.compare_exchange_strong(h, 0, std::memory_order_acq_rel);
   }
 }
 
@@ -154,14 +241,22 @@ void WriterGuard::OnMatched(dds_entity_t reader, const dds_subscription_matched_
   if (ep == nullptr) return;  // already gone again
   const std::string type = ep->type_name != nullptr ? ep->type_name : "";
   const std::string guid = GuidText(ep->key);
+  std::array<std::uint8_t, 16> key{};
+  std::memcpy(key.data(), ep->key.v, key.size());
   dds_builtintopic_free_endpoint(ep);
+  if (has_pin_ && std::memcmp(key.data(), pin_.data(), pin_.size()) != 0) {
+    pin_refused_.fetch_add(1, std::memory_order_relaxed);
+    Event(options_.what + ": writer " + guid + " refused: not of the pinned participant " +
+          GuidPrefixText(pin_) + " (its samples are dropped)");
+    return;
+  }
   if (type != options_.type_name) {
     type_mismatch_.fetch_add(1, std::memory_order_relaxed);
     Event(options_.what + ": writer " + guid + " refused: type '" + type + "', expected '" +
           options_.type_name + "' (its samples are dropped)");
     return;
   }
-  if (!Verify(h))
+  if (!Verify(h, key))
     Event(options_.what + ": writer " + guid + " refused: more than 32 writers matched");
 }
 
@@ -189,6 +284,8 @@ WriterGuardCounters WriterGuard::Counters() const {
   c.incompatible_qos = incompatible_qos_.load(std::memory_order_relaxed);
   c.matched_writers = matched_.load(std::memory_order_relaxed);
   c.bound_writer = bound_.load(std::memory_order_acquire);
+  c.claimants = claimants_.load(std::memory_order_relaxed);
+  c.pin_refused = pin_refused_.load(std::memory_order_relaxed);
   return c;
 }
 
@@ -207,6 +304,26 @@ void WriterEvents::OnIncompatibleQos(const dds_offered_incompatible_qos_status_t
             QosPolicyName(s.last_policy_id) +
             "; incompatible readers so far: " + std::to_string(s.total_count));
 }
+
+bool ParseGuidPrefix(std::string_view text, GuidPrefix* out) {
+  GuidPrefix p{};
+  std::size_t digits = 0;
+  for (const char c : text) {
+    if (c == ':' || c == '.' || c == '-' || c == ' ') continue;
+    int v = -1;
+    if (c >= '0' && c <= '9') v = c - '0';
+    if (c >= 'a' && c <= 'f') v = c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') v = c - 'A' + 10;
+    if (v < 0 || digits >= 2 * p.size()) return false;
+    p[digits / 2] = static_cast<std::uint8_t>(p[digits / 2] | (digits % 2 == 0 ? v << 4 : v));
+    ++digits;
+  }
+  if (digits != 2 * p.size()) return false;
+  *out = p;
+  return true;
+}
+
+std::string GuidPrefixText(const GuidPrefix& p) { return HexGroups(p.data(), p.size()); }
 
 const char* QosPolicyName(std::uint32_t id) {
   switch (id) {

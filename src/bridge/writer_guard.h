@@ -9,11 +9,18 @@
 //    stays bounded, the DDS deadline is only the bound key's), and never crowd out the bound
 //    writer's samples however fast they come;
 //  - binding: the first verified writer whose sample of the key arrives is bound (its GUID, as
-//    the publication handle). Hand-over rule: another writer is bound only once the bound one
-//    has sent nothing for hand_over_after_ns (one DDS deadline on the ego state, about three
-//    periods). A restarted car is such a new writer: it is followed from its first sample after
-//    one deadline of silence of the old one; until then its samples count as foreign. The
-//    publisher_id in the sample is not looked at (anyone can copy it);
+//    the publication handle) — with an arming rule (options.arm, the ego: a sample at the
+//    scenario's start pose, issue 21) only by a sample the rule accepts; a pin
+//    (options.pin_guid_prefix) verifies only the writers of that participant. Hand-over rule:
+//    another writer is bound only once the bound one has sent nothing for hand_over_after_ns (one
+//    DDS deadline on the ego state, about three periods), and with same_participant_only (the
+//    ego) only a writer of the bound writer's participant (the same GUID prefix: a writer
+//    re-created by the same program); a writer of any other participant is never bound
+//    automatically once a writer was bound. The publisher_id in the sample is not looked at
+//    (anyone can copy it);
+//  - every refused claimant (a writer of the key that is not bound) is an alarm, once per
+//    writer, through on_event: "ALARM: ... claims the <what> ...", with its GUID and, with
+//    options.describe, the pose it claims; claimants counts them;
 //  - a listener verifies each matched writer's type name (a writer of another type on our topic
 //    name is matched by Cyclone when the types are assignable), and reports writers that are not
 //    matched because their QoS is incompatible (e.g. no deadline, or a 10 Hz car against a 20 Hz
@@ -29,6 +36,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 
 namespace ecovil::bridge {
 
@@ -42,7 +50,24 @@ struct WriterGuardOptions {
   std::string what;       // names the reader in messages, e.g. "ego state"
   std::int64_t hand_over_after_ns = 300'000'000;
   BridgeEventFn on_event;  // may be empty
+  // Arming (see above): true for a sample that may bind the first writer; empty: any sample.
+  // Runs in Cyclone's receive path: no blocking, no allocation.
+  std::function<bool(const void* sample)> arm;
+  // After the first binding, only writers of the bound participant (GUID prefix) are bound.
+  bool same_participant_only = false;
+  // Only writers of this participant are verified: 24 hex digits, ':' '.' '-' ignored
+  // (ParseGuidPrefix); empty: any participant.
+  std::string pin_guid_prefix;
+  // The claimed pose of a refused claimant's sample, for its alarm (once per writer).
+  std::function<std::string(const void* sample)> describe;
 };
+
+// A DDS participant's GUID prefix (the first 12 bytes of each of its entities' GUIDs).
+using GuidPrefix = std::array<std::uint8_t, 12>;
+// "0123abcd:...": 24 hex digits, ':' '.' '-' and spaces ignored; false for anything else.
+[[nodiscard]] bool ParseGuidPrefix(std::string_view text, GuidPrefix* out);
+// "0123abcd:0123abcd:0123abcd" (the prefix) or with a fourth group (the entity id) for a GUID.
+[[nodiscard]] std::string GuidPrefixText(const GuidPrefix& p);
 
 struct WriterGuardCounters {
   std::uint64_t other_key = 0;          // samples of another key
@@ -54,6 +79,8 @@ struct WriterGuardCounters {
   std::uint64_t incompatible_qos = 0;   // writers not matched for an incompatible QoS
   std::uint32_t matched_writers = 0;    // matched right now
   std::uint64_t bound_writer = 0;       // publication handle, 0: none yet
+  std::uint64_t claimants = 0;          // writers of the key refused (each alarmed once)
+  std::uint64_t pin_refused = 0;        // writers not verified: another participant than the pin
 };
 
 // Offset of the key string (a char array) in the sample type, e.g. offsetof(EgoState, vehicle_id).
@@ -77,8 +104,11 @@ class WriterGuard {
   [[nodiscard]] const WriterGuardOptions& options() const { return options_; }
 
   // The filter's decision for one sample (public for the unit test; the filter calls it).
+  // sample: the whole sample (for options.arm / describe), may be null when neither is set.
   bool Admit(const char* key, std::size_t key_capacity, std::uint64_t publication_handle,
-             std::int64_t now_mono_ns);
+             std::int64_t now_mono_ns, const void* sample = nullptr);
+  // The bound writer's GUID ("prefix:entity"), "" when none yet (allocates: operator output).
+  [[nodiscard]] std::string BoundWriterText() const;
   // Listener entry points (public for the unit test).
   void OnMatched(dds_entity_t reader, const dds_subscription_matched_status_t& status);
   void OnIncompatibleQos(const dds_requested_incompatible_qos_status_t& status);
@@ -88,26 +118,42 @@ class WriterGuard {
   void NoteAccepted(std::uint64_t publication_handle) {
     trusted_.store(publication_handle, std::memory_order_relaxed);
   }
-  // Marks a writer verified without asking DDS (unit test).
-  bool Verify(std::uint64_t publication_handle);
+  // Marks a writer verified without asking DDS (unit test); guid: its 16-byte GUID.
+  bool Verify(std::uint64_t publication_handle, const std::array<std::uint8_t, 16>& guid = {});
 
  private:
   friend struct WriterGuardFilterAccess;
   static constexpr std::size_t kMaxWriters = 32;
-  bool Verified(std::uint64_t handle) const;
+  static constexpr std::uint64_t kReserved = ~std::uint64_t{0};  // a slot being filled
+  // A verified writer: its handle (0: free), its GUID (written before the handle is published)
+  // and whether its claim was alarmed.
+  struct Slot {
+    std::atomic<std::uint64_t> handle{0};
+    std::array<std::uint8_t, 16> guid{};
+    std::atomic<bool> alarmed{false};
+  };
+  Slot* Find(std::uint64_t handle);
+  const Slot* Find(std::uint64_t handle) const;
+  bool Verified(std::uint64_t handle) const { return Find(handle) != nullptr; }
   void Forget(std::uint64_t handle);
   void Event(const std::string& message) const;
+  void Bind(std::uint64_t handle, std::int64_t now_ns);
+  void Claim(std::uint64_t handle, const void* sample, const char* why);
 
   WriterGuardOptions options_;
   std::size_t key_offset_;
   std::size_t key_capacity_;
   dds_listener_t* listener_ = nullptr;
-  std::array<std::atomic<std::uint64_t>, kMaxWriters> verified_{};
+  std::array<Slot, kMaxWriters> slots_{};
+  bool has_pin_ = false;
+  GuidPrefix pin_{};
   std::atomic<std::uint64_t> bound_{0};
+  // The bound writer's GUID (two halves; written by the thread that bound it).
+  std::atomic<std::uint64_t> bound_guid_hi_{0}, bound_guid_lo_{0};
   std::atomic<std::uint64_t> trusted_{0};
   std::atomic<std::int64_t> bound_last_ns_{0};
   std::atomic<std::uint64_t> other_key_{0}, foreign_{0}, unverified_{0}, admitted_{0},
-      hand_overs_{0}, type_mismatch_{0}, incompatible_qos_{0};
+      hand_overs_{0}, type_mismatch_{0}, incompatible_qos_{0}, claimants_{0}, pin_refused_{0};
   std::atomic<std::uint32_t> matched_{0};
 };
 

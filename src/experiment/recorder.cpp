@@ -36,8 +36,9 @@ namespace {
 // Appends `x` with `decimals` places, or nothing when it is not finite (an empty CSV field).
 void AppendFixed(std::string& out, double x, int decimals) {
   if (!std::isfinite(x)) return;
-  char buf[48];
-  const int n = std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
+  char buf[64];
+  int n = std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
+  if (n >= static_cast<int>(sizeof buf)) n = std::snprintf(buf, sizeof buf, "%.9g", x);  // huge |x|
   if (n > 0) out.append(buf, static_cast<std::size_t>(std::min<int>(n, sizeof buf - 1)));
 }
 

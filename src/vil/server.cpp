@@ -91,11 +91,32 @@ void PrintEvent(const std::string& message) {
   std::fflush(stderr);
 }
 
+// The alarms of a session (bridge events starting "ALARM"), kept for session.json; on a DDS
+// listener / receive thread, once per claimant writer.
+class AlarmLog {
+ public:
+  static constexpr std::size_t kMax = 32;
+  void Add(const std::string& message) {
+    if (message.rfind("ALARM", 0) != 0) return;
+    std::lock_guard<std::mutex> lock(mu_);
+    if (alarms_.size() < kMax) alarms_.push_back(message);
+  }
+  std::vector<std::string> Take() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return alarms_;
+  }
+
+ private:
+  std::mutex mu_;
+  std::vector<std::string> alarms_;
+};
+
 constexpr const char* kPlainBanner =
     "ecovil serve: *** PLAIN DDS, NO SECURITY ***  nothing is authenticated or encrypted: any "
     "process that reaches this DDS domain can read every topic and publish an ego state or a "
-    "reference. The server binds the ego to one DDS writer (the first one heard) and drops "
-    "everything else, but only --security DIR/server keeps strangers out. Use plain mode for "
+    "reference. The server binds the ego to one DDS writer (the first one at the start pose, "
+    "then only its participant) and drops everything else, but only --security DIR/server keeps "
+    "strangers out. Use plain mode for "
     "development on loopback only.\n";
 
 // The tick's outputs as handed to the publisher (fixed capacity: a copy, no allocation).
@@ -219,6 +240,15 @@ class Publisher {
 
 }  // namespace
 
+StartPose ScenarioStartPose(const core::Scenario& sc) {
+  StartPose p;
+  // Imported networks: on the route's first edge, in the route frame (x = s, issue 19).
+  p.route_position_m = sc.QueueHeadM() - 5.0 - sc.virtual_vehicles * sc.queue_spacing_m;
+  p.network = {p.route_position_m, kLaneCentreY_m, 90.0};
+  p.track = NetworkToTrack(p.network, TrackTransform::FromScenario(sc.vil));
+  return p;
+}
+
 std::string RecordingHeaderJson(const ServerOptions& o, const std::string& scenario_yaml) {
   ordered_json j = {
       {"format", 1},
@@ -267,7 +297,18 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   bo.ego_id = sim::kEgoId;
   bo.qos.ego_period_ns = period_ns;
   bo.security_dir = o.security_dir;
-  bo.on_event = &PrintEvent;
+  AlarmLog alarms;
+  bo.on_event = [&alarms](const std::string& m) {
+    PrintEvent(m);
+    alarms.Add(m);
+  };
+  // Arming and the no-hand-over rule (issue 21): nothing is bound until a writer's sample lies at
+  // the start pose; then only that participant may drive the ego.
+  const StartPose start = ScenarioStartPose(rs.scenario);
+  bo.ego_arming = bridge::BridgeOptions::ArmingPose{start.track.x_m, start.track.y_m,
+                                                    kArmingToleranceM, kArmingMaxSpeedMps};
+  bo.ego_writer_pin = o.ego_writer_pin;
+  bo.ego_same_participant_only = true;
   if (!o.security_dir.empty()) {
     bridge::SecurityLog::Install();  // before the participant: its handshake refusals are counted
     std::fprintf(stderr,
@@ -278,6 +319,12 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
     std::fputs(kPlainBanner, stderr);
   }
   bridge::VilBridge bridge(bo);
+  std::fprintf(stderr,
+               "ecovil serve: ego unbound: waiting for a writer at the start pose (track x %.2f m, "
+               "y %.2f m, within %.1f m, at most %.1f m/s)%s%s\n",
+               start.track.x_m, start.track.y_m, kArmingToleranceM, kArmingMaxSpeedMps,
+               o.ego_writer_pin.empty() ? "" : " of the pinned participant ",
+               o.ego_writer_pin.c_str());
 
   ServerSummary sum;
   sum.run_dir = run_dir;
@@ -315,6 +362,7 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   std::uint64_t overruns = 0;
   std::uint64_t tick = 0;
   std::uint64_t bound_writer = 0;
+  std::string bound_writer_text;
   bridge::EgoRejection last_rejection = bridge::EgoRejection::kNone;
   std::uint64_t rejections_in_row = 0;
   bridge::FaultCounters prev_faults;
@@ -387,23 +435,32 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
     const bridge::EgoTick& et = session.ego_tick();
     if (et.last_rejection != bridge::EgoRejection::kNone) {
       if (rejections_in_row++ == 0 || et.last_rejection != last_rejection) {
-        const bridge::EgoState& bad = taken[n - 1].state;
+        const bridge::EgoState& bad = et.last_rejected;  // the rejected sample's own pose
         const std::string_view why = bridge::ToString(et.last_rejection);
-        std::fprintf(stderr, "ecovil serve: ego sample rejected: %.*s (x %.1f m, y %.1f m, heading %.1f deg, %.1f m/s)%s\n",
-                     static_cast<int>(why.size()), why.data(), bad.x_m, bad.y_m, bad.heading_deg,
-                     bad.speed_mps,
-                     et.last_rejection == bridge::EgoRejection::kOffRoad
-                         ? ": the pose is not on the corridor's road; is the car's track frame right? "
-                           "`ecovil pose <scenario> --at-m S` prints the start pose"
-                         : "");
+        std::fprintf(
+            stderr,
+            "ecovil serve: ego sample rejected: %.*s (x %s m, y %s m, heading %s deg, %s m/s)%s\n",
+            static_cast<int>(why.size()), why.data(), bridge::BoundedNumber(bad.x_m).data(),
+            bridge::BoundedNumber(bad.y_m).data(), bridge::BoundedNumber(bad.heading_deg).data(),
+            bridge::BoundedNumber(bad.speed_mps).data(),
+            et.last_rejection == bridge::EgoRejection::kOffRoad
+                ? ": the pose is not on the corridor's road; is the car's track frame right? "
+                  "`ecovil pose <scenario> --at-m S` prints the start pose"
+                : "");
       }
       last_rejection = et.last_rejection;
     } else if (et.accepted > 0) {
       rejections_in_row = 0;
     }
     if (const std::uint64_t b = bridge.EgoWriterCounters().bound_writer; b != bound_writer) {
-      std::fprintf(stderr, "ecovil serve: ego bound to DDS writer %016llx%s\n", static_cast<unsigned long long>(b),
-                   bound_writer != 0 ? " (hand-over: the previous writer was silent for one deadline)" : "");
+      // Only the bound participant's writers are ever bound again (a re-created writer); another
+      // participant's claim is an ALARM line of its own (the guard's event).
+      bound_writer_text = bridge.BoundEgoWriterText();
+      std::fprintf(
+          stderr, "ecovil serve: ego bound to DDS writer %s%s\n", bound_writer_text.c_str(),
+          bound_writer != 0
+              ? " (rebound: a new writer of the same participant after the previous one's silence)"
+              : " (armed: its sample at the start pose)");
       bound_writer = b;
     }
     if (tick % static_cast<std::uint64_t>(o.rate_hz) == 0 && free0) {  // once a second: free space
@@ -422,7 +479,8 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
           line, sizeof line,
           "[%s] t %7.1f s  tick %6llu  late p99 %6.2f ms  compute p99 %5.2f ms  overruns %llu  ego "
           "%-8s "
-          "+%llu/s  last reject %.*s  foreign %llu  unknown %llu  refused %llu%s%s\n",
+          "+%llu/s  last reject %.*s  foreign %llu  unknown %llu  refused %llu  bound %s  "
+          "claimants %llu%s%s\n",
           bridge.secure() ? "secure" : "PLAIN", core::ToSeconds(session.corridor().now_ms()),
           static_cast<unsigned long long>(tick), status.tick_stats.wake_late_p99_ns * 1e-6,
           status.tick_stats.compute_p99_ns * 1e-6, static_cast<unsigned long long>(overruns),
@@ -432,6 +490,8 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
           static_cast<unsigned long long>(f.rejected_foreign_writer),
           static_cast<unsigned long long>(f.rejected_unknown_vehicle),
           static_cast<unsigned long long>(f.refused_writers),
+          bound_writer_text.empty() ? "none (unarmed)" : bound_writer_text.c_str(),
+          static_cast<unsigned long long>(bridge.EgoWriterCounters().claimants),
           free_bytes < kLowFreeBytes
               ? ("  DISK LOW " + std::to_string(free_bytes >> 20) + " MiB free").c_str()
               : "",
@@ -475,6 +535,8 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   sum.final_health = status.ego_health;
   sum.secure = bridge.secure();
   sum.ego_writers = bridge.EgoWriterCounters();
+  sum.ego_writer = bridge.BoundEgoWriterText();
+  sum.ego_alarms = alarms.Take();
   if (session.step_errors() > 0) {
     std::fprintf(stderr, "ecovil serve: %llu SUMO step errors, the first: %s\n",
                  static_cast<unsigned long long>(session.step_errors()),
@@ -511,31 +573,35 @@ std::string ServerSummaryJson(const ServerSummary& s) {
   const auto& f = s.faults;
   ordered_json faults = ordered_json::object();
   bridge::ForEachFaultCounter(f, [&](const char* name, std::uint64_t v) { faults[name] = v; });
-  ordered_json j = {{"ticks", s.ticks},
-                    {"overruns", s.overruns},
-                    {"simulated_s", s.simulated_s},
-                    {"wall_s", s.wall_s},
-                    {"stopped_by_signal", s.stopped_by_signal},
-                    {"rt_priority_applied", s.rt_priority_applied},
-                    {"security", s.secure},
-                    {"final_ego_health", HealthName(s.final_health)},
-                    {"compute", PercentilesJson(s.compute)},
-                    {"wake_lateness", PercentilesJson(s.lateness)},
-                    {"sample_take_to_surroundings", PercentilesJson(s.take_to_publish)},
-                    {"sample_source_to_surroundings", PercentilesJson(s.source_to_publish)},
-                    {"compute_take_and_record_inputs", PercentilesJson(s.phase_take)},
-                    {"compute_session_tick", PercentilesJson(s.phase_tick)},
-                    {"compute_publish_submit", PercentilesJson(s.phase_submit)},
-                    {"publish", PercentilesJson(s.phase_publish)},
-                    {"publish_thread", s.publish_thread},
-                    {"publish_behind", s.publish_behind},
-                    {"compute_record_outputs", PercentilesJson(s.phase_record)},
-                    {"faults", faults},
-                    {"collisions", s.result.collisions},
-                    {"red_violations", s.result.red_violations},
-                    {"ego_fuel_midsuv_g", s.result.vehicles.empty() ? 0.0 : s.result.ego().fuel_midsuv_g},
-                    {"ego_travel_time_s", s.result.vehicles.empty() ? 0.0 : s.result.ego().travel_time_s},
-                    {"ego_window_complete", !s.result.vehicles.empty() && s.result.ego().window_complete}};
+  ordered_json j = {
+      {"ticks", s.ticks},
+      {"overruns", s.overruns},
+      {"simulated_s", s.simulated_s},
+      {"wall_s", s.wall_s},
+      {"stopped_by_signal", s.stopped_by_signal},
+      {"rt_priority_applied", s.rt_priority_applied},
+      {"security", s.secure},
+      {"final_ego_health", HealthName(s.final_health)},
+      {"compute", PercentilesJson(s.compute)},
+      {"wake_lateness", PercentilesJson(s.lateness)},
+      {"sample_take_to_surroundings", PercentilesJson(s.take_to_publish)},
+      {"sample_source_to_surroundings", PercentilesJson(s.source_to_publish)},
+      {"compute_take_and_record_inputs", PercentilesJson(s.phase_take)},
+      {"compute_session_tick", PercentilesJson(s.phase_tick)},
+      {"compute_publish_submit", PercentilesJson(s.phase_submit)},
+      {"publish", PercentilesJson(s.phase_publish)},
+      {"publish_thread", s.publish_thread},
+      {"publish_behind", s.publish_behind},
+      {"compute_record_outputs", PercentilesJson(s.phase_record)},
+      {"faults", faults},
+      {"ego_writer", s.ego_writer},
+      {"ego_claimants", s.ego_writers.claimants},
+      {"ego_alarms", s.ego_alarms},
+      {"collisions", s.result.collisions},
+      {"red_violations", s.result.red_violations},
+      {"ego_fuel_midsuv_g", s.result.vehicles.empty() ? 0.0 : s.result.ego().fuel_midsuv_g},
+      {"ego_travel_time_s", s.result.vehicles.empty() ? 0.0 : s.result.ego().travel_time_s},
+      {"ego_window_complete", !s.result.vehicles.empty() && s.result.ego().window_complete}};
   return j.dump();
 }
 

@@ -22,6 +22,21 @@ namespace ecovil::vil {
 inline constexpr std::uint64_t kMinFreeBytes = std::uint64_t{64} << 20;
 inline constexpr std::uint64_t kLowFreeBytes = std::uint64_t{1} << 30;
 
+// Where the ego departs (front bumper behind the queue of virtual vehicles, on the lane centre,
+// heading along the route), as route position and in the car's track frame (`ecovil pose`).
+struct StartPose {
+  double route_position_m = 0.0;
+  Pose network;
+  Pose track;
+};
+[[nodiscard]] StartPose ScenarioStartPose(const core::Scenario& sc);
+
+// Arming (issue 21): the server starts unbound and binds the first ego writer only by a sample
+// within kArmingToleranceM of the start pose (track frame) at a speed of at most
+// kArmingMaxSpeedMps: the car waits at its start pose when it joins.
+inline constexpr double kArmingToleranceM = 5.0;
+inline constexpr double kArmingMaxSpeedMps = 3.0;
+
 struct ServerOptions {
   std::string scenario_file;
   int rate_hz = 10;
@@ -55,6 +70,9 @@ struct ServerOptions {
   // must end the process with std::_Exit after RunServer returns (sim::GuiOptions).
   sim::GuiOptions gui{};
   std::vector<std::string> command_line;
+  // Only ego writers of this DDS participant (GUID prefix, 24 hex digits; the status line prints
+  // the bound one) may drive the ego; empty: any participant that arms at the start pose.
+  std::string ego_writer_pin;
 };
 
 struct Percentiles {
@@ -84,6 +102,8 @@ struct ServerSummary {
   bool rt_priority_applied = false;
   bool secure = false;
   bridge::WriterGuardCounters ego_writers;
+  std::string ego_writer;               // the bound writer's GUID at the end, "" when none
+  std::vector<std::string> ego_alarms;  // claims of the ego by other writers (the first 32)
   std::string recording_path;
   std::string run_dir;
   experiment::RunResult result;

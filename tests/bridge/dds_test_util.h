@@ -48,7 +48,8 @@ inline constexpr int kBridgeDomains = 0;    // vil_bridge_dds_test: 0 .. 10
 inline constexpr int kStandinDomains = 12;  // standin_dds_test: 12 .. 18
 inline constexpr int kRos2Domains = 20;     // ros2_names_dds_test: 20, 21
 inline constexpr int kBenchDomains = 22;    // bridge_bench (not a ctest test): 22, 23
-inline constexpr int kVilDomains = 24;      // tests/vil: 24 .. 36 (the old 200 .. 212)
+inline constexpr int kVilDomains =
+    24;  // tests/vil: 24 .. 37 (the old 200 .. 212; 37: vil_arming_test)
 
 // The base for a value of ECOVIL_DDS_DOMAIN_BASE (null: unset) and a source directory. Throws
 // std::invalid_argument naming the variable for a value that is not an integer in range.

@@ -142,3 +142,24 @@ TEST(EgoMonitor, UpdateDoesNotAllocate) {
 
 }  // namespace
 }  // namespace ecovil::bridge
+
+namespace ecovil::bridge {
+namespace {
+
+// Issue 21: the log names the rejected sample's own pose, not the tick's last sample's.
+TEST(EgoMonitor, TheTickKeepsTheRejectedSampleItself) {
+  EgoMonitor m;
+  ASSERT_EQ(m.Update(std::vector<EgoSample>{At(0)}, TickTime(0)).accepted, 1u);
+  EgoSample bad = At(1);
+  bad.state.x_m = 1e300;  // off any road, far beyond the reach
+  const EgoSample good = At(2);
+  const EgoTick t = m.Update(std::vector<EgoSample>{bad, good}, TickTime(2));
+  EXPECT_EQ(t.accepted, 1u);
+  EXPECT_EQ(t.rejected, 1u);
+  EXPECT_EQ(t.last_rejection, EgoRejection::kPositionJump);
+  EXPECT_EQ(t.last_rejected.x_m, 1e300);
+  EXPECT_EQ(t.newest.state.x_m, good.state.x_m);
+}
+
+}  // namespace
+}  // namespace ecovil::bridge

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -126,13 +127,16 @@ TEST(EgoValidator, RejectsASpeedJump) {
   EXPECT_EQ(v.Check(s).reason, EgoRejection::kSpeedJump);
 }
 
-TEST(EgoValidator, AcceptsARelocatedTrackAfterTheContinuityWindow) {
+// Issue 21: after the continuity window a track is accepted within the capped reach only (it
+// was accepted anywhere: a teleport after any silence longer than 1 s).
+TEST(EgoValidator, AfterTheContinuityWindowATrackIsAcceptedWithinTheCappedReachOnly) {
   EgoValidatorOptions o;
   EgoValidator v(o);
   ASSERT_TRUE(v.Check(Driving(0)).accepted());
   EgoSample moved = Driving(20);  // 2 s later, 500 m away
   moved.state.x_m += 500.0;
-  EXPECT_TRUE(v.Check(moved).accepted());
+  EXPECT_EQ(v.Check(moved).reason, EgoRejection::kPositionJump);
+  EXPECT_TRUE(v.Check(Driving(21)).accepted()) << "2.1 s later, 21 m on";
 }
 
 TEST(EgoValidator, RejectsOffRoadWhenTheDistanceIsKnown) {
@@ -213,6 +217,63 @@ TEST(EgoValidator, CheckDoesNotAllocate) {
   // The counter works: a std::string beyond SSO allocates.
   std::string big(100, 'x');
   EXPECT_GT(ecovil::testing::AllocationCount() - before, 0);
+}
+
+}  // namespace
+}  // namespace ecovil::bridge
+
+namespace ecovil::bridge {
+namespace {
+
+// Issue 21: a stamp of INT64_MIN (or INT64_MAX) is out of range, without a signed overflow in
+// arrival - stamp (UBSan-clean in the asan preset).
+TEST(EgoValidator, ExtremeStampsAreOutOfRangeWithoutOverflow) {
+  EgoValidator v;
+  ASSERT_TRUE(v.Check(Driving(0)).accepted());
+  for (const std::int64_t stamp :
+       {std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max()}) {
+    EgoSample s = Driving(1);
+    s.state.stamp_ns = stamp;
+    EXPECT_EQ(v.Check(s).reason, EgoRejection::kStampOutOfRange) << stamp;
+  }
+  // With the stamp checks off, the continuity arithmetic sees the extreme stamps too.
+  EgoValidatorOptions o;
+  o.max_stamp_age_ns = 0;
+  o.max_stamp_lead_ns = 0;
+  EgoValidator w(o);
+  EgoSample first = Driving(0);
+  first.state.stamp_ns = std::numeric_limits<std::int64_t>::min();
+  ASSERT_TRUE(w.Check(first).accepted());
+  EgoSample next = Driving(1);
+  next.state.stamp_ns = std::numeric_limits<std::int64_t>::max();
+  EXPECT_TRUE(w.Check(next).accepted()) << "1 m on, within the capped reach";
+}
+
+// Issue 21: after a silence the reach no longer grows with it (v gap + 6 gap^2 + 2 m was 165 m
+// after a 4.6 s dropout); capped at max_rebind_reach_m.
+TEST(EgoValidator, ReachAfterASilenceIsCapped) {
+  EgoValidatorOptions o;
+  EgoValidator v(o);
+  ASSERT_TRUE(v.Check(Driving(0)).accepted());
+  // 4.6 s later, 165 m away: a new publisher (the old rule accepted it) and the same one.
+  for (const std::uint64_t publisher : {8u, 7u}) {
+    EgoSample far = Driving(46, 10.0, publisher);
+    far.state.x_m = 165.0;
+    EXPECT_EQ(v.Check(far).reason, EgoRejection::kPositionJump) << publisher;
+  }
+  // Within the cap: the car drove on at 5 m/s during 4.6 s (23 m) and is accepted back.
+  EgoSample back = Driving(46, 5.0);
+  back.state.x_m = 23.0;
+  EXPECT_TRUE(v.Check(back).accepted());
+  EXPECT_LE(o.max_rebind_reach_m, 30.0);
+}
+
+TEST(BoundedNumber, IsShortWhateverTheValue) {
+  EXPECT_STREQ(BoundedNumber(12.34).data(), "12.3");
+  EXPECT_STREQ(BoundedNumber(1e300).data(), "1e+300");
+  EXPECT_STREQ(BoundedNumber(-1e300).data(), "-1e+300");
+  EXPECT_LT(std::strlen(BoundedNumber(-1.7976931348623157e308).data()), 24u);
+  EXPECT_STREQ(BoundedNumber(std::numeric_limits<double>::quiet_NaN()).data(), "nan");
 }
 
 }  // namespace

@@ -70,6 +70,7 @@ struct ServerLog {
   std::vector<EgoSample> accepted;
   std::set<std::uint64_t> publishers;
   std::uint64_t deadline_missed = 0;
+  std::uint64_t claimants = 0;  // writers refused by the binding (issue 21)
   EgoValidator validator;
 };
 
@@ -104,6 +105,7 @@ void RunFakeServer(int domain_id, int duration_ms, double ref_speed_mps, ServerL
     (void)server.PublishSurroundings(sur);
   }
   log->deadline_missed = server.EgoDeadlineMissed().total;
+  log->claimants = server.EgoWriterCounters().claimants;
 }
 
 class StandinDds : public ::testing::Test {
@@ -194,7 +196,11 @@ TEST_F(StandinDds, InjectedNanAndJumpAreRejectedWithTheirReasons) {
   EXPECT_GT(log.accepted.size(), 20u);
 }
 
-TEST_F(StandinDds, RestartComesBackWithANewPublisherIdThatTakesOver) {
+// Issue 21: a restart drops the participant; the car comes back as another DDS participant (a
+// new GUID prefix), which is never bound automatically mid-run (no hand-over to a different
+// participant: without security it cannot be told from an impersonator). It is refused and
+// counted as a claimant (the server's ALARM line); the operator restarts the session.
+TEST_F(StandinDds, RestartComesBackAsAnotherParticipantThatIsRefused) {
   const int domain = TestDomain(kStandinDomains + 3);
   const Child car =
       SpawnStandin({"--domain-id", std::to_string(domain), "--rate-hz", "10", "--duration-s", "4",
@@ -205,10 +211,10 @@ TEST_F(StandinDds, RestartComesBackWithANewPublisherIdThatTakesOver) {
   RunFakeServer(domain, 4500, 6.0, &log);
   ASSERT_EQ(WaitExit(car, 5000), 0) << ReadAll(car.output_path);
   EXPECT_EQ(Summary(ReadAll(car.output_path)).at("restarts"), "1");
-  EXPECT_EQ(log.publishers.size(), 2u);
-  EXPECT_EQ(log.validator.publisher_changes(), 1u) << "silence 1.5 s > owner_silence 1 s";
-  EXPECT_EQ(log.validator.rejected(EgoRejection::kForeignPublisher), 0u);
-  EXPECT_NE(log.accepted.front().state.publisher_id, log.accepted.back().state.publisher_id);
+  EXPECT_EQ(log.publishers.size(), 1u) << "the restarted car's samples never reach the server";
+  EXPECT_EQ(log.validator.publisher_changes(), 0u);
+  EXPECT_EQ(log.claimants, 1u);
+  EXPECT_EQ(log.accepted.front().state.publisher_id, log.accepted.back().state.publisher_id);
 }
 
 TEST_F(StandinDds, LatencyShowsUpBetweenStampAndArrival) {

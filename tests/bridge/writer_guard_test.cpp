@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -135,6 +137,100 @@ TEST(WriterGuard, QosPolicyNamesAreReadable) {
   EXPECT_STREQ(QosPolicyName(DDS_DEADLINE_QOS_POLICY_ID), "DEADLINE");
   EXPECT_STREQ(QosPolicyName(DDS_RELIABILITY_QOS_POLICY_ID), "RELIABILITY");
   EXPECT_STREQ(QosPolicyName(9999), "OTHER");
+}
+
+}  // namespace
+}  // namespace ecovil::bridge
+
+namespace ecovil::bridge {
+namespace {
+
+// Issue 21: a writer's 16-byte GUID, participant p (the 12-byte prefix), entity e.
+std::array<std::uint8_t, 16> Guid(std::uint8_t p, std::uint8_t e) {
+  std::array<std::uint8_t, 16> g{};
+  g.fill(p);
+  g[12] = g[13] = g[14] = 0;
+  g[15] = e;
+  return g;
+}
+
+struct Pose {
+  double x_m;
+};
+
+WriterGuard MakeArmedGuard(std::vector<std::string>* events, std::string pin = "") {
+  WriterGuardOptions o;
+  o.key = "ego";
+  o.type_name = "ecovil::vil::EgoState";
+  o.what = "ego state";
+  o.hand_over_after_ns = 300 * kMs;
+  o.on_event = [events](const std::string& m) { events->push_back(m); };
+  o.arm = [](const void* s) { return static_cast<const Pose*>(s)->x_m < 5.0; };
+  o.describe = [](const void* s) {
+    return "x " + std::to_string(static_cast<const Pose*>(s)->x_m);
+  };
+  o.same_participant_only = true;
+  o.pin_guid_prefix = std::move(pin);
+  return WriterGuard(o, 0, 65);
+}
+
+TEST(WriterGuard, ArmingBindsOnlyASampleAtTheStartPoseAndAlarmsOncePerClaimant) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeArmedGuard(&events);
+  ASSERT_TRUE(g.Verify(1, Guid(0xa1, 2)));  // the intruder, up first, posing elsewhere
+  ASSERT_TRUE(g.Verify(2, Guid(0xc0, 2)));  // the car
+  char ego[65] = "ego";
+  const Pose elsewhere{170.0}, start{1.0};
+  for (int i = 0; i < 50; ++i) EXPECT_FALSE(g.Admit(ego, sizeof ego, 1, i * kMs, &elsewhere));
+  EXPECT_EQ(g.bound_writer(), 0u);
+  ASSERT_EQ(events.size(), 1u) << "one alarm per claimant, not per sample";
+  EXPECT_NE(events[0].find("ALARM"), std::string::npos);
+  EXPECT_NE(events[0].find("a1a1a1a1:a1a1a1a1:a1a1a1a1:00000002"), std::string::npos) << events[0];
+  EXPECT_NE(events[0].find("x 170"), std::string::npos) << events[0];
+  EXPECT_TRUE(g.Admit(ego, sizeof ego, 2, 60 * kMs, &start));
+  EXPECT_EQ(g.bound_writer(), 2u);
+  EXPECT_EQ(g.BoundWriterText(), "c0c0c0c0:c0c0c0c0:c0c0c0c0:00000002");
+  // Once bound, the intruder cannot take the ego by posing at the start pose either.
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 1, 70 * kMs, &start));
+  EXPECT_EQ(g.Counters().claimants, 1u);
+}
+
+TEST(WriterGuard, NoHandOverToAnotherParticipantOnlyToTheSameOne) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeArmedGuard(&events);
+  ASSERT_TRUE(g.Verify(2, Guid(0xc0, 2)));  // the car
+  ASSERT_TRUE(g.Verify(3, Guid(0x5e, 2)));  // a stranger (copies the car's publisher_id: unused)
+  ASSERT_TRUE(g.Verify(4, Guid(0xc0, 7)));  // the car's re-created writer (same participant)
+  char ego[65] = "ego";
+  const Pose start{1.0}, on{2.0};
+  ASSERT_TRUE(g.Admit(ego, sizeof ego, 2, 0, &start));
+  // The car goes quiet; the stranger speaks within and after one deadline: never bound.
+  for (std::int64_t t = 100; t <= 3000; t += 100)
+    EXPECT_FALSE(g.Admit(ego, sizeof ego, 3, t * kMs, &on)) << t;
+  EXPECT_EQ(g.bound_writer(), 2u);
+  EXPECT_EQ(g.Counters().hand_overs, 0u);
+  // The returning car (same writer) is admitted at once.
+  EXPECT_TRUE(g.Admit(ego, sizeof ego, 2, 3100 * kMs, &on));
+  // A new writer of the car's participant after a silence: rebound.
+  EXPECT_TRUE(g.Admit(ego, sizeof ego, 4, 3500 * kMs, &on));
+  EXPECT_EQ(g.bound_writer(), 4u);
+  EXPECT_EQ(g.Counters().hand_overs, 1u);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_NE(events[0].find("5e5e5e5e:5e5e5e5e:5e5e5e5e:00000002"), std::string::npos) << events[0];
+}
+
+TEST(WriterGuard, APinnedGuardVerifiesOnlyThatParticipant) {
+  std::vector<std::string> events;
+  EXPECT_THROW(MakeArmedGuard(&events, "c0c0c0c0:c0c0"), std::invalid_argument);
+  GuidPrefix p{};
+  EXPECT_TRUE(ParseGuidPrefix("C0c0c0c0:c0c0c0c0.c0c0c0c0", &p));
+  EXPECT_EQ(GuidPrefixText(p), "c0c0c0c0:c0c0c0c0:c0c0c0c0");
+  EXPECT_FALSE(ParseGuidPrefix("c0c0c0c0:c0c0c0c0:c0c0c0cg", &p));
+  EXPECT_FALSE(ParseGuidPrefix("c0c0c0c0:c0c0c0c0:c0c0c0c0:00", &p));
+  // The pin is checked where DDS reports a matched writer (OnMatched; its DDS path is covered
+  // end to end); here: a valid pin constructs.
+  WriterGuard g = MakeArmedGuard(&events, "c0c0c0c0:c0c0c0c0:c0c0c0c0");
+  EXPECT_EQ(g.Counters().pin_refused, 0u);
 }
 
 }  // namespace

@@ -35,7 +35,10 @@ if(TARGET ecovil_standin)
                   LABELS dds sumo slow attack TIMEOUT 120)
   ecovil_add_test(vil_security_test SOURCES vil_security_test.cpp LIBS ecovil_vil nlohmann_json::nlohmann_json
                   LABELS dds sumo slow security TIMEOUT 120)
-  foreach(t vil_attack_test vil_security_test)
+  # Issue 21: arming at the start pose, no hand-over to another participant (~30 s).
+  ecovil_add_test(vil_arming_test SOURCES vil_arming_test.cpp LIBS ecovil_vil nlohmann_json::nlohmann_json
+                  LABELS dds sumo slow attack TIMEOUT 120)
+  foreach(t vil_attack_test vil_security_test vil_arming_test)
     target_compile_definitions(${t} PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>"
                                ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>"
                                VIL_ATTACKER_EXE="$<TARGET_FILE:vil_attacker>")

@@ -67,8 +67,10 @@ void ExpectTickingThroughout(const testing::Observed& o, std::uint64_t min_ticks
 }
 
 // One session with the stand-in car: NaN at 3 s, a 30 m jump at 4 s, a 2 s dropout from 6 s, a
-// restart (new publisher id) at 11 s, and a second publisher in the test claiming the ego id from
-// 14 s to 16 s. Then the same session replayed from its recording.
+// restart (a new DDS participant and publisher id) at 11 s, and a second publisher in the test
+// claiming the ego id from 14 s to 16 s. Then the same session replayed from its recording.
+// Issue 21: the restarted car is another participant: never bound again automatically, it is
+// refused and alarmed (the ego stays stale to the end, the operator restarts the session).
 TEST(VilServe, ServerTicksThroughCarFaultsReportsEachAndItsReplayIsByteIdentical) {
   bridge::testing::UseLoopbackConfig();
   const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 0);
@@ -116,13 +118,14 @@ TEST(VilServe, ServerTicksThroughCarFaultsReportsEachAndItsReplayIsByteIdentical
   EXPECT_GE(last.faults.rejected_non_finite, 1u);
   EXPECT_GE(last.faults.rejected_position_jump, 1u);
   EXPECT_GE(last.faults.stale_episodes, 1u);  // the dropout (and the restart's silence)
-  EXPECT_GE(last.faults.publisher_changes, 1u);  // the restarted car took over after its silence
-  // The intruder (another DDS writer) did not take over: its samples were dropped by the writer
-  // binding before the validator; the restarted car was bound after one deadline of silence.
+  EXPECT_EQ(last.faults.publisher_changes, 0u);  // the restarted car did not take over
+  // Neither the restarted car (another participant) nor the intruder (another DDS writer) took
+  // over: their samples were dropped by the writer binding before the validator, each alarmed.
   EXPECT_GE(last.faults.rejected_foreign_writer, 10u);
-  EXPECT_GE(last.faults.writer_hand_overs, 1u);
-  EXPECT_GT(last.faults.samples_accepted, 100u);
-  EXPECT_EQ(last.ego_health, EgoHealth::kOk);
+  EXPECT_EQ(last.faults.writer_hand_overs, 0u);
+  EXPECT_GT(last.faults.samples_accepted, 70u);
+  EXPECT_EQ(last.ego_health, EgoHealth::kStale);
+  EXPECT_GE(testing::Count(serve_log, "ALARM: a writer claims the ego state"), 2u) << serve_log;
   EXPECT_TRUE(SawHealth(seen, EgoHealth::kStale));
   // While stale the server published a stopping reference, and normal references afterwards.
   const bool stopping = std::any_of(seen.references.begin(), seen.references.end(),

@@ -31,6 +31,13 @@ using ecovil::testing::Spawn;
 using ecovil::testing::WaitExit;
 inline constexpr auto ReadAll = &ecovil::testing::ReadText;
 
+// Occurrences of what in text (log lines of a kind).
+inline std::size_t Count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
 // Standin options that start the car where the scenario's ego departs (front bumper at
 // start_signal - 5 - N * queue_spacing on the lane centre, heading east), in its track frame.
 inline std::vector<std::string> StandinStartArgs(const core::Scenario& sc) {
