@@ -28,3 +28,9 @@ add_dependencies(fuel_reference_cli_test ecovil)
 ecovil_add_test(bench_cli_test SOURCES bench_cli_test.cpp LIBS ecovil_core LABELS sumo TIMEOUT 120)
 target_compile_definitions(bench_cli_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
 add_dependencies(bench_cli_test ecovil)
+
+# `ecovil compare` and `ecovil run --baseline` (issue 23): six short synthetic runs, about 6 s.
+ecovil_add_test(compare_cli_test SOURCES compare_cli_test.cpp LIBS ecovil_core nlohmann_json::nlohmann_json
+                LABELS sumo TIMEOUT 300)
+target_compile_definitions(compare_cli_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
+add_dependencies(compare_cli_test ecovil)
