@@ -1,10 +1,13 @@
 #include "bridge/security.h"
 
+#include <array>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
+#include <string_view>
 
 namespace ecovil::bridge {
 namespace {
@@ -29,8 +32,27 @@ std::atomic<std::uint64_t> g_refusals{0};
 std::atomic<std::uint32_t> g_last_seq{0};  // odd while being written
 char g_last[kLastCapacity] = {};
 
+// The refusing sources seen so far (RefusalKey), so that security_refusals counts participants,
+// not log lines (one refused participant writes dozens). Beyond kMaxSources every new source
+// still counts (it is not remembered).
+constexpr std::size_t kMaxSources = 64;
+std::array<std::atomic<std::uint64_t>, kMaxSources> g_sources{};
+
+bool NewSource(std::uint64_t key) {
+  for (auto& slot : g_sources) {
+    std::uint64_t v = slot.load(std::memory_order_acquire);
+    if (v == key) return false;
+    if (v == 0) {
+      if (slot.compare_exchange_strong(v, key, std::memory_order_acq_rel)) return true;
+      if (v == key) return false;
+    }
+  }
+  return true;
+}
+
 void Count(const char* text, std::size_t size) {
-  g_refusals.fetch_add(1, std::memory_order_relaxed);
+  if (NewSource(SecurityLog::RefusalKey(text, size)))
+    g_refusals.fetch_add(1, std::memory_order_relaxed);
   const std::uint32_t s = g_last_seq.fetch_add(1, std::memory_order_acq_rel);
   if (s % 2 == 1) {  // another writer is in there: count it, keep its text
     g_last_seq.fetch_sub(1, std::memory_order_acq_rel);
@@ -50,7 +72,7 @@ void LogSink(void*, const dds_log_data_t* m) {
   (void)std::fwrite(m->message, 1, m->size, stderr);  // what Cyclone's default sink does
   if (m->size > 0 && m->message[m->size - 1] != '\n') (void)std::fputc('\n', stderr);
   if (!SecurityLog::IsRefusal(m->message)) return;
-  const std::size_t skip = m->hdrsize < m->size ? m->hdrsize : 0;
+  const std::size_t skip = SecurityLog::HeaderSize(m->message, m->size, m->hdrsize);
   Count(m->message + skip, m->size - skip);
 }
 
@@ -141,6 +163,52 @@ bool SecurityLog::IsRefusal(const char* message) {
     if (std::strstr(message, n) != nullptr) return true;
   }
   return false;
+}
+
+std::size_t SecurityLog::HeaderSize(const char* message, std::size_t size, std::size_t hdrsize) {
+  // Cyclone 0.10 hands the sink the message without its "<time> [<domain>] <thread>: " header
+  // but still reports the header's size: skipping it cut the first ~36 characters. Skip only a
+  // header that is there (it starts with the time stamp's digits and holds " [").
+  if (hdrsize == 0 || hdrsize >= size || message[0] < '0' || message[0] > '9') return 0;
+  const std::string_view head(message, hdrsize);
+  return head.find(" [") != std::string_view::npos ? hdrsize : 0;
+}
+
+std::uint64_t SecurityLog::RefusalKey(const char* text, std::size_t size) {
+  // The refused participant: the first GUID prefix in the line (Cyclone prints GUIDs as four
+  // ':'-separated hex groups without leading zeros), else the certificate subject of a failed
+  // handshake, else the line itself.
+  const std::string_view line(text, size);
+  std::string_view key = line;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    if (i > 0 && std::isxdigit(static_cast<unsigned char>(line[i - 1]))) continue;
+    std::size_t j = i;
+    int groups = 0;
+    while (groups < 3) {
+      const std::size_t g0 = j;
+      while (j < line.size() && j - g0 < 8 && std::isxdigit(static_cast<unsigned char>(line[j])))
+        ++j;
+      if (j == g0) break;
+      ++groups;
+      if (groups < 3) {
+        if (j >= line.size() || line[j] != ':') break;
+        ++j;
+      }
+    }
+    if (groups == 3 && j < line.size() && line[j] == ':') {
+      key = line.substr(i, j - i);
+      break;
+    }
+  }
+  if (key.size() == line.size()) {
+    if (const std::size_t at = line.find("subject: "); at != std::string_view::npos) {
+      key = line.substr(at);
+      key = key.substr(0, key.find('('));
+    }
+  }
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
+  for (const char c : key) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  return h == 0 ? 1 : h;
 }
 
 void SecurityLog::Install() {

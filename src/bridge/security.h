@@ -15,6 +15,7 @@
 // SecureParticipantQos turns that into the participant's dds.sec.* properties.
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -51,11 +52,18 @@ inline constexpr int kMaxDomainId = 230;
 class SecurityLog {
  public:
   static void Install();
+  // Refusing participants so far (distinct RefusalKey), not log lines.
   [[nodiscard]] static std::uint64_t refusals();
   // The last refusal line (copied under a spin-free seqlock; may be empty).
   [[nodiscard]] static std::string last();
   // Whether a log line is a security refusal (public for the unit test).
   [[nodiscard]] static bool IsRefusal(const char* message);
+  // How much of a sink's message is Cyclone's header (0 when it is not there; unit test).
+  [[nodiscard]] static std::size_t HeaderSize(const char* message, std::size_t size,
+                                              std::size_t hdrsize);
+  // Who a refusal line is about (refusals() counts distinct keys: participants, not lines): its
+  // first GUID prefix, else its certificate subject, else the whole line (unit test).
+  [[nodiscard]] static std::uint64_t RefusalKey(const char* text, std::size_t size);
 };
 
 }  // namespace ecovil::bridge

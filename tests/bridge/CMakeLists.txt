@@ -5,6 +5,7 @@ ecovil_add_test(bridge_ego_monitor_test SOURCES ego_monitor_test.cpp LIBS ecovil
 ecovil_add_test(bridge_convert_test SOURCES convert_test.cpp LIBS ecovil_bridge LABELS unit)
 ecovil_add_test(bridge_message_fields_test SOURCES message_fields_test.cpp LIBS ecovil_bridge LABELS unit)
 ecovil_add_test(bridge_writer_guard_test SOURCES writer_guard_test.cpp LIBS ecovil_bridge LABELS unit)
+ecovil_add_test(bridge_security_log_test SOURCES security_log_test.cpp LIBS ecovil_bridge LABELS unit)
 ecovil_add_test(bridge_qos_test SOURCES qos_test.cpp LIBS ecovil_bridge LABELS unit)
 ecovil_add_test(bridge_dds_test SOURCES vil_bridge_dds_test.cpp LIBS ecovil_bridge ecovil_testing_alloc LABELS dds
                 TIMEOUT 120)

@@ -90,6 +90,9 @@ TEST(VilSecurity, OnlyTheCarWithItsIdentityDrivesAndEveryStrangerIsRefusedVisibl
   const std::int64_t t_plain = bridge::NowNs();
   const std::string plain = attack("spoof-publisher", {"--rate-hz", "100", "--duration-s", "1"});
   const std::int64_t t_plain_end = bridge::NowNs();
+  // security_refusals counts refused participants, not log lines (issue 21): the next attacker's
+  // refusal must not fall into the window of this one's.
+  std::this_thread::sleep_for(1s);
   // 2. A certificate of another CA.
   const std::string other = attack("same-key-flood", {"--rate-hz", "100", "--duration-s", "2",
                                                       "--security", dir + "/other/car"});
