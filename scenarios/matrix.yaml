@@ -14,4 +14,9 @@ ego_controllers: [hv, av, cav, cav-q, glosa]  # glosa: W99 + SUMO device.glosa, 
 v2i_ranges_m: [0, 150, 300, 600, 1200]
 seeds: [1, 2, 3, 4, 5]
 plot_seeds: [1]               # these runs also draw their time-space diagram
+# compact (the default): fcd.xml.gz in the runs outside plot_seeds, trajectories.csv / plans.csv (which
+# the figures read) instead in the runs of plot_seeds (summary.json, config.json, tripinfo.xml stay:
+# the tables, the report, --list and resume need nothing else); full: the route scenarios. Measured:
+# see docs/experiment-matrix.md "Outputs and their size".
+outputs: compact
 output_dir: runs/matrix

@@ -893,7 +893,8 @@ def section_glosa(sw, md, out, figs):
               "and before a green it cannot pass at its own speed to raise the speed factor up to 1.1. Paired by seed "
               "against the HV ego in the same traffic (at the same range where the HV ego has one). Ego speed "
               "difference: max |v_glosa − v_hv| over the run and the first time it exceeds 0.1 m/s, from the runs' "
-              "trajectories.csv. Table `glosa_vs_hv.csv`.\n")
+              "trajectories.csv (under the sweep's compact outputs only the plot seeds' runs write it: the "
+              "speed columns count the seeds compared). Table `glosa_vs_hv.csv`.\n")
     md.append("| route | traffic | range [m] | n | fuel saving MidSUV [%] | fuel saving cross-check [%] | "
               "travel-time change [s] | seeds with speed change | max Δv [m/s] | first Δv at [s] |")
     md.append("|---|---|---|---|---|---|---|---|---|---|")

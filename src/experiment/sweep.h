@@ -69,9 +69,10 @@ struct SweepMatrix {
   std::vector<double> automated_shares;
   std::vector<std::uint32_t>
       plot_seeds;  // runs with these seeds also draw their time-space diagram
-  // `outputs: compact` (the default): every run writes fcd.xml.gz instead of fcd.xml, and runs
-  // outside plot_seeds write no trajectories.csv and no plans.csv (summary.json, config.json,
-  // tripinfo.xml and the rest stay: all the tables, the report, --list and resume need).
+  // `outputs: compact` (the default): one trajectory record per run. Runs outside plot_seeds write
+  // fcd.xml.gz and no trajectories.csv / plans.csv; plot_seeds runs write trajectories.csv and
+  // plans.csv (their figures read them) and no FCD. summary.json, config.json, tripinfo.xml and
+  // the rest stay in every run: all that the tables, the report, --list and resume need.
   // `outputs: full`: the route scenarios' own output settings.
   bool compact_outputs = true;
   std::string output_dir = "runs/matrix";

@@ -225,10 +225,13 @@ std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
                                 RangeLabel(v2i_range_m.value_or(0.0)),
                                 "--quiet"};
   if (!plot) a.push_back("--no-plot");
-  if (compact_outputs) {  // SweepMatrix::compact_outputs: what the tables and the report need
-    a.insert(a.end(), {"--set", "output.fcd_gzip=true"});
-    if (!plot)
-      a.insert(a.end(), {"--set", "output.trajectories=false", "--set", "output.plans=false"});
+  if (compact_outputs) {  // SweepMatrix::compact_outputs: one trajectory record per run
+    if (plot) {
+      a.insert(a.end(), {"--set", "output.fcd=false"});  // trajectories.csv, which the figures read
+    } else {
+      a.insert(a.end(), {"--set", "output.fcd_gzip=true", "--set", "output.trajectories=false",
+                         "--set", "output.plans=false"});
+    }
   }
   if (automated_ids.empty()) {
     a.push_back("--no-automated");

@@ -91,8 +91,13 @@ TEST(SweepMatrix, LoadsTheCommittedMatricesWithTheirRoutesResolved) {
   // 2 routes x 5 seeds x (none: hv, av once + cav, cav-q, glosa x 5 ranges; partial and partial-q:
   // 5 egos x 5 ranges)
   EXPECT_EQ(ExpandMatrix(m).size(), 2u * m.seeds.size() * (2 + 15 + 25 + 25));
+  EXPECT_TRUE(m.compact_outputs);
   const auto smoke = LoadSweepMatrix(kScenarios + "/matrix-smoke.yaml");
   EXPECT_EQ(ExpandMatrix(smoke).size(), 6u);
+  const auto pen = LoadSweepMatrix(kScenarios + "/matrix-penetration.yaml");
+  EXPECT_EQ(ExpandMatrix(pen).size(), 320u);
+  EXPECT_EQ(pen.traffic.back().name, "pen0.5");
+  EXPECT_EQ(PenetrationIds(0.5, 13), (std::vector<int>{1, 3, 5, 7, 9, 11, 13}));
 }
 
 TEST(SweepMatrix, ExpandsRangeIndependentCombinationsOnce) {
@@ -185,7 +190,8 @@ TEST(SweepMatrix, WorkerArgumentsCarryTheRunIdentity) {
 }
 
 TEST(SweepMatrix, RangeMattersOnlyWithAConnectedVehicle) {
-  const TrafficLevel none{"none", {}, std::nullopt}, partial{"partial", {1, 11}, std::nullopt};
+  const TrafficLevel none{"none", {}, std::nullopt, std::nullopt},
+      partial{"partial", {1, 11}, std::nullopt, std::nullopt};
   EXPECT_FALSE(RangeMatters(core::DriverKind::kHuman, none));
   EXPECT_FALSE(RangeMatters(core::DriverKind::kAutomated, none));
   EXPECT_TRUE(RangeMatters(core::DriverKind::kConnectedAutomated, none));
@@ -520,10 +526,11 @@ TEST(SweepMatrix, CompactOutputsKeepFullOutputsForPlotSeedsOnly) {
   const auto runs = ExpandMatrix(LoadSweepMatrix(WriteMatrix("compact", plot)));
   for (const auto& r : runs) {
     const auto a = r.WorkerArgs("/tmp/x");
-    EXPECT_THAT(a, ::testing::Contains("output.fcd_gzip=true")) << r.Id();
-    const bool drops = std::find(a.begin(), a.end(), "output.trajectories=false") != a.end() &&
-                       std::find(a.begin(), a.end(), "output.plans=false") != a.end();
-    EXPECT_EQ(drops, r.seed != 1) << r.Id();
+    auto has = [&](const char* o) { return std::find(a.begin(), a.end(), o) != a.end(); };
+    // Plot seeds: trajectories.csv and plans.csv for the figures, no FCD; the others: FCD gzipped.
+    EXPECT_EQ(has("output.fcd=false"), r.seed == 1) << r.Id();
+    EXPECT_EQ(has("output.fcd_gzip=true"), r.seed != 1) << r.Id();
+    EXPECT_EQ(has("output.trajectories=false") && has("output.plans=false"), r.seed != 1) << r.Id();
   }
   const auto full = ExpandMatrix(LoadSweepMatrix(WriteMatrix(
       "full-out", Replace(plot, "output_dir: runs/x", "outputs: full\noutput_dir: runs/x"))));
