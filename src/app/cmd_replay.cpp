@@ -5,10 +5,12 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 #include "app/cli_checks.h"
 #include "app/command.h"
+#include "vil/recording.h"
 #include "vil/replay.h"
 
 namespace ecovil::app {
@@ -19,17 +21,39 @@ int CmdReplay(int argc, char** argv) {
       "Replay a recorded vehicle-in-the-loop session (ecovil serve) and reproduce its outputs."};
   vil::ReplayOptions o;
   bool no_plot = false;
+  std::string export_format;
   cli.add_option("recording", o.recording_path,
                  "the session's recording (<run dir>/session.vilrec)")
       ->required();
   cli.add_option("--out", o.out_dir, "output directory")->required()->check(OutputDir());
   cli.add_flag("--no-plot", no_plot, "skip the plots (timespace.png, run_panels.png / .svg)");
+  cli.add_option("--export", export_format,
+                 "write what the car sent and received as CSV into --out instead of replaying "
+                 "(ego_samples.csv, ticks.csv; docs/watching-and-reopening.md)")
+      ->check(CLI::IsMember({"csv"}));
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return ParseExit(cli, e);
   }
   o.plot = !no_plot;
+  if (!export_format.empty()) {
+    try {
+      const vil::Recording rec = vil::ReadRecording(o.recording_path);
+      std::filesystem::create_directories(o.out_dir);
+      const vil::CsvExportSummary s = vil::ExportRecordingCsv(rec, o.out_dir);
+      std::printf("ecovil replay: exported %llu ticks and %llu ego samples%s to %s (",
+                  static_cast<unsigned long long>(s.tick_rows),
+                  static_cast<unsigned long long>(s.sample_rows),
+                  rec.clean_end ? "" : " (recording cut short)", o.out_dir.c_str());
+      for (std::size_t i = 0; i < s.files.size(); ++i)
+        std::printf("%s%s", i ? ", " : "", s.files[i].c_str());
+      std::printf(")\n");
+      return 0;
+    } catch (const std::exception& e) {
+      return ErrorExit("replay", e);
+    }
+  }
   for (int i = 0; i < argc; ++i) o.command_line.emplace_back(argv[i]);
   try {
     const vil::ReplaySummary s = vil::Replay(o);

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <string_view>
 
 #include "core/config_error.h"
 #include "core/file_io.h"
@@ -386,6 +387,108 @@ Recording ParseRecording(const std::string& text, const std::string& name) {
   if (samples_left > 0 && !r.ticks.empty()) r.ticks.pop_back();
   r.bytes_ignored = text.size() - good;
   return r;
+}
+
+namespace {
+
+void AppendNumber(std::string* out, double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, ",%.17g", x);
+  *out += buf;
+}
+
+template <typename Int>
+void AppendInt(std::string* out, Int x, bool first = false) {
+  if (!first) *out += ',';
+  *out += std::to_string(x);
+}
+
+// A CSV field: quoted when it holds a comma, a quote or a line break (RFC 4180).
+void AppendText(std::string* out, std::string_view v) {
+  *out += ',';
+  if (v.find_first_of(",\"\r\n") == std::string_view::npos) {
+    *out += v;
+    return;
+  }
+  *out += '"';
+  for (const char c : v) {
+    if (c == '"') *out += '"';
+    *out += c;
+  }
+  *out += '"';
+}
+
+// The names of vil::EgoAction and bridge::EgoHealth (session.h, messages.h); another value as its
+// number.
+std::string ActionName(int v) {
+  static constexpr const char* kNames[] = {"waiting", "injected", "stopping", "gone"};
+  return v >= 0 && v < 4 ? kNames[v] : std::to_string(v);
+}
+std::string HealthName(int v) {
+  static constexpr const char* kNames[] = {"no_data", "ok", "stale", "rejected"};
+  return v >= 0 && v < 4 ? kNames[v] : std::to_string(v);
+}
+
+}  // namespace
+
+CsvExportSummary ExportRecordingCsv(const Recording& recording, const std::string& out_dir) {
+  CsvExportSummary s;
+  std::string samples = std::string(kEgoSamplesCsvHeader) + "\n";
+  std::string ticks = std::string(kTicksCsvHeader) + "\n";
+  for (const RecordedTick& t : recording.ticks) {
+    for (const bridge::EgoSample& e : t.samples) {
+      AppendInt(&samples, t.tick, true);
+      AppendInt(&samples, t.tick_time_ns);
+      AppendInt(&samples, e.arrival_ns);
+      AppendInt(&samples, e.source_stamp_ns);
+      AppendInt(&samples, e.publication_handle);
+      AppendInt(&samples, e.state.publisher_id);
+      AppendInt(&samples, e.state.sequence_number);
+      AppendInt(&samples, e.state.stamp_ns);
+      AppendText(&samples, e.state.vehicle_id.view());
+      AppendNumber(&samples, e.state.x_m);
+      AppendNumber(&samples, e.state.y_m);
+      AppendNumber(&samples, e.state.heading_deg);
+      AppendNumber(&samples, e.state.speed_mps);
+      AppendNumber(&samples, e.state.accel_mps2);
+      AppendInt(&samples, e.state.has_route_position ? 1 : 0);
+      AppendNumber(&samples, e.state.route_position_m);
+      samples += '\n';
+      ++s.sample_rows;
+    }
+    AppendInt(&ticks, t.tick, true);
+    AppendInt(&ticks, t.now_ns);
+    AppendInt(&ticks, t.tick_time_ns);
+    AppendInt(&ticks, t.samples.size());
+    AppendInt(&ticks, t.has_output ? 1 : 0);
+    if (t.has_output) {
+      const TickOutputRecord& o = t.output;
+      AppendInt(&ticks, o.sim_time_ms);
+      AppendText(&ticks, ActionName(o.ego_action));
+      AppendText(&ticks, HealthName(o.ego_health));
+      AppendInt(&ticks, o.ego_present ? 1 : 0);
+      AppendNumber(&ticks, o.ego_s_m);
+      AppendNumber(&ticks, o.ego_speed_mps);
+      AppendNumber(&ticks, o.ego_accel_mps2);
+      AppendNumber(&ticks, o.ref_accel_mps2);
+      AppendNumber(&ticks, o.ref_speed_mps);
+      AppendInt(&ticks, o.surroundings);
+      AppendInt(&ticks, o.spat);
+    } else {
+      ticks += ",,,,,,,,,,,";  // a tick cut short before its outputs: empty fields
+    }
+    ticks += '\n';
+    ++s.tick_rows;
+  }
+  auto write = [&](const std::string& name, std::string_view text) {
+    core::WriteFileAtomic(out_dir + "/" + name, text);
+    s.files.push_back(name);
+  };
+  write("ego_samples.csv", samples);
+  write("ticks.csv", ticks);
+  write("session_header.json", recording.header_json + "\n");
+  if (recording.clean_end) write("session_end.json", recording.end_json + "\n");
+  return s;
 }
 
 }  // namespace ecovil::vil

@@ -144,4 +144,29 @@ class RecordingWriter {
 // The same on the file's text; `name` is used in the errors (the fuzz target's entry point).
 [[nodiscard]] Recording ParseRecording(const std::string& text, const std::string& name);
 
+// `ecovil replay --export csv` (docs/watching-and-reopening.md "Exporting a recording"): what the
+// car sent and received as the recording holds it, for plotting tools, into `out_dir`:
+//   ego_samples.csv  one row per ego pose sample the car sent (S lines), with its tick and stamps
+//   ticks.csv        one row per tick: its inputs' times and sample count, and the server's outputs
+//                    (O line): ego action and health, SUMO's ego state, the references sent, and
+//                    the counts of surroundings and SPaT entries published
+//   session_header.json / session_end.json  the H and Z lines' JSON (the end only after a clean
+//   end)
+// Doubles are printed with 17 significant digits (they read back as the recorded value). Throws
+// core::IoError naming the file that could not be written.
+struct CsvExportSummary {
+  std::uint64_t sample_rows = 0;
+  std::uint64_t tick_rows = 0;
+  std::vector<std::string> files;  // written, in this order
+};
+inline constexpr const char* kEgoSamplesCsvHeader =
+    "tick,tick_time_ns,arrival_ns,source_stamp_ns,publication_handle,publisher_id,sequence,stamp_"
+    "ns,"
+    "vehicle_id,x_m,y_m,heading_deg,speed_mps,accel_mps2,has_route_position,route_position_m";
+inline constexpr const char* kTicksCsvHeader =
+    "tick,now_ns,tick_time_ns,samples,has_output,sim_time_ms,ego_action,ego_health,ego_present,ego_"
+    "s_m,"
+    "ego_speed_mps,ego_accel_mps2,ref_accel_mps2,ref_speed_mps,surroundings,spat";
+CsvExportSummary ExportRecordingCsv(const Recording& recording, const std::string& out_dir);
+
 }  // namespace ecovil::vil

@@ -34,3 +34,11 @@ ecovil_add_test(compare_cli_test SOURCES compare_cli_test.cpp LIBS ecovil_core n
                 LABELS sumo TIMEOUT 300)
 target_compile_definitions(compare_cli_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>")
 add_dependencies(compare_cli_test ecovil)
+
+# `ecovil replay --export csv` (issue 23): a 4 s `ecovil serve` with the stand-in on DDS domain 217.
+if(TARGET ecovil_standin)
+  ecovil_add_test(replay_export_test SOURCES replay_export_test.cpp LIBS ecovil_vil LABELS dds sumo TIMEOUT 180)
+  target_compile_definitions(replay_export_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>"
+                             ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>")
+  add_dependencies(replay_export_test ecovil ecovil_standin)
+endif()
