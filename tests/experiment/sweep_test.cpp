@@ -822,6 +822,39 @@ TEST(SweepEndToEnd, DemandShareAxisOnAnImportedCorridorReportsNetworkWideAgainst
               HasSubstr("game,none,hv,0,,0.1,2,"));  // share 0.1 paired with share 0 over 2 seeds
 }
 
+TEST(SweepEndToEnd, APenetrationLevelRunsItsEvenlySpacedIdsInCompactOutputs) {
+  const std::string dir = ecovil::testing::FreshTestDir("sweep_test_e2e_penetration");
+  fs::create_directories(dir);
+  const std::string matrix = dir + "/matrix.yaml";
+  std::ofstream(matrix) << "name: pen\nroutes: {synthetic: " << kScenarios
+                        << "/synthetic.yaml}\ntraffic: {none: []}\nautomated_share: [0.3]\n"
+                           "ego_controllers: [hv]\nv2i_ranges_m: [300]\nseeds: [1, 2]\n"
+                           "plot_seeds: [1]\noutput_dir: out\n";
+  const std::string out = dir + "/out";
+  ASSERT_EQ(SweepExe(matrix, "--jobs 2 --out '" + out + "'", dir + "/1.log"), 0)
+      << ReadText(dir + "/1.log");
+  const std::string runs = ReadText(fs::path(out) / "runs.csv");
+  EXPECT_EQ(Lines(runs), 1 + 4);
+  // The level's ids are what the worker ran (config.json), and runs.csv carries the share.
+  const fs::path pen = fs::path(out) / "runs" / "synthetic_pen0.3_hv_r300_s2";
+  EXPECT_THAT(ReadText(pen / "config.json"),
+              HasSubstr("\"--automated-ids\",\n    \"2\",\n    \"5\","));
+  EXPECT_THAT(runs, HasSubstr("synthetic_pen0.3_hv_r300_s2,synthetic,pen0.3,2 5 9 12,"));
+  EXPECT_THAT(runs.substr(0, runs.find('\n')), ::testing::EndsWith(",automated_share"));
+  EXPECT_THAT(runs, HasSubstr(",0.3\n"));
+  // Compact outputs: the non-plot run has gzipped FCD only, the plot run trajectories and plans.
+  EXPECT_TRUE(fs::exists(pen / "fcd.xml.gz"));
+  EXPECT_FALSE(fs::exists(pen / "trajectories.csv"));
+  EXPECT_FALSE(fs::exists(pen / "plans.csv"));
+  const fs::path plot = fs::path(out) / "runs" / "synthetic_pen0.3_hv_r300_s1";
+  EXPECT_TRUE(fs::exists(plot / "trajectories.csv"));
+  EXPECT_FALSE(fs::exists(plot / "fcd.xml") || fs::exists(plot / "fcd.xml.gz"));
+  // The report tabulates the HV ego by penetration.
+  const std::string table = ReadText(fs::path(out) / "report" / "study_table.csv");
+  EXPECT_THAT(table, HasSubstr("synthetic,hv,pen0.3,0.3000,300,,,2,"))
+      << ReadText(fs::path(out) / "report.log");
+}
+
 // Pids of live processes whose command line holds both `a` and `b`.
 std::vector<pid_t> ProcessesWith(const std::string& a, const std::string& b) {
   std::vector<pid_t> out;
