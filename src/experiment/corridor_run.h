@@ -1,5 +1,5 @@
 #pragma once
-// One corridor run, whoever drives it (STYLE.md "One place per fact"): the headless run
+// One corridor run, whoever drives it, set up and ended in one place: the headless run
 // (RunScenario) and the VIL session (vil::Session) set up SUMO, the corridor, the hosted
 // behaviours, the recorder and the outputs here, and end here, in this order: SUMO closed (its
 // fcd.xml / tripinfo.xml complete), those files checked, then trajectories.csv, config.json,

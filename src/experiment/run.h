@@ -78,9 +78,9 @@ void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms,
 // directory is cleaned of exactly these before the run starts (README "Run directories"); nothing
 // else in the directory is touched.
 inline constexpr const char* kRunOutputFiles[] = {
-    "summary.json",    "summary.txt",   "trajectories.csv", "fcd.xml",         "tripinfo.xml",
-    "config.json",     "run_info.json", "timespace.png",    "plot.log",        "sumo.log",
-    "session.json",    "fcd.xml.gz",    "run.sumocfg",      "run_panels.png",  "run_panels.svg",
+    "summary.json",    "summary.txt",   "trajectories.csv", "fcd.xml",          "tripinfo.xml",
+    "config.json",     "run_info.json", "timespace.png",    "plot.log",         "sumo.log",
+    "session.json",    "fcd.xml.gz",    "run.sumocfg",      "run_panels.png",   "run_panels.svg",
     "run_panels.json", "plot_run.log",  "collisions.csv",   "tls_switches.xml", "plans.csv",
     "timespace.svg",   "timespace.json"};
 // Removes the files above (and their .tmp) from `run_dir`; throws core::IoError.
