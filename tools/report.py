@@ -52,6 +52,13 @@ class ReportError(Exception):
     """Input the report cannot be built from without merging or guessing (printed, exit 2)."""
 
 
+def save_png_svg(fig, out, name):
+    """Every report figure as PNG (linked from report.md) and SVG beside it (name ends in .png)."""
+    fig.savefig(os.path.join(out, name), dpi=110)
+    fig.savefig(os.path.join(out, name[:-4] + ".svg"))
+    plt.close(fig)
+
+
 def read_csv(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -852,9 +859,7 @@ def plot_vehicle_bars(out, route, traffic, ids, ranges, fuel, tt, auto, group=("
                  f"whiskers = {CI_CAPTION})")
     fig.tight_layout()
     name = f"per_vehicle_bars_{route}_{traffic}{group_suffix(group)}.png"
-    fig.savefig(os.path.join(out, name), dpi=110)
-    fig.savefig(os.path.join(out, name[:-4] + ".svg"))
-    plt.close(fig)
+    save_png_svg(fig, out, name)
     return name
 
 
@@ -1330,8 +1335,7 @@ def plot_savings(out, route, items):
     axes[1].set_xticklabels(labels, rotation=60, ha="right", fontsize=8)
     fig.tight_layout()
     name = f"savings_{route}.png"
-    fig.savefig(os.path.join(out, name), dpi=110)
-    plt.close(fig)
+    save_png_svg(fig, out, name)
     return name
 
 
@@ -1355,8 +1359,7 @@ def plot_cav_vs_av(out, routes, cav_av):
     fig.suptitle(f"Value of SPaT preview (simulated; mean, band = {CI_CAPTION})")
     fig.tight_layout()
     name = "cav_vs_av.png"
-    fig.savefig(os.path.join(out, name), dpi=110)
-    plt.close(fig)
+    save_png_svg(fig, out, name)
     return name
 
 
@@ -1393,8 +1396,7 @@ def plot_heatmap(out, route, traffic, ids, ranges, grid, kinds, group=("", "")):
                  "(simulated; cells = mean over seeds, their 95 % t intervals in per_vehicle_improvement.csv)")
     fig.tight_layout()
     name = f"per_vehicle_{route}_{traffic}{group_suffix(group)}.png"
-    fig.savefig(os.path.join(out, name), dpi=110)
-    plt.close(fig)
+    save_png_svg(fig, out, name)
     return name
 
 

@@ -149,3 +149,13 @@ def test_a_smoke_like_report_has_no_empty_section_and_a_right_integrity_line(tmp
             assert any(x.strip() for x in body), f"empty section {line!r}"
         if line.startswith("|---"):
             assert i + 1 < len(lines) and lines[i + 1].startswith("|"), f"table without rows after {lines[i - 1]!r}"
+
+
+def test_every_report_figure_is_written_as_png_and_svg(tmp_path):
+    d = with_penetration(fx.write_fixture(str(tmp_path / "sweep")))
+    run_report(d)
+    rep = os.path.join(d, "report")
+    own = [f for f in os.listdir(rep) if f.endswith(".png")]  # the report's charts (copied diagrams live in folders)
+    assert len(own) >= 3, own
+    for png in own:
+        assert os.path.exists(os.path.join(rep, png[:-4] + ".svg")), f"{png} has no SVG beside it"
