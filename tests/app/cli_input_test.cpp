@@ -203,6 +203,12 @@ TEST(CliInput, Ros2NamesWithSecurityIsRefused) {
                                             po);
   EXPECT_EQ(car.exit_code, 2);
   EXPECT_THAT(ecovil::testing::Read(po.log_path), HasSubstr("--ros2-names with --security"));
+  // The stand-in takes the server's domains only (it accepted any id before).
+  po.log_path = dir + "/standin_domain.txt";
+  const auto far =
+      ecovil::core::RunProcess({ECOVIL_STANDIN_EXE, "--domain-id", "231", "--duration-s", "1"}, po);
+  EXPECT_EQ(far.exit_code, 2);
+  EXPECT_THAT(ecovil::testing::Read(po.log_path), HasSubstr("--domain-id"));
 #endif
   // 231 and 232: Cyclone's port mapping takes them, no governance can cover them.
   for (const char* id : {"231", "232"}) {

@@ -38,7 +38,9 @@ int main(int argc, char** argv) {
   std::string controller = "reference";
 
   CLI::App app{"ecovil stand-in car: simulates the ego vehicle and speaks the VIL DDS topics"};
-  app.add_option("--domain-id", o.domain_id, "DDS domain id (< 0: Cyclone's default)");
+  // Up to the domains the server (`serve --domain`) and the security governance accept.
+  app.add_option("--domain-id", o.domain_id, "DDS domain id, -1 .. 230 (-1: Cyclone's default)")
+      ->check(CLI::Range(-1, ecovil::bridge::kMaxDomainId));
   app.add_flag("--ros2-names", o.ros2_names, "ROS 2 topic / type names (as `ecovil serve --ros2-names`)");
   app.add_option("--ego-id", o.ego_id, "vehicle id published in the ego state")
       ->capture_default_str();
@@ -104,7 +106,8 @@ int main(int argc, char** argv) {
           ecovil::bridge::SecurityNamingProblem(ecovil::bridge::TopicNaming::kRos2));
     }
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);  // prints the error (or the help) and returns its code
+    // Prints the error (or the help); a bad argument exits 2, as every ecovil command does.
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ecovil_standin: error: %s\n", e.what());
     return 2;
