@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/process.h"
+#include "ecovil_exe.h"
 #include "test_dirs.h"
 
 namespace {
@@ -21,18 +22,10 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ecovil::testing::Outcome;
+using ecovil::testing::Read;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;
-};
-
+// ecovil with TMPDIR set for the child (ecovil_exe.h's Ecovil runs the executable directly).
 Outcome Ecovil(const std::vector<std::string>& args, const std::string& log,
                const std::string& tmpdir) {
   std::vector<std::string> argv{"/usr/bin/env", "TMPDIR=" + tmpdir, ECOVIL_EXE};
