@@ -11,21 +11,16 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "core/process.h"
+#include "testing/text.h"
 
 namespace ecovil::testing {
 
-inline std::string Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+// The file a command wrote (testing/text.h's ReadText under the name these tests use).
+inline std::string Read(const std::string& path) { return ReadText(path); }
 
 struct Outcome {
   int exit_code = -1;
