@@ -41,15 +41,16 @@ CorridorDescription DescribeGenerated(const Scenario& s) {
   const auto nodes = GeneratedNodes(s);
   for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
     c.edges.push_back({GeneratedEdgeId(nodes[i], nodes[i + 1]), nodes[i].x_m,
-                       nodes[i + 1].x_m - nodes[i].x_m, 1, s.speed_limit_mps});
-    // A signal node ends edge i: its stop line, link 0 of the one-lane approach.
+                       nodes[i + 1].x_m - nodes[i].x_m, s.lanes, s.speed_limit_mps});
+    // A signal node ends edge i: its stop line; lane k of the approach runs straight on through
+    // link k (sim/network.cpp), SPaT is built for lane 0's.
     if (std::string_view(nodes[i + 1].type) == "traffic_light") {
       RouteSignal r;
       r.id = nodes[i + 1].id;
       r.position_m = nodes[i + 1].x_m;
       r.edge_index = static_cast<int>(i);
       r.link_index = 0;
-      r.lane_link_index = {0};
+      for (int k = 0; k < s.lanes; ++k) r.lane_link_index.push_back(k);
       r.program_id = "0";
       c.signals.push_back(r);
     }

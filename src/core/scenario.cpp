@@ -122,6 +122,13 @@ double Scenario::QueueHeadM() const {
   return first.start_m + first.length_m;
 }
 
+int Scenario::RoadLanes() const {
+  if (!imported) return lanes;
+  int most = 1;
+  for (const auto& e : corridor.edges) most = std::max(most, e.lanes);
+  return most;
+}
+
 bool Scenario::DemandVehicleHosted(const std::string& id) const {
   const double share = network.demand_automated.share;
   if (!imported || !(share > 0.0)) return false;
@@ -148,6 +155,17 @@ std::vector<HumanDriver> DrawHumanDrivers(const Scenario& s) {
                               s.w99.cc0_m + 2.0 * h.cc0_sd_m);
     d.cc1_s = TruncatedNormal(state, s.w99.cc1_s, h.cc1_sd_s, std::max(0.3, s.w99.cc1_s - 2.0 * h.cc1_sd_s),
                               s.w99.cc1_s + 2.0 * h.cc1_sd_s);
+    // After the car-following terms, from the same stream: those are unchanged by these.
+    const LaneChangeParameters& lc = s.lane_change;
+    d.lc_speed_gain = TruncatedNormal(state, lc.speed_gain, h.lc_speed_gain_sd,
+                                      std::max(0.0, lc.speed_gain - 2.0 * h.lc_speed_gain_sd),
+                                      lc.speed_gain + 2.0 * h.lc_speed_gain_sd);
+    d.lc_keep_right = TruncatedNormal(state, lc.keep_right, h.lc_keep_right_sd,
+                                      std::max(0.0, lc.keep_right - 2.0 * h.lc_keep_right_sd),
+                                      lc.keep_right + 2.0 * h.lc_keep_right_sd);
+    d.lc_cooperative = TruncatedNormal(state, lc.cooperative, h.lc_cooperative_sd,
+                                       std::max(0.0, lc.cooperative - 2.0 * h.lc_cooperative_sd),
+                                       std::min(1.0, lc.cooperative + 2.0 * h.lc_cooperative_sd));
     out.push_back(d);
   }
   return out;
@@ -347,6 +365,7 @@ void VisitScenario(A& a, S& s) {
               In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
       r.Field("stop_sign_m", s.stop_sign_m, kRequired, In(-kMaxAbsPosition_m, kMaxAbsPosition_m));
       r.Field("after_stop_m", s.after_stop_m, kOptional, In(5.0, 1000.0));
+      r.Field("lanes", s.lanes, kOptional, In(1, 4));
     });
     // Added to every green onset on reading; the resolved onsets are written (and the base
     // omitted).
@@ -391,6 +410,16 @@ void VisitScenario(A& a, S& s) {
       h.Field("speed_factor_sd", s.human_heterogeneity.speed_factor_sd, kOptional, In(0.0, 0.2));
       h.Field("cc0_sd_m", s.human_heterogeneity.cc0_sd_m, kOptional, In(0.0, 1.0));
       h.Field("cc1_sd_s", s.human_heterogeneity.cc1_sd_s, kOptional, In(0.0, 0.5));
+      h.Field("lc_speed_gain_sd", s.human_heterogeneity.lc_speed_gain_sd, kOptional, In(0.0, 2.0));
+      h.Field("lc_keep_right_sd", s.human_heterogeneity.lc_keep_right_sd, kOptional, In(0.0, 2.0));
+      h.Field("lc_cooperative_sd", s.human_heterogeneity.lc_cooperative_sd, kOptional,
+              In(0.0, 0.5));
+    });
+    t.Section("lane_change", kOptional, [&](auto& l) {
+      l.Field("speed_gain", s.lane_change.speed_gain, kOptional, In(0.0, 10.0));
+      l.Field("keep_right", s.lane_change.keep_right, kOptional, In(0.0, 10.0));
+      l.Field("cooperative", s.lane_change.cooperative, kOptional, In(0.0, 1.0));
+      l.Field("min_gap_m", s.lane_change.min_gap_m, kOptional, In(0.0, 20.0));
     });
   });
   auto& c = s.controllers;
@@ -398,6 +427,7 @@ void VisitScenario(A& a, S& s) {
     m.Field("v2i_range_m", s.v2i_range_m, kOptional,
             In(0.0, kMaxV2iRange_m));  // required here or in traffic
     m.Field("stop_sign_wait_s", c.stop_sign_wait_s, kOptional, In(0.0, 10.0));
+    m.Field("lane_policy", c.lane_policy, kOptional, OneOf("lane policy", {"keep", "sumo"}));
     m.Section("av", kOptional, [&](auto& av) {
       av.Field("time_headway_s", c.av_time_headway_s, kOptional, In(0.0, 5.0));
       av.Field("accel_weight", c.av_accel_weight, kOptional, Above(0.0, 1e6));
@@ -436,6 +466,7 @@ void VisitScenario(A& a, S& s) {
     v.Field("track_rotation_deg", s.vil.track_rotation_deg, kOptional, In(-360.0, 360.0));
     v.Field("surroundings_range_m", s.vil.surroundings_range_m, kOptional,
             Above(0.0, kMaxV2iRange_m));
+    v.Field("lane_width_m", s.vil.lane_width_m, kOptional, In(2.0, 6.0));
   });
 }
 

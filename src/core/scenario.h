@@ -64,7 +64,24 @@ struct HumanHeterogeneity {
   double speed_factor_sd = 0.10;   // N(1.0, sd) truncated to [1 - 2 sd, 1 + 2 sd]; times the limit
   double cc0_sd_m = 0.30;          // N(cc0, sd) truncated to [cc0 - 2 sd, cc0 + 2 sd], >= 0.5 m
   double cc1_sd_s = 0.15;          // N(cc1, sd) truncated to [cc1 - 2 sd, cc1 + 2 sd], >= 0.3 s
+  // Lane changing (multi-lane roads, SUMO's LC2013): N(mean, sd) truncated to mean +- 2 sd, the
+  // speed-gain and keep-right terms >= 0, the cooperative term in [0, 1]. Drawn after the terms
+  // above from the same stream, so adding them left every one-lane driver as it was.
+  double lc_speed_gain_sd = 0.30;
+  double lc_keep_right_sd = 0.30;
+  double lc_cooperative_sd = 0.15;
   bool operator==(const HumanHeterogeneity&) const = default;
+};
+
+// Lane changing on roads with more than one lane (`traffic.lane_change`): the humans' LC2013
+// terms (the means of their draws; 1 is SUMO's default eagerness) and the smallest gap a lane
+// change may leave to the new leader or follower before the run counts it as a conflict.
+struct LaneChangeParameters {
+  double speed_gain = 1.0;   // lcSpeedGain: eagerness to change for speed, 0..10
+  double keep_right = 1.0;   // lcKeepRight: eagerness to return right, 0..10
+  double cooperative = 1.0;  // lcCooperative: willingness to make room, 0..1
+  double min_gap_m = 2.0;    // bumper-to-bumper gap below which a change is a conflict, 0..20
+  bool operator==(const LaneChangeParameters&) const = default;
 };
 
 // One human's drawn parameters.
@@ -73,6 +90,9 @@ struct HumanDriver {
   double speed_factor = 1.0;
   double cc0_m = 1.5;
   double cc1_s = 0.9;
+  double lc_speed_gain = 1.0;  // LC2013 terms (only written for a road with several lanes)
+  double lc_keep_right = 1.0;
+  double lc_cooperative = 1.0;
 };
 
 struct OutputSpec {
@@ -94,6 +114,9 @@ struct VilSpec {
   double track_offset_y_m = 0.0;
   double track_rotation_deg = 0.0;
   double surroundings_range_m = 300.0;  // vehicles within this distance of the ego are published
+  // Multi-lane roads: the car's lateral offset in its track frame (left of the track's centre
+  // line of the rightmost lane positive) selects its lane, lane_width_m per lane.
+  double lane_width_m = 3.2;  // SUMO's default lane width; 2 .. 6
   bool operator==(const VilSpec&) const = default;
 };
 
@@ -150,6 +173,9 @@ struct ControllersSpec {
   double cav_stop_comfort_decel_mps2 = 3.0;  // b_des of the stop-sign final time (E2), 0.5..4.5
   // All hosted vehicles (AV and CAV) at the all-way stop.
   double stop_sign_wait_s = 0.5;      // 0..10
+  // Hosted vehicles on a road with several lanes: "keep" changes lane only when its route needs
+  // it (SUMO's strategic changes), "sumo" lets SUMO's LC2013 change for speed and keep right too.
+  std::string lane_policy = "keep";  // keep | sumo
   bool operator==(const ControllersSpec&) const = default;
 };
 
@@ -180,6 +206,7 @@ struct Scenario {
 
   double speed_limit_mps = 17.8;
   double network_start_m = 0.0;  // where the road begins (queue storage before the start signal)
+  int lanes = 1;                 // road.lanes: lanes per direction of the generated road, 1..4
   double stop_sign_m = 0.0;      // all-way stop at the end
   double after_stop_m = 30.0;    // short edge after the stop sign
 
@@ -199,6 +226,7 @@ struct Scenario {
   std::string human_parameter_set = "vissim";  // or "sumo"
   W99Parameters w99;
   HumanHeterogeneity human_heterogeneity;  // traffic.human_heterogeneity
+  LaneChangeParameters lane_change;        // traffic.lane_change
   std::string sumo_emission_class = "PHEMlight5/PC_EU4_G";  // cross-check (tools/fuel_crosscheck.py)
 
   ControllersSpec controllers;  // optional `controllers:` section
@@ -233,6 +261,8 @@ struct Scenario {
     return imported ? corridor.end_m : stop_sign_m + after_stop_m;
   }
   [[nodiscard]] double QueueHeadM() const;
+  // The most lanes an edge of the route has (generated: road.lanes; imported: the network's).
+  [[nodiscard]] int RoadLanes() const;
   // Is demand vehicle `id` hosted (network.demand_automated)? Seeded by (seed, id) with the
   // generator of the humans' draws, so independent of departure order.
   [[nodiscard]] bool DemandVehicleHosted(const std::string& id) const;

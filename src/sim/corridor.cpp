@@ -81,6 +81,9 @@ Corridor::Corridor(const core::Scenario& scenario, CorridorOptions options)
     routes = net_.routes_file;
   }
   now_ms_ = scenario_.BeginMs();
+  multi_lane_ = scenario_.RoadLanes() > 1;
+  lane_change_mode_ =
+      scenario_.controllers.lane_policy == "sumo" ? kLaneChangeModeSumo : kLaneChangeModeKeep;
 
   const double step_s = core::ToSeconds(scenario_.step_ms);
   const std::string begin =
@@ -278,6 +281,7 @@ void Corridor::ApplyEgoInput() {
   try {
     if (!speed_mode_set_[i]) {
       libsumo::Vehicle::setSpeedMode(id, 32);
+      if (multi_lane_) libsumo::Vehicle::setLaneChangeMode(id, kLaneChangeModeEgo);
       speed_mode_set_[i] = true;
     }
     // keepRoute=2: map onto the closest lane of the network, keep the route (STACK.md).
@@ -302,6 +306,10 @@ void Corridor::Step() {
     const auto& self = vehicles_[i];
     if (!speed_mode_set_[i]) {
       Sumo("setSpeedMode", [&] { libsumo::Vehicle::setSpeedMode(self.id, speed_mode_); });
+      if (multi_lane_) {
+        Sumo("setLaneChangeMode",
+             [&] { libsumo::Vehicle::setLaneChangeMode(self.id, lane_change_mode_); });
+      }
       speed_mode_set_[i] = true;
     }
     const double a = behaviours_[i]->CommandAccel(BehaviourInputFor(self));
@@ -395,6 +403,8 @@ void Corridor::Refresh() {
     }
     v.speed_mps = Sumo("getSpeed", [&] { return libsumo::Vehicle::getSpeed(v.id); });
     v.accel_mps2 = Sumo("getAcceleration", [&] { return libsumo::Vehicle::getAcceleration(v.id); });
+    if (multi_lane_)
+      v.lane = Sumo("getLaneIndex", [&] { return libsumo::Vehicle::getLaneIndex(v.id); });
     const double fuel = Sumo("getFuelConsumption", [&] { return libsumo::Vehicle::getFuelConsumption(v.id); });
     v.sumo_fuel_mgps = Valid(fuel) ? fuel : 0.0;
     const auto lead = Sumo("getLeader", [&] { return libsumo::Vehicle::getLeader(v.id, options_.leader_lookahead_m); });
@@ -586,6 +596,10 @@ void Corridor::StepDemand(double step_s) {
     Sumo("setColor",
          [&] { libsumo::Vehicle::setColor(id, libsumo::TraCIColor(0, 158, 115, 255)); });
     Sumo("setSpeedMode", [&] { libsumo::Vehicle::setSpeedMode(id, speed_mode_); });
+    if (multi_lane_) {
+      Sumo("setLaneChangeMode",
+           [&] { libsumo::Vehicle::setLaneChangeMode(id, lane_change_mode_); });
+    }
     hosted_demand_ids_.push_back(id);
     hosted_demand_.push_back(std::move(h));
   }

@@ -33,6 +33,7 @@ struct VehicleState {
   std::string leader_id;        // empty when none within the lookahead
   double gap_m = -1.0;          // bumper-to-bumper gap to the leader (minGap excluded), -1 if none
   int route_index = -1;         // imported networks: index of its edge on the route (SUMO's)
+  int lane = 0;                 // lane index on its edge, 0 = rightmost (SUMO's getLaneIndex)
 };
 
 // What a hosted (automated) vehicle's controller sees each step.
@@ -89,6 +90,14 @@ struct CorridorOptions {
 // a permissive green collided inside netgenerate grid junctions (tools/bench_imported.sh).
 inline constexpr int kSpeedModeGenerated = 32;
 inline constexpr int kSpeedModeImported = 31;
+// SUMO lane-change modes (bits: strategic 0-1, cooperative 2-3, speed gain 4-5, keep right 6-7,
+// respect others 8-9, sublane 10-11) of hosted vehicles on a road with several lanes:
+// controllers.lane_policy "keep" = strategic changes only (those its route needs), respecting
+// others' gaps; "sumo" = SUMO's default 1621 (LC2013 changes for speed and keeps right too). The
+// VIL ego changes no lane by itself: the car's pose picks its lane.
+inline constexpr int kLaneChangeModeKeep = 0b010'10'00'00'00'01;  // 1537
+inline constexpr int kLaneChangeModeSumo = 1621;
+inline constexpr int kLaneChangeModeEgo = 0;
 
 // Signals ahead a hosted demand vehicle is given (as many as the planner's preview lists,
 // planner::kMaxRouteSignals; the controller uses the nearest of them).
@@ -204,6 +213,8 @@ class Corridor {
   void RefreshImported(VehicleState& v);
   void StepDemand(double step_s);
   int speed_mode_ = kSpeedModeGenerated;
+  bool multi_lane_ = false;  // a route edge with more than one lane: lanes are read and set
+  int lane_change_mode_ = kLaneChangeModeKeep;
   std::vector<VehicleState>
       others_;  // non-string leaders / followers of hosted vehicles, this step
   struct HostedDemand {

@@ -78,21 +78,26 @@ NetworkFiles BuildNetwork(const core::Scenario& sc, const std::string& dir) {
   for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
     const std::string id = core::GeneratedEdgeId(nodes[i], nodes[i + 1]);
     f.route_edges.push_back(id);
-    edg << "  <edge id=\"" << Xml(id) << "\" from=\"" << Xml(nodes[i].id) << "\" to=\"" << Xml(nodes[i + 1].id)
-        << "\" numLanes=\"1\" speed=\"" << Num(sc.speed_limit_mps) << "\"/>\n";
+    edg << "  <edge id=\"" << Xml(id) << "\" from=\"" << Xml(nodes[i].id) << "\" to=\""
+        << Xml(nodes[i + 1].id) << "\" numLanes=\"" << sc.lanes << "\" speed=\""
+        << Num(sc.speed_limit_mps) << "\"/>\n";
   }
   edg << "</edges>\n";
   WriteFile(f.edges_file, edg.str());
 
-  // Phases start at the green onset: [G green, y amber, r red]; offset per ProgramOffset().
+  // Phases start at the green onset: [G green, y amber, r red]; offset per ProgramOffset(). One
+  // link per lane (lane k runs straight on to lane k), all with the same light.
+  const auto state = [&](char c) { return std::string(static_cast<std::size_t>(sc.lanes), c); };
   std::ostringstream tll;
   tll << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<tlLogics>\n";
   for (const auto& s : sc.AllSignals()) {
-    tll << "  <tlLogic id=\"" << Xml(s.id) << "\" type=\"static\" programID=\"0\" offset=\"" << Num(ProgramOffset(s))
-        << "\">\n"
-        << "    <phase duration=\"" << Num(s.green_s) << "\" state=\"G\"/>\n";
-    if (s.amber_s > 0.0) tll << "    <phase duration=\"" << Num(s.amber_s) << "\" state=\"y\"/>\n";
-    if (s.red_s > 0.0) tll << "    <phase duration=\"" << Num(s.red_s) << "\" state=\"r\"/>\n";
+    tll << "  <tlLogic id=\"" << Xml(s.id) << "\" type=\"static\" programID=\"0\" offset=\""
+        << Num(ProgramOffset(s)) << "\">\n"
+        << "    <phase duration=\"" << Num(s.green_s) << "\" state=\"" << state('G') << "\"/>\n";
+    if (s.amber_s > 0.0)
+      tll << "    <phase duration=\"" << Num(s.amber_s) << "\" state=\"" << state('y') << "\"/>\n";
+    if (s.red_s > 0.0)
+      tll << "    <phase duration=\"" << Num(s.red_s) << "\" state=\"" << state('r') << "\"/>\n";
     tll << "  </tlLogic>\n";
   }
   tll << "</tlLogics>\n";
@@ -168,8 +173,17 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
   // vType attribute, and SUMO's tools that split by it (tools/output/tripinfoByType.py), say the
   // kind. Humans: Wiedemann 99 (CONTROLLERS.md); cc0 is minGap. Desired speed = the limit x
   // speedFactor.
+  // On a road with several lanes the humans change lanes with SUMO's LC2013 and their own drawn
+  // terms; a one-lane road writes none (its files stay as they were).
+  const bool lanes = sc.RoadLanes() > 1;
+  const auto lc_terms = [&](double speed_gain, double keep_right, double cooperative) {
+    if (!lanes) return std::string();
+    return " laneChangeModel=\"LC2013\" lcSpeedGain=\"" + Num(speed_gain) + "\" lcKeepRight=\"" +
+           Num(keep_right) + "\" lcCooperative=\"" + Num(cooperative) + "\"";
+  };
   const auto w99_type = [&](const std::string& id, double cc0_m, double cc1_s,
-                            const std::string& speed_factor, const std::string& children) {
+                            const std::string& speed_factor, const std::string& children,
+                            const std::string& lc) {
     r << "  <vType id=\"" << Xml(id) << "\" carFollowModel=\"W99\" length=\""
       << Num(sc.vehicle_length_m) << "\" minGap=\"" << Num(cc0_m) << "\" cc1=\"" << Num(cc1_s)
       << "\" cc2=\"" << Num(w.cc2_m) << "\" cc3=\"" << Num(w.cc3_s) << "\" cc4=\"" << Num(w.cc4_mps)
@@ -178,7 +192,7 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
       << "\" accel=\"" << Num(std::max(3.5, w.cc8_mps2))
       << "\" decel=\"4.5\" emergencyDecel=\"9.0\""
       << " speedFactor=\"" << speed_factor << "\" speedDev=\"0\" maxSpeed=\"50\" emissionClass=\""
-      << Xml(sc.sumo_emission_class) << "\""
+      << Xml(sc.sumo_emission_class) << "\"" << lc
       << (children.empty() ? "/>\n" : ">\n" + children + "  </vType>\n");
   };
   // glosa: the same W99 driver with SUMO's green-light advisory (device.glosa, range = the V2I
@@ -192,8 +206,10 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
       "\"/>\n"
       "    <param key=\"device.glosa.max-speedfactor\" value=\"1.1\"/>\n"
       "    <param key=\"device.glosa.min-speed\" value=\"5.0\"/>\n";
-  w99_type("hv", w.cc0_m, w.cc1_s, "1", "");
-  w99_type("glosa", w.cc0_m, w.cc1_s, "1", glosa_device);
+  const auto& lcm = sc.lane_change;
+  const std::string lc_mean = lc_terms(lcm.speed_gain, lcm.keep_right, lcm.cooperative);
+  w99_type("hv", w.cc0_m, w.cc1_s, "1", "", lc_mean);
+  w99_type("glosa", w.cc0_m, w.cc1_s, "1", glosa_device, lc_mean);
   // Automated vehicles, one type per kind: commanded by the project each step (speed mode 32); the
   // CF model is unused.
   for (const char* id : {"av", "cav", "cav-q"}) {
@@ -201,7 +217,8 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
       << Num1(kAutomatedMinGap_m)
       << "\" accel=\"3.0\" decel=\"4.5\" emergencyDecel=\"9.0\" sigma=\"0\""
       << " speedFactor=\"1\" speedDev=\"0\" maxSpeed=\"50\" emissionClass=\""
-      << Xml(sc.sumo_emission_class) << "\"/>\n";
+      << Xml(sc.sumo_emission_class) << "\"" << (lanes ? " laneChangeModel=\"LC2013\"" : "")
+      << "/>\n";
   }
   // Humans that differ (CONTROLLERS.md): one vType per driver with its drawn CC0 (minGap), CC1 and
   // desired-speed factor, every other term as the kind's type; a driver equal to the parameter set
@@ -214,15 +231,16 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
     const bool ego = d.vehicle_id == kEgoId;
     const core::DriverKind kind = ego ? sc.ego_kind : sc.VirtualKind(std::stoi(d.vehicle_id));
     const std::string base = core::ToString(kind);
+    const std::string lc = lc_terms(d.lc_speed_gain, d.lc_keep_right, d.lc_cooperative);
     const bool same = Num(d.cc0_m) == Num(w.cc0_m) && Num(d.cc1_s) == Num(w.cc1_s) &&
-                      Num(d.speed_factor) == Num(1.0);
+                      Num(d.speed_factor) == Num(1.0) && lc == lc_mean;
     if (same) {
       type_of[d.vehicle_id] = base;
       continue;
     }
     type_of[d.vehicle_id] = base + "_" + d.vehicle_id;
     w99_type(type_of[d.vehicle_id], d.cc0_m, d.cc1_s, Num(d.speed_factor),
-             kind == core::DriverKind::kGlosa ? glosa_device : "");
+             kind == core::DriverKind::kGlosa ? glosa_device : "", lc);
   }
   r << "  <route id=\"corridor\" edges=\"";
   for (std::size_t i = 0; i < f.route_edges.size(); ++i) r << (i ? " " : "") << Xml(f.route_edges[i]);
