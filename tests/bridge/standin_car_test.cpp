@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace ecovil::standin {
 namespace {
@@ -160,6 +162,106 @@ TEST(StandinCar, NoiseIsSeededAndHasTheRequestedSpread) {
   const double mean = sum / n;
   EXPECT_NEAR(mean, 0.0, 0.02);
   EXPECT_NEAR(std::sqrt(sum_sq / n - mean * mean), 0.2, 0.02);
+}
+
+TEST(LaneSchedule, ParsesEntriesAndRefusesBadOnesNamingTheOption) {
+  const std::vector<LaneChange> s = ParseLaneSchedule("0:1,12.5:0,20:3");
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_DOUBLE_EQ(s[0].at_s, 0.0);
+  EXPECT_EQ(s[0].lane, 1);
+  EXPECT_DOUBLE_EQ(s[1].at_s, 12.5);
+  EXPECT_EQ(s[1].lane, 0);
+  EXPECT_EQ(s[2].lane, 3);
+  for (const char* bad : {"", "5", "5:", ":1", "5:1.5", "5:-1", "5:4", "-1:0", "nan:1", "5:1,5:0",
+                          "6:1,5:0", "5:1,", "5:1;6:0", "5:x", "1e7:1"}) {
+    try {
+      (void)ParseLaneSchedule(bad);
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--lane-schedule"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(LaneSchedule, ValidateRefusesALaneWidthOutsideTwoToSix) {
+  StandinOptions o;
+  for (const double bad : {1.99, 6.01, std::nan("")}) {
+    o.lane_width_m = bad;
+    EXPECT_THROW(Validate(o), std::invalid_argument) << bad;
+  }
+  o.lane_width_m = 2.0;
+  EXPECT_NO_THROW(Validate(o));
+  o.lane_schedule = {{3.0, 1}, {2.0, 0}};  // not increasing
+  EXPECT_THROW(Validate(o), std::invalid_argument);
+}
+
+TEST(LaneSchedule, MovesSmoothlyToTheScheduledLaneOverThreeSeconds) {
+  StandinOptions o;
+  o.lane_width_m = 3.5;
+  o.lane_schedule = {{10.0, 2}};
+  const LaneSchedule lanes(o);
+  EXPECT_DOUBLE_EQ(lanes.OffsetM(0), 0.5 * 3.5);       // lane 0 before the change
+  EXPECT_DOUBLE_EQ(lanes.OffsetM(10'000), 0.5 * 3.5);  // the change starts at rest
+  EXPECT_DOUBLE_EQ(lanes.OffsetM(11'500), 1.5 * 3.5);  // half way at half time (symmetric)
+  EXPECT_DOUBLE_EQ(lanes.OffsetM(13'000), 2.5 * 3.5);
+  EXPECT_DOUBLE_EQ(lanes.OffsetM(60'000), 2.5 * 3.5);
+  // Monotonic, no step larger than the peak lateral speed allows (15/8 * 7 m / 3 s per ms).
+  double prev = lanes.OffsetM(10'000);
+  const double max_step_m = 15.0 / 8.0 * 7.0 / 3.0 * 1e-3 * 1.0001;
+  for (core::SimTimeMs t = 10'001; t <= 13'000; ++t) {
+    const double y = lanes.OffsetM(t);
+    EXPECT_GE(y, prev);
+    EXPECT_LE(y - prev, max_step_m) << t;
+    prev = y;
+  }
+  // Lateral speed ~0 at both ends: the first and last ms move far less than the mean rate.
+  EXPECT_LT(lanes.OffsetM(10'001) - lanes.OffsetM(10'000), 1e-6);
+  EXPECT_LT(lanes.OffsetM(13'000) - lanes.OffsetM(12'999), 1e-6);
+}
+
+TEST(LaneSchedule, AChangeAtZeroIsTheStartLaneAndAnInterruptedChangeHasNoJump) {
+  StandinOptions o;  // width 3.2
+  o.lane_schedule = {{0.0, 1}, {5.0, 0}, {6.0, 2}};
+  const LaneSchedule lanes(o);
+  EXPECT_DOUBLE_EQ(lanes.OffsetM(0), 1.5 * 3.2);
+  EXPECT_DOUBLE_EQ(lanes.OffsetM(5'000), 1.5 * 3.2);
+  // At 6 s the change to lane 0 is a third done; the change to lane 2 starts from there.
+  const double at_6 = lanes.OffsetM(5'999);
+  EXPECT_LT(at_6, 1.5 * 3.2);
+  EXPECT_GT(at_6, 0.5 * 3.2);
+  EXPECT_NEAR(lanes.OffsetM(6'000), at_6, 1e-2);
+  EXPECT_DOUBLE_EQ(lanes.OffsetM(9'000), 2.5 * 3.2);
+}
+
+TEST(LaneSchedule, TheCarDrivesTheOffsetToTheLeftOfTheTrackAndNoScheduleIsNoOffset) {
+  StandinOptions o;
+  o.initial_position_m = 50.0;
+  o.origin_x_m = 10.0;
+  o.origin_y_m = -1.6;
+  o.heading_deg = 90.0;  // track runs east: left is +y
+  {
+    StandinCar car(o);
+    const bridge::EgoState s = car.Measure();
+    double x = 0.0, y = 0.0;
+    car.TrackToMap(50.0, &x, &y);
+    EXPECT_EQ(s.x_m, x);  // exactly the pose on the track line
+    EXPECT_EQ(s.y_m, y);
+    EXPECT_NEAR(y, -1.6, 1e-12);
+    EXPECT_EQ(car.lateral_offset_m(), 0.0);
+  }
+  o.lane_schedule = {{0.0, 1}};
+  StandinCar car(o);
+  const bridge::EgoState s = car.Measure();
+  EXPECT_NEAR(s.x_m, 60.0, 1e-12);
+  EXPECT_NEAR(s.y_m, -1.6 + 1.5 * 3.2, 1e-12);
+  EXPECT_EQ(s.heading_deg, 90.0);
+  EXPECT_EQ(s.route_position_m, 50.0);  // the lateral offset does not move it along the track
+  // Heading north: left is -x.
+  o.heading_deg = 0.0;
+  StandinCar north(o);
+  const bridge::EgoState n = north.Measure();
+  EXPECT_NEAR(n.x_m, 10.0 - 1.5 * 3.2, 1e-12);
+  EXPECT_NEAR(n.y_m, -1.6 + 50.0, 1e-12);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "standin/standin_car.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
@@ -68,6 +69,17 @@ void Validate(const StandinOptions& o) {
   for (double t : o.nan_at_s) Require(Finite(t) && t >= 0.0, "--nan-at-s must be >= 0");
   for (const JumpInjection& j : o.jumps)
     Require(Finite(j.at_s) && j.at_s >= 0.0, "--jump-at T:M needs T >= 0");
+  Require(Finite(o.lane_width_m) && o.lane_width_m >= 2.0 && o.lane_width_m <= 6.0,
+          "--lane-width must be in [2, 6] m");
+  for (std::size_t i = 0; i < o.lane_schedule.size(); ++i) {
+    const LaneChange& c = o.lane_schedule[i];
+    Require(Finite(c.at_s) && c.at_s >= 0.0 && c.at_s <= 1e6,
+            "--lane-schedule: times must be in [0, 1e6] s");
+    Require(c.lane >= 0 && c.lane <= kMaxLane,
+            "--lane-schedule: lanes must be 0.." + std::to_string(kMaxLane));
+    Require(i == 0 || c.at_s > o.lane_schedule[i - 1].at_s,
+            "--lane-schedule: times must increase strictly");
+  }
   Require(Finite(o.cruise_speed_mps) && o.cruise_speed_mps >= 0.0,
           "--cruise-speed-mps must be >= 0");
   Require(Finite(o.speed_gain_1ps) && o.speed_gain_1ps >= 0.0, "--speed-gain-1ps must be >= 0");
@@ -85,6 +97,70 @@ Dropout ParseDropout(std::string_view text) {
 JumpInjection ParseJump(std::string_view text) {
   const auto [a, b] = ParsePair(text, "--jump-at");
   return {a, b};
+}
+
+std::vector<LaneChange> ParseLaneSchedule(std::string_view text) {
+  std::vector<LaneChange> out;
+  if (text.empty())
+    throw std::invalid_argument("--lane-schedule: empty (expected T1:L1,T2:L2,...)");
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', begin), text.size());
+    const std::string_view entry = text.substr(begin, comma - begin);
+    const std::string quoted = "'" + std::string(entry) + "'";
+    const auto colon = entry.find(':');
+    if (colon == std::string_view::npos)
+      throw std::invalid_argument("--lane-schedule: entry " + quoted + " is not T:L");
+    LaneChange c;
+    c.at_s = ParseNumber(entry.substr(0, colon), "--lane-schedule (time)");
+    const std::string_view lane = entry.substr(colon + 1);
+    const auto [ptr, ec] = std::from_chars(lane.data(), lane.data() + lane.size(), c.lane);
+    if (lane.empty() || ec != std::errc() || ptr != lane.data() + lane.size())
+      throw std::invalid_argument("--lane-schedule: entry " + quoted +
+                                  ": the lane is not an integer");
+    if (c.at_s < 0.0 || c.at_s > 1e6)
+      throw std::invalid_argument("--lane-schedule: entry " + quoted + ": time outside [0, 1e6] s");
+    if (c.lane < 0 || c.lane > kMaxLane)
+      throw std::invalid_argument("--lane-schedule: entry " + quoted + ": lane outside 0.." +
+                                  std::to_string(kMaxLane));
+    if (!out.empty() && c.at_s <= out.back().at_s)
+      throw std::invalid_argument("--lane-schedule: entry " + quoted +
+                                  ": times must increase strictly");
+    out.push_back(c);
+    if (out.size() > 256) throw std::invalid_argument("--lane-schedule: more than 256 entries");
+    begin = comma + 1;
+  }
+  return out;
+}
+
+// ---- LaneSchedule ------------------------------------------------------------------------------
+
+LaneSchedule::LaneSchedule(const StandinOptions& o) {
+  double at_m = LaneOffsetM(0, o.lane_width_m);  // lane 0 before the first change
+  for (const LaneChange& c : o.lane_schedule) {
+    const core::SimTimeMs at_ms = Ms(c.at_s);
+    const double to_m = LaneOffsetM(c.lane, o.lane_width_m);
+    if (!changes_.empty()) at_m = Eval(changes_.back(), at_ms);
+    // A change at t = 0 is where the car starts.
+    changes_.push_back({at_ms, at_ms == 0 ? to_m : at_m, to_m});
+  }
+}
+
+double LaneSchedule::Eval(const Change& c, core::SimTimeMs t_ms) {
+  const double u = std::clamp(core::ToSeconds(t_ms - c.at_ms) / kLaneChangeDuration_s, 0.0, 1.0);
+  const double smooth = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+  return c.from_m + (c.to_m - c.from_m) * smooth;
+}
+
+double LaneSchedule::OffsetM(core::SimTimeMs t_ms) const {
+  if (changes_.empty()) return 0.0;
+  // The last change started at or before t_ms (before the first one: its start offset).
+  const Change* current = &changes_.front();
+  for (const Change& c : changes_) {
+    if (c.at_ms > t_ms) break;
+    current = &c;
+  }
+  return Eval(*current, t_ms);
 }
 
 // ---- FaultSchedule -----------------------------------------------------------------------------
@@ -133,6 +209,8 @@ double TrackingCommand(double ref_accel_mps2, double ref_speed_mps, double speed
 StandinCar::StandinCar(const StandinOptions& o)
     : options_(o),
       model_(o.vehicle, control::VehicleState{o.initial_position_m, o.initial_speed_mps, 0.0}),
+      lanes_(o),
+      lateral_m_(lanes_.OffsetM(0)),
       ref_speed_mps_(o.initial_speed_mps),
       rng_(o.seed) {}
 
@@ -157,6 +235,7 @@ double StandinCar::Step(core::SimTimeMs t_ms, core::SimTimeMs dt_ms) {
     u = usable ? TrackingCommand(ref_accel_mps2_, ref_speed_mps_, v, options_.speed_gain_1ps)
                : -options_.lost_reference_decel_mps2;
   }
+  if (lanes_.active()) lateral_m_ = lanes_.OffsetM(t_ms + dt_ms);
   return model_.Step(u, dt_ms);  // clamps u to the limits (CONTROLLERS.md)
 }
 
@@ -172,7 +251,9 @@ bridge::EgoState StandinCar::Measure() {
   bridge::EgoState e;
   e.vehicle_id = bridge::FixedId(options_.ego_id);
   const double along_m = s.position_m + options_.noise_position_m * normal_(rng_);
-  const double across_m = options_.noise_position_m * normal_(rng_);
+  // Right of the track positive here (the noise's sign is symmetric; the lane offset is to the
+  // left).
+  const double across_m = options_.noise_position_m * normal_(rng_) - lateral_m_;
   TrackToMap(along_m, &e.x_m, &e.y_m);
   const double h_rad = options_.heading_deg * M_PI / 180.0;
   e.x_m += across_m * std::cos(h_rad);  // lateral noise, perpendicular to the track

@@ -29,6 +29,14 @@ struct JumpInjection {
   double offset_m = 0.0;  // ... is shifted by offset_m along the track (one sample only)
 };
 
+// --lane-schedule T:L: at car time T (s since start) the car moves laterally to lane L.
+struct LaneChange {
+  double at_s = 0.0;
+  int lane = 0;  // 0 = the rightmost lane, up to kMaxLane
+};
+inline constexpr int kMaxLane = 3;  // road.lanes is 1..4 (issue 20)
+inline constexpr double kLaneChangeDuration_s = 3.0;
+
 enum class ControllerKind { kReference, kCruise };
 
 struct StandinOptions {
@@ -47,6 +55,12 @@ struct StandinOptions {
   double origin_x_m = 0.0;
   double origin_y_m = 0.0;
   double heading_deg = 90.0;
+  // Multi-lane roads (issue 20): with a lane schedule the car drives (L + 0.5) * lane_width_m to
+  // the left of the track's reference line (the line above), lane L = 0 at start, and moves to
+  // each scheduled lane over kLaneChangeDuration_s (LaneSchedule). Empty: no lateral offset (the
+  // poses of a one-lane track, byte-identical to before).
+  std::vector<LaneChange> lane_schedule;
+  double lane_width_m = 3.2;  // 2 .. 6 (the scenario's vil.lane_width_m)
   // Transport and sensor effects.
   double latency_ms = 0.0;        // measurement -> publication
   // > 0: align the sample phase to the server's tick (README "Sample phase"): publish each sample
@@ -82,6 +96,37 @@ void Validate(const StandinOptions& options);
 // "a:b" -> {a, b}; throws std::invalid_argument naming what on malformed text.
 Dropout ParseDropout(std::string_view text);
 JumpInjection ParseJump(std::string_view text);
+// "T1:L1,T2:L2,...": times in s (>= 0, strictly increasing), lanes integers 0..kMaxLane; throws
+// std::invalid_argument naming --lane-schedule and the bad entry.
+std::vector<LaneChange> ParseLaneSchedule(std::string_view text);
+
+// The car's lateral offset over time (VIL.md track frame: positive to the left of the track's
+// reference line, i.e. counter-clockwise from the heading). Before the first change the car is in
+// lane 0, or in the first entry's lane when that entry is at t = 0. Each change runs from the
+// offset where the car is at its start to (L + 0.5) * width along a quintic smoothstep
+// 10u^3 - 15u^4 + 6u^5, u = (t - T) / 3 s (zero lateral speed and acceleration at both ends); a
+// change that starts during another one starts from where that one has got to. No allocation
+// after construction.
+class LaneSchedule {
+ public:
+  explicit LaneSchedule(const StandinOptions& options);
+  [[nodiscard]] bool active() const { return !changes_.empty(); }
+  // 0 without a schedule.
+  [[nodiscard]] double OffsetM(core::SimTimeMs t_ms) const;
+  // (L + 0.5) * width.
+  [[nodiscard]] static double LaneOffsetM(int lane, double lane_width_m) {
+    return (lane + 0.5) * lane_width_m;
+  }
+
+ private:
+  struct Change {
+    core::SimTimeMs at_ms;
+    double from_m;
+    double to_m;
+  };
+  [[nodiscard]] static double Eval(const Change& c, core::SimTimeMs t_ms);
+  std::vector<Change> changes_;
+};
 
 // One-shot and interval faults on the car's clock (ms since start).
 class FaultSchedule {
@@ -118,7 +163,8 @@ class StandinCar {
   void OnReference(const bridge::EgoReference& ref, core::SimTimeMs t_ms);
   // Advances the model by dt_ms at car time t_ms (start of the step); returns the command applied.
   double Step(core::SimTimeMs t_ms, core::SimTimeMs dt_ms);
-  // The current state as an ego-state sample (noise added, ids and stamp filled by the caller).
+  // The current state as an ego-state sample (noise added, ids and stamp filled by the caller);
+  // with a lane schedule, at the lateral offset of the last Step's end.
   [[nodiscard]] bridge::EgoState Measure();
   // Pose of a track position in the map frame.
   void TrackToMap(double position_m, double* x_m, double* y_m) const;
@@ -128,10 +174,13 @@ class StandinCar {
   [[nodiscard]] bool reference_timed_out() const { return reference_timed_out_; }
   [[nodiscard]] double reference_speed_mps() const { return ref_speed_mps_; }
   [[nodiscard]] double reference_accel_mps2() const { return ref_accel_mps2_; }
+  [[nodiscard]] double lateral_offset_m() const { return lateral_m_; }
 
  private:
   StandinOptions options_;
   control::VehicleModel model_;
+  LaneSchedule lanes_;
+  double lateral_m_;  // left of the track's reference line
   // Before the first reference the car holds its initial speed, as if told so at t = 0.
   double ref_accel_mps2_ = 0.0;
   double ref_speed_mps_;

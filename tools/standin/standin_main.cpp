@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   StandinOptions o;
   std::vector<std::string> dropouts, jumps;
   std::string controller = "reference";
+  std::string lane_schedule;
 
   CLI::App app{"ecovil stand-in car: simulates the ego vehicle and speaks the VIL DDS topics"};
   // Up to the domains the server (`serve --domain`) and the security governance accept.
@@ -57,6 +58,14 @@ int main(int argc, char** argv) {
   app.add_option("--origin-x-m", o.origin_x_m, "track origin x in the map frame");
   app.add_option("--origin-y-m", o.origin_y_m, "track origin y in the map frame");
   app.add_option("--heading-deg", o.heading_deg, "track heading, navigational (90 = +x)")
+      ->capture_default_str();
+  app.add_option("--lane-schedule", lane_schedule,
+                 "T1:L1,T2:L2,...  at T s (car time) move over 3 s to lane L (0 = rightmost, up to "
+                 "3); the car drives (L + 0.5) x --lane-width left of the track line, lane 0 "
+                 "before the first change; without it: no lateral offset");
+  app.add_option("--lane-width", o.lane_width_m,
+                 "lane width in m, 2 .. 6 (the scenario's "
+                 "vil.lane_width_m)")
       ->capture_default_str();
   app.add_option("--latency-ms", o.latency_ms, "delay from measurement to publication");
   app.add_option("--jitter-ms", o.jitter_ms, "uniform +- jitter on the latency");
@@ -99,6 +108,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
     for (const auto& d : dropouts) o.dropouts.push_back(ParseDropout(d));
     for (const auto& j : jumps) o.jumps.push_back(ParseJump(j));
+    if (app.count("--lane-schedule") > 0) o.lane_schedule = ParseLaneSchedule(lane_schedule);
     o.controller = controller == "cruise" ? ControllerKind::kCruise : ControllerKind::kReference;
     Validate(o);
     if (o.ros2_names && !o.security_dir.empty()) {  // as `ecovil serve` (bridge/security.h)
