@@ -55,7 +55,7 @@ int CmdBench(int argc, char** argv) {
   cli.add_option("scenario", scenario_file, "scenario YAML")->required();
   cli.add_option("--repeats", repeats, "runs (each in a fresh SUMO)")->check(CLI::Range(1, 50));
   cli.add_option("--ego-controller", ego, "override the ego controller")
-      ->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "glosa"}));
+      ->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "cav-fuel", "glosa"}));
   long long seed = -1;
   bool no_automated = false;
   std::vector<std::string> overrides;

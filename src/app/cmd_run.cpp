@@ -37,7 +37,7 @@ int CmdRun(int argc, char** argv) {
   cli.add_option("--seed", seed, "override the scenario's seed (0 .. 2147483647)")
       ->check(CLI::Range(0LL, static_cast<long long>(core::kMaxSeed)));
   cli.add_option("--ego-controller", ego, "override the ego controller")
-      ->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "glosa"}));
+      ->check(CLI::IsMember({"hv", "av", "cav", "cav-q", "cav-fuel", "glosa"}));
   auto* v2i_opt = cli.add_option("--v2i-range", v2i_range_m,
                                  "override the V2I range of every connected vehicle [m]")
                       ->check(Finite())

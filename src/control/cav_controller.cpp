@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/check.h"
+#include "planner/speed_limits.h"
 
 namespace ecovil::control {
 
@@ -45,6 +46,11 @@ double SafetyBound(double distance_m, double v, double dt_s, double decel_mps2, 
   const double exact_stop = -v * v / (2.0 * distance_m);
   return std::max({BrakingDistanceBound(distance_m, v, dt_s, decel_mps2), exact_stop, min_accel_mps2});
 }
+
+// The MidSUV rate at grade 0 for planner::SolveFuelTiming; context = a control::FuelModelParams.
+double MidSuvRate(double speed_mps, double accel_mps2, const void* context) {
+  return FuelRate(speed_mps, accel_mps2, 0.0, *static_cast<const FuelModelParams*>(context));
+}
 }  // namespace
 
 const char* ToString(TrafficSituation s) {
@@ -75,6 +81,7 @@ bool CavOptions::IsValid(std::string* why) const {
   if (!(planner.v2i_range_m >= 0.0)) return Invalid(why, "planner.v2i_range_m", "must be >= 0");
   if (!(hold_speed_mps >= 0.0)) return Invalid(why, "hold_speed_mps", "must be >= 0");
   if (!core::NestedValid(queue, "queue", why)) return false;
+  if (!core::NestedValid(fuel_plan, "fuel_plan", why)) return false;
   return core::NestedValid(av, "av", why);
 }
 
@@ -89,6 +96,7 @@ CavController::CavController(const CavOptions& options)
 
 void CavController::Reset() {
   has_plan_ = false;
+  fuel_counts_ = {};
   av_.Reset();
   planner_ = planner::Planner(options_.planner);
 }
@@ -112,6 +120,44 @@ void CavController::ChooseTuning(const ControllerInput& in) {
     case TrafficSituation::kNone: info_.tuning = options_.tuning_no_traffic; break;
   }
   (void)planner_.SetTuning(info_.tuning);  // validated in CavOptions::IsValid
+}
+
+void CavController::RefineForFuel(const planner::VehicleState& state) {
+  // cav-fuel: start E27 from the acceleration-optimal plan of this replan (only a trajectory the
+  // planner would drive itself: a best-effort or fallback plan is not refined).
+  const planner::PlanResult& plan = info_.plan;
+  if (plan.source != planner::PlanSource::kTrajectory || !core::IsUsable(plan.timing.status)) {
+    ++fuel_counts_.not_refined;
+    return;
+  }
+  const planner::TimingProblem& problem = plan.selection.problem;
+  info_.fuel = planner::SolveFuelTiming(problem, plan.timing, {&MidSuvRate, &options_.fuel_model},
+                                        options_.fuel_plan);
+  fuel_counts_.evaluations += info_.fuel.evaluations;
+  const planner::PlannerOptions& o = options_.planner;
+  const double dt = o.step_s;
+  const double v0 = std::max(state.v_mps, 0.0);
+  // a_FF as the planner forms it: the mean acceleration of the refined profile over the next step.
+  const double a_ff =
+      core::IsUsable(info_.fuel.status)
+          ? (planner::SampleFuelPlan(problem, info_.fuel, state.t_s + dt).speed_mps - v0) / dt
+          : std::numeric_limits<double>::quiet_NaN();
+  if (!std::isfinite(a_ff)) {
+    ++fuel_counts_.fallbacks;  // the analytic plan drives
+    return;
+  }
+  ++fuel_counts_.tracked;
+  info_.fuel_tracked = true;
+  info_.a_ff_mps2 = a_ff;
+  // E14 with the refined a_FF (planner/planner.cpp): min(a_FF, a_CF) with a leader, limited to the
+  // acceleration bounds, the commanded speed kept in [0, v_max(s)].
+  double a = plan.has_leader ? std::min(a_ff, plan.a_cf_mps2) : a_ff;
+  if (!std::isfinite(a)) a = -o.fallback_decel_mps2;
+  a = std::clamp(a, o.accel_min_mps2, o.accel_max_mps2);
+  const double v_limit = planner::SpeedLimitAt(o.speed_limits, o.speed_limit_mps, state.s_m);
+  if (v0 + a * dt > v_limit) a = std::max(o.accel_min_mps2, (v_limit - v0) / dt);
+  if (v0 + a * dt < 0.0) a = std::max(o.accel_min_mps2, -v0 / dt);
+  info_.a_ref_mps2 = a;
 }
 
 void CavController::BuildPreview(const ControllerInput& in) {
@@ -170,14 +216,18 @@ ControllerOutput CavController::Step(const ControllerInput& in, core::SimTimeMs 
                                 in.leader->accel_mps2};
     }
     const double stop_sign_m = in.stop_sign_position_m ? *in.stop_sign_position_m : -1.0;
-    info_.plan = planner_.Plan({core::ToSeconds(in.now_ms), in.position_m, v}, preview_, stop_sign_m, lead);
+    const planner::VehicleState state{core::ToSeconds(in.now_ms), in.position_m, v};
+    info_.plan = planner_.Plan(state, preview_, stop_sign_m, lead);
     info_.a_ref_mps2 = info_.plan.a_ref_mps2;
+    info_.a_ff_mps2 = info_.plan.a_ff_mps2;
+    info_.fuel_tracked = false;
+    if (options_.fuel_aware) RefineForFuel(state);
     has_plan_ = true;
     plan_time_ms_ = in.now_ms;
   }
   double a = info_.a_ref_mps2;
   out.status = info_.plan.status;
-  out.mode = info_.plan.has_leader && info_.plan.a_cf_mps2 < info_.plan.a_ff_mps2
+  out.mode = info_.plan.has_leader && info_.plan.a_cf_mps2 < info_.a_ff_mps2
                  ? DrivingMode::kCarFollowing
                  : DrivingMode::kFreeFlow;
 

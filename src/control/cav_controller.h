@@ -8,7 +8,9 @@
 
 #include "control/av_mpc.h"
 #include "control/controller.h"
+#include "control/fuel_model.h"
 #include "control/queue_estimate.h"
+#include "planner/fuel_planner.h"
 #include "planner/planner.h"
 
 namespace ecovil::control {
@@ -47,6 +49,15 @@ struct CavOptions {
   // (from the vehicles ahead in ControllerInput) instead of at its onset; the paper's CAV: false.
   bool queue_aware = false;
   QueueModel queue;
+  // cav-fuel (docs/planner-fuel.md E23-E27, docs/controllers.md "cav-fuel"): every replan whose
+  // plan is the acceleration-optimal trajectory (PlanSource::kTrajectory) re-chooses its entering
+  // times and speeds for fuel under fuel_model (planner::SolveFuelTiming from that plan) and, when
+  // the result is usable, a_FF follows the refined profile; otherwise the analytic plan drives
+  // (counted in CavFuelCounts). The same horizon, windows, car following (E14 min) and safety net.
+  // The paper's CAV: false.
+  bool fuel_aware = false;
+  planner::FuelPlanOptions fuel_plan;
+  FuelModelParams fuel_model;  // MidSUV, grade 0
 
   // False (and *why = "field: problem") on a bad value; the constructor throws core::ConfigError.
   // planner is checked by the Planner (after the controller sets its step and limits).
@@ -67,6 +78,21 @@ struct CavStepInfo {
   bool light_stop = false;        // the AV light rule sees a stop
   bool green_before_arrival = false;  // SPaT: turns green before the vehicle arrives
   bool used_av = false;           // V2I range 0: the AV MPC drove
+  // cav-fuel, last replan: the refined plan (valid when fuel_tracked), whether a_FF / a_ref
+  // follow it (false: the analytic plan's, as info().plan says), and its a_FF.
+  planner::FuelPlan fuel;
+  bool fuel_tracked = false;
+  double a_ff_mps2 = 0.0;  // the a_FF behind a_ref_mps2: plan.a_ff_mps2, or the refined plan's
+};
+
+// cav-fuel replans since construction / Reset(): refined and tracked, refinement not usable
+// (status kInfeasible / kInvalidInput or a non-finite a_FF: the analytic plan drove), and replans
+// not refined because the planner had no trajectory to start from (best effort / fallback).
+struct CavFuelCounts {
+  int tracked = 0;
+  int fallbacks = 0;
+  int not_refined = 0;
+  int evaluations = 0;  // E23 evaluations over all refinements
 };
 
 class CavController final : public Controller {
@@ -76,7 +102,7 @@ class CavController final : public Controller {
   [[nodiscard]] ControllerOutput Step(const ControllerInput& input, core::SimTimeMs step_ms) override;
   void Reset() override;
   [[nodiscard]] std::string_view name() const override {
-    return options_.queue_aware ? "cav-q" : "cav";
+    return options_.fuel_aware ? "cav-fuel" : options_.queue_aware ? "cav-q" : "cav";
   }
 
   [[nodiscard]] const CavStepInfo& info() const { return info_; }
@@ -88,10 +114,12 @@ class CavController final : public Controller {
   // simulation time it was made at; info().plan is that plan unless info().used_av.
   [[nodiscard]] bool has_plan() const { return has_plan_; }
   [[nodiscard]] core::SimTimeMs plan_time_ms() const { return plan_time_ms_; }
+  [[nodiscard]] const CavFuelCounts& fuel_counts() const { return fuel_counts_; }
 
  private:
   void BuildPreview(const ControllerInput& input);
   void ChooseTuning(const ControllerInput& input);
+  void RefineForFuel(const planner::VehicleState& state);
 
   CavOptions options_;
   planner::Planner planner_;
@@ -99,6 +127,7 @@ class CavController final : public Controller {
   planner::SignalPreview preview_;
   CavStepInfo info_;
   QueueEstimate queue_;
+  CavFuelCounts fuel_counts_;
   bool has_plan_ = false;
   core::SimTimeMs plan_time_ms_ = 0;
   double planner_speed_limit_mps_ = 0.0;

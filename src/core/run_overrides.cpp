@@ -31,7 +31,7 @@ void CheckRunOverrides(const RunOverrides& o, const std::string& source, Overrid
   if (o.ego_controller && !ParseDriverKind(*o.ego_controller)) {
     throw ConfigError(
         source, ego_key,
-        "unknown controller '" + *o.ego_controller + "' (hv, av, cav, cav-q or glosa)");
+        "unknown controller '" + *o.ego_controller + "' (hv, av, cav, cav-q, cav-fuel or glosa)");
   }
   // Written as !(in range) so that NaN, which fails every comparison, is refused too.
   if (o.v2i_range_m && !(*o.v2i_range_m >= 0.0 && *o.v2i_range_m <= kMaxV2iRange_m)) {

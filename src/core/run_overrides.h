@@ -13,7 +13,7 @@ namespace ecovil::core {
 
 struct RunOverrides {
   std::optional<long long> seed;                  // 0 .. kMaxSeed
-  std::optional<std::string> ego_controller;      // hv | av | cav | cav-q | glosa
+  std::optional<std::string> ego_controller;      // hv | av | cav | cav-q | cav-fuel | glosa
   std::optional<double> v2i_range_m;              // finite, 0 .. kMaxV2iRange_m
   std::optional<std::vector<int>> automated_ids;  // virtual vehicles run as AV / CAV ([]: none)
   bool no_automated = false;     // every virtual vehicle human; not with automated_ids

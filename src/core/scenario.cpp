@@ -25,6 +25,8 @@ const char* ToString(DriverKind k) {
       return "glosa";
     case DriverKind::kConnectedAutomatedQueue:
       return "cav-q";
+    case DriverKind::kConnectedAutomatedFuel:
+      return "cav-fuel";
   }
   return "?";
 }
@@ -35,6 +37,7 @@ std::optional<DriverKind> ParseDriverKind(const std::string& s) {
   if (s == "cav") return DriverKind::kConnectedAutomated;
   if (s == "glosa") return DriverKind::kGlosa;
   if (s == "cav-q") return DriverKind::kConnectedAutomatedQueue;
+  if (s == "cav-fuel") return DriverKind::kConnectedAutomatedFuel;
   return std::nullopt;
 }
 
@@ -395,7 +398,7 @@ void VisitScenario(A& a, S& s) {
     });
   }
   a.Section("traffic", kRequired, [&](auto& t) {
-    t.Field("virtual_vehicles", s.virtual_vehicles, kRequired, In(0, 100));
+    t.Field("virtual_vehicles", s.virtual_vehicles, kRequired, In(0, 250));
     t.List("automated_ids", s.automated_ids, kOptional);
     t.Field("automated_controller", s.automated_controller,
             kOptional);  // absent or "auto": nullopt
@@ -486,7 +489,8 @@ class YamlReader {
     if constexpr (std::is_same_v<T, DriverKind>) {
       const std::string name = m_.Required<std::string>(key);
       const auto kind = ParseDriverKind(name);
-      if (!kind) m_.Fail(key, "unknown controller '" + name + "' (hv, av, cav, cav-q or glosa)");
+      if (!kind)
+        m_.Fail(key, "unknown controller '" + name + "' (hv, av, cav, cav-q, cav-fuel or glosa)");
       v = *kind;
     } else if constexpr (std::is_same_v<T, std::optional<DriverKind>>) {  // automated: "auto" =
                                                                           // nullopt
@@ -495,7 +499,8 @@ class YamlReader {
       if (name != "auto") {
         const auto kind = ParseDriverKind(name);
         if (!kind || *kind == DriverKind::kHuman) {
-          m_.Fail(key, "unknown controller '" + name + "' (auto, av, cav, cav-q or glosa)");
+          m_.Fail(key,
+                  "unknown controller '" + name + "' (auto, av, cav, cav-q, cav-fuel or glosa)");
         }
         v = *kind;
       }
@@ -884,9 +889,10 @@ void ResolveNetworkPaths(const std::string& path, const std::set<std::string>& p
   }
   const DriverKind k = n.demand_automated.controller;
   if (k != DriverKind::kAutomated && k != DriverKind::kConnectedAutomated &&
-      k != DriverKind::kConnectedAutomatedQueue) {
-    throw ConfigError(path, "network.demand_automated.controller",
-                      std::string("'") + ToString(k) + "' is not a hosted kind (av, cav or cav-q)");
+      k != DriverKind::kConnectedAutomatedQueue && k != DriverKind::kConnectedAutomatedFuel) {
+    throw ConfigError(
+        path, "network.demand_automated.controller",
+        std::string("'") + ToString(k) + "' is not a hosted kind (av, cav, cav-q or cav-fuel)");
   }
 }
 
@@ -963,8 +969,8 @@ class DocWriter {
     if constexpr (std::is_same_v<T, DriverKind> || std::is_same_v<T, std::optional<DriverKind>>) {
       type = "controller";
       const bool automated = std::is_same_v<T, std::optional<DriverKind>>;
-      rule_text = automated ? "`auto` \\| `av` \\| `cav` \\| `cav-q` \\| `glosa`"
-                            : "`hv` \\| `av` \\| `cav` \\| `cav-q` \\| `glosa`";
+      rule_text = automated ? "`auto` \\| `av` \\| `cav` \\| `cav-q` \\| `cav-fuel` \\| `glosa`"
+                            : "`hv` \\| `av` \\| `cav` \\| `cav-q` \\| `cav-fuel` \\| `glosa`";
       if constexpr (std::is_same_v<T, DriverKind>)
         text = ToString(v);
       else
@@ -985,7 +991,8 @@ class DocWriter {
     // Two rules the field list cannot state, checked in LoadScenario: the V2I range is required in
     // one of its two places, and the hosted share of a network's demand is a hosted kind.
     if (prefix_ + key == "v2i_range_m" && section_ == "controllers") text = "required";
-    if (prefix_ + key == "demand_automated.controller") rule_text = "`av` \\| `cav` \\| `cav-q`";
+    if (prefix_ + key == "demand_automated.controller")
+      rule_text = "`av` \\| `cav` \\| `cav-q` \\| `cav-fuel`";
     Add(key, type,
         p == kRequired ? "required"
         : p == kLegacy ? "—"

@@ -15,19 +15,28 @@
 
 namespace ecovil::core {
 
-// HV, AV, CAV, the queue-aware CAV (control/queue_estimate.h) and the human with SUMO's green-light
-// advisory (device.glosa, docs/controllers.md).
-enum class DriverKind { kHuman, kAutomated, kConnectedAutomated, kGlosa, kConnectedAutomatedQueue };
-[[nodiscard]] const char* ToString(DriverKind k);  // "hv", "av", "cav", "glosa", "cav-q"
+// HV, AV, CAV, the queue-aware CAV (control/queue_estimate.h), the human with SUMO's green-light
+// advisory (device.glosa, docs/controllers.md) and the fuel-aware CAV (planner/fuel_planner.h).
+enum class DriverKind {
+  kHuman,
+  kAutomated,
+  kConnectedAutomated,
+  kGlosa,
+  kConnectedAutomatedQueue,
+  kConnectedAutomatedFuel
+};
+[[nodiscard]] const char* ToString(
+    DriverKind k);  // "hv", "av", "cav", "glosa", "cav-q", "cav-fuel"
 [[nodiscard]] std::optional<DriverKind> ParseDriverKind(const std::string& s);
 // Driven by SUMO's W99 with its own drawn driver (traffic.human_heterogeneity), no hosted
 // controller: hv, and glosa (the same driver with SUMO's device.glosa adapting its speed factor).
 [[nodiscard]] constexpr bool IsHumanDriven(DriverKind k) {
   return k == DriverKind::kHuman || k == DriverKind::kGlosa;
 }
-// A connected vehicle (receives SPaT within the V2I range): cav and cav-q.
+// A connected vehicle (receives SPaT within the V2I range): cav, cav-q and cav-fuel.
 [[nodiscard]] constexpr bool IsConnected(DriverKind k) {
-  return k == DriverKind::kConnectedAutomated || k == DriverKind::kConnectedAutomatedQueue;
+  return k == DriverKind::kConnectedAutomated || k == DriverKind::kConnectedAutomatedQueue ||
+         k == DriverKind::kConnectedAutomatedFuel;
 }
 
 // A fixed-time signal with one movement: green, amber, red, repeating.
@@ -125,7 +134,7 @@ struct VilSpec {
 struct DemandAutomatedSpec {
   double share =
       0.0;  // 0..1: each demand vehicle is hosted with this probability, seeded by (seed, id)
-  DriverKind controller = DriverKind::kConnectedAutomated;  // av, cav or cav-q
+  DriverKind controller = DriverKind::kConnectedAutomated;  // av, cav, cav-q or cav-fuel
   bool operator==(const DemandAutomatedSpec&) const = default;
 };
 
@@ -216,8 +225,8 @@ struct Scenario {
   int virtual_vehicles = 13;               // ids 1..N from the front; the ego is last
   std::vector<int> automated_ids;          // virtual vehicles that are AV (range 0) or CAV
   // What the automated_ids vehicles run (traffic.automated_controller): nullopt = "auto", the rule
-  // of SCENARIOS.md (AV at V2I range 0, CAV above); av, cav, cav-q or glosa fixes it (cav and cav-q
-  // at range 0 drive as the AV).
+  // of SCENARIOS.md (AV at V2I range 0, CAV above); av, cav, cav-q, cav-fuel or glosa fixes it (the
+  // CAV kinds at range 0 drive as the AV).
   std::optional<DriverKind> automated_controller;
   DriverKind ego_kind = DriverKind::kHuman;
   double v2i_range_m = 300.0;

@@ -65,9 +65,11 @@ std::unique_ptr<control::Controller> MakeController(core::DriverKind kind, const
       return std::make_unique<control::AvMpc>(o);
     }
     case core::DriverKind::kConnectedAutomated:
-    case core::DriverKind::kConnectedAutomatedQueue: {
+    case core::DriverKind::kConnectedAutomatedQueue:
+    case core::DriverKind::kConnectedAutomatedFuel: {
       control::CavOptions o = CavOptionsFor(sc);
       o.queue_aware = kind == core::DriverKind::kConnectedAutomatedQueue;
+      o.fuel_aware = kind == core::DriverKind::kConnectedAutomatedFuel;
       return std::make_unique<control::CavController>(o);
     }
   }

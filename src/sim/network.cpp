@@ -161,6 +161,8 @@ const char* VehicleColor(core::DriverKind kind, bool ego) {
       return "204,121,167";  // reddish purple
     case core::DriverKind::kConnectedAutomatedQueue:
       return "86,180,233";  // sky blue
+    case core::DriverKind::kConnectedAutomatedFuel:
+      return "240,228,66";  // yellow
   }
   return "128,128,128";
 }
@@ -169,9 +171,9 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
   const auto& w = sc.w99;
   std::ostringstream r;
   r << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<routes>\n";
-  // One vType per kind, named as the kind ("hv", "av", "cav", "cav-q", "glosa"), so tripinfo's
-  // vType attribute, and SUMO's tools that split by it (tools/output/tripinfoByType.py), say the
-  // kind. Humans: Wiedemann 99 (CONTROLLERS.md); cc0 is minGap. Desired speed = the limit x
+  // One vType per kind, named as the kind ("hv", "av", "cav", "cav-q", "cav-fuel", "glosa"), so
+  // tripinfo's vType attribute, and SUMO's tools that split by it (tools/output/tripinfoByType.py),
+  // say the kind. Humans: Wiedemann 99 (CONTROLLERS.md); cc0 is minGap. Desired speed = the limit x
   // speedFactor.
   // On a road with several lanes the humans change lanes with SUMO's LC2013 and their own drawn
   // terms; a one-lane road writes none (its files stay as they were).
@@ -212,7 +214,7 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
   w99_type("glosa", w.cc0_m, w.cc1_s, "1", glosa_device, lc_mean);
   // Automated vehicles, one type per kind: commanded by the project each step (speed mode 32); the
   // CF model is unused.
-  for (const char* id : {"av", "cav", "cav-q"}) {
+  for (const char* id : {"av", "cav", "cav-q", "cav-fuel"}) {
     r << "  <vType id=\"" << id << "\" length=\"" << Num(sc.vehicle_length_m) << "\" minGap=\""
       << Num1(kAutomatedMinGap_m)
       << "\" accel=\"3.0\" decel=\"4.5\" emergencyDecel=\"9.0\" sigma=\"0\""

@@ -8,3 +8,4 @@ ecovil_add_test(cav_controller_test SOURCES cav_controller_test.cpp LIBS ecovil_
 ecovil_add_bench(av_mpc_bench SOURCES av_mpc_bench.cpp LIBS ecovil_control)
 ecovil_add_test(queue_estimate_test SOURCES queue_estimate_test.cpp LIBS ecovil_control ecovil_testing_alloc LABELS unit)
 ecovil_add_test(control_options_test SOURCES options_test.cpp LIBS ecovil_control LABELS unit)
+ecovil_add_test(cav_fuel_test SOURCES cav_fuel_test.cpp LIBS ecovil_control ecovil_testing_alloc LABELS unit TIMEOUT 60)

@@ -143,6 +143,36 @@ Scenario RoundTrip(const Scenario& s, const std::string& name) {
   return back;
 }
 
+// Issue 22: the fuel-aware CAV is a kind of its own, accepted wherever cav is (ego, the automated
+// vehicles' controller) and connected; a misspelt kind is refused with the list that names it.
+TEST(ScenarioLoader, CavFuelIsAConnectedKindThatRoundTrips) {
+  EXPECT_EQ(ParseDriverKind("cav-fuel"), DriverKind::kConnectedAutomatedFuel);
+  EXPECT_STREQ(ToString(DriverKind::kConnectedAutomatedFuel), "cav-fuel");
+  EXPECT_TRUE(IsConnected(DriverKind::kConnectedAutomatedFuel));
+  EXPECT_FALSE(IsHumanDriven(DriverKind::kConnectedAutomatedFuel));
+  const Scenario s = LoadScenario(
+      kPeachtree, {"traffic.ego_controller=cav-fuel", "traffic.automated_controller=cav-fuel",
+                   "traffic.automated_ids=[1, 11]"});
+  EXPECT_EQ(s.ego_kind, DriverKind::kConnectedAutomatedFuel);
+  EXPECT_EQ(s.VirtualKind(11), DriverKind::kConnectedAutomatedFuel);
+  EXPECT_EQ(s.VirtualKind(2), DriverKind::kHuman);
+  const std::string json = ScenarioToJson(s);
+  EXPECT_THAT(json, HasSubstr("\"ego_controller\": \"cav-fuel\""));
+  const Scenario back = RoundTrip(s, "cav_fuel");
+  EXPECT_TRUE(back == s) << json;
+  // Refused as cav is: hv is no automated controller, a misspelling no kind at all.
+  EXPECT_THROW((void)LoadScenario(kPeachtree, {"traffic.automated_controller=hv"}), ConfigError);
+  for (const char* key : {"traffic.ego_controller", "traffic.automated_controller"}) {
+    try {
+      (void)LoadScenario(kPeachtree, {std::string(key) + "=cav_fuel"});
+      ADD_FAILURE() << key << "=cav_fuel was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("unknown controller 'cav_fuel'")) << key;
+      EXPECT_THAT(e.what(), HasSubstr("cav-q, cav-fuel or glosa")) << key;
+    }
+  }
+}
+
 // Issue 13: the loader and the resolved-config writer listed the fields twice by hand, and the
 // writer dropped output: and vil:. One field list drives both: every scenario of scenarios/
 // comes back equal, field for field.
