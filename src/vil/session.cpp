@@ -22,6 +22,7 @@ bridge::VehicleKind ToVehicleKind(core::DriverKind k) {
     case core::DriverKind::kAutomated: return bridge::VehicleKind::kAv;
     case core::DriverKind::kConnectedAutomated:
     case core::DriverKind::kConnectedAutomatedQueue:
+    case core::DriverKind::kConnectedAutomatedFuel:
       return bridge::VehicleKind::kCav;
   }
   return bridge::VehicleKind::kHv;

@@ -20,3 +20,5 @@ ecovil_add_test(cav_q_sumo_test SOURCES cav_q_sumo_test.cpp LIBS ecovil_experime
 ecovil_add_test(imported_run_test SOURCES imported_run_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
 # The replan log plans.csv of a CAV run (two Peachtree runs without plots, ~10 s).
 ecovil_add_test(plans_log_test SOURCES plans_log_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
+# cav-fuel (issue 22): a short Peachtree run, 3 humans and the fuel-aware CAV ego; ~5 s.
+ecovil_add_test(cav_fuel_sumo_test SOURCES cav_fuel_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 60)
