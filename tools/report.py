@@ -46,6 +46,10 @@ EGO_ORDER = {"hv": 0, "av": 1, "cav": 2, "cav-q": 3, "glosa": 4}
 # for sweeps written before the key was recorded).
 DEFAULT_RUN_KEY = ["route", "traffic", "ego_controller", "v2i_range_m", "controller_variant",
                    "demand_automated_share", "seed"]
+# The matrix's lanes axis adds this key column (kRunKeyColumns, before the seed); a Sweep view holds one
+# lane count, so the key of DEFAULT_RUN_KEY is unique within it.
+LANES_KEY = ["lanes"]
+ALL_LANES = "all"
 
 
 class ReportError(Exception):
@@ -143,7 +147,10 @@ def group_label(group):
 
 
 class Sweep:
-    def __init__(self, d):
+    def __init__(self, d, lanes=None):
+        """lanes: with the matrix's lanes axis (runs.csv `lanes`), the view holds the runs of one lane count
+        (default the lowest; pairings never mix lane counts); ALL_LANES keeps every run (the run count and
+        integrity lists only, never a comparison)."""
         self.dir = d
         runs_csv = os.path.join(d, "runs.csv")
         self.runs = read_csv(runs_csv)
@@ -151,7 +158,7 @@ class Sweep:
         with open(os.path.join(d, "sweep.json")) as f:
             self.meta = json.load(f)
         key_cols = self.meta["matrix"].get("run_key") or DEFAULT_RUN_KEY
-        unknown = [c for c in key_cols if c not in DEFAULT_RUN_KEY]
+        unknown = [c for c in key_cols if c not in DEFAULT_RUN_KEY + LANES_KEY]
         if unknown:
             raise ReportError(f"{os.path.join(d, 'sweep.json')}: run_key: column(s) {', '.join(unknown)} unknown to "
                               "this report.py (it would merge runs that differ in them); update tools/report.py")
@@ -167,6 +174,7 @@ class Sweep:
                                   + ", ".join(f"{c}={v}" for c, v in zip(key_cols, k))
                                   + " (the report would merge them into one cell)")
             seen[k] = r["run_id"]
+        self.lane_counts, self.lanes = select_lanes(self, lanes)
         self.ok = {}  # (route, traffic, ego, range, variant, share, seed) -> run row, integrity ok only
         self.variants_of = defaultdict(list)  # (route, traffic, ego, range, share) -> variants that ran
         self.groups = []  # (variant, share) in runs.csv order
@@ -691,7 +699,9 @@ def main():
         print(__doc__, file=sys.stderr)
         return 2
     try:
-        sw = Sweep(sys.argv[1])
+        sw = Sweep(sys.argv[1])  # with a lanes axis: the runs on the lowest lane count
+        lanes_views = {n: Sweep(sys.argv[1], n) for n in sw.lane_counts}
+        whole = Sweep(sys.argv[1], ALL_LANES) if sw.lane_counts else sw
     except ReportError as e:
         print(f"report.py: {e}", file=sys.stderr)
         return 2
@@ -701,9 +711,13 @@ def main():
     figs = []
 
     omitted = []  # sections without data: one line each, after the header
-    section_header(sw, md)
+    section_header(whole, md)
+    if sw.lane_counts:
+        md.append(f"Lanes (matrix axis): {', '.join(sw.lane_counts)}. The sections below compare the runs on "
+                  f"{sw.lanes} lane{'s' if sw.lanes != '1' else ''}; section “Overtaking” sets the lane counts side "
+                  "by side, each paired with the all-human run on its own lane count.\n")
     omitted_at = len(md)
-    section_integrity(sw, md, out)
+    section_integrity(whole, md, out)
     no_partial = "no traffic level with automated vehicles"
     add_section(md, omitted, "no comparison with the HV baseline ran", section_study_table, sw, out)
     per_route = add_section(md, omitted, "no comparison with the HV baseline ran", section_savings, sw, out, figs)
@@ -712,6 +726,8 @@ def main():
     add_section(md, omitted, no_partial, section_per_vehicle, sw, out, figs)
     add_section(md, omitted, no_partial, section_vehicle_bars, sw, out, figs)
     add_section(md, omitted, no_partial, section_followers, sw, out)
+    add_section(md, omitted, "needs the matrix's lanes axis with two lane counts and automated traffic",
+                section_overtaking, lanes_views, out)
     network = add_section(md, omitted, "no comparison with the HV baseline ran", section_network, sw, out)
     add_section(md, omitted, "no run on an imported corridor", section_network_imported, sw, out)
     section_fidelity(sw, md, out, per_route, cav_av, network)
@@ -1291,6 +1307,173 @@ def section_fidelity(sw, md, out, per_route, cav_av, network):
                                       for k, d in counts.items()) + ".\n")
     with open(os.path.join(out, "fidelity.json"), "w") as f:
         json.dump(findings, f, indent=2)
+
+
+def select_lanes(sw, lanes):
+    """The lanes view of a Sweep: (lane counts of the matrix's lanes axis as runs.csv spells them, lowest first;
+    the count this view holds, or None without the axis or for ALL_LANES). Keeps in sw.runs / sw.vehicles only
+    the runs of that count."""
+    counts = sorted({r.get("lanes", "") for r in sw.runs if r.get("lanes", "")}, key=int)
+    if not counts or lanes == ALL_LANES:
+        return counts, None
+    want = counts[0] if lanes is None else str(lanes)
+    if want not in counts:
+        raise ReportError(f"{os.path.join(sw.dir, 'runs.csv')}: no run on {want} lanes (the sweep ran "
+                          f"{', '.join(counts)})")
+    sw.runs = [r for r in sw.runs if r.get("lanes", "") == want]
+    ids = {r["run_id"] for r in sw.runs}
+    sw.vehicles = [v for v in sw.vehicles if v["run_id"] in ids]
+    return counts, want
+
+
+def automated_ids_of(sw, route, traffic):
+    """The automated vehicle ids (strings) of a traffic level on a route (a penetration level's are per route)."""
+    for t in sw.meta["matrix"]["traffic"]:
+        if t["name"] == traffic:
+            return {str(i) for i in t.get("automated_ids_by_route", {}).get(route, t["automated_ids"])}
+    return set()
+
+
+def overtaken_by(sw, run, vid):
+    """How many humans overtook vehicle `vid` in `run` (summary.json per-vehicle `overtaken_by`, via vehicles.csv
+    where it has the column); None when the run did not record it."""
+    v = sw.veh[run["run_id"]].get(vid, {})
+    if v.get("overtaken_by", "") != "":
+        return fnum(v["overtaken_by"])
+    try:
+        with open(os.path.join(run["run_dir"], "summary.json")) as f:
+            summary = json.load(f)
+    except (OSError, ValueError):
+        return None
+    for e in summary.get("vehicles", []) if isinstance(summary, dict) else []:
+        if isinstance(e, dict) and str(e.get("id")) == vid and isinstance(e.get("overtaken_by"), (int, float)):
+            return float(e["overtaken_by"])
+    return None
+
+
+def overtaking_row(sw, route, traffic, rng, auto):
+    """Followers (followers_pairs: humans behind the first automated vehicle, HV ego included) of `traffic` at
+    `rng` against the all-human run on the same lane count and seed: fuel saving [%] (MidSUV, their total) and
+    travel-time change [s] and [%] (their mean), the per-seed savings (for the lane-count difference), and per
+    automated id the stats of how many humans overtook it (None where a run did not record it)."""
+    by_seed = {}
+    seeds = sw.seeds
+    try:
+        for seed in seeds:  # followers_pairs over one seed at a time: its pairs carry no seed
+            sw.seeds = [seed]
+            fuel, tt = followers_pairs(sw, route, sw.baseline_traffic, traffic, rng, auto)
+            if fuel:
+                by_seed[seed] = (fuel[0], tt[0])
+    finally:
+        sw.seeds = seeds
+    c = {"fuel": stats([saving_pct(*f) for f, _ in by_seed.values()]),
+         "tt": stats([t[1] - t[0] for _, t in by_seed.values()]),
+         "tt_pct": stats([100.0 * (t[1] - t[0]) / t[0] for _, t in by_seed.values() if t[0] > 0]),
+         "by_seed": {seed: saving_pct(*f) for seed, (f, _) in by_seed.items()}, "overtaken": {}}
+    for vid in sorted(auto, key=id_order):
+        counts = [overtaken_by(sw, run, vid) for run in
+                  (sw.get(route, (traffic, "hv", rng, "", ""), seed) for seed in by_seed) if run]
+        c["overtaken"][vid] = None if not counts or any(x is None for x in counts) else stats(counts)
+    return c
+
+
+def overtaking_verdict(c):
+    """'humans behind a few CAVs save fuel': sign_verdict of the followers' saving, and when it holds with a travel
+    time changed beyond the flag, that it is bought with time."""
+    v = sign_verdict(c["fuel"])
+    flag = tt_flag(c)
+    if v == "holds" and flag == "⚠ slower":
+        return "holds, bought with time (⚠ slower)"
+    return v
+
+
+def overtaken_text(c):
+    if not c["overtaken"] or any(s is None for s in c["overtaken"].values()):
+        return "not recorded"
+    return "; ".join(f"{vid}: {fmt(s)}" for vid, s in c["overtaken"].items())
+
+
+def section_overtaking(views, md, out):
+    """Humans behind a few (C)AVs on one lane and on several: the followers' fuel saving and travel-time change
+    against the all-human run on the same lane count (same seed), the humans that overtook each automated vehicle,
+    and the verdict for "humans behind a few CAVs save fuel" per lane count. `views`: lane count -> Sweep."""
+    md.append("## Overtaking: humans behind a few (C)AVs on one lane and on several\n")
+    if len(views) < 2:
+        return  # needs the matrix's lanes axis with two lane counts
+    counts = list(views)
+    first = views[counts[0]]
+    md.append("On several lanes the humans behind a (seemingly) slow CAV can overtake it and lose the smoothing it "
+              "gives the vehicles behind it. HV ego; **followers** = the human vehicles that start behind the first "
+              "automated one, the ego included, complete in both runs (as in the cav-q section); their fuel is their "
+              "total MidSUV window fuel, their travel time their mean window travel time. Each partial run is paired "
+              "with the all-human run **on the same lane count and seed** (lane counts are never mixed in a pairing). "
+              f"Fuel saving > 0: the followers used less fuel than behind all-human traffic; mean [{CI_CAPTION}]. "
+              "Verdict for “humans behind a few CAVs save fuel”: *holds* (interval above 0), *does not hold* (below "
+              "0), *not significant* (spans 0 or n < 2); a saving with the travel time up by more than "
+              f"{TT_FLAG_S:g} s or {TT_FLAG_PCT:g} % is marked *bought with time*. Δ saving = the saving on "
+              f"{counts[-1]} lanes minus on {counts[0]}, paired by seed. Overtaken by = humans that went from behind "
+              "an automated vehicle to ahead of it (summary.json `overtaken_by`), mean [CI] over seeds per automated "
+              "id. At range 0 the automated vehicles are AVs. Table `overtaking.csv`.\n")
+    rows = []
+    verdicts = defaultdict(lambda: defaultdict(int))
+    for route in first.routes:
+        md.append(f"### {route}\n")
+        head = "| traffic (penetration) | range [m] |"
+        sep = "|---|---|"
+        for n in counts:
+            head += (f" n ({n} l) | followers' fuel saving, {n} lane{'s' if n != '1' else ''} [%] | "
+                     f"travel-time change, {n} l [s] | verdict, {n} l |")
+            sep += "---|---|---|---|"
+        head += f" Δ saving {counts[-1]} − {counts[0]} lanes [%] | overtaken by (per automated id, {counts[-1]} l) |"
+        sep += "---|---|"
+        md.append(head)
+        md.append(sep)
+        levels = [t for t in first.traffic if t != first.baseline_traffic]
+        for traffic in levels:
+            auto = automated_ids_of(first, route, traffic)
+            if not auto:
+                continue
+            ranges = sorted({cfg[2] for v in views.values() for cfg in v.configs(route)
+                             if cfg[0] == traffic and cfg[1] == "hv"}, key=range_key)
+            pen = penetration_of(first, route, traffic)
+            pen_text = "?" if math.isnan(pen) else f"{100 * pen:.3g} %"
+            for rng in ranges:
+                res = {n: overtaking_row(views[n], route, traffic, rng, auto) for n in counts}
+                if all(r["fuel"]["n"] == 0 for r in res.values()):
+                    continue
+                a, b = res[counts[0]]["by_seed"], res[counts[-1]]["by_seed"]
+                delta = stats([b[s] - a[s] for s in a if s in b])
+                line = f"| {traffic} ({len(auto)} automated: {pen_text}) | {rng} |"
+                for n in counts:
+                    c = res[n]
+                    verdict = overtaking_verdict(c)
+                    flag = tt_flag(c)
+                    verdicts[n][verdict] += 1
+                    line += (f" {c['fuel']['n']} | {fmt(c['fuel'])} | {fmt(c['tt'])}{' ' + flag if flag else ''} | "
+                             f"{verdict} |")
+                    rows.append([route, traffic, pen, rng, n, c["fuel"]["n"]] + stat_row(c["fuel"]) +
+                                stat_row(c["tt"]) + stat_row(c["tt_pct"]) + [flag, verdict] +
+                                (stat_row(delta) if n == counts[-1] else [math.nan] * len(STAT_COLS)) +
+                                [overtaken_text(c)])
+                line += f" {fmt(delta)} | {overtaken_text(res[counts[-1]])} |"
+                md.append(line)
+        md.append("")
+    write_table(os.path.join(out, "overtaking.csv"),
+                ["route", "traffic", "penetration", "v2i_range_m", "lanes", "n_seeds"] +
+                stat_header("followers_fuel_saving_midsuv_pct") + stat_header("followers_travel_time_change_s") +
+                stat_header("followers_travel_time_change_pct") + ["travel_time_flag", "verdict"] +
+                stat_header(f"fuel_saving_lanes{counts[-1]}_minus_lanes{counts[0]}_pct") +
+                ["overtaken_by_per_automated_id"], rows)
+    for n in counts:
+        if verdicts[n]:
+            md.append(f"“Humans behind a few CAVs save fuel” on {n} lane{'s' if n != '1' else ''}: " +
+                      ", ".join(f"{k} in {v}" for k, v in sorted(verdicts[n].items())) + " of "
+                      f"{sum(verdicts[n].values())} (route, penetration, range) cells.\n")
+    for n in counts:
+        failing = failing_runs(views[n])
+        md.append(f"Integrity on {n} lane{'s' if n != '1' else ''}: {len(views[n].runs) - len(failing)} of "
+                  f"{len(views[n].runs)} runs ok" + (f" (failing: {', '.join(r['run_id'] for r in failing)})"
+                                                     if failing else "") + ".\n")
 
 
 def section_fuel_models(md, out):
