@@ -34,6 +34,9 @@ control::ControllerInput MakeControllerInput(const sim::BehaviourInput& in, doub
     for (const auto& o : *in.vehicles) {
       if (!o.present || &o == &self || o.s_m <= self.s_m || o.s_m > self.s_m + surroundings_range_m)
         continue;
+      // Several lanes: only its own lane's queue (a vehicle on the same edge in another lane
+      // does not queue ahead of it; on another edge its lane index says nothing).
+      if (o.lane != self.lane && o.route_index == self.route_index) continue;
       if (!control::AddVehicleAhead(c, {o.s_m, o.speed_mps})) break;
     }
   }

@@ -3,3 +3,4 @@
 # One ecovil_add_bench(<name> SOURCES <file>.cpp LIBS <layer libs>) line per benchmark.
 ecovil_add_bench(planner_bench SOURCES planner_bench.cpp LIBS ecovil_planner ecovil_control)
 ecovil_add_bench(reference_bench SOURCES reference_bench.cpp LIBS ecovil_reference ecovil_planner)
+ecovil_add_bench(lanes_bench SOURCES lanes_bench.cpp LIBS ecovil_experiment)

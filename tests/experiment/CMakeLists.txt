@@ -15,10 +15,14 @@ ecovil_add_test(sumocfg_test SOURCES sumocfg_test.cpp LIBS ecovil_experiment LAB
 ecovil_add_test(kinds_sumo_test SOURCES kinds_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
 target_compile_definitions(kinds_sumo_test PRIVATE ECOVIL_PYTHON="${ECOVIL_PYTHON}")
 ecovil_add_test(cav_q_sumo_test SOURCES cav_q_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
+# Hosted vehicles on two lanes (issue 20): per-lane leader/follower, a scripted cut-in, lane_policy.
+ecovil_add_test(lanes_hosted_sumo_test SOURCES lanes_hosted_sumo_test.cpp LIBS ecovil_experiment LABELS sumo;lanes TIMEOUT 120)
 # Imported SUMO networks (issue 19): the curved corridor (netconvert at test time) and SUMO's game
 # corridor from SUMO_HOME, with their demand; ~30 s.
 ecovil_add_test(imported_run_test SOURCES imported_run_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
 # The replan log plans.csv of a CAV run (two Peachtree runs without plots, ~10 s).
 ecovil_add_test(plans_log_test SOURCES plans_log_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
+# The lane outputs of a two-lane Peachtree run (issue 20): 6 humans and the ego for 70 s; ~2 s.
+ecovil_add_test(lanes_sumo_test SOURCES lanes_sumo_test.cpp LIBS ecovil_experiment LABELS sumo;lanes TIMEOUT 60)
 # cav-fuel (issue 22): a short Peachtree run, 3 humans and the fuel-aware CAV ego; ~5 s.
 ecovil_add_test(cav_fuel_sumo_test SOURCES cav_fuel_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 60)
