@@ -67,6 +67,10 @@ struct SweepMatrix {
   // Optional axis: penetration, the share of the virtual vehicles that are automated (AV at range
   // 0, CAV above), expanded into traffic levels "pen<share>" after the listed ones.
   std::vector<double> automated_shares;
+  // Optional axis (generated corridors only): road.lanes of each run, 1..4, passed as
+  // `--set road.lanes=<n>`; empty: the scenarios' own lanes (run ids, run key and runs.csv
+  // unchanged). An imported corridor's lanes come from its network: the axis is refused there.
+  std::vector<int> lanes;
   std::vector<std::uint32_t>
       plot_seeds;  // runs with these seeds also draw their time-space diagram
   // `outputs: compact` (the default): one trajectory record per run. Runs outside plot_seeds write
@@ -81,21 +85,27 @@ struct SweepMatrix {
 // Loads a matrix strictly (core::StrictMap): unknown keys, duplicate keys (a route named twice),
 // missing fields and bad values throw core::ConfigError "file: key: problem". Every route's
 // scenario is loaded and validated here. Seeds 0 .. 2147483647, ranges 0 .. 10000 m, shares 0 .. 1,
-// at most kMaxMatrixRuns (counted over every axis, variants and shares included).
+// lanes 1 .. 4, at most kMaxMatrixRuns (counted over every axis, variants, shares and lanes
+// included).
 inline constexpr int kMaxMatrixRuns = 100000;
 [[nodiscard]] SweepMatrix LoadSweepMatrix(const std::string& path);
 
 // The run key: the columns of runs.csv that identify a run, in this order. RunSpec::Id() is a
 // one-to-one spelling of the same values; sweep.json records the list as `run_key` and
 // tools/report.py groups by exactly these columns (and refuses a runs.csv where two rows share
-// one).
-inline constexpr std::array<const char*, 7> kRunKeyColumns = {"route",
+// one). "lanes" is a key column only in a matrix with the lanes axis (RunKeyColumns): a matrix
+// without it keeps its key, its run ids and its runs.csv columns.
+inline constexpr std::array<const char*, 8> kRunKeyColumns = {"route",
                                                               "traffic",
                                                               "ego_controller",
                                                               "v2i_range_m",
                                                               "controller_variant",
                                                               "demand_automated_share",
+                                                              "lanes",
                                                               "seed"};
+
+// kRunKeyColumns of a matrix: without "lanes" when it has no lanes axis.
+[[nodiscard]] std::vector<std::string> RunKeyColumns(const SweepMatrix& matrix);
 
 // A range or share as it appears in run ids, runs.csv and the worker's arguments: the shortest
 // fixed-point text that reads back as exactly the same double ("300", "1234.5678", "300.0001").
@@ -122,12 +132,15 @@ struct RunSpec {
   // What the hosted share runs: the route scenario's network.demand_automated.controller (its
   // default, cav, when the scenario has no demand_automated section), passed with the share.
   core::DriverKind demand_automated_controller = core::DriverKind::kConnectedAutomated;
+  std::optional<int> lanes;  // the matrix's lanes axis (road.lanes of this run); nullopt: none
 
-  // "<route>_<traffic>_<ego>_r<range|na>_s<seed>[_<variant>][_share<share>]", e.g.
-  // "peachtree_partial_cav_r300_s2"; names use letters, digits and '-', so the id is one-to-one.
+  // "<route>_<traffic>_<ego>_r<range|na>_s<seed>[_<variant>][_share<share>][_lanes<n>]", e.g.
+  // "peachtree_partial_cav_r300_s2", "peachtree_none_hv_rna_s1_lanes2"; names use letters, digits
+  // and '-', so the id is one-to-one within a matrix.
   [[nodiscard]] std::string Id() const;
-  // The values of kRunKeyColumns, in that order ("" for an absent variant or share).
-  [[nodiscard]] std::array<std::string, kRunKeyColumns.size()> Key() const;
+  // The values of the run key, in kRunKeyColumns order ("" for an absent variant or share); the
+  // lanes value only when the run has one (the columns of RunKeyColumns of its matrix).
+  [[nodiscard]] std::vector<std::string> Key() const;
   // "300", "n/a"
   [[nodiscard]] std::string RangeText() const;
   // The penetration: automated_share's label, else automated ids / virtual vehicles ("0.1538").
@@ -140,8 +153,8 @@ struct RunSpec {
 // virtual vehicle is automated (CAV at range > 0, AV at 0).
 [[nodiscard]] bool RangeMatters(core::DriverKind ego, const TrafficLevel& traffic);
 
-// Every run of the matrix in a fixed order (route, traffic, ego, range, seed); range-independent
-// combinations appear once with an empty range.
+// Every run of the matrix in a fixed order (route, lanes, traffic, ego, range, seed);
+// range-independent combinations appear once with an empty range.
 [[nodiscard]] std::vector<RunSpec> ExpandMatrix(const SweepMatrix& matrix);
 
 // What produced a run, as sweep_fingerprint.json beside its results records it: the binary's

@@ -104,23 +104,34 @@ ordered_json sweep_detail::MatrixJson(const SweepMatrix& m, const std::string& s
   }
   ordered_json egos = ordered_json::array();
   for (auto e : m.ego_controllers) egos.push_back(core::ToString(e));
-  return {{"name", m.name},
-          {"source_file", m.source_file},
-          {"routes", routes},
-          {"traffic", traffic},
-          {"ego_controllers", egos},
-          {"v2i_ranges_m", m.v2i_ranges_m},
-          {"seeds", m.seeds},
-          {"plot_seeds", m.plot_seeds},
-          {"output_dir", m.output_dir},
-          {"controller_variants", VariantsJson(m)},
-          {"demand_automated_shares", m.demand_automated_shares},
-          {"v2i_range_labels", Labels(m.v2i_ranges_m)},
-          {"demand_automated_share_labels", Labels(m.demand_automated_shares)},
-          {"automated_shares", m.automated_shares},
-          {"automated_share_labels", Labels(m.automated_shares)},
-          {"outputs", m.compact_outputs ? "compact" : "full"},
-          {"run_key", kRunKeyColumns}};
+  ordered_json j = {{"name", m.name},
+                    {"source_file", m.source_file},
+                    {"routes", routes},
+                    {"traffic", traffic},
+                    {"ego_controllers", egos},
+                    {"v2i_ranges_m", m.v2i_ranges_m},
+                    {"seeds", m.seeds},
+                    {"plot_seeds", m.plot_seeds},
+                    {"output_dir", m.output_dir},
+                    {"controller_variants", VariantsJson(m)},
+                    {"demand_automated_shares", m.demand_automated_shares},
+                    {"v2i_range_labels", Labels(m.v2i_ranges_m)},
+                    {"demand_automated_share_labels", Labels(m.demand_automated_shares)},
+                    {"automated_shares", m.automated_shares},
+                    {"automated_share_labels", Labels(m.automated_shares)},
+                    {"outputs", m.compact_outputs ? "compact" : "full"},
+                    {"run_key", RunKeyColumns(m)}};
+  if (!m.lanes.empty())
+    j["lanes"] = m.lanes;  // only with the axis: other matrices' sweep.json unchanged
+  return j;
+}
+
+std::vector<std::string> RunKeyColumns(const SweepMatrix& matrix) {
+  std::vector<std::string> cols;
+  for (const char* c : kRunKeyColumns) {
+    if (std::string(c) != "lanes" || !matrix.lanes.empty()) cols.emplace_back(c);
+  }
+  return cols;
 }
 
 std::vector<int> PenetrationIds(double share, int virtual_vehicles) {
@@ -147,17 +158,17 @@ std::string RunSpec::Id() const {
   return route + "_" + traffic + "_" + core::ToString(ego) + "_r" +
          (v2i_range_m ? RangeLabel(*v2i_range_m) : "na") + "_s" + std::to_string(seed) +
          (variant.empty() ? "" : "_" + variant) +
-         (demand_automated_share ? "_share" + ExactLabel(*demand_automated_share) : "");
+         (demand_automated_share ? "_share" + ExactLabel(*demand_automated_share) : "") +
+         (lanes ? "_lanes" + std::to_string(*lanes) : "");
 }
 
-std::array<std::string, kRunKeyColumns.size()> RunSpec::Key() const {
-  return {route,
-          traffic,
-          core::ToString(ego),
-          RangeText(),
-          variant,
-          demand_automated_share ? ExactLabel(*demand_automated_share) : "",
-          std::to_string(seed)};
+std::vector<std::string> RunSpec::Key() const {
+  std::vector<std::string> k = {
+      route,       traffic, core::ToString(ego),
+      RangeText(), variant, demand_automated_share ? ExactLabel(*demand_automated_share) : ""};
+  if (lanes) k.push_back(std::to_string(*lanes));  // kRunKeyColumns: lanes before the seed
+  k.push_back(std::to_string(seed));
+  return k;
 }
 
 namespace {
@@ -254,6 +265,10 @@ std::vector<std::string> RunSpec::WorkerArgs(const std::string& run_dir) const {
     a.push_back("--set");
     a.push_back(std::string("network.demand_automated.controller=") +
                 core::ToString(demand_automated_controller));
+  }
+  if (lanes) {
+    a.push_back("--set");
+    a.push_back("road.lanes=" + std::to_string(*lanes));
   }
   return a;
 }
@@ -483,6 +498,35 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
       }
     }
   }
+  // lanes: [1, 2] (generated corridors: road.lanes of each run)
+  if (m.Has("lanes")) {
+    out.lanes = m.List<int>("lanes", true);
+    if (out.lanes.empty()) m.Fail("lanes", "needs at least one lane count (or leave the key out)");
+    for (std::size_t i = 0; i < out.lanes.size(); ++i) {
+      const int n = out.lanes[i];
+      if (n < 1 || n > 4) m.Fail("lanes", std::to_string(n) + " lanes outside 1..4");
+      for (std::size_t j = 0; j < i; ++j) {
+        if (out.lanes[j] == n) m.Fail("lanes", std::to_string(n) + " lanes listed twice");
+      }
+    }
+    for (const auto& r : out.routes) {
+      if (r.scenario.imported) {
+        m.Fail("lanes", "route " + r.name +
+                            " is an imported corridor (network: section): its lanes come from the "
+                            "network (" +
+                            std::to_string(r.scenario.RoadLanes()) +
+                            " on its route); the lanes axis applies to generated corridors only");
+      }
+      for (int n : out.lanes) {
+        try {
+          (void)core::LoadScenario(r.scenario_file, {"road.lanes=" + std::to_string(n)});
+        } catch (const core::ConfigError& e) {
+          m.Fail("lanes",
+                 std::to_string(n) + " lanes do not apply to route " + r.name + ": " + e.what());
+        }
+      }
+    }
+  }
   {
     const std::string outputs = m.Optional<std::string>("outputs", "compact");
     if (outputs != "compact" && outputs != "full")
@@ -498,12 +542,14 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
       static_cast<double>(out.ego_controllers.size()) *
       static_cast<double>(out.v2i_ranges_m.size()) * static_cast<double>(out.seeds.size()) *
       static_cast<double>(std::max<std::size_t>(1, out.controller_variants.size())) *
-      static_cast<double>(std::max<std::size_t>(1, out.demand_automated_shares.size()));
+      static_cast<double>(std::max<std::size_t>(1, out.demand_automated_shares.size())) *
+      static_cast<double>(std::max<std::size_t>(1, out.lanes.size()));
   if (runs > static_cast<double>(kMaxMatrixRuns)) {
-    m.Fail("seeds", "the matrix has up to " + RangeLabel(runs) +
-                        " runs (routes x traffic x egos x ranges x seeds x variants x shares), "
-                        "more than " +
-                        std::to_string(kMaxMatrixRuns));
+    m.Fail("seeds",
+           "the matrix has up to " + RangeLabel(runs) +
+               " runs (routes x traffic x egos x ranges x seeds x variants x shares x lanes), "
+               "more than " +
+               std::to_string(kMaxMatrixRuns));
   }
   return out;
 }
@@ -512,59 +558,65 @@ std::vector<RunSpec> ExpandMatrix(const SweepMatrix& m) {
   std::vector<std::optional<double>> shares;
   for (double a : m.demand_automated_shares) shares.emplace_back(a);
   if (shares.empty()) shares.emplace_back(std::nullopt);  // the scenarios' own share
+  std::vector<std::optional<int>> lane_counts;
+  for (int n : m.lanes) lane_counts.emplace_back(n);
+  if (lane_counts.empty()) lane_counts.emplace_back(std::nullopt);  // the scenarios' own lanes
   std::vector<RunSpec> runs;
   for (const auto& route : m.routes) {
     const core::DriverKind hosted = route.scenario.network.demand_automated.controller;
-    for (const auto& level : m.traffic) {
-      TrafficLevel traffic = level;  // a penetration level's ids are the route's
-      if (level.automated_share)
-        traffic.automated_ids =
-            PenetrationIds(*level.automated_share, route.scenario.virtual_vehicles);
-      for (const auto ego : m.ego_controllers) {
-        for (const auto& share : shares) {
-          // Hosted demand vehicles are automated; connected ones make the range matter too.
-          const bool hosting = share && *share > 0.0;
-          std::vector<std::optional<double>> ranges;
-          if (RangeMatters(ego, traffic) || (hosting && core::IsConnected(hosted))) {
-            for (double r : m.v2i_ranges_m) ranges.emplace_back(r);
-          } else {
-            ranges.emplace_back(std::nullopt);  // runs once, range n/a
-          }
-          // Controller variants matter only with an automated vehicle present.
-          std::vector<const ControllerVariant*> variants;
-          const bool automated =
-              !core::IsHumanDriven(ego) || !traffic.automated_ids.empty() || hosting;
-          if (m.controller_variants.empty()) {
-            variants.push_back(nullptr);
-          } else if (!automated) {
-            variants.push_back(&m.controller_variants.front());
-          } else {
-            for (const auto& v : m.controller_variants) variants.push_back(&v);
-          }
-          for (const auto& range : ranges) {
-            for (const ControllerVariant* variant : variants) {
-              for (auto seed : m.seeds) {
-                RunSpec s;
-                if (variant != nullptr) {
-                  s.variant = variant->name;
-                  s.overrides = variant->overrides;
+    for (const auto& lanes : lane_counts) {
+      for (const auto& level : m.traffic) {
+        TrafficLevel traffic = level;  // a penetration level's ids are the route's
+        if (level.automated_share)
+          traffic.automated_ids =
+              PenetrationIds(*level.automated_share, route.scenario.virtual_vehicles);
+        for (const auto ego : m.ego_controllers) {
+          for (const auto& share : shares) {
+            // Hosted demand vehicles are automated; connected ones make the range matter too.
+            const bool hosting = share && *share > 0.0;
+            std::vector<std::optional<double>> ranges;
+            if (RangeMatters(ego, traffic) || (hosting && core::IsConnected(hosted))) {
+              for (double r : m.v2i_ranges_m) ranges.emplace_back(r);
+            } else {
+              ranges.emplace_back(std::nullopt);  // runs once, range n/a
+            }
+            // Controller variants matter only with an automated vehicle present.
+            std::vector<const ControllerVariant*> variants;
+            const bool automated =
+                !core::IsHumanDriven(ego) || !traffic.automated_ids.empty() || hosting;
+            if (m.controller_variants.empty()) {
+              variants.push_back(nullptr);
+            } else if (!automated) {
+              variants.push_back(&m.controller_variants.front());
+            } else {
+              for (const auto& v : m.controller_variants) variants.push_back(&v);
+            }
+            for (const auto& range : ranges) {
+              for (const ControllerVariant* variant : variants) {
+                for (auto seed : m.seeds) {
+                  RunSpec s;
+                  if (variant != nullptr) {
+                    s.variant = variant->name;
+                    s.overrides = variant->overrides;
+                  }
+                  s.route = route.name;
+                  s.scenario_file = route.scenario_file;
+                  s.traffic = traffic.name;
+                  s.automated_ids = traffic.automated_ids;
+                  s.automated_controller = traffic.controller;
+                  s.automated_share = traffic.automated_share;
+                  s.virtual_vehicles = route.scenario.virtual_vehicles;
+                  s.compact_outputs = m.compact_outputs;
+                  s.ego = ego;
+                  s.v2i_range_m = range;
+                  s.seed = seed;
+                  s.demand_automated_share = share;
+                  s.demand_automated_controller = hosted;
+                  s.lanes = lanes;
+                  s.plot = std::find(m.plot_seeds.begin(), m.plot_seeds.end(), seed) !=
+                           m.plot_seeds.end();
+                  runs.push_back(std::move(s));
                 }
-                s.route = route.name;
-                s.scenario_file = route.scenario_file;
-                s.traffic = traffic.name;
-                s.automated_ids = traffic.automated_ids;
-                s.automated_controller = traffic.controller;
-                s.automated_share = traffic.automated_share;
-                s.virtual_vehicles = route.scenario.virtual_vehicles;
-                s.compact_outputs = m.compact_outputs;
-                s.ego = ego;
-                s.v2i_range_m = range;
-                s.seed = seed;
-                s.demand_automated_share = share;
-                s.demand_automated_controller = hosted;
-                s.plot =
-                    std::find(m.plot_seeds.begin(), m.plot_seeds.end(), seed) != m.plot_seeds.end();
-                runs.push_back(std::move(s));
               }
             }
           }

@@ -510,7 +510,7 @@ TEST(SweepMatrix, TheRunKeyIsOneTupleForIdsAndColumns) {
   const std::string body = Replace(kFull, "output_dir: runs/x",
                                    "controller_variants:\n  th1: {av.time_headway_s: 1.0}\n"
                                    "  th05: {av.time_headway_s: 0.5}\noutput_dir: runs/x");
-  std::set<std::array<std::string, kRunKeyColumns.size()>> keys;
+  std::set<std::vector<std::string>> keys;
   for (const auto& r : ExpandMatrix(LoadSweepMatrix(WriteMatrix("key", body)))) {
     EXPECT_TRUE(keys.insert(r.Key()).second) << r.Id();
     const auto k = r.Key();
@@ -555,7 +555,7 @@ TEST(SweepMatrix, AutomatedShareIsAPenetrationAxisInTheRunKey) {
   ASSERT_EQ(m.traffic.size(), 5u);
   EXPECT_EQ(m.traffic[3].name, "pen0.1");
   const auto runs = ExpandMatrix(m);
-  std::set<std::array<std::string, kRunKeyColumns.size()>> keys;
+  std::set<std::vector<std::string>> keys;
   for (const auto& r : runs) EXPECT_TRUE(keys.insert(r.Key()).second) << r.Id();
   const auto it = std::find_if(runs.begin(), runs.end(), [](const RunSpec& r) {
     return r.Id() == "peachtree_pen0.3_hv_r300_s2";  // automated traffic: the range matters
@@ -606,6 +606,125 @@ TEST(SweepMatrix, DemandShareAxisNeedsImportedCorridorsAndIsPartOfTheKey) {
               ::testing::Contains("network.demand_automated.share=0.1"));
   EXPECT_THAT(runs[1].WorkerArgs("/tmp/x"),
               ::testing::Contains("network.demand_automated.controller=cav"));
+}
+
+// ---- issue 20: the lanes axis ------------------------------------------------------------
+
+TEST(SweepMatrix, LanesAxisSetsRoadLanesPerRunAndIsInTheIdAndKeyOnlyWhenPresent) {
+  // Without the axis: ids, key and worker arguments as before (no lanes anywhere).
+  const auto plain_m = LoadSweepMatrix(WriteMatrix("nolanes", kFull));
+  EXPECT_TRUE(plain_m.lanes.empty());
+  EXPECT_EQ(RunKeyColumns(plain_m),
+            (std::vector<std::string>{"route", "traffic", "ego_controller", "v2i_range_m",
+                                      "controller_variant", "demand_automated_share", "seed"}));
+  const auto plain = ExpandMatrix(plain_m);
+  ASSERT_EQ(plain.size(), 2u * (5 + 5 + 25 + 3 * 5 * 5));
+  EXPECT_EQ(plain.front().Id(), "synthetic_none_hv_rna_s1");
+  EXPECT_EQ(plain.front().Key().size(), 7u);
+  for (const auto& r : plain) {
+    EXPECT_FALSE(r.lanes.has_value()) << r.Id();
+    EXPECT_THAT(r.Id(), ::testing::Not(HasSubstr("lanes"))) << r.Id();
+    for (const auto& a : r.WorkerArgs("/tmp/x"))
+      EXPECT_THAT(a, ::testing::Not(HasSubstr("road.lanes"))) << r.Id();
+  }
+
+  // With lanes: [1, 2]: twice the runs, each id and key with its lane count, --set road.lanes=N.
+  const std::string body =
+      Replace(kFull, "output_dir: runs/x", "lanes: [1, 2]\noutput_dir: runs/x");
+  const auto m = LoadSweepMatrix(WriteMatrix("lanes", body));
+  EXPECT_EQ(m.lanes, (std::vector<int>{1, 2}));
+  const auto cols = RunKeyColumns(m);
+  ASSERT_EQ(cols.size(), 8u);
+  EXPECT_EQ(cols[6], "lanes");
+  EXPECT_EQ(cols[7], "seed");
+  const auto runs = ExpandMatrix(m);
+  ASSERT_EQ(runs.size(), 2 * plain.size());
+  std::set<std::vector<std::string>> keys;
+  std::set<std::string> ids;
+  int two = 0;
+  for (const auto& r : runs) {
+    ASSERT_TRUE(r.lanes.has_value()) << r.Id();
+    const auto k = r.Key();
+    ASSERT_EQ(k.size(), cols.size());
+    EXPECT_EQ(k[6], std::to_string(*r.lanes));
+    EXPECT_EQ(k[7], std::to_string(r.seed));
+    EXPECT_TRUE(keys.insert(k).second) << r.Id();
+    EXPECT_TRUE(ids.insert(r.Id()).second) << r.Id();
+    EXPECT_THAT(r.Id(), ::testing::EndsWith("_lanes" + std::to_string(*r.lanes)));
+    const auto a = r.WorkerArgs("/tmp/x");
+    const auto set = std::find(a.begin(), a.end(), "road.lanes=" + std::to_string(*r.lanes));
+    ASSERT_NE(set, a.end()) << r.Id();
+    EXPECT_EQ(*(set - 1), "--set");
+    two += *r.lanes == 2;
+  }
+  EXPECT_EQ(two, static_cast<int>(plain.size()));
+  // Route-major, the lane count next: the first half of a route's runs on 1 lane.
+  EXPECT_EQ(runs.front().Id(), "synthetic_none_hv_rna_s1_lanes1");
+  EXPECT_EQ(runs[plain.size() / 2].Id(), "synthetic_none_hv_rna_s1_lanes2");
+  // The override is one the scenario loader takes: the resolved road has two lanes.
+  EXPECT_EQ(core::LoadScenario(m.routes[0].scenario_file, {"road.lanes=2"}).RoadLanes(), 2);
+}
+
+TEST(SweepMatrix, BadLanesAxesAreRefusedWithTheReason) {
+  const auto with = [](const std::string& lanes) {
+    return Replace(kFull, "output_dir: runs/x", "lanes: " + lanes + "\noutput_dir: runs/x");
+  };
+  EXPECT_THAT(LoadError(with("[1, 5]")), HasSubstr("lanes: 5 lanes outside 1..4"));
+  EXPECT_THAT(LoadError(with("[0]")), HasSubstr("lanes: 0 lanes outside 1..4"));
+  EXPECT_THAT(LoadError(with("[2, 2]")), HasSubstr("lanes: 2 lanes listed twice"));
+  EXPECT_THAT(LoadError(with("[]")), HasSubstr("lanes: needs at least one lane count"));
+  // An imported corridor's lanes come from its network.
+  const std::string game =
+      std::string(ECOVIL_SOURCE_DIR) + "/tests/networks/game_corridor/game_corridor.yaml";
+  EXPECT_THAT(LoadError("name: l\nroutes: {game: " + game +
+                        "}\ntraffic: {none: []}\nego_controllers: [hv]\nv2i_ranges_m: [0]\n"
+                        "seeds: [1]\nlanes: [1, 2]\noutput_dir: runs/x\n"),
+              HasSubstr("lanes: route game is an imported corridor (network: section): its lanes "
+                        "come from the network"));
+  // The run-count bound counts the axis: 30000 runs without it, 120000 with 4 lane counts.
+  std::string seeds = "seeds: [";
+  for (int i = 0; i < 500; ++i) seeds += std::to_string(i) + (i + 1 < 500 ? ", " : "]\n");
+  EXPECT_NO_THROW((void)LoadSweepMatrix(
+      WriteMatrix("many", Replace(with("[1]"), "seeds: [1, 2, 3, 4, 5]\n", seeds))));
+  EXPECT_THAT(LoadError(Replace(with("[1, 2, 3, 4]"), "seeds: [1, 2, 3, 4, 5]\n", seeds)),
+              HasSubstr("seeds: the matrix has up to 120000 runs"));
+}
+
+TEST(RunSweep, TheLanesAxisAddsALanesColumnToTheTablesAndOtherMatricesKeepTheirs) {
+  const auto header = [](const std::string& file) {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);
+    return line;
+  };
+  const std::string base =
+      "name: fake\nroutes: {peachtree: peachtree.yaml}\ntraffic: {none: []}\n"
+      "ego_controllers: [hv]\nv2i_ranges_m: [0]\nseeds: [1]\n";
+  const auto plain =
+      RunSweep(LoadSweepMatrix(WriteMatrix("fake_nolanes", base + "output_dir: runs/f\n")),
+               FakeOptions("sweep_test_nolanes"));
+  ASSERT_EQ(plain.runs.size(), 1u);
+  EXPECT_THAT(header(plain.out_dir + "/runs.csv"), ::testing::EndsWith(",automated_share"));
+  EXPECT_THAT(header(plain.out_dir + "/runs.csv"), ::testing::Not(HasSubstr("lanes")));
+
+  const auto r = RunSweep(
+      LoadSweepMatrix(WriteMatrix("fake_lanes", base + "lanes: [1, 2]\noutput_dir: runs/f\n")),
+      FakeOptions("sweep_test_lanes"));
+  ASSERT_EQ(r.runs.size(), 2u);
+  EXPECT_EQ(r.runs[1].status, RunStatus::kOk);
+  EXPECT_THAT(header(r.out_dir + "/runs.csv"), ::testing::EndsWith(",automated_share,lanes"));
+  std::ifstream csv(r.out_dir + "/runs.csv");
+  std::stringstream cs;
+  cs << csv.rdbuf();
+  EXPECT_THAT(cs.str(),
+              HasSubstr("\npeachtree_none_hv_rna_s1_lanes2,peachtree,none,,hv,n/a,1,ok,0,"));
+  EXPECT_THAT(cs.str(), ::testing::EndsWith(",2\n"));
+  EXPECT_THAT(header(r.out_dir + "/vehicles.csv"), ::testing::EndsWith(",lanes"));
+  std::ifstream sj(r.out_dir + "/sweep.json");
+  std::stringstream ss;
+  ss << sj.rdbuf();
+  EXPECT_THAT(ss.str(), HasSubstr("\"lanes\",\n      \"seed\""));  // run_key
+  EXPECT_THAT(ss.str(), HasSubstr("\"lanes\": [\n      1,\n      2\n    ]"));
 }
 
 TEST(RunSweep, ADirtyBuildsRevisionIncludesTheExecutablesHash) {
