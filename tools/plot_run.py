@@ -32,9 +32,11 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 # The vehicle colours of the generated routes file (src/sim/network.cpp VehicleColor), as sumo-gui shows them.
-KIND_COLOR = {"hv": "#0072b2", "av": "#e69f00", "cav": "#009e73", "cav-q": "#56b4e9", "glosa": "#cc79a7"}
+KIND_COLOR = {"hv": "#0072b2", "av": "#e69f00", "cav": "#009e73", "cav-q": "#56b4e9", "cav-fuel": "#f0e442",
+              "glosa": "#cc79a7"}
 KIND_NAME = {"hv": "HV (human, W99)", "av": "AV (MPC car-following)", "cav": "CAV (eco-speed planner)",
-             "cav-q": "CAV-Q (queue-aware entering times)", "glosa": "glosa (W99 + SUMO device.glosa)"}
+             "cav-q": "CAV-Q (queue-aware entering times)",
+             "cav-fuel": "CAV-fuel (fuel-aware timing)", "glosa": "glosa (W99 + SUMO device.glosa)"}
 EGO_COLOR = "#e41a1c"
 CHOSEN_STYLES = ["--", "-.", ":"]
 ENTRY_EVERY_S = 1.0  # planned entering times drawn (and listed) for one replan per second

@@ -41,7 +41,7 @@ MODELS = [("midsuv", "MidSUV"), ("sumo", "SUMO cross-check")]
 # change is partly bought (or paid) with time, never reported silently as a saving.
 TT_FLAG_S = 5.0
 TT_FLAG_PCT = 3.0
-EGO_ORDER = {"hv": 0, "av": 1, "cav": 2, "cav-q": 3, "glosa": 4}
+EGO_ORDER = {"hv": 0, "av": 1, "cav": 2, "cav-q": 3, "cav-fuel": 4, "glosa": 5}
 # The run key as experiment/sweep.h kRunKeyColumns lists it (sweep.json `run_key`; this default only
 # for sweeps written before the key was recorded).
 DEFAULT_RUN_KEY = ["route", "traffic", "ego_controller", "v2i_range_m", "controller_variant",
@@ -734,6 +734,7 @@ def main():
     section_fuel_models(md, out)
     add_section(md, omitted, "no glosa ego paired with an HV ego", section_glosa, sw, out, figs)
     add_section(md, omitted, "no cav-q run paired with a cav run", section_cav_q, sw, out)
+    add_section(md, omitted, "no cav-fuel run paired with a cav run", section_cav_q, sw, out, "cav-fuel")
     section_fuel_gap(sw, md, out)
     picked = section_timespace(sw, md, out)
     section_files(md, out)
@@ -992,19 +993,31 @@ def followers_pairs(sw, route, traffic_a, traffic_b, rng, auto_ids, group=("", "
     return fuel, tt
 
 
-def section_cav_q(sw, md, out):
-    """cav (the paper's CAV, green onset + fixed margins) vs cav-q (queue-aware entering times): the ego, and the
-    human followers behind partial CAVs vs partial queue-aware CAVs. Paired over seeds, 95 % t intervals."""
+# The CAV variants compared with the paper's cav (section_cav_q): heading, what differs, table name.
+CAV_VARIANTS = {
+    "cav-q": ("Queue-aware CAV (cav-q)", "cav-q enters each green window one saturation headway after its predicted "
+              "queue discharge (control/queue_estimate.h, docs/queue-aware.md) instead of at the onset plus "
+              "dt_des/dt_fea.", "cav_q.csv"),
+    "cav-fuel": ("Fuel-aware CAV (cav-fuel)", "cav-fuel refines every replan's entering times and speeds for MidSUV "
+                 "fuel (planner::SolveFuelTiming, docs/planner-fuel.md) and drives the refined plan "
+                 "(docs/controllers.md).", "cav_fuel.csv"),
+}
+
+
+def section_cav_q(sw, md, out, kind="cav-q"):
+    """cav (the paper's CAV, green onset + fixed margins) vs a CAV variant (cav-q: queue-aware entering times,
+    cav-fuel: fuel-aware timing): the ego, and the human followers behind partial CAVs vs partial CAVs of the
+    variant. Paired over seeds, 95 % t intervals."""
+    title, what, table = CAV_VARIANTS[kind]
     egos = {r["ego_controller"] for r in sw.runs}
-    q_levels = [t for t in sw.meta["matrix"]["traffic"] if t.get("controller") == "cav-q"]
-    if "cav-q" not in egos and not q_levels:
+    q_levels = [t for t in sw.meta["matrix"]["traffic"] if t.get("controller") == kind]
+    if kind not in egos and not q_levels:
         return
-    md.append("## Queue-aware CAV (cav-q) relative to the paper's CAV\n")
-    md.append("cav-q enters each green window one saturation headway after its predicted queue discharge "
-              "(control/queue_estimate.h, docs/queue-aware.md) instead of at the onset plus dt_des/dt_fea. Paired "
-              "differences over seeds (same route, traffic, range, seed), mean [95 % CI]: fuel saving of cav-q "
-              "relative to cav [%] (> 0: cav-q uses less), travel-time change [s] (> 0: cav-q slower). Table "
-              "`cav_q.csv`.\n")
+    md.append(f"## {title} relative to the paper's CAV\n")
+    md.append(f"{what} Paired "
+              f"differences over seeds (same route, traffic, range, seed), mean [95 % CI]: fuel saving of {kind} "
+              f"relative to cav [%] (> 0: {kind} uses less), travel-time change [s] (> 0: {kind} slower). Table "
+              f"`{table}`.\n")
     rows = []
     for route in sw.routes:
         md.append(f"### {route}: ego\n")
@@ -1012,9 +1025,9 @@ def section_cav_q(sw, md, out):
         md.append("|---|---|---|---|---|---|")
         for traffic, group in [(t, g) for t in sw.traffic for g in sw.groups]:
             for rng in sw.ranges:
-                a, b = (traffic, "cav", rng) + group, (traffic, "cav-q", rng) + group
+                a, b = (traffic, "cav", rng) + group, (traffic, kind, rng) + group
                 if not sw.resolve(route, b) or sw.resolve(route, b)[3:5] != group:
-                    continue  # no cav-q run in this group
+                    continue  # no run of the variant in this group
                 c = comparison(sw, route, a, b)
                 if c["midsuv"]["n"] == 0:
                     continue
@@ -1035,7 +1048,7 @@ def section_cav_q(sw, md, out):
                 continue
             pa = partner[0]["name"]
             auto = {str(i) for i in lq["automated_ids"]}
-            md.append(f"### {route}: HV followers behind {lq['name']} (cav-q) vs {pa} (cav), HV ego\n")
+            md.append(f"### {route}: HV followers behind {lq['name']} ({kind}) vs {pa} (cav), HV ego\n")
             md.append("Followers: the human vehicles behind the first automated one, the ego included. Fuel: their total "
                       "MidSUV fuel; travel time: their mean window travel time.\n")
             md.append("| range | n | followers' fuel saving [%] | followers' travel-time change [s] | flag |")
@@ -1056,7 +1069,7 @@ def section_cav_q(sw, md, out):
                             stat_row(fs) + [math.nan] * len(STAT_COLS) + stat_row(ts) + [flag])
                 md.append(f"| {rng} m{group_label(group)} | {fs['n']} | {fmt(fs)} | {fmt(ts)} | {flag} |")
             md.append("")
-    write_table(os.path.join(out, "cav_q.csv"),
+    write_table(os.path.join(out, table),
                 ["route", "who", "traffic", "v2i_range_m", "controller_variant", "demand_automated_share", "n_seeds"] +
                 stat_header("fuel_saving_midsuv_pct") +
                 stat_header("fuel_saving_sumo_pct") + stat_header("travel_time_change_s") + ["travel_time_flag"], rows)
