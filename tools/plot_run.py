@@ -14,6 +14,10 @@ usage: plot_run.py RUN_DIR [--vehicle ID ...] [--out NAME] [--no-context]
          one planned before the crossing, and the speed driven across the line; and
          under "ego" "fuel_rate_axis_gps", the fuel-rate panels' y range (from the highlighted vehicles).
 
+Several lanes (road.lanes > 1, an imported route with multi-lane edges, or a trajectories.csv lane
+column above 0): a fifth row shows each vehicle's lane (0 = rightmost) against time and position,
+and NAME.json gives each highlighted vehicle's "lane_changes"; a one-lane run's panels are as before.
+
 Cumulative fuel counts from the start of the measurement window (the start signal's first green)
 until the vehicle reaches the window end (99% of the start signal -> stop sign distance); its end
 value is the vehicle's fuel_midsuv_g in summary.json.
@@ -117,8 +121,24 @@ def load(run_dir):
             r["v"].append(float(row["speed_mps"]))
             r["a"].append(float(row["accel_mps2"]))
             r["f"].append(float(row["fuel_midsuv_gps"]))
+            r["lane"].append(int(row["lane"]) if row.get("lane") not in (None, "") else 0)
             kinds[row["vehicle_id"]] = row["kind"]
+    cfg["lanes"] = run_lanes(doc, {k for r in rows.values() for k in r["lane"]})
     return cfg, rows, kinds
+
+
+def run_lanes(doc, lanes_seen):
+    """Lanes of the run: the scenario's road.lanes (generated), the route's widest edge (imported),
+    or more when trajectories.csv shows a higher lane index."""
+    n = doc.get("scenario", {}).get("road", {}).get("lanes", 1) or 1
+    corridor = doc.get("derived", {}).get("corridor") or {}
+    if corridor.get("imported"):
+        n = max([n] + [e.get("lanes", 1) for e in corridor.get("edges", [])])
+    return max([n] + [k + 1 for k in lanes_seen])
+
+
+def lane_changes(lanes):
+    return sum(a != b for a, b in zip(lanes, lanes[1:]))
 
 
 def window_fuel(r, start_s, end_m, step_s):
@@ -175,7 +195,12 @@ def main():
     step_s = cfg["step_ms"] / 1000.0
     highlighted = ["ego"] + [v for v in args.vehicle if v != "ego"]
 
-    fig, axes = plt.subplots(4, 2, figsize=(13, 11), sharex="col")
+    n_lanes = cfg["lanes"]
+    if n_lanes == 1:
+        fig, axes = plt.subplots(4, 2, figsize=(13, 11), sharex="col")
+    else:  # a fifth row: the lanes
+        fig, axes = plt.subplots(5, 2, figsize=(13, 13), sharex="col",
+                                 gridspec_kw={"height_ratios": [1, 1, 1, 1, 0.6]})
     quantities = [("v", "speed [m/s]"), ("a", "acceleration [m/s²]"), ("f", "fuel rate (MidSUV) [g/s]"),
                   ("cum", "cumulative fuel in window [g]")]
     cums, ends = {}, {}
@@ -196,6 +221,9 @@ def main():
         for row, (key, _) in enumerate(quantities):
             axes[row][0].plot(r["t"], series[key], **style)
             axes[row][1].plot(r["s"], series[key], **style)
+        if n_lanes > 1:
+            axes[4][0].step(r["t"], r["lane"], where="post", **style)
+            axes[4][1].step(r["s"], r["lane"], where="post", **style)
 
     # Fuel rate scaled to the highlighted vehicles (context lines beyond it are clipped).
     f_hi = max(max(rows[v]["f"], default=0.0) for v in highlighted)
@@ -220,8 +248,17 @@ def main():
         ax_t.set_ylabel(label)
         for ax in (ax_t, ax_s):
             ax.grid(alpha=0.3)
-    axes[3][0].set_xlabel("time [s]")
-    axes[3][1].set_xlabel("position along route [m]")
+    if n_lanes > 1:
+        ax_t, ax_s = axes[4]
+        ax_t.axvspan(start_s, ego_end if ego_end is not None else max(rows["ego"]["t"]), color="0.92", zorder=0)
+        ax_s.axvspan(start_m, end_m, color="0.92", zorder=0)
+        ax_t.set_ylabel("lane (0 = rightmost)")
+        for ax in (ax_t, ax_s):
+            ax.set_yticks(range(n_lanes))
+            ax.set_ylim(-0.4, n_lanes - 0.6)
+            ax.grid(alpha=0.3)
+    axes[-1][0].set_xlabel("time [s]")
+    axes[-1][1].set_xlabel("position along route [m]")
     axes[0][0].set_title("against time (shaded: ego's measurement window)")
     axes[0][1].set_title("against position (shaded: start signal -> window end)")
 
@@ -230,6 +267,8 @@ def main():
         total = cums[vid][-1] if cums[vid] else 0.0
         summary[vid] = {"kind": kinds[vid], "window_fuel_midsuv_g": round(total, 4),
                         "window_complete": ends[vid] is not None}
+        if n_lanes > 1:
+            summary[vid]["lane_changes"] = lane_changes(rows[vid]["lane"])
     ego_kind = kinds["ego"]
     planned = planned_vs_driven(replans, entries, onsets, rows["ego"])
     handles = [Line2D([], [], color=EGO_COLOR, lw=1.8,

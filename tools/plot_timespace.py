@@ -15,6 +15,12 @@ usage: plot_timespace.py RUN_DIR [--out NAME]
 
 Colours: the ego red whatever its kind, every other vehicle in its kind's colour, as sumo-gui
 shows them (src/sim/network.cpp VehicleColor; the same palette as plot_run.py).
+
+Several lanes (road.lanes > 1, an imported route with multi-lane edges, or a trajectories.csv lane
+column above 0): one panel per lane side by side (lane 0 = rightmost first), each vehicle drawn in
+the panel of the lane it is in, the signals in every panel, the ego's plan in those of its lanes;
+the JSON adds the lane count, per lane the vehicles drawn there, and each vehicle's lane changes.
+One lane: one panel, as before.
 """
 import argparse
 import csv
@@ -30,7 +36,8 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
 # One palette and one plans.csv reader for every figure (plot_run.py).
-from plot_run import EGO_COLOR, ENTRY_EVERY_S, KIND_COLOR, KIND_NAME, controller_view, read_plans  # noqa: E402
+from plot_run import (EGO_COLOR, ENTRY_EVERY_S, KIND_COLOR, KIND_NAME, controller_view, lane_changes,  # noqa: E402
+                      read_plans, run_lanes)
 
 COLORS = {"G": "#2ca02c", "y": "#ffbf00", "r": "#d62728"}
 WINDOW_COLOR = "#2ca02c"
@@ -106,6 +113,11 @@ def merged_windows(windows):
     return out
 
 
+def in_lane(values, lanes, k):
+    """`values` where the vehicle is in lane k, NaN elsewhere (matplotlib breaks the line there)."""
+    return [v if lane == k else math.nan for v, lane in zip(values, lanes)]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run_dir")
@@ -116,30 +128,24 @@ def main():
         doc = json.load(f)
     cfg = dict(doc["scenario"], measurement_window=doc["derived"]["measurement_window"])
     tracks = defaultdict(lambda: ([], []))
+    lanes = defaultdict(list)  # per vehicle, the lane of each sample (0 without a lane column)
     kinds = {}
     with open(f"{run_dir}/trajectories.csv") as f:
         for row in csv.DictReader(f):
             t, s = tracks[row["vehicle_id"]]
             t.append(float(row["time_s"]))
             s.append(float(row["s_m"]))
+            lanes[row["vehicle_id"]].append(int(row["lane"]) if row.get("lane") not in (None, "") else 0)
             kinds[row["vehicle_id"]] = row["kind"]
+    n_lanes = run_lanes(doc, {k for ls in lanes.values() for k in ls})
     t_end = max((max(t) for t, _ in tracks.values() if t), default=cfg["max_duration_s"])
-    fig, ax = plt.subplots(figsize=(12, 7))
-    if "network" in cfg:
-        # An imported network: the programmes run in SUMO (static, actuated, switched during the
-        # run), so the phases drawn are the driven ones SUMO recorded at every switch.
-        switches = read_switches(f"{run_dir}/tls_switches.xml")
-        for sig in doc["derived"]["corridor"]["signals"]:
-            label = sig["id"] + (" (actuated)" if sig["actuated"] else "")
-            if not draw_switches(ax, sig, switches.get(sig["id"], []), t_end):
-                ax.axhline(sig["position_m"], color="#d62728", ls="-", lw=0.8, alpha=0.6)
-            ax.text(t_end, sig["position_m"], " " + label, va="center", fontsize=8)
+    if n_lanes == 1:
+        fig, ax = plt.subplots(figsize=(12, 7))
+        axes = [ax]
     else:
-        signals = [cfg["start_signal"]] + cfg["signals"]
-        for sig in signals:
-            draw_signal(ax, sig, t_end, sig["id"])
-        ax.axhline(cfg["road"]["stop_sign_m"], color="k", ls=":", lw=1)
-        ax.text(t_end, cfg["road"]["stop_sign_m"], " stop sign", va="center", fontsize=8)
+        fig, axes = plt.subplots(1, n_lanes, figsize=(7 * n_lanes, 7), sharey=True)
+        axes = list(axes)
+    switches = read_switches(f"{run_dir}/tls_switches.xml") if "network" in cfg else {}
 
     # The measurement window: from the start signal's green until the ego reaches its end position.
     mw = cfg["measurement_window"]
@@ -147,38 +153,65 @@ def main():
     ego_t, ego_s = tracks.get("ego", ([], []))
     window_end_s = None
     if start_s is not None:
-        ax.axvline(start_s, color="grey", ls="--", lw=0.8)
         window_end_s = next((t for t, s in zip(ego_t, ego_s) if t > start_s + 1e-9 and s >= end_m), None)
-    ax.axhline(end_m, color="grey", ls="-.", lw=0.8)
-    if window_end_s is not None:
-        ax.axvline(window_end_s, color="grey", ls="-.", lw=0.8)
-
-    for vid, (t, s) in tracks.items():
-        if vid == "ego":
-            continue
-        ax.plot(t, s, color=KIND_COLOR.get(kinds[vid], "#7f7f7f"), lw=0.9, alpha=0.8, zorder=2)
-    if ego_t:
-        ax.plot(ego_t, ego_s, color=EGO_COLOR, lw=2.2, zorder=4)
 
     # What the ego's planner did (plans.csv: CAV egos only).
     replans = read_plans(f"{run_dir}/plans.csv")
     windows, entries, onsets, paths = controller_view(replans)
     bands = merged_windows(windows)
-    for w in bands:
-        ax.add_patch(Rectangle((w["start_s"], w["position_m"] - 14), min(w["end_s"], t_end) - w["start_s"], 28,
-                               facecolor=WINDOW_COLOR, alpha=0.25, edgecolor="#1a6b1a", lw=0.8, zorder=1))
-    if entries:
-        ax.scatter([e["t_enter_s"] for e in entries], [e["position_m"] for e in entries], marker="|", s=60,
-                   color=EGO_COLOR, alpha=0.6, lw=1.0, zorder=5)
-    for p in paths:
-        ax.plot([q[0] for q in p["points"]], [q[1] for q in p["points"]], color=EGO_COLOR, ls=":", lw=1.1,
-                alpha=0.9, zorder=3)
-    for o in onsets:
-        ax.plot(o["time_s"], o["ego_s_m"], marker="v", ms=7, color=EGO_COLOR, mec="k", mew=0.6, zorder=6)
-        left = o["time_s"] < 0.05 * t_end  # keep the label inside the axes
-        ax.annotate(f"V2I {o['signal']}", (o["time_s"], o["ego_s_m"]), textcoords="offset points",
-                    xytext=(4 if left else -4, 6), ha="left" if left else "right", fontsize=7, color="k")
 
+    for lane, ax in enumerate(axes):
+        if "network" in cfg:
+            # An imported network: the programmes run in SUMO (static, actuated, switched during the
+            # run), so the phases drawn are the driven ones SUMO recorded at every switch.
+            for sig in doc["derived"]["corridor"]["signals"]:
+                label = sig["id"] + (" (actuated)" if sig["actuated"] else "")
+                if not draw_switches(ax, sig, switches.get(sig["id"], []), t_end):
+                    ax.axhline(sig["position_m"], color="#d62728", ls="-", lw=0.8, alpha=0.6)
+                ax.text(t_end, sig["position_m"], " " + label, va="center", fontsize=8)
+        else:
+            signals = [cfg["start_signal"]] + cfg["signals"]
+            for sig in signals:
+                draw_signal(ax, sig, t_end, sig["id"])
+            ax.axhline(cfg["road"]["stop_sign_m"], color="k", ls=":", lw=1)
+            ax.text(t_end, cfg["road"]["stop_sign_m"], " stop sign", va="center", fontsize=8)
+
+        if start_s is not None:
+            ax.axvline(start_s, color="grey", ls="--", lw=0.8)
+        ax.axhline(end_m, color="grey", ls="-.", lw=0.8)
+        if window_end_s is not None:
+            ax.axvline(window_end_s, color="grey", ls="-.", lw=0.8)
+
+        # One lane: every path whole; several: each panel the samples in its lane.
+        def path(vid, s):
+            return s if n_lanes == 1 else in_lane(s, lanes[vid], lane)
+
+        for vid, (t, s) in tracks.items():
+            if vid == "ego":
+                continue
+            ax.plot(t, path(vid, s), color=KIND_COLOR.get(kinds[vid], "#7f7f7f"), lw=0.9, alpha=0.8, zorder=2)
+        if ego_t:
+            ax.plot(ego_t, path("ego", ego_s), color=EGO_COLOR, lw=2.2, zorder=4)
+
+        # The ego's plan in the panels of the lanes the ego drove in.
+        if n_lanes > 1 and lane not in lanes["ego"]:
+            continue
+        for w in bands:
+            ax.add_patch(Rectangle((w["start_s"], w["position_m"] - 14), min(w["end_s"], t_end) - w["start_s"], 28,
+                                   facecolor=WINDOW_COLOR, alpha=0.25, edgecolor="#1a6b1a", lw=0.8, zorder=1))
+        if entries:
+            ax.scatter([e["t_enter_s"] for e in entries], [e["position_m"] for e in entries], marker="|", s=60,
+                       color=EGO_COLOR, alpha=0.6, lw=1.0, zorder=5)
+        for p in paths:
+            ax.plot([q[0] for q in p["points"]], [q[1] for q in p["points"]], color=EGO_COLOR, ls=":", lw=1.1,
+                    alpha=0.9, zorder=3)
+        for o in onsets:
+            ax.plot(o["time_s"], o["ego_s_m"], marker="v", ms=7, color=EGO_COLOR, mec="k", mew=0.6, zorder=6)
+            left = o["time_s"] < 0.05 * t_end  # keep the label inside the axes
+            ax.annotate(f"V2I {o['signal']}", (o["time_s"], o["ego_s_m"]), textcoords="offset points",
+                        xytext=(4 if left else -4, 6), ha="left" if left else "right", fontsize=7, color="k")
+
+    ax = axes[0]
     ego_kind = kinds.get("ego", "?")
     handles = [Line2D([], [], color=EGO_COLOR, lw=2.2, label=f"ego ({ego_kind.upper()})")]
     order = list(KIND_COLOR)
@@ -199,17 +232,30 @@ def main():
     handles.append(Line2D([], [], color="grey", ls="--", lw=0.8, label="window start (start signal green)"))
     handles.append(Line2D([], [], color="grey", ls="-.", lw=0.8, label="window end (position; ego's time)"))
     ax.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.9)
-    ax.set_xlabel("time [s]")
     ax.set_ylabel("position along route [m]")
-    ax.set_title(f"{cfg['name']}: time-space diagram (seed {cfg['seed']}, ego {ego_kind.upper()})")
-    ax.set_xlim(0, t_end * 1.06)
-    ax.grid(alpha=0.3)
+    title = f"{cfg['name']}: time-space diagram (seed {cfg['seed']}, ego {ego_kind.upper()})"
+    for lane, a in enumerate(axes):
+        a.set_xlabel("time [s]")
+        a.set_xlim(0, t_end * 1.06)
+        a.grid(alpha=0.3)
+        if n_lanes > 1:
+            a.set_title(f"lane {lane}" + (" (rightmost)" if lane == 0 else ""))
+    if n_lanes == 1:
+        ax.set_title(title)
+    else:
+        fig.suptitle(title + ", one panel per lane")
     fig.tight_layout()
     for ext in ("png", "svg"):
         fig.savefig(f"{run_dir}/{args.out}.{ext}", dpi=110)
     drawn = {"ego_kind": ego_kind, "replans": len(replans),
              "measurement_window": {"start_s": start_s, "end_position_m": end_m, "ego_end_s": window_end_s},
-             "windows": bands, "selected_windows": windows, "v2i_onsets": onsets, "planned_paths": paths, "entering_times": entries}
+             "windows": bands, "selected_windows": windows, "v2i_onsets": onsets, "planned_paths": paths, "entering_times": entries,
+             "lanes": n_lanes}
+    if n_lanes > 1:
+        drawn["lane_panels"] = [{"lane": k, "vehicles": sorted((v for v in tracks if k in lanes[v]),
+                                                               key=lambda v: (len(v), v))}
+                                for k in range(n_lanes)]
+        drawn["lane_changes"] = {v: lane_changes(ls) for v, ls in lanes.items()}
     with open(f"{run_dir}/{args.out}.json", "w") as f:
         json.dump(drawn, f, indent=1)
         f.write("\n")

@@ -11,18 +11,40 @@ MetricsAccumulator::MetricsAccumulator(const core::Scenario& scenario, MetricsOp
       options_(options),
       window_start_s_(scenario.StartGreenTime()),
       window_end_m_(scenario.WindowEndPosition()),
-      step_s_(core::ToSeconds(scenario.step_ms)) {
+      step_s_(core::ToSeconds(scenario.step_ms)),
+      lanes_(std::max(1, scenario.RoadLanes())) {
   // Every vehicle of the string from the start (1..N, then the ego), so that a run or session that
   // ends before its first step still reports each of them (as incomplete) instead of nothing.
   const int n = scenario.virtual_vehicles + 1;
-  metrics_.resize(static_cast<std::size_t>(n));
-  tracks_.resize(static_cast<std::size_t>(n));
+  Resize(static_cast<std::size_t>(n));
   for (int k = 1; k <= n; ++k) {
     auto& m = metrics_[static_cast<std::size_t>(k - 1)];
     m.id = k == n ? std::string(sim::kEgoId) : std::to_string(k);
     m.kind = k == n ? scenario.ego_kind : scenario.VirtualKind(k);
-    m.window_start_s = window_start_s_;
   }
+}
+
+void MetricsAccumulator::Resize(std::size_t n) {
+  metrics_.resize(n);
+  tracks_.resize(n);
+  for (auto& m : metrics_) {
+    m.window_start_s = window_start_s_;
+    if (m.time_in_lane_s.empty()) m.time_in_lane_s.assign(static_cast<std::size_t>(lanes_), 0.0);
+  }
+  seen_behind_.assign(n * n, 0);
+  overtook_.assign(n * n, 0);
+  changed_lane_.assign(n, 0);
+}
+
+bool MetricsAccumulator::OnRouteEdge(const sim::VehicleState& v) const {
+  // The generated road's lanes run straight through its junctions; its route_index stays -1.
+  if (!scenario_.imported || v.route_index < 0) return true;
+  const auto& edges = scenario_.corridor.edges;
+  if (v.route_index >= static_cast<int>(edges.size())) return false;
+  // s_m past the edge's (rightmost lane's) end: on a junction's internal lane, whose index is its
+  // own, while SUMO's route index still names the edge before the junction.
+  const core::RouteEdge& e = edges[static_cast<std::size_t>(v.route_index)];
+  return v.s_m >= e.start_m - 1e-6 && v.s_m < e.start_m + e.length_m;
 }
 
 const VehicleMetrics* MetricsAccumulator::Find(const std::string& id) const {
@@ -48,12 +70,10 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
                                  const std::vector<sim::SignalSpat>& spat,
                                  const std::vector<std::string>& colliding_ids) {
   if (metrics_.size() != vehicles.size()) {
-    metrics_.resize(vehicles.size());
-    tracks_.resize(vehicles.size());
+    Resize(vehicles.size());
     for (std::size_t i = 0; i < vehicles.size(); ++i) {
       metrics_[i].id = vehicles[i].id;
       metrics_[i].kind = vehicles[i].kind;
-      metrics_[i].window_start_s = window_start_s_;
     }
   }
   // An imported network's window opens when its start signal (the route's first) turns green:
@@ -72,7 +92,21 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
     for (const auto& c : colliding_ids) {
       if (c == v.id) ++m.collisions;
     }
-    if (!v.present) continue;
+    changed_lane_[i] = 0;
+    if (!v.present) {
+      tr.lane_known = false;  // a change counts between consecutive steps present only
+      continue;
+    }
+    // Lane changes: between two readings on the same route edge (generated road: any two).
+    if (OnRouteEdge(v)) {
+      if (tr.lane_known && v.lane != tr.lane && v.route_index == tr.route_index) {
+        ++m.lane_changes;
+        changed_lane_[i] = 1;
+      }
+      tr.lane = v.lane;
+      tr.route_index = v.route_index;
+      tr.lane_known = true;
+    }
     // Stop-line crossings: front bumper passes the line during this step.
     if (tr.seen) {
       for (std::size_t k = 0; k < spat.size(); ++k) {
@@ -92,6 +126,9 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
       // Rectangle rule over the step that ended at t_s, with the state at its end.
       m.fuel_midsuv_g += control::FuelRate(v.speed_mps, v.accel_mps2) * step_s_;
       m.fuel_sumo_g += v.sumo_fuel_mgps * 1e-3 * step_s_;
+      const auto lane = static_cast<std::size_t>(std::max(0, tr.lane_known ? tr.lane : v.lane));
+      if (lane >= m.time_in_lane_s.size()) m.time_in_lane_s.resize(lane + 1, 0.0);  // not expected
+      m.time_in_lane_s[lane] += step_s_;
       if (!was_in) tr.moving = v.speed_mps > options_.moving_speed_mps;
       if (tr.moving && v.speed_mps < options_.stop_speed_mps) {
         ++m.stops;
@@ -108,9 +145,43 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
     tr.prev_s_m = v.s_m;
     tr.seen = true;
   }
+  // A lane change into a gap below the stated minimum: to the new leader, or of the new follower.
+  const double min_gap_m = scenario_.lane_change.min_gap_m;
+  const auto tight = [&](const sim::VehicleState& v) {
+    return v.gap_m >= 0.0 && v.gap_m < min_gap_m;
+  };
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    if (changed_lane_[i] == 0) continue;
+    bool conflict = tight(vehicles[i]);
+    for (std::size_t j = 0; j < vehicles.size() && !conflict; ++j) {
+      const auto& f = vehicles[j];
+      conflict = j != i && f.present && f.leader_id == vehicles[i].id && tight(f);
+    }
+    if (conflict) ++lane_change_conflicts_;
+  }
+  CountOvertakes(vehicles);
   prev_state_.resize(spat.size());
   for (std::size_t k = 0; k < spat.size(); ++k) prev_state_[k] = spat[k].state;
   have_prev_spat_ = true;
+}
+
+void MetricsAccumulator::CountOvertakes(const std::vector<sim::VehicleState>& vehicles) {
+  const std::size_t n = vehicles.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& a = vehicles[i];
+    if (!a.present) continue;
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto& h = vehicles[j];
+      if (j == i || !h.present || !core::IsHumanDriven(h.kind)) continue;
+      const std::size_t k = i * n + j;
+      if (h.s_m < a.s_m) {
+        seen_behind_[k] = 1;
+      } else if (h.s_m > a.s_m && seen_behind_[k] != 0 && overtook_[k] == 0) {
+        overtook_[k] = 1;
+        ++metrics_[i].overtaken_by;
+      }
+    }
+  }
 }
 
 }  // namespace ecovil::experiment

@@ -1,8 +1,10 @@
 #pragma once
 // Per-vehicle accounting over the measurement window (SCENARIOS.md): from the start signal turning
 // green until the vehicle has travelled 99% of the distance from the start signal to the stop sign.
-// Fuel under both models, travel time, stops; collisions and red-light violations over the whole run.
-// Fed once per step; no SUMO calls, so unit tests can drive it with made-up states.
+// Fuel under both models, travel time, stops; collisions and red-light violations over the whole
+// run. Roads with several lanes (issue 20): lane changes, time per lane, overtaking humans, and
+// lane changes into a gap below traffic.lane_change.min_gap_m (conflicts). Fed once per step; no
+// SUMO calls, so unit tests can drive it with made-up states.
 
 #include <string>
 #include <vector>
@@ -26,6 +28,19 @@ struct VehicleMetrics {
   int collisions = 0;          // steps in which SUMO reported this vehicle colliding
   int red_violations = 0;      // stop lines crossed while the signal was red
   std::vector<std::string> signal_crossings;  // signal ids in crossing order
+  // Changes of VehicleState::lane between two consecutive steps the vehicle was present in, over
+  // the whole run. Imported networks: only between two readings on the same route edge (a lane
+  // index is per edge; a junction's internal lanes have their own), so passing onto an edge with
+  // another lane count, or through a junction, is not a change.
+  int lane_changes = 0;
+  // Seconds in each lane index 0 .. scenario.RoadLanes() - 1 (0 = rightmost) inside the window,
+  // by the same rectangle rule as the fuel (a step counts for the lane at its end; imported: the
+  // lane of the last reading on a route edge while in a junction). Their sum is the time the
+  // vehicle was present inside the window: travel_time_s for a vehicle that completed it.
+  std::vector<double> time_in_lane_s;
+  // Distinct human-driven vehicles (core::IsHumanDriven) that were behind this one (smaller s_m) at
+  // a step both were present in and ahead of it (larger s_m) at a later such step; each once.
+  int overtaken_by = 0;
 };
 
 struct MetricsOptions {
@@ -46,6 +61,11 @@ class MetricsAccumulator {
   [[nodiscard]] const VehicleMetrics* Find(const std::string& id) const;
   [[nodiscard]] int total_collisions() const;
   [[nodiscard]] int total_red_violations() const;
+  // Lane changes (as counted in lane_changes) that left the changing vehicle a bumper-to-bumper
+  // gap below scenario.lane_change.min_gap_m to its new leader, or its new follower (a present
+  // vehicle whose leader it is) such a gap to it; one per change. Only vehicles of the string are
+  // seen (an imported network's own traffic is not).
+  [[nodiscard]] int lane_change_conflicts() const { return lane_change_conflicts_; }
 
  private:
   struct Track {
@@ -53,7 +73,15 @@ class MetricsAccumulator {
     double prev_s_m = 0.0;
     bool moving = false;
     bool in_window = false;
+    // The lane of the last reading that counts (imported: on a route edge) and its route index.
+    bool lane_known = false;
+    int lane = 0;
+    int route_index = -1;
   };
+  void Resize(std::size_t n);
+  // Whether a reading of `v`'s lane is on a route edge (generated road: always).
+  [[nodiscard]] bool OnRouteEdge(const sim::VehicleState& v) const;
+  void CountOvertakes(const std::vector<sim::VehicleState>& vehicles);
   core::Scenario scenario_;
   MetricsOptions options_;
   double window_start_s_;
@@ -63,6 +91,13 @@ class MetricsAccumulator {
   std::vector<Track> tracks_;
   std::vector<core::LightState> prev_state_;  // per signal, state before this step
   bool have_prev_spat_ = false;
+  int lanes_ = 1;  // scenario.RoadLanes()
+  int lane_change_conflicts_ = 0;
+  // Overtaking, per ordered pair (i, j) at i * n + j: j was seen behind i; j has been counted as
+  // having overtaken i. Sized with the vehicles, never per step.
+  std::vector<unsigned char> seen_behind_;
+  std::vector<unsigned char> overtook_;
+  std::vector<unsigned char> changed_lane_;  // per vehicle, this step
 };
 
 }  // namespace ecovil::experiment

@@ -144,6 +144,7 @@ RunResult RunRecorder::Result(const sim::Corridor& corridor,
   r.vehicles = metrics_.metrics();
   r.collisions = metrics_.total_collisions();
   r.red_violations = metrics_.total_red_violations();
+  r.lane_change_conflicts = metrics_.lane_change_conflicts();
   r.ego_reached_end = r.ego().window_complete;
   r.sumo_version = sim::Corridor::SumoVersion();
   for (const auto& h : hosted) {

@@ -198,7 +198,7 @@ void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms,
             Fixed(v.x_m, 3) + "," + Fixed(v.y_m, 3) + "," + Fixed(v.speed_mps, 4) + "," +
             Fixed(v.accel_mps2, 4) + "," + Fixed(control::FuelRate(v.speed_mps, v.accel_mps2), 5) +
             "," + Fixed(v.sumo_fuel_mgps * 1e-3, 5) + "," + v.leader_id + "," + Fixed(v.gap_m, 3) +
-            "\n";
+            "," + std::to_string(v.lane) + "\n";
   }
 }
 
@@ -206,6 +206,12 @@ void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const 
   // The window start the run found (imported: the start signal's green as SUMO ran its programme).
   WriteText(r.run_dir + "/config.json",
             ResolvedConfigJson(sc, options, r.sumo_version, r.ego().window_start_s));
+  // Seconds per lane index, at the summary's time precision.
+  const auto lane_times = [](const VehicleMetrics& m) {
+    ordered_json a = ordered_json::array();
+    for (double t : m.time_in_lane_s) a.push_back(Round(t, 3));
+    return a;
+  };
   ordered_json veh = ordered_json::array();
   for (const auto& m : r.vehicles) {
     veh.push_back({{"id", m.id},
@@ -217,7 +223,10 @@ void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const 
                    {"stops", m.stops},
                    {"collisions", m.collisions},
                    {"red_violations", m.red_violations},
-                   {"signal_crossings", m.signal_crossings}});
+                   {"signal_crossings", m.signal_crossings},
+                   {"lane_changes", m.lane_changes},
+                   {"time_in_lane_s", lane_times(m)},
+                   {"overtaken_by", m.overtaken_by}});
   }
   const auto& e = r.ego();
   ordered_json summary = {
@@ -229,10 +238,16 @@ void WriteRunOutputs(const core::Scenario& sc, const RunOptions& options, const 
        {{"fuel_midsuv_g", Round(e.fuel_midsuv_g, 4)},
         {"fuel_sumo_g", Round(e.fuel_sumo_g, 4)},
         {"travel_time_s", Round(e.travel_time_s, 3)},
-        {"stops", e.stops}}},
+        {"stops", e.stops},
+        {"lane_changes", e.lane_changes},
+        {"time_in_lane_s", lane_times(e)},
+        {"overtaken_by", e.overtaken_by}}},
+      // "ok" is collisions, red-light violations and the ego's arrival; lane_change_conflicts is
+      // reported beside them and does not decide it.
       {"integrity",
        {{"collisions", r.collisions},
         {"red_violations", r.red_violations},
+        {"lane_change_conflicts", r.lane_change_conflicts},
         {"ego_reached_end", r.ego_reached_end},
         {"ok", r.IntegrityOk()}}},
       {"vehicles", veh},
@@ -281,15 +296,29 @@ std::string FormatSummaryTable(const core::Scenario& sc, const RunResult& r) {
   o << "controllers: V2I range " << Fixed(sc.v2i_range_m, 0) << " m, AV time headway "
     << Fixed(sc.controllers.av_time_headway_s, 2) << " s, CAV tuning " << sc.controllers.cav_tuning
     << "; fuel cross-check " << sc.sumo_emission_class << "\n";
+  // Several lanes: each vehicle's lane changes and the humans that overtook it too (a one-lane
+  // table is as it was).
+  const bool lanes = sc.RoadLanes() > 1;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%-8s %-4s %14s %12s %14s %6s %5s %5s\n", "vehicle", "kind", "fuel_midsuv_g",
-                "fuel_sumo_g", "travel_time_s", "stops", "coll", "red");
+  std::snprintf(buf, sizeof buf, "%-8s %-4s %14s %12s %14s %6s %5s %5s", "vehicle", "kind",
+                "fuel_midsuv_g", "fuel_sumo_g", "travel_time_s", "stops", "coll", "red");
   o << buf;
-  for (const auto& m : r.vehicles) {
-    std::snprintf(buf, sizeof buf, "%-8s %-4s %14.2f %12.2f %14s %6d %5d %5d\n", m.id.c_str(), core::ToString(m.kind),
-                  m.fuel_midsuv_g, m.fuel_sumo_g, m.window_complete ? Fixed(m.travel_time_s, 1).c_str() : "incomplete",
-                  m.stops, m.collisions, m.red_violations);
+  if (lanes) {
+    std::snprintf(buf, sizeof buf, " %12s %12s", "lane_changes", "overtaken_by");
     o << buf;
+  }
+  o << "\n";
+  for (const auto& m : r.vehicles) {
+    std::snprintf(buf, sizeof buf, "%-8s %-4s %14.2f %12.2f %14s %6d %5d %5d", m.id.c_str(),
+                  core::ToString(m.kind), m.fuel_midsuv_g, m.fuel_sumo_g,
+                  m.window_complete ? Fixed(m.travel_time_s, 1).c_str() : "incomplete", m.stops,
+                  m.collisions, m.red_violations);
+    o << buf;
+    if (lanes) {
+      std::snprintf(buf, sizeof buf, " %12d %12d", m.lane_changes, m.overtaken_by);
+      o << buf;
+    }
+    o << "\n";
   }
   if (sc.imported && r.network) {
     const core::TripTotals& t = *r.network;
@@ -306,6 +335,10 @@ std::string FormatSummaryTable(const core::Scenario& sc, const RunResult& r) {
   o << "integrity: collisions " << r.collisions << ", red-light violations " << r.red_violations
     << ", ego reached the window end: " << (r.ego_reached_end ? "yes" : "NO") << " -> "
     << (r.IntegrityOk() ? "OK" : "FAILED") << "\n";
+  if (lanes) {
+    o << "lane changes into a gap below " << Fixed(sc.lane_change.min_gap_m, 1)
+      << " m (reported, not part of the verdict): " << r.lane_change_conflicts << "\n";
+  }
   return o.str();
 }
 

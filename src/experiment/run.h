@@ -46,6 +46,9 @@ struct RunResult {
   std::vector<VehicleMetrics> vehicles;  // 1..N then the ego
   int collisions = 0;
   int red_violations = 0;
+  // Lane changes into a gap below traffic.lane_change.min_gap_m (MetricsAccumulator): reported in
+  // summary.json "integrity", not part of IntegrityOk().
+  int lane_change_conflicts = 0;
   bool ego_reached_end = false;
   std::vector<double> step_wall_us;  // wall time of each Corridor::Step()
   double wall_s = 0.0;               // whole loop
@@ -65,9 +68,12 @@ struct RunResult {
 [[nodiscard]] RunResult RunScenario(const core::Scenario& scenario, const RunOptions& options = {});
 
 // Trajectory CSV (trajectories.csv): the header, and one row per present vehicle at sim time now_ms
-// appended to *out. Written by the RunRecorder (`ecovil run`, `ecovil serve` / `replay`).
+// appended to *out. Written by the RunRecorder (`ecovil run`, `ecovil serve` / `replay`). `lane`:
+// VehicleState::lane (0 = rightmost; always 0 on a one-lane road), last so that readers by position
+// of the columns before it keep working.
 inline constexpr const char* kTrajectoryHeader =
-    "time_s,vehicle_id,kind,s_m,x_m,y_m,speed_mps,accel_mps2,fuel_midsuv_gps,fuel_sumo_gps,leader_id,gap_m\n";
+    "time_s,vehicle_id,kind,s_m,x_m,y_m,speed_mps,accel_mps2,fuel_midsuv_gps,fuel_sumo_gps,"
+    "leader_id,gap_m,lane\n";
 void AppendTrajectoryRows(core::SimTimeMs now_ms, core::SimTimeMs step_ms,
                           const std::vector<sim::VehicleState>& vehicles, std::string* out);
 // time_s of a row: exact, with as many decimals as the step needs (100 ms: "12.3", 50 ms: "12.35",

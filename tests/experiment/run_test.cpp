@@ -42,7 +42,8 @@ TEST(RunScenario, WritesEveryOutputWithUnitsInTheColumnNames) {
   }
   const std::string csv = Read(opt.run_dir + "/trajectories.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "time_s,vehicle_id,kind,s_m,x_m,y_m,speed_mps,accel_mps2,fuel_midsuv_gps,fuel_sumo_gps,leader_id,gap_m");
+            "time_s,vehicle_id,kind,s_m,x_m,y_m,speed_mps,accel_mps2,fuel_midsuv_gps,fuel_sumo_gps,"
+            "leader_id,gap_m,lane");
   const std::string cfg = Read(opt.run_dir + "/config.json");
   EXPECT_THAT(cfg, ::testing::HasSubstr("\"sumo\": \"SUMO 1.15"));
   EXPECT_THAT(cfg, ::testing::HasSubstr("\"ipopt\": \"3.11"));
