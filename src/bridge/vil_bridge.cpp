@@ -69,14 +69,56 @@ WriterGuardOptions EgoGuardOptions(const BridgeOptions& o) {
   return g;
 }
 
-WriterGuardOptions ReferenceGuardOptions(const BridgeOptions& o) {
+// The car's reference binding (BridgeOptions::server_writer_pin / reference_hand_over_ns).
+// surroundings / status: the follower guards that know the server's other writers.
+WriterGuardOptions ReferenceGuardOptions(const BridgeOptions& o, const WriterGuard* surroundings,
+                                         const WriterGuard* status) {
   WriterGuardOptions g;
   g.key = o.ego_id;
   g.type_name = Descriptor(&ecovil_vil_EgoReference_desc, o.naming)->m_typename;
   g.what = "ego reference";
   g.hand_over_after_ns = o.reference_hand_over_ns;
   g.on_event = o.on_event;
+  g.pin_guid_prefix = o.server_writer_pin;
+  g.same_participant_only = true;
+  g.release_when_gone = true;
+  g.arm = [](const void* sample) {
+    const auto* r = static_cast<const ecovil_vil_EgoReference*>(sample);
+    // NaN fails every comparison: not plausible.
+    return r->speed_mps >= -0.5 && r->speed_mps <= 60.0 && std::abs(r->accel_mps2) <= 12.0;
+  };
+  g.arm_participant = [surroundings, status](const GuidPrefix& p) {
+    return surroundings->HasWriterOf(p) && status->HasWriterOf(p);
+  };
+  g.describe = [](const void* sample) {
+    const auto* r = static_cast<const ecovil_vil_EgoReference*>(sample);
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "speed %s m/s, accel %s m/s^2",
+                  BoundedNumber(r->speed_mps).data(), BoundedNumber(r->accel_mps2).data());
+    return std::string(buf);
+  };
   return g;
+}
+
+// A car reader that takes its topic from the server's participant only (the reference binding).
+WriterGuardOptions FollowerGuardOptions(const BridgeOptions& o, const dds_topic_descriptor_t* desc,
+                                        const char* what, bool any_key,
+                                        const WriterGuard* reference) {
+  WriterGuardOptions g;
+  g.key = o.ego_id;
+  g.any_key = any_key;
+  g.type_name = Descriptor(desc, o.naming)->m_typename;
+  g.what = what;
+  g.on_event = o.on_event;
+  g.pin_guid_prefix = o.server_writer_pin;
+  g.follow = reference;
+  return g;
+}
+
+// Keep-last-1 readers with resource limits: at most `instances` instances of one sample each.
+Qos Limited(Qos q, std::int32_t instances) {
+  dds_qset_resource_limits(q.get(), instances, instances, 1);
+  return q;
 }
 
 // Installs the guard's filter on the reader's topic entity and returns it (for the reader's
@@ -188,18 +230,31 @@ bool VilBridge::PublishStatus(const SessionStatus& msg) {
 
 CarBridge::CarBridge(const BridgeOptions& o)
     : ego_id_(CheckedEgoId(o)),
-      reference_guard_(ReferenceGuardOptions(o), offsetof(ecovil_vil_EgoReference, vehicle_id),
-                       sizeof(ecovil_vil_Id)),
+      surroundings_guard_(FollowerGuardOptions(o, &ecovil_vil_Surroundings_desc, "surroundings",
+                                               /*any_key=*/false, &reference_guard_),
+                          offsetof(ecovil_vil_Surroundings, ego_id), sizeof(ecovil_vil_Id)),
+      spat_guard_(FollowerGuardOptions(o, &ecovil_vil_SignalPhaseTiming_desc, "SPaT",
+                                       /*any_key=*/true, &reference_guard_),
+                  offsetof(ecovil_vil_SignalPhaseTiming, signal_id), sizeof(ecovil_vil_Id)),
+      status_guard_(FollowerGuardOptions(o, &ecovil_vil_SessionStatus_desc, "session status",
+                                         /*any_key=*/true, &reference_guard_),
+                    offsetof(ecovil_vil_SessionStatus, session_id), sizeof(ecovil_vil_Id)),
+      reference_guard_(ReferenceGuardOptions(o, &surroundings_guard_, &status_guard_),
+                       offsetof(ecovil_vil_EgoReference, vehicle_id), sizeof(ecovil_vil_Id)),
       ego_events_("ego state", o.on_event),
       participant_(MakeParticipant(o)),
       topics_(participant_, o.qos, o.naming),
       ego_writer_(participant_, topics_.ego_state, EgoStateQos(o.qos, /*for_reader=*/false),
                   ego_events_.listener()),
-      surroundings_reader_(participant_, topics_.surroundings, SurroundingsQos()),
-      spat_reader_(participant_, topics_.spat, SpatQos(o.qos)),
+      surroundings_reader_(participant_, Filtered(topics_.surroundings, &surroundings_guard_),
+                           Limited(SurroundingsQos(), 1), surroundings_guard_.listener()),
+      spat_reader_(participant_, Filtered(topics_.spat, &spat_guard_),
+                   Limited(SpatQos(o.qos), kCarMaxSpatSignals), spat_guard_.listener()),
       reference_reader_(participant_, Filtered(topics_.ego_reference, &reference_guard_),
                         EgoReferenceReaderQos(o.qos), reference_guard_.listener()),
-      status_reader_(participant_, topics_.session_status, SessionStatusQos(o.qos)),
+      status_reader_(participant_, Filtered(topics_.session_status, &status_guard_),
+                     Limited(SessionStatusQos(o.qos), kCarMaxStatusSessions),
+                     status_guard_.listener()),
       waitset_(participant_) {
   waitset_.Attach(surroundings_reader_.handle());
   waitset_.Attach(spat_reader_.handle());

@@ -52,8 +52,16 @@ struct BridgeOptions {
   std::string security_dir;
   // Refused writers and incompatible QoS, reported at once (on a DDS listener thread).
   BridgeEventFn on_event;
-  // The car follows a new reference writer only after the bound one was silent this long.
+  // The car side (issue 21, VIL.md "The car believes only the server"): the car binds the first
+  // reference writer whose sample is plausible (finite, speed -0.5 .. 60 m/s, |accel| <= 12 m/s^2)
+  // and whose participant also writes the session status and the surroundings (as the server
+  // does); SPaT, surroundings and status are then taken from that participant only. A writer of
+  // the same participant re-created after this long a silence is followed; another participant
+  // only after the bound writer has left (unmatched) and by the same arming rule.
   std::int64_t reference_hand_over_ns = 1'000'000'000;
+  // The car: only writers of this participant (GUID prefix, 24 hex digits) are the server, on all
+  // four server topics; empty: the arming rule above.
+  std::string server_writer_pin;
   TopicNaming naming = TopicNaming::kEcovil;  // kRos2: ROS 2 topic / type names (ros2_names.h)
   // The server's ego binding (issue 21, writer_guard.h). Arming: while nothing is bound, a writer
   // is bound only by a sample within ego_arming->tolerance_m of (x_m, y_m) in the car's track
@@ -72,6 +80,11 @@ struct BridgeOptions {
   // hand-over to another participant); false: the old rule (any writer after one deadline).
   bool ego_same_participant_only = true;
 };
+
+// The car's reader limits (QoS resource limits; a flood of distinct keys cannot grow memory
+// beyond them, whoever sends it): SPaT instances (signals) and session status instances.
+inline constexpr std::int32_t kCarMaxSpatSignals = 64;
+inline constexpr std::int32_t kCarMaxStatusSessions = 2;
 
 // The five topics of one participant.
 class VilTopics {
@@ -171,11 +184,20 @@ class CarBridge {
   int WaitForData(std::int64_t timeout_ns) const { return waitset_.Wait(timeout_ns); }
   [[nodiscard]] MatchedCount EgoStateReaders() const { return ego_writer_.Matched(); }
   [[nodiscard]] MatchedCount ReferenceWriters() const { return reference_reader_.Matched(); }
-  // The reference comes from one writer only (the server's: the first one heard; another one
-  // only after it was silent for BridgeOptions::reference_hand_over_ns).
+  // The reference comes from one writer only (the server's, BridgeOptions::server_writer_pin or
+  // the arming rule); SPaT, surroundings and status from that writer's participant only.
   [[nodiscard]] WriterGuardCounters ReferenceWriterCounters() const {
     return reference_guard_.Counters();
   }
+  [[nodiscard]] WriterGuardCounters SpatWriterCounters() const { return spat_guard_.Counters(); }
+  [[nodiscard]] WriterGuardCounters SurroundingsWriterCounters() const {
+    return surroundings_guard_.Counters();
+  }
+  [[nodiscard]] WriterGuardCounters StatusWriterCounters() const {
+    return status_guard_.Counters();
+  }
+  // The bound server reference writer's GUID, "" when none (allocates: operator output).
+  [[nodiscard]] std::string BoundServerText() const { return reference_guard_.BoundWriterText(); }
   [[nodiscard]] std::uint64_t EgoStateIncompatibleQos() const {
     return ego_events_.incompatible_qos();
   }
@@ -184,6 +206,8 @@ class CarBridge {
 
  private:
   std::string ego_id_;
+  // Followers first: the reference guard's arming asks them for the server's other writers.
+  WriterGuard surroundings_guard_, spat_guard_, status_guard_;
   WriterGuard reference_guard_;
   WriterEvents ego_events_;
   Participant participant_;

@@ -31,6 +31,12 @@ std::string GuidText(const dds_guid_t& g) { return HexGroups(g.v, sizeof g.v); }
 std::string GuidText(const std::array<std::uint8_t, 16>& g) {
   return HexGroups(g.data(), g.size());
 }
+std::string GuidTextOf(std::uint64_t hi, std::uint64_t lo) {
+  std::array<std::uint8_t, 16> g{};
+  std::memcpy(g.data(), &hi, 8);
+  std::memcpy(g.data() + 8, &lo, 8);
+  return GuidText(g);
+}
 
 bool SamePrefix(const std::array<std::uint8_t, 16>& a, const std::array<std::uint8_t, 16>& b) {
   return std::memcmp(a.data(), b.data(), 12) == 0;
@@ -99,16 +105,19 @@ void WriterGuard::InstallFilter(dds_entity_t topic) {
 
 bool WriterGuard::Admit(const char* key, std::size_t key_capacity, std::uint64_t handle,
                         std::int64_t now_ns, const void* sample) {
-  const std::size_t n = strnlen(key, key_capacity);
-  if (n != options_.key.size() || std::memcmp(key, options_.key.data(), n) != 0) {
-    other_key_.fetch_add(1, std::memory_order_relaxed);
-    return false;
+  if (!options_.any_key) {
+    const std::size_t n = strnlen(key, key_capacity);
+    if (n != options_.key.size() || std::memcmp(key, options_.key.data(), n) != 0) {
+      other_key_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
   }
   const Slot* slot = Find(handle);
   if (slot == nullptr) {
     unverified_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
+  if (options_.follow != nullptr) return AdmitFollower(*slot, handle, sample);
   std::uint64_t bound = bound_.load(std::memory_order_acquire);
   if (bound == handle) {
     bound_last_ns_.store(now_ns, std::memory_order_relaxed);
@@ -128,6 +137,15 @@ bool WriterGuard::Admit(const char* key, std::size_t key_capacity, std::uint64_t
     if (options_.arm && (sample == nullptr || !options_.arm(sample))) {
       foreign_.fetch_add(1, std::memory_order_relaxed);
       Claim(handle, sample, "not at the start pose (arming rule), nothing bound yet");
+      return false;
+    }
+    GuidPrefix participant{};
+    std::memcpy(participant.data(), slot->guid.data(), participant.size());
+    if (options_.arm_participant && !options_.arm_participant(participant)) {
+      foreign_.fetch_add(1, std::memory_order_relaxed);
+      Claim(handle, sample,
+            "its participant does not (yet) write the other topics of the server (arming rule), "
+            "nothing bound yet");
       return false;
     }
     if (bound_.compare_exchange_strong(bound, handle, std::memory_order_acq_rel)) {
@@ -156,6 +174,42 @@ bool WriterGuard::Admit(const char* key, std::size_t key_capacity, std::uint64_t
         !silent ? "the bound writer is alive"
         : !same ? "another participant than the bound writer's (no automatic hand-over)"
                 : "refused");
+  return false;
+}
+
+bool WriterGuard::AdmitFollower(const Slot& slot, std::uint64_t handle, const void* sample) {
+  GuidPrefix leader{};
+  if (options_.follow->BoundParticipant(&leader) &&
+      std::memcmp(slot.guid.data(), leader.data(), leader.size()) == 0) {
+    admitted_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+  foreign_.fetch_add(1, std::memory_order_relaxed);
+  Claim(handle, sample,
+        options_.follow->bound_writer() == 0
+            ? "no server bound yet (the participant of the bound reference writer is the server)"
+            : "not of the server's participant (the bound reference writer's)");
+  return false;
+}
+
+bool WriterGuard::BoundParticipant(GuidPrefix* out) const {
+  if (bound_.load(std::memory_order_acquire) == 0) return false;
+  const std::uint64_t hi = bound_guid_hi_.load(std::memory_order_relaxed);
+  const std::uint64_t lo = bound_guid_lo_.load(std::memory_order_relaxed);
+  if (hi == 0 && lo == 0) return false;  // being bound right now
+  std::array<std::uint8_t, 16> g{};
+  std::memcpy(g.data(), &hi, 8);
+  std::memcpy(g.data() + 8, &lo, 8);
+  std::memcpy(out->data(), g.data(), out->size());
+  return true;
+}
+
+bool WriterGuard::HasWriterOf(const GuidPrefix& participant) const {
+  for (const Slot& s : slots_) {
+    const std::uint64_t h = s.handle.load(std::memory_order_acquire);
+    if (h == 0 || h == kReserved) continue;
+    if (std::memcmp(s.guid.data(), participant.data(), participant.size()) == 0) return true;
+  }
   return false;
 }
 
@@ -222,6 +276,17 @@ void WriterGuard::Forget(std::uint64_t handle) {
     std::uint64_t h = handle;
     (void)s.handle.compare_exchange_strong(h, 0, std::memory_order_acq_rel);
   }
+  std::uint64_t bound = handle;
+  if (options_.release_when_gone &&
+      bound_.compare_exchange_strong(bound, 0, std::memory_order_acq_rel)) {
+    const std::string was = GuidTextOf(bound_guid_hi_.load(std::memory_order_relaxed),
+                                       bound_guid_lo_.load(std::memory_order_relaxed));
+    bound_guid_hi_.store(0, std::memory_order_relaxed);
+    bound_guid_lo_.store(0, std::memory_order_relaxed);
+    releases_.fetch_add(1, std::memory_order_relaxed);
+    Event(options_.what + ": the bound writer " + was +
+          " left; released (the next writer must pass the arming rules)");
+  }
 }
 
 void WriterGuard::Event(const std::string& message) const {
@@ -286,6 +351,7 @@ WriterGuardCounters WriterGuard::Counters() const {
   c.bound_writer = bound_.load(std::memory_order_acquire);
   c.claimants = claimants_.load(std::memory_order_relaxed);
   c.pin_refused = pin_refused_.load(std::memory_order_relaxed);
+  c.releases = releases_.load(std::memory_order_relaxed);
   return c;
 }
 

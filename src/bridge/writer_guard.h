@@ -44,6 +44,10 @@ namespace ecovil::bridge {
 // listener thread. Must not block for long.
 using BridgeEventFn = std::function<void(const std::string& message)>;
 
+// A DDS participant's GUID prefix (the first 12 bytes of each of its entities' GUIDs).
+using GuidPrefix = std::array<std::uint8_t, 12>;
+class WriterGuard;
+
 struct WriterGuardOptions {
   std::string key;        // the only key let through (the vehicle id)
   std::string type_name;  // writers of another type name are refused
@@ -60,10 +64,25 @@ struct WriterGuardOptions {
   std::string pin_guid_prefix;
   // The claimed pose of a refused claimant's sample, for its alarm (once per writer).
   std::function<std::string(const void* sample)> describe;
+
+  // The car side (issue 21: "the car believes only the server").
+  // Samples of every key are let through (a SPaT of any signal, a status of any session); the
+  // writer rules still apply.
+  bool any_key = false;
+  // Arming by participant: the first binding (and any after a release) only by a writer whose
+  // participant (GUID prefix) the rule accepts (the car: the participant that also writes the
+  // session status and the surroundings, as the server does). Runs in Cyclone's receive path.
+  std::function<bool(const GuidPrefix& participant)> arm_participant;
+  // The bound writer's unmatching (it is gone: deleted, or its lease expired) releases the
+  // binding: the next writer is bound only by the arming rules again (the car re-arms on a
+  // restarted server; a writer of another participant never takes over while it lives).
+  bool release_when_gone = false;
+  // A follower binds nothing itself: it admits only writers of the participant bound by `follow`
+  // (the car's SPaT, surroundings and status follow its reference binding); nothing while that
+  // one has nothing bound. Must outlive this guard's reader.
+  const WriterGuard* follow = nullptr;
 };
 
-// A DDS participant's GUID prefix (the first 12 bytes of each of its entities' GUIDs).
-using GuidPrefix = std::array<std::uint8_t, 12>;
 // "0123abcd:...": 24 hex digits, ':' '.' '-' and spaces ignored; false for anything else.
 [[nodiscard]] bool ParseGuidPrefix(std::string_view text, GuidPrefix* out);
 // "0123abcd:0123abcd:0123abcd" (the prefix) or with a fourth group (the entity id) for a GUID.
@@ -81,6 +100,11 @@ struct WriterGuardCounters {
   std::uint64_t bound_writer = 0;       // publication handle, 0: none yet
   std::uint64_t claimants = 0;          // writers of the key refused (each alarmed once)
   std::uint64_t pin_refused = 0;        // writers not verified: another participant than the pin
+  std::uint64_t releases = 0;           // bindings released because the bound writer left
+  // All refused samples of this reader (foreign + unverified + other key).
+  [[nodiscard]] std::uint64_t refused() const {
+    return foreign_writer + unverified_writer + other_key;
+  }
 };
 
 // Offset of the key string (a char array) in the sample type, e.g. offsetof(EgoState, vehicle_id).
@@ -109,6 +133,10 @@ class WriterGuard {
              std::int64_t now_mono_ns, const void* sample = nullptr);
   // The bound writer's GUID ("prefix:entity"), "" when none yet (allocates: operator output).
   [[nodiscard]] std::string BoundWriterText() const;
+  // The bound writer's participant; false when nothing is bound. Lock-free, no allocation.
+  bool BoundParticipant(GuidPrefix* out) const;
+  // Whether a verified (matched, right type, pin-conform) writer of this participant exists.
+  [[nodiscard]] bool HasWriterOf(const GuidPrefix& participant) const;
   // Listener entry points (public for the unit test).
   void OnMatched(dds_entity_t reader, const dds_subscription_matched_status_t& status);
   void OnIncompatibleQos(const dds_requested_incompatible_qos_status_t& status);
@@ -139,6 +167,7 @@ class WriterGuard {
   void Event(const std::string& message) const;
   void Bind(std::uint64_t handle, std::int64_t now_ns);
   void Claim(std::uint64_t handle, const void* sample, const char* why);
+  bool AdmitFollower(const Slot& slot, std::uint64_t handle, const void* sample);
 
   WriterGuardOptions options_;
   std::size_t key_offset_;
@@ -153,7 +182,8 @@ class WriterGuard {
   std::atomic<std::uint64_t> trusted_{0};
   std::atomic<std::int64_t> bound_last_ns_{0};
   std::atomic<std::uint64_t> other_key_{0}, foreign_{0}, unverified_{0}, admitted_{0},
-      hand_overs_{0}, type_mismatch_{0}, incompatible_qos_{0}, claimants_{0}, pin_refused_{0};
+      hand_overs_{0}, type_mismatch_{0}, incompatible_qos_{0}, claimants_{0}, pin_refused_{0},
+      releases_{0};
   std::atomic<std::uint32_t> matched_{0};
 };
 

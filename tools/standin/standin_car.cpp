@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "bridge/writer_guard.h"
+
 namespace ecovil::standin {
 namespace {
 
@@ -38,6 +40,10 @@ core::SimTimeMs Ms(double t_s) { return core::FromSeconds(t_s); }
 void Validate(const StandinOptions& o) {
   Require(!o.ego_id.empty() && o.ego_id.size() <= bridge::kMaxIdLength,
           "--ego-id: 1..64 characters");
+  bridge::GuidPrefix server{};
+  Require(o.server_writer.empty() || bridge::ParseGuidPrefix(o.server_writer, &server),
+          "--server-writer: '" + o.server_writer +
+              "' is not a GUID prefix (24 hex digits, ':' '.' '-' ignored)");
   Require(Finite(o.rate_hz) && o.rate_hz > 0.0 && o.rate_hz <= 1000.0,
           "--rate-hz must be in (0, 1000]");
   Require(Finite(o.deadline_periods) && o.deadline_periods >= 0.0,
@@ -161,6 +167,28 @@ double LaneSchedule::OffsetM(core::SimTimeMs t_ms) const {
     current = &c;
   }
   return Eval(*current, t_ms);
+}
+
+// ---- PhaseTarget -------------------------------------------------------------------------------
+
+std::optional<std::int64_t> PhaseTarget(std::int64_t deadline_wall_ns, std::int64_t lead_ns,
+                                        const PhaseClock& c) {
+  // Offset of the deadline from now, refused outside +- max_offset_ns (overflow-safe).
+  std::int64_t ahead_ns = 0;
+  if (__builtin_sub_overflow(deadline_wall_ns, c.now_wall_ns, &ahead_ns) ||
+      ahead_ns > c.max_offset_ns || ahead_ns < -c.max_offset_ns)
+    return std::nullopt;
+  if (lead_ns < 0 || lead_ns > c.max_offset_ns) return std::nullopt;
+  // Everything below is within a few max_offset_ns of now_loop_ns.
+  std::int64_t target_ns = c.now_loop_ns + ahead_ns - lead_ns;
+  // Down to a model step (floor, also for a negative target): never after the target.
+  std::int64_t r = target_ns % c.step_ns;
+  if (r < 0) r += c.step_ns;
+  target_ns -= r;
+  // The first such time after now: whole periods later, in one step (no loop).
+  if (target_ns <= c.now_loop_ns)
+    target_ns += ((c.now_loop_ns - target_ns) / c.period_ns + 1) * c.period_ns;
+  return target_ns;
 }
 
 // ---- FaultSchedule -----------------------------------------------------------------------------

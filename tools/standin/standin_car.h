@@ -44,6 +44,9 @@ struct StandinOptions {
   bool ros2_names = false;  // ROS 2 topic / type names (bridge/ros2_names.h)
   std::string ego_id = "ego";
   std::string security_dir;  // DDS Security identity (tools/vil-security.sh: DIR/car); empty: plain
+  // The server's participant (GUID prefix, 24 hex digits: `ecovil serve` prints it); empty: the
+  // first plausible reference writer whose participant also writes status and surroundings.
+  std::string server_writer;
   double rate_hz = 10.0;              // ego-state publishing rate
   double deadline_periods = 3.0;      // offered deadline (0 = none), must match the server's
   core::SimTimeMs model_step_ms = 5;  // vehicle-model step and loop period
@@ -82,7 +85,25 @@ struct StandinOptions {
   // Control.
   ControllerKind controller = ControllerKind::kReference;
   double cruise_speed_mps = 10.0;    // kCruise target
-  double speed_gain_1ps = 1.0;       // u = a_ref + k (v_ref - v)
+  double speed_gain_1ps = 1.0;  // Phase alignment (README "Sample phase"): the car-loop time (ns
+                                // since start, a whole number of
+  // model steps) of the next measurement so that the sample is published lead_ns before the
+  // server's tick deadline deadline_wall_ns (the surroundings' stamp, wall clock), the first such
+  // time after now_loop_ns. std::nullopt, and the schedule is left alone, when the stamp is not
+  // within max_offset_ns of now_wall_ns (a stamp a day ahead would stall publishing, a zero stamp
+  // spin the loop): no arithmetic overflows for any int64 input. Constant time. step_ns, period_ns
+  // > 0.
+  struct PhaseClock {
+    std::int64_t now_wall_ns = 0;
+    std::int64_t now_loop_ns = 0;
+    std::int64_t step_ns = 5'000'000;
+    std::int64_t period_ns = 100'000'000;
+    std::int64_t max_offset_ns = 1'000'000'000;
+  };
+  [[nodiscard]] std::optional<std::int64_t> PhaseTarget(std::int64_t deadline_wall_ns,
+                                                        std::int64_t lead_ns, const PhaseClock& c);
+
+  // u = a_ref + k (v_ref - v)
   double reference_timeout_s = 1.0;  // reference older than this: brake
   double lost_reference_decel_mps2 = 2.0;
   control::VehicleModelParams vehicle;
@@ -150,6 +171,22 @@ class FaultSchedule {
   std::vector<std::pair<core::SimTimeMs, core::SimTimeMs>> dropouts_ms_;  // [start, end)
   std::vector<Event> restarts_, nans_, jumps_;
 };
+
+// Phase alignment (README "Sample phase"): the car-loop time (ns since start, a whole number of
+// model steps) of the next measurement so that the sample is published lead_ns before the server's
+// tick deadline deadline_wall_ns (the surroundings' stamp, wall clock), the first such time after
+// now_loop_ns. std::nullopt, and the schedule is left alone, when the stamp is not within
+// max_offset_ns of now_wall_ns (a stamp a day ahead would stall publishing, a zero stamp spin the
+// loop): no arithmetic overflows for any int64 input. Constant time. step_ns, period_ns > 0.
+struct PhaseClock {
+  std::int64_t now_wall_ns = 0;
+  std::int64_t now_loop_ns = 0;
+  std::int64_t step_ns = 5'000'000;
+  std::int64_t period_ns = 100'000'000;
+  std::int64_t max_offset_ns = 1'000'000'000;
+};
+[[nodiscard]] std::optional<std::int64_t> PhaseTarget(std::int64_t deadline_wall_ns,
+                                                      std::int64_t lead_ns, const PhaseClock& c);
 
 // u = a_ref + k (v_ref - v): feed-forward of the reference acceleration plus speed feedback.
 [[nodiscard]] double TrackingCommand(double ref_accel_mps2, double ref_speed_mps, double speed_mps,

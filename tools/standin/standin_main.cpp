@@ -102,6 +102,10 @@ int main(int argc, char** argv) {
 
   app.add_option("--security", o.security_dir,
                  "DDS Security identity directory (tools/vil-security.sh init DIR, then DIR/car)");
+  app.add_option("--server-writer", o.server_writer,
+                 "GUID prefix (24 hex digits) of the server's participant, as `ecovil serve` "
+                 "prints it: only its writers are followed (default: the first plausible reference "
+                 "writer whose participant also writes status and surroundings)");
   app.add_option("--csv", o.csv_path, "write one row per published sample to this CSV file");
 
   try {

@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "bridge/vil_bridge.h"
 
@@ -34,6 +35,7 @@ std::unique_ptr<bridge::CarBridge> MakeBridge(const StandinOptions& o) {
   b.qos.ego_period_ns = static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz));
   b.qos.ego_deadline_periods = o.deadline_periods;
   b.security_dir = o.security_dir;
+  b.server_writer_pin = o.server_writer;
   // Incompatible QoS (e.g. this rate against the server's) and refused reference writers: at once.
   b.on_event = [](const std::string& m) {
     std::fprintf(stderr, "ecovil_standin: %s\n", m.c_str());
@@ -106,20 +108,48 @@ RunSummary RunStandin(const StandinOptions& o, const std::atomic<bool>& stop) {
   std::int64_t next_measure_ns = 0;  // car time of the next measurement
   core::SimTimeMs t_ms = 0;
   bridge::EgoReference ref;
+  bridge::Surroundings sur;
+  bridge::SessionStatus status;
+  // Every signal's SPaT is drained each step (the reader keeps at most kCarMaxSpatSignals).
+  std::vector<bridge::SignalTiming> spat(bridge::kCarMaxSpatSignals);
+  bool warned_stamp = false;
 
   while (!stop.load() && t_ms < end_ms) {
     // References: the newest one since the previous step.
     if (link && link->TakeReference(&ref)) car.OnReference(ref, t_ms);
-    bridge::Surroundings sur;  // drained so the reader does not hold stale data
-    if (link && link->TakeSurroundings(&sur) && o.phase_lead_ms > 0.0) {
-      // Phase alignment: sur.stamp_ns is the server's next tick deadline (wall clock). Measure
-      // so that the sample is published phase_lead_ms (+ the simulated latency) before it.
-      const std::int64_t lead_ns = static_cast<std::int64_t>((o.phase_lead_ms + o.latency_ms) * 1e6);
-      std::int64_t target_ns = (MonotonicNs() - start_ns) + (sur.stamp_ns - lead_ns - bridge::NowNs());
-      target_ns -= target_ns % step_ns;  // the loop measures on model steps: never after the target
-      const std::int64_t now_loop_ns = t_ms * kNsPerMs;
-      while (target_ns <= now_loop_ns) target_ns += period_ns;
-      next_measure_ns = target_ns;
+    // Every server topic is drained each step, so no reader holds stale data.
+    if (link) {
+      if (link->TakeStatus(&status)) ++sum.status_received;
+      sum.spat_received += link->TakeSpat(spat);
+    }
+    if (link && link->TakeSurroundings(&sur)) {
+      ++sum.surroundings_received;
+      if (o.phase_lead_ms > 0.0) {
+        // Phase alignment: sur.stamp_ns is the server's next tick deadline (wall clock). Measure
+        // so that the sample is published phase_lead_ms (+ the simulated latency) before it; a
+        // stamp more than 1 s from now is not a deadline (refused, counted, warned once).
+        PhaseClock clock;
+        clock.now_wall_ns = bridge::NowNs();
+        clock.now_loop_ns = MonotonicNs() - start_ns;
+        clock.step_ns = step_ns;
+        clock.period_ns = period_ns;
+        const auto lead_ns = static_cast<std::int64_t>((o.phase_lead_ms + o.latency_ms) * 1e6);
+        if (const auto target = PhaseTarget(sur.stamp_ns, lead_ns, clock)) {
+          next_measure_ns = *target;
+        } else {
+          ++sum.phase_stamps_refused;
+          if (!warned_stamp) {
+            std::fprintf(stderr,
+                         "ecovil_standin: WARNING: surroundings stamp %lld ns is more than 1 s "
+                         "from now (%lld ns): not a tick deadline, the sample phase is kept "
+                         "(counted in phase_stamps_refused)\n",
+                         static_cast<long long>(sur.stamp_ns),
+                         static_cast<long long>(clock.now_wall_ns));
+            std::fflush(stderr);
+            warned_stamp = true;
+          }
+        }
+      }
     }
 
     // Restart: drop the participant (the server sees the writer vanish), come back with a new id.
@@ -200,6 +230,14 @@ RunSummary RunStandin(const StandinOptions& o, const std::atomic<bool>& stop) {
   if (link) {
     const bridge::WriterGuardCounters g = link->ReferenceWriterCounters();
     sum.references_from_other_writers = g.foreign_writer + g.unverified_writer;
+    const bridge::WriterGuardCounters sp = link->SpatWriterCounters();
+    const bridge::WriterGuardCounters su = link->SurroundingsWriterCounters();
+    const bridge::WriterGuardCounters st = link->StatusWriterCounters();
+    sum.spat_refused = sp.refused();
+    sum.surroundings_refused = su.refused();
+    sum.status_refused = st.refused();
+    sum.claimants = g.claimants + sp.claimants + su.claimants + st.claimants;
+    sum.server_writer = link->BoundServerText();
   }
   sum.final_position_m = car.state().position_m;
   sum.final_speed_mps = car.state().speed_mps;
@@ -215,6 +253,17 @@ void PrintSummary(const RunSummary& s, std::FILE* out) {
                static_cast<unsigned long long>(s.references_received));
   std::fprintf(out, "references_from_other_writers=%llu\n",
                static_cast<unsigned long long>(s.references_from_other_writers));
+  const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+  std::fprintf(out, "spat_refused=%llu\n", u(s.spat_refused));
+  std::fprintf(out, "surroundings_refused=%llu\n", u(s.surroundings_refused));
+  std::fprintf(out, "status_refused=%llu\n", u(s.status_refused));
+  std::fprintf(out, "claimants=%llu\n", u(s.claimants));
+  std::fprintf(out, "spat_received=%llu\n", u(s.spat_received));
+  std::fprintf(out, "surroundings_received=%llu\n", u(s.surroundings_received));
+  std::fprintf(out, "status_received=%llu\n", u(s.status_received));
+  std::fprintf(out, "phase_stamps_refused=%llu\n", u(s.phase_stamps_refused));
+  std::fprintf(out, "server_writer=%s\n",
+               s.server_writer.empty() ? "none" : s.server_writer.c_str());
   std::fprintf(out, "restarts=%llu\n", static_cast<unsigned long long>(s.restarts));
   std::fprintf(out, "nan_injected=%llu\n", static_cast<unsigned long long>(s.nan_injected));
   std::fprintf(out, "jumps_injected=%llu\n", static_cast<unsigned long long>(s.jumps_injected));

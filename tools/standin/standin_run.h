@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <string>
 
 #include "standin/standin_car.h"
 
@@ -14,6 +15,16 @@ struct RunSummary {
   std::uint64_t samples_dropped = 0;  // measured during a dropout / restart gap (not sent)
   std::uint64_t references_received = 0;
   std::uint64_t references_from_other_writers = 0;  // dropped: not the bound (server's) writer
+  // Samples refused on the other server topics: not of the server's participant (or another key).
+  std::uint64_t spat_refused = 0;
+  std::uint64_t surroundings_refused = 0;
+  std::uint64_t status_refused = 0;
+  std::uint64_t claimants = 0;  // writers refused on the server topics (each warned once)
+  std::uint64_t spat_received = 0;
+  std::uint64_t surroundings_received = 0;
+  std::uint64_t status_received = 0;
+  std::uint64_t phase_stamps_refused = 0;  // surroundings stamps too far from now for the phase
+  std::string server_writer;               // the bound server reference writer's GUID ("" none)
   std::uint64_t restarts = 0;
   std::uint64_t nan_injected = 0;
   std::uint64_t jumps_injected = 0;
