@@ -44,7 +44,7 @@ std::string IdsText(const std::vector<int>& ids) {
 // The columns runs.csv takes from a run's summary.json (kEgoColumns of them), and its vehicle rows
 // (after the identity columns). A summary that is not an object, misses a field or holds a value
 // of the wrong type is rejected as a whole with the reason: the run is flagged, never half-read.
-constexpr int kEgoColumns = 8;  // fuel_midsuv_g .. integrity_ok
+constexpr int kEgoColumns = 9;  // fuel_midsuv_g .. integrity_ok, lane_change_conflicts
 struct SummaryColumns {
   double simulated_s = 0.0;
   bool integrity_ok = false;
@@ -72,6 +72,10 @@ std::optional<SummaryColumns> ParseSummary(const json& j, std::string* problem) 
       if (!v.is_boolean()) throw std::invalid_argument(std::string(k) + " is not a boolean");
       return v.get<bool>();
     };
+    // A field summaries before issue 20 did not have (lane outputs): empty when absent.
+    const auto optional_integer = [&](const json& o, const char* k) {
+      return o.contains(k) ? std::to_string(integer(o, k)) : std::string();
+    };
     const auto text = [](const json& o, const char* k) {
       const json& v = o.at(k);
       if (!v.is_string()) throw std::invalid_argument(std::string(k) + " is not a string");
@@ -86,17 +90,19 @@ std::optional<SummaryColumns> ParseSummary(const json& j, std::string* problem) 
                  Num(num(e, "travel_time_s"), 3) + "," + std::to_string(integer(e, "stops")) + "," +
                  (boolean(in, "ego_reached_end") ? "1" : "0") + "," +
                  std::to_string(integer(in, "collisions")) + "," +
-                 std::to_string(integer(in, "red_violations")) + "," + (c.integrity_ok ? "1" : "0");
+                 std::to_string(integer(in, "red_violations")) + "," +
+                 (c.integrity_ok ? "1" : "0") + "," + optional_integer(in, "lane_change_conflicts");
     const json& vs = j.at("vehicles");
     if (!vs.is_array()) throw std::invalid_argument("vehicles is not an array");
     for (const auto& v : vs) {
       if (!v.is_object()) throw std::invalid_argument("a vehicle is not an object");
-      c.vehicle_cols.push_back(Csv(text(v, "id")) + "," + Csv(text(v, "kind")) + "," +
-                               (boolean(v, "window_complete") ? "1" : "0") + "," +
-                               Num(num(v, "fuel_midsuv_g"), 4) + "," + Num(num(v, "fuel_sumo_g"), 4) + "," +
-                               Num(num(v, "travel_time_s"), 3) + "," + std::to_string(integer(v, "stops")) +
-                               "," + std::to_string(integer(v, "collisions")) + "," +
-                               std::to_string(integer(v, "red_violations")));
+      c.vehicle_cols.push_back(
+          Csv(text(v, "id")) + "," + Csv(text(v, "kind")) + "," +
+          (boolean(v, "window_complete") ? "1" : "0") + "," + Num(num(v, "fuel_midsuv_g"), 4) +
+          "," + Num(num(v, "fuel_sumo_g"), 4) + "," + Num(num(v, "travel_time_s"), 3) + "," +
+          std::to_string(integer(v, "stops")) + "," + std::to_string(integer(v, "collisions")) +
+          "," + std::to_string(integer(v, "red_violations")) + "," +
+          optional_integer(v, "lane_changes") + "," + optional_integer(v, "overtaken_by"));
     }
     return c;
   } catch (const std::exception& ex) {  // json::exception (missing key) or the checks above
@@ -192,18 +198,30 @@ void sweep_detail::WriteTables(const SweepResult& res) {
   std::string runs =
       "run_id,route,traffic,automated_ids,ego_controller,v2i_range_m,seed,status,exit_code,"
       "ego_fuel_midsuv_g,ego_fuel_sumo_g,ego_travel_time_s,ego_stops,ego_reached_end,collisions,"
-      "red_violations,integrity_ok,simulated_s,wall_s,real_time_factor,worker_wall_s,run_dir,"
+      "red_violations,integrity_ok,lane_change_conflicts,simulated_s,wall_s,real_time_factor,"
+      "worker_wall_s,run_dir,"
       "log,controller_variant,av_time_headway_s,cav_tuning,demand_automated_share," +
       std::string(kNetworkColumns) + ",automated_share\n";
   std::string veh =
       "run_id,route,traffic,ego_controller,v2i_range_m,seed,vehicle_id,kind,window_complete,"
-      "fuel_midsuv_g,fuel_sumo_g,travel_time_s,stops,collisions,red_violations,controller_variant,"
+      "fuel_midsuv_g,fuel_sumo_g,travel_time_s,stops,collisions,red_violations,lane_changes,"
+      "overtaken_by,controller_variant,"
       "demand_automated_share\n";
+  // The lanes axis (SweepMatrix::lanes): a last column "lanes" in both tables, only when the matrix
+  // has the axis (every run then carries its count); other matrices' tables keep their columns.
+  const bool lanes_axis = std::any_of(res.runs.begin(), res.runs.end(),
+                                      [](const RunOutcome& o) { return o.spec.lanes.has_value(); });
+  if (lanes_axis) {
+    runs.insert(runs.size() - 1, ",lanes");
+    veh.insert(veh.size() - 1, ",lanes");
+  }
   for (const auto& o : res.runs) {
     const auto& s = o.spec;
     const std::string id_cols = Csv(o.spec.Id()) + "," + s.route + "," + s.traffic;
     const std::string range = s.RangeText();
     const std::string share = s.Key()[5];
+    const std::string lanes_col =
+        lanes_axis ? "," + (s.lanes ? std::to_string(*s.lanes) : std::string()) : std::string();
     std::string ego_cols(kEgoColumns - 1, ',');
     const auto sum = ReadJson(o.run_dir + "/summary.json");
     const auto cols = sum ? ParseSummary(*sum, nullptr) : std::nullopt;
@@ -211,7 +229,7 @@ void sweep_detail::WriteTables(const SweepResult& res) {
       ego_cols = cols->ego_cols;
       for (const auto& v : cols->vehicle_cols) {
         veh += id_cols + "," + core::ToString(s.ego) + "," + range + "," + std::to_string(s.seed) +
-               "," + v + "," + s.variant + "," + share + "\n";
+               "," + v + "," + s.variant + "," + share + lanes_col + "\n";
       }
     }
     const double rtf = (std::isfinite(o.wall_s) && o.wall_s > 0.0) ? o.simulated_s / o.wall_s : NAN;
@@ -224,7 +242,7 @@ void sweep_detail::WriteTables(const SweepResult& res) {
         << NetworkColumns(cols && o.status != RunStatus::kError && o.status != RunStatus::kCrashed
                               ? sum
                               : std::nullopt)
-        << "," << s.PenetrationText() << "\n";
+        << "," << s.PenetrationText() << lanes_col << "\n";
     runs += row.str();
   }
   core::WriteFileAtomic(res.out_dir + "/runs.csv", runs);
