@@ -232,8 +232,10 @@ TEST(ScenarioFieldList, EveryKeyOffItsDefaultRoundTrips) {
 // The field list states the ranges: the loader names the key as it was written, ValidateScenario
 // (a scenario built in code) names it in its current place.
 TEST(ScenarioFieldList, AnOutOfRangeValueOrUnknownKeyIsNamedByTheLoaderAndByValidate) {
-  EXPECT_THAT(ErrorAfterEdit("  stop_sign_m: 1420\n", "  stop_sign_m: 1420\n  lanes: 2\n"),
-              HasSubstr("road.lanes: unknown key"));
+  EXPECT_THAT(ErrorAfterEdit("  stop_sign_m: 1420\n", "  stop_sign_m: 1420\n  lane: 2\n"),
+              HasSubstr("road.lane: unknown key"));
+  EXPECT_THAT(ErrorAfterEdit("  stop_sign_m: 1420\n", "  stop_sign_m: 1420\n  lanes: 5\n"),
+              HasSubstr("road.lanes: 5 outside 1 .. 4"));
   EXPECT_THAT(ErrorAfterEdit("seed: 1\n", "seed: 1\nmax_steps: 0\n"),
               HasSubstr("max_steps: 0 outside 1 .. 10000000"));
   EXPECT_THAT(ErrorAfterEdit("vehicle_length_m: 4.5", "vehicle_length_m: 25"),
@@ -286,8 +288,8 @@ TEST(HumanDrivers, DifferBySeedAreStableByIdAndStayInTheirStatedBounds) {
 }
 
 TEST(ScenarioLoader, RejectsUnknownKeyNamingIt) {
-  EXPECT_THAT(ErrorAfterEdit("  after_stop_m: 30", "  after_stop_m: 30\n  lanes: 2"),
-              HasSubstr("road.lanes: unknown key"));
+  EXPECT_THAT(ErrorAfterEdit("  after_stop_m: 30", "  after_stop_m: 30\n  lane: 2"),
+              HasSubstr("road.lane: unknown key"));
   EXPECT_THAT(ErrorAfterEdit("green_s: 26,", "green_s: 26, greeen_s: 3,"), HasSubstr("signals[0].greeen_s: unknown key"));
 }
 
