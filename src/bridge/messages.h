@@ -75,7 +75,7 @@ struct SurroundingVehicle {
   double x_m = 0.0;
   double y_m = 0.0;
   double heading_deg = 0.0;
-  int lane_index = 0;
+  int lane_index = 0;  // SUMO's lane index on its edge (0 = rightmost)
   friend bool operator==(const SurroundingVehicle&, const SurroundingVehicle&) = default;
 };
 // clang-format off
@@ -98,6 +98,7 @@ struct Surroundings {
   std::uint64_t tick = 0;
   core::SimTimeMs sim_time_ms = 0;
   std::int64_t stamp_ns = 0;
+  int ego_lane_index = 0;  // the ego's lane after the step (0 = rightmost)
   FixedVector<SurroundingVehicle, kMaxSurroundingVehicles> vehicles;
   friend bool operator==(const Surroundings&, const Surroundings&) = default;
 };
@@ -107,6 +108,7 @@ struct Surroundings {
   X(C, tick)                             \
   X(C, sim_time_ms)                      \
   X(C, stamp_ns)                         \
+  X(C, ego_lane_index)                   \
   X(C, vehicles)
 // clang-format on
 

@@ -36,8 +36,34 @@ double DistanceToRoad(const core::Scenario& sc, double x_m, double y_m) {
   const double x0 = sc.RoadStartM();
   const double x1 = sc.RoadEndM();
   const double dx = x_m < x0 ? x0 - x_m : (x_m > x1 ? x_m - x1 : 0.0);
-  const double dy = y_m - kLaneCentreY_m;
+  double dy = y_m - kLaneCentreY_m;
+  const int lanes = sc.RoadLanes();
+  if (lanes > 1) {
+    // Between the rightmost and the leftmost lane's centre lines the car is on the road.
+    const double band_m = (lanes - 1) * sc.vil.lane_width_m;
+    dy = dy < 0.0 ? dy : (dy > band_m ? dy - band_m : 0.0);
+  }
   return std::hypot(dx, dy);
+}
+
+double LateralOffsetM(double network_y_m, double lane_width_m) {
+  return (network_y_m - kLaneCentreY_m) + 0.5 * lane_width_m;
+}
+
+std::optional<int> LaneAtOffset(double offset_m, double lane_width_m, int lanes) {
+  if (lanes < 1 || !std::isfinite(lane_width_m) || !(lane_width_m > 0.0) ||
+      !std::isfinite(offset_m))
+    return std::nullopt;
+  const double band = std::floor(offset_m / lane_width_m);
+  if (band <= 0.0) return 0;
+  if (band >= static_cast<double>(lanes - 1)) return lanes - 1;
+  return static_cast<int>(band);
+}
+
+double SumoLaneCentreY(int lane, int lanes) { return -(lanes - lane - 0.5) * kSumoLaneWidth_m; }
+
+double SumoToCarLateralY(double sumo_y_m, int lane, int lanes, double lane_width_m) {
+  return kLaneCentreY_m + lane * lane_width_m + (sumo_y_m - SumoLaneCentreY(lane, lanes));
 }
 
 }  // namespace ecovil::vil

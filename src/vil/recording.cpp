@@ -51,6 +51,13 @@ class Fields {
     Skip();
     return *p_ == '\0';
   }
+  // The next space-separated token (may be empty at the line's end).
+  std::string_view Token() {
+    Skip();
+    const char* begin = p_;
+    while (*p_ != '\0' && *p_ != ' ') ++p_;
+    return {begin, static_cast<std::size_t>(p_ - begin)};
+  }
   bool Id(std::string* s) {
     std::uint64_t n = 0;
     Skip();
@@ -98,14 +105,42 @@ bool ParseSample(const std::string& line, bridge::EgoSample* s) {
   return true;
 }
 
+// The O line's optional tail: <ego_lane> <lanes>, exactly n lanes ("-" when n = 0), each 0..255.
+bool ParseLanes(Fields& f, std::uint64_t n, TickOutputRecord* o) {
+  std::int64_t ego_lane = 0;
+  if (!f.Int(&ego_lane) || ego_lane < 0 || ego_lane > kMaxRecordedLane) return false;
+  if (n > o->surrounding_lanes.size()) return false;
+  const std::string_view lanes = f.Token();
+  if (!f.End()) return false;
+  o->has_lanes = true;
+  o->ego_lane = static_cast<int>(ego_lane);
+  if (n == 0) return lanes == "-";
+  std::size_t pos = 0;  // start of the next entry; lanes.size() + 1 after the last one
+  for (std::size_t i = 0; i < n; ++i) {
+    if (pos > lanes.size()) return false;  // fewer entries than vehicles
+    const std::size_t comma = std::min(lanes.find(',', pos), lanes.size());
+    const std::string_view one = lanes.substr(pos, comma - pos);
+    if (one.empty() || one.size() > 3 ||
+        one.find_first_not_of("0123456789") != std::string_view::npos)
+      return false;
+    int v = 0;
+    for (const char c : one) v = 10 * v + (c - '0');
+    if (v > kMaxRecordedLane) return false;
+    o->surrounding_lanes[i] = static_cast<std::uint8_t>(v);
+    pos = comma + 1;
+  }
+  return pos == lanes.size() + 1;  // no entries left over
+}
+
 bool ParseOutput(const std::string& line, TickOutputRecord* o) {
   Fields f(line.c_str() + 1);
   std::int64_t sim = 0, action = 0, health = 0, present = 0, ns = 0, nspat = 0;
-  const bool ok = f.UInt(&o->tick) && f.Int(&sim) && f.Int(&action) && f.Int(&health) && f.Int(&present) &&
-                  f.Double(&o->ego_s_m) && f.Double(&o->ego_speed_mps) && f.Double(&o->ego_accel_mps2) &&
-                  f.Double(&o->ref_accel_mps2) && f.Double(&o->ref_speed_mps) && f.Int(&ns) && f.Int(&nspat) &&
-                  f.End();
+  const bool ok = f.UInt(&o->tick) && f.Int(&sim) && f.Int(&action) && f.Int(&health) &&
+                  f.Int(&present) && f.Double(&o->ego_s_m) && f.Double(&o->ego_speed_mps) &&
+                  f.Double(&o->ego_accel_mps2) && f.Double(&o->ref_accel_mps2) &&
+                  f.Double(&o->ref_speed_mps) && f.Int(&ns) && f.Int(&nspat);
   if (!ok || ns < 0 || ns > 0xFFFFFFFFll || nspat < 0 || nspat > 0xFFFFFFFFll) return false;
+  if (!f.End() && !ParseLanes(f, static_cast<std::uint64_t>(ns), o)) return false;
   if (action < INT32_MIN || action > INT32_MAX || health < INT32_MIN || health > INT32_MAX) return false;
   o->sim_time_ms = sim;
   o->ego_action = static_cast<int>(action);
@@ -247,9 +282,21 @@ void RecordingWriter::WriteInputs(std::uint64_t tick, std::int64_t now_ns, std::
 
 void RecordingWriter::WriteOutputs(const TickOutputRecord& o) {
   if (!ok_) return;
-  Append("O %" PRIu64 " %" PRId64 " %d %d %d %a %a %a %a %a %u %u\n", o.tick, o.sim_time_ms,
+  // Multi-lane sessions: the lanes' tail, formatted on the stack (no heap in the tick).
+  char lanes[8 + 4 * bridge::kMaxSurroundingVehicles] = "";
+  if (o.has_lanes) {
+    const std::size_t n = std::min<std::size_t>(o.surroundings, o.surrounding_lanes.size());
+    int used =
+        std::snprintf(lanes, sizeof lanes, " %d ", std::clamp(o.ego_lane, 0, kMaxRecordedLane));
+    if (n == 0) lanes[used++] = '-';
+    for (std::size_t i = 0; i < n; ++i)
+      used += std::snprintf(lanes + used, sizeof lanes - static_cast<std::size_t>(used),
+                            i == 0 ? "%u" : ",%u", static_cast<unsigned>(o.surrounding_lanes[i]));
+    lanes[used] = '\0';
+  }
+  Append("O %" PRIu64 " %" PRId64 " %d %d %d %a %a %a %a %a %u %u%s\n", o.tick, o.sim_time_ms,
          o.ego_action, o.ego_health, o.ego_present ? 1 : 0, o.ego_s_m, o.ego_speed_mps,
-         o.ego_accel_mps2, o.ref_accel_mps2, o.ref_speed_mps, o.surroundings, o.spat);
+         o.ego_accel_mps2, o.ref_accel_mps2, o.ref_speed_mps, o.surroundings, o.spat, lanes);
   EndGroup();
   if (++since_flush_ >= flush_every_ticks_) Flush();
 }

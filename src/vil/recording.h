@@ -8,6 +8,9 @@
 //     <x_m> <y_m> <heading_deg> <speed_mps> <accel_mps2> <has_route> <route_m> <len>:<vehicle_id>
 //   O <tick> <sim_time_ms> <ego_action> <ego_health> <present> <s_m> <speed_mps> <accel_mps2>
 //     <ref_accel_mps2> <ref_speed_mps> <n_surroundings> <n_spat>  outputs of that tick
+//     [<ego_lane> <lanes>]   roads with several lanes only (issue 20): the ego's lane and the lane
+//     index of each published surrounding vehicle in order, comma-separated ("-" for none); a
+//     one-lane session's O line (and so its file) is as before
 //   Z <one-line JSON: end-of-session summary>     only after a clean shutdown
 //
 // Doubles are written as hexadecimal floats (%a): they read back bit for bit. The writer flushes
@@ -56,8 +59,14 @@ struct TickOutputRecord {
   double ref_speed_mps = 0.0;
   std::uint32_t surroundings = 0;
   std::uint32_t spat = 0;
+  // Roads with several lanes: the ego's lane (SUMO's, after the step) and the lanes of the first
+  // `surroundings` published vehicles (the rest 0). false: a one-lane session (not recorded).
+  bool has_lanes = false;
+  int ego_lane = 0;
+  std::array<std::uint8_t, bridge::kMaxSurroundingVehicles> surrounding_lanes{};
   friend bool operator==(const TickOutputRecord&, const TickOutputRecord&) = default;
 };
+inline constexpr int kMaxRecordedLane = 255;  // lanes are recorded as 0..255
 
 struct RecordedTick {
   std::uint64_t tick = 0;
@@ -115,7 +124,8 @@ class RecordingWriter {
   };
   static constexpr std::size_t kMaxPendingGroups = 64;
   static constexpr std::size_t kBufferBytes = std::size_t{1} << 20;
-  static constexpr std::size_t kMaxLineBytes = 512 + kMaxVehicleIdBytes;
+  static constexpr std::size_t kMaxLineBytes =
+      512 + kMaxVehicleIdBytes + 4 * bridge::kMaxSurroundingVehicles;  // the O line's lanes
 
   void Append(const char* format, ...) __attribute__((format(printf, 2, 3)));
   void EndGroup();

@@ -130,7 +130,8 @@ Session::Session(const core::Scenario& scenario, const SessionOptions& options)
     : scenario_(scenario),
       options_(options),
       transform_(TrackTransform::FromScenario(scenario.vil)),
-      monitor_(options.monitor) {
+      monitor_(options.monitor),
+      lanes_(scenario.RoadLanes()) {
   core::RequireValid(options_, "session options");
   // The corridor run of `ecovil run` (experiment/corridor_run.h): SUMO, the hosted virtual AVs /
   // CAVs, the recorder and the outputs. The ego has no hosted behaviour (it is injected); its
@@ -178,6 +179,13 @@ void Session::Tick(const TickInput& in) {
       run_->corridor().CommandEgoSpeed(x.speed_mps);
     } else if (scenario_.imported) {
       run_->corridor().InjectEgoAtRoute(injected_.x_m, x.speed_mps);  // route frame: x = s
+    } else if (lanes_ > 1) {
+      // Several lanes (frame.h "Lanes"): the car's lateral offset picks the lane; the ego goes onto
+      // that lane's centre line in SUMO (moveToXY maps to the closest lane: exactly this one).
+      const double w = scenario_.vil.lane_width_m;
+      selected_lane_ = LaneAtOffset(LateralOffsetM(injected_.y_m, w), w, lanes_).value_or(0);
+      run_->corridor().InjectEgo(injected_.x_m, SumoLaneCentreY(selected_lane_, lanes_),
+                                 injected_.heading_deg, x.speed_mps);
     } else {
       run_->corridor().InjectEgo(injected_.x_m, injected_.y_m, injected_.heading_deg, x.speed_mps);
     }
@@ -213,6 +221,7 @@ void Session::BuildOutputs(const TickInput& in) {
   surroundings_.tick = in.tick;
   surroundings_.sim_time_ms = now_ms;
   surroundings_.stamp_ns = stamp_ns;
+  surroundings_.ego_lane_index = ego.lane;
   surroundings_.vehicles.clear();
   const double range_m = scenario_.vil.surroundings_range_m;
   for (std::size_t i = 0; i + 1 < vehicles.size(); ++i) {
@@ -232,12 +241,22 @@ void Session::BuildOutputs(const TickInput& in) {
     sv.accel_mps2 = v.accel_mps2;
     sv.length_m = scenario_.vehicle_length_m;
     // The generated road runs along +x; an imported route is published through the route frame.
-    const Pose p = scenario_.imported ? NetworkToTrack({v.s_m, kLaneCentreY_m, 90.0}, transform_)
-                                      : NetworkToTrack({v.x_m, v.y_m, 90.0}, transform_);
+    // Several lanes: in the car's lanes (frame.h "Lanes"), lane k's centre line k widths left of
+    // the start pose's.
+    Pose p;
+    if (scenario_.imported) {
+      const double y =
+          lanes_ > 1 ? kLaneCentreY_m + v.lane * scenario_.vil.lane_width_m : kLaneCentreY_m;
+      p = NetworkToTrack({v.s_m, y, 90.0}, transform_);
+    } else {
+      const double y =
+          lanes_ > 1 ? SumoToCarLateralY(v.y_m, v.lane, lanes_, scenario_.vil.lane_width_m) : v.y_m;
+      p = NetworkToTrack({v.x_m, y, 90.0}, transform_);
+    }
     sv.x_m = p.x_m;
     sv.y_m = p.y_m;
     sv.heading_deg = p.heading_deg;
-    sv.lane_index = 0;
+    sv.lane_index = v.lane;
     if (!surroundings_.vehicles.push_back(sv)) break;
   }
   // SPaT of the signals ahead within the V2I range; those that left it are disposed.
@@ -324,6 +343,14 @@ TickOutputRecord Session::OutputRecord(std::uint64_t tick) const {
   out.ref_speed_mps = has_reference_ ? reference_.speed_mps : 0.0;
   out.surroundings = static_cast<std::uint32_t>(surroundings_.vehicles.size());
   out.spat = static_cast<std::uint32_t>(spat_.size());
+  if (lanes_ > 1) {
+    out.has_lanes = true;
+    out.ego_lane = e.lane;
+    for (std::size_t i = 0; i < surroundings_.vehicles.size() && i < out.surrounding_lanes.size();
+         ++i)
+      out.surrounding_lanes[i] = static_cast<std::uint8_t>(
+          std::clamp(surroundings_.vehicles[i].lane_index, 0, kMaxRecordedLane));
+  }
   return out;
 }
 

@@ -116,6 +116,9 @@ class Session {
   [[nodiscard]] const bridge::EgoTick& ego_tick() const { return ego_tick_; }
   [[nodiscard]] EgoAction ego_action() const { return ego_action_; }
   [[nodiscard]] const Pose& injected_pose() const { return injected_; }  // network frame
+  // The lane the car's lateral offset selected at the last injection (frame.h "Lanes"; 0 on a
+  // one-lane road and before the first injection). SUMO's lane of the ego is ego().lane.
+  [[nodiscard]] int selected_lane() const { return selected_lane_; }
   // Valid until Finish (which closes SUMO).
   [[nodiscard]] const sim::VehicleState& ego() const { return run_->corridor().ego(); }
   [[nodiscard]] const sim::Corridor& corridor() const { return run_->corridor(); }
@@ -149,6 +152,8 @@ class Session {
   EgoAction ego_action_ = EgoAction::kWaiting;
   bool ever_ok_ = false;
   Pose injected_;
+  int lanes_ = 1;  // scenario_.RoadLanes()
+  int selected_lane_ = 0;
   std::uint64_t ticks_ = 0;
 
   bridge::Surroundings surroundings_;

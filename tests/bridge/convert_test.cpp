@@ -88,6 +88,35 @@ TEST(Convert, SurroundingsKeepsVehiclesInOrderAndUsesInlineStorage) {
   }
 }
 
+// Issue 20: the lanes of a multi-lane road cross the wire (the IDL's shorts) and back unchanged:
+// the ego's lane and each vehicle's, in the vehicles' order.
+TEST(Convert, SurroundingsCarryTheEgoLaneAndEveryVehiclesLane) {
+  Surroundings in;
+  in.ego_id = "ego";
+  in.ego_lane_index = 1;
+  const int lanes[] = {0, 1, 1, 0, 3};
+  for (int i = 0; i < 5; ++i) {
+    SurroundingVehicle v;
+    v.vehicle_id = FixedId(std::to_string(i + 1));
+    v.lane_index = lanes[i];
+    ASSERT_TRUE(in.vehicles.push_back(v));
+  }
+  IdlSurroundingsBuffer buf;
+  ToIdl(in, &buf);
+  EXPECT_EQ(buf.msg.ego_lane_index, 1);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(buf.msg.vehicles._buffer[i].lane_index, lanes[i]);
+  Surroundings out;
+  FromIdl(buf.msg, &out);
+  EXPECT_EQ(out, in);
+  EXPECT_EQ(out.ego_lane_index, 1);
+  ASSERT_EQ(out.vehicles.size(), 5u);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(out.vehicles[i].lane_index, lanes[i]) << i;
+  // A foreign writer's lane arrives as written (the IDL's short), even a negative one.
+  buf.msg.ego_lane_index = -2;
+  FromIdl(buf.msg, &out);
+  EXPECT_EQ(out.ego_lane_index, -2);
+}
+
 TEST(Convert, OutOfRangeEnumsFromAForeignWriterMapToTheUnknownMember) {
   IdlSpatBuffer buf;
   const int foreign = 77;  // as received from a foreign writer; memcpy: a cast would be UB

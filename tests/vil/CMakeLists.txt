@@ -17,6 +17,14 @@ if(TARGET ecovil_standin)
   add_dependencies(vil_serve_test ecovil ecovil_standin)
 endif()
 
+# Issue 20: a two-lane session, the car's lateral offset picking the ego's lane (~25 s).
+if(TARGET ecovil_standin)
+  ecovil_add_test(vil_lanes_test SOURCES vil_lanes_test.cpp LIBS ecovil_vil LABELS dds sumo TIMEOUT 120)
+  target_compile_definitions(vil_lanes_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>"
+                             ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>")
+  add_dependencies(vil_lanes_test ecovil ecovil_standin)
+endif()
+
 if(TARGET ecovil_standin)
   ecovil_add_test(vil_peachtree_test SOURCES vil_peachtree_test.cpp LIBS ecovil_vil nlohmann_json::nlohmann_json
                   LABELS dds sumo slow TIMEOUT 600)
@@ -44,4 +52,17 @@ if(TARGET ecovil_standin)
                                VIL_ATTACKER_EXE="$<TARGET_FILE:vil_attacker>")
     add_dependencies(${t} ecovil ecovil_standin vil_attacker)
   endforeach()
+endif()
+
+# Issue 21, the car side: the stand-in believes only the server (rogue reference and server,
+# forged SPaT, a flood of signal ids with the car's RSS, stamps far from now); a server in the test
+# process and vil_car_attacker (the Cyclone C API and the generated types only), ~30 s.
+add_executable(vil_car_attacker vil_car_attacker.cpp)
+target_link_libraries(vil_car_attacker PRIVATE ecovil_idl CycloneDDS::ddsc)
+if(TARGET ecovil_standin)
+  ecovil_add_test(vil_car_side_test SOURCES vil_car_side_test.cpp LIBS ecovil_vil
+                  LABELS dds slow attack TIMEOUT 60)
+  target_compile_definitions(vil_car_side_test PRIVATE ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>"
+                             VIL_CAR_ATTACKER_EXE="$<TARGET_FILE:vil_car_attacker>")
+  add_dependencies(vil_car_side_test ecovil_standin vil_car_attacker)
 endif()

@@ -25,6 +25,7 @@
 #include "core/file_io.h"
 #include "test_dirs.h"
 #include "testing/alloc_counter.h"
+#include "testing/text.h"
 #include "vil/latency_stats.h"
 #include "vil/server.h"
 
@@ -122,6 +123,68 @@ TEST(Recording, EveryFieldReadsBackBitForBit) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 20: on a road with several lanes the O line carries the ego's lane and every published
+// vehicle's lane, read back exactly; a one-lane session's line has no such tail (its files are as
+// before), and a tail that does not fit its vehicle count is damage.
+TEST(Recording, LanesOfAMultiLaneSessionReadBackAndAOneLaneLineHasNone) {
+  const std::string dir = ecovil::testing::FreshTestDir("vil_rec_lanes");
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/l.vilrec";
+  {
+    RecordingWriter w(path, "{}", 1);
+    for (int k = 0; k < 4; ++k) {
+      w.WriteInputs(static_cast<std::uint64_t>(k), k, k, {});
+      TickOutputRecord o;
+      o.tick = static_cast<std::uint64_t>(k);
+      o.surroundings = static_cast<std::uint32_t>(k == 2 ? 0 : bridge::kMaxSurroundingVehicles);
+      o.has_lanes = k != 3;  // tick 3: as a one-lane session writes it
+      o.ego_lane = k % 2;
+      for (std::size_t i = 0; o.has_lanes && i < o.surroundings; ++i)
+        o.surrounding_lanes[i] = static_cast<std::uint8_t>(i == 5 ? kMaxRecordedLane : (i + k) % 4);
+      w.WriteOutputs(o);
+    }
+  }
+  const std::string text = ecovil::testing::ReadText(path);
+  EXPECT_THAT(text, ::testing::HasSubstr(" 64 0 0 0,1,2,3,0,255,2,"));  // tick 0's tail
+  EXPECT_THAT(text, ::testing::HasSubstr(" 0 0 0 -\n"));                // tick 2: none in range
+  const std::size_t o3 = text.find("\nO 3 ") + 1;
+  EXPECT_EQ(std::count(text.begin() + static_cast<long>(o3), text.end(), ' '), 12)
+      << "12 fields, no tail";
+  const Recording r = ReadRecording(path);
+  ASSERT_EQ(r.ticks.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    const TickOutputRecord& o = r.ticks[k].output;
+    EXPECT_EQ(o.has_lanes, k != 3) << k;
+    EXPECT_EQ(o.ego_lane, k == 3 ? 0 : k % 2) << k;
+    for (std::size_t i = 0; i < o.surrounding_lanes.size(); ++i) {
+      const int want =
+          k == 3 || k == 2 ? 0 : (i == 5 ? kMaxRecordedLane : static_cast<int>((i + k) % 4));
+      ASSERT_EQ(o.surrounding_lanes[i], want) << k << " " << i;
+    }
+  }
+  // Damage: fewer or more lanes than vehicles, a negative or too large lane, junk.
+  const std::string o0 = text.substr(
+      text.find("\nO 0 ") + 1, text.find('\n', text.find("\nO 0 ") + 1) - text.find("\nO 0 "));
+  const std::string head = text.substr(0, text.find("\nO 0 ") + 1);
+  const std::string lanes_tail = o0.substr(o0.find(" 64 0 0 ") + 8);
+  const std::string prefix = o0.substr(0, o0.find(" 64 0 0 ") + 8);
+  const std::vector<std::string> bad = {
+      prefix + lanes_tail.substr(0, lanes_tail.rfind(',')) + "\n",    // 63 lanes
+      prefix + lanes_tail.substr(0, lanes_tail.size() - 1) + ",1\n",  // 65 lanes
+      prefix + "1,,2\n",
+      prefix + lanes_tail.substr(0, lanes_tail.size() - 1) + " 7\n",  // a field after the lanes
+      o0.substr(0, o0.find(" 64 0 0 ") + 6) + "-1 " + lanes_tail,     // ego lane -1
+      o0.substr(0, o0.find(" 64 0 0 ") + 6) + "256 " + lanes_tail,
+      prefix.substr(0, prefix.size() - 1) + "\n",  // ego lane without lanes
+  };
+  for (const std::string& line : bad) {
+    std::ofstream(dir + "/d.vilrec", std::ios::binary | std::ios::trunc)
+        << head << line << "T 1 1 1 0\n";
+    EXPECT_THROW((void)ReadRecording(dir + "/d.vilrec"), RecordingError) << line;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Recording, ACutAtAnyByteOpensWithOnlyWholeTicks) {
   const std::string dir = ecovil::testing::FreshTestDir("vil_rec_cut");
   std::filesystem::create_directories(dir);
@@ -155,6 +218,9 @@ TEST(Recording, PerTickWritesAndLatencyStatsDoNotAllocate) {
   std::array<bridge::EgoSample, 4> samples{MakeSample(0), MakeSample(1), MakeSample(2), MakeSample(4)};
   LatencyStats stats;
   TickOutputRecord o;
+  o.has_lanes = true;  // a multi-lane session's O line, the longest one
+  o.surroundings = bridge::kMaxSurroundingVehicles;
+  o.surrounding_lanes.fill(static_cast<std::uint8_t>(kMaxRecordedLane));
   const long before = ecovil::testing::AllocationCount();
   for (int k = 0; k < 50; ++k) {
     w.WriteInputs(static_cast<std::uint64_t>(k), k, k, samples);

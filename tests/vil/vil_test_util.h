@@ -57,14 +57,19 @@ inline std::vector<std::string> StandinStartArgs(const core::Scenario& sc) {
 struct Observed {
   std::vector<bridge::SessionStatus> status;
   std::vector<bridge::EgoReference> references;
+  std::vector<bridge::Surroundings> surroundings;  // kept only when the monitor is asked to
 };
 
 // Listens on the car's topics (a CarBridge that never publishes an ego state) until stopped.
 class SessionMonitor {
  public:
   // security_dir: a DDS Security identity (DIR/car) for a secure session; empty: plain.
-  explicit SessionMonitor(int domain_id, std::string security_dir = "")
-      : security_dir_(std::move(security_dir)), thread_([this, domain_id] { Run(domain_id); }) {}
+  // keep_surroundings: Observed::surroundings holds every Surroundings received (else drained).
+  explicit SessionMonitor(int domain_id, std::string security_dir = "",
+                          bool keep_surroundings = false)
+      : security_dir_(std::move(security_dir)),
+        keep_surroundings_(keep_surroundings),
+        thread_([this, domain_id] { Run(domain_id); }) {}
   ~SessionMonitor() { Stop(); }
   void Stop() {
     stop_ = true;
@@ -90,10 +95,12 @@ class SessionMonitor {
       while (car.TakeReference(&ref)) observed_.references.push_back(ref);
       bridge::Surroundings sur;
       while (car.TakeSurroundings(&sur)) {
+        if (keep_surroundings_) observed_.surroundings.push_back(sur);
       }
     }
   }
   std::string security_dir_;
+  bool keep_surroundings_ = false;
   std::atomic<bool> stop_{false};
   std::mutex mu_;
   Observed observed_;

@@ -5,4 +5,5 @@ string<=64 ego_id             # DDS key in the IDL
 uint64 tick
 int64 sim_time_ms
 int64 stamp_ns
+int16 ego_lane_index          # the ego's lane after this tick's step (0 = rightmost)
 SurroundingVehicle[<=64] vehicles
