@@ -2,11 +2,13 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 include(GoogleTest)
 
-# ecovil_add_test(<name> SOURCES ... LIBS ... LABELS unit|sumo|dds|golden|slow ...)
+# ecovil_add_test(<name> SOURCES ... LIBS ... LABELS unit|sumo|dds|golden|slow ... [COST seconds])
+# COST: the measured wall time of the target's longest test, so that `ctest -j` starts it first
+# on a clean build (no cost data yet) instead of leaving it to the end of the run.
 # One executable per unit, tests discovered individually and labelled for `ctest -L`. SUMO_HOME is
 # set by tools/test.sh and by the SUMO adapter itself; LSAN_OPTIONS holds third-party suppressions.
 function(ecovil_add_test name)
-  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT;COST" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
@@ -25,8 +27,12 @@ function(ecovil_add_test name)
     set_property(GLOBAL APPEND PROPERTY ECOVIL_UNIT_TEST_TARGETS ${name})
   endif()
   set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  set(cost "")
+  if(T_COST)
+    set(cost " COST ${T_COST}")
+  endif()
   file(WRITE ${labels_file}
-       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\"${cost})\nendif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
 endfunction()
 

@@ -5,7 +5,7 @@ ecovil_add_test(run_test SOURCES run_test.cpp LIBS ecovil_experiment LABELS sumo
 ecovil_add_test(behaviour_sumo_test SOURCES behaviour_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 600)
 ecovil_add_test(sweep_test SOURCES sweep_test.cpp LIBS ecovil_experiment LABELS unit)
 target_compile_definitions(sweep_test PRIVATE ECOVIL_SWEEP_E2E=0)
-ecovil_add_test(sweep_e2e_test SOURCES sweep_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 900)
+ecovil_add_test(sweep_e2e_test SOURCES sweep_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 900 COST 40)
 target_compile_definitions(sweep_e2e_test PRIVATE ECOVIL_SWEEP_E2E=1 ECOVIL_EXE="$<TARGET_FILE:ecovil>")
 add_dependencies(sweep_e2e_test ecovil)
 ecovil_add_test(regression_test SOURCES regression_test.cpp LIBS ecovil_experiment LABELS golden sumo TIMEOUT 900)

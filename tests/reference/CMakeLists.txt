@@ -1,4 +1,4 @@
 ecovil_add_test(reference_transcription_test SOURCES transcription_test.cpp LIBS ecovil_reference LABELS unit)
 ecovil_add_test(reference_comparison_test SOURCES comparison_test.cpp LIBS ecovil_reference LABELS unit)
-ecovil_add_test(reference_comparison_slow_test SOURCES comparison_slow_test.cpp LIBS ecovil_reference LABELS slow)
+ecovil_add_test(reference_comparison_slow_test SOURCES comparison_slow_test.cpp LIBS ecovil_reference LABELS slow COST 130)
 ecovil_add_test(reference_fuel_test SOURCES fuel_reference_test.cpp LIBS ecovil_reference LABELS unit)

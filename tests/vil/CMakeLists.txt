@@ -27,7 +27,7 @@ endif()
 
 if(TARGET ecovil_standin)
   ecovil_add_test(vil_peachtree_test SOURCES vil_peachtree_test.cpp LIBS ecovil_vil nlohmann_json::nlohmann_json
-                  LABELS dds sumo slow TIMEOUT 600)
+                  LABELS dds sumo slow TIMEOUT 600 COST 270)
   target_compile_definitions(vil_peachtree_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>"
                              ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>")
   add_dependencies(vil_peachtree_test ecovil ecovil_standin)
