@@ -22,7 +22,8 @@ ecovil_add_test(lanes_hosted_sumo_test SOURCES lanes_hosted_sumo_test.cpp LIBS e
 ecovil_add_test(imported_run_test SOURCES imported_run_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
 # The replan log plans.csv of a CAV run (two Peachtree runs without plots, ~10 s).
 ecovil_add_test(plans_log_test SOURCES plans_log_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 300)
-# The lane outputs of a two-lane Peachtree run (issue 20): 6 humans and the ego for 70 s; ~2 s.
+# Lane outputs on a two-lane Peachtree (issue 20): a 70 s run with 6 humans, forced cut-ins
+# (conflict or not) and a forced lane change onto a vehicle (a collision); each < 1 s.
 ecovil_add_test(lanes_sumo_test SOURCES lanes_sumo_test.cpp LIBS ecovil_experiment LABELS sumo;lanes TIMEOUT 60)
 # cav-fuel (issue 22): a short Peachtree run, 3 humans and the fuel-aware CAV ego; ~5 s.
 ecovil_add_test(cav_fuel_sumo_test SOURCES cav_fuel_sumo_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 60)

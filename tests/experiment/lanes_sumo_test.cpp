@@ -1,9 +1,13 @@
 // The lane outputs of a real run (issue 20): Peachtree on two lanes with six humans ahead of an HV
 // ego for 70 s (the queue at the start signal and 35 s of discharge). SUMO's humans change lanes;
 // summary.json carries each vehicle's lane changes, time per lane and overtakers, and the run's
-// lane-change conflicts; trajectories.csv's lane column agrees with the counts.
+// lane-change conflicts; trajectories.csv's lane column agrees with the counts. Then lane changes
+// forced through libsumo (lane-change mode 0: no regard for others): a cut-in 1 m ahead of a
+// standing follower is one conflict, and a change onto a vehicle beside is a collision SUMO reports
+// (it checks again after the lane changes of a step) and the metrics count.
 
 #include <gtest/gtest.h>
+#include <libsumo/libsumo.h>
 
 #include <cmath>
 #include <fstream>
@@ -13,7 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "experiment/metrics.h"
 #include "experiment/run.h"
+#include "sim/corridor.h"
 #include "test_dirs.h"
 #include "testing/text.h"
 
@@ -115,6 +121,85 @@ TEST(LanesSumo, HumansChangeLanesAndTheSummaryCarriesConsistentLaneFields) {
   const std::string txt = ecovil::testing::ReadText(opt.run_dir + "/summary.txt");
   EXPECT_NE(txt.find("lane_changes"), std::string::npos) << txt;
   EXPECT_NE(txt.find("lane changes into a gap below 2.0 m"), std::string::npos) << txt;
+}
+
+// Peachtree on two lanes, humans "1", "2" and the ego standing in lane 0 before the red start
+// signal (3 m gaps, 4.5 m long), held at a standstill and changing no lane by themselves.
+struct Forced {
+  core::Scenario sc =
+      core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/peachtree.yaml",
+                         {"road.lanes=2", "traffic.virtual_vehicles=2", "max_duration_s=20"});
+  sim::Corridor c;
+  MetricsAccumulator m{sc};
+  std::string edge;
+  static sim::CorridorOptions Options(const std::string& tag) {
+    sim::CorridorOptions o;
+    o.work_dir = ecovil::testing::FreshTestDir(tag);
+    o.fcd_output = false;
+    o.tripinfo_output = false;
+    return o;
+  }
+  explicit Forced(const std::string& tag) : c(sc, Options(tag)) {
+    Step();  // the string departs
+    for (const char* id : {"1", "2", "ego"}) {
+      libsumo::Vehicle::setLaneChangeMode(id, 0);
+      libsumo::Vehicle::setSpeed(id, 0.0);
+    }
+    const std::string lane = libsumo::Vehicle::getLaneID("2");
+    edge = lane.substr(0, lane.rfind('_'));
+  }
+  void Step() {
+    c.Step();
+    m.Observe(core::ToSeconds(c.now_ms()), c.vehicles(), c.spat(), c.colliding_ids());
+  }
+  // "2" into lane 1 with its front `ahead_m` ahead of the front of vehicle `of`, then a step.
+  void MoveTwoToLaneOne(const std::string& of, double ahead_m) {
+    libsumo::Vehicle::moveTo("2", edge + "_1", libsumo::Vehicle::getLanePosition(of) + ahead_m);
+    Step();
+  }
+  void ChangeTwoToLaneZero() {
+    libsumo::Vehicle::changeLane("2", 0, 5.0);
+    for (int k = 0; k < 5; ++k) Step();
+  }
+};
+
+TEST(LanesSumo, AForcedCutInOneMetreAheadIsAConflictAndThreeMetresIsNot) {
+  {
+    Forced f("lanes_forced_cut_in");
+    ASSERT_EQ(f.c.ego().lane, 0);
+    f.MoveTwoToLaneOne("ego", 1.0 + 4.5);  // its rear 1 m ahead of the ego's front
+    ASSERT_EQ(f.c.vehicles()[1].lane, 1);
+    f.ChangeTwoToLaneZero();
+    EXPECT_EQ(f.c.vehicles()[1].lane, 0);
+    EXPECT_EQ(f.c.ego().leader_id, "2");
+    EXPECT_NEAR(f.c.ego().gap_m, 1.0, 0.05);
+    EXPECT_EQ(f.m.Find("2")->lane_changes, 2);  // out and back
+    EXPECT_EQ(f.m.lane_change_conflicts(), 1);  // back, 1 m ahead of the ego
+    EXPECT_EQ(f.m.total_collisions(), 0);
+  }
+  {
+    Forced f("lanes_forced_no_conflict");
+    f.MoveTwoToLaneOne("2", 0.0);  // beside its old place: 3 m gaps when it returns
+    f.ChangeTwoToLaneZero();
+    EXPECT_EQ(f.c.vehicles()[1].lane, 0);
+    EXPECT_NEAR(f.c.ego().gap_m, 3.0, 0.05);
+    EXPECT_EQ(f.m.Find("2")->lane_changes, 2);
+    EXPECT_EQ(f.m.lane_change_conflicts(), 0);
+  }
+}
+
+TEST(LanesSumo, AForcedLaneChangeOntoAVehicleIsACollision) {
+  Forced f("lanes_forced_collision");
+  f.MoveTwoToLaneOne("1", 0.0);  // beside "1"
+  f.ChangeTwoToLaneZero();       // onto it
+  bool reported = false;
+  for (const auto& e : f.c.collision_events()) {
+    reported = reported ||
+               ((e.collider == "2" && e.victim == "1") || (e.collider == "1" && e.victim == "2"));
+  }
+  EXPECT_TRUE(reported) << "SUMO reported no collision of 1 and 2";
+  EXPECT_GT(f.m.Find("2")->collisions, 0);
+  EXPECT_GT(f.m.Find("1")->collisions, 0);
 }
 
 }  // namespace
