@@ -213,8 +213,13 @@ void WriteRoutes(const core::Scenario& sc, const NetworkFiles& f) {
   w99_type("hv", w.cc0_m, w.cc1_s, "1", "", lc_mean);
   w99_type("glosa", w.cc0_m, w.cc1_s, "1", glosa_device, lc_mean);
   // Automated vehicles, one type per kind: commanded by the project each step (speed mode 32); the
-  // CF model is unused.
+  // CF model is unused. cav-fuel's type is written only when a vehicle of the string drives it, so
+  // that the committed files of the generated corridors (net/) stay as they were.
+  bool fuel_used = sc.ego_kind == core::DriverKind::kConnectedAutomatedFuel;
+  for (int k = 1; k <= sc.virtual_vehicles; ++k)
+    fuel_used = fuel_used || sc.VirtualKind(k) == core::DriverKind::kConnectedAutomatedFuel;
   for (const char* id : {"av", "cav", "cav-q", "cav-fuel"}) {
+    if (std::string_view(id) == "cav-fuel" && !fuel_used) continue;
     r << "  <vType id=\"" << id << "\" length=\"" << Num(sc.vehicle_length_m) << "\" minGap=\""
       << Num1(kAutomatedMinGap_m)
       << "\" accel=\"3.0\" decel=\"4.5\" emergencyDecel=\"9.0\" sigma=\"0\""
