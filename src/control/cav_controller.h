@@ -21,13 +21,26 @@ enum class TuningPolicy {
   kFixed,  // planner.r_des / dt_des_s / dt_fea_s as configured
 };
 
+// cav-fuel's search options: planner::FuelPlanOptions with the evaluation cap that bounds a
+// replan's cost (docs/controllers.md "cav-fuel": E23 costs about 5-25 us per evaluation by N, so
+// kCavFuelMaxEvaluations keeps the worst replan near 20 ms, a fifth of the 100 ms VIL step).
+inline constexpr int kCavFuelMaxEvaluations = 1000;
+[[nodiscard]] inline planner::FuelPlanOptions CavFuelPlanOptions() {
+  planner::FuelPlanOptions o;
+  o.max_evaluations = kCavFuelMaxEvaluations;
+  return o;
+}
+
 struct CavOptions {
-  planner::PlannerOptions planner;        // v2i_range_m = 0: behave as the AV
-  // kAuto: a vehicle within traffic_perception_m behind (upstream) and/or ahead (downstream) selects
+  planner::PlannerOptions planner;  // v2i_range_m = 0: behave as the AV
+  // kAuto: a vehicle within traffic_perception_m behind (upstream) and/or ahead (downstream)
+  // selects
   //   upstream only        -> upstream           (0.9, 5, 2)  the paper's "upstream traffic"
   //   upstream + downstream -> both              (0.9, 1, 2)  the paper's "upstream and downstream"
-  //   downstream only      -> downstream         (0.9, 1, 2)  not in the paper: a leader blocks early
-  //                                              entry (dt_des 1), a tight window keeps the schedule
+  //   downstream only      -> downstream         (0.9, 1, 2)  not in the paper: a leader blocks
+  //   early
+  //                                              entry (dt_des 1), a tight window keeps the
+  //                                              schedule
   //   none                 -> no_traffic         (0.9, 5, 20) the paper's "no traffic"
   TuningPolicy tuning_policy = TuningPolicy::kAuto;
   double traffic_perception_m = 100.0;
@@ -56,7 +69,7 @@ struct CavOptions {
   // (counted in CavFuelCounts). The same horizon, windows, car following (E14 min) and safety net.
   // The paper's CAV: false.
   bool fuel_aware = false;
-  planner::FuelPlanOptions fuel_plan;
+  planner::FuelPlanOptions fuel_plan = CavFuelPlanOptions();
   FuelModelParams fuel_model;  // MidSUV, grade 0
 
   // False (and *why = "field: problem") on a bad value; the constructor throws core::ConfigError.
