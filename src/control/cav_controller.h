@@ -22,8 +22,9 @@ enum class TuningPolicy {
 };
 
 // cav-fuel's search options: planner::FuelPlanOptions with the evaluation cap that bounds a
-// replan's cost (docs/controllers.md "cav-fuel": E23 costs about 5-25 us per evaluation by N, so
-// kCavFuelMaxEvaluations keeps the worst replan near 20 ms, a fifth of the 100 ms VIL step).
+// replan's cost (docs/controllers.md "cav-fuel": measured on both corridors, a capped replan takes
+// at most a few ms of CPU, median 0.2-0.3 ms, against the 100 ms VIL step; the uncapped 4000 gave
+// the same ego fuel within 0.05 percentage points).
 inline constexpr int kCavFuelMaxEvaluations = 1000;
 [[nodiscard]] inline planner::FuelPlanOptions CavFuelPlanOptions() {
   planner::FuelPlanOptions o;
@@ -32,15 +33,12 @@ inline constexpr int kCavFuelMaxEvaluations = 1000;
 }
 
 struct CavOptions {
-  planner::PlannerOptions planner;  // v2i_range_m = 0: behave as the AV
-  // kAuto: a vehicle within traffic_perception_m behind (upstream) and/or ahead (downstream)
-  // selects
+  planner::PlannerOptions planner;        // v2i_range_m = 0: behave as the AV
+  // kAuto: a vehicle within traffic_perception_m behind (upstream) and/or ahead (downstream) selects
   //   upstream only        -> upstream           (0.9, 5, 2)  the paper's "upstream traffic"
   //   upstream + downstream -> both              (0.9, 1, 2)  the paper's "upstream and downstream"
-  //   downstream only      -> downstream         (0.9, 1, 2)  not in the paper: a leader blocks
-  //   early
-  //                                              entry (dt_des 1), a tight window keeps the
-  //                                              schedule
+  //   downstream only      -> downstream         (0.9, 1, 2)  not in the paper: a leader blocks early
+  //                                              entry (dt_des 1), a tight window keeps the schedule
   //   none                 -> no_traffic         (0.9, 5, 20) the paper's "no traffic"
   TuningPolicy tuning_policy = TuningPolicy::kAuto;
   double traffic_perception_m = 100.0;
