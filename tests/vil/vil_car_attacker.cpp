@@ -1,0 +1,192 @@
+// vil_car_attacker: the attacks of issue 21 on the car side, as an outside participant would run
+// them, on the Cyclone DDS C API and the types idlc generates from idl/vil.idl (no project code).
+// One attack per run:
+//
+//   rogue-reference  an EgoReference for the ego at --speed-mps (and --accel-mps2), nothing else
+//   rogue-server     the same reference plus the server's other topics: session status and
+//                    surroundings of the ego (a participant that looks like the server)
+//   forged-spat      a SPaT of --signal, all green, at --rate-hz
+//   spat-flood       a SPaT of a new signal id per sample at --rate-hz
+//
+//   vil_car_attacker MODE --domain N --duration-s S [--rate-hz R] [--speed-mps V] [--signal ID]
+// Prints key=value lines: published, guid (the participant's GUID prefix), error.
+
+#include <dds/dds.h>
+#include <time.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "vil.h"
+
+namespace {
+
+struct Args {
+  std::string mode;
+  int domain = 0;
+  double duration_s = 3.0;
+  double rate_hz = 10.0;
+  double speed_mps = 27.5;
+  double accel_mps2 = 2.0;
+  std::string signal = "S1";
+  std::string ego_id = "ego";
+};
+
+std::int64_t MonoNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
+}
+
+void SleepUntil(std::int64_t t) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t / 1'000'000'000LL);
+  ts.tv_nsec = static_cast<long>(t % 1'000'000'000LL);
+  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+}
+
+bool Parse(int argc, char** argv, Args* a) {
+  if (argc < 2 || (argc % 2) != 0) return false;
+  a->mode = argv[1];
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    const char* v = argv[i + 1];
+    if (k == "--domain")
+      a->domain = std::atoi(v);
+    else if (k == "--duration-s")
+      a->duration_s = std::atof(v);
+    else if (k == "--rate-hz")
+      a->rate_hz = std::atof(v);
+    else if (k == "--speed-mps")
+      a->speed_mps = std::atof(v);
+    else if (k == "--accel-mps2")
+      a->accel_mps2 = std::atof(v);
+    else if (k == "--signal")
+      a->signal = v;
+    else if (k == "--ego-id")
+      a->ego_id = v;
+    else
+      return false;
+  }
+  return a->rate_hz > 0.0;
+}
+
+[[noreturn]] void Fail(const char* what, dds_return_t rc) {
+  std::printf("published=0\nerror=%s: %s\n", what, dds_strretcode(rc));
+  std::fflush(stdout);
+  std::_Exit(1);
+}
+
+// The QoS of idl/vil.idl's comments (what the car's readers request).
+dds_qos_t* Reliable(bool transient_local) {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, 0);
+  dds_qset_durability(q,
+                      transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  return q;
+}
+
+dds_entity_t Writer(dds_entity_t p, const dds_topic_descriptor_t* desc, const char* name,
+                    dds_qos_t* q) {
+  const dds_entity_t t = dds_create_topic(p, desc, name, q, nullptr);
+  if (t < 0) Fail("dds_create_topic", t);
+  const dds_entity_t w = dds_create_writer(p, t, q, nullptr);
+  if (w < 0) Fail("dds_create_writer", w);
+  dds_delete_qos(q);
+  return w;
+}
+
+void SetId(char* id, std::size_t n, const std::string& s) { std::snprintf(id, n, "%s", s.c_str()); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  if (!Parse(argc, argv, &a)) {
+    std::fprintf(stderr,
+                 "usage: vil_car_attacker MODE --domain N --duration-s S [options] (see "
+                 "the source)\n");
+    return 2;
+  }
+  const dds_entity_t p =
+      dds_create_participant(static_cast<dds_domainid_t>(a.domain), nullptr, nullptr);
+  if (p < 0) Fail("dds_create_participant", p);
+  dds_guid_t guid{};
+  (void)dds_get_guid(p, &guid);
+  std::printf("guid=");
+  for (int i = 0; i < 12; ++i) std::printf("%s%02x", i > 0 && i % 4 == 0 ? ":" : "", guid.v[i]);
+  std::printf("\n");
+  std::fflush(stdout);
+
+  const bool reference = a.mode == "rogue-reference" || a.mode == "rogue-server";
+  const bool server = a.mode == "rogue-server";
+  const bool spat = a.mode == "forged-spat" || a.mode == "spat-flood";
+  if (!reference && !spat) {
+    std::fprintf(stderr, "vil_car_attacker: unknown mode '%s'\n", a.mode.c_str());
+    return 2;
+  }
+  dds_entity_t ref_w = 0, status_w = 0, sur_w = 0, spat_w = 0;
+  if (reference)
+    ref_w = Writer(p, &ecovil_vil_EgoReference_desc, "ecovil_ego_reference", Reliable(false));
+  if (server) {
+    status_w = Writer(p, &ecovil_vil_SessionStatus_desc, "ecovil_session_status", Reliable(true));
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+    sur_w = Writer(p, &ecovil_vil_Surroundings_desc, "ecovil_surroundings", q);
+  }
+  if (spat) spat_w = Writer(p, &ecovil_vil_SignalPhaseTiming_desc, "ecovil_spat", Reliable(true));
+
+  const std::int64_t period = static_cast<std::int64_t>(1e9 / a.rate_hz);
+  const std::int64_t end = MonoNs() + static_cast<std::int64_t>(a.duration_s * 1e9);
+  long published = 0;
+  ecovil_vil_EgoReference r{};
+  ecovil_vil_SessionStatus st{};
+  ecovil_vil_Surroundings sur{};
+  ecovil_vil_SignalPhaseTiming sp{};
+  SetId(r.vehicle_id, sizeof r.vehicle_id, a.ego_id);
+  SetId(st.session_id, sizeof st.session_id, "rogue");
+  SetId(st.ego_id, sizeof st.ego_id, a.ego_id);
+  SetId(sur.ego_id, sizeof sur.ego_id, a.ego_id);
+  for (std::int64_t t0 = MonoNs(); MonoNs() < end; t0 += period) {
+    const std::int64_t now = dds_time();
+    if (reference) {
+      r.tick = static_cast<std::uint64_t>(published);
+      r.stamp_ns = now;
+      r.speed_mps = a.speed_mps;
+      r.accel_mps2 = a.accel_mps2;
+      r.mode = ecovil_vil_REFERENCE_MODE_FREE_FLOW;
+      if (dds_write(ref_w, &r) >= 0) ++published;
+    }
+    if (server) {
+      st.tick = r.tick;
+      st.stamp_ns = now;
+      st.ego_health = ecovil_vil_EGO_HEALTH_OK;
+      (void)dds_write(status_w, &st);
+      sur.tick = r.tick;
+      sur.stamp_ns = now + 100'000'000;
+      (void)dds_write(sur_w, &sur);
+    }
+    if (spat) {
+      if (a.mode == "spat-flood") {
+        std::snprintf(sp.signal_id, sizeof sp.signal_id, "flood-%ld", published);
+      } else {
+        SetId(sp.signal_id, sizeof sp.signal_id, a.signal);
+      }
+      sp.stamp_ns = now;
+      sp.event_state = ecovil_vil_PHASE_PROTECTED_MOVEMENT_ALLOWED;
+      sp.min_end_time_ms = sp.max_end_time_ms = sp.likely_end_time_ms = 3'600'000;
+      sp.time_to_change_ms = 3'600'000;
+      if (dds_write(spat_w, &sp) >= 0) ++published;
+    }
+    SleepUntil(t0 + period);
+  }
+  std::printf("published=%ld\n", published);
+  std::fflush(stdout);
+  dds_delete(p);
+  return 0;
+}
