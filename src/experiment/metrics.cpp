@@ -1,6 +1,8 @@
 #include "experiment/metrics.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "sim/network.h"
 
@@ -31,8 +33,9 @@ void MetricsAccumulator::Resize(std::size_t n) {
     m.window_start_s = window_start_s_;
     if (m.time_in_lane_s.empty()) m.time_in_lane_s.assign(static_cast<std::size_t>(lanes_), 0.0);
   }
-  seen_behind_.assign(n * n, 0);
-  overtook_.assign(n * n, 0);
+  pair_state_.assign(n * n, kNotSeen);
+  pos_m_.assign(n, 0.0);
+  human_.assign(n, 0);
   changed_lane_.assign(n, 0);
 }
 
@@ -166,21 +169,29 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
 }
 
 void MetricsAccumulator::CountOvertakes(const std::vector<sim::VehicleState>& vehicles) {
+  // O(n^2) pairs a step: positions copied into a contiguous scratch first (a VehicleState is large;
+  // 200 vehicles cost tens of microseconds a step read in place).
   const std::size_t n = vehicles.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const auto& a = vehicles[i];
-    if (!a.present) continue;
+    pos_m_[i] = vehicles[i].present ? vehicles[i].s_m : std::numeric_limits<double>::quiet_NaN();
+    human_[i] = vehicles[i].present && core::IsHumanDriven(vehicles[i].kind) ? 1 : 0;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = pos_m_[i];
+    if (std::isnan(a)) continue;
+    unsigned char* pair = &pair_state_[i * n];
+    int count = 0;
     for (std::size_t j = 0; j < n; ++j) {
-      const auto& h = vehicles[j];
-      if (j == i || !h.present || !core::IsHumanDriven(h.kind)) continue;
-      const std::size_t k = i * n + j;
-      if (h.s_m < a.s_m) {
-        seen_behind_[k] = 1;
-      } else if (h.s_m > a.s_m && seen_behind_[k] != 0 && overtook_[k] == 0) {
-        overtook_[k] = 1;
-        ++metrics_[i].overtaken_by;
+      if (human_[j] == 0 || j == i) continue;
+      const double h = pos_m_[j];
+      if (h < a) {
+        if (pair[j] == kNotSeen) pair[j] = kSeenBehind;
+      } else if (h > a && pair[j] == kSeenBehind) {
+        pair[j] = kOvertook;
+        ++count;
       }
     }
+    metrics_[i].overtaken_by += count;
   }
 }
 

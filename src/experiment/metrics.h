@@ -93,10 +93,12 @@ class MetricsAccumulator {
   bool have_prev_spat_ = false;
   int lanes_ = 1;  // scenario.RoadLanes()
   int lane_change_conflicts_ = 0;
-  // Overtaking, per ordered pair (i, j) at i * n + j: j was seen behind i; j has been counted as
-  // having overtaken i. Sized with the vehicles, never per step.
-  std::vector<unsigned char> seen_behind_;
-  std::vector<unsigned char> overtook_;
+  // Overtaking, per ordered pair (i, j) at i * n + j: whether j was seen behind i, and whether it
+  // has been counted as having overtaken i. Sized with the vehicles, never per step.
+  static constexpr unsigned char kNotSeen = 0, kSeenBehind = 1, kOvertook = 2;
+  std::vector<unsigned char> pair_state_;
+  std::vector<double> pos_m_;                // per vehicle this step: s_m, NaN when not present
+  std::vector<unsigned char> human_;         // per vehicle this step: present and human-driven
   std::vector<unsigned char> changed_lane_;  // per vehicle, this step
 };
 
