@@ -8,20 +8,26 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "test_dirs.h"
 #include "testing/alloc_counter.h"
+#include "testing/text.h"
 #include "vil/frame.h"
 #include "vil/session.h"
 
 namespace ecovil::vil {
 namespace {
 
-TEST(SessionTick, StatusAndOutputsDoNotAllocateAndSumosAllocationsDoNotGrow) {
-  const std::string dir = ecovil::testing::FreshTestDir("vil_tick_alloc");
-  ResolvedSession rs = ResolveSession(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/vil-short.yaml",
-                                      10, EgoControllerMode::kCav, dir);
+// 300 ticks of a car that waits 2 s at the start, then drives at 4 m/s, left_m to the left of the
+// start pose's line; returns the session's selected lane and SUMO's lane of the ego at the end.
+std::pair<int, int> RunTicks(const std::string& scenario_file, const std::string& dir,
+                             double left_m) {
+  ResolvedSession rs = ResolveSession(scenario_file, 10, EgoControllerMode::kCav, dir);
   rs.options.write_outputs = false;
   Session session(rs.scenario, rs.options);
   const TrackTransform tf = TrackTransform::FromScenario(rs.scenario.vil);
@@ -40,8 +46,9 @@ TEST(SessionTick, StatusAndOutputsDoNotAllocateAndSumosAllocationsDoNotGrow) {
     s.sequence_number = static_cast<std::uint32_t>(k);
     s.stamp_ns = now - 20'000'000;
     const double v = k < 20 ? 0.0 : 4.0;
-    const Pose p = NetworkToTrack(
-        {x0 + (k < 20 ? 0.0 : v * 0.1 * static_cast<double>(k - 20)), kLaneCentreY_m, 90.0}, tf);
+    const Pose p = NetworkToTrack({x0 + (k < 20 ? 0.0 : v * 0.1 * static_cast<double>(k - 20)),
+                                   kLaneCentreY_m + left_m, 90.0},
+                                  tf);
     s.x_m = p.x_m;
     s.y_m = p.y_m;
     s.heading_deg = p.heading_deg;
@@ -62,7 +69,7 @@ TEST(SessionTick, StatusAndOutputsDoNotAllocateAndSumosAllocationsDoNotGrow) {
       status_allocs += a2 - a1;
     }
   }
-  ASSERT_EQ(status.ego_health, bridge::EgoHealth::kOk) << "the synthetic car must be accepted";
+  EXPECT_EQ(status.ego_health, bridge::EgoHealth::kOk) << "the synthetic car must be accepted";
   EXPECT_EQ(status_allocs, 0) << "status / output record of the tick allocated";
   const std::size_t half = per_tick.size() / 2;
   double first = 0.0, second = 0.0;
@@ -74,6 +81,28 @@ TEST(SessionTick, StatusAndOutputsDoNotAllocateAndSumosAllocationsDoNotGrow) {
       "allocations per Session::Tick (libsumo step, moveToXY, controllers): %.1f then %.1f\n",
       first, second);
   EXPECT_LE(second, first * 1.5 + 5.0) << "allocations per tick grow over the session";
+  return {session.selected_lane(), session.ego().lane};
+}
+
+TEST(SessionTick, StatusAndOutputsDoNotAllocateAndSumosAllocationsDoNotGrow) {
+  const auto lanes = RunTicks(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/vil-short.yaml",
+                              ecovil::testing::FreshTestDir("vil_tick_alloc"), 0.0);
+  EXPECT_EQ(lanes, std::make_pair(0, 0));
+}
+
+// Issue 20: the same on two lanes with the car in lane 1 (the lane selection, the lanes of the
+// surroundings and of the output record allocate nothing either).
+TEST(SessionTick, OnTwoLanesTheLaneSelectionAllocatesNothingEither) {
+  const std::string dir = ecovil::testing::FreshTestDir("vil_tick_alloc_lanes");
+  std::filesystem::create_directories(dir);
+  std::string yaml =
+      ecovil::testing::ReadText(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/vil-short.yaml");
+  const auto at = yaml.find("\nroad:\n");
+  ASSERT_NE(at, std::string::npos);
+  yaml.insert(at + 7, "  lanes: 2\n");
+  std::ofstream(dir + "/two-lanes.yaml") << yaml;
+  const auto lanes = RunTicks(dir + "/two-lanes.yaml", dir + "/run", 3.2);
+  EXPECT_EQ(lanes, std::make_pair(1, 1)) << "selected lane, SUMO's lane of the ego";
 }
 
 }  // namespace
