@@ -91,7 +91,7 @@ def run_scenario(scenario_file, out_dir="", seed=None, ego_controller=None, v2i_
     The overrides are those of `ecovil run`, checked by the same function: seed (--seed),
     ego_controller, v2i_range_m (--v2i-range), automated_ids, no_automated and overrides, the
     scenario keys of --set as a dict {"controllers.av.time_headway_s": 0} or a list of "key=value"
-    strings. automated_controller (auto | av | cav | cav-q | glosa) is what the automated_ids
+    strings. automated_controller (auto | av | cav | cav-q | cav-fuel | glosa) is what the automated_ids
     vehicles run (the key traffic.automated_controller). A bad value of a keyword raises
     ValueError naming it; a bad scenario file or override ecovil.ConfigError (a RuntimeError)
     "<file>: <key>: <problem>". While another simulation runs in this process (another thread):

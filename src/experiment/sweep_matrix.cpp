@@ -324,7 +324,8 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
       if (!IsName(name)) traffic.Fail(name, "traffic level names use letters, digits and '-' only");
       TrafficLevel t;
       t.name = name;
-      if (tn[name].IsMap()) {  // name: {vehicles: [..], controller: auto|av|cav|cav-q|glosa}
+      // name: {vehicles: [..], controller: auto|av|cav|cav-q|cav-fuel|glosa}
+      if (tn[name].IsMap()) {
         core::StrictMap level = traffic.Map(name);
         t.automated_ids = level.List<int>("vehicles", true);
         const std::string c = level.Optional<std::string>("controller", "auto");
@@ -332,7 +333,7 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
           const auto k = core::ParseDriverKind(c);
           if (!k || *k == core::DriverKind::kHuman)
             level.Fail("controller",
-                       "unknown controller '" + c + "' (auto, av, cav, cav-q or glosa)");
+                       "unknown controller '" + c + "' (auto, av, cav, cav-q, cav-fuel or glosa)");
           t.controller = *k;
         }
         level.Finish();
@@ -392,7 +393,8 @@ SweepMatrix LoadSweepMatrix(const std::string& path) {
   for (const auto& e : m.List<std::string>("ego_controllers", true)) {
     const auto k = core::ParseDriverKind(e);
     if (!k)
-      m.Fail("ego_controllers", "unknown controller '" + e + "' (hv, av, cav, cav-q or glosa)");
+      m.Fail("ego_controllers",
+             "unknown controller '" + e + "' (hv, av, cav, cav-q, cav-fuel or glosa)");
     if (std::find(out.ego_controllers.begin(), out.ego_controllers.end(), *k) !=
         out.ego_controllers.end()) {
       m.Fail("ego_controllers", "'" + e + "' listed twice");
