@@ -55,7 +55,9 @@ struct BridgeOptions {
   // The car side (issue 21, VIL.md "The car believes only the server"): the car binds the first
   // reference writer whose sample is plausible (finite, speed -0.5 .. 60 m/s, |accel| <= 12 m/s^2)
   // and whose participant also writes the session status and the surroundings (as the server
-  // does); SPaT, surroundings and status are then taken from that participant only. A writer of
+  // does); SPaT, surroundings and status are then taken from that participant only (before a
+  // reference is bound: from a participant that writes all three of reference, status and
+  // surroundings). A writer of
   // the same participant re-created after this long a silence is followed; another participant
   // only after the bound writer has left (unmatched) and by the same arming rule.
   std::int64_t reference_hand_over_ns = 1'000'000'000;

@@ -179,16 +179,22 @@ bool WriterGuard::Admit(const char* key, std::size_t key_capacity, std::uint64_t
 
 bool WriterGuard::AdmitFollower(const Slot& slot, std::uint64_t handle, const void* sample) {
   GuidPrefix leader{};
-  if (options_.follow->BoundParticipant(&leader) &&
-      std::memcmp(slot.guid.data(), leader.data(), leader.size()) == 0) {
+  const WriterGuard& f = *options_.follow;
+  const bool bound = f.BoundParticipant(&leader);
+  // Nothing bound yet (a session whose server writes no reference, e.g. --ego-controller none):
+  // a participant that the leader's arming would take, with a writer of the leader's topic.
+  GuidPrefix mine{};
+  std::memcpy(mine.data(), slot.guid.data(), mine.size());
+  if (bound ? mine == leader
+            : f.HasWriterOf(mine) &&
+                  (!f.options().arm_participant || f.options().arm_participant(mine))) {
     admitted_.fetch_add(1, std::memory_order_relaxed);
     return true;
   }
   foreign_.fetch_add(1, std::memory_order_relaxed);
   Claim(handle, sample,
-        options_.follow->bound_writer() == 0
-            ? "no server bound yet (the participant of the bound reference writer is the server)"
-            : "not of the server's participant (the bound reference writer's)");
+        bound ? "not of the server's participant (the bound reference writer's)"
+              : "no server bound yet and its participant does not write the server's other topics");
   return false;
 }
 

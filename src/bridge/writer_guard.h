@@ -78,8 +78,10 @@ struct WriterGuardOptions {
   // restarted server; a writer of another participant never takes over while it lives).
   bool release_when_gone = false;
   // A follower binds nothing itself: it admits only writers of the participant bound by `follow`
-  // (the car's SPaT, surroundings and status follow its reference binding); nothing while that
-  // one has nothing bound. Must outlive this guard's reader.
+  // (the car's SPaT, surroundings and status follow its reference binding); while that one has
+  // nothing bound (a server that writes no reference), writers of a participant that has a
+  // writer on follow's topic and passes follow's arm_participant. Must outlive this guard's
+  // reader.
   const WriterGuard* follow = nullptr;
 };
 
