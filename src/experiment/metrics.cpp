@@ -153,22 +153,28 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
   const auto tight = [&](const sim::VehicleState& v) {
     return v.gap_m >= 0.0 && v.gap_m < min_gap_m;
   };
+  const auto at_speed = [&](const sim::VehicleState& a, const sim::VehicleState& b) {
+    return std::max(a.speed_mps, b.speed_mps) > options_.moving_speed_mps;
+  };
   for (std::size_t i = 0; i < vehicles.size(); ++i) {
     if (changed_lane_[i] == 0) continue;
-    bool conflict = tight(vehicles[i]);
+    const auto& c = vehicles[i];
+    bool conflict = tight(c) && c.speed_mps > options_.moving_speed_mps;
     for (std::size_t j = 0; j < vehicles.size() && !conflict; ++j) {
       const auto& f = vehicles[j];
-      conflict = j != i && f.present && f.leader_id == vehicles[i].id && tight(f);
+      conflict = j != i && f.present && f.leader_id == c.id && tight(f) && at_speed(c, f);
     }
     if (conflict) ++lane_change_conflicts_;
   }
-  CountOvertakes(vehicles);
+  CountOvertakes(vehicles, window_known && t_s > window_start_s_ + 1e-9);
   prev_state_.resize(spat.size());
   for (std::size_t k = 0; k < spat.size(); ++k) prev_state_[k] = spat[k].state;
   have_prev_spat_ = true;
 }
 
-void MetricsAccumulator::CountOvertakes(const std::vector<sim::VehicleState>& vehicles) {
+void MetricsAccumulator::CountOvertakes(const std::vector<sim::VehicleState>& vehicles,
+                                        bool counting) {
+  if (!counting) return;  // before the start signal's green
   // O(n^2) pairs a step: positions copied into a contiguous scratch first (a VehicleState is large;
   // 200 vehicles cost tens of microseconds a step read in place).
   const std::size_t n = vehicles.size();

@@ -40,6 +40,8 @@ struct VehicleMetrics {
   std::vector<double> time_in_lane_s;
   // Distinct human-driven vehicles (core::IsHumanDriven) that were behind this one (smaller s_m) at
   // a step both were present in and ahead of it (larger s_m) at a later such step; each once.
+  // Counted from the start signal's green on (the window's start): humans pulling up beside the
+  // queue in an empty lane during the initial red are no overtaking.
   int overtaken_by = 0;
 };
 
@@ -61,9 +63,12 @@ class MetricsAccumulator {
   [[nodiscard]] const VehicleMetrics* Find(const std::string& id) const;
   [[nodiscard]] int total_collisions() const;
   [[nodiscard]] int total_red_violations() const;
-  // Lane changes (as counted in lane_changes) that left the changing vehicle a bumper-to-bumper
-  // gap below scenario.lane_change.min_gap_m to its new leader, or its new follower (a present
-  // vehicle whose leader it is) such a gap to it; one per change. Only vehicles of the string are
+  // Lane changes (as counted in lane_changes) at speed that left the changing vehicle a
+  // bumper-to-bumper gap below scenario.lane_change.min_gap_m to its new leader, or its new
+  // follower (a present vehicle whose leader it is) such a gap to it; one per change. "At speed":
+  // the changer or that follower faster than MetricsOptions::moving_speed_mps (a change inside a
+  // standing queue into a gap at least the driver's own standstill gap is SUMO's normal queueing,
+  // measured: 1.3 and 1.9 m gaps of a driver with CC0 1.28 m). Only vehicles of the string are
   // seen (an imported network's own traffic is not).
   [[nodiscard]] int lane_change_conflicts() const { return lane_change_conflicts_; }
 
@@ -81,7 +86,7 @@ class MetricsAccumulator {
   void Resize(std::size_t n);
   // Whether a reading of `v`'s lane is on a route edge (generated road: always).
   [[nodiscard]] bool OnRouteEdge(const sim::VehicleState& v) const;
-  void CountOvertakes(const std::vector<sim::VehicleState>& vehicles);
+  void CountOvertakes(const std::vector<sim::VehicleState>& vehicles, bool counting);
   core::Scenario scenario_;
   MetricsOptions options_;
   double window_start_s_;

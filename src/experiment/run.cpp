@@ -100,7 +100,17 @@ static ordered_json CorridorJson(const core::CorridorDescription& c) {
 static ordered_json HumanDriversJson(const core::Scenario& sc) {
   ordered_json a = ordered_json::array();
   for (const auto& d : core::DrawHumanDrivers(sc)) {
-    a.push_back({{"id", d.vehicle_id}, {"speed_factor", d.speed_factor}, {"cc0_m", d.cc0_m}, {"cc1_s", d.cc1_s}});
+    ordered_json driver = {{"id", d.vehicle_id},
+                           {"speed_factor", d.speed_factor},
+                           {"cc0_m", d.cc0_m},
+                           {"cc1_s", d.cc1_s}};
+    // Lane changing terms (LC2013), used and listed only on a road with several lanes.
+    if (sc.RoadLanes() > 1) {
+      driver["lc_speed_gain"] = d.lc_speed_gain;
+      driver["lc_keep_right"] = d.lc_keep_right;
+      driver["lc_cooperative"] = d.lc_cooperative;
+    }
+    a.push_back(std::move(driver));
   }
   return a;
 }
@@ -126,7 +136,8 @@ std::string ResolvedConfigJson(const core::Scenario& sc, const RunOptions& optio
           {"cc8_mps2", sc.w99.cc8_mps2},
           {"cc9_mps2", sc.w99.cc9_mps2}}},
         {"human_distributions",
-         "truncated normal at +-2 sd: speed factor around 1, CC0 and CC1 around the w99 set"},
+         "truncated normal at +-2 sd: speed factor around 1, CC0 and CC1 around the w99 set; on "
+         "several lanes the LC2013 terms around traffic.lane_change (>= 0, cooperative <= 1)"},
         {"human_drivers", HumanDriversJson(sc)},
         {"fuel_primary_model", "MidSUV"},
         {"measurement_window",

@@ -1,4 +1,5 @@
 ecovil_add_test(metrics_test SOURCES metrics_test.cpp LIBS ecovil_experiment LABELS unit)
+ecovil_add_test(lane_change_draw_test SOURCES lane_change_draw_test.cpp LIBS ecovil_experiment nlohmann_json::nlohmann_json LABELS unit lanes)
 ecovil_add_test(controller_behaviour_test SOURCES controller_behaviour_test.cpp LIBS ecovil_experiment ecovil_testing_alloc LABELS unit)
 ecovil_add_test(corridor_run_test SOURCES corridor_run_test.cpp LIBS ecovil_experiment LABELS unit)
 ecovil_add_test(run_test SOURCES run_test.cpp LIBS ecovil_experiment LABELS sumo TIMEOUT 600)

@@ -169,13 +169,26 @@ TEST(LanesSumo, AForcedCutInOneMetreAheadIsAConflictAndThreeMetresIsNot) {
     ASSERT_EQ(f.c.ego().lane, 0);
     f.MoveTwoToLaneOne("ego", 1.0 + 4.5);  // its rear 1 m ahead of the ego's front
     ASSERT_EQ(f.c.vehicles()[1].lane, 1);
+    for (const char* id : {"2", "ego"}) libsumo::Vehicle::setSpeed(id, 2.0);  // at speed
+    for (int k = 0; k < 8; ++k) f.Step();
     f.ChangeTwoToLaneZero();
     EXPECT_EQ(f.c.vehicles()[1].lane, 0);
     EXPECT_EQ(f.c.ego().leader_id, "2");
-    EXPECT_NEAR(f.c.ego().gap_m, 1.0, 0.05);
+    EXPECT_GT(f.c.ego().speed_mps, 1.0);
+    EXPECT_LT(f.c.ego().gap_m, 2.0);
     EXPECT_EQ(f.m.Find("2")->lane_changes, 2);  // out and back
-    EXPECT_EQ(f.m.lane_change_conflicts(), 1);  // back, 1 m ahead of the ego
+    EXPECT_EQ(f.m.lane_change_conflicts(), 1);  // back, 1 m ahead of the moving ego
     EXPECT_EQ(f.m.total_collisions(), 0);
+  }
+  {
+    // The same 1 m inside a standing queue: SUMO's queueing, no conflict.
+    Forced f("lanes_forced_standing");
+    f.MoveTwoToLaneOne("ego", 1.0 + 4.5);
+    f.ChangeTwoToLaneZero();
+    EXPECT_EQ(f.c.ego().leader_id, "2");
+    EXPECT_NEAR(f.c.ego().gap_m, 1.0, 0.05);
+    EXPECT_EQ(f.m.Find("2")->lane_changes, 2);
+    EXPECT_EQ(f.m.lane_change_conflicts(), 0);
   }
   {
     Forced f("lanes_forced_no_conflict");
