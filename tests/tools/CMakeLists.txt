@@ -2,7 +2,7 @@
 # sweep directory written by the test itself; the static checks of tools/test.sh (test_checks.py).
 add_test(NAME tools_python
          COMMAND ${ECOVIL_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(tools_python PROPERTIES LABELS "python;tools" TIMEOUT 300 COST 75
+set_tests_properties(tools_python PROPERTIES LABELS "python;tools" TIMEOUT 300 COST 35
                      ENVIRONMENT "ECOVIL_SOURCE_DIR=${PROJECT_SOURCE_DIR};SUMO_HOME=/usr/share/sumo")
 
 # docs/scenario-format.md's key tables are those the field list generates (tools/scenario_doc), and

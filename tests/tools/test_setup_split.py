@@ -21,7 +21,9 @@ BUILD_NEEDS = {"cmake", "build-essential", "sumo", "cyclonedds-dev", "coinor-lib
 
 def bash_array(script, name):
     """The elements of a bash array as bash itself parses the script's definition."""
-    code = f'eval "$(sed -n "/^{name}=(/,/^)/p" "$1")"; printf "%s\\n" "${{{name}[@]}}"'
+    # A one-line array ends on its own line (the range would run to the script's end and eval it).
+    code = (f'eval "$(sed -n -e "/^{name}=(.*)/{{p;q}}" -e "/^{name}=(/,/^)/p" "$1")"; '
+            f'printf "%s\\n" "${{{name}[@]}}"')
     r = subprocess.run(["bash", "-c", code, "x", script], capture_output=True, text=True,
                        timeout=30, check=True)
     return [line for line in r.stdout.splitlines() if line]
