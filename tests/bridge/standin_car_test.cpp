@@ -4,10 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "bridge/writer_guard.h"
 
 namespace ecovil::standin {
 namespace {
@@ -262,6 +267,67 @@ TEST(LaneSchedule, TheCarDrivesTheOffsetToTheLeftOfTheTrackAndNoScheduleIsNoOffs
   const bridge::EgoState n = north.Measure();
   EXPECT_NEAR(n.x_m, 10.0 - 1.5 * 3.2, 1e-12);
   EXPECT_NEAR(n.y_m, -1.6 + 50.0, 1e-12);
+}
+
+TEST(PhaseTarget, AlignsToTheDeadlineOnModelStepsAndRefusesStampsFarFromNow) {
+  PhaseClock c;
+  c.now_wall_ns = 1'700'000'000'000'000'000;
+  c.now_loop_ns = 2'000'000'000;
+  c.step_ns = 5'000'000;
+  c.period_ns = 100'000'000;
+  // Deadline 80 ms ahead, lead 10 ms: measure at +70 ms (a whole step).
+  EXPECT_EQ(PhaseTarget(c.now_wall_ns + 80'000'000, 10'000'000, c), c.now_loop_ns + 70'000'000);
+  // Not on a step: rounded down. Already past: the next period.
+  EXPECT_EQ(PhaseTarget(c.now_wall_ns + 83'000'000, 10'000'000, c), c.now_loop_ns + 70'000'000);
+  EXPECT_EQ(PhaseTarget(c.now_wall_ns + 5'000'000, 10'000'000, c), c.now_loop_ns + 95'000'000);
+  // 0.9 s behind: a few periods later in one step, still after now.
+  const auto late = PhaseTarget(c.now_wall_ns - 900'000'000, 0, c);
+  ASSERT_TRUE(late.has_value());
+  EXPECT_GT(*late, c.now_loop_ns);
+  EXPECT_LE(*late, c.now_loop_ns + c.period_ns);
+  // A day ahead (stalled publishing), zero (spun the loop), the int64 extremes: refused.
+  for (const std::int64_t bad :
+       {c.now_wall_ns + 86'400'000'000'000, std::int64_t{0},
+        std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::min()}) {
+    EXPECT_FALSE(PhaseTarget(bad, 10'000'000, c).has_value()) << bad;
+  }
+  c.now_wall_ns = std::numeric_limits<std::int64_t>::min();
+  EXPECT_FALSE(PhaseTarget(std::numeric_limits<std::int64_t>::max(), 0, c).has_value());
+}
+
+// The car's SPaT / surroundings / status readers follow the reference binding (issue 21).
+TEST(WriterGuardFollower, AdmitsOnlyTheParticipantBoundOnTheLeader) {
+  bridge::WriterGuardOptions lo;
+  lo.key = "ego";
+  lo.what = "ego reference";
+  lo.same_participant_only = true;
+  lo.release_when_gone = true;
+  bridge::WriterGuard leader(lo, 0, 8);
+  bridge::WriterGuardOptions fo;
+  fo.any_key = true;
+  fo.what = "SPaT";
+  fo.follow = &leader;
+  bridge::WriterGuard spat(fo, 0, 8);
+  std::array<std::uint8_t, 16> server{}, rogue{};
+  server.fill(0x11);
+  rogue.fill(0x22);
+  ASSERT_TRUE(leader.Verify(1, server));
+  ASSERT_TRUE(leader.Verify(2, rogue));
+  ASSERT_TRUE(spat.Verify(10, server));
+  ASSERT_TRUE(spat.Verify(20, rogue));
+  // Before a binding, a participant with a writer on the leader's topic is taken (no rule set).
+  EXPECT_TRUE(spat.Admit("S1", 8, 10, 0));
+  ASSERT_TRUE(leader.Admit("ego", 8, 1, 0));  // the server's reference binds
+  EXPECT_TRUE(spat.Admit("S1", 8, 10, 1));
+  EXPECT_TRUE(spat.Admit("S9", 8, 10, 2));                 // any signal id
+  EXPECT_FALSE(spat.Admit("S1", 8, 20, 3));                // the rogue's forged SPaT
+  EXPECT_FALSE(spat.Admit("S1", 8, 30, 4));                // an unmatched writer
+  EXPECT_FALSE(leader.Admit("ego", 8, 2, 5'000'000'000));  // no hand-over to the rogue
+  const bridge::WriterGuardCounters c = spat.Counters();
+  EXPECT_EQ(c.admitted, 3u);
+  EXPECT_EQ(c.foreign_writer, 1u);
+  EXPECT_EQ(c.unverified_writer, 1u);
+  EXPECT_EQ(c.claimants, 1u);
 }
 
 }  // namespace
