@@ -167,6 +167,14 @@ VilBridge::VilBridge(const BridgeOptions& o)
       status_writer_(participant_, topics_.session_status, SessionStatusQos(o.qos),
                      status_events_.listener()) {}
 
+std::string VilBridge::ParticipantPrefixText() const {
+  dds_guid_t g{};
+  if (dds_get_guid(participant_.handle(), &g) < 0) return "";
+  GuidPrefix p{};
+  std::memcpy(p.data(), g.v, p.size());
+  return GuidPrefixText(p);
+}
+
 std::uint64_t VilBridge::OutputIncompatibleQos() const {
   return surroundings_events_.incompatible_qos() + spat_events_.incompatible_qos() +
          reference_events_.incompatible_qos() + status_events_.incompatible_qos();

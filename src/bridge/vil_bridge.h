@@ -147,6 +147,8 @@ class VilBridge {
   void FillFaults(FaultCounters* faults) const;
   [[nodiscard]] const std::string& ego_id() const { return ego_id_; }
   [[nodiscard]] const Participant& participant() const { return participant_; }
+  // This participant's GUID prefix, as a car pins it (`ecovil_standin --server-writer`).
+  [[nodiscard]] std::string ParticipantPrefixText() const;
   [[nodiscard]] dds_entity_t ego_reader_handle() const { return ego_reader_.handle(); }
 
  private:

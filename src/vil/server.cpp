@@ -320,6 +320,10 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   }
   bridge::VilBridge bridge(bo);
   std::fprintf(stderr,
+               "ecovil serve: server participant %s (a car believes only it: ecovil_standin "
+               "--server-writer %s)\n",
+               bridge.ParticipantPrefixText().c_str(), bridge.ParticipantPrefixText().c_str());
+  std::fprintf(stderr,
                "ecovil serve: ego unbound: waiting for a writer at the start pose (track x %.2f m, "
                "y %.2f m, within %.1f m, at most %.1f m/s)%s%s\n",
                start.track.x_m, start.track.y_m, kArmingToleranceM, kArmingMaxSpeedMps,
