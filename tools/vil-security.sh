@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # DDS Security material for a VIL session (Cyclone DDS builtin plugins, OMG DDS Security 1.1).
 #   tools/vil-security.sh init DIR [--days N] [--domains MIN-MAX]
+#   tools/vil-security.sh add-car DIR NAME [--days N]   one more car identity, DIR/cars/NAME:
+#       its own certificate (subject CN=NAME) and permissions of that subject (write the ego state
+#       only, read the server's topics), signed by DIR's CA
 # makes, with openssl:
 #   DIR/ca/          the project CA (ca.pem, ca_key.pem): keep ca_key.pem off the car
 #   DIR/governance.xml, DIR/server/permissions.xml, DIR/car/permissions.xml (the signed inputs)
@@ -17,9 +20,24 @@ set -euo pipefail
 # (Cyclone 0.10's XML parser refuses two sibling elements on one line, e.g. <min>..</min><max>..</max>:
 # every element below has a line of its own.)
 
-usage() { echo "usage: $0 init DIR [--days N] [--domains MIN-MAX]" >&2; exit 2; }
-[ $# -ge 2 ] && [ "$1" = init ] || usage
+usage() {
+  echo "usage: $0 init DIR [--days N] [--domains MIN-MAX]" >&2
+  echo "       $0 add-car DIR NAME [--days N]" >&2
+  exit 2
+}
+[ $# -ge 2 ] && { [ "$1" = init ] || [ "$1" = add-car ]; } || usage
+cmd="$1"
 dir="$2"; shift 2
+car_name=""
+if [ "$cmd" = add-car ]; then
+  [ $# -ge 1 ] || usage
+  car_name="$1"; shift
+  # The name is the certificate's CN and the permissions' grant name: letters, digits, '_' '-'.
+  if ! [[ "$car_name" =~ ^[A-Za-z0-9_-]{1,64}$ ]] || [ "$car_name" = server ] || [ "$car_name" = ca ]; then
+    echo "$0: add-car: '$car_name' is not a car name (1..64 of A-Z a-z 0-9 _ -, not server or ca)" >&2
+    exit 2
+  fi
+fi
 days=3650
 # Every id `ecovil serve --domain` accepts (bridge::kMaxDomainId): Cyclone 0.10 refuses a governance
 # with ids above 230.
@@ -39,7 +57,15 @@ if ! [[ "$domains" == *-* && "$dmin" =~ ^[0-9]{1,3}$ && "$dmax" =~ ^[0-9]{1,3}$ 
   exit 2
 fi
 dmin="$((10#$dmin))"; dmax="$((10#$dmax))"
-mkdir -p "$dir/ca" "$dir/server" "$dir/car"
+if [ "$cmd" = add-car ]; then
+  # The domains of the existing governance (init's --domains), the CA of init.
+  [ -f "$dir/ca/ca_key.pem" ] && [ -f "$dir/governance.xml" ] ||
+    { echo "$0: add-car: $dir has no CA and governance: run '$0 init $dir' first" >&2; exit 1; }
+  dmin="$(sed -n 's:.*<min>\([0-9]*\)</min>.*:\1:p' "$dir/governance.xml" | head -1)"
+  dmax="$(sed -n 's:.*<max>\([0-9]*\)</max>.*:\1:p' "$dir/governance.xml" | head -1)"
+else
+  mkdir -p "$dir/ca" "$dir/server" "$dir/car"
+fi
 chmod 700 "$dir/ca"
 cd "$dir"
 
@@ -47,6 +73,7 @@ subj_ca="/C=DE/O=ecovil/CN=ecovil project CA"
 not_before="$(date -u +%Y-%m-%dT%H:%M:%S)"
 not_after="$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)"
 
+if [ "$cmd" = init ]; then
 # ---- CA (identity CA and permissions CA are the same project CA)
 openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -days "$days" \
   -keyout ca/ca_key.pem -out ca/ca.pem -subj "$subj_ca" 2> /dev/null
@@ -94,6 +121,7 @@ cat > governance.xml <<EOF
   </domain_access_rules>
 </dds>
 EOF
+fi
 
 topics() { for t in "$@"; do printf '            <topic>%s</topic>\n' "$t"; done; }
 permissions() {  # name subject "publish topics" "subscribe topics"
@@ -135,6 +163,27 @@ EOF
 
 server_out="ecovil_surroundings ecovil_spat ecovil_ego_reference ecovil_session_status"
 car_out="ecovil_ego_state"
+# add-car NAME: one more car identity, DIR/cars/NAME, its own certificate (CN=NAME) and signed
+# permissions for that subject: publish the ego state only, read the server's topics.
+if [ "$cmd" = add-car ]; then
+  who="cars/$car_name"
+  [ -e "$who" ] && { echo "$0: add-car: $dir/$who exists (one identity per car name)" >&2; exit 1; }
+  mkdir -p "$who"
+  openssl req -new -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes \
+    -keyout "$who/identity_key.pem" -out "$who/identity.csr" -subj "/C=DE/O=ecovil/CN=$car_name" 2> /dev/null
+  openssl x509 -req -days "$days" -in "$who/identity.csr" -CA ca/ca.pem -CAkey ca/ca_key.pem \
+    -CAcreateserial -CAserial ca/ca.srl -out "$who/identity.pem" 2> /dev/null
+  rm -f "$who/identity.csr"
+  chmod 600 "$who/identity_key.pem"
+  permissions "car_$car_name" "C=DE,O=ecovil,CN=$car_name" "$car_out" "$server_out" > "$who/permissions.xml"
+  openssl smime -sign -in "$who/permissions.xml" -text -out "$who/permissions.p7s" \
+    -signer ca/ca.pem -inkey ca/ca_key.pem
+  openssl smime -sign -in governance.xml -text -out "$who/governance.p7s" -signer ca/ca.pem -inkey ca/ca_key.pem
+  cp ca/ca.pem "$who/identity_ca.pem"
+  cp ca/ca.pem "$who/permissions_ca.pem"
+  echo "vil-security: car identity CN=$car_name in $(pwd)/$who (ecovil_standin --security $(pwd)/$who)"
+  exit 0
+fi
 for who in server car; do
   subj="/C=DE/O=ecovil/CN=$who"
   openssl req -new -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes \
