@@ -47,6 +47,9 @@ double SafetyBound(double distance_m, double v, double dt_s, double decel_mps2, 
   return std::max({BrakingDistanceBound(distance_m, v, dt_s, decel_mps2), exact_stop, min_accel_mps2});
 }
 
+// cav-fuel: below this speed the vehicle is standing (the departure rule in RefineForFuel).
+constexpr double kStandstillMps = 0.5;
+
 // The MidSUV rate at grade 0 for planner::SolveFuelTiming; context = a control::FuelModelParams.
 double MidSuvRate(double speed_mps, double accel_mps2, const void* context) {
   return FuelRate(speed_mps, accel_mps2, 0.0, *static_cast<const FuelModelParams*>(context));
@@ -144,6 +147,14 @@ void CavController::RefineForFuel(const planner::VehicleState& state) {
           : std::numeric_limits<double>::quiet_NaN();
   if (!std::isfinite(a_ff)) {
     ++fuel_counts_.fallbacks;  // the analytic plan drives
+    return;
+  }
+  // From rest the refined plan may not leave later than the analytic one. Under MidSUV standing
+  // costs the floor rate, as creeping does, so each replan of a standing vehicle finds departing
+  // a little later as cheap and the receding horizon keeps postponing it (measured: standing 55 s
+  // at a line inside its green, +18 s travel time on Peachtree behind cav-fuel traffic, seed 4).
+  if (v0 < kStandstillMps && a_ff < plan.a_ff_mps2) {
+    ++fuel_counts_.fallbacks;
     return;
   }
   ++fuel_counts_.tracked;

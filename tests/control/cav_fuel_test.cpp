@@ -191,6 +191,25 @@ TEST(CavFuel, AStopAtALineWithNoGreenAheadIsRefinedAndEndsBeforeTheLine) {
   EXPECT_EQ(c.tracked + c.fallbacks + c.not_refined, 300);  // a replan every step (100 ms)
 }
 
+TEST(CavFuel, FromRestNeverLeavesLaterThanCav) {
+  // Standing costs MidSUV's floor rate, as creeping does: a refined plan from rest that departs
+  // later is not tracked (RefineForFuel), so the receding horizon cannot postpone the departure.
+  int deferred = 0;
+  for (int k = 0; k <= 40; ++k) {
+    const double t_s = 0.5 * k;
+    for (const double s_m : {0.0, 150.0, 195.0}) {
+      CavController cav(Options(false)), fuel(Options(true));
+      const ControllerInput in = ApproachInput(t_s, s_m, 0.0);
+      (void)cav.Step(in, kStepMs);
+      (void)fuel.Step(in, kStepMs);
+      EXPECT_GE(fuel.info().a_ref_mps2, cav.info().a_ref_mps2 - 1e-12)
+          << t_s << " s, " << s_m << " m";
+      deferred += fuel.fuel_counts().fallbacks;
+    }
+  }
+  EXPECT_GT(deferred, 0) << "no state at rest where the refined plan would depart later";
+}
+
 TEST(CavFuel, BadFuelPlanOptionsThrow) {
   CavOptions o = Options(true);
   o.fuel_plan.samples_per_segment = 0;
