@@ -96,9 +96,10 @@ struct CavStepInfo {
   double a_ff_mps2 = 0.0;  // the a_FF behind a_ref_mps2: plan.a_ff_mps2, or the refined plan's
 };
 
-// cav-fuel replans since construction / Reset(): refined and tracked, refinement not usable
-// (status kInfeasible / kInvalidInput or a non-finite a_FF: the analytic plan drove), and replans
-// not refined because the planner had no trajectory to start from (best effort / fallback).
+// cav-fuel replans since construction / Reset(): refined and tracked; fell back to the analytic
+// plan (status kInfeasible / kInvalidInput, a non-finite a_FF, or a standing vehicle whose refined
+// plan would leave later than the analytic one); and not refined because the planner had no
+// trajectory to start from (best effort / fallback).
 struct CavFuelCounts {
   int tracked = 0;
   int fallbacks = 0;
