@@ -48,6 +48,7 @@ void PrintVersion() {
 
 int main(int argc, char** argv) {
   using namespace ecovil::app;
+  (void)ecovil::core::DataDir();  // where the scripts are, before the binary can be replaced
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     PrintUsage(argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;

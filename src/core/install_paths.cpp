@@ -42,7 +42,9 @@ bool IsBuildTreeBinary() {
   return !self.empty() && IsInside(fs::path(self), fs::path(build::kBinaryDir));
 }
 
-std::string DataDir() {
+namespace {
+
+std::string ResolveDataDir() {
   if (const char* env = std::getenv("ECOVIL_DATA_DIR"); env && *env) return env;
   if (IsBuildTreeBinary()) return build::kSourceDir;
   const std::string self = LoadedBinaryPath();
@@ -55,6 +57,16 @@ std::string DataDir() {
     if (dir == dir.root_path()) break;
   }
   return {};
+}
+
+}  // namespace
+
+// Resolved once, at the first call (main() makes it early): a binary rebuilt while it runs (a long
+// sweep during development) reads /proc/self/exe as ".../ecovil (deleted)" afterwards, which lies
+// in no tree, and its report step found no tools/report.py.
+std::string DataDir() {
+  static const std::string dir = ResolveDataDir();
+  return dir;
 }
 
 std::string ToolScript(const std::string& name) {

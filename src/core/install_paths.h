@@ -18,7 +18,8 @@ namespace ecovil::core {
 // True when LoadedBinaryPath() is inside the build tree (CMake's binary dir).
 [[nodiscard]] bool IsBuildTreeBinary();
 
-// Directory holding tools/ and scenarios/ (see the rule above); empty when none is found.
+// Directory holding tools/ and scenarios/ (see the rule above); empty when none is found. Resolved
+// once, at the first call.
 [[nodiscard]] std::string DataDir();
 
 // DataDir()/tools/<name>; when no data dir is found, the bare name (the caller's command then
