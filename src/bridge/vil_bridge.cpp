@@ -159,13 +159,13 @@ VilBridge::VilBridge(const BridgeOptions& o)
       topics_(participant_, o.qos, o.naming),
       ego_reader_(participant_, Filtered(topics_.ego_state, &ego_guard_),
                   EgoStateQos(o.qos, /*for_reader=*/true), ego_guard_.listener()),
-      surroundings_writer_(participant_, topics_.surroundings, SurroundingsQos(),
-                           surroundings_events_.listener()),
-      spat_writer_(participant_, topics_.spat, SpatQos(o.qos), spat_events_.listener()),
       reference_writer_(participant_, topics_.ego_reference, EgoReferenceQos(o.qos),
                         reference_events_.listener()),
       status_writer_(participant_, topics_.session_status, SessionStatusQos(o.qos),
-                     status_events_.listener()) {}
+                     status_events_.listener()),
+      surroundings_writer_(participant_, topics_.surroundings, SurroundingsQos(),
+                           surroundings_events_.listener()),
+      spat_writer_(participant_, topics_.spat, SpatQos(o.qos), spat_events_.listener()) {}
 
 std::string VilBridge::ParticipantPrefixText() const {
   dds_guid_t g{};
@@ -220,7 +220,10 @@ bool VilBridge::DisposeSpat(std::string_view signal_id) {
   SignalTiming key;
   key.signal_id = FixedId(signal_id);
   ToIdl(key, &spat_buf_);
-  return spat_writer_.Dispose(spat_buf_.msg);
+  // Also unregistered: a reader (the car's, limited to kCarMaxSpatSignals instances) frees the
+  // instance once it has taken the disposal, so a long corridor's signals do not pile up there.
+  const bool disposed = spat_writer_.Dispose(spat_buf_.msg);
+  return dds_unregister_instance(spat_writer_.handle(), &spat_buf_.msg) >= 0 && disposed;
 }
 
 bool VilBridge::PublishReference(const EgoReference& msg) {
@@ -254,15 +257,15 @@ CarBridge::CarBridge(const BridgeOptions& o)
       topics_(participant_, o.qos, o.naming),
       ego_writer_(participant_, topics_.ego_state, EgoStateQos(o.qos, /*for_reader=*/false),
                   ego_events_.listener()),
-      surroundings_reader_(participant_, Filtered(topics_.surroundings, &surroundings_guard_),
-                           Limited(SurroundingsQos(), 1), surroundings_guard_.listener()),
-      spat_reader_(participant_, Filtered(topics_.spat, &spat_guard_),
-                   Limited(SpatQos(o.qos), kCarMaxSpatSignals), spat_guard_.listener()),
       reference_reader_(participant_, Filtered(topics_.ego_reference, &reference_guard_),
                         EgoReferenceReaderQos(o.qos), reference_guard_.listener()),
+      surroundings_reader_(participant_, Filtered(topics_.surroundings, &surroundings_guard_),
+                           Limited(SurroundingsQos(), 1), surroundings_guard_.listener()),
       status_reader_(participant_, Filtered(topics_.session_status, &status_guard_),
                      Limited(SessionStatusQos(o.qos), kCarMaxStatusSessions),
                      status_guard_.listener()),
+      spat_reader_(participant_, Filtered(topics_.spat, &spat_guard_),
+                   Limited(SpatQos(o.qos), kCarMaxSpatSignals), spat_guard_.listener()),
       waitset_(participant_) {
   waitset_.Attach(surroundings_reader_.handle());
   waitset_.Attach(spat_reader_.handle());

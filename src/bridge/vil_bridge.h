@@ -161,10 +161,13 @@ class VilBridge {
   Participant participant_;
   VilTopics topics_;
   Reader<ecovil_vil_EgoState> ego_reader_;
-  Writer<ecovil_vil_Surroundings> surroundings_writer_;
-  Writer<ecovil_vil_SignalPhaseTiming> spat_writer_;
+  // The SPaT writer last: a car that joins late learns the server's reference, status and
+  // surroundings writers (discovery announces them in creation order) before the SPaT history
+  // arrives, which its filter takes from the server's participant only (CarBridge).
   Writer<ecovil_vil_EgoReference> reference_writer_;
   Writer<ecovil_vil_SessionStatus> status_writer_;
+  Writer<ecovil_vil_Surroundings> surroundings_writer_;
+  Writer<ecovil_vil_SignalPhaseTiming> spat_writer_;
   IdlSurroundingsBuffer surroundings_buf_;
   IdlSpatBuffer spat_buf_;
   IdlReferenceBuffer reference_buf_;
@@ -217,10 +220,13 @@ class CarBridge {
   Participant participant_;
   VilTopics topics_;
   Writer<ecovil_vil_EgoState> ego_writer_;
-  Reader<ecovil_vil_Surroundings> surroundings_reader_;
-  Reader<ecovil_vil_SignalPhaseTiming> spat_reader_;
+  // Created in this order: a transient-local reader (status, SPaT) gets a server's history when it
+  // matches, and its filter then asks the reference, surroundings and status guards about that
+  // server's writers, which must be matched (verified) already.
   Reader<ecovil_vil_EgoReference> reference_reader_;
+  Reader<ecovil_vil_Surroundings> surroundings_reader_;
   Reader<ecovil_vil_SessionStatus> status_reader_;
+  Reader<ecovil_vil_SignalPhaseTiming> spat_reader_;
   WaitSet waitset_;
 };
 
