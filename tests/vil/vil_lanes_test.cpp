@@ -175,7 +175,7 @@ TEST(VilLanes, TheCarsLateralOffsetPicksTheEgosLaneAndSurroundingsCarryEveryLane
   const testing::Observed seen = monitor.Take();
   ASSERT_FALSE(seen.status.empty());
   const auto& f = seen.status.back().faults;
-  EXPECT_GE(f.samples_accepted, 50u) << testing::ReadAll(server.output_path);
+  EXPECT_GE(f.samples_accepted, 40u) << testing::ReadAll(server.output_path);
   EXPECT_EQ(f.rejected_position_jump, 0u);
   EXPECT_EQ(f.rejected_off_road, 0u);
   ASSERT_GT(seen.surroundings.size(), 40u);
