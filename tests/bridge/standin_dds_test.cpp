@@ -19,6 +19,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "bridge/ego_validator.h"
@@ -285,6 +286,19 @@ TEST_F(StandinDds, BadOptionsAreAClearError) {
   const Child bad_dropout = SpawnStandin({"--dropout", "soon"}, "baddropout");
   EXPECT_EQ(WaitExit(bad_dropout, 3000), 2);
   EXPECT_NE(ReadAll(bad_dropout.output_path).find("--dropout"), std::string::npos);
+  // Issue 20 / 21 options: each refused with its name, exit 2.
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{"--lane-schedule", "5:9"}, "--lane-schedule"},
+      {{"--lane-schedule", "5:1,4:0"}, "--lane-schedule"},
+      {{"--lane-schedule", ""}, "--lane-schedule"},
+      {{"--lane-width", "7"}, "--lane-width"},
+      {{"--server-writer", "0110abcd"}, "--server-writer"},
+  };
+  for (const auto& [args, name] : bad) {
+    const Child c = SpawnStandin(args, "badlane");
+    EXPECT_EQ(WaitExit(c, 3000), 2) << name;
+    EXPECT_NE(ReadAll(c.output_path).find(name), std::string::npos) << ReadAll(c.output_path);
+  }
 }
 
 }  // namespace
