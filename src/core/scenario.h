@@ -123,8 +123,9 @@ struct VilSpec {
   double track_offset_y_m = 0.0;
   double track_rotation_deg = 0.0;
   double surroundings_range_m = 300.0;  // vehicles within this distance of the ego are published
-  // Multi-lane roads: the car's lateral offset in its track frame (left of the track's centre
-  // line of the rightmost lane positive) selects its lane, lane_width_m per lane.
+  // Multi-lane roads: the car's lateral offset in its track frame, measured to the left of the
+  // rightmost lane's right border (the start pose lies on that lane's centre line, w/2 left of
+  // it), selects its lane, lane_width_m per lane (src/vil/frame.h "Lanes").
   double lane_width_m = 3.2;  // SUMO's default lane width; 2 .. 6
   bool operator==(const VilSpec&) const = default;
 };

@@ -17,27 +17,7 @@ using test::RunClosedLoop;
 
 constexpr core::SimTimeMs kStepMs = 100;
 
-// A fixed-time signal seen at time t: current state, time to change and the SPaT windows.
-SignalAhead PeriodicSignal(const planner::PeriodicTiming& p, double t_s, bool with_spat = true) {
-  SignalAhead s;
-  s.position_m = p.position_m;
-  double phase = std::fmod(t_s - p.green_onset_s, p.cycle_s);
-  if (phase < 0.0) phase += p.cycle_s;
-  if (phase < p.green_s) {
-    s.state = LightState::kGreen;
-    s.next_change_ms = core::FromSeconds(t_s + p.green_s - phase);
-  } else if (phase < p.green_s + p.amber_s) {
-    s.state = LightState::kAmber;
-    s.next_change_ms = core::FromSeconds(t_s + p.green_s + p.amber_s - phase);
-  } else {
-    s.state = LightState::kRed;
-    s.next_change_ms = core::FromSeconds(t_s + p.cycle_s - phase);
-  }
-  if (with_spat) {
-    test::SetWindows(s, planner::MakePeriodicSpat(p, t_s));
-  }
-  return s;
-}
+using test::PeriodicSignal;
 
 struct CrossingLog {
   double cross_time_s = -1.0;

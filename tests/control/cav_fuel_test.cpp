@@ -15,24 +15,7 @@ namespace {
 
 constexpr core::SimTimeMs kStepMs = 100;
 
-SignalAhead PeriodicSignal(const planner::PeriodicTiming& p, double t_s) {
-  SignalAhead s;
-  s.position_m = p.position_m;
-  double phase = std::fmod(t_s - p.green_onset_s, p.cycle_s);
-  if (phase < 0.0) phase += p.cycle_s;
-  if (phase < p.green_s) {
-    s.state = LightState::kGreen;
-    s.next_change_ms = core::FromSeconds(t_s + p.green_s - phase);
-  } else if (phase < p.green_s + p.amber_s) {
-    s.state = LightState::kAmber;
-    s.next_change_ms = core::FromSeconds(t_s + p.green_s + p.amber_s - phase);
-  } else {
-    s.state = LightState::kRed;
-    s.next_change_ms = core::FromSeconds(t_s + p.cycle_s - phase);
-  }
-  test::SetWindows(s, planner::MakePeriodicSpat(p, t_s));
-  return s;
-}
+using test::PeriodicSignal;
 
 CavOptions Options(bool fuel_aware) {
   CavOptions o;

@@ -1,11 +1,13 @@
 #pragma once
 // Closed-loop harness for controller tests: the controller drives the lag vehicle model (no SUMO).
 
+#include <cmath>
 #include <functional>
 #include <optional>
 
 #include "control/controller.h"
 #include "control/vehicle_model.h"
+#include "planner/signal_preview.h"
 
 namespace ecovil::test {
 
@@ -89,6 +91,27 @@ inline void SetWindows(control::SignalAhead& s, const planner::SignalSpat& spat)
     s.windows[w] = {core::FromSeconds(spat.windows[w].start_s),
                     core::FromSeconds(spat.windows[w].end_s)};
   }
+}
+
+// A fixed-time signal seen at time t: current state, time to change and (with_spat) its windows.
+inline control::SignalAhead PeriodicSignal(const planner::PeriodicTiming& p, double t_s,
+                                           bool with_spat = true) {
+  control::SignalAhead s;
+  s.position_m = p.position_m;
+  double phase = std::fmod(t_s - p.green_onset_s, p.cycle_s);
+  if (phase < 0.0) phase += p.cycle_s;
+  if (phase < p.green_s) {
+    s.state = core::LightState::kGreen;
+    s.next_change_ms = core::FromSeconds(t_s + p.green_s - phase);
+  } else if (phase < p.green_s + p.amber_s) {
+    s.state = core::LightState::kAmber;
+    s.next_change_ms = core::FromSeconds(t_s + p.green_s + p.amber_s - phase);
+  } else {
+    s.state = core::LightState::kRed;
+    s.next_change_ms = core::FromSeconds(t_s + p.cycle_s - phase);
+  }
+  if (with_spat) SetWindows(s, planner::MakePeriodicSpat(p, t_s));
+  return s;
 }
 
 }  // namespace ecovil::test
