@@ -173,7 +173,41 @@ struct RecordedPlan {
   planner::TimingProblem problem;
   planner::TimingSolution timing;
   std::string route;  // empty: the planner-only case
+  std::string kind;   // the ego's controller of the run ("cav", "cav-fuel"); empty: planner-only
+  // What cav-fuel drives for this replan (control::RefineCavPlanForFuel, the controller's own code
+  // path): from the analytic plan, the state and the controller's options (a planner-only case:
+  // the default control::CavOptions). In a cav-fuel run also the refinement the controller made.
+  planner::PlanResult analytic;
+  planner::VehicleState state;
+  control::CavOptions cav_options;
+  double step_s = 0.1;
+  bool driven_recorded = false;
+  planner::FuelPlan driven_fuel;
+  bool driven_tracked = false;
 };
+
+// cav-fuel's plan for a recorded replan: the refinement the controller drives (tracked) or the
+// analytic plan (not tracked). In a cav-fuel run the controller's own refinement is used and
+// checked against the replay (`replay_matches` false when they differ).
+struct CavFuelReplay {
+  planner::FuelPlan fuel;
+  bool tracked = false;
+  bool replay_matches = true;
+};
+CavFuelReplay ReplayCavFuel(const RecordedPlan& c) {
+  CavFuelReplay r;
+  const control::CavFuelRefinement x =
+      control::RefineCavPlanForFuel(c.analytic, c.state, c.step_s, c.cav_options, r.fuel);
+  r.tracked = x.tracked;
+  if (c.driven_recorded) {
+    r.replay_matches = x.tracked == c.driven_tracked &&
+                       (!x.tracked || (r.fuel.fuel_g == c.driven_fuel.fuel_g &&
+                                       r.fuel.arrival_s == c.driven_fuel.arrival_s));
+    r.fuel = c.driven_fuel;
+    r.tracked = c.driven_tracked;
+  }
+  return r;
+}
 
 // The ego's hosted CAV, recording the planner's problem and solution every `period_ms` of
 // simulated time (a fresh plan from the free-flow trajectory with at least one connected signal).
@@ -191,10 +225,28 @@ class RecordingBehaviour final : public sim::HostedBehaviour {
     const bool fresh = std::abs(plan.selection.problem.t0_s - core::ToSeconds(in.now_ms)) < 0.15;
     if (fresh && plan.source == planner::PlanSource::kTrajectory &&
         plan.selection.num_signals >= 1) {
+      const bool fuel_run = cav->options().fuel_aware;
       char label[96];
-      std::snprintf(label, sizeof label, "%s t=%.1f s s=%.0f m", route_.c_str(), plan.selection.problem.t0_s,
+      std::snprintf(label, sizeof label, "%s%s t=%.1f s s=%.0f m", route_.c_str(),
+                    fuel_run ? "[cav-fuel]" : "", plan.selection.problem.t0_s,
                     plan.selection.problem.s0_m);
-      out_->push_back({label, plan.selection.problem, plan.timing, route_});
+      RecordedPlan r;
+      r.label = label;
+      r.problem = plan.selection.problem;
+      r.timing = plan.timing;
+      r.route = route_;
+      r.kind = std::string(cav->name());
+      r.analytic = plan;
+      r.state = {plan.selection.problem.t0_s, plan.selection.problem.s0_m,
+                 plan.selection.problem.v0_mps};
+      r.cav_options = cav->options();
+      r.step_s = cav->options().planner.step_s;
+      if (fuel_run) {
+        r.driven_recorded = true;
+        r.driven_fuel = cav->info().fuel;
+        r.driven_tracked = cav->info().fuel_tracked;
+      }
+      out_->push_back(std::move(r));
       next_ms_ = in.now_ms + period_ms_;
     }
     return a;
@@ -208,12 +260,13 @@ class RecordingBehaviour final : public sim::HostedBehaviour {
   core::SimTimeMs next_ms_ = 0;
 };
 
-// Headless run of `scenario_file` with a CAV ego (as `ecovil run --ego-controller cav`), sampling
-// the ego's replans.
+// Headless run of `scenario_file` with a CAV ego (as `ecovil run --ego-controller cav`, or
+// cav-fuel with `fuel_kind`), sampling the ego's replans.
 std::vector<RecordedPlan> RecordCavPlans(const std::string& scenario_file, double period_s,
-                                         const std::string& out_dir) {
+                                         const std::string& out_dir, bool fuel_kind) {
   core::Scenario sc = core::LoadScenario(scenario_file);
-  sc.ego_kind = core::DriverKind::kConnectedAutomated;
+  sc.ego_kind =
+      fuel_kind ? core::DriverKind::kConnectedAutomatedFuel : core::DriverKind::kConnectedAutomated;
   core::ValidateScenario(sc);
   std::vector<RecordedPlan> plans;
   experiment::RunOptions opt;
@@ -231,9 +284,9 @@ std::vector<RecordedPlan> RecordCavPlans(const std::string& scenario_file, doubl
                                                 route, &plans);
   };
   const experiment::RunResult r = experiment::RunScenario(sc, opt);
-  std::printf("# %s: headless CAV run, %d steps, integrity %s, %zu replans sampled every %.0f s\n",
-              scenario_file.c_str(), r.steps, r.IntegrityOk() ? "OK" : "FAILED", plans.size(),
-              period_s);
+  std::printf("# %s: headless %s run, %d steps, integrity %s, %zu replans sampled every %.0f s\n",
+              scenario_file.c_str(), fuel_kind ? "cav-fuel" : "CAV", r.steps,
+              r.IntegrityOk() ? "OK" : "FAILED", plans.size(), period_s);
   return plans;
 }
 
@@ -245,16 +298,27 @@ struct FuelRow {
   planner::FuelPlan fuel_plan;
   reference::TrajectoryFuel fuel_aware;
   double fuel_aware_gap_rel = 0.0;  // (fuel_aware.exact - optimum.exact) / optimum.exact
+  // The cav-fuel plan (what the cav-fuel controller drives for this replan, ReplayCavFuel).
+  CavFuelReplay cav_fuel_plan;
+  reference::TrajectoryFuel cav_fuel;
+  double cav_fuel_gap_rel = 0.0;
 };
+
+// The gap of `x` above the optimum of `f`.
+double GapRel(const reference::TrajectoryFuel& x, const reference::FuelComparison& f) {
+  return f.optimum.exact_g > 0.0 ? (x.exact_g - f.optimum.exact_g) / f.optimum.exact_g : 0.0;
+}
 
 // The fuel-aware plan's fields of a fuel-table row.
 std::string FuelAwareJson(const FuelRow& r, bool ok) {
   char buf[256];
   std::snprintf(buf, sizeof buf,
                 ", \"fuel_aware_fuel_g\": %.4f, \"fuel_aware_gap_pct\": %.4f, "
-                "\"fuel_aware_arrival_s\": %.3f, \"fuel_aware_evaluations\": %d",
+                "\"fuel_aware_arrival_s\": %.3f, \"fuel_aware_evaluations\": %d, "
+                "\"cav_fuel_fuel_g\": %.4f, \"cav_fuel_gap_pct\": %.4f, \"cav_fuel_tracked\": %s",
                 r.fuel_aware.exact_g, ok ? 100.0 * r.fuel_aware_gap_rel : 0.0,
-                r.fuel_plan.arrival_s, r.fuel_plan.evaluations);
+                r.fuel_plan.arrival_s, r.fuel_plan.evaluations, r.cav_fuel.exact_g,
+                ok ? 100.0 * r.cav_fuel_gap_rel : 0.0, r.cav_fuel_plan.tracked ? "true" : "false");
   return buf;
 }
 
@@ -291,16 +355,19 @@ bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows,
     return core::IsUsable(x.status) ? std::string() : "Ipopt: " + x.ipopt_status_name;
   };
   if (!json) {
-    std::fprintf(f,
-                 "case,route,t0_s,num_signals,end,horizon_s,plan_fuel_g,optimum_fuel_g,gap_pct,ok,"
-                 "problem\n");
+    std::fprintf(
+        f,
+        "case,route,kind,t0_s,num_signals,end,horizon_s,plan_fuel_g,optimum_fuel_g,gap_pct,"
+        "cav_fuel_fuel_g,cav_fuel_gap_pct,ok,problem\n");
     for (const FuelRow& r : rows) {
       const bool ok = core::IsUsable(r.fuel.status);
-      std::fprintf(f, "\"%s\",%s,%.1f,%d,%s,%.2f,%.4f,%.4f,%s,%d,%s\n", r.plan->label.c_str(),
-                   r.plan->route.c_str(), r.plan->problem.t0_s, r.plan->problem.num_signals,
+      std::fprintf(f, "\"%s\",%s,%s,%.1f,%d,%s,%.2f,%.4f,%.4f,%s,%.4f,%s,%d,%s\n",
+                   r.plan->label.c_str(), r.plan->route.c_str(), r.plan->kind.c_str(),
+                   r.plan->problem.t0_s, r.plan->problem.num_signals,
                    r.plan->problem.fixed_final_speed ? "stop" : "free", r.fuel.duration_s,
                    r.fuel.plan.exact_g, ok ? r.fuel.optimum.exact_g : 0.0,
-                   ok ? std::to_string(100.0 * r.fuel.gap_rel).c_str() : "", ok ? 1 : 0,
+                   ok ? std::to_string(100.0 * r.fuel.gap_rel).c_str() : "", r.cav_fuel.exact_g,
+                   ok ? std::to_string(100.0 * r.cav_fuel_gap_rel).c_str() : "", ok ? 1 : 0,
                    problem(r.fuel).c_str());
     }
     return std::fclose(f) == 0;
@@ -324,17 +391,18 @@ bool WriteFuelTable(const std::string& path, const std::vector<FuelRow>& rows,
     first = false;
   }
   std::fprintf(f, "\n  ],\n  \"routes\": [");
-  std::vector<std::string> routes;
-  for (const FuelRow& r : rows)
-    if (!r.plan->route.empty() &&
-        std::find(routes.begin(), routes.end(), r.plan->route) == routes.end())
-      routes.push_back(r.plan->route);
+  std::vector<std::pair<std::string, std::string>> routes;  // route, the ego's kind of the run
+  for (const FuelRow& r : rows) {
+    const std::pair<std::string, std::string> key{r.plan->route, r.plan->kind};
+    if (!r.plan->route.empty() && std::find(routes.begin(), routes.end(), key) == routes.end())
+      routes.push_back(key);
+  }
   for (std::size_t k = 0; k < routes.size(); ++k) {
-    std::fprintf(f, "%s\n    {\"route\": \"%s\", \"replans\": [", k ? "," : "",
-                 JsonEscape(routes[k]).c_str());
+    std::fprintf(f, "%s\n    {\"route\": \"%s\", \"kind\": \"%s\", \"replans\": [", k ? "," : "",
+                 JsonEscape(routes[k].first).c_str(), JsonEscape(routes[k].second).c_str());
     first = true;
     for (const FuelRow& r : rows) {
-      if (r.plan->route != routes[k]) continue;
+      if (r.plan->route != routes[k].first || r.plan->kind != routes[k].second) continue;
       const bool ok = core::IsUsable(r.fuel.status);
       std::fprintf(
           f,
@@ -395,7 +463,8 @@ void PrintFuelPhases(const std::vector<FuelRow>& rows) {
 
 int RunFuelReference(const std::vector<std::string>& scenarios, double period_s, int max_per_route,
                      const std::string& out_dir, const std::string& table_path,
-                     const std::string& command, const planner::FuelPlanOptions& fuel_aware) {
+                     const std::string& command, const planner::FuelPlanOptions& fuel_aware,
+                     const std::vector<std::string>& kinds) {
   reference::FuelReferenceOptions fo;
   const reference::SmoothingError se = reference::SmoothingErrorOnGrid(
       22.2, fo.accel_min_mps2, fo.accel_max_mps2, fo.fuel, fo.smoothing);
@@ -422,25 +491,66 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
       "midpoint "
       "samples per piece, compass search from the plan, at most %d evaluations\n",
       fuel_aware.splits_per_segment, fuel_aware.samples_per_segment, fuel_aware.max_evaluations);
+  const control::CavOptions cav_defaults;
+  std::printf(
+      "# cav-fuel plan (control::RefineCavPlanForFuel, what the cav-fuel controller drives): %d "
+      "evaluations at most, the departure rule; not tracked ('-'): the analytic plan drives\n",
+      cav_defaults.fuel_plan.max_evaluations);
   std::vector<RecordedPlan> cases;
   for (const reference::RegressionCase& rc : reference::BuildRegressionCases()) {
     if (rc.selection.status != core::SolveStatus::kSolved) continue;
-    const planner::TimingSolution s = planner::SolveTiming(rc.selection.problem);  // the planner's default options
-    cases.push_back({"planner-only " + rc.tuning.label, rc.selection.problem, s, ""});
+    RecordedPlan c;
+    c.label = "planner-only " + rc.tuning.label;
+    c.problem = rc.selection.problem;
+    c.timing = planner::SolveTiming(rc.selection.problem);  // the planner's default options
+    // The analytic plan as planner::Planner hands it to the controller (segments, a_FF).
+    c.analytic.selection = rc.selection;
+    c.analytic.timing = c.timing;
+    c.analytic.source = planner::PlanSource::kTrajectory;
+    c.analytic.num_segments = c.problem.num_signals + 1;
+    for (int i = 0; i < c.analytic.num_segments; ++i)
+      c.analytic.segments[i] = planner::SolutionSegment(c.problem, c.timing, i);
+    c.cav_options = cav_defaults;
+    c.step_s = core::ToSeconds(cav_defaults.control_step_ms);
+    c.state = {c.problem.t0_s, c.problem.s0_m, c.problem.v0_mps};
+    c.analytic.a_ff_mps2 =
+        (planner::EvaluateTrajectory(c.analytic, c.state.t_s + c.step_s).v_mps - c.state.v_mps) /
+        c.step_s;
+    cases.push_back(std::move(c));
   }
-  for (const std::string& sc : scenarios) {
-    std::vector<RecordedPlan> plans =
-        RecordCavPlans(sc, period_s, out_dir + "/" + std::filesystem::path(sc).stem().string());
-    if (max_per_route > 0 && static_cast<int>(plans.size()) > max_per_route)
-      plans.resize(max_per_route);
-    cases.insert(cases.end(), plans.begin(), plans.end());
+  for (const std::string& kind : kinds) {
+    for (const std::string& sc : scenarios) {
+      std::vector<RecordedPlan> plans = RecordCavPlans(
+          sc, period_s, out_dir + "/" + kind + "/" + std::filesystem::path(sc).stem().string(),
+          kind == "cav-fuel");
+      if (max_per_route > 0 && static_cast<int>(plans.size()) > max_per_route)
+        plans.resize(max_per_route);
+      cases.insert(cases.end(), plans.begin(), plans.end());
+    }
   }
-  std::printf("%-34s %2s %4s %7s %9s %9s %8s %9s %8s %9s %9s %6s %s\n", "case", "N", "end", "T[s]",
-              "plan[g]", "fuelopt[g]", "gap[%]", "fuelaw[g]", "gap_fa[%]", "smooth_pl", "smooth_op",
-              "it", "ipopt");
-  int failed = 0, compared = 0;
+  std::printf("%-38s %2s %4s %7s %9s %9s %8s %9s %8s %9s %8s %9s %9s %6s %s\n", "case", "N", "end",
+              "T[s]", "plan[g]", "fuelopt[g]", "gap[%]", "fuelaw[g]", "gap_fa[%]", "cavfuel[g]",
+              "gap_cf[%]", "smooth_pl", "smooth_op", "it", "ipopt");
+  int failed = 0, compared = 0, replay_mismatches = 0;
   double sum_gap = 0.0, max_gap = -1e300, min_gap = 1e300;
   double sum_gap_fa = 0.0, max_gap_fa = -1e300, min_gap_fa = 1e300;
+  // cav-fuel's gap per group: planner-only, replans of cav runs, replans of cav-fuel runs, all.
+  struct GapSum {
+    int n = 0;
+    double sum = 0.0, max = -1e300, sum_plan = 0.0, max_plan = -1e300;
+    std::string worst;
+    void Add(double cf, double plan, const std::string& label) {
+      ++n;
+      sum += cf;
+      sum_plan += plan;
+      max_plan = std::max(max_plan, plan);
+      if (cf > max) {
+        max = cf;
+        worst = label;
+      }
+    }
+  };
+  GapSum cf_planner_only, cf_cav_runs, cf_fuel_runs, cf_all;
   const planner::FuelRateModel rate = reference::MidSuvRateModel(fo.fuel);
   std::vector<FuelRow> rows;
   for (const RecordedPlan& c : cases) {
@@ -453,18 +563,30 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
     row.fuel_aware = core::IsUsable(row.fuel_plan.status)
                          ? reference::FuelOfPlan(c.problem, row.fuel_plan, fo)
                          : f.plan;  // no fuel-aware plan: the acceleration-optimal one is driven
-    row.fuel_aware_gap_rel = f.optimum.exact_g > 0.0
-                                 ? (row.fuel_aware.exact_g - f.optimum.exact_g) / f.optimum.exact_g
-                                 : 0.0;
+    row.fuel_aware_gap_rel = GapRel(row.fuel_aware, f);
+    row.cav_fuel_plan = ReplayCavFuel(c);
+    if (!row.cav_fuel_plan.replay_matches) {
+      ++replay_mismatches;
+      std::printf("    %s: the replayed cav-fuel refinement differs from the controller's\n",
+                  c.label.c_str());
+    }
+    row.cav_fuel = row.cav_fuel_plan.tracked
+                       ? reference::FuelOfPlan(c.problem, row.cav_fuel_plan.fuel, fo)
+                       : f.plan;  // not tracked: cav-fuel drives the analytic plan
+    row.cav_fuel_gap_rel = GapRel(row.cav_fuel, f);
     rows.push_back(row);
     const bool ok = core::IsUsable(f.status);
+    char cf_gap[32];
+    std::snprintf(cf_gap, sizeof cf_gap, "%8.2f%s", 100.0 * row.cav_fuel_gap_rel,
+                  row.cav_fuel_plan.tracked ? "" : "-");
     std::printf(
-        "%-34s %2d %4s %7.1f %9.3f %9.3f %8.2f %9.3f %8.2f %+9.4f %+9.4f %6d %s (%.2f s)%s\n",
+        "%-38s %2d %4s %7.1f %9.3f %9.3f %8.2f %9.3f %8.2f %9.3f %-9s %+9.4f %+9.4f %6d %s (%.2f "
+        "s)%s\n",
         c.label.c_str(), c.problem.num_signals, c.problem.fixed_final_speed ? "stop" : "free",
         f.duration_s, f.plan.exact_g, f.optimum.exact_g, 100.0 * f.gap_rel, row.fuel_aware.exact_g,
-        100.0 * row.fuel_aware_gap_rel, f.plan.smoothed_g - f.plan.exact_g,
-        f.optimum.smoothed_g - f.optimum.exact_g, f.iterations, f.ipopt_status_name.c_str(),
-        f.solve_time_s,
+        100.0 * row.fuel_aware_gap_rel, row.cav_fuel.exact_g, cf_gap,
+        f.plan.smoothed_g - f.plan.exact_g, f.optimum.smoothed_g - f.optimum.exact_g, f.iterations,
+        f.ipopt_status_name.c_str(), f.solve_time_s,
         (f.accel_min_used_mps2 < fo.accel_min_mps2 || f.accel_max_used_mps2 > fo.accel_max_mps2)
             ? " [accel bounds widened to the plan's range]"
             : "");
@@ -484,6 +606,11 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
     sum_gap_fa += row.fuel_aware_gap_rel;
     max_gap_fa = std::max(max_gap_fa, row.fuel_aware_gap_rel);
     min_gap_fa = std::min(min_gap_fa, row.fuel_aware_gap_rel);
+    GapSum& group = c.kind.empty()         ? cf_planner_only
+                    : c.kind == "cav-fuel" ? cf_fuel_runs
+                                           : cf_cav_runs;
+    group.Add(row.cav_fuel_gap_rel, f.gap_rel, c.label);
+    cf_all.Add(row.cav_fuel_gap_rel, f.gap_rel, c.label);
   }
   PrintFuelPhases(rows);
   if (compared > 0)
@@ -495,6 +622,25 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
         "summary fuel: fuel-aware plan (planner::SolveFuelTiming) above the fuel optimum: "
         "mean %+.2f%%, min %+.2f%%, max %+.2f%%\n",
         100.0 * sum_gap_fa / compared, 100.0 * min_gap_fa, 100.0 * max_gap_fa);
+  const std::pair<const char*, const GapSum*> groups[] = {
+      {"planner-only cases", &cf_planner_only},
+      {"replans of cav runs", &cf_cav_runs},
+      {"replans of cav-fuel runs", &cf_fuel_runs},
+      {"all cases", &cf_all}};
+  for (const auto& [name, g] : groups) {
+    if (g->n == 0) continue;
+    std::printf(
+        "summary cav-fuel: %s (%d): cav-fuel plan above the fuel optimum mean %+.2f%%, worst "
+        "%+.2f%% (%s); acceleration-optimal plan mean %+.2f%%, worst %+.2f%%\n",
+        name, g->n, 100.0 * g->sum / g->n, 100.0 * g->max, g->worst.c_str(),
+        100.0 * g->sum_plan / g->n, 100.0 * g->max_plan);
+  }
+  if (replay_mismatches > 0) {
+    std::printf(
+        "summary cav-fuel: %d replan(s) whose replayed refinement differs from the controller's\n",
+        replay_mismatches);
+    ++failed;
+  }
   if (!table_path.empty()) {
     if (!WriteFuelTable(table_path, rows, command)) {
       std::fprintf(stderr, "ecovil reference: error: cannot write the fuel table '%s'\n",
@@ -562,6 +708,11 @@ int CmdReference(int argc, char** argv) {
                  "at most this many replans per route (0 = all)")
       ->check(CLI::NonNegativeNumber);
   cli.add_option("--fuel-out", fuel_out, "work directory of the headless runs")->check(OutputDir());
+  std::vector<std::string> fuel_kinds = {"cav", "cav-fuel"};
+  cli.add_option("--fuel-kinds", fuel_kinds,
+                 "with --fuel: the ego controllers of the headless runs whose replans are compared")
+      ->check(CLI::IsMember({"cav", "cav-fuel"}))
+      ->delimiter(',');
   planner::FuelPlanOptions fuel_aware;
   cli.add_option("--fuel-aware-splits", fuel_aware.splits_per_segment,
                  "with --fuel: virtual knots per segment of the fuel-aware plan (E26)")
@@ -587,7 +738,7 @@ int CmdReference(int argc, char** argv) {
     std::string command = "ecovil reference";
     for (int k = 1; k < argc; ++k) command += std::string(" ") + argv[k];
     return RunFuelReference(fuel_scenarios, fuel_period_s, fuel_max_per_route, fuel_out, fuel_table,
-                            command, fuel_aware);
+                            command, fuel_aware, fuel_kinds);
   }
   if (random_count == 0 && !regression && cf_count == 0) {
     std::fprintf(

@@ -125,38 +125,53 @@ void CavController::ChooseTuning(const ControllerInput& in) {
   (void)planner_.SetTuning(info_.tuning);  // validated in CavOptions::IsValid
 }
 
-void CavController::RefineForFuel(const planner::VehicleState& state) {
+CavFuelRefinement RefineCavPlanForFuel(const planner::PlanResult& plan,
+                                       const planner::VehicleState& state, double step_s,
+                                       const CavOptions& options, planner::FuelPlan& fuel) {
   // cav-fuel: start E27 from the acceleration-optimal plan of this replan (only a trajectory the
   // planner would drive itself: a best-effort or fallback plan is not refined).
-  const planner::PlanResult& plan = info_.plan;
-  if (plan.source != planner::PlanSource::kTrajectory || !core::IsUsable(plan.timing.status)) {
-    ++fuel_counts_.not_refined;
-    return;
-  }
+  CavFuelRefinement r;
+  if (plan.source != planner::PlanSource::kTrajectory || !core::IsUsable(plan.timing.status))
+    return r;
+  r.refined = true;
   const planner::TimingProblem& problem = plan.selection.problem;
-  info_.fuel = planner::SolveFuelTiming(problem, plan.timing, {&MidSuvRate, &options_.fuel_model},
-                                        options_.fuel_plan);
-  fuel_counts_.evaluations += info_.fuel.evaluations;
-  const planner::PlannerOptions& o = options_.planner;
-  const double dt = o.step_s;
+  fuel = planner::SolveFuelTiming(problem, plan.timing, {&MidSuvRate, &options.fuel_model},
+                                  options.fuel_plan);
+  const double dt = step_s;
   const double v0 = std::max(state.v_mps, 0.0);
   // a_FF as the planner forms it: the mean acceleration of the refined profile over the next step.
   const double a_ff =
-      core::IsUsable(info_.fuel.status)
-          ? (planner::SampleFuelPlan(problem, info_.fuel, state.t_s + dt).speed_mps - v0) / dt
+      core::IsUsable(fuel.status)
+          ? (planner::SampleFuelPlan(problem, fuel, state.t_s + dt).speed_mps - v0) / dt
           : std::numeric_limits<double>::quiet_NaN();
-  if (!std::isfinite(a_ff)) {
-    ++fuel_counts_.fallbacks;  // the analytic plan drives
-    return;
-  }
+  if (!std::isfinite(a_ff)) return r;  // the analytic plan drives
   // From rest the refined plan may not leave later than the analytic one. Under MidSUV standing
   // costs the floor rate, as creeping does, so each replan of a standing vehicle finds departing
   // a little later as cheap and the receding horizon keeps postponing it (measured: standing 55 s
   // at a line inside its green, +18 s travel time on Peachtree behind cav-fuel traffic, seed 4).
-  if (v0 < kStandstillMps && a_ff < plan.a_ff_mps2) {
-    ++fuel_counts_.fallbacks;
+  if (v0 < kStandstillMps && a_ff < plan.a_ff_mps2) return r;
+  r.tracked = true;
+  r.a_ff_mps2 = a_ff;
+  return r;
+}
+
+void CavController::RefineForFuel(const planner::VehicleState& state) {
+  const planner::PlanResult& plan = info_.plan;
+  const CavFuelRefinement r =
+      RefineCavPlanForFuel(plan, state, options_.planner.step_s, options_, info_.fuel);
+  if (!r.refined) {
+    ++fuel_counts_.not_refined;
     return;
   }
+  fuel_counts_.evaluations += info_.fuel.evaluations;
+  if (!r.tracked) {
+    ++fuel_counts_.fallbacks;  // the analytic plan drives
+    return;
+  }
+  const double a_ff = r.a_ff_mps2;
+  const planner::PlannerOptions& o = options_.planner;
+  const double dt = o.step_s;
+  const double v0 = std::max(state.v_mps, 0.0);
   ++fuel_counts_.tracked;
   info_.fuel_tracked = true;
   info_.a_ff_mps2 = a_ff;

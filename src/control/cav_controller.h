@@ -107,6 +107,22 @@ struct CavFuelCounts {
   int evaluations = 0;  // E23 evaluations over all refinements
 };
 
+// cav-fuel's refinement of one replan, as CavController drives it (and `ecovil reference --fuel`
+// replays it): planner::SolveFuelTiming from `plan` (only a usable PlanSource::kTrajectory plan is
+// refined) with options.fuel_plan under options.fuel_model into `fuel`, then the refined a_FF over
+// the next step_s and the departure rule (from rest the refined plan may not leave later than the
+// analytic one). tracked: the refined plan drives, with a_ff_mps2; otherwise the analytic plan
+// does.
+struct CavFuelRefinement {
+  bool refined = false;
+  bool tracked = false;
+  double a_ff_mps2 = 0.0;
+};
+[[nodiscard]] CavFuelRefinement RefineCavPlanForFuel(const planner::PlanResult& plan,
+                                                     const planner::VehicleState& state,
+                                                     double step_s, const CavOptions& options,
+                                                     planner::FuelPlan& fuel);
+
 class CavController final : public Controller {
  public:
   explicit CavController(const CavOptions& options = {});
