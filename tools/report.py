@@ -1087,21 +1087,30 @@ def section_fuel_gap(sw, md, out):
     md.append(f"From `{os.path.basename(path)}` (`{g.get('command', 'ecovil reference --fuel')}`, revision "
               f"{g.get('git_revision', '?')}). Both trajectories priced with the exact MidSUV model; the fuel optimum is "
               "an Ipopt transcription through the same windows and final time (src/reference/fuel_reference.h).\n")
-    md.append("| case | N | T [s] | plan [g] | fuel optimum [g] | gap [%] |")
-    md.append("|---|---|---|---|---|---|")
+    md.append("| case | N | T [s] | plan [g] | fuel optimum [g] | gap [%] | cav-fuel gap [%] |")
+    md.append("|---|---|---|---|---|---|---|")
+
+    def cav_fuel(c):  # the cav-fuel plan's gap (tables written before issue 22 have none)
+        return f"{c['cav_fuel_gap_pct']:+.2f}" if "cav_fuel_gap_pct" in c else "–"
+
     for c in g.get("planner_only", []):
         md.append(f"| {c['case']} | {c['num_signals']} | {c['horizon_s']:.1f} | {c['plan_fuel_g']:.2f} | "
-                  f"{c['optimum_fuel_g']:.2f} | {c['gap_pct']:+.2f} |" if c.get("ok") else
-                  f"| {c['case']} | {c['num_signals']} | – | – | – | no optimum ({c.get('problem', '')}) |")
+                  f"{c['optimum_fuel_g']:.2f} | {c['gap_pct']:+.2f} | {cav_fuel(c)} |" if c.get("ok") else
+                  f"| {c['case']} | {c['num_signals']} | – | – | – | no optimum ({c.get('problem', '')}) | |")
     for r in g.get("routes", []):
-        gaps = [x["gap_pct"] for x in r.get("replans", []) if x.get("ok")]
+        ok = [x for x in r.get("replans", []) if x.get("ok")]
+        gaps = [x["gap_pct"] for x in ok]
+        cf = [x["cav_fuel_gap_pct"] for x in ok if "cav_fuel_gap_pct" in x]
         failed = [x for x in r.get("replans", []) if not x.get("ok")]
+        kind = r.get("kind", "cav")
         if gaps:
-            md.append(f"| {r['route']} CAV replans ({len(gaps)} of {len(r['replans'])}) | | | | | mean "
-                      f"{np.mean(gaps):+.2f}, median {np.median(gaps):+.2f}, {min(gaps):.2f}…{max(gaps):.2f} |")
+            md.append(f"| {r['route']} {kind} replans ({len(gaps)} of {len(r['replans'])}) | | | | | mean "
+                      f"{np.mean(gaps):+.2f}, median {np.median(gaps):+.2f}, {min(gaps):.2f}…{max(gaps):.2f} | " +
+                      (f"mean {np.mean(cf):+.2f}, median {np.median(cf):+.2f}, {min(cf):.2f}…{max(cf):.2f} |"
+                       if cf else "– |"))
         for x in failed:
-            md.append(f"| {r['route']} replan t = {x['t_s']:.0f} s | {x.get('num_signals', '')} | | | | no optimum "
-                      f"({x.get('problem', '')}) |")
+            md.append(f"| {r['route']} {kind} replan t = {x['t_s']:.0f} s | {x.get('num_signals', '')} | | | | "
+                      f"no optimum ({x.get('problem', '')}) | |")
     md.append("")
 
 
