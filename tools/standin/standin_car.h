@@ -85,25 +85,7 @@ struct StandinOptions {
   // Control.
   ControllerKind controller = ControllerKind::kReference;
   double cruise_speed_mps = 10.0;    // kCruise target
-  double speed_gain_1ps = 1.0;  // Phase alignment (README "Sample phase"): the car-loop time (ns
-                                // since start, a whole number of
-  // model steps) of the next measurement so that the sample is published lead_ns before the
-  // server's tick deadline deadline_wall_ns (the surroundings' stamp, wall clock), the first such
-  // time after now_loop_ns. std::nullopt, and the schedule is left alone, when the stamp is not
-  // within max_offset_ns of now_wall_ns (a stamp a day ahead would stall publishing, a zero stamp
-  // spin the loop): no arithmetic overflows for any int64 input. Constant time. step_ns, period_ns
-  // > 0.
-  struct PhaseClock {
-    std::int64_t now_wall_ns = 0;
-    std::int64_t now_loop_ns = 0;
-    std::int64_t step_ns = 5'000'000;
-    std::int64_t period_ns = 100'000'000;
-    std::int64_t max_offset_ns = 1'000'000'000;
-  };
-  [[nodiscard]] std::optional<std::int64_t> PhaseTarget(std::int64_t deadline_wall_ns,
-                                                        std::int64_t lead_ns, const PhaseClock& c);
-
-  // u = a_ref + k (v_ref - v)
+  double speed_gain_1ps = 1.0;       // u = a_ref + k (v_ref - v)
   double reference_timeout_s = 1.0;  // reference older than this: brake
   double lost_reference_decel_mps2 = 2.0;
   control::VehicleModelParams vehicle;
