@@ -1,6 +1,7 @@
-// `ecovil serve <scenario.yaml> --rate 10|20 --domain N --ego-controller none|av|cav`: the real-time
-// vehicle-in-the-loop server (VIL.md). Runs until every vehicle arrived, --duration-s, or SIGINT /
-// SIGTERM; then writes the run outputs and prints the session summary.
+// `ecovil serve <scenario.yaml> --rate 10|20 --domain N --ego-controller
+// none|av|cav|cav-q|cav-fuel`: the real-time vehicle-in-the-loop server (VIL.md). Runs until every
+// vehicle arrived, --duration-s, or SIGINT / SIGTERM; then writes the run outputs and prints the
+// session summary.
 
 #include <CLI/CLI.hpp>
 #include <atomic>
@@ -40,7 +41,8 @@ int CmdServe(int argc, char** argv) {
                "ROS 2 names: topics rt/ecovil/<name>, types ecovil_msgs::msg::dds_::<Type>_ "
                "(ros2/ecovil_msgs), plain CDR");
   cli.add_option("--ego-controller", ego,
-                 "none: the car drives itself; av / cav: the server runs that controller and publishes the "
+                 "none: the car drives itself; av / cav / cav-q / cav-fuel: the server runs that "
+                 "controller and publishes the "
                  "ego reference (hv is not supported: W99 cannot drive an injected vehicle)")
       ->capture_default_str();
   cli.add_option("--duration-s", o.duration_s,

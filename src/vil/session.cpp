@@ -59,6 +59,10 @@ const char* ToString(EgoControllerMode m) {
     case EgoControllerMode::kNone: return "none";
     case EgoControllerMode::kAv: return "av";
     case EgoControllerMode::kCav: return "cav";
+    case EgoControllerMode::kCavQueue:
+      return "cav-q";
+    case EgoControllerMode::kCavFuel:
+      return "cav-fuel";
   }
   return "none";
 }
@@ -67,12 +71,15 @@ EgoControllerMode ParseEgoControllerMode(const std::string& text) {
   if (text == "none") return EgoControllerMode::kNone;
   if (text == "av") return EgoControllerMode::kAv;
   if (text == "cav") return EgoControllerMode::kCav;
+  if (text == "cav-q") return EgoControllerMode::kCavQueue;
+  if (text == "cav-fuel") return EgoControllerMode::kCavFuel;
   if (text == "hv") {
     throw std::invalid_argument(
         "--ego-controller hv is not supported: SUMO's Wiedemann 99 cannot drive an injected ego. "
         "Use --ego-controller none and let the driver (or ecovil_standin --controller cruise) drive");
   }
-  throw std::invalid_argument("--ego-controller must be none, av or cav (got '" + text + "')");
+  throw std::invalid_argument("--ego-controller must be none, av, cav, cav-q or cav-fuel (got '" +
+                              text + "')");
 }
 
 bool SessionOptions::IsValid(std::string* why) const {
@@ -97,6 +104,10 @@ void ApplyRate(SessionOptions* o, core::Scenario* sc) {
   o->monitor.validator.owner_silence_ns = 3 * period_ns;
   if (o->ego_controller == EgoControllerMode::kAv) sc->ego_kind = core::DriverKind::kAutomated;
   if (o->ego_controller == EgoControllerMode::kCav) sc->ego_kind = core::DriverKind::kConnectedAutomated;
+  if (o->ego_controller == EgoControllerMode::kCavQueue)
+    sc->ego_kind = core::DriverKind::kConnectedAutomatedQueue;
+  if (o->ego_controller == EgoControllerMode::kCavFuel)
+    sc->ego_kind = core::DriverKind::kConnectedAutomatedFuel;
   core::RequireValid(o->monitor, "session options: monitor");  // with the stale thresholds just set
 }
 

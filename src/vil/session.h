@@ -29,7 +29,13 @@ namespace ecovil::vil {
 
 // Who drives the ego: the car itself (the server only injects), or a controller in the server
 // whose reference the car tracks. There is no "hv": SUMO's W99 cannot drive an injected vehicle.
-enum class EgoControllerMode { kNone, kAv, kCav };
+enum class EgoControllerMode {
+  kNone,
+  kAv,
+  kCav,
+  kCavQueue,
+  kCavFuel
+};  // none, av, cav, cav-q, cav-fuel
 [[nodiscard]] const char* ToString(EgoControllerMode m);
 // "none" | "av" | "cav"; "hv" and anything else are std::invalid_argument with an explanation.
 [[nodiscard]] EgoControllerMode ParseEgoControllerMode(const std::string& text);

@@ -92,6 +92,29 @@ TEST(SessionRun, TheEgoControllerTakesTheScenariosStopSignWait) {
   ExpectSameHosting(session.ego_controller()->options(), *session.run().resolved().ego_controller);
 }
 
+// `ecovil serve --ego-controller cav-q / cav-fuel` (issue 22): the session hosts the ego with that
+// controller (its name), hosted as the headless run hosts that kind (cav-q reads the vehicles
+// ahead).
+TEST(SessionRun, HostsACavQAndACavFuelEgo) {
+  const std::pair<const char*, core::DriverKind> kinds[] = {
+      {"cav", core::DriverKind::kConnectedAutomated},
+      {"cav-q", core::DriverKind::kConnectedAutomatedQueue},
+      {"cav-fuel", core::DriverKind::kConnectedAutomatedFuel}};
+  for (const auto& [text, kind] : kinds) {
+    const EgoControllerMode mode = ParseEgoControllerMode(text);
+    EXPECT_STREQ(ToString(mode), text);
+    ResolvedSession rs = Resolve(ecovil::testing::FreshTestDir("session_run_kind"), mode);
+    rs.options.write_outputs = false;
+    EXPECT_EQ(rs.scenario.ego_kind, kind) << text;
+    Session session(rs.scenario, rs.options);
+    ASSERT_NE(session.ego_controller(), nullptr) << text;
+    EXPECT_EQ(session.ego_controller()->controller().name(), text);
+    ExpectSameHosting(session.ego_controller()->options(),
+                      *session.run().resolved().ego_controller);
+  }
+  EXPECT_THROW((void)ParseEgoControllerMode("cav-x"), std::invalid_argument);
+}
+
 TEST(SessionRun, WritesTheGzippedFcdTheScenarioAsksFor) {
   const std::string dir = ecovil::testing::FreshTestDir("session_run_gzip");
   ResolvedSession rs = Resolve(dir);
