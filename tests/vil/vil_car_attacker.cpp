@@ -20,6 +20,7 @@
 #include <cstring>
 #include <string>
 
+#include "attacker_clock.h"
 #include "vil.h"
 
 namespace {
@@ -35,18 +36,8 @@ struct Args {
   std::string ego_id = "ego";
 };
 
-std::int64_t MonoNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
-}
-
-void SleepUntil(std::int64_t t) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(t / 1'000'000'000LL);
-  ts.tv_nsec = static_cast<long>(t % 1'000'000'000LL);
-  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
-}
+using ecovil::vil::testing::MonoNs;
+using ecovil::vil::testing::SleepUntil;
 
 bool Parse(int argc, char** argv, Args* a) {
   if (argc < 2 || (argc % 2) != 0) return false;
