@@ -14,14 +14,15 @@ namespace ecovil::experiment {
 namespace {
 
 core::Scenario Peachtree(const std::vector<std::string>& overrides = {}) {
-  return core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/peachtree.yaml", overrides);
+  return core::LoadScenario(std::string(ECOVIL_SOURCE_DIR) + "/scenarios/peachtree.yaml",
+                            overrides);
 }
 
 TEST(LaneChangeDraw, TermsAreBoundedSeededAndLeaveTheCarFollowingTermsAsTheyWere) {
   const auto one = core::DrawHumanDrivers(Peachtree());
-  const auto two = core::DrawHumanDrivers(
-      Peachtree({"road.lanes=2", "traffic.lane_change.speed_gain=3",
-                 "traffic.human_heterogeneity.lc_speed_gain_sd=1"}));
+  const auto two =
+      core::DrawHumanDrivers(Peachtree({"road.lanes=2", "traffic.lane_change.speed_gain=3",
+                                        "traffic.human_heterogeneity.lc_speed_gain_sd=1"}));
   ASSERT_EQ(one.size(), two.size());
   ASSERT_EQ(one.size(), 14u);
   std::set<double> gains;

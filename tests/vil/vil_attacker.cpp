@@ -23,8 +23,8 @@
 #include <cstring>
 #include <string>
 
-#include "attacker_clock.h"
 #include "attacker.h"
+#include "attacker_clock.h"
 #include "vil.h"
 
 namespace {
