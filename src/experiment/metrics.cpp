@@ -174,7 +174,9 @@ void MetricsAccumulator::Observe(double t_s, const std::vector<sim::VehicleState
 
 void MetricsAccumulator::CountOvertakes(const std::vector<sim::VehicleState>& vehicles,
                                         bool counting) {
-  if (!counting) return;  // before the start signal's green
+  // Before the start signal's green, or on one lane, where nobody can pass (0 on every one-lane
+  // vehicle of the matrix-lanes sweep): no pass over the pairs.
+  if (!counting || lanes_ < 2) return;
   // O(n^2) pairs a step: positions copied into a contiguous scratch first (a VehicleState is large;
   // 200 vehicles cost tens of microseconds a step read in place).
   const std::size_t n = vehicles.size();

@@ -41,7 +41,7 @@ struct VehicleMetrics {
   // Distinct human-driven vehicles (core::IsHumanDriven) that were behind this one (smaller s_m) at
   // a step both were present in and ahead of it (larger s_m) at a later such step; each once.
   // Counted from the start signal's green on (the window's start): humans pulling up beside the
-  // queue in an empty lane during the initial red are no overtaking.
+  // queue in an empty lane during the initial red are no overtaking. 0 on a one-lane road.
   int overtaken_by = 0;
 };
 
