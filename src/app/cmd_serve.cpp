@@ -80,6 +80,10 @@ int CmdServe(int argc, char** argv) {
   cli.add_option("--ego-writer", o.ego_writer_pin,
                  "only the DDS participant with this GUID prefix (24 hex digits, as the status "
                  "line's 'bound' prints it) may drive the ego");
+  std::string ego_subject;
+  cli.add_option("--ego-subject", ego_subject,
+                 "with --security: only the car with this certificate subject (CN=NAME or NAME, "
+                 "tools/vil-security.sh add-car DIR NAME) may drive the ego");
   cli.add_flag(
       "--gui", o.gui.enabled,
       "watch the session live in sumo-gui (needs a display; docs/watching-and-reopening.md)");
@@ -113,6 +117,20 @@ int CmdServe(int argc, char** argv) {
                  "e.g. 0110a2b3:c4d5e6f7:01000000)\n",
                  o.ego_writer_pin.c_str());
     return kBadInputExitCode;
+  }
+  if (!ego_subject.empty()) {
+    if (o.security_dir.empty()) {
+      std::fprintf(stderr,
+                   "ecovil serve: error: --ego-subject needs --security DIR/server: a certificate "
+                   "subject exists only under DDS Security\n");
+      return kBadInputExitCode;
+    }
+    try {
+      o.ego_subject = vil::EgoSubjectName(ego_subject);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "ecovil serve: error: %s\n", e.what());
+      return kBadInputExitCode;
+    }
   }
   if (!o.gui.screenshot_file.empty() && !o.gui.enabled) {
     std::fprintf(stderr, "ecovil serve: error: --gui-screenshot needs --gui\n");

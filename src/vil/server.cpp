@@ -5,7 +5,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <cctype>
 #include <cerrno>
 #include <condition_variable>
 #include <cstring>
@@ -277,9 +279,35 @@ std::string FreeSpaceProblem(const std::string& dir, std::uint64_t free_bytes, b
                         "): the recording stops cleanly if the disk fills up");
 }
 
+std::string EgoSubjectName(std::string_view text) {
+  std::string_view name = text;
+  if (name.substr(0, 3) == "CN=") name.remove_prefix(3);
+  const bool ok =
+      !name.empty() && name.size() <= 64 && std::all_of(name.begin(), name.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-';
+      });
+  if (!ok) {
+    throw std::invalid_argument("--ego-subject: '" + std::string(text) +
+                                "' is not a car subject: CN=NAME or NAME, NAME 1..64 of A-Z a-z "
+                                "0-9 _ - (as tools/vil-security.sh add-car DIR NAME issues it)");
+  }
+  return std::string(name);
+}
+
 ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   // A bad identity directory is an error before SUMO starts (names the missing file).
   if (!o.security_dir.empty()) (void)bridge::SecureParticipantQos(o.security_dir);
+  if (!o.ego_subject.empty()) {
+    if (o.security_dir.empty()) {
+      throw std::invalid_argument(
+          "--ego-subject needs --security: a certificate subject exists only under DDS Security");
+    }
+    if (EgoSubjectName(o.ego_subject) != o.ego_subject) {
+      throw std::invalid_argument("ServerOptions::ego_subject: '" + o.ego_subject +
+                                  "': the car name without CN=");
+    }
+  }
+  const std::string subject = o.ego_subject.empty() ? "" : "CN=" + o.ego_subject;
   const std::string scenario_yaml = ReadText(o.scenario_file);
   ResolvedSession rs = ResolveSession(o.scenario_file, o.rate_hz, o.ego_controller, o.out_dir,
                                       o.extrapolate_ahead_ns);
@@ -315,6 +343,13 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
                  "ecovil serve: DDS Security ON: identity %s; only the CA's participants join, only the car may "
                  "write the ego state, topics encrypted and authenticated\n",
                  o.security_dir.c_str());
+    if (!subject.empty()) {
+      std::fprintf(stderr,
+                   "ecovil serve: ego subject %s: the ego state is read in partition car_%s only, "
+                   "which only that certificate's permissions may write (DDS Security refuses "
+                   "every other car)\n",
+                   subject.c_str(), o.ego_subject.c_str());
+    }
   } else {
     std::fputs(kPlainBanner, stderr);
   }
@@ -483,7 +518,7 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
           line, sizeof line,
           "[%s] t %7.1f s  tick %6llu  late p99 %6.2f ms  compute p99 %5.2f ms  overruns %llu  ego "
           "%-8s "
-          "+%llu/s  last reject %.*s  foreign %llu  unknown %llu  refused %llu  bound %s  "
+          "+%llu/s  last reject %.*s  foreign %llu  unknown %llu  refused %llu  bound %s%s%s  "
           "claimants %llu%s%s\n",
           bridge.secure() ? "secure" : "PLAIN", core::ToSeconds(session.corridor().now_ms()),
           static_cast<unsigned long long>(tick), status.tick_stats.wake_late_p99_ns * 1e-6,
@@ -495,6 +530,7 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
           static_cast<unsigned long long>(f.rejected_unknown_vehicle),
           static_cast<unsigned long long>(f.refused_writers),
           bound_writer_text.empty() ? "none (unarmed)" : bound_writer_text.c_str(),
+          subject.empty() ? "" : "  subject ", subject.c_str(),
           static_cast<unsigned long long>(bridge.EgoWriterCounters().claimants),
           free_bytes < kLowFreeBytes
               ? ("  DISK LOW " + std::to_string(free_bytes >> 20) + " MiB free").c_str()
@@ -540,6 +576,7 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   sum.secure = bridge.secure();
   sum.ego_writers = bridge.EgoWriterCounters();
   sum.ego_writer = bridge.BoundEgoWriterText();
+  sum.ego_subject = subject;
   sum.ego_alarms = alarms.Take();
   if (session.step_errors() > 0) {
     std::fprintf(stderr, "ecovil serve: %llu SUMO step errors, the first: %s\n",
@@ -599,6 +636,7 @@ std::string ServerSummaryJson(const ServerSummary& s) {
       {"compute_record_outputs", PercentilesJson(s.phase_record)},
       {"faults", faults},
       {"ego_writer", s.ego_writer},
+      {"ego_subject", s.ego_subject},
       {"ego_claimants", s.ego_writers.claimants},
       {"ego_alarms", s.ego_alarms},
       {"collisions", s.result.collisions},

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "bridge/writer_guard.h"
@@ -73,6 +74,11 @@ struct ServerOptions {
   // Only ego writers of this DDS participant (GUID prefix, 24 hex digits; the status line prints
   // the bound one) may drive the ego; empty: any participant that arms at the start pose.
   std::string ego_writer_pin;
+  // Under security only: the car whose certificate subject is CN=ego_subject drives the ego (its
+  // permissions grant the ego state in partition car_NAME only, and the server reads the ego
+  // state there only: DDS Security refuses every other writer). NAME, without "CN="; empty: any
+  // car the CA signed.
+  std::string ego_subject;
 };
 
 struct Percentiles {
@@ -103,6 +109,7 @@ struct ServerSummary {
   bool secure = false;
   bridge::WriterGuardCounters ego_writers;
   std::string ego_writer;               // the bound writer's GUID at the end, "" when none
+  std::string ego_subject;              // "CN=NAME" of --ego-subject, "" when none
   std::vector<std::string> ego_alarms;  // claims of the ego by other writers (the first 32)
   std::string recording_path;
   std::string run_dir;
@@ -116,6 +123,10 @@ struct ServerSummary {
 // (refuse = true) the error text naming the folder and the free and needed bytes.
 [[nodiscard]] std::string FreeSpaceProblem(const std::string& dir, std::uint64_t free_bytes,
                                            bool* refuse);
+
+// --ego-subject's car name: "CN=NAME" or "NAME" -> NAME (1..64 of A-Z a-z 0-9 _ -, as
+// tools/vil-security.sh add-car names a car). Throws std::invalid_argument naming the text.
+[[nodiscard]] std::string EgoSubjectName(std::string_view text);
 
 // Runs a session until done, duration_s or *stop. Throws on set-up errors (scenario, DDS, files).
 ServerSummary RunServer(const ServerOptions& options, const std::atomic<bool>& stop);

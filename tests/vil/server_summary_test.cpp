@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -45,6 +46,27 @@ TEST(ServerSummary, JsonHoldsEveryFaultCounterInListOrder) {
     EXPECT_EQ(value.get<std::uint64_t>(), expected[i].second) << name;
     ++i;
   }
+}
+
+TEST(ServerSummary, JsonNamesTheEgoSubject) {
+  ServerSummary s;
+  s.ego_subject = "CN=alpha";
+  EXPECT_EQ(nlohmann::json::parse(ServerSummaryJson(s)).at("ego_subject"), "CN=alpha");
+}
+
+TEST(EgoSubjectName, TakesCnNameOrNameAndRefusesAnythingElseNamingIt) {
+  EXPECT_EQ(EgoSubjectName("CN=alpha"), "alpha");
+  EXPECT_EQ(EgoSubjectName("car_7-b"), "car_7-b");
+  for (const char* bad : {"", "CN=", "al pha", "CN=a,O=x", "a/b", "cn=alpha"}) {
+    try {
+      (void)EgoSubjectName(bad);
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("'") + bad + "'"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW((void)EgoSubjectName(std::string(65, 'a')), std::invalid_argument);
 }
 
 }  // namespace
