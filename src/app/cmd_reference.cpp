@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "app/cli_checks.h"
 #include "app/command.h"
 #include "control/cav_controller.h"
+#include "control/fuel_model.h"
 #include "core/scenario.h"
 #include "experiment/behaviours.h"
 #include "experiment/controller_behaviour.h"
@@ -461,10 +463,56 @@ void PrintFuelPhases(const std::vector<FuelRow>& rows) {
   }
 }
 
+// One case's profiles every 0.1 s (--fuel-profiles DIR): the acceleration-optimal plan, Ipopt's
+// fuel optimum and the cav-fuel plan, speed, acceleration and exact MidSUV rate of each.
+bool WriteFuelProfile(const std::string& path, const FuelRow& r,
+                      const reference::FuelReferenceOptions& fo) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return false;
+  const planner::TimingProblem& p = r.plan->problem;
+  const planner::TimingSolution& plan = r.plan->timing;
+  const reference::FuelComparison& c = r.fuel;
+  std::fprintf(f,
+               "# %s\nt_s,plan_v_mps,plan_a_mps2,plan_gps,opt_v_mps,opt_a_mps2,opt_gps,"
+               "cf_v_mps,cf_a_mps2,cf_gps\n",
+               r.plan->label.c_str());
+  const int steps = static_cast<int>(std::ceil((p.t_final_s - p.t0_s) / 0.1));
+  for (int q = 0; q <= steps; ++q) {
+    const double t = std::min(p.t0_s + 0.1 * q, p.t_final_s);
+    int i = 0;
+    while (i < p.num_signals && t > plan.t_enter_s[i]) ++i;
+    const planner::SegmentPolynomial seg = planner::SolutionSegment(p, plan, i);
+    const double pv = planner::SegmentSpeed(seg, t - seg.start_time_s);
+    const double pa = planner::SegmentAccel(seg, t - seg.start_time_s);
+    double ov = 0.0, oa = 0.0;
+    const std::vector<double>& ts = c.optimum_time_s;
+    if (ts.size() >= 2) {
+      std::size_t j = static_cast<std::size_t>(
+          std::max<std::ptrdiff_t>(0, std::upper_bound(ts.begin(), ts.end(), t) - ts.begin() - 1));
+      j = std::min(j, ts.size() - 2);
+      const double h = std::max(ts[j + 1] - ts[j], 1e-12), tau = t - ts[j];
+      const double u0 = c.optimum_accel_mps2[j], u1 = c.optimum_accel_mps2[j + 1];
+      oa = u0 + (u1 - u0) * tau / h;
+      ov = c.optimum_speed_mps[j] + u0 * tau + (u1 - u0) * tau * tau / (2.0 * h);
+    }
+    double cv = pv, ca = pa;
+    if (r.cav_fuel_plan.tracked) {
+      const planner::FuelPlanState st = planner::SampleFuelPlan(p, r.cav_fuel_plan.fuel, t);
+      cv = st.speed_mps;
+      ca = st.accel_mps2;
+    }
+    std::fprintf(f, "%.2f,%.3f,%.3f,%.4f,%.3f,%.3f,%.4f,%.3f,%.3f,%.4f\n", t, pv, pa,
+                 control::FuelRate(std::max(pv, 0.0), pa, 0.0, fo.fuel), ov, oa,
+                 control::FuelRate(std::max(ov, 0.0), oa, 0.0, fo.fuel), cv, ca,
+                 control::FuelRate(std::max(cv, 0.0), ca, 0.0, fo.fuel));
+  }
+  return std::fclose(f) == 0;
+}
+
 int RunFuelReference(const std::vector<std::string>& scenarios, double period_s, int max_per_route,
                      const std::string& out_dir, const std::string& table_path,
                      const std::string& command, const planner::FuelPlanOptions& fuel_aware,
-                     const std::vector<std::string>& kinds) {
+                     const std::vector<std::string>& kinds, const std::string& profiles_dir) {
   reference::FuelReferenceOptions fo;
   const reference::SmoothingError se = reference::SmoothingErrorOnGrid(
       22.2, fo.accel_min_mps2, fo.accel_max_mps2, fo.fuel, fo.smoothing);
@@ -641,6 +689,21 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
         replay_mismatches);
     ++failed;
   }
+  if (!profiles_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(profiles_dir, ec);
+    for (std::size_t q = 0; q < rows.size(); ++q) {
+      char name[32];
+      std::snprintf(name, sizeof name, "/case%02zu.csv", q);
+      if (!WriteFuelProfile(profiles_dir + name, rows[q], fo)) {
+        std::fprintf(stderr, "ecovil reference: error: cannot write the fuel profile '%s%s'\n",
+                     profiles_dir.c_str(), name);
+        return 2;
+      }
+    }
+    std::printf("fuel profiles written to %s/case*.csv (case order as above)\n",
+                profiles_dir.c_str());
+  }
   if (!table_path.empty()) {
     if (!WriteFuelTable(table_path, rows, command)) {
       std::fprintf(stderr, "ecovil reference: error: cannot write the fuel table '%s'\n",
@@ -725,6 +788,10 @@ int CmdReference(int argc, char** argv) {
                  "with --fuel: also write the table to this file (.json, else CSV); as "
                  "SWEEP_DIR/fuel_gap.json "
                  "tools/report.py adds it to the sweep report");
+  std::string fuel_profiles;
+  cli.add_option("--fuel-profiles", fuel_profiles,
+                 "with --fuel: write every case's speed / acceleration / fuel-rate profile (plan, "
+                 "Ipopt fuel optimum, cav-fuel plan) every 0.1 s to DIR/caseNN.csv");
   cli.add_option("--tolerance", tolerance, "accepted relative cost difference")
       ->check(Finite())
       ->check(CLI::PositiveNumber);
@@ -738,7 +805,7 @@ int CmdReference(int argc, char** argv) {
     std::string command = "ecovil reference";
     for (int k = 1; k < argc; ++k) command += std::string(" ") + argv[k];
     return RunFuelReference(fuel_scenarios, fuel_period_s, fuel_max_per_route, fuel_out, fuel_table,
-                            command, fuel_aware, fuel_kinds);
+                            command, fuel_aware, fuel_kinds, fuel_profiles);
   }
   if (random_count == 0 && !regression && cf_count == 0) {
     std::fprintf(

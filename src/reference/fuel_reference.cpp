@@ -178,6 +178,9 @@ FuelComparison CompareFuel(const planner::TimingProblem& problem,
   c.iterations = r.iterations;
   c.solve_time_s = r.solve_time_s;
   if (r.speed_mps.empty()) return c;
+  c.optimum_time_s = r.time_s;
+  c.optimum_speed_mps = r.speed_mps;
+  c.optimum_accel_mps2 = r.accel_mps2;
 
   // Ipopt's trajectory on the same fine grid: u linear between nodes, v quadratic.
   auto opt_sample = [&](double t, double& v, double& a) {

@@ -103,6 +103,9 @@ struct FuelComparison {
   double accel_min_used_mps2 =
       0.0;  // the acceleration bounds imposed (widened to the plan's range)
   double accel_max_used_mps2 = 0.0;
+  // Ipopt's fuel optimum at its nodes (u piecewise linear between them; empty if Ipopt returned
+  // nothing): for profile plots (ecovil reference --fuel --fuel-profiles DIR).
+  std::vector<double> optimum_time_s, optimum_speed_mps, optimum_accel_mps2;
 };
 
 // `plan` must be a usable solution of `problem` (planner::SolveTiming or a Planner's timing).
