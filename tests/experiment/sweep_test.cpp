@@ -82,15 +82,18 @@ TEST(SweepMatrix, LoadsTheCommittedMatricesWithTheirRoutesResolved) {
   EXPECT_EQ(m.routes[0].scenario.name, "synthetic");
   EXPECT_TRUE(fs::path(m.routes[1].scenario_file).is_absolute());
   EXPECT_GE(m.seeds.size(), 5u);
-  ASSERT_EQ(m.traffic.size(), 3u);
+  ASSERT_EQ(m.traffic.size(), 4u);
   EXPECT_EQ(m.traffic[1].automated_ids, (std::vector<int>{1, 11}));
   EXPECT_FALSE(m.traffic[1].controller.has_value());
   EXPECT_EQ(m.traffic[2].name, "partial-q");
   EXPECT_EQ(m.traffic[2].automated_ids, (std::vector<int>{1, 11}));
   EXPECT_EQ(m.traffic[2].controller, core::DriverKind::kConnectedAutomatedQueue);
-  // 2 routes x 5 seeds x (none: hv, av once + cav, cav-q, glosa x 5 ranges; partial and partial-q:
-  // 5 egos x 5 ranges)
-  EXPECT_EQ(ExpandMatrix(m).size(), 2u * m.seeds.size() * (2 + 15 + 25 + 25));
+  EXPECT_EQ(m.traffic[3].name, "partial-fuel");
+  EXPECT_EQ(m.traffic[3].automated_ids, (std::vector<int>{1, 11}));
+  EXPECT_EQ(m.traffic[3].controller, core::DriverKind::kConnectedAutomatedFuel);
+  // 2 routes x 5 seeds x (none: hv, av once + cav, cav-q, cav-fuel, glosa x 5 ranges; partial,
+  // partial-q and partial-fuel: 6 egos x 5 ranges)
+  EXPECT_EQ(ExpandMatrix(m).size(), 2u * m.seeds.size() * (2 + 20 + 3 * 30));
   EXPECT_TRUE(m.compact_outputs);
   const auto smoke = LoadSweepMatrix(kScenarios + "/matrix-smoke.yaml");
   EXPECT_EQ(ExpandMatrix(smoke).size(), 6u);
