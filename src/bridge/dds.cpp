@@ -20,6 +20,25 @@ Topic::Topic(const Participant& participant, const dds_topic_descriptor_t* descr
     : entity_(CheckDds(dds_create_topic(participant.handle(), descriptor, name, qos.get(), nullptr),
                        "dds_create_topic")) {}
 
+namespace {
+// A publisher / subscriber QoS with one partition name, or none for the default partition.
+Qos PartitionQos(const std::string& partition) {
+  Qos q;
+  if (!partition.empty()) dds_qset_partition1(q.get(), partition.c_str());
+  return q;
+}
+}  // namespace
+
+Publisher::Publisher(const Participant& participant, const std::string& partition)
+    : entity_(CheckDds(
+          dds_create_publisher(participant.handle(), PartitionQos(partition).get(), nullptr),
+          "dds_create_publisher")) {}
+
+Subscriber::Subscriber(const Participant& participant, const std::string& partition)
+    : entity_(CheckDds(
+          dds_create_subscriber(participant.handle(), PartitionQos(partition).get(), nullptr),
+          "dds_create_subscriber")) {}
+
 WaitSet::WaitSet(const Participant& participant)
     : waitset_(CheckDds(dds_create_waitset(participant.handle()), "dds_create_waitset")) {}
 

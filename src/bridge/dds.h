@@ -101,6 +101,28 @@ class Topic {
   Entity entity_;
 };
 
+// A publisher / subscriber in one DDS partition (PARTITION QoS); an empty name: the default
+// partition (as a writer or reader created on the participant itself). A writer and a reader
+// match only when they share a partition; under DDS Security the permissions name the partitions
+// a subject may publish or subscribe in (tools/vil-security.sh: car NAME in car_NAME only).
+class Publisher {
+ public:
+  Publisher(const Participant& participant, const std::string& partition);
+  [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
+
+ private:
+  Entity entity_;
+};
+
+class Subscriber {
+ public:
+  Subscriber(const Participant& participant, const std::string& partition);
+  [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
+
+ private:
+  Entity entity_;
+};
+
 struct MatchedCount {
   std::uint32_t current = 0;  // matched right now
   std::uint32_t total = 0;    // ever matched
@@ -120,6 +142,12 @@ class Writer {
       : entity_(
             CheckDds(dds_create_writer(participant.handle(), topic.handle(), qos.get(), listener),
                      "dds_create_writer")) {}
+
+  // A writer of publisher's partition.
+  Writer(const Publisher& publisher, const Topic& topic, const Qos& qos,
+         const dds_listener_t* listener = nullptr)
+      : entity_(CheckDds(dds_create_writer(publisher.handle(), topic.handle(), qos.get(), listener),
+                         "dds_create_writer")) {}
 
   // Non-blocking for best-effort and keep-last writers. False on a DDS error.
   [[nodiscard]] bool Write(const T& sample) const {
@@ -151,6 +179,13 @@ class Reader {
          const dds_listener_t* listener = nullptr)
       : entity_(
             CheckDds(dds_create_reader(participant.handle(), topic.handle(), qos.get(), listener),
+                     "dds_create_reader")) {}
+
+  // A reader of subscriber's partition.
+  Reader(const Subscriber& subscriber, const Topic& topic, const Qos& qos,
+         const dds_listener_t* listener = nullptr)
+      : entity_(
+            CheckDds(dds_create_reader(subscriber.handle(), topic.handle(), qos.get(), listener),
                      "dds_create_reader")) {}
 
   // Takes up to max_samples available samples (never blocks) and calls

@@ -109,6 +109,45 @@ std::string SecurityNamingProblem(TopicNaming naming) {
          "ecovil names, or ROS 2 names without --security";
 }
 
+namespace {
+bool IsCarName(std::string_view n) {
+  if (n.empty() || n.size() > 64 || n == "server" || n == "ca") return false;
+  for (const char c : n) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  }
+  return true;
+}
+}  // namespace
+
+std::string CarPartition(std::string_view car_name) {
+  if (!IsCarName(car_name))
+    throw std::invalid_argument("car name '" + std::string(car_name) +
+                                "': not a car name (1..64 of A-Z a-z 0-9 _ -, not server or ca; "
+                                "tools/vil-security.sh add-car)");
+  return "car_" + std::string(car_name);
+}
+
+std::string CarNameOfSubject(std::string_view subject) {
+  std::string_view n = subject;
+  if (const std::size_t at = n.rfind("CN="); at != std::string_view::npos) {
+    // "CN=NAME" alone, or the subject of vil-security.sh: "C=DE,O=ecovil,CN=NAME".
+    const std::string_view head = n.substr(0, at);
+    std::string_view h = head;
+    while (!h.empty() && h.back() == ' ') h.remove_suffix(1);
+    const bool whole = h.empty() || h == "C=DE,O=ecovil," || h == "C=DE, O=ecovil,";
+    if (!whole)
+      throw std::invalid_argument("--ego-subject '" + std::string(subject) +
+                                  "': expected NAME, CN=NAME or C=DE,O=ecovil,CN=NAME (the "
+                                  "subject of tools/vil-security.sh add-car DIR NAME)");
+    n = n.substr(at + 3);
+  }
+  if (!IsCarName(n))
+    throw std::invalid_argument("--ego-subject '" + std::string(subject) + "': '" + std::string(n) +
+                                "' is not a car name (1..64 of A-Z a-z 0-9 _ -, not server or "
+                                "ca; tools/vil-security.sh add-car)");
+  return std::string(n);
+}
+
 Qos SecureParticipantQos(const std::string& identity_dir) {
   const fs::path dir(identity_dir);
   std::error_code ec;

@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "bridge/dds.h"
 #include "bridge/ros2_names.h"
@@ -41,6 +42,20 @@ inline constexpr int kMaxDomainId = 230;
 // tools/vil-security.sh grant the ecovil_* topics, not the ROS 2 names rt/ecovil/* (whose
 // security is SROS 2's enclaves, not this project's permissions).
 [[nodiscard]] std::string SecurityNamingProblem(TopicNaming naming);
+
+// Per-car identities (issue 21; tools/vil-security.sh add-car DIR NAME): car NAME has the
+// certificate subject C=DE,O=ecovil,CN=NAME, and its signed permissions let it publish the ego
+// state only in the DDS partition car_NAME. A server configured for car NAME reads the ego state
+// in that partition only (BridgeOptions::ego_partition), so DDS Security refuses every other
+// identity's ego writer there: the binding by subject, as Cyclone 0.10 gives the application no
+// remote certificate subject.
+//
+// "car_NAME" for a car name of 1..64 of A-Z a-z 0-9 _ - (not "server" or "ca", the rule of
+// vil-security.sh). Throws std::invalid_argument naming the bad name.
+[[nodiscard]] std::string CarPartition(std::string_view car_name);
+// The car name of `--ego-subject`: "NAME", "CN=NAME" or the whole subject "C=DE,O=ecovil,CN=NAME"
+// (spaces after ',' allowed). Throws std::invalid_argument naming the bad subject.
+[[nodiscard]] std::string CarNameOfSubject(std::string_view subject);
 
 // Participant QoS with the security properties of identity_dir. Throws std::invalid_argument
 // naming the missing file, or saying the plugins are not installed.

@@ -19,6 +19,13 @@ const std::string& CheckedEgoId(const BridgeOptions& o) {
     throw std::invalid_argument("BridgeOptions: ego_id must have 1.." +
                                 std::to_string(kMaxIdLength) + " characters");
   core::RequireValid(o.qos, "BridgeOptions.qos");
+  if (o.ego_claim_window_ns < 0)
+    throw std::invalid_argument("BridgeOptions: ego_claim_window_ns must be >= 0");
+  if (!o.ego_partition.empty() && (o.ego_partition.size() > 128 ||
+                                   o.ego_partition.find_first_of("*?[]\\") != std::string::npos))
+    throw std::invalid_argument("BridgeOptions: ego_partition '" + o.ego_partition +
+                                "': a partition name without wildcards, at most 128 characters "
+                                "(CarPartition makes car_NAME)");
   return o.ego_id;
 }
 
@@ -48,6 +55,8 @@ WriterGuardOptions EgoGuardOptions(const BridgeOptions& o) {
   g.on_event = o.on_event;
   g.same_participant_only = o.ego_same_participant_only;
   g.pin_guid_prefix = o.ego_writer_pin;
+  g.require_confirmation = o.ego_require_confirmation;
+  g.claim_window_ns = o.ego_partition.empty() ? 0 : o.ego_claim_window_ns;
   if (o.ego_arming) {
     const BridgeOptions::ArmingPose a = *o.ego_arming;
     g.arm = [a](const void* sample) {
@@ -148,6 +157,7 @@ VilTopics::VilTopics(const Participant& p, const QosOptions& qos, TopicNaming n)
 
 VilBridge::VilBridge(const BridgeOptions& o)
     : ego_id_(CheckedEgoId(o)),
+      ego_partition_(o.ego_partition),
       secure_(!o.security_dir.empty()),
       ego_guard_(EgoGuardOptions(o), offsetof(ecovil_vil_EgoState, vehicle_id),
                  sizeof(ecovil_vil_Id)),
@@ -157,7 +167,8 @@ VilBridge::VilBridge(const BridgeOptions& o)
       status_events_("session status", o.on_event),
       participant_(MakeParticipant(o)),
       topics_(participant_, o.qos, o.naming),
-      ego_reader_(participant_, Filtered(topics_.ego_state, &ego_guard_),
+      ego_subscriber_(participant_, o.ego_partition),
+      ego_reader_(ego_subscriber_, Filtered(topics_.ego_state, &ego_guard_),
                   EgoStateQos(o.qos, /*for_reader=*/true), ego_guard_.listener()),
       reference_writer_(participant_, topics_.ego_reference, EgoReferenceQos(o.qos),
                         reference_events_.listener()),
@@ -255,7 +266,8 @@ CarBridge::CarBridge(const BridgeOptions& o)
       ego_events_("ego state", o.on_event),
       participant_(MakeParticipant(o)),
       topics_(participant_, o.qos, o.naming),
-      ego_writer_(participant_, topics_.ego_state, EgoStateQos(o.qos, /*for_reader=*/false),
+      ego_publisher_(participant_, o.ego_partition),
+      ego_writer_(ego_publisher_, topics_.ego_state, EgoStateQos(o.qos, /*for_reader=*/false),
                   ego_events_.listener()),
       reference_reader_(participant_, Filtered(topics_.ego_reference, &reference_guard_),
                         EgoReferenceReaderQos(o.qos), reference_guard_.listener()),

@@ -81,6 +81,20 @@ struct BridgeOptions {
   // After the first binding only writers of the bound participant are bound (no automatic
   // hand-over to another participant); false: the old rule (any writer after one deadline).
   bool ego_same_participant_only = true;
+  // Per-car identities (issue 21, security.h CarPartition): the DDS partition of the ego state,
+  // "car_NAME" for car NAME; the server's ego reader and the car's ego writer use it. Empty: the
+  // default partition. Under --security the permissions of tools/vil-security.sh add-car let car
+  // NAME publish the ego state in car_NAME only, so a server reading car_NAME binds that car's
+  // identity and DDS Security refuses every other one (the generic DIR/car publishes in the
+  // default partition and never matches).
+  std::string ego_partition;
+  // With ego_partition set: a candidate is bound only once its samples have passed arming for
+  // this long (WriterGuardOptions::claim_window_ns), so that two participants with one car's
+  // identity (copied files) are both seen and neither is bound. Without a partition: no window
+  // (the first passing sample binds).
+  std::int64_t ego_claim_window_ns = 1'000'000'000;
+  // Nothing is bound without the operator's ConfirmEgo (WriterGuardOptions::require_confirmation).
+  bool ego_require_confirmation = false;
 };
 
 // The car's reader limits (QoS resource limits; a flood of distinct keys cannot grow memory
@@ -139,6 +153,19 @@ class VilBridge {
   void NoteAcceptedEgoWriter(std::uint64_t publication_handle) {
     ego_guard_.NoteAccepted(publication_handle);
   }
+  // The operator's decisions on the ego binding (WriterGuard::Pending / Confirm / Release).
+  // The participant waiting to be bound (claim window, confirmation, first of two claimants).
+  bool PendingEgoParticipant(GuidPrefix* participant) const {
+    return ego_guard_.Pending(participant);
+  }
+  // The second of two claimants while nothing is bound.
+  bool RivalEgoParticipant(GuidPrefix* participant) const { return ego_guard_.Rival(participant); }
+  // That participant's next sample at the start pose binds; false when it has no verified writer.
+  bool ConfirmEgo(const GuidPrefix& participant) { return ego_guard_.Confirm(participant); }
+  // Unbinds now: the ego must arm again (and be confirmed again with ego_require_confirmation).
+  void ReleaseEgo() { ego_guard_.Release(); }
+  // The ego state's partition ("" the default).
+  [[nodiscard]] const std::string& ego_partition() const { return ego_partition_; }
   // Readers of the server's topics not matched for an incompatible QoS.
   [[nodiscard]] std::uint64_t OutputIncompatibleQos() const;
   [[nodiscard]] bool secure() const { return secure_; }
@@ -153,6 +180,7 @@ class VilBridge {
 
  private:
   std::string ego_id_;
+  std::string ego_partition_;
   bool secure_;
   // Declaration order = construction order; the participant is destroyed last, the guard and the
   // listeners after it (they must outlive the reader and writers that call them).
@@ -160,6 +188,7 @@ class VilBridge {
   WriterEvents surroundings_events_, spat_events_, reference_events_, status_events_;
   Participant participant_;
   VilTopics topics_;
+  Subscriber ego_subscriber_;  // in options.ego_partition
   Reader<ecovil_vil_EgoState> ego_reader_;
   // The SPaT writer last: a car that joins late learns the server's reference, status and
   // surroundings writers (discovery announces them in creation order) before the SPaT history
@@ -219,6 +248,7 @@ class CarBridge {
   WriterEvents ego_events_;
   Participant participant_;
   VilTopics topics_;
+  Publisher ego_publisher_;  // in options.ego_partition
   Writer<ecovil_vil_EgoState> ego_writer_;
   // Created in this order: a transient-local reader (status, SPaT) gets a server's history when it
   // matches, and its filter then asks the reference, surroundings and status guards about that

@@ -38,6 +38,23 @@ std::string GuidTextOf(std::uint64_t hi, std::uint64_t lo) {
   return GuidText(g);
 }
 
+std::uint64_t PackHi(const GuidPrefix& p) {
+  std::uint64_t v = 0;
+  std::memcpy(&v, p.data(), 8);
+  return v;
+}
+std::uint64_t PackLo(const GuidPrefix& p) {
+  std::uint64_t v = 0;
+  std::memcpy(&v, p.data() + 8, 4);
+  return v;
+}
+GuidPrefix UnpackPrefix(std::uint64_t hi, std::uint64_t lo) {
+  GuidPrefix p{};
+  std::memcpy(p.data(), &hi, 8);
+  std::memcpy(p.data() + 8, &lo, 4);
+  return p;
+}
+
 bool SamePrefix(const std::array<std::uint8_t, 16>& a, const std::array<std::uint8_t, 16>& b) {
   return std::memcmp(a.data(), b.data(), 12) == 0;
 }
@@ -148,10 +165,7 @@ bool WriterGuard::Admit(const char* key, std::size_t key_capacity, std::uint64_t
             "nothing bound yet");
       return false;
     }
-    if (bound_.compare_exchange_strong(bound, handle, std::memory_order_acq_rel)) {
-      Bind(handle, now_ns);
-      return true;
-    }
+    return AdmitCandidate(*slot, handle, now_ns, sample);
   }
   // Hand-over rule: the bound writer silent for longer than the deadline, and (the ego) the
   // newcomer of the bound writer's participant.
@@ -175,6 +189,159 @@ bool WriterGuard::Admit(const char* key, std::size_t key_capacity, std::uint64_t
         : !same ? "another participant than the bound writer's (no automatic hand-over)"
                 : "refused");
   return false;
+}
+
+bool WriterGuard::AdmitCandidate(const Slot& slot, std::uint64_t handle, std::int64_t now_ns,
+                                 const void* sample) {
+  GuidPrefix mine{};
+  std::memcpy(mine.data(), slot.guid.data(), mine.size());
+  std::uint64_t bound = 0;
+  auto bind = [&] {
+    if (!bound_.compare_exchange_strong(bound, handle, std::memory_order_acq_rel)) return false;
+    candidate_.store(0, std::memory_order_relaxed);
+    rival_.store(0, std::memory_order_relaxed);
+    rival_alarmed_.store(false, std::memory_order_relaxed);
+    pending_told_.store(false, std::memory_order_relaxed);
+    Bind(handle, now_ns);
+    return true;
+  };
+  auto refuse_bound = [&] {
+    foreign_.fetch_add(1, std::memory_order_relaxed);
+    Claim(handle, sample, "the bound writer is alive");
+    return false;
+  };
+  // The operator decided: that participant binds at once, every other one is refused.
+  if (confirmed_.load(std::memory_order_acquire)) {
+    if (mine == UnpackPrefix(confirmed_hi_.load(std::memory_order_relaxed),
+                             confirmed_lo_.load(std::memory_order_relaxed)))
+      return bind() || refuse_bound();
+    foreign_.fetch_add(1, std::memory_order_relaxed);
+    Claim(handle, sample, "the operator confirmed another participant, nothing bound yet");
+    return false;
+  }
+  // The candidate: the first participant with a passing sample whose writer still lives.
+  std::uint64_t cand = candidate_.load(std::memory_order_acquire);
+  GuidPrefix cp{};
+  if (cand == 0 || !PrefixOf(cand, &cp)) {
+    if (candidate_.compare_exchange_strong(cand, handle, std::memory_order_acq_rel)) {
+      // First, or the previous candidate left (its rival, if this is it, is the candidate now).
+      candidate_since_ns_.store(now_ns, std::memory_order_relaxed);
+      pending_told_.store(false, std::memory_order_relaxed);
+      std::uint64_t r = rival_.load(std::memory_order_acquire);
+      if (r == handle || (r != 0 && !Verified(r))) {
+        (void)rival_.compare_exchange_strong(r, 0, std::memory_order_acq_rel);
+        rival_alarmed_.store(false, std::memory_order_relaxed);
+      }
+      cp = mine;
+    } else if (!PrefixOf(cand, &cp)) {  // lost a race to a candidate that is gone again
+      awaiting_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+  }
+  if (cp != mine) {
+    // A second participant claims while nothing is bound: neither is bound, one alarm.
+    std::uint64_t r = rival_.load(std::memory_order_acquire);
+    GuidPrefix rp{};
+    if (r == 0 || !PrefixOf(r, &rp))
+      (void)rival_.compare_exchange_strong(r, handle, std::memory_order_acq_rel);
+    awaiting_.fetch_add(1, std::memory_order_relaxed);
+    if (!rival_alarmed_.exchange(true, std::memory_order_acq_rel)) {
+      two_claimants_.fetch_add(1, std::memory_order_relaxed);
+      claimants_.fetch_add(1, std::memory_order_relaxed);
+      const std::string pose =
+          options_.describe && sample != nullptr ? options_.describe(sample) : "";
+      Event("ALARM: two participants claim the " + options_.what + ": participant " +
+            GuidPrefixText(cp) + " and participant " + GuidPrefixText(mine) + " (writer " +
+            GuidText(slot.guid) + (pose.empty() ? "" : ", claimed pose " + pose) +
+            "); neither is bound until one of them leaves or the operator confirms one");
+    }
+    return false;
+  }
+  // The candidate's participant. A rival that still lives holds it.
+  std::uint64_t r = rival_.load(std::memory_order_acquire);
+  if (r != 0) {
+    GuidPrefix rp{};
+    if (PrefixOf(r, &rp) && rp != mine) {
+      awaiting_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    if (rival_.compare_exchange_strong(r, 0, std::memory_order_acq_rel)) {
+      // The rival left: the claim window starts again.
+      candidate_since_ns_.store(now_ns, std::memory_order_relaxed);
+      rival_alarmed_.store(false, std::memory_order_relaxed);
+      Event(options_.what + ": the second claimant left; participant " + GuidPrefixText(mine) +
+            " is the only claimant now");
+    }
+  }
+  if (options_.require_confirmation) {
+    awaiting_.fetch_add(1, std::memory_order_relaxed);
+    if (!pending_told_.exchange(true, std::memory_order_acq_rel)) {
+      const std::string pose =
+          options_.describe && sample != nullptr ? options_.describe(sample) : "";
+      Event(options_.what + ": participant " + GuidPrefixText(mine) + " (writer " +
+            GuidText(slot.guid) + (pose.empty() ? "" : ", claimed pose " + pose) +
+            ") awaits the operator's confirmation; not bound");
+    }
+    return false;
+  }
+  if (options_.claim_window_ns > 0 &&
+      now_ns - candidate_since_ns_.load(std::memory_order_relaxed) <= options_.claim_window_ns) {
+    awaiting_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  return bind() || refuse_bound();
+}
+
+bool WriterGuard::PrefixOf(std::uint64_t handle, GuidPrefix* out) const {
+  const Slot* s = Find(handle);
+  if (s == nullptr) return false;
+  std::memcpy(out->data(), s->guid.data(), out->size());
+  return true;
+}
+
+bool WriterGuard::Pending(GuidPrefix* participant) const {
+  if (bound_.load(std::memory_order_acquire) != 0) return false;
+  const std::uint64_t c = candidate_.load(std::memory_order_acquire);
+  return c != 0 && PrefixOf(c, participant);
+}
+
+bool WriterGuard::Rival(GuidPrefix* participant) const {
+  if (bound_.load(std::memory_order_acquire) != 0) return false;
+  const std::uint64_t r = rival_.load(std::memory_order_acquire);
+  GuidPrefix c{};
+  return r != 0 && Pending(&c) && PrefixOf(r, participant) && *participant != c;
+}
+
+bool WriterGuard::Confirm(const GuidPrefix& participant) {
+  if (!HasWriterOf(participant)) return false;
+  confirmed_.store(false, std::memory_order_release);
+  confirmed_hi_.store(PackHi(participant), std::memory_order_relaxed);
+  confirmed_lo_.store(PackLo(participant), std::memory_order_relaxed);
+  confirmed_.store(true, std::memory_order_release);
+  confirmations_.fetch_add(1, std::memory_order_relaxed);
+  Event(options_.what + ": the operator confirmed participant " + GuidPrefixText(participant) +
+        "; its next sample that passes arming binds, other participants are refused");
+  return true;
+}
+
+void WriterGuard::Release() {
+  const std::uint64_t was_bound = bound_.exchange(0, std::memory_order_acq_rel);
+  const std::string was = GuidTextOf(bound_guid_hi_.load(std::memory_order_relaxed),
+                                     bound_guid_lo_.load(std::memory_order_relaxed));
+  bound_guid_hi_.store(0, std::memory_order_relaxed);
+  bound_guid_lo_.store(0, std::memory_order_relaxed);
+  trusted_.store(0, std::memory_order_relaxed);
+  confirmed_.store(false, std::memory_order_release);
+  candidate_.store(0, std::memory_order_relaxed);
+  rival_.store(0, std::memory_order_relaxed);
+  rival_alarmed_.store(false, std::memory_order_relaxed);
+  pending_told_.store(false, std::memory_order_relaxed);
+  releases_.fetch_add(1, std::memory_order_relaxed);
+  operator_releases_.fetch_add(1, std::memory_order_relaxed);
+  Event(options_.what + ": released by the operator" +
+        (was_bound != 0 ? " (was bound to writer " + was + ")" : " (nothing was bound)") +
+        "; the next binding needs the arming rules again" +
+        (options_.require_confirmation ? " and the operator's confirmation" : ""));
 }
 
 bool WriterGuard::AdmitFollower(const Slot& slot, std::uint64_t handle, const void* sample) {
@@ -358,6 +525,10 @@ WriterGuardCounters WriterGuard::Counters() const {
   c.claimants = claimants_.load(std::memory_order_relaxed);
   c.pin_refused = pin_refused_.load(std::memory_order_relaxed);
   c.releases = releases_.load(std::memory_order_relaxed);
+  c.operator_releases = operator_releases_.load(std::memory_order_relaxed);
+  c.confirmations = confirmations_.load(std::memory_order_relaxed);
+  c.awaiting = awaiting_.load(std::memory_order_relaxed);
+  c.two_claimants = two_claimants_.load(std::memory_order_relaxed);
   return c;
 }
 

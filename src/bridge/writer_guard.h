@@ -18,6 +18,14 @@
 //    re-created by the same program); a writer of any other participant is never bound
 //    automatically once a writer was bound. The publisher_id in the sample is not looked at
 //    (anyone can copy it);
+//  - two claimants (issue 21): while nothing is bound, a sample that passes the arming rules
+//    makes its participant the candidate; with options.claim_window_ns it is bound only once its
+//    samples have passed for that long, and with options.require_confirmation only after the
+//    operator's Confirm() of that participant (Pending() tells whom). A second participant whose
+//    samples pass arming while the candidate's writer lives is a rival: neither is bound, both
+//    are refused and one ALARM names both ("two participants claim the ..."), until one of them
+//    leaves (unmatched) or the operator confirms one. Release() unbinds at once: the next
+//    binding needs the arming rules (and the confirmation) again;
 //  - every refused claimant (a writer of the key that is not bound) is an alarm, once per
 //    writer, through on_event: "ALARM: ... claims the <what> ...", with its GUID and, with
 //    options.describe, the pose it claims; claimants counts them;
@@ -65,6 +73,15 @@ struct WriterGuardOptions {
   // The claimed pose of a refused claimant's sample, for its alarm (once per writer).
   std::function<std::string(const void* sample)> describe;
 
+  // Nothing is bound without the operator: a writer whose sample passes arming becomes the
+  // pending candidate (an event line with its participant and claimed pose), its samples are
+  // refused; Confirm(participant) lets that participant's next passing sample bind.
+  bool require_confirmation = false;
+  // A candidate is bound only when its samples have passed arming for longer than this since its
+  // first passing one (another participant's passing sample within it: two claimants, neither
+  // bound). 0: the first passing sample binds.
+  std::int64_t claim_window_ns = 0;
+
   // The car side (issue 21: "the car believes only the server").
   // Samples of every key are let through (a SPaT of any signal, a status of any session); the
   // writer rules still apply.
@@ -102,7 +119,12 @@ struct WriterGuardCounters {
   std::uint64_t bound_writer = 0;       // publication handle, 0: none yet
   std::uint64_t claimants = 0;          // writers of the key refused (each alarmed once)
   std::uint64_t pin_refused = 0;        // writers not verified: another participant than the pin
-  std::uint64_t releases = 0;           // bindings released because the bound writer left
+  std::uint64_t releases = 0;           // bindings released (the bound writer left, Release())
+  std::uint64_t operator_releases = 0;  // of which by Release()
+  std::uint64_t confirmations = 0;      // Confirm() calls that named a verified writer
+  std::uint64_t awaiting = 0;  // samples of the candidate refused while it waits (claim window,
+                               // the operator's confirmation, a rival): counted apart from foreign
+  std::uint64_t two_claimants = 0;  // times two participants claimed while nothing was bound
   // All refused samples of this reader (foreign + unverified + other key).
   [[nodiscard]] std::uint64_t refused() const {
     return foreign_writer + unverified_writer + other_key;
@@ -139,6 +161,20 @@ class WriterGuard {
   bool BoundParticipant(GuidPrefix* out) const;
   // Whether a verified (matched, right type, pin-conform) writer of this participant exists.
   [[nodiscard]] bool HasWriterOf(const GuidPrefix& participant) const;
+  // The operator's view and decisions (issue 21). Lock-free, no allocation (Release's event
+  // line allocates). Any thread.
+  // The candidate participant waiting to be bound (claim window, confirmation, or the first of
+  // two claimants); false when there is none or something is bound.
+  bool Pending(GuidPrefix* participant) const;
+  // The second of two claimants while nothing is bound; false when there is none.
+  bool Rival(GuidPrefix* participant) const;
+  // From now on, the next sample of this participant that passes arming binds (no claim window,
+  // no rival check); other participants are refused until Release(). False (nothing changes)
+  // when no verified writer of it exists.
+  bool Confirm(const GuidPrefix& participant);
+  // Unbinds now (and forgets a confirmation and the candidates): the ego must arm again (and,
+  // with require_confirmation, be confirmed again). Counts a release; an event line.
+  void Release();
   // Listener entry points (public for the unit test).
   void OnMatched(dds_entity_t reader, const dds_subscription_matched_status_t& status);
   void OnIncompatibleQos(const dds_requested_incompatible_qos_status_t& status);
@@ -170,6 +206,10 @@ class WriterGuard {
   void Bind(std::uint64_t handle, std::int64_t now_ns);
   void Claim(std::uint64_t handle, const void* sample, const char* why);
   bool AdmitFollower(const Slot& slot, std::uint64_t handle, const void* sample);
+  // The arming rules passed and nothing is bound: bind, or hold the candidate (see above).
+  bool AdmitCandidate(const Slot& slot, std::uint64_t handle, std::int64_t now_ns,
+                      const void* sample);
+  bool PrefixOf(std::uint64_t handle, GuidPrefix* out) const;
 
   WriterGuardOptions options_;
   std::size_t key_offset_;
@@ -183,9 +223,17 @@ class WriterGuard {
   std::atomic<std::uint64_t> bound_guid_hi_{0}, bound_guid_lo_{0};
   std::atomic<std::uint64_t> trusted_{0};
   std::atomic<std::int64_t> bound_last_ns_{0};
+  // Candidates while nothing is bound (publication handles; 0: none) and since when the
+  // candidate's samples pass; the operator's confirmed participant (halves; valid when
+  // confirmed_ is set).
+  std::atomic<std::uint64_t> candidate_{0}, rival_{0};
+  std::atomic<std::int64_t> candidate_since_ns_{0};
+  std::atomic<bool> rival_alarmed_{false}, pending_told_{false};
+  std::atomic<bool> confirmed_{false};
+  std::atomic<std::uint64_t> confirmed_hi_{0}, confirmed_lo_{0};
   std::atomic<std::uint64_t> other_key_{0}, foreign_{0}, unverified_{0}, admitted_{0},
       hand_overs_{0}, type_mismatch_{0}, incompatible_qos_{0}, claimants_{0}, pin_refused_{0},
-      releases_{0};
+      releases_{0}, operator_releases_{0}, confirmations_{0}, awaiting_{0}, two_claimants_{0};
   std::atomic<std::uint32_t> matched_{0};
 };
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <stdexcept>
 #include <string>
 
 #include "bridge/security.h"
@@ -46,6 +47,44 @@ TEST(SecurityLog, RefusalsAreKeyedByTheRefusedParticipant) {
   EXPECT_EQ(Key(h1), Key(h2));
   EXPECT_NE(Key(h1), Key(h3));
   EXPECT_NE(Key(h1), Key(a1));
+}
+
+}  // namespace
+}  // namespace ecovil::bridge
+
+namespace ecovil::bridge {
+namespace {
+
+// Per-car identities (issue 21): the partition of car NAME, and --ego-subject's forms.
+TEST(CarIdentity, PartitionOfACarNameAndItsValidation) {
+  EXPECT_EQ(CarPartition("alpha"), "car_alpha");
+  EXPECT_EQ(CarPartition("Car_7-b"), "car_Car_7-b");
+  EXPECT_EQ(CarPartition(std::string(64, 'a')), "car_" + std::string(64, 'a'));
+  for (const std::string bad : {"", "al pha", "alpha*", "car/x", "server", "ca", "ü"}) {
+    try {
+      (void)CarPartition(bad);
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + bad + "'"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW((void)CarPartition(std::string(65, 'a')), std::invalid_argument);
+}
+
+TEST(CarIdentity, EgoSubjectTakesTheNameTheCnOrTheWholeSubject) {
+  EXPECT_EQ(CarNameOfSubject("alpha"), "alpha");
+  EXPECT_EQ(CarNameOfSubject("CN=alpha"), "alpha");
+  EXPECT_EQ(CarNameOfSubject("C=DE,O=ecovil,CN=alpha"), "alpha");
+  EXPECT_EQ(CarNameOfSubject("C=DE, O=ecovil, CN=alpha"), "alpha");
+  for (const std::string bad : {"CN=", "CN=al pha", "O=other,CN=alpha", "CN=server", "x=alpha"}) {
+    try {
+      (void)CarNameOfSubject(bad);
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--ego-subject '" + bad + "'"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 }  // namespace

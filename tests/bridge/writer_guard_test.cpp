@@ -235,3 +235,200 @@ TEST(WriterGuard, APinnedGuardVerifiesOnlyThatParticipant) {
 
 }  // namespace
 }  // namespace ecovil::bridge
+
+// Issue 21, part C: the operator's confirmation and release, two participants claiming one car.
+namespace ecovil::bridge {
+namespace {
+
+WriterGuard MakeClaimGuard(std::vector<std::string>* events, bool require_confirmation,
+                           std::int64_t claim_window_ns) {
+  WriterGuardOptions o;
+  o.key = "ego";
+  o.type_name = "ecovil::vil::EgoState";
+  o.what = "ego state";
+  o.hand_over_after_ns = 300 * kMs;
+  o.on_event = [events](const std::string& m) { events->push_back(m); };
+  o.arm = [](const void* s) { return static_cast<const Pose*>(s)->x_m < 5.0; };
+  o.describe = [](const void* s) {
+    return "x " + std::to_string(static_cast<const Pose*>(s)->x_m);
+  };
+  o.same_participant_only = true;
+  o.require_confirmation = require_confirmation;
+  o.claim_window_ns = claim_window_ns;
+  return WriterGuard(o, 0, 65);
+}
+
+GuidPrefix PrefixOf(std::uint8_t p) {
+  GuidPrefix g{};
+  g.fill(p);
+  return g;
+}
+
+void Unmatch(WriterGuard* g, std::uint64_t handle) {
+  dds_subscription_matched_status_t s{};
+  s.current_count_change = -1;
+  s.last_publication_handle = handle;
+  g->OnMatched(0, s);
+}
+
+std::size_t CountWith(const std::vector<std::string>& events, const std::string& text) {
+  std::size_t n = 0;
+  for (const auto& e : events) n += e.find(text) != std::string::npos ? 1 : 0;
+  return n;
+}
+
+TEST(WriterGuard, WithConfirmationAnArmedWriterIsPendingUntilTheOperatorConfirmsIt) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeClaimGuard(&events, /*require_confirmation=*/true, 0);
+  ASSERT_TRUE(g.Verify(2, Guid(0xc0, 2)));  // the car
+  char ego[65] = "ego";
+  const Pose start{1.0};
+  GuidPrefix p{};
+  EXPECT_FALSE(g.Pending(&p)) << "nobody has claimed yet";
+  for (int i = 0; i < 20; ++i) EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, i * 100 * kMs, &start));
+  EXPECT_EQ(g.bound_writer(), 0u);
+  ASSERT_TRUE(g.Pending(&p));
+  EXPECT_EQ(p, PrefixOf(0xc0));
+  EXPECT_EQ(g.Counters().awaiting, 20u);
+  EXPECT_EQ(g.Counters().foreign_writer, 0u) << "the candidate is not a foreign writer";
+  ASSERT_EQ(CountWith(events, "awaits the operator's confirmation"), 1u) << "once, not per sample";
+  EXPECT_EQ(CountWith(events, "c0c0c0c0:c0c0c0c0:c0c0c0c0"), 1u);
+  EXPECT_EQ(CountWith(events, "x 1.0"), 1u) << "with the claimed pose";
+  // A participant without a verified writer cannot be confirmed.
+  EXPECT_FALSE(g.Confirm(PrefixOf(0x5e)));
+  EXPECT_EQ(g.Counters().confirmations, 0u);
+  ASSERT_TRUE(g.Confirm(PrefixOf(0xc0)));
+  // Confirmed, but the next sample must still pass arming.
+  const Pose elsewhere{40.0};
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 2100 * kMs, &elsewhere));
+  EXPECT_TRUE(g.Admit(ego, sizeof ego, 2, 2200 * kMs, &start));
+  EXPECT_EQ(g.bound_writer(), 2u);
+  EXPECT_FALSE(g.Pending(&p)) << "bound: nothing pending";
+  EXPECT_EQ(g.Counters().confirmations, 1u);
+}
+
+TEST(WriterGuard, AConfirmationRefusesEveryOtherParticipant) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeClaimGuard(&events, /*require_confirmation=*/true, 0);
+  ASSERT_TRUE(g.Verify(2, Guid(0xc0, 2)));
+  ASSERT_TRUE(g.Verify(3, Guid(0x5e, 2)));
+  char ego[65] = "ego";
+  const Pose start{1.0};
+  ASSERT_TRUE(g.Confirm(PrefixOf(0xc0)));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 3, 0, &start)) << "at the start pose, not confirmed";
+  EXPECT_TRUE(g.Admit(ego, sizeof ego, 2, 100 * kMs, &start));
+  EXPECT_EQ(g.bound_writer(), 2u);
+}
+
+TEST(WriterGuard, ReleaseUnbindsAndTheEgoMustArmAndBeConfirmedAgain) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeClaimGuard(&events, /*require_confirmation=*/true, 0);
+  ASSERT_TRUE(g.Verify(2, Guid(0xc0, 2)));
+  char ego[65] = "ego";
+  const Pose start{1.0}, driving{80.0};
+  ASSERT_TRUE(g.Confirm(PrefixOf(0xc0)));
+  ASSERT_TRUE(g.Admit(ego, sizeof ego, 2, 0, &start));
+  g.NoteAccepted(2);
+  ASSERT_TRUE(g.Admit(ego, sizeof ego, 2, 100 * kMs, &driving));
+  g.Release();
+  EXPECT_EQ(g.bound_writer(), 0u);
+  EXPECT_EQ(g.BoundWriterText(), "");
+  EXPECT_EQ(g.Counters().releases, 1u);
+  EXPECT_EQ(g.Counters().operator_releases, 1u);
+  EXPECT_EQ(CountWith(events, "released by the operator (was bound to writer c0c0c0c0"), 1u);
+  // Neither the last accepted writer's reclaim nor the same participant's hand-over rebinds it.
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 200 * kMs, &driving));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 900 * kMs, &driving));
+  // Back at the start pose it is pending again, and bound only once confirmed again.
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 1000 * kMs, &start));
+  GuidPrefix p{};
+  ASSERT_TRUE(g.Pending(&p));
+  EXPECT_EQ(p, PrefixOf(0xc0));
+  ASSERT_TRUE(g.Confirm(PrefixOf(0xc0)));
+  EXPECT_TRUE(g.Admit(ego, sizeof ego, 2, 1100 * kMs, &start));
+}
+
+TEST(WriterGuard, ReleaseWithoutConfirmationRearmsAtTheStartPose) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeClaimGuard(&events, /*require_confirmation=*/false, 0);
+  ASSERT_TRUE(g.Verify(2, Guid(0xc0, 2)));
+  char ego[65] = "ego";
+  const Pose start{1.0}, driving{80.0};
+  ASSERT_TRUE(g.Admit(ego, sizeof ego, 2, 0, &start));
+  g.Release();
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 100 * kMs, &driving));
+  EXPECT_TRUE(g.Admit(ego, sizeof ego, 2, 200 * kMs, &start));
+}
+
+TEST(WriterGuard, TwoParticipantsClaimingWithinTheWindowAreBothRefusedWithOneAlarm) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeClaimGuard(&events, /*require_confirmation=*/false, 1000 * kMs);
+  ASSERT_TRUE(g.Verify(2, Guid(0xa1, 2)));  // car alpha
+  ASSERT_TRUE(g.Verify(3, Guid(0xa2, 2)));  // a copy of alpha's identity files
+  char ego[65] = "ego";
+  const Pose start{1.0};
+  for (std::int64_t t = 0; t < 5000; t += 100) {
+    EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, t * kMs, &start)) << t;
+    if (t >= 300) {
+      EXPECT_FALSE(g.Admit(ego, sizeof ego, 3, t * kMs, &start)) << t;
+    }
+  }
+  EXPECT_EQ(g.bound_writer(), 0u);
+  ASSERT_EQ(CountWith(events, "ALARM: two participants claim the ego state"), 1u);
+  EXPECT_EQ(CountWith(events, "a1a1a1a1:a1a1a1a1:a1a1a1a1"), 1u);
+  EXPECT_EQ(CountWith(events, "a2a2a2a2:a2a2a2a2:a2a2a2a2"), 1u);
+  EXPECT_EQ(g.Counters().two_claimants, 1u);
+  GuidPrefix p{}, r{};
+  ASSERT_TRUE(g.Pending(&p));
+  ASSERT_TRUE(g.Rival(&r));
+  EXPECT_EQ(p, PrefixOf(0xa1));
+  EXPECT_EQ(r, PrefixOf(0xa2));
+  // The copy leaves: alpha is the only claimant; bound after a whole window of its own.
+  Unmatch(&g, 3);
+  EXPECT_FALSE(g.Rival(&r));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 5000 * kMs, &start));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 5900 * kMs, &start)) << "the window starts again";
+  EXPECT_TRUE(g.Admit(ego, sizeof ego, 2, 6100 * kMs, &start));
+  EXPECT_EQ(g.bound_writer(), 2u);
+  // After binding the copy (back again) is refused and alarmed as before.
+  ASSERT_TRUE(g.Verify(4, Guid(0xa2, 3)));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 4, 6200 * kMs, &start));
+  EXPECT_EQ(CountWith(events, "ALARM: a writer claims the ego state"), 1u);
+}
+
+TEST(WriterGuard, WithoutARivalTheCandidateIsBoundAfterTheWindow) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeClaimGuard(&events, /*require_confirmation=*/false, 1000 * kMs);
+  ASSERT_TRUE(g.Verify(2, Guid(0xa1, 2)));
+  char ego[65] = "ego";
+  const Pose start{1.0};
+  int refused = 0;
+  std::int64_t t = 0;
+  while (!g.Admit(ego, sizeof ego, 2, t * kMs, &start) && t < 3000) {
+    ++refused;
+    t += 100;
+  }
+  EXPECT_EQ(g.bound_writer(), 2u);
+  EXPECT_EQ(t, 1100) << "bound by the first sample more than the window after the first";
+  EXPECT_EQ(g.Counters().awaiting, static_cast<std::uint64_t>(refused));
+  EXPECT_TRUE(events.empty()) << events.front();
+}
+
+TEST(WriterGuard, TheOperatorResolvesTwoClaimantsByConfirmingOne) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeClaimGuard(&events, /*require_confirmation=*/false, 1000 * kMs);
+  ASSERT_TRUE(g.Verify(2, Guid(0xa1, 2)));
+  ASSERT_TRUE(g.Verify(3, Guid(0xa2, 2)));
+  char ego[65] = "ego";
+  const Pose start{1.0};
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 0, &start));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 3, 100 * kMs, &start));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 3000 * kMs, &start));
+  ASSERT_TRUE(g.Confirm(PrefixOf(0xa2)));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 3100 * kMs, &start));
+  EXPECT_TRUE(g.Admit(ego, sizeof ego, 3, 3100 * kMs, &start)) << "the confirmed one, at once";
+  EXPECT_EQ(g.bound_writer(), 3u);
+}
+
+}  // namespace
+}  // namespace ecovil::bridge
