@@ -3,7 +3,8 @@
 #   tools/vil-security.sh init DIR [--days N] [--domains MIN-MAX]
 #   tools/vil-security.sh add-car DIR NAME [--days N]   one more car identity, DIR/cars/NAME:
 #       its own certificate (subject CN=NAME) and permissions of that subject (write the ego state
-#       only, read the server's topics), signed by DIR's CA
+#       only, and only in the DDS partition car_NAME; read the server's topics), signed by DIR's
+#       CA. `ecovil serve --ego-subject NAME` reads the ego state in car_NAME only.
 # makes, with openssl:
 #   DIR/ca/          the project CA (ca.pem, ca_key.pem): keep ca_key.pem off the car
 #   DIR/governance.xml, DIR/server/permissions.xml, DIR/car/permissions.xml (the signed inputs)
@@ -13,7 +14,8 @@
 #
 # Governance: no unauthenticated participant joins; discovery, liveliness and every ecovil_* topic
 # encrypted (AES-GCM: encrypted and authenticated) with read and write access control.
-# Permissions: only "car" may write ecovil_ego_state; only "server" may write
+# Permissions: only "car" (default partition) and the cars of add-car (partition car_NAME each)
+# may write ecovil_ego_state; the server reads it in the default partition and car_*; only "server" may write
 # ecovil_surroundings, ecovil_spat, ecovil_ego_reference, ecovil_session_status; each reads what
 # the other writes; everything else is denied.
 set -euo pipefail
@@ -124,7 +126,24 @@ EOF
 fi
 
 topics() { for t in "$@"; do printf '            <topic>%s</topic>\n' "$t"; done; }
-permissions() {  # name subject "publish topics" "subscribe topics"
+# One publish or subscribe criterion: rule KIND "topics" ["partitions"]. Without partitions the
+# criterion covers the default partition only (OMG DDS Security 1.1, 9.4.1.3.2.3); partition
+# names may be fnmatch patterns (car_*), never expanded here.
+rule() {
+  local kind="$1" parts=()
+  read -r -a parts <<< "${3-}"
+  echo "        <$kind>"
+  echo "          <topics>"
+  topics $2
+  echo "          </topics>"
+  if [ "${#parts[@]}" -gt 0 ]; then
+    echo "          <partitions>"
+    for p in "${parts[@]}"; do printf '            <partition>%s</partition>\n' "$p"; done
+    echo "          </partitions>"
+  fi
+  echo "        </$kind>"
+}
+permissions() {  # name subject "publish rules" "subscribe rules" (rule's output)
   cat <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -143,16 +162,8 @@ permissions() {  # name subject "publish topics" "subscribe topics"
             <max>$dmax</max>
           </id_range>
         </domains>
-        <publish>
-          <topics>
-$(topics $3)
-          </topics>
-        </publish>
-        <subscribe>
-          <topics>
-$(topics $4)
-          </topics>
-        </subscribe>
+$3
+$4
       </allow_rule>
       <default>DENY</default>
     </grant>
@@ -163,6 +174,14 @@ EOF
 
 server_out="ecovil_surroundings ecovil_spat ecovil_ego_reference ecovil_session_status"
 car_out="ecovil_ego_state"
+# The ego state's partitions (issue 21): car NAME publishes it in car_NAME only; the generic car of
+# init in the default partition; the server reads it in the default partition and in car_*
+# (`ecovil serve --ego-subject NAME` reads car_NAME only, so DDS Security refuses every identity
+# but car NAME's there).
+server_rules="$(rule publish "$server_out")"
+server_reads="$(rule subscribe "$car_out")
+$(rule subscribe "$car_out" "car_*")"
+car_reads="$(rule subscribe "$server_out")"
 # add-car NAME: one more car identity, DIR/cars/NAME, its own certificate (CN=NAME) and signed
 # permissions for that subject: publish the ego state only, read the server's topics.
 if [ "$cmd" = add-car ]; then
@@ -175,7 +194,8 @@ if [ "$cmd" = add-car ]; then
     -CAcreateserial -CAserial ca/ca.srl -out "$who/identity.pem" 2> /dev/null
   rm -f "$who/identity.csr"
   chmod 600 "$who/identity_key.pem"
-  permissions "car_$car_name" "C=DE,O=ecovil,CN=$car_name" "$car_out" "$server_out" > "$who/permissions.xml"
+  permissions "car_$car_name" "C=DE,O=ecovil,CN=$car_name" \
+    "$(rule publish "$car_out" "car_$car_name")" "$car_reads" > "$who/permissions.xml"
   openssl smime -sign -in "$who/permissions.xml" -text -out "$who/permissions.p7s" \
     -signer ca/ca.pem -inkey ca/ca_key.pem
   openssl smime -sign -in governance.xml -text -out "$who/governance.p7s" -signer ca/ca.pem -inkey ca/ca_key.pem
@@ -193,9 +213,9 @@ for who in server car; do
   rm -f "$who/identity.csr"
   chmod 600 "$who/identity_key.pem"
   if [ "$who" = server ]; then
-    permissions server "C=DE,O=ecovil,CN=server" "$server_out" "$car_out" > server/permissions.xml
+    permissions server "C=DE,O=ecovil,CN=server" "$server_rules" "$server_reads" > server/permissions.xml
   else
-    permissions car "C=DE,O=ecovil,CN=car" "$car_out" "$server_out" > car/permissions.xml
+    permissions car "C=DE,O=ecovil,CN=car" "$(rule publish "$car_out")" "$car_reads" > car/permissions.xml
   fi
   openssl smime -sign -in "$who/permissions.xml" -text -out "$who/permissions.p7s" \
     -signer ca/ca.pem -inkey ca/ca_key.pem
