@@ -521,8 +521,10 @@ CsvExportSummary ExportRecordingCsv(const Recording& recording, const std::strin
       AppendNumber(&ticks, o.ref_speed_mps);
       AppendInt(&ticks, o.surroundings);
       AppendInt(&ticks, o.spat);
+      ticks += ',';  // ego_lane: SUMO's lane of the ego on a road of several lanes, else empty
+      if (o.has_lanes) ticks += std::to_string(o.ego_lane);
     } else {
-      ticks += ",,,,,,,,,,,";  // a tick cut short before its outputs: empty fields
+      ticks += ",,,,,,,,,,,,";  // a tick cut short before its outputs: empty fields
     }
     ticks += '\n';
     ++s.tick_rows;

@@ -176,7 +176,7 @@ inline constexpr const char* kEgoSamplesCsvHeader =
 inline constexpr const char* kTicksCsvHeader =
     "tick,now_ns,tick_time_ns,samples,has_output,sim_time_ms,ego_action,ego_health,ego_present,ego_"
     "s_m,"
-    "ego_speed_mps,ego_accel_mps2,ref_accel_mps2,ref_speed_mps,surroundings,spat";
+    "ego_speed_mps,ego_accel_mps2,ref_accel_mps2,ref_speed_mps,surroundings,spat,ego_lane";
 CsvExportSummary ExportRecordingCsv(const Recording& recording, const std::string& out_dir);
 
 }  // namespace ecovil::vil

@@ -84,7 +84,7 @@ TEST(ReplayExport, WritesARowPerRecordedSampleAndTickWithTheDocumentedColumns) {
   const std::size_t sample_cols = Fields(kEgoSamplesCsvHeader).size();
   const std::size_t tick_cols = Fields(kTicksCsvHeader).size();
   EXPECT_EQ(sample_cols, 16u);
-  EXPECT_EQ(tick_cols, 16u);
+  EXPECT_EQ(tick_cols, 17u);
 
   // Row by row: the recorded values, in the recording's order.
   std::size_t row = 1;
@@ -103,6 +103,7 @@ TEST(ReplayExport, WritesARowPerRecordedSampleAndTickWithTheDocumentedColumns) {
       EXPECT_EQ(std::stod(f[13]), t.output.ref_speed_mps);
       EXPECT_EQ(std::stoul(f[14]), t.output.surroundings);
       EXPECT_EQ(std::stoul(f[15]), t.output.spat);
+      EXPECT_EQ(f[16], "") << "a one-lane session: no ego lane";
     }
     for (const bridge::EgoSample& s : t.samples) {
       const auto g = Fields(samples[row++]);

@@ -162,6 +162,18 @@ TEST(Recording, LanesOfAMultiLaneSessionReadBackAndAOneLaneLineHasNone) {
       ASSERT_EQ(o.surrounding_lanes[i], want) << k << " " << i;
     }
   }
+  // The CSV export's ego_lane column: the lane on a multi-lane tick, empty on a one-lane one.
+  (void)ExportRecordingCsv(r, dir + "/csv");
+  std::istringstream csv(ecovil::testing::ReadText(dir + "/csv/ticks.csv"));
+  std::string row;
+  ASSERT_TRUE(std::getline(csv, row));
+  EXPECT_EQ(row, kTicksCsvHeader);
+  for (int k = 0; k < 4; ++k) {
+    ASSERT_TRUE(std::getline(csv, row)) << k;
+    const std::string last = row.substr(row.rfind(',') + 1);
+    EXPECT_EQ(last, k == 3 ? "" : std::to_string(k % 2)) << row;
+    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 16) << row;
+  }
   // Damage: fewer or more lanes than vehicles, a negative or too large lane, junk.
   const std::string o0 = text.substr(
       text.find("\nO 0 ") + 1, text.find('\n', text.find("\nO 0 ") + 1) - text.find("\nO 0 "));
