@@ -33,14 +33,15 @@ bool IdEquals(const ecovil_vil_Id id, const std::string& s) {
   return strnlen(id, sizeof(ecovil_vil_Id)) == s.size() && std::memcmp(id, s.data(), s.size()) == 0;
 }
 
-std::unique_ptr<Qos> ParticipantQos(const BridgeOptions& o) {
-  if (o.security_dir.empty()) return nullptr;
-  return std::make_unique<Qos>(SecureParticipantQos(o.security_dir));
+Qos ParticipantQos(const BridgeOptions& o) {
+  return o.security_dir.empty() ? Qos() : SecureParticipantQos(o.security_dir);
 }
 
-Participant MakeParticipant(const BridgeOptions& o) {
-  const std::unique_ptr<Qos> q = ParticipantQos(o);
-  return Participant(o.domain_id, q.get());
+Participant MakeParticipant(const BridgeOptions& o, const std::string& default_name) {
+  const Qos q = ParticipantQos(o);
+  const std::string& name = o.participant_name.empty() ? default_name : o.participant_name;
+  dds_qset_entity_name(q.get(), name.c_str());
+  return Participant(o.domain_id, &q);
 }
 
 WriterGuardOptions EgoGuardOptions(const BridgeOptions& o) {
@@ -165,7 +166,7 @@ VilBridge::VilBridge(const BridgeOptions& o)
       spat_events_("SPaT", o.on_event),
       reference_events_("ego reference", o.on_event),
       status_events_("session status", o.on_event),
-      participant_(MakeParticipant(o)),
+      participant_(MakeParticipant(o, "ecovil_server")),
       topics_(participant_, o.qos, o.naming),
       ego_subscriber_(participant_, o.ego_partition),
       ego_reader_(ego_subscriber_, Filtered(topics_.ego_state, &ego_guard_),
@@ -264,7 +265,7 @@ CarBridge::CarBridge(const BridgeOptions& o)
       reference_guard_(ReferenceGuardOptions(o, &surroundings_guard_, &status_guard_),
                        offsetof(ecovil_vil_EgoReference, vehicle_id), sizeof(ecovil_vil_Id)),
       ego_events_("ego state", o.on_event),
-      participant_(MakeParticipant(o)),
+      participant_(MakeParticipant(o, "ecovil_car " + o.ego_id)),
       topics_(participant_, o.qos, o.naming),
       ego_publisher_(participant_, o.ego_partition),
       ego_writer_(ego_publisher_, topics_.ego_state, EgoStateQos(o.qos, /*for_reader=*/false),

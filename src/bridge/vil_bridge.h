@@ -95,6 +95,10 @@ struct BridgeOptions {
   std::int64_t ego_claim_window_ns = 1'000'000'000;
   // Nothing is bound without the operator's ConfirmEgo (WriterGuardOptions::require_confirmation).
   bool ego_require_confirmation = false;
+  // The participant's entity name, announced in discovery (the server's operator output shows
+  // it, bridge/participant_info.h); empty: "ecovil_server" (VilBridge), "ecovil_car <ego_id>"
+  // (CarBridge).
+  std::string participant_name;
 };
 
 // The car's reader limits (QoS resource limits; a flood of distinct keys cannot grow memory
