@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "bridge/security.h"
 #include "bridge/writer_guard.h"
 
 namespace ecovil::standin {
@@ -40,6 +41,7 @@ core::SimTimeMs Ms(double t_s) { return core::FromSeconds(t_s); }
 void Validate(const StandinOptions& o) {
   Require(!o.ego_id.empty() && o.ego_id.size() <= bridge::kMaxIdLength,
           "--ego-id: 1..64 characters");
+  if (!o.car.empty()) (void)bridge::CarPartition(o.car);  // throws, naming the bad name
   bridge::GuidPrefix server{};
   Require(o.server_writer.empty() || bridge::ParseGuidPrefix(o.server_writer, &server),
           "--server-writer: '" + o.server_writer +

@@ -44,6 +44,10 @@ struct StandinOptions {
   bool ros2_names = false;  // ROS 2 topic / type names (bridge/ros2_names.h)
   std::string ego_id = "ego";
   std::string security_dir;  // DDS Security identity (tools/vil-security.sh: DIR/car); empty: plain
+  // Car NAME of tools/vil-security.sh add-car (issue 21): the ego state goes out in the DDS
+  // partition car_NAME (bridge::CarPartition), the only one that car's permissions grant; with
+  // --security DIR/cars/NAME it is that car. Empty: the default partition (init's DIR/car).
+  std::string car;
   // The server's participant (GUID prefix, 24 hex digits: `ecovil serve` prints it); empty: the
   // first plausible reference writer whose participant also writes status and surroundings.
   std::string server_writer;

@@ -102,6 +102,10 @@ int main(int argc, char** argv) {
 
   app.add_option("--security", o.security_dir,
                  "DDS Security identity directory (tools/vil-security.sh init DIR, then DIR/car)");
+  app.add_option("--car", o.car,
+                 "car NAME of tools/vil-security.sh add-car DIR NAME: publish the ego state in the "
+                 "DDS partition car_NAME (with --security DIR/cars/NAME; the server reads it with "
+                 "`ecovil serve --ego-subject NAME`)");
   app.add_option("--server-writer", o.server_writer,
                  "GUID prefix (24 hex digits) of the server's participant, as `ecovil serve` "
                  "prints it: only its writers are followed (default: the first plausible reference "

@@ -10,8 +10,10 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "bridge/security.h"
 #include "bridge/vil_bridge.h"
 
 namespace ecovil::standin {
@@ -36,12 +38,33 @@ std::unique_ptr<bridge::CarBridge> MakeBridge(const StandinOptions& o) {
   b.qos.ego_deadline_periods = o.deadline_periods;
   b.security_dir = o.security_dir;
   b.server_writer_pin = o.server_writer;
+  if (!o.car.empty()) b.ego_partition = bridge::CarPartition(o.car);
   // Incompatible QoS (e.g. this rate against the server's) and refused reference writers: at once.
   b.on_event = [](const std::string& m) {
     std::fprintf(stderr, "ecovil_standin: %s\n", m.c_str());
     std::fflush(stderr);
   };
-  return std::make_unique<bridge::CarBridge>(b);
+  try {
+    return std::make_unique<bridge::CarBridge>(b);
+  } catch (const bridge::DdsError& e) {
+    // The identity's permissions refuse the ego-state writer in this partition (issue 21: car
+    // NAME of add-car may publish in car_NAME only, init's DIR/car in the default partition).
+    if (e.code() != DDS_RETCODE_NOT_ALLOWED_BY_SECURITY ||
+        std::string_view(e.what()).find("dds_create_writer") == std::string_view::npos)
+      throw;
+    const std::string where = b.ego_partition.empty()
+                                  ? "the default partition"
+                                  : "the DDS partition '" + b.ego_partition + "'";
+    throw std::runtime_error(
+        "the permissions of the identity " + o.security_dir +
+        " do not allow publishing the ego state in " + where +
+        (o.car.empty()
+             ? " (an identity of tools/vil-security.sh add-car DIR NAME publishes only "
+               "in car_NAME: add --car NAME)"
+             : " (--car " + o.car + " needs the identity of tools/vil-security.sh add-car DIR " +
+                   o.car + ": --security DIR/cars/" + o.car + ")") +
+        ": " + e.what());
+  }
 }
 
 std::int64_t MonotonicNs() {
@@ -84,6 +107,9 @@ RunSummary RunStandin(const StandinOptions& o, const std::atomic<bool>& stop) {
                            ? "ecovil_standin: PLAIN DDS (no security): development on loopback only\n"
                            : "ecovil_standin: DDS Security ON (identity %s)\n",
                o.security_dir.c_str());
+  if (!o.car.empty())
+    std::fprintf(stderr, "ecovil_standin: car %s: the ego state in the DDS partition %s\n",
+                 o.car.c_str(), bridge::CarPartition(o.car).c_str());
   std::unique_ptr<bridge::CarBridge> link = MakeBridge(o);
   std::uint64_t publisher_id = NewPublisherId();
   std::uint32_t sequence = 0;
