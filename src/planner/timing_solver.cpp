@@ -64,6 +64,45 @@ void CholeskySolve(const Mat& l, int n, Vec& b) {
   }
 }
 
+// In-place LDL' factor of the leading n x n block: L (unit lower triangle) below the diagonal,
+// 1 / D_jj on it. The same test (D_jj > 0 for every j) as Cholesky() with one division and no
+// square root on each column's critical path; false unless positive definite.
+bool LdlFactor(Mat& a, int n) {
+  Vec u{};   // u_k = L_jk D_kk for the current column j
+  Vec dd{};  // D_kk
+  for (int j = 0; j < n; ++j) {
+    double d = a[j][j];
+    for (int k = 0; k < j; ++k) {
+      u[k] = a[j][k] * dd[k];
+      d -= a[j][k] * u[k];
+    }
+    if (!(d > 0.0)) return false;
+    const double inv = 1.0 / d;
+    dd[j] = d;
+    a[j][j] = inv;
+    for (int i = j + 1; i < n; ++i) {
+      double s = a[i][j];
+      for (int k = 0; k < j; ++k) s -= a[i][k] * u[k];
+      a[i][j] = s * inv;
+    }
+  }
+  return true;
+}
+
+// Solves L D L' x = b in place with the factor from LdlFactor().
+void LdlSolve(const Mat& l, int n, Vec& b) {
+  for (int i = 0; i < n; ++i) {
+    double s = b[i];
+    for (int k = 0; k < i; ++k) s -= l[i][k] * b[k];
+    b[i] = s;
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double s = b[i] * l[i][i];
+    for (int k = i + 1; k < n; ++k) s -= l[k][i] * b[k];
+    b[i] = s;
+  }
+}
+
 // One linear constraint a^T x >= b on the entering times x = (t_ent,1..t_ent,N) (0-based index).
 //   kLower i:  x_i >= b      kUpper i:  -x_i >= b (b = -upper bound)      kOrder i: x_i - x_{i-1} >= xi_min,i
 enum class Kind { kLower, kUpper, kOrder };
@@ -127,11 +166,33 @@ class OuterSolver {
     Points xi{};
     Durations(x, xi);
     if (bounded_) return EvalBounded(xi, f, grad, v);
+    if (!o_.legacy_solver && free_cache_valid_ && xi == free_cache_xi_) {
+      // The accepted line-search point is evaluated again for the derivatives, and the hand-over
+      // test evaluates the point the derivatives were taken at: E8 is a function of xi alone.
+      v = free_cache_v_;
+      if (f) {
+        *f = free_cache_f_;
+        if (!Finite(*f)) return false;
+      }
+      return FreeGradient(xi, v, grad);
+    }
+    free_cache_valid_ = false;
     if (SolveEnteringSpeeds(p_, xi, v) != core::SolveStatus::kSolved) return false;
+    if (!o_.legacy_solver) {
+      free_cache_valid_ = true;
+      free_cache_xi_ = xi;
+      free_cache_v_ = v;
+      free_cache_f_ = TotalCost(p_, xi, v);
+    }
     if (f) {
-      *f = TotalCost(p_, xi, v);
+      *f = !o_.legacy_solver ? free_cache_f_ : TotalCost(p_, xi, v);
       if (!Finite(*f)) return false;
     }
+    return FreeGradient(xi, v, grad);
+  }
+
+  // Unconstrained stage: the envelope gradient at durations xi and E8 speeds v (always true).
+  bool FreeGradient(const Points& xi, const Points& v, Vec* grad) const {
     if (grad) {
       // dF/dt_ent,i = dJ_i/dxi_i - dJ_{i+1}/dxi_{i+1} at fixed v* (envelope theorem, E9).
       Points dj{};
@@ -740,12 +801,16 @@ class OuterSolver {
         for (int b = 0; b < r; ++b) l[a][b] = hr[a][b];
         l[a][a] += shift * size[a];
       }
-      factored = Cholesky(l, r);
+      factored = o_.legacy_solver ? Cholesky(l, r) : LdlFactor(l, r);
       if (!factored) shift = shift == 0.0 ? kFirstShiftRel * scale : shift * 10.0;
     }
     if (!factored) return kInf;
     Vec dz = gr;
-    CholeskySolve(l, r, dz);
+    if (o_.legacy_solver) {
+      CholeskySolve(l, r, dz);
+    } else {
+      LdlSolve(l, r, dz);
+    }
     double d_max = 0.0;
     for (int i = 0; i < n; ++i) {
       d[i] = group[i] >= 0 ? -dz[group[i]] : 0.0;
@@ -820,6 +885,11 @@ class OuterSolver {
   mutable std::array<bool, kMaxPoints> fixed_{};
   mutable Points lo_{}, hi_{};                       // inner box for the current durations
   mutable bool cache_valid_ = false;                  // the inner state belongs to cache_xi_
+  // Unconstrained stage (unless TimingOptions::legacy_solver): E8 speeds and E7 cost of the last
+  // evaluated durations.
+  mutable bool free_cache_valid_ = false;
+  mutable Points free_cache_xi_{}, free_cache_v_{};
+  mutable double free_cache_f_ = 0.0;
   mutable Points cache_xi_{};
   mutable double cache_f_ = 0.0;
   mutable std::array<bool, kMaxPoints> saturated_{};  // segment at xi = l / v_max (pinned at v_max)

@@ -57,6 +57,12 @@ struct TimingOptions {
   double bounded_stall_rel = 1e-13;  // bounded stage: 3 iterations with less relative decrease end it
   int inner_max_iterations = 30;     // projected-Newton iterations of the inner speed problem E21
   double inner_step_tol_mps = 1e-10; // inner convergence: max |speed step|
+  // The solver before its speed-up (issue 22), kept for the interleaved benchmark
+  // (tests/bench/planner_bench.cpp) and the agreement test (tests/planner/timing_legacy_test.cpp):
+  // it solves E8 again at a point whose derivatives or hand-over test follow its line search, and
+  // factors the reduced Newton system by Cholesky. The default reuses that E8 solve (same
+  // arithmetic) and factors by LDL' (no square roots; the steps differ at round-off level).
+  bool legacy_solver = false;
 
   // Iteration limits >= 1, tolerances finite and >= 0 (planner/validation.cpp).
   [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
