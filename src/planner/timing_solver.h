@@ -13,7 +13,7 @@
 // differentiation of E8 (E22 in docs/planner-bounds.md: H = J_xixi - B' A^-1 B, N + 1 tridiagonal
 // solves). Each step solves the equality-constrained Newton problem on the working set in its null
 // space (every working constraint fixes one time or ties two neighbours, so the free times form
-// chains that move as one: reduced Hessian Z'HZ by Cholesky, multipliers by one pass along the
+// chains that move as one: reduced Hessian Z'HZ by LDL', multipliers by one pass along the
 // chains; F is not convex everywhere, so a shift s Z'Z is added only if Z'HZ is not positive
 // definite), is cut at the first blocking constraint and globalised by an Armijo
 // backtracking line search. A working-set constraint with a negative multiplier is dropped at a

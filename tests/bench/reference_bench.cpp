@@ -13,7 +13,7 @@
 //
 // Every benchmark times each call individually, on the wall clock and on the calling thread's CPU
 // clock (CLOCK_THREAD_CPUTIME_ID: immune to preemption on a shared machine), and reports the
-// per-call median and p99 as counters (Google Benchmark's own figure is the mean).
+// per-call median and p99 as counters (bench_timing.h; Google Benchmark's own figure is the mean).
 // BM_IpoptOverPlanner alternates both solvers in the same loop and reports the ratio of their
 // medians and p99s (ratio_*: wall clock, cpu_ratio_*: thread CPU clock).
 // Random problems (reference/random_problems.h, N fixed) are a second problem family.
@@ -22,12 +22,11 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
-#include <ctime>
-#include <string>
+#include <cmath>
 #include <optional>
 #include <vector>
 
+#include "bench_timing.h"
 #include "planner/planner.h"
 #include "planner/signal_preview.h"
 #include "planner/timing_solver.h"
@@ -38,6 +37,11 @@
 namespace {
 
 using namespace ecovil;
+using bench::Quantile;
+using bench::ReportQuantiles;
+using bench::ReportRatio;
+using bench::Samples;
+using bench::TimeCall;
 
 constexpr double kSpacingM = 300.0;
 constexpr std::array<double, 6> kFirstGreenS{57.0, 47.0, 73.0, 59.0, 65.0, 52.0};
@@ -68,54 +72,6 @@ Corridor MakeCorridor(int n, double v0_mps) {
   return c;
 }
 
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-// Per-call samples on both clocks.
-struct Samples {
-  std::vector<double> wall_s, cpu_s;
-  void Reserve(std::size_t n) {
-    wall_s.reserve(n);
-    cpu_s.reserve(n);
-  }
-};
-
-// Times one call of f into `samples`.
-template <typename F>
-void TimeCall(Samples& samples, F&& f) {
-  const double c0 = ThreadCpuSeconds();
-  const auto w0 = std::chrono::steady_clock::now();
-  f();
-  const auto w1 = std::chrono::steady_clock::now();
-  const double c1 = ThreadCpuSeconds();
-  samples.wall_s.push_back(std::chrono::duration<double>(w1 - w0).count());
-  samples.cpu_s.push_back(c1 - c0);
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(i, v.size() - 1)];
-}
-
-void ReportQuantiles(benchmark::State& state, const Samples& t, const std::string& prefix, double scale) {
-  state.counters[prefix + "median"] = Quantile(t.wall_s, 0.5) * scale;
-  state.counters[prefix + "p99"] = Quantile(t.wall_s, 0.99) * scale;
-  state.counters["cpu_" + prefix + "median"] = Quantile(t.cpu_s, 0.5) * scale;
-  state.counters["cpu_" + prefix + "p99"] = Quantile(t.cpu_s, 0.99) * scale;
-}
-
-void ReportRatio(benchmark::State& state, const Samples& slow, const Samples& fast) {
-  state.counters["ratio_median"] = Quantile(slow.wall_s, 0.5) / Quantile(fast.wall_s, 0.5);
-  state.counters["ratio_p99"] = Quantile(slow.wall_s, 0.99) / Quantile(fast.wall_s, 0.99);
-  state.counters["cpu_ratio_median"] = Quantile(slow.cpu_s, 0.5) / Quantile(fast.cpu_s, 0.5);
-  state.counters["cpu_ratio_p99"] = Quantile(slow.cpu_s, 0.99) / Quantile(fast.cpu_s, 0.99);
-}
-
 void BM_PlannerFullReplan(benchmark::State& state) {
   const Corridor c = MakeCorridor(static_cast<int>(state.range(0)), static_cast<double>(state.range(1)));
   planner::Planner planner(c.options);
@@ -128,7 +84,7 @@ void BM_PlannerFullReplan(benchmark::State& state) {
       benchmark::DoNotOptimize(r);
     });
   }
-  ReportQuantiles(state, t, "us_", 1e6);
+  ReportQuantiles(state, t, "us_", "", 1e6);
   planner.Reset();
   state.counters["bound_active"] = planner.Plan(c.state, c.signals, c.stop_sign_m, std::nullopt).timing.speed_guard_active;
 }
@@ -148,7 +104,7 @@ void BM_IpoptReference(benchmark::State& state) {
     if (!ecovil::core::IsUsable(r.solution.status)) ++failures;
     benchmark::DoNotOptimize(r);
   }
-  ReportQuantiles(state, t, "ms_", 1e3);
+  ReportQuantiles(state, t, "ms_", "", 1e3);
   state.counters["ms_optimize_median"] = Quantile(optimize_s, 0.5) * 1e3;  // OptimizeTNLP alone, wall
   state.counters["failures"] = failures;
   state.counters["N"] = problem.num_signals;
@@ -176,8 +132,8 @@ void BM_IpoptOverPlanner(benchmark::State& state) {
     bound_active = plan.timing.speed_guard_active;
     cost_gap = (plan.timing.cost - ref.solution.cost) / std::max(std::abs(ref.solution.cost), reference::kCostFloor);
   }
-  ReportQuantiles(state, planner_t, "planner_us_", 1e6);
-  ReportQuantiles(state, ipopt_t, "ipopt_ms_", 1e3);
+  ReportQuantiles(state, planner_t, "planner_us_", "", 1e6);
+  ReportQuantiles(state, ipopt_t, "ipopt_ms_", "", 1e3);
   ReportRatio(state, ipopt_t, planner_t);
   state.counters["bound_active"] = bound_active;
   state.counters["cost_gap_pct"] = 100.0 * cost_gap;  // planner vs the bounded Ipopt optimum
@@ -205,8 +161,8 @@ void BM_RandomIpoptOverPmp(benchmark::State& state) {
       benchmark::DoNotOptimize(r);
     });
   }
-  ReportQuantiles(state, pmp_t, "pmp_us_", 1e6);
-  ReportQuantiles(state, ipopt_t, "ipopt_ms_", 1e3);
+  ReportQuantiles(state, pmp_t, "pmp_us_", "", 1e6);
+  ReportQuantiles(state, ipopt_t, "ipopt_ms_", "", 1e3);
   ReportRatio(state, ipopt_t, pmp_t);
 }
 
