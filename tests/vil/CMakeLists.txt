@@ -66,3 +66,17 @@ if(TARGET ecovil_standin)
                              VIL_CAR_ATTACKER_EXE="$<TARGET_FILE:vil_car_attacker>")
   add_dependencies(vil_car_side_test ecovil_standin vil_car_attacker)
 endif()
+
+# Issue 21, per-car identities (part C): tools/vil-security.sh add-car, the ego state in partition
+# car_NAME, a VilBridge for car alpha in the test process and stand-in cars as processes (beta,
+# the generic car, beta claiming alpha, with and without an access-control library that skips its
+# own check: permissive_ac.c, a test fixture), two copies of alpha; ~30 s.
+add_library(vil_permissive_ac MODULE permissive_ac.c)
+target_link_libraries(vil_permissive_ac PRIVATE CycloneDDS::ddsc ${CMAKE_DL_LIBS})
+if(TARGET ecovil_standin)
+  ecovil_add_test(vil_car_identity_test SOURCES vil_car_identity_test.cpp LIBS ecovil_vil
+                  LABELS dds slow security TIMEOUT 90 COST 30)
+  target_compile_definitions(vil_car_identity_test PRIVATE ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>"
+                             VIL_PERMISSIVE_AC_LIB="$<TARGET_FILE:vil_permissive_ac>")
+  add_dependencies(vil_car_identity_test ecovil_standin vil_permissive_ac)
+endif()
