@@ -54,17 +54,19 @@ if(TARGET ecovil_standin)
   endforeach()
 endif()
 
-# Issue 21, the car side: the stand-in believes only the server (rogue reference and server,
-# forged SPaT, a flood of signal ids with the car's RSS, stamps far from now); a server in the test
-# process and vil_car_attacker (the Cyclone C API and the generated types only), ~30 s.
+# Issue 21, the car side, end to end: `ecovil serve`, the stand-in and vil_car_attacker (the
+# Cyclone C API and the generated types only) as separate processes, one session per attack: a
+# rogue reference writer and a rogue server up first, forged SPaT / surroundings with a flood of
+# signal ids (the car's VmHWM), surroundings stamps far from now; 20-25 s each.
 add_executable(vil_car_attacker vil_car_attacker.cpp)
 target_link_libraries(vil_car_attacker PRIVATE ecovil_idl CycloneDDS::ddsc)
 if(TARGET ecovil_standin)
-  ecovil_add_test(vil_car_side_test SOURCES vil_car_side_test.cpp LIBS ecovil_vil
-                  LABELS dds slow attack TIMEOUT 60)
-  target_compile_definitions(vil_car_side_test PRIVATE ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>"
+  ecovil_add_test(vil_car_side_test SOURCES vil_car_side_test.cpp LIBS ecovil_vil nlohmann_json::nlohmann_json
+                  LABELS dds sumo slow attack TIMEOUT 60 COST 25)
+  target_compile_definitions(vil_car_side_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>"
+                             ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>"
                              VIL_CAR_ATTACKER_EXE="$<TARGET_FILE:vil_car_attacker>")
-  add_dependencies(vil_car_side_test ecovil_standin vil_car_attacker)
+  add_dependencies(vil_car_side_test ecovil ecovil_standin vil_car_attacker)
 endif()
 
 # Issue 21, per-car identities (part C): tools/vil-security.sh add-car, the ego state in partition
