@@ -49,6 +49,9 @@ double SafetyBound(double distance_m, double v, double dt_s, double decel_mps2, 
 
 // cav-fuel: below this speed the vehicle is standing (the departure rule in RefineForFuel).
 constexpr double kStandstillMps = 0.5;
+// E30's speed floor sits this far below the analytic plan's speed after one step (the start plan
+// itself must pass it despite round-off); the rule allows twice that.
+constexpr double kDepartureSlackMps = 1e-7;
 
 // The MidSUV rate at grade 0 for planner::SolveFuelTiming; context = a control::FuelModelParams.
 double MidSuvRate(double speed_mps, double accel_mps2, const void* context) {
@@ -135,10 +138,17 @@ CavFuelRefinement RefineCavPlanForFuel(const planner::PlanResult& plan,
     return r;
   r.refined = true;
   const planner::TimingProblem& problem = plan.selection.problem;
-  fuel = planner::SolveFuelTiming(problem, plan.timing, {&MidSuvRate, &options.fuel_model},
-                                  options.fuel_plan);
   const double dt = step_s;
   const double v0 = std::max(state.v_mps, 0.0);
+  planner::FuelPlanOptions fuel_options = options.fuel_plan;
+  if (v0 < kStandstillMps) {
+    // E30: from rest the search itself keeps the departure rule below (the plan's speed after one
+    // step at least the analytic plan's), so it refines a departure instead of having it dropped.
+    fuel_options.departure_time_s = state.t_s + dt - problem.t0_s;
+    fuel_options.departure_min_speed_mps = v0 + plan.a_ff_mps2 * dt - kDepartureSlackMps;
+  }
+  fuel = planner::SolveFuelTiming(problem, plan.timing, {&MidSuvRate, &options.fuel_model},
+                                  fuel_options);
   // a_FF as the planner forms it: the mean acceleration of the refined profile over the next step.
   const double a_ff =
       core::IsUsable(fuel.status)
@@ -149,7 +159,7 @@ CavFuelRefinement RefineCavPlanForFuel(const planner::PlanResult& plan,
   // costs the floor rate, as creeping does, so each replan of a standing vehicle finds departing
   // a little later as cheap and the receding horizon keeps postponing it (measured: standing 55 s
   // at a line inside its green, +18 s travel time on Peachtree behind cav-fuel traffic, seed 4).
-  if (v0 < kStandstillMps && a_ff < plan.a_ff_mps2) return r;
+  if (v0 < kStandstillMps && a_ff < plan.a_ff_mps2 - 2.0 * kDepartureSlackMps / dt) return r;
   r.tracked = true;
   r.a_ff_mps2 = a_ff;
   return r;

@@ -58,18 +58,76 @@ SegmentPolynomial Piece(const TimingProblem& p, const FuelPlan& plan, int j) {
                             plan.knot_speed_mps[j], 0.0, plan.knot_cap_mps[j], t_a, s_a);
 }
 
-// E23 + E24 for the knots of `plan`; +inf if E24 fails. With `limits` null the acceleration limits
-// are not checked and the plan's extremes are written to accel_lo / accel_hi instead.
+// What Evaluate uses besides the plan: E23's samples, E26's k, E24's limits (null: not checked,
+// the extremes are written to accel_lo / accel_hi instead), E28/E29 (coast: the coast-then-brake
+// stop piece may replace the last piece) and E30.
+struct EvalSpec {
+  int samples = 24;
+  int k = 1;
+  const Limits* limits = nullptr;
+  bool coast = false;
+  double brake_decel_mps2 = 2.0;
+  double departure_time_s = 0.0;  // absolute; <= t0: no E30 test
+  double departure_min_speed_mps = 0.0;
+};
+
+// E28 for the last piece; fills `out` (the plan's coast fields) and returns its E23 fuel, +inf when
+// the shape does not exist or leaves E24.
+double CoastPieceFuel(double l, double dt, double v_a, double cap, const FuelRateModel& rate,
+                      const EvalSpec& spec, CoastBrake* out) {
+  const double b = spec.brake_decel_mps2;
+  const CoastBrake cb = MakeCoastBrake(l, dt, v_a, b);
+  if (!cb.ok) return kInf;
+  if (cb.switch_speed_mps > cap * (1.0 + kFeasTol) || v_a > cap * (1.0 + kFeasTol)) return kInf;
+  if (spec.limits &&
+      (cb.coast_accel_mps2 < spec.limits->accel_min_mps2 ||
+       cb.coast_accel_mps2 > spec.limits->accel_max_mps2 || -b < spec.limits->accel_min_mps2))
+    return kInf;
+  // E23 on each phase (the MidSUV switches fall between phases, not inside the brake's samples).
+  const int m_brake = std::max(4, spec.samples / 4);
+  const double h_c = cb.coast_s / spec.samples;
+  const double brake_s = dt - cb.coast_s;
+  const double h_b = brake_s / m_brake;
+  double g = 0.0;
+  for (int q = 0; q < spec.samples; ++q)
+    g +=
+        rate(std::max(v_a + cb.coast_accel_mps2 * (q + 0.5) * h_c, 0.0), cb.coast_accel_mps2) * h_c;
+  for (int q = 0; q < m_brake && brake_s > 0.0; ++q)
+    g += rate(std::max(cb.switch_speed_mps - b * (q + 0.5) * h_b, 0.0), -b) * h_b;
+  if (out) *out = cb;
+  return g;
+}
+
+EvalSpec SpecOf(const TimingProblem& p, const FuelPlanOptions& o, const Limits* limits) {
+  EvalSpec e;
+  e.samples = o.samples_per_segment;
+  e.k = o.splits_per_segment;
+  e.limits = limits;
+  e.coast = o.stop_coast && p.fixed_final_speed && p.final_speed_mps == 0.0;
+  e.brake_decel_mps2 = o.stop_brake_decel_mps2;
+  e.departure_time_s = o.departure_time_s > 0.0 ? p.t0_s + o.departure_time_s : p.t0_s;
+  e.departure_min_speed_mps = o.departure_min_speed_mps;
+  return e;
+}
+
+// E23 + E24 for the knots of `plan`; +inf if E24 fails. `coast_out` (may be null) receives the
+// E28 piece when E29 chose it for the last piece (ok false: the E6 / E16 piece).
 double Evaluate(const TimingProblem& p, const FuelPlan& plan, const FuelRateModel& rate,
-                int samples, int k, const Limits* limits, double* accel_lo = nullptr,
-                double* accel_hi = nullptr) {
+                const EvalSpec& spec, double* accel_lo = nullptr, double* accel_hi = nullptr,
+                CoastBrake* coast_out = nullptr) {
   const int n = p.num_signals;
+  const int k = spec.k;
+  const int samples = spec.samples;
+  const Limits* limits = spec.limits;
+  if (coast_out) *coast_out = CoastBrake{};
   double fuel_g = 0.0;
   double t_prev = p.t0_s, s_prev = p.s0_m, v_prev = p.v0_mps;
   double t_real_prev = p.t0_s;
+  const bool departure = spec.departure_time_s > p.t0_s;
   for (int j = 0; j < plan.num_knots; ++j) {
     const int i = SegmentOfKnot(j, k);
     const bool real = IsRealKnot(j, k);
+    const bool last = j + 1 == plan.num_knots;
     const double t = plan.knot_time_s[j];
     const double v = plan.knot_speed_mps[j];
     const double cap = plan.knot_cap_mps[j];
@@ -87,30 +145,58 @@ double Evaluate(const TimingProblem& p, const FuelPlan& plan, const FuelRateMode
         return kInf;
       t_real_prev = t;
     }
-    if (j + 1 < plan.num_knots && (v < 0.0 || v > (real ? SpeedCapOf(p, i) : cap))) return kInf;
+    if (!last && (v < 0.0 || v > (real ? SpeedCapOf(p, i) : cap))) return kInf;
     // (At cap dt = l exactly only the constant speed cap fits: the speed-range test below keeps
     // it.)
     if (!(cap * dt - l >= -kFeasTol * l)) return kInf;
+    // The E6 / E16 piece: +inf when it leaves E24.
+    double piece_g = kInf;
     const SegmentPolynomial seg = MakeBoundedSegment(l, dt, v_prev, v, 0.0, cap);
     const double u0 = SegmentAccel(seg, 0.0), u1 = SegmentAccel(seg, dt);
+    const SpeedRange range = SegmentSpeedRange(seg);
+    bool cubic_ok =
+        range.min_mps >= -kFeasTol * (1.0 + cap) && range.max_mps <= cap * (1.0 + kFeasTol);
     if (limits) {
       if (std::min(u0, u1) < limits->accel_min_mps2 || std::max(u0, u1) > limits->accel_max_mps2)
-        return kInf;
+        cubic_ok = false;
     } else {
       if (accel_lo) *accel_lo = std::min({*accel_lo, u0, u1});
       if (accel_hi) *accel_hi = std::max({*accel_hi, u0, u1});
     }
-    const SpeedRange range = SegmentSpeedRange(seg);
-    if (range.min_mps < -kFeasTol * (1.0 + cap) || range.max_mps > cap * (1.0 + kFeasTol))
-      return kInf;
-    // E23: composite midpoint rule on the piece.
-    const double h = dt / samples;
-    double piece_g = 0.0;
-    for (int q = 0; q < samples; ++q) {
-      const double tau = (q + 0.5) * h;
-      piece_g += rate(std::max(SegmentSpeed(seg, tau), 0.0), SegmentAccel(seg, tau));
+    if (cubic_ok) {
+      // E23: composite midpoint rule on the piece.
+      const double h = dt / samples;
+      double g = 0.0;
+      for (int q = 0; q < samples; ++q) {
+        const double tau = (q + 0.5) * h;
+        g += rate(std::max(SegmentSpeed(seg, tau), 0.0), SegmentAccel(seg, tau));
+      }
+      piece_g = g * h;
     }
-    fuel_g += piece_g * h;
+    bool coast_chosen = false;
+    if (last && spec.coast) {  // E29: the cheaper of E6 / E16 and E28 (v = 0 at the stop)
+      CoastBrake cb;
+      const double g = CoastPieceFuel(l, dt, v_prev, cap, rate, spec, &cb);
+      if (g < piece_g) {
+        piece_g = g;
+        coast_chosen = true;
+        if (coast_out) *coast_out = cb;
+      }
+    }
+    if (!Finite(piece_g)) return kInf;
+    // E30: the speed at the departure check time, on the piece that contains it.
+    if (departure && spec.departure_time_s > t_prev && spec.departure_time_s <= t) {
+      const double tau = spec.departure_time_s - t_prev;
+      double v_check = SegmentSpeed(seg, tau);
+      if (coast_chosen) {
+        const CoastBrake cb = MakeCoastBrake(l, dt, v_prev, spec.brake_decel_mps2);
+        v_check = tau <= cb.coast_s
+                      ? v_prev + cb.coast_accel_mps2 * tau
+                      : cb.switch_speed_mps - spec.brake_decel_mps2 * (tau - cb.coast_s);
+      }
+      if (v_check < spec.departure_min_speed_mps) return kInf;
+    }
+    fuel_g += piece_g;
     t_prev = t;
     s_prev = plan.knot_position_m[j];
     v_prev = v;
@@ -118,6 +204,8 @@ double Evaluate(const TimingProblem& p, const FuelPlan& plan, const FuelRateMode
   // E25: standing still from the arrival to t_f.
   const double dwell_s = p.t_final_s - t_prev;
   if (dwell_s < -kFeasTol * (1.0 + std::abs(p.t_final_s))) return kInf;
+  if (departure && spec.departure_time_s > t_prev && spec.departure_min_speed_mps > 0.0)
+    return kInf;  // standing at the check time
   if (dwell_s > 0.0) fuel_g += dwell_s * rate(0.0, 0.0);
   return Finite(fuel_g) ? fuel_g : kInf;
 }
@@ -159,6 +247,24 @@ bool ValidProblem(const TimingProblem& p) {
 
 }  // namespace
 
+CoastBrake MakeCoastBrake(double l, double dt, double v_a, double b) {
+  // E28: coast for tau at a_c, then brake at b to rest at dt:
+  //   tau + v_b / b = dt,  v_b = v_a + a_c tau,  l = v_a tau + a_c tau^2 / 2 + v_b^2 / (2 b)
+  //   => tau = (2 l - b dt^2) / (v_a - b dt),  v_b = b (dt - tau),  a_c = (v_b - v_a) / tau.
+  // Singular at v_a = b dt (braking at b from the start takes exactly dt; then l must be
+  // v_a dt / 2 and the switch is undetermined) and at tau -> 0 (a_c undefined): no profile.
+  CoastBrake cb;
+  const double den = v_a - b * dt;
+  if (!(b > 0.0) || !(dt > 0.0) || !(l > 0.0) || std::abs(den) < 1e-9 * (1.0 + v_a)) return cb;
+  const double tau = (2.0 * l - b * dt * dt) / den;
+  if (!(tau > 1e-6 * dt) || tau > dt * (1.0 + kFeasTol)) return cb;
+  cb.coast_s = std::min(tau, dt);
+  cb.switch_speed_mps = std::max(b * (dt - cb.coast_s), 0.0);
+  cb.coast_accel_mps2 = (cb.switch_speed_mps - v_a) / cb.coast_s;
+  cb.ok = Finite(cb.coast_accel_mps2);
+  return cb;
+}
+
 bool FuelPlanOptions::IsValid(std::string* why) const {
   auto fail = [&](const char* m) {
     if (why) *why = m;
@@ -179,6 +285,11 @@ bool FuelPlanOptions::IsValid(std::string* why) const {
     return fail("accel_min_mps2: must be finite and < 0");
   if (!(accel_max_mps2 > 0.0) || !Finite(accel_max_mps2))
     return fail("accel_max_mps2: must be finite and > 0");
+  if (!(stop_brake_decel_mps2 > 0.0) || !Finite(stop_brake_decel_mps2))
+    return fail("stop_brake_decel_mps2: must be finite and > 0");
+  if (!(departure_time_s >= 0.0) || !Finite(departure_time_s))
+    return fail("departure_time_s: must be finite and >= 0");
+  if (!Finite(departure_min_speed_mps)) return fail("departure_min_speed_mps: must be finite");
   return true;
 }
 
@@ -188,8 +299,7 @@ double PlanFuel(const TimingProblem& problem, const FuelPlan& plan, const FuelRa
       plan.num_knots != (problem.num_signals + 1) * (options.splits_per_segment + 1))
     return kInf;
   const Limits limits{options.accel_min_mps2, options.accel_max_mps2};
-  return Evaluate(problem, plan, rate, options.samples_per_segment, options.splits_per_segment,
-                  &limits);
+  return Evaluate(problem, plan, rate, SpecOf(problem, options, &limits));
 }
 
 FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
@@ -231,7 +341,11 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
   // E24: the limits widened to the start's own accelerations (the start stays feasible).
   Limits limits{o.accel_min_mps2, o.accel_max_mps2};
   double lo = kInf, hi = -kInf;
-  double f = Evaluate(p, plan, rate, o.samples_per_segment, k, nullptr, &lo, &hi);
+  // (The start is the E6 / E16 plan itself: neither E28 nor E30 at this evaluation.)
+  EvalSpec start_spec = SpecOf(p, o, nullptr);
+  start_spec.coast = false;
+  start_spec.departure_time_s = p.t0_s;
+  double f = Evaluate(p, plan, rate, start_spec, &lo, &hi);
   if (!Finite(f)) {
     plan.status = core::SolveStatus::kInfeasible;
     return plan;
@@ -240,6 +354,13 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
   limits.accel_max_mps2 = std::max(limits.accel_max_mps2, hi);
   plan.start_fuel_g = f;
   plan.evaluations = 1;
+  const EvalSpec spec = SpecOf(p, o, &limits);
+  // E29 at the start knots: the E28 stop piece where it is cheaper (never above the start).
+  if (spec.coast && plan.evaluations < o.max_evaluations) {
+    const double fc = Evaluate(p, plan, rate, spec);
+    ++plan.evaluations;
+    if (fc < f) f = fc;
+  }
 
   // E27 variables: every knot's time and speed but the end point's (its time too at an early stop).
   const bool early = EarlyStop(p, o);
@@ -269,7 +390,7 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
         if (plan.evaluations >= o.max_evaluations) break;
         const double keep = *var[q];
         *var[q] = keep + sign * step;
-        const double ft = Evaluate(p, plan, rate, o.samples_per_segment, k, &limits);
+        const double ft = Evaluate(p, plan, rate, spec);
         ++plan.evaluations;
         if (ft < f - kImproveRel * (1.0 + std::abs(f))) {
           f = ft;
@@ -291,7 +412,7 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
         before[q] = *var[q];
         *var[q] += move;
       }
-      const double ft = Evaluate(p, plan, rate, o.samples_per_segment, k, &limits);
+      const double ft = Evaluate(p, plan, rate, spec);
       ++plan.evaluations;
       if (!(ft < f - kImproveRel * (1.0 + std::abs(f)))) {
         for (int q = 0; q < m; ++q) *var[q] = before[q];
@@ -303,10 +424,25 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
   }
   plan.fuel_g = f;
   plan.arrival_s = plan.knot_time_s[plan.num_knots - 1];
+  // E29's choice of the last piece at the result (the same evaluation as the search's).
+  if (spec.coast) {
+    CoastBrake cb;
+    (void)Evaluate(p, plan, rate, spec, nullptr, nullptr, &cb);
+    plan.stop_coast = cb.ok;
+    plan.coast_s = cb.coast_s;
+    plan.coast_accel_mps2 = cb.coast_accel_mps2;
+    plan.brake_decel_mps2 = cb.ok ? o.stop_brake_decel_mps2 : 0.0;
+  }
   FillTiming(p, plan, k);
   // The acceleration cost (sum of E18 over the pieces) of the chosen plan.
   double cost = 0.0;
   for (int j = 0; j < plan.num_knots; ++j) {
+    if (plan.stop_coast && j + 1 == plan.num_knots) {  // E28: u constant on each phase
+      const double dt = plan.knot_time_s[j] - (j == 0 ? p.t0_s : plan.knot_time_s[j - 1]);
+      cost += 0.5 * (plan.coast_accel_mps2 * plan.coast_accel_mps2 * plan.coast_s +
+                     plan.brake_decel_mps2 * plan.brake_decel_mps2 * (dt - plan.coast_s));
+      continue;
+    }
     const SegmentPolynomial piece = Piece(p, plan, j);
     const double v_a = j == 0 ? p.v0_mps : plan.knot_speed_mps[j - 1];
     cost += BoundedSegmentCost(piece.length_m, piece.duration_s, v_a, plan.knot_speed_mps[j], 0.0,
@@ -329,6 +465,23 @@ FuelPlanState SampleFuelPlan(const TimingProblem& p, const FuelPlan& plan, doubl
   }
   int j = 0;
   while (j < last && t_s > plan.knot_time_s[j]) ++j;
+  if (plan.stop_coast && j == last) {  // E28: coast, then brake to rest at t_arr
+    const double t_a = last == 0 ? p.t0_s : plan.knot_time_s[last - 1];
+    const double s_a = last == 0 ? p.s0_m : plan.knot_position_m[last - 1];
+    const double v_a = last == 0 ? p.v0_mps : plan.knot_speed_mps[last - 1];
+    const double tau = std::max(t_s - t_a, 0.0);
+    const double tc = std::min(tau, plan.coast_s);
+    st.position_m = s_a + v_a * tc + 0.5 * plan.coast_accel_mps2 * tc * tc;
+    st.speed_mps = v_a + plan.coast_accel_mps2 * tc;
+    st.accel_mps2 = plan.coast_accel_mps2;
+    if (tau > plan.coast_s) {
+      const double tb = tau - plan.coast_s;
+      st.position_m += st.speed_mps * tb - 0.5 * plan.brake_decel_mps2 * tb * tb;
+      st.speed_mps = std::max(st.speed_mps - plan.brake_decel_mps2 * tb, 0.0);
+      st.accel_mps2 = -plan.brake_decel_mps2;
+    }
+    return st;
+  }
   const SegmentPolynomial seg = Piece(p, plan, j);
   const double tau = t_s - seg.start_time_s;
   st.position_m = SegmentPosition(seg, tau);

@@ -37,9 +37,18 @@ struct FuelPlanOptions {
   double accel_max_mps2 = 2.0;
   bool early_stop = true;      // E25: at a stop sign, the arrival time may precede t_f
   int splits_per_segment = 1;  // E26: virtual knots per segment (0..kMaxFuelSplits)
+  // E28/E29: at a stop sign the last piece may instead coast at a constant acceleration and then
+  // brake at stop_brake_decel_mps2 to stand at the line (the cheaper of the two shapes is used).
+  bool stop_coast = true;
+  double stop_brake_decel_mps2 = 2.0;  // b > 0 (the CAV's stop-sign comfort deceleration)
+  // E30: with departure_time_s > 0 the plan's speed at t0 + departure_time_s must be at least
+  // departure_min_speed_mps (cav-fuel from rest: never leave later than the analytic plan).
+  double departure_time_s = 0.0;
+  double departure_min_speed_mps = 0.0;
 
   // samples_per_segment in 1..256, splits_per_segment in 0..kMaxFuelSplits, max_evaluations >= 1,
-  // steps > 0 and finite, accel_min < 0 < accel_max (planner/fuel_planner.cpp).
+  // steps > 0 and finite, accel_min < 0 < accel_max, stop_brake_decel > 0, departure_time >= 0
+  // (planner/fuel_planner.cpp).
   [[nodiscard]] bool IsValid(std::string* why = nullptr) const;
 };
 
@@ -58,6 +67,12 @@ struct FuelPlan {
   std::array<double, kMaxFuelKnots> knot_speed_mps{};
   std::array<double, kMaxFuelKnots> knot_cap_mps{};  // cap of the piece ending at the knot
   double arrival_s = 0.0;                            // t_arr
+  // E28: the last piece (last knot before the stop -> the stop) coasts at coast_accel_mps2 for
+  // coast_s, then brakes at brake_decel_mps2 (> 0) to v = 0 at t_arr; false: the E6 / E16 piece.
+  bool stop_coast = false;
+  double coast_s = 0.0;
+  double coast_accel_mps2 = 0.0;
+  double brake_decel_mps2 = 0.0;
   double fuel_g = 0.0;                               // E23 at the result
   double start_fuel_g = 0.0;  // E23 at the start plan (the acceleration-optimal one)
   int evaluations = 0;
@@ -75,6 +90,18 @@ struct FuelPlan {
 [[nodiscard]] FuelPlan SolveFuelTiming(const TimingProblem& problem, const TimingSolution& start,
                                        const FuelRateModel& rate,
                                        const FuelPlanOptions& options = {});
+
+// E28: coast at a constant acceleration a_c for coast_s, then brake at b to rest, covering
+// length_m in duration_s from start_speed_mps; ok false when no such profile exists (coast_s
+// outside (0, duration], the speed at the switch negative or the system singular).
+struct CoastBrake {
+  bool ok = false;
+  double coast_s = 0.0;
+  double coast_accel_mps2 = 0.0;
+  double switch_speed_mps = 0.0;  // v at the end of the coast
+};
+[[nodiscard]] CoastBrake MakeCoastBrake(double length_m, double duration_s, double start_speed_mps,
+                                        double brake_decel_mps2);
 
 // The fuel plan's speed and acceleration at absolute time t (standing still after the arrival).
 struct FuelPlanState {
