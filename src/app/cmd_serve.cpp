@@ -82,8 +82,15 @@ int CmdServe(int argc, char** argv) {
                  "line's 'bound' prints it) may drive the ego");
   std::string ego_subject;
   cli.add_option("--ego-subject", ego_subject,
-                 "with --security: only the car with this certificate subject (CN=NAME or NAME, "
+                 "with --security: only the car with this certificate subject (NAME, CN=NAME or "
+                 "C=DE,O=ecovil,CN=NAME, "
                  "tools/vil-security.sh add-car DIR NAME) may drive the ego");
+  cli.add_flag("--confirm-ego", o.confirm_ego,
+               "bind the ego only after the operator types 'confirm' on stdin (the writer at the "
+               "start pose is printed; commands: confirm, confirm PREFIX, release, status)");
+  cli.add_flag("--operator-commands", o.read_commands,
+               "read the operator's commands from stdin without --confirm-ego (release, status, "
+               "confirm PREFIX)");
   cli.add_flag(
       "--gui", o.gui.enabled,
       "watch the session live in sumo-gui (needs a display; docs/watching-and-reopening.md)");
@@ -126,7 +133,7 @@ int CmdServe(int argc, char** argv) {
       return kBadInputExitCode;
     }
     try {
-      o.ego_subject = vil::EgoSubjectName(ego_subject);
+      o.ego_subject = bridge::CarNameOfSubject(ego_subject);
     } catch (const std::invalid_argument& e) {
       std::fprintf(stderr, "ecovil serve: error: %s\n", e.what());
       return kBadInputExitCode;

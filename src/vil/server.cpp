@@ -1,5 +1,6 @@
 #include "vil/server.h"
 
+#include <poll.h>
 #include <pthread.h>
 #include <sched.h>
 #include <time.h>
@@ -68,6 +69,18 @@ ordered_json PercentilesJson(const Percentiles& p) {
   return {{"p50_us", p.p50_ns * 1e-3}, {"p99_us", p.p99_ns * 1e-3}, {"max_us", p.max_ns * 1e-3}, {"count", p.count}};
 }
 
+// A participant's announced identity (claimed by it, bridge/participant_info.h); null if none.
+ordered_json ParticipantJson(const std::optional<bridge::ParticipantInfo>& p) {
+  if (!p) return nullptr;
+  return {{"participant", bridge::GuidPrefixText(p->prefix)},
+          {"name", p->name},
+          {"host", p->host},
+          {"process", p->process},
+          {"pid", p->pid},
+          {"locators", p->addresses},
+          {"claimed", true}};
+}
+
 const char* HealthName(bridge::EgoHealth h) {
   switch (h) {
     case bridge::EgoHealth::kNoData: return "no_data";
@@ -93,24 +106,176 @@ void PrintEvent(const std::string& message) {
   std::fflush(stderr);
 }
 
-// The alarms of a session (bridge events starting "ALARM"), kept for session.json; on a DDS
-// listener / receive thread, once per claimant writer.
+// The alarms of a session (bridge events starting "ALARM"), kept for session.json, and the last
+// "awaits the operator's confirmation" event (its claimed pose); on a DDS listener / receive
+// thread, once per claimant writer.
 class AlarmLog {
  public:
   static constexpr std::size_t kMax = 32;
   void Add(const std::string& message) {
-    if (message.rfind("ALARM", 0) != 0) return;
+    const bool alarm = message.rfind("ALARM", 0) == 0;
+    const bool awaits = message.find("awaits the operator's confirmation") != std::string::npos;
+    if (!alarm && !awaits) return;
     std::lock_guard<std::mutex> lock(mu_);
-    if (alarms_.size() < kMax) alarms_.push_back(message);
+    if (awaits) last_awaiting_ = message;
+    if (alarm && alarms_.size() < kMax) {
+      alarms_.push_back(message);
+      count_.store(alarms_.size(), std::memory_order_release);
+    }
   }
   std::vector<std::string> Take() {
     std::lock_guard<std::mutex> lock(mu_);
     return alarms_;
   }
+  // Lock-free: whether alarms arrived since the caller saw `seen` of them.
+  [[nodiscard]] std::size_t count() const { return count_.load(std::memory_order_acquire); }
+  std::string At(std::size_t i) {
+    std::lock_guard<std::mutex> lock(mu_);
+    return i < alarms_.size() ? alarms_[i] : std::string();
+  }
+  std::string LastAwaiting() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return last_awaiting_;
+  }
 
  private:
   std::mutex mu_;
   std::vector<std::string> alarms_;
+  std::string last_awaiting_;
+  std::atomic<std::size_t> count_{0};
+};
+
+// The participants (GUID prefixes "xxxxxxxx:xxxxxxxx:xxxxxxxx") an event line names, in order,
+// each once (a writer's GUID names its participant's prefix first).
+std::vector<bridge::GuidPrefix> PrefixesIn(const std::string& text) {
+  std::vector<bridge::GuidPrefix> out;
+  const auto hex = [&](std::size_t at, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) {
+      if (at + k >= text.size() || std::isxdigit(static_cast<unsigned char>(text[at + k])) == 0)
+        return false;
+    }
+    return true;
+  };
+  for (std::size_t i = 0; i + 26 <= text.size(); ++i) {
+    if (i > 0 && std::isxdigit(static_cast<unsigned char>(text[i - 1])) != 0) continue;
+    if (!hex(i, 8) || text[i + 8] != ':' || !hex(i + 9, 8) || text[i + 17] != ':' ||
+        !hex(i + 18, 8))
+      continue;
+    bridge::GuidPrefix p{};
+    if (bridge::ParseGuidPrefix(std::string_view(text).substr(i, 26), &p) &&
+        std::find(out.begin(), out.end(), p) == out.end())
+      out.push_back(p);
+    i += 25;
+  }
+  return out;
+}
+
+// "(x, y)" of a guard event's "claimed pose x X m, y Y m, ..." (the track frame); "" if none.
+std::string ClaimedPosition(const std::string& event) {
+  const std::string_view e(event);
+  const std::size_t a = e.find("claimed pose x ");
+  if (a == std::string_view::npos) return "";
+  const std::size_t xa = a + 15;
+  const std::size_t xb = e.find(" m, y ", xa);
+  if (xb == std::string_view::npos) return "";
+  const std::size_t ya = xb + 6;
+  const std::size_t yb = e.find(" m", ya);
+  if (yb == std::string_view::npos) return "";
+  return "(" + std::string(e.substr(xa, xb - xa)) + ", " + std::string(e.substr(ya, yb - ya)) + ")";
+}
+
+// A lock-free single-producer single-consumer ring: the stdin thread hands the operator's
+// commands to the tick loop, which never waits for it.
+class CommandRing {
+ public:
+  static constexpr std::size_t kCapacity = 16;
+  bool Push(const OperatorCommand& c) {
+    const std::size_t head = head_.load(std::memory_order_relaxed);
+    if (head - tail_.load(std::memory_order_acquire) == kCapacity) return false;
+    slots_[head % kCapacity] = c;
+    head_.store(head + 1, std::memory_order_release);
+    return true;
+  }
+  bool Pop(OperatorCommand* c) {
+    const std::size_t tail = tail_.load(std::memory_order_relaxed);
+    if (tail == head_.load(std::memory_order_acquire)) return false;
+    *c = slots_[tail % kCapacity];
+    tail_.store(tail + 1, std::memory_order_release);
+    return true;
+  }
+
+ private:
+  std::array<OperatorCommand, kCapacity> slots_{};
+  std::atomic<std::size_t> head_{0}, tail_{0};
+};
+
+// The operator's stdin, read by a thread of its own: poll (100 ms, so that the destructor's stop
+// is seen; no busy loop), read, split into lines, parse; a bad line is a one-line error here and
+// changes nothing; EOF ends the thread (no more commands).
+class StdinCommands {
+ public:
+  static constexpr std::size_t kMaxLine = 200;
+  explicit StdinCommands(int fd) : fd_(fd), thread_([this] { Run(); }) {}
+  ~StdinCommands() {
+    stop_.store(true);
+    thread_.join();
+  }
+  StdinCommands(const StdinCommands&) = delete;
+  StdinCommands& operator=(const StdinCommands&) = delete;
+  bool Pop(OperatorCommand* c) { return ring_.Pop(c); }
+
+ private:
+  void Run() {
+    std::string line;
+    bool overlong = false;
+    std::array<char, 256> buf{};
+    while (!stop_.load()) {
+      pollfd p{fd_, POLLIN, 0};
+      const int r = ::poll(&p, 1, 100);
+      if (r == 0 || (r < 0 && errno == EINTR)) continue;
+      if (r < 0 || (p.revents & POLLNVAL) != 0) {
+        PrintEvent("operator commands: stdin cannot be read; no more commands");
+        return;
+      }
+      const ssize_t n = ::read(fd_, buf.data(), buf.size());
+      if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
+      if (n <= 0) {
+        if (!line.empty()) Handle(line, overlong);
+        PrintEvent(n == 0 ? "operator commands: stdin closed (EOF): no more commands"
+                          : "operator commands: stdin read failed; no more commands");
+        return;
+      }
+      for (ssize_t i = 0; i < n; ++i) {
+        const char c = buf[static_cast<std::size_t>(i)];
+        if (c == '\n') {
+          Handle(line, overlong);
+          line.clear();
+          overlong = false;
+        } else if (line.size() < kMaxLine) {
+          line.push_back(c);
+        } else {
+          overlong = true;
+        }
+      }
+    }
+  }
+  void Handle(const std::string& line, bool overlong) {
+    OperatorCommand c;
+    const std::string error =
+        overlong ? "a command line longer than " + std::to_string(kMaxLine) + " characters"
+                 : ParseOperatorCommand(line, &c);
+    if (!error.empty()) {
+      PrintEvent("error: " + error + "; nothing changed");
+    } else if (c.kind != OperatorCommandKind::kNone && !ring_.Push(c)) {
+      PrintEvent("error: '" + line + "' dropped: " + std::to_string(CommandRing::kCapacity) +
+                 " commands wait already; nothing changed");
+    }
+  }
+
+  int fd_;
+  CommandRing ring_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
 };
 
 constexpr const char* kPlainBanner =
@@ -279,19 +444,45 @@ std::string FreeSpaceProblem(const std::string& dir, std::uint64_t free_bytes, b
                         "): the recording stops cleanly if the disk fills up");
 }
 
-std::string EgoSubjectName(std::string_view text) {
-  std::string_view name = text;
-  if (name.substr(0, 3) == "CN=") name.remove_prefix(3);
-  const bool ok =
-      !name.empty() && name.size() <= 64 && std::all_of(name.begin(), name.end(), [](char c) {
-        return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-';
-      });
-  if (!ok) {
-    throw std::invalid_argument("--ego-subject: '" + std::string(text) +
-                                "' is not a car subject: CN=NAME or NAME, NAME 1..64 of A-Z a-z "
-                                "0-9 _ - (as tools/vil-security.sh add-car DIR NAME issues it)");
+std::string ParseOperatorCommand(std::string_view line, OperatorCommand* out) {
+  *out = OperatorCommand{};
+  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  std::vector<std::string_view> words;
+  for (std::size_t i = 0; i < line.size();) {
+    while (i < line.size() && blank(line[i])) ++i;
+    std::size_t j = i;
+    while (j < line.size() && !blank(line[j])) ++j;
+    if (j > i) words.push_back(line.substr(i, j - i));
+    i = j;
   }
-  return std::string(name);
+  if (words.empty()) return "";
+  const std::string_view w = words[0];
+  const auto bounded = [](std::string_view t) {
+    std::string s;
+    for (const char c : t.substr(0, 64)) {
+      s.push_back(std::isprint(static_cast<unsigned char>(c)) != 0 ? c : '?');
+    }
+    return t.size() > 64 ? s + "..." : s;
+  };
+  if (w == "confirm" && words.size() <= 2) {
+    out->kind = OperatorCommandKind::kConfirm;
+    if (words.size() == 2) {
+      if (!bridge::ParseGuidPrefix(words[1], &out->prefix)) {
+        *out = OperatorCommand{};
+        return "confirm: '" + bounded(words[1]) +
+               "' is not a participant's GUID prefix (24 hex digits, e.g. "
+               "0110a2b3:c4d5e6f7:01000000)";
+      }
+      out->has_prefix = true;
+    }
+    return "";
+  }
+  if ((w == "release" || w == "status") && words.size() == 1) {
+    out->kind = w == "release" ? OperatorCommandKind::kRelease : OperatorCommandKind::kStatus;
+    return "";
+  }
+  return "unknown command '" + bounded(line) +
+         "' (commands: confirm, confirm PREFIX, release, status)";
 }
 
 ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
@@ -301,10 +492,6 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
     if (o.security_dir.empty()) {
       throw std::invalid_argument(
           "--ego-subject needs --security: a certificate subject exists only under DDS Security");
-    }
-    if (EgoSubjectName(o.ego_subject) != o.ego_subject) {
-      throw std::invalid_argument("ServerOptions::ego_subject: '" + o.ego_subject +
-                                  "': the car name without CN=");
     }
   }
   const std::string subject = o.ego_subject.empty() ? "" : "CN=" + o.ego_subject;
@@ -336,7 +523,11 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   bo.ego_arming = bridge::BridgeOptions::ArmingPose{start.track.x_m, start.track.y_m,
                                                     kArmingToleranceM, kArmingMaxSpeedMps};
   bo.ego_writer_pin = o.ego_writer_pin;
+  bo.ego_require_confirmation = o.confirm_ego;
   bo.ego_same_participant_only = true;
+  // The subject by access control (security.h): the ego state only from partition car_NAME,
+  // which only CN=NAME's permissions may write. Throws std::invalid_argument for a bad name.
+  if (!o.ego_subject.empty()) bo.ego_partition = bridge::CarPartition(o.ego_subject);
   if (!o.security_dir.empty()) {
     bridge::SecurityLog::Install();  // before the participant: its handshake refusals are counted
     std::fprintf(stderr,
@@ -364,6 +555,25 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
                start.track.x_m, start.track.y_m, kArmingToleranceM, kArmingMaxSpeedMps,
                o.ego_writer_pin.empty() ? "" : " of the pinned participant ",
                o.ego_writer_pin.c_str());
+  if (o.confirm_ego) {
+    PrintEvent(
+        "--confirm-ego: a writer at the start pose is bound only after the operator types "
+        "'confirm' on stdin (commands: confirm, confirm PREFIX, release, status)");
+  } else if (o.read_commands) {
+    PrintEvent("operator commands on stdin: confirm, confirm PREFIX, release, status");
+  }
+  // Who the bound writer and the claimants say they are (DCPSParticipant), looked up when the
+  // binding changes or a claimant appears, never in the tick's compute.
+  const bridge::ParticipantDirectory directory(bridge.participant());
+  const auto identity = [&directory](const bridge::GuidPrefix& p) {
+    const std::optional<bridge::ParticipantInfo> info = directory.Find(p);
+    return info ? bridge::DescribeParticipant(*info)
+                : "participant " + bridge::GuidPrefixText(p) + " (not discovered)";
+  };
+  const std::string subject_note =
+      subject.empty()
+          ? ""
+          : ", subject " + subject + " (its permissions: partition car_" + o.ego_subject + ")";
 
   ServerSummary sum;
   sum.run_dir = run_dir;
@@ -402,10 +612,24 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   std::uint64_t tick = 0;
   std::uint64_t bound_writer = 0;
   std::string bound_writer_text;
+  // The status line's "bound" (set when the binding changes).
+  std::string bound_status = o.confirm_ego ? "none (waits for 'confirm')" : "none (unarmed)";
+  std::string bound_identity;                 // the bound line's identity
+  std::optional<bridge::GuidPrefix> pending;  // the candidate printed last
+  int pending_ticks = 0;  // ticks a candidate waited for the guard's event with its pose
+  std::size_t alarms_seen = 0;
+  const auto event = [&](const char* kind, const std::string& text) {
+    if (sum.ego_events.size() < kMaxServerEvents) {
+      sum.ego_events.push_back(
+          {core::ToSeconds(session.corridor().now_ms()), bridge::NowNs(), kind, text});
+    }
+  };
+  std::optional<StdinCommands> commands;
+  if (o.confirm_ego || o.read_commands) commands.emplace(STDIN_FILENO);
   bridge::EgoRejection last_rejection = bridge::EgoRejection::kNone;
   std::uint64_t rejections_in_row = 0;
   bridge::FaultCounters prev_faults;
-  char line[512];
+  char line[1024];
   while (tick < max_ticks && !session.Done()) {
     if (!WaitUntil(deadline, o.spin_ns, stop)) {
       sum.stopped_by_signal = true;
@@ -494,13 +718,138 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
     if (const std::uint64_t b = bridge.EgoWriterCounters().bound_writer; b != bound_writer) {
       // Only the bound participant's writers are ever bound again (a re-created writer); another
       // participant's claim is an ALARM line of its own (the guard's event).
+      const std::string was = bound_writer_text;
       bound_writer_text = bridge.BoundEgoWriterText();
-      std::fprintf(
-          stderr, "ecovil serve: ego bound to DDS writer %s%s\n", bound_writer_text.c_str(),
-          bound_writer != 0
-              ? " (rebound: a new writer of the same participant after the previous one's silence)"
-              : " (armed: its sample at the start pose)");
+      bridge::GuidPrefix p{};
+      if (b != 0 &&
+          bridge::ParseGuidPrefix(std::string_view(bound_writer_text).substr(0, 26), &p)) {
+        const std::optional<bridge::ParticipantInfo> info = directory.Find(p);
+        sum.ego_writer_participant = info;
+        bound_identity = identity(p) + subject_note;
+        bound_status = bound_writer_text;
+        if (info) {
+          bound_status += " (host " + (info->host.empty() ? "-" : info->host) + ", " +
+                          (info->process.empty() ? "-" : info->process) + "/" +
+                          (info->pid.empty() ? "-" : info->pid) + ", name '" + info->name +
+                          "', claimed)";
+        }
+        if (!subject.empty()) bound_status += " subject " + subject;
+        const std::string line_text =
+            "ego bound to DDS writer " + bound_writer_text + ": " + bound_identity +
+            (bound_writer != 0 ? " (rebound: a new writer of the same participant after the "
+                                 "previous one's silence)"
+             : o.confirm_ego   ? " (confirmed by the operator, armed at the start pose)"
+                               : " (armed: its sample at the start pose)");
+        PrintEvent(line_text);
+        event("bound", line_text);
+      } else {
+        bound_status = o.confirm_ego ? "none (waits for 'confirm')" : "none (unarmed)";
+        const std::string line_text =
+            "ego unbound (was " + was +
+            "): the ego gets a stopping reference; the next binding "
+            "needs a sample at the start pose" +
+            (o.confirm_ego ? std::string(" and the operator's 'confirm'") : std::string());
+        PrintEvent(line_text);
+        event("unbound", line_text);
+      }
       bound_writer = b;
+    }
+    // A candidate waiting for the operator's confirmation: once per appearance.
+    if (bridge::GuidPrefix p{}; bridge.PendingEgoParticipant(&p)) {
+      if (!pending || *pending != p) {
+        const std::string awaiting = alarms.LastAwaiting();
+        const std::string where = awaiting.find(bridge::GuidPrefixText(p)) != std::string::npos
+                                      ? ClaimedPosition(awaiting)
+                                      : "";
+        // The guard's event with the claimed pose comes on a DDS thread: wait a few ticks for it.
+        if (!where.empty() || ++pending_ticks > 5) {
+          pending_ticks = 0;
+          pending = p;
+          const std::string line_text =
+              "ego claimed by " + identity(p) + (where.empty() ? "" : " at " + where) +
+              (o.confirm_ego ? ": type 'confirm' to bind it" : ": waits (claim window)");
+          PrintEvent(line_text);
+          event("claim", line_text);
+        }
+      }
+    } else {
+      pending.reset();
+    }
+    // Each new alarm: who the claimants say they are.
+    while (alarms_seen < alarms.count()) {
+      const std::string a = alarms.At(alarms_seen++);
+      bridge::GuidPrefix bound_p{};
+      const bool has_bound =
+          bridge::ParseGuidPrefix(std::string_view(bound_writer_text).substr(0, 26), &bound_p);
+      std::string who;
+      for (const bridge::GuidPrefix& p : PrefixesIn(a)) {
+        if (has_bound && p == bound_p) continue;
+        who += (who.empty() ? "" : "; ") + identity(p);
+      }
+      if (who.empty()) continue;
+      PrintEvent("ALARM: the claimant: " + who);
+      event("alarm", a + " | claimant: " + who);
+    }
+    // The operator's commands (StdinCommands), now that the tick's compute is done.
+    if (OperatorCommand cmd; commands) {
+      while (commands->Pop(&cmd)) {
+        switch (cmd.kind) {
+          case OperatorCommandKind::kConfirm: {
+            bridge::GuidPrefix p{};
+            if (bridge.EgoWriterCounters().bound_writer != 0) {
+              PrintEvent("error: confirm: the ego is bound already (" + bound_writer_text +
+                         "); 'release' first; nothing changed");
+              break;
+            }
+            if (cmd.has_prefix) {
+              p = cmd.prefix;
+            } else if (!bridge.PendingEgoParticipant(&p)) {
+              PrintEvent(
+                  "error: confirm: no participant claims the ego yet (none at the start pose); "
+                  "'confirm PREFIX' names one; nothing changed");
+              break;
+            }
+            if (!bridge.ConfirmEgo(p)) {
+              PrintEvent("error: confirm " + bridge::GuidPrefixText(p) +
+                         ": no ego-state writer of that participant is matched; nothing changed");
+              break;
+            }
+            const std::string t = "operator confirmed " + identity(p) +
+                                  ": its next sample at the start pose binds the ego";
+            PrintEvent(t);
+            event("confirm", t);
+            break;
+          }
+          case OperatorCommandKind::kRelease: {
+            const std::string t =
+                "operator released the ego (" +
+                (bound_writer_text.empty() ? std::string("nothing was bound")
+                                           : "was " + bound_writer_text) +
+                "): a stopping reference; the next binding needs a sample at the start pose" +
+                (o.confirm_ego ? std::string(" and 'confirm'") : std::string());
+            bridge.ReleaseEgo();
+            pending.reset();
+            PrintEvent(t);
+            event("release", t);
+            break;
+          }
+          case OperatorCommandKind::kStatus: {
+            bridge::GuidPrefix p{};
+            PrintEvent("status: ego " +
+                       (bound_writer_text.empty()
+                            ? std::string("unbound") +
+                                  (bridge.PendingEgoParticipant(&p)
+                                       ? ", claimed by " + identity(p) +
+                                             (o.confirm_ego ? ": type 'confirm' to bind it" : "")
+                                       : ", no claimant at the start pose")
+                            : "bound to DDS writer " + bound_writer_text + ": " + bound_identity) +
+                       "; health " + HealthName(status.ego_health));
+            break;
+          }
+          case OperatorCommandKind::kNone:
+            break;
+        }
+      }
     }
     if (tick % static_cast<std::uint64_t>(o.rate_hz) == 0 && free0) {  // once a second: free space
       const std::uint64_t was = free_bytes;
@@ -518,19 +867,17 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
           line, sizeof line,
           "[%s] t %7.1f s  tick %6llu  late p99 %6.2f ms  compute p99 %5.2f ms  overruns %llu  ego "
           "%-8s "
-          "+%llu/s  last reject %.*s  foreign %llu  unknown %llu  refused %llu  bound %s%s%s  "
+          "+%llu/s  lane %d  last reject %.*s  foreign %llu  unknown %llu  refused %llu  bound %s  "
           "claimants %llu%s%s\n",
           bridge.secure() ? "secure" : "PLAIN", core::ToSeconds(session.corridor().now_ms()),
           static_cast<unsigned long long>(tick), status.tick_stats.wake_late_p99_ns * 1e-6,
           status.tick_stats.compute_p99_ns * 1e-6, static_cast<unsigned long long>(overruns),
           HealthName(status.ego_health),
           static_cast<unsigned long long>(f.samples_accepted - prev_faults.samples_accepted),
-          static_cast<int>(last_why.size()), last_why.data(),
+          session.surroundings().ego_lane_index, static_cast<int>(last_why.size()), last_why.data(),
           static_cast<unsigned long long>(f.rejected_foreign_writer),
           static_cast<unsigned long long>(f.rejected_unknown_vehicle),
-          static_cast<unsigned long long>(f.refused_writers),
-          bound_writer_text.empty() ? "none (unarmed)" : bound_writer_text.c_str(),
-          subject.empty() ? "" : "  subject ", subject.c_str(),
+          static_cast<unsigned long long>(f.refused_writers), bound_status.c_str(),
           static_cast<unsigned long long>(bridge.EgoWriterCounters().claimants),
           free_bytes < kLowFreeBytes
               ? ("  DISK LOW " + std::to_string(free_bytes >> 20) + " MiB free").c_str()
@@ -577,6 +924,7 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   sum.ego_writers = bridge.EgoWriterCounters();
   sum.ego_writer = bridge.BoundEgoWriterText();
   sum.ego_subject = subject;
+  sum.confirm_ego = o.confirm_ego;
   sum.ego_alarms = alarms.Take();
   if (session.step_errors() > 0) {
     std::fprintf(stderr, "ecovil serve: %llu SUMO step errors, the first: %s\n",
@@ -614,6 +962,13 @@ std::string ServerSummaryJson(const ServerSummary& s) {
   const auto& f = s.faults;
   ordered_json faults = ordered_json::object();
   bridge::ForEachFaultCounter(f, [&](const char* name, std::uint64_t v) { faults[name] = v; });
+  ordered_json events = ordered_json::array();
+  for (const ServerEvent& e : s.ego_events) {
+    events.push_back({{"sim_time_s", e.sim_time_s},
+                      {"stamp_ns", e.stamp_ns},
+                      {"kind", e.kind},
+                      {"text", e.text}});
+  }
   ordered_json j = {
       {"ticks", s.ticks},
       {"overruns", s.overruns},
@@ -637,6 +992,9 @@ std::string ServerSummaryJson(const ServerSummary& s) {
       {"faults", faults},
       {"ego_writer", s.ego_writer},
       {"ego_subject", s.ego_subject},
+      {"ego_writer_participant", ParticipantJson(s.ego_writer_participant)},
+      {"confirm_ego", s.confirm_ego},
+      {"ego_events", events},
       {"ego_claimants", s.ego_writers.claimants},
       {"ego_alarms", s.ego_alarms},
       {"collisions", s.result.collisions},

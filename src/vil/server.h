@@ -8,10 +8,12 @@
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "bridge/participant_info.h"
 #include "bridge/writer_guard.h"
 #include "vil/session.h"
 
@@ -79,6 +81,37 @@ struct ServerOptions {
   // state there only: DDS Security refuses every other writer). NAME, without "CN="; empty: any
   // car the CA signed.
   std::string ego_subject;
+  // Operator confirmation (issue 21): nothing is bound until the operator types `confirm` on
+  // stdin (OperatorCommand); implies read_commands.
+  bool confirm_ego = false;
+  // The operator's commands from stdin (a reader thread; EOF: no more commands). Without it
+  // stdin is not read.
+  bool read_commands = false;
+};
+
+// The operator's commands, one a line on stdin (`ecovil serve --confirm-ego` or
+// --operator-commands), applied by the tick loop after a tick's measured compute:
+//   confirm          bind the pending candidate (the participant whose sample armed)
+//   confirm PREFIX   that participant (GUID prefix, 24 hex digits) instead
+//   release          unbind now: a stopping reference; the next binding needs the arming rule
+//                    (and, with --confirm-ego, a confirmation) again
+//   status           print the binding
+enum class OperatorCommandKind : std::uint8_t { kNone, kConfirm, kRelease, kStatus };
+struct OperatorCommand {
+  OperatorCommandKind kind = OperatorCommandKind::kNone;  // kNone: a blank line
+  bool has_prefix = false;
+  bridge::GuidPrefix prefix{};
+};
+// Parses one line (surrounding blanks ignored); returns "" or the error (naming the line).
+[[nodiscard]] std::string ParseOperatorCommand(std::string_view line, OperatorCommand* out);
+
+// One entry of session.json's ego_events: a binding, an unbinding, a claim waiting for the
+// operator, the operator's confirm / release, a claimant's identity.
+struct ServerEvent {
+  double sim_time_s = 0.0;
+  std::int64_t stamp_ns = 0;  // wall clock, ns since the epoch
+  std::string kind;           // "bound", "unbound", "claim", "confirm", "release", "alarm"
+  std::string text;
 };
 
 struct Percentiles {
@@ -87,6 +120,8 @@ struct Percentiles {
   std::int64_t max_ns = 0;
   std::uint64_t count = 0;
 };
+
+inline constexpr std::size_t kMaxServerEvents = 256;
 
 struct ServerSummary {
   std::uint64_t ticks = 0;
@@ -110,6 +145,10 @@ struct ServerSummary {
   bridge::WriterGuardCounters ego_writers;
   std::string ego_writer;               // the bound writer's GUID at the end, "" when none
   std::string ego_subject;              // "CN=NAME" of --ego-subject, "" when none
+  // The bound (at the end) or last bound writer's participant as it announced itself (claimed).
+  std::optional<bridge::ParticipantInfo> ego_writer_participant;
+  bool confirm_ego = false;
+  std::vector<ServerEvent> ego_events;  // the first kMaxServerEvents
   std::vector<std::string> ego_alarms;  // claims of the ego by other writers (the first 32)
   std::string recording_path;
   std::string run_dir;
@@ -123,10 +162,6 @@ struct ServerSummary {
 // (refuse = true) the error text naming the folder and the free and needed bytes.
 [[nodiscard]] std::string FreeSpaceProblem(const std::string& dir, std::uint64_t free_bytes,
                                            bool* refuse);
-
-// --ego-subject's car name: "CN=NAME" or "NAME" -> NAME (1..64 of A-Z a-z 0-9 _ -, as
-// tools/vil-security.sh add-car names a car). Throws std::invalid_argument naming the text.
-[[nodiscard]] std::string EgoSubjectName(std::string_view text);
 
 // Runs a session until done, duration_s or *stop. Throws on set-up errors (scenario, DDS, files).
 ServerSummary RunServer(const ServerOptions& options, const std::atomic<bool>& stop);

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -54,19 +53,56 @@ TEST(ServerSummary, JsonNamesTheEgoSubject) {
   EXPECT_EQ(nlohmann::json::parse(ServerSummaryJson(s)).at("ego_subject"), "CN=alpha");
 }
 
-TEST(EgoSubjectName, TakesCnNameOrNameAndRefusesAnythingElseNamingIt) {
-  EXPECT_EQ(EgoSubjectName("CN=alpha"), "alpha");
-  EXPECT_EQ(EgoSubjectName("car_7-b"), "car_7-b");
-  for (const char* bad : {"", "CN=", "al pha", "CN=a,O=x", "a/b", "cn=alpha"}) {
-    try {
-      (void)EgoSubjectName(bad);
-      ADD_FAILURE() << "accepted '" << bad << "'";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(std::string("'") + bad + "'"), std::string::npos)
-          << e.what();
-    }
+TEST(ServerSummary, JsonHoldsTheEgoEventsAndTheWritersClaimedIdentity) {
+  ServerSummary s;
+  s.ego_events.push_back({12.5, 42, "confirm", "operator confirmed participant P"});
+  bridge::ParticipantInfo p;
+  p.prefix[0] = 0x01;
+  p.host = "vm";
+  p.name = "ecovil_car ego";
+  s.ego_writer_participant = p;
+  const auto j = nlohmann::json::parse(ServerSummaryJson(s));
+  ASSERT_EQ(j.at("ego_events").size(), 1u);
+  EXPECT_EQ(j["ego_events"][0]["kind"], "confirm");
+  EXPECT_EQ(j["ego_events"][0]["sim_time_s"].get<double>(), 12.5);
+  EXPECT_EQ(j["ego_writer_participant"]["host"], "vm");
+  EXPECT_EQ(j["ego_writer_participant"]["name"], "ecovil_car ego");
+  EXPECT_EQ(j["ego_writer_participant"]["participant"], "01000000:00000000:00000000");
+  EXPECT_TRUE(j["ego_writer_participant"]["claimed"].get<bool>());
+  EXPECT_TRUE(nlohmann::json::parse(ServerSummaryJson(ServerSummary{}))["ego_writer_participant"]
+                  .is_null());
+}
+
+TEST(OperatorCommand, ParsesConfirmConfirmPrefixReleaseStatusAndBlankLines) {
+  OperatorCommand c;
+  EXPECT_EQ(ParseOperatorCommand("confirm", &c), "");
+  EXPECT_EQ(c.kind, OperatorCommandKind::kConfirm);
+  EXPECT_FALSE(c.has_prefix);
+  EXPECT_EQ(ParseOperatorCommand("  confirm 0110a2b3:c4d5e6f7:01000000\r", &c), "");
+  EXPECT_EQ(c.kind, OperatorCommandKind::kConfirm);
+  ASSERT_TRUE(c.has_prefix);
+  EXPECT_EQ(bridge::GuidPrefixText(c.prefix), "0110a2b3:c4d5e6f7:01000000");
+  EXPECT_EQ(ParseOperatorCommand("release", &c), "");
+  EXPECT_EQ(c.kind, OperatorCommandKind::kRelease);
+  EXPECT_EQ(ParseOperatorCommand("status ", &c), "");
+  EXPECT_EQ(c.kind, OperatorCommandKind::kStatus);
+  EXPECT_EQ(ParseOperatorCommand(" \t", &c), "");
+  EXPECT_EQ(c.kind, OperatorCommandKind::kNone);
+}
+
+TEST(OperatorCommand, AnythingElseIsAnErrorNamingTheLineAndNoCommand) {
+  OperatorCommand c;
+  for (const char* bad : {"confrim", "release now", "status x", "CONFIRM", "confirm a b"}) {
+    const std::string e = ParseOperatorCommand(bad, &c);
+    EXPECT_NE(e.find(std::string("unknown command '") + bad + "'"), std::string::npos) << e;
+    EXPECT_EQ(c.kind, OperatorCommandKind::kNone) << bad;
   }
-  EXPECT_THROW((void)EgoSubjectName(std::string(65, 'a')), std::invalid_argument);
+  const std::string e = ParseOperatorCommand("confirm 0110a2b3", &c);
+  EXPECT_NE(e.find("'0110a2b3' is not a participant's GUID prefix"), std::string::npos) << e;
+  EXPECT_EQ(c.kind, OperatorCommandKind::kNone);
+  // A long line from stdin is named, bounded.
+  const std::string flood = ParseOperatorCommand(std::string(5000, 'x'), &c);
+  EXPECT_LT(flood.size(), 200u);
 }
 
 }  // namespace
