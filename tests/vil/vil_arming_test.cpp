@@ -15,7 +15,10 @@
 // ticks, the car's samples are accepted >= 95 %, and each claim is an alarm in the log and in
 // session.json.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -146,6 +149,202 @@ TEST(VilArming, OnlyTheCarAtItsStartPoseDrivesTheEgoAndAStrangerNeverTakesItOver
   // The status line names the bound writer and counts the claimants.
   EXPECT_NE(log.find("bound "), std::string::npos);
   EXPECT_NE(log.find("claimants 2"), std::string::npos);
+}
+
+// `ecovil serve` with its stdin a pipe the test writes the operator's commands to (the write end
+// is close-on-exec: no other child holds it, so closing it is the server's EOF).
+struct ServeWithStdin {
+  testing::Child child;
+  int stdin_fd = -1;
+};
+ServeWithStdin SpawnWithStdin(const std::vector<std::string>& args, const std::string& out) {
+  ServeWithStdin s;
+  s.child.output_path = out;
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) return s;
+  std::vector<std::string> argv_s = args;
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, fds[0], STDIN_FILENO);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  if (posix_spawn(&s.child.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) s.child.pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  ::close(fds[0]);
+  s.stdin_fd = fds[1];
+  return s;
+}
+
+void Type(int fd, const std::string& line) {
+  const std::string l = line + "\n";
+  ASSERT_EQ(::write(fd, l.data(), l.size()), static_cast<ssize_t>(l.size()));
+}
+
+// Waits (bounded) until the log holds `what` at least n times.
+bool LogShows(const std::string& path, const std::string& what, std::size_t n = 1,
+              int timeout_ms = 8000) {
+  return bridge::testing::WaitUntil(
+      [&] { return testing::Count(testing::ReadAll(path), what) >= n; }, timeout_ms);
+}
+
+std::uint64_t MaxAccepted(const testing::Observed& o) {
+  std::uint64_t m = 0;
+  for (const auto& st : o.status) m = std::max(m, st.faults.samples_accepted);
+  return m;
+}
+
+// Published samples of car.csv (t_ms,stamp_ns,...) stamped at or after since_ns.
+std::size_t PublishedSince(const std::string& path, std::int64_t since_ns) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    const std::size_t a = line.find(',');
+    if (a == std::string::npos) continue;
+    if (std::stoll(line.substr(a + 1)) >= since_ns) ++n;
+  }
+  return n;
+}
+
+// Issue 21, the operator's decision (`ecovil serve --confirm-ego`, commands on stdin): the car at
+// its start pose is a candidate, printed with who it says it is, and is not bound before
+// `confirm`; an unknown command is refused and changes nothing; `confirm` binds it and it drives;
+// `release` unbinds it (the ego goes stale, the reference is a stopping one) and its samples are
+// refused; a second `confirm` (the car still at its start pose: the start signal turns green at
+// 14 s here) binds it again, and >= 95 % of its samples are accepted from then on. The bound
+// line and the status line name the car's host, process and participant name (as it claims
+// them); session.json has every confirm / release with its time.
+TEST(VilConfirmEgo, NothingIsBoundBeforeConfirmReleaseUnbindsAndConfirmRebinds) {
+  bridge::testing::UseLoopbackConfig();
+  // Every slot of tests/vil is taken; the bench's second one (bridge_bench is not a ctest test).
+  const int domain = bridge::testing::TestDomain(bridge::testing::kBenchDomains + 1);
+  const std::string dir = ecovil::testing::FreshTestDir("vil_confirm_ego");
+  std::filesystem::create_directories(dir);
+  // vil-short with the start signal green at 14 s (4 s): the car waits at its start pose while
+  // the operator confirms, releases and confirms again.
+  std::string yaml = testing::ReadAll(kScenario);
+  const std::string green = "green_onset_s: 4}";
+  ASSERT_NE(yaml.find(green), std::string::npos);
+  yaml.replace(yaml.find(green), green.size(), "green_onset_s: 14}");
+  const std::string scenario = dir + "/vil-short-late-green.yaml";
+  std::ofstream(scenario) << yaml;
+  const core::Scenario sc = core::LoadScenario(scenario);
+  const std::string d = std::to_string(domain);
+  testing::SessionMonitor monitor(domain);
+
+  const std::string log_path = dir + "/serve.out";
+  ServeWithStdin server = SpawnWithStdin(
+      {ECOVIL_EXE, "serve", scenario, "--rate", "10", "--domain", d, "--ego-controller", "cav",
+       "--duration-s", "24", "--out", dir + "/serve", "--no-plot", "--confirm-ego"},
+      log_path);
+  ASSERT_GT(server.child.pid, 0);
+  std::this_thread::sleep_for(1500ms);
+  std::vector<std::string> car_args = {
+      ECOVIL_STANDIN_EXE, "--domain-id", d,       "--rate-hz",     "10",
+      "--duration-s",     "21",          "--csv", dir + "/car.csv"};
+  for (const auto& a : testing::StandinStartArgs(sc)) car_args.push_back(a);
+  const auto car = testing::Spawn(car_args, dir + "/car.out");
+  ASSERT_GT(car.pid, 0);
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  const std::string car_identity = "name 'ecovil_car ego', host " + std::string(host) +
+                                   ", process ecovil_standin pid " + std::to_string(car.pid);
+
+  // The candidate is printed, with its claimed identity and pose; nothing is bound.
+  ASSERT_TRUE(LogShows(log_path, "type 'confirm' to bind it")) << testing::ReadAll(log_path);
+  std::this_thread::sleep_for(1s);
+  std::string log = testing::ReadAll(log_path);
+  EXPECT_NE(log.find("ego claimed by participant"), std::string::npos) << log;
+  EXPECT_NE(log.find(car_identity), std::string::npos) << log;
+  EXPECT_EQ(log.find("ego bound to"), std::string::npos) << log;
+  EXPECT_EQ(MaxAccepted(monitor.Take()), 0u) << "bound before the operator's confirm";
+  // An unknown command: one error line, nothing changes.
+  Type(server.stdin_fd, "bind it now");
+  ASSERT_TRUE(LogShows(log_path, "unknown command 'bind it now'")) << testing::ReadAll(log_path);
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(testing::ReadAll(log_path).find("ego bound to"), std::string::npos);
+  EXPECT_EQ(MaxAccepted(monitor.Take()), 0u);
+
+  // confirm: bound, named.
+  Type(server.stdin_fd, "confirm");
+  ASSERT_TRUE(LogShows(log_path, "ego bound to DDS writer")) << testing::ReadAll(log_path);
+  std::this_thread::sleep_for(2s);
+  log = testing::ReadAll(log_path);
+  const std::size_t bound_at = log.find("ego bound to DDS writer");
+  const std::string bound_line = log.substr(bound_at, log.find('\n', bound_at) - bound_at);
+  EXPECT_NE(bound_line.find(car_identity), std::string::npos) << bound_line;
+  EXPECT_NE(bound_line.find("(claimed by the participant)"), std::string::npos) << bound_line;
+  EXPECT_NE(log.find("(host " + std::string(host) + ", ecovil_standin/" + std::to_string(car.pid) +
+                     ", name 'ecovil_car ego', claimed)"),
+            std::string::npos)
+      << "the status line names the bound car\n"
+      << log;
+  const std::uint64_t accepted_bound = MaxAccepted(monitor.Take());
+  EXPECT_GT(accepted_bound, 5u);
+
+  // release: unbound, the ego goes stale and gets a stopping reference, samples refused.
+  const std::size_t refs_before = monitor.Take().references.size();
+  Type(server.stdin_fd, "release");
+  ASSERT_TRUE(LogShows(log_path, "ego unbound (was ")) << testing::ReadAll(log_path);
+  std::this_thread::sleep_for(1500ms);
+  testing::Observed seen = monitor.Take();
+  const std::uint64_t accepted_released = MaxAccepted(seen);
+  EXPECT_LE(accepted_released, accepted_bound + 15) << "still accepted after the release";
+  ASSERT_GT(seen.references.size(), refs_before);
+  EXPECT_EQ(seen.references.back().mode, bridge::ReferenceMode::kStopping);
+  EXPECT_LT(seen.references.back().accel_mps2, 0.0);
+  EXPECT_EQ(seen.status.back().ego_health, bridge::EgoHealth::kStale);
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(MaxAccepted(monitor.Take()), accepted_released) << "accepted while released";
+
+  // A second confirm (the car is a candidate again at its start pose) binds it again.
+  ASSERT_TRUE(LogShows(log_path, "type 'confirm' to bind it", 2)) << testing::ReadAll(log_path);
+  Type(server.stdin_fd, "confirm");
+  ASSERT_TRUE(LogShows(log_path, "ego bound to DDS writer", 2)) << testing::ReadAll(log_path);
+  const std::int64_t rebound_ns = bridge::NowNs();
+  Type(server.stdin_fd, "status");
+
+  EXPECT_EQ(testing::WaitExit(car, 30000), 0) << testing::ReadAll(car.output_path);
+  ::close(server.stdin_fd);  // EOF: no more commands
+  EXPECT_EQ(testing::WaitExit(server.child, 30000), 0) << testing::ReadAll(log_path);
+  monitor.Stop();
+  log = testing::ReadAll(log_path);
+  std::printf("%s\n", log.c_str());
+  EXPECT_NE(log.find("status: ego bound to DDS writer"), std::string::npos);
+  EXPECT_NE(log.find("stdin closed (EOF)"), std::string::npos);
+
+  const nlohmann::json summary =
+      nlohmann::json::parse(testing::ReadAll(dir + "/serve/session.json"));
+  EXPECT_EQ(summary["collisions"].get<int>(), 0);
+  int rows = 0;
+  const double step_m = MaxEgoStepM(dir + "/serve/trajectories.csv", &rows);
+  EXPECT_LT(step_m, kMaxStepM) << "the ego jumped";
+  // Driven once bound again: >= 95 % of the samples published since accepted.
+  const std::size_t published = PublishedSince(dir + "/car.csv", rebound_ns);
+  ASSERT_GT(published, 80u);
+  const double accepted =
+      summary["faults"]["samples_accepted"].get<double>() - static_cast<double>(accepted_released);
+  EXPECT_GE(accepted, 0.95 * static_cast<double>(published));
+  // The operator's decisions, in order, with their times; the writer's claimed identity.
+  std::vector<std::string> kinds;
+  double last_t = -1.0;
+  for (const auto& e : summary["ego_events"]) {
+    const std::string k = e["kind"];
+    if (k == "confirm" || k == "release" || k == "bound" || k == "unbound") kinds.push_back(k);
+    EXPECT_GE(e["sim_time_s"].get<double>(), last_t);
+    last_t = e["sim_time_s"].get<double>();
+  }
+  EXPECT_EQ(kinds, (std::vector<std::string>{"confirm", "bound", "release", "unbound", "confirm",
+                                             "bound"}));
+  EXPECT_EQ(summary["ego_writer_participant"]["host"], host);
+  EXPECT_EQ(summary["ego_writer_participant"]["name"], "ecovil_car ego");
+  EXPECT_EQ(summary["ego_writer_participant"]["pid"], std::to_string(car.pid));
+  EXPECT_TRUE(summary["confirm_ego"].get<bool>());
 }
 
 }  // namespace
