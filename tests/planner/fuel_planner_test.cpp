@@ -1,4 +1,4 @@
-// Fuel-aware timing (docs/planner-fuel.md E23-E27) with synthetic fuel-rate models whose integrals
+// Fuel-aware timing (docs/planner-fuel.md E23-E30) with synthetic fuel-rate models whose integrals
 // are known in closed form.
 #include "planner/fuel_planner.h"
 
@@ -139,6 +139,73 @@ TEST(FuelTiming, E27NeverWorseThanTheStartAndKeepsTheEffortOptimum) {
   EXPECT_TRUE(std::isfinite(PlanFuel(p, drag, {&DragRate, nullptr})));
 }
 
+// MidSUV's shape: a fuel cut (free) above 5 m/s for a <= -0.3 m/s^2, 1 g/s otherwise, also
+// standing (the floor equals the idle rate).
+double CutRate(double v, double a, const void*) { return v > 5.0 && a <= -0.3 ? 0.0 : 1.0; }
+// Hard acceleration is expensive: the search would leave rest more gently than the start plan.
+double CubedAccelRate(double, double a, const void*) { return std::pow(std::max(a, 0.0), 3); }
+
+TEST(FuelTiming, E28CoastThenBrakeCoversTheLengthInTheDurationAndEndsAtRest) {
+  const double l = 300.0, dt = 30.0, v_a = 15.0, b = 2.0;
+  const CoastBrake cb = MakeCoastBrake(l, dt, v_a, b);
+  ASSERT_TRUE(cb.ok);
+  EXPECT_NEAR(cb.coast_s, (2.0 * l - b * dt * dt) / (v_a - b * dt), 1e-12);
+  EXPECT_GT(cb.coast_s, 0.0);
+  EXPECT_LT(cb.coast_s, dt);
+  EXPECT_NEAR(cb.switch_speed_mps, v_a + cb.coast_accel_mps2 * cb.coast_s, 1e-9);
+  EXPECT_NEAR(cb.coast_s + cb.switch_speed_mps / b, dt, 1e-9);  // at rest at dt
+  const double covered = v_a * cb.coast_s + 0.5 * cb.coast_accel_mps2 * cb.coast_s * cb.coast_s +
+                         cb.switch_speed_mps * cb.switch_speed_mps / (2.0 * b);
+  EXPECT_NEAR(covered, l, 1e-9);
+  // Too short to need a coast (below the mean speed of braking straight to rest): no profile.
+  EXPECT_FALSE(MakeCoastBrake(100.0, 30.0, 15.0, 2.0).ok);
+  // Singular: braking at b from the start takes exactly dt.
+  EXPECT_FALSE(MakeCoastBrake(56.25, 7.5, 15.0, 2.0).ok);
+}
+
+TEST(FuelTiming, E29AStopIsApproachedByACoastWhereTheCutMakesItCheaper) {
+  const TimingProblem p = TwoSignalProblem(true);
+  FuelPlanOptions o;
+  const FuelRateModel rate{&CutRate, nullptr};
+  const FuelPlan coast = SolveFuelTiming(p, Start(p), rate, o);
+  ASSERT_TRUE(core::IsUsable(coast.status));
+  EXPECT_TRUE(coast.stop_coast);
+  EXPECT_LE(coast.coast_accel_mps2, -0.3);  // inside the cut
+  o.stop_coast = false;
+  const FuelPlan cubic = SolveFuelTiming(p, Start(p), rate, o);
+  ASSERT_TRUE(core::IsUsable(cubic.status));
+  EXPECT_FALSE(cubic.stop_coast);
+  EXPECT_LT(coast.fuel_g, cubic.fuel_g - 0.1) << coast.fuel_g << " " << cubic.fuel_g;
+  // The sampled plan ends at rest at the stop at t_arr and brakes at b just before.
+  const FuelPlanState end = SampleFuelPlan(p, coast, coast.arrival_s - 1e-9);
+  EXPECT_NEAR(end.position_m, p.position_m[2], 1e-6);
+  EXPECT_NEAR(end.speed_mps, 0.0, 1e-6);
+  EXPECT_DOUBLE_EQ(end.accel_mps2, -o.stop_brake_decel_mps2);
+}
+
+TEST(FuelTiming, E30TheDepartureFloorKeepsALeaveFromRest) {
+  TimingProblem p = TwoSignalProblem(true);
+  p.v0_mps = 0.0;
+  const TimingSolution s = Start(p);
+  FuelPlanOptions o;
+  o.splits_per_segment = 0;
+  const FuelRateModel rate{&CubedAccelRate, nullptr};
+  const double check_s = 2.0;
+  const FuelPlan free_plan = SolveFuelTiming(p, s, rate, o);
+  const double v_start = SolutionSegment(p, s, 0).start_speed_mps +
+                         SegmentSpeed(SolutionSegment(p, s, 0), check_s) -
+                         SolutionSegment(p, s, 0).start_speed_mps;
+  ASSERT_GT(v_start, 0.0);
+  // Without E30 the search leaves more gently than the start plan.
+  EXPECT_LT(SampleFuelPlan(p, free_plan, p.t0_s + check_s).speed_mps, v_start - 1e-3);
+  o.departure_time_s = check_s;
+  o.departure_min_speed_mps = v_start - 1e-9;
+  const FuelPlan kept = SolveFuelTiming(p, s, rate, o);
+  ASSERT_TRUE(core::IsUsable(kept.status));
+  EXPECT_GE(SampleFuelPlan(p, kept, p.t0_s + check_s).speed_mps, v_start - 1e-9);
+  EXPECT_LE(kept.fuel_g, kept.start_fuel_g);
+}
+
 TEST(FuelTiming, BadInputIsRefused) {
   const TimingProblem p = TwoSignalProblem(false);
   const TimingSolution s = Start(p);
@@ -150,6 +217,10 @@ TEST(FuelTiming, BadInputIsRefused) {
   EXPECT_EQ(why, "splits_per_segment: must be in 0..3");
   EXPECT_EQ(SolveFuelTiming(p, s, {&SpeedRate, nullptr}, o).status,
             core::SolveStatus::kInvalidInput);
+  FuelPlanOptions brake;
+  brake.stop_brake_decel_mps2 = 0.0;
+  EXPECT_FALSE(brake.IsValid(&why));
+  EXPECT_EQ(why, "stop_brake_decel_mps2: must be finite and > 0");
   TimingSolution failed = s;
   failed.status = core::SolveStatus::kInfeasible;
   EXPECT_EQ(SolveFuelTiming(p, failed, {&SpeedRate, nullptr}).status,
