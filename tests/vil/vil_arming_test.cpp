@@ -149,6 +149,15 @@ TEST(VilArming, OnlyTheCarAtItsStartPoseDrivesTheEgoAndAStrangerNeverTakesItOver
   // The status line names the bound writer and counts the claimants.
   EXPECT_NE(log.find("bound "), std::string::npos);
   EXPECT_NE(log.find("claimants 2"), std::string::npos);
+  // Each alarm is followed by who the claimant says it is (its DCPSParticipant entry), also in
+  // session.json's ego_events.
+  EXPECT_GE(testing::Count(log, "ALARM: the claimant: participant "), 2u) << log;
+  EXPECT_GE(testing::Count(log, ", process vil_attacker pid "), 2u) << log;
+  std::size_t alarm_events = 0;
+  for (const auto& e : summary["ego_events"]) alarm_events += e["kind"] == "alarm" ? 1 : 0;
+  EXPECT_GE(alarm_events, 2u);
+  EXPECT_EQ(summary["ego_writer_participant"]["process"], "ecovil_standin");
+  EXPECT_EQ(summary["ego_writer_participant"]["pid"], std::to_string(car.pid));
 }
 
 // `ecovil serve` with its stdin a pipe the test writes the operator's commands to (the write end
