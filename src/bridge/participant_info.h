@@ -5,6 +5,9 @@
 // __NetworkAddresses (its locators, "udp/127.0.0.1:7410@1"; "localprocess" for one of this
 // process), and the participant's entity name when it was created with one
 // (dds_qset_entity_name). Checked with two processes on loopback and with the Cyclone C API.
+// Under DDS Security (tools/vil-security.sh governance) Cyclone 0.10.2 announces only the entity
+// name and __NetworkAddresses: no host, process or pid (checked with ecovil serve --security and
+// the stand-in).
 //
 // Every one of these is a claim: the participant fills them in itself (a stranger can announce
 // another host name or process); only the GUID prefix is what the binding is keyed on, and under

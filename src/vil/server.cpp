@@ -728,10 +728,17 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
         bound_identity = identity(p) + subject_note;
         bound_status = bound_writer_text;
         if (info) {
-          bound_status += " (host " + (info->host.empty() ? "-" : info->host) + ", " +
-                          (info->process.empty() ? "-" : info->process) + "/" +
-                          (info->pid.empty() ? "-" : info->pid) + ", name '" + info->name +
-                          "', claimed)";
+          // What the participant announced (under DDS Security Cyclone 0.10 announces no host,
+          // process or pid: then its locators).
+          std::string claims;
+          const auto add = [&claims](const std::string& t) {
+            claims += (claims.empty() ? "" : ", ") + t;
+          };
+          if (!info->host.empty()) add("host " + info->host);
+          if (!info->process.empty() || !info->pid.empty()) add(info->process + "/" + info->pid);
+          if (!info->name.empty()) add("name '" + info->name + "'");
+          if (info->host.empty() && !info->addresses.empty()) add("locators " + info->addresses);
+          bound_status += " (" + (claims.empty() ? "announced nothing" : claims) + ", claimed)";
         }
         if (!subject.empty()) bound_status += " subject " + subject;
         const std::string line_text =
