@@ -69,16 +69,18 @@ if(TARGET ecovil_standin)
   add_dependencies(vil_car_side_test ecovil ecovil_standin vil_car_attacker)
 endif()
 
-# Issue 21, per-car identities (part C): tools/vil-security.sh add-car, the ego state in partition
-# car_NAME, a VilBridge for car alpha in the test process and stand-in cars as processes (beta,
-# the generic car, beta claiming alpha, with and without an access-control library that skips its
-# own check: permissive_ac.c, a test fixture), two copies of alpha; ~30 s.
+# Issue 21, per-car identities (part C): tools/vil-security.sh add-car, `ecovil serve --ego-subject
+# alpha` (the ego state in partition car_alpha) and stand-in cars as processes: beta, the generic
+# car, beta claiming alpha with and without an access-control library that skips its own check
+# (permissive_ac.c, a test fixture), alpha; two copies of alpha (also against a VilBridge in the
+# test process); 27 s and 39 s.
 add_library(vil_permissive_ac MODULE permissive_ac.c)
 target_link_libraries(vil_permissive_ac PRIVATE CycloneDDS::ddsc ${CMAKE_DL_LIBS})
 if(TARGET ecovil_standin)
-  ecovil_add_test(vil_car_identity_test SOURCES vil_car_identity_test.cpp LIBS ecovil_vil
-                  LABELS dds slow security TIMEOUT 90 COST 30)
-  target_compile_definitions(vil_car_identity_test PRIVATE ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>"
+  ecovil_add_test(vil_car_identity_test SOURCES vil_car_identity_test.cpp LIBS ecovil_vil nlohmann_json::nlohmann_json
+                  LABELS dds sumo slow security TIMEOUT 120 COST 40)
+  target_compile_definitions(vil_car_identity_test PRIVATE ECOVIL_EXE="$<TARGET_FILE:ecovil>"
+                             ECOVIL_STANDIN_EXE="$<TARGET_FILE:ecovil_standin>"
                              VIL_PERMISSIVE_AC_LIB="$<TARGET_FILE:vil_permissive_ac>")
-  add_dependencies(vil_car_identity_test ecovil_standin vil_permissive_ac)
+  add_dependencies(vil_car_identity_test ecovil ecovil_standin vil_permissive_ac)
 endif()

@@ -1,21 +1,22 @@
-// Per-car identities end to end (issue 21, part C): tools/vil-security.sh add-car DIR NAME, a
-// server configured for car alpha (its ego state read in the DDS partition car_alpha only,
-// BridgeOptions::ego_partition, as `ecovil serve --ego-subject alpha` sets it) and stand-in cars
-// as separate processes, DDS Security on loopback. The server is a VilBridge in the test process
-// (no SUMO): it takes the ego samples, publishes a reference (hold until bound, then 5 m/s),
-// status and surroundings every 100 ms, and records what it took and its guard's events.
+// Per-car identities end to end (issue 21, part C): tools/vil-security.sh add-car DIR NAME and
+// `ecovil serve --security DIR/server --ego-subject alpha` (the ego state read in the DDS
+// partition car_alpha only, BridgeOptions::ego_partition), stand-in cars as separate processes,
+// DDS Security on loopback.
 //
-//   OnlyCarAlphaIsBound      car beta (its own identity, started first, at the start pose), the
-//                            generic DIR/car, beta's identity claiming car_alpha (refused by its
-//                            own library: a clear error) and beta's identity with an access-control
-//                            plugin that skips that local check (tests/vil/permissive_ac.c: the
-//                            server's side refuses it) are never matched nor bound; then car
-//                            alpha is bound and drives, >= 95 % of its samples taken, no jump
-//   TwoCopiesOfAlpha         two stand-ins with alpha's identity files: neither is bound, one
-//                            ALARM names both participants; once one leaves the other is bound
+//   ServeForSubjectAlpha...  car beta (its own identity, up first at the start pose), the generic
+//                            DIR/car, and beta's identity claiming car_alpha with an access-control
+//                            plugin that skips the check of its own writers (permissive_ac.c: the
+//                            server's access control refuses it) are never matched nor bound;
+//                            beta's identity claiming car_alpha with the builtin library is a clear
+//                            error; car alpha is bound and drives, >= 95 % of its samples accepted
+//                            once bound, no jump, no collision
+//   TwoCopiesOfAlpha...      two stand-ins with alpha's identity files: neither is bound, one ALARM
+//                            names both participants; first against a VilBridge in the test
+//                            process that holds the cars at the start pose (the other copy is
+//                            bound once one leaves), then against `ecovil serve`
 //
-// Both fail before part C: no partition (the stand-in has no --car, every identity publishes the
-// ego state in the default partition) and the first claimant was bound at once.
+// Both fail before part C: the stand-in had no --car, every identity published the ego state in
+// the default partition, serve had no --ego-subject and the first claimant was bound at once.
 
 #include <dds/dds.h>
 #include <gtest/gtest.h>
@@ -29,8 +30,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -38,6 +42,7 @@
 
 #include "bridge/security.h"
 #include "bridge/vil_bridge.h"
+#include "core/scenario.h"
 #include "test_dirs.h"
 #include "vil_test_util.h"
 
@@ -214,92 +219,101 @@ std::size_t CountWith(const std::vector<std::string>& events, const std::string&
   return n;
 }
 
-TEST(VilCarIdentity, OnlyCarAlphaIsBoundAndDrivesNoOtherIdentityIsEverMatched) {
+// ---- the same with `ecovil serve --security DIR/server --ego-subject alpha` (part D's flag) ----
+
+const std::string kScenario = std::string(ECOVIL_SOURCE_DIR) + "/scenarios/vil-short.yaml";
+
+Child Serve(int domain, double duration_s, const std::string& dir, const std::string& sec) {
+  return testing::Spawn(
+      {ECOVIL_EXE, "serve", kScenario, "--rate", "10", "--domain", std::to_string(domain),
+       "--ego-controller", "cav", "--duration-s", std::to_string(duration_s), "--out",
+       dir + "/serve", "--no-plot", "--security", sec + "/server", "--ego-subject", "alpha"},
+      dir + "/serve.out");
+}
+
+// A stand-in at the scenario's start pose.
+Child CarAtStart(int domain, const std::string& name, const std::string& identity,
+                 double duration_s, const std::string& out) {
+  return Car(domain, name, identity, duration_s, out,
+             testing::StandinStartArgs(core::LoadScenario(kScenario)));
+}
+
+std::vector<nlohmann::json> EventsOfKind(const nlohmann::json& summary, const std::string& kind) {
+  std::vector<nlohmann::json> out;
+  for (const auto& e : summary["ego_events"]) {
+    if (e["kind"].get<std::string>() == kind) out.push_back(e);
+  }
+  return out;
+}
+
+TEST(VilCarIdentity, ServeForSubjectAlphaBindsCarAlphaAndNeverBetaNorTheGenericCar) {
   if (bridge::SecurityPluginDir().empty())
     GTEST_SKIP() << "Cyclone DDS Security plugins not installed";
   bridge::testing::UseLoopbackConfig();
   const int domain = bridge::testing::TestDomain(19);
-  const std::string dir = ecovil::testing::FreshTestDir("vil_car_identity");
+  const std::string dir = ecovil::testing::FreshTestDir("vil_car_identity_serve");
   std::filesystem::create_directories(dir);
   const std::string sec = dir + "/sec";
   MakeIdentities(sec, {"alpha", "beta"});
 
-  Server server(domain, sec + "/server");
-  // Up first, all at the start pose: car beta as itself, the generic car, beta's identity
-  // claiming car alpha (its library refuses the writer), and the same with a library that does
-  // not check its own writers (the server's access control must refuse it).
-  const Child beta = Car(domain, "beta", sec + "/cars/beta", 14, dir + "/beta");
-  const Child generic = Car(domain, "", sec + "/car", 14, dir + "/generic");
-  const Child beta_as_alpha = Car(domain, "alpha", sec + "/cars/beta", 5, dir + "/beta_as_alpha");
+  const Child server = Serve(domain, 24, dir, sec);
+  ASSERT_GT(server.pid, 0);
+  std::this_thread::sleep_for(1500ms);
+  // Up first, at the start pose: car beta, the generic car, beta's identity with a library that
+  // does not check its own writers claiming car_alpha.
+  const Child beta = CarAtStart(domain, "beta", sec + "/cars/beta", 20, dir + "/beta");
+  const Child generic = CarAtStart(domain, "", sec + "/car", 20, dir + "/generic");
   const Child rogue =
-      CarWithPermissiveLibrary(domain, "alpha", sec + "/cars/beta", 14, dir + "/rogue", dir);
-  ASSERT_TRUE(beta.pid > 0 && generic.pid > 0 && beta_as_alpha.pid > 0 && rogue.pid > 0);
+      CarWithPermissiveLibrary(domain, "alpha", sec + "/cars/beta", 20, dir + "/rogue", dir);
+  ASSERT_TRUE(beta.pid > 0 && generic.pid > 0 && rogue.pid > 0);
+  // Beta's identity claiming car_alpha with the builtin library: refused at once, a clear error.
+  const Child beta_as_alpha =
+      CarAtStart(domain, "alpha", sec + "/cars/beta", 5, dir + "/beta_as_alpha");
   EXPECT_EQ(testing::WaitExit(beta_as_alpha, 15000), 1);
   const std::string refused = testing::ReadAll(beta_as_alpha.output_path);
   EXPECT_NE(refused.find("do not allow publishing the ego state in the DDS partition 'car_alpha'"),
             std::string::npos)
       << refused;
   EXPECT_NE(refused.find(sec + "/cars/beta"), std::string::npos) << refused;
-  // The rogue's writer exists (its library allowed it) and publishes.
-  ASSERT_TRUE(bridge::testing::WaitUntil(
-      [&] {
-        return testing::ReadAll(rogue.output_path).find("DDS Security ON") != std::string::npos;
-      },
-      10000));
-  std::this_thread::sleep_for(5s);  // handshakes done; every one of them is publishing
-  EXPECT_EQ(server.bridge().EgoWriters().total, 0u) << "a writer other than car alpha's matched";
-  EXPECT_EQ(server.bridge().EgoWriterCounters().bound_writer, 0u);
-  EXPECT_TRUE(server.TakenSamples().empty());
-
-  // Car alpha: bound (after the claim window) and driving.
-  const Child alpha = Car(domain, "alpha", sec + "/cars/alpha", 9, dir + "/alpha");
+  std::this_thread::sleep_for(4s);
+  const Child alpha = CarAtStart(domain, "alpha", sec + "/cars/alpha", 15, dir + "/alpha");
   ASSERT_GT(alpha.pid, 0);
-  ASSERT_TRUE(bridge::testing::WaitUntil(
-      [&] { return server.bridge().EgoWriterCounters().bound_writer != 0; }, 12000))
-      << testing::ReadAll(alpha.output_path);
-  EXPECT_EQ(testing::WaitExit(alpha, 20000), 0) << testing::ReadAll(alpha.output_path);
-  std::this_thread::sleep_for(300ms);
-  server.Stop();
-  for (const Child* c : {&beta, &generic, &rogue}) EXPECT_EQ(testing::WaitExit(*c, 15000), 0);
-  const std::string rogue_out = testing::ReadAll(rogue.output_path);
-  const auto at = rogue_out.find("samples_published=");
-  ASSERT_NE(at, std::string::npos) << rogue_out;
-  EXPECT_GT(std::stol(rogue_out.substr(at + 18)), 100) << "the rogue did publish in car_alpha";
+  EXPECT_EQ(testing::WaitExit(alpha, 25000), 0) << testing::ReadAll(alpha.output_path);
+  for (const Child* c : {&beta, &generic, &rogue}) EXPECT_EQ(testing::WaitExit(*c, 20000), 0);
+  EXPECT_EQ(testing::WaitExit(server, 30000), 0) << testing::ReadAll(server.output_path);
+  const std::string log = testing::ReadAll(server.output_path);
+  std::printf("%s\n", log.c_str());
+  const nlohmann::json summary =
+      nlohmann::json::parse(testing::ReadAll(dir + "/serve/session.json"));
 
-  const bridge::WriterGuardCounters g = server.bridge().EgoWriterCounters();
-  EXPECT_EQ(server.bridge().EgoWriters().total, 1u) << "only car alpha's writer ever matched";
-  EXPECT_EQ(g.hand_overs, 0u);
-  EXPECT_EQ(g.two_claimants, 0u);
-  EXPECT_EQ(g.foreign_writer, 0u);
-  const std::vector<Server::Taken> taken = server.TakenSamples();
-  ASSERT_GT(taken.size(), 40u);
-  // Every sample taken is car alpha's, from the bound writer; the ego never jumps.
-  double max_step_m = 0.0;
-  for (std::size_t i = 0; i < taken.size(); ++i) {
-    EXPECT_EQ(taken[i].sample.publication_handle, taken[0].sample.publication_handle);
-    if (i > 0)
-      max_step_m = std::max(max_step_m,
-                            std::hypot(taken[i].sample.state.x_m - taken[i - 1].sample.state.x_m,
-                                       taken[i].sample.state.y_m - taken[i - 1].sample.state.y_m));
-  }
-  EXPECT_LT(max_step_m, 1.5) << "5 m/s at 10 Hz: 0.5 m a sample";
-  EXPECT_GT(taken.back().sample.state.x_m, 10.0) << "car alpha drove the server's reference";
-  // >= 95 % of car alpha's samples taken once it is bound (its own CSV: what it published).
-  const std::int64_t from = taken.front().sample.state.stamp_ns;
-  const std::int64_t to = taken.back().sample.state.stamp_ns;
-  const std::size_t published = CsvRowsBetween(dir + "/alpha.csv", from, to);
-  ASSERT_GT(published, 40u);
-  EXPECT_GE(static_cast<double>(taken.size()), 0.95 * static_cast<double>(published))
-      << "published " << published;
-  std::printf("car alpha: %zu of %zu samples taken once bound, largest step %.2f m\n", taken.size(),
-              published, max_step_m);
+  EXPECT_EQ(summary["collisions"].get<int>(), 0);
+  EXPECT_EQ(summary["ego_subject"].get<std::string>().find("alpha") != std::string::npos, true)
+      << summary["ego_subject"];
+  // Bound once (only car alpha's writer can be matched in car_alpha, see the faults below).
+  const std::vector<nlohmann::json> bound = EventsOfKind(summary, "bound");
+  ASSERT_EQ(bound.size(), 1u) << summary["ego_events"].dump(1);
+  EXPECT_NE(bound[0]["text"].get<std::string>().find("CN=alpha"), std::string::npos)
+      << bound[0]["text"];
+  const auto& f = summary["faults"];
+  EXPECT_EQ(f["rejected_foreign_writer"].get<int>(), 0) << "no other writer ever reached the ego";
+  EXPECT_EQ(f["rejected_position_jump"].get<int>(), 0) << "no ego jump";
+  EXPECT_EQ(f["writer_hand_overs"].get<int>(), 0);
+  EXPECT_EQ(summary["ego_claimants"].get<int>(), 0);
+  // >= 95 % of car alpha's samples accepted once bound (one sample of window edge allowed).
+  const std::int64_t bound_ns = bound[0]["stamp_ns"].get<std::int64_t>();
+  const std::size_t published =
+      CsvRowsBetween(dir + "/alpha.csv", bound_ns, std::numeric_limits<std::int64_t>::max());
+  const double accepted = f["samples_accepted"].get<double>();
+  ASSERT_GT(published, 80u);
+  EXPECT_GE(accepted, 0.95 * static_cast<double>(published) - 1.0) << "published " << published;
+  std::printf("serve --ego-subject alpha: %.0f of car alpha's %zu samples accepted once bound\n",
+              accepted, published);
 }
 
-TEST(VilCarIdentity, TwoCopiesOfAlphaAreNeitherBoundOneAlarmNamesBothUntilOneLeaves) {
-  if (bridge::SecurityPluginDir().empty())
-    GTEST_SKIP() << "Cyclone DDS Security plugins not installed";
-  bridge::testing::UseLoopbackConfig();
-  const int domain = bridge::testing::TestDomain(11);
+// Two copies of alpha against a server in the test process that holds the cars at the start pose
+// (reference 0 m/s until bound): neither bound, one ALARM naming both; once one leaves the other is
+// bound.
+void TwoCopiesAgainstTheBridge(int domain) {
   const std::string dir = ecovil::testing::FreshTestDir("vil_car_identity_copies");
   std::filesystem::create_directories(dir);
   const std::string sec = dir + "/sec";
@@ -342,6 +356,57 @@ TEST(VilCarIdentity, TwoCopiesOfAlphaAreNeitherBoundOneAlarmNamesBothUntilOneLea
   EXPECT_EQ(testing::WaitExit(a2, 10000), 0);
   server.Stop();
   EXPECT_EQ(CountWith(server.Events(), "ALARM: two participants claim the ego state"), 1u);
+}
+
+TEST(VilCarIdentity, TwoCopiesOfAlphaAreNeitherBoundAndOneAlarmNamesBoth) {
+  if (bridge::SecurityPluginDir().empty())
+    GTEST_SKIP() << "Cyclone DDS Security plugins not installed";
+  bridge::testing::UseLoopbackConfig();
+  const int domain = bridge::testing::TestDomain(11);
+  // 1. Against the bridge (the cars held at the start pose): the other copy bound once one leaves.
+  TwoCopiesAgainstTheBridge(domain);
+  if (HasFatalFailure()) return;
+  // 2. Against `ecovil serve --ego-subject alpha`.
+  const std::string dir = ecovil::testing::FreshTestDir("vil_car_identity_serve_copies");
+  std::filesystem::create_directories(dir);
+  const std::string sec = dir + "/sec";
+  MakeIdentities(sec, {"alpha"});
+
+  // Both copies up before the server, at the start pose.
+  const Child a1 = CarAtStart(domain, "alpha", sec + "/cars/alpha", 12, dir + "/alpha1");
+  const Child a2 = CarAtStart(domain, "alpha", sec + "/cars/alpha", 22, dir + "/alpha2");
+  ASSERT_TRUE(a1.pid > 0 && a2.pid > 0);
+  std::this_thread::sleep_for(1500ms);
+  const Child server = Serve(domain, 19, dir, sec);
+  ASSERT_GT(server.pid, 0);
+  EXPECT_EQ(testing::WaitExit(a1, 20000), 0);
+  const std::int64_t a1_gone_ns = bridge::NowNs();
+  EXPECT_EQ(testing::WaitExit(server, 30000), 0) << testing::ReadAll(server.output_path);
+  EXPECT_EQ(testing::WaitExit(a2, 20000), 0);
+  const std::string log = testing::ReadAll(server.output_path);
+  std::printf("%s\n", log.c_str());
+  const nlohmann::json summary =
+      nlohmann::json::parse(testing::ReadAll(dir + "/serve/session.json"));
+
+  // One alarm, naming two distinct participants (GUID prefixes: three groups of 8 hex digits).
+  ASSERT_EQ(testing::Count(log, "ALARM: two participants claim the ego state"), 1u) << log;
+  const auto at = log.find("ALARM: two participants claim the ego state");
+  const std::string line = log.substr(at, log.find('\n', at) - at);
+  const std::regex prefix("participant ([0-9a-f]{8}:[0-9a-f]{8}:[0-9a-f]{8})");
+  std::vector<std::string> named;
+  for (auto it = std::sregex_iterator(line.begin(), line.end(), prefix);
+       it != std::sregex_iterator(); ++it)
+    named.push_back((*it)[1]);
+  ASSERT_GE(named.size(), 2u) << line;
+  EXPECT_NE(named[0], named[1]) << line;
+  // Neither bound while both were there. (Serve's unbound reference let both copies roll off the
+  // start pose meanwhile, so the remaining one may not arm again: that is the arming rule.)
+  const std::vector<nlohmann::json> bound = EventsOfKind(summary, "bound");
+  EXPECT_TRUE(bound.empty() ||
+              bound[0]["stamp_ns"].get<std::int64_t>() > a1_gone_ns - 1'000'000'000)
+      << "a copy was bound while both claimed the car: " << summary["ego_events"].dump(1);
+  EXPECT_EQ(summary["faults"]["samples_accepted"].get<int>() > 0, !bound.empty());
+  EXPECT_EQ(summary["collisions"].get<int>(), 0);
 }
 
 }  // namespace
