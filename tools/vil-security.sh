@@ -201,7 +201,7 @@ if [ "$cmd" = add-car ]; then
   openssl smime -sign -in governance.xml -text -out "$who/governance.p7s" -signer ca/ca.pem -inkey ca/ca_key.pem
   cp ca/ca.pem "$who/identity_ca.pem"
   cp ca/ca.pem "$who/permissions_ca.pem"
-  echo "vil-security: car identity CN=$car_name in $(pwd)/$who (ecovil_standin --security $(pwd)/$who)"
+  echo "vil-security: car identity CN=$car_name in $(pwd)/$who (ecovil_standin --security $(pwd)/$who --car $car_name; ecovil serve --security $(pwd)/server --ego-subject $car_name)"
   exit 0
 fi
 for who in server car; do
