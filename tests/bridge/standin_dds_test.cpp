@@ -293,6 +293,8 @@ TEST_F(StandinDds, BadOptionsAreAClearError) {
       {{"--lane-schedule", ""}, "--lane-schedule"},
       {{"--lane-width", "7"}, "--lane-width"},
       {{"--server-writer", "0110abcd"}, "--server-writer"},
+      {{"--car", "al pha"}, "--car: car name 'al pha'"},
+      {{"--car", "server"}, "--car: car name 'server'"},
   };
   for (const auto& [args, name] : bad) {
     const Child c = SpawnStandin(args, "badlane");

@@ -41,7 +41,13 @@ core::SimTimeMs Ms(double t_s) { return core::FromSeconds(t_s); }
 void Validate(const StandinOptions& o) {
   Require(!o.ego_id.empty() && o.ego_id.size() <= bridge::kMaxIdLength,
           "--ego-id: 1..64 characters");
-  if (!o.car.empty()) (void)bridge::CarPartition(o.car);  // throws, naming the bad name
+  if (!o.car.empty()) {
+    try {
+      (void)bridge::CarPartition(o.car);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--car: ") + e.what());
+    }
+  }
   bridge::GuidPrefix server{};
   Require(o.server_writer.empty() || bridge::ParseGuidPrefix(o.server_writer, &server),
           "--server-writer: '" + o.server_writer +
