@@ -180,20 +180,14 @@ void CavController::RefineForFuel(const planner::VehicleState& state) {
   }
   const double a_ff = r.a_ff_mps2;
   const planner::PlannerOptions& o = options_.planner;
-  const double dt = o.step_s;
-  const double v0 = std::max(state.v_mps, 0.0);
   ++fuel_counts_.tracked;
   info_.fuel_tracked = true;
   info_.a_ff_mps2 = a_ff;
-  // E14 with the refined a_FF (planner/planner.cpp): min(a_FF, a_CF) with a leader, limited to the
-  // acceleration bounds, the commanded speed kept in [0, v_max(s)].
-  double a = plan.has_leader ? std::min(a_ff, plan.a_cf_mps2) : a_ff;
-  if (!std::isfinite(a)) a = -o.fallback_decel_mps2;
-  a = std::clamp(a, o.accel_min_mps2, o.accel_max_mps2);
+  // E14 with the refined a_FF, as Planner::Plan forms it from the analytic one.
   const double v_limit = planner::SpeedLimitAt(o.speed_limits, o.speed_limit_mps, state.s_m);
-  if (v0 + a * dt > v_limit) a = std::max(o.accel_min_mps2, (v_limit - v0) / dt);
-  if (v0 + a * dt < 0.0) a = std::max(o.accel_min_mps2, -v0 / dt);
-  info_.a_ref_mps2 = a;
+  info_.a_ref_mps2 = planner::LimitReference(a_ff, plan.a_cf_mps2, plan.has_leader,
+                                             std::max(state.v_mps, 0.0), v_limit, o)
+                         .a_ref_mps2;
 }
 
 void CavController::BuildPreview(const ControllerInput& in) {

@@ -144,26 +144,35 @@ PlanResult Planner::Plan(const VehicleState& state, const SignalPreview& signals
     }
   }
 
+  const double v_limit =
+      state_ok ? SpeedLimitAt(o.speed_limits, o.speed_limit_mps, state.s_m) : o.speed_limit_mps;
+  const ReferenceCommand cmd =
+      LimitReference(r.a_ff_mps2, r.a_cf_mps2, r.has_leader, v0, v_limit, o);
+  r.a_ref_mps2 = cmd.a_ref_mps2;
+  r.v_ref_mps = cmd.v_ref_mps;
+  return r;
+}
+
+ReferenceCommand LimitReference(double a_ff_mps2, double a_cf_mps2, bool has_leader, double v0_mps,
+                                double v_limit_mps, const PlannerOptions& o) {
   // E14: a_ref = min(a_FF, a_CF), limited to the acceleration bounds; the commanded speed
   // v + a_ref dt stays in [0, v_max].
-  double a = std::min(r.a_ff_mps2, r.a_cf_mps2);
+  const double dt = o.step_s;
+  double a = has_leader ? std::min(a_ff_mps2, a_cf_mps2) : a_ff_mps2;
   if (!Finite(a)) a = -o.fallback_decel_mps2;
   a = std::clamp(a, o.accel_min_mps2, o.accel_max_mps2);
-  double v_next = v0 + a * dt;
-  const double v_limit = state_ok ? SpeedLimitAt(o.speed_limits, o.speed_limit_mps, state.s_m) : o.speed_limit_mps;
-  if (v_next > v_limit) {
+  double v_next = v0_mps + a * dt;
+  if (v_next > v_limit_mps) {
     // Brake towards the limit as far as the bounds allow; the speed command itself is capped (a
     // vehicle already faster than v_max + |a_min| dt gets v_ref = v_max with a_ref = a_min).
-    a = std::max(o.accel_min_mps2, (v_limit - v0) / dt);
-    v_next = v_limit;
+    a = std::max(o.accel_min_mps2, (v_limit_mps - v0_mps) / dt);
+    v_next = v_limit_mps;
   }
   if (v_next < 0.0) {
     v_next = 0.0;
-    a = std::max(o.accel_min_mps2, -v0 / dt);
+    a = std::max(o.accel_min_mps2, -v0_mps / dt);
   }
-  r.a_ref_mps2 = a;
-  r.v_ref_mps = v_next;
-  return r;
+  return {a, v_next};
 }
 
 TrajectoryPoint EvaluateTrajectory(const PlanResult& plan, double t_s) {

@@ -130,6 +130,18 @@ class Planner {
   Tuning configured_;
 };
 
+// E14 (PLANNER.md): a_ref = min(a_FF, a_CF) (a_CF only with a leader; a non-finite result brakes
+// at fallback_decel), clamped to [accel_min, accel_max], then lowered so that v_ref = v0 + a_ref dt
+// (dt = options.step_s) stays within [0, v_limit]. Planner::Plan and cav-fuel's refined a_FF
+// (control::CavController) both form a_ref here.
+struct ReferenceCommand {
+  double a_ref_mps2 = 0.0;
+  double v_ref_mps = 0.0;
+};
+[[nodiscard]] ReferenceCommand LimitReference(double a_ff_mps2, double a_cf_mps2, bool has_leader,
+                                              double v0_mps, double v_limit_mps,
+                                              const PlannerOptions& options);
+
 // a_FF of the safe fallback (no usable trajectory) for a finite state: brake at the constant
 // deceleration that stops at the first line of the horizon (or its end point at rest), unless that
 // first signal is green now and reachable before its usable window ends; then, as on an open road,
