@@ -64,6 +64,9 @@ void RunRecorder::AppendPlanRows(const sim::Corridor& corridor, const HostedVehi
   const bool has_times = at.source != CommandSource::kFallback;
   const bool exhausted = p.fixed_final_speed && !sel.ends_at_stop_sign;
   const double t_f = has_times ? plan.timing.t_enter_s[n] : p.t_final_s;
+  // What the car drives: cav-fuel's refined entering times and speeds when it tracks them (the end
+  // point's entering time is then its arrival, E25: at most t_f), else the planner's plan.
+  const planner::TimingSolution& driven = info.fuel_tracked ? info.fuel.timing : plan.timing;
   for (int i = 0; i <= n; ++i) {
     std::string& l = plan_line_;
     AppendFixed(l, core::ToSeconds(at.time_ms), 3);
@@ -102,9 +105,9 @@ void RunRecorder::AppendPlanRows(const sim::Corridor& corridor, const HostedVehi
     l += ',';
     if (signal) AppendFixed(l, sel.selected[i].end_s, 3);
     l += ',';
-    if (has_times) AppendFixed(l, plan.timing.t_enter_s[i], 3);
+    if (has_times) AppendFixed(l, driven.t_enter_s[i], 3);
     l += ',';
-    if (has_times) AppendFixed(l, plan.timing.v_enter_mps[i], 4);
+    if (has_times) AppendFixed(l, driven.v_enter_mps[i], 4);
     l += ',';
     AppendFixed(l, t_f, 3);
     l += '\n';

@@ -22,6 +22,8 @@ namespace ecovil::experiment {
 // usable part) and the planned entering time and speed, then the end point (stop sign, virtual
 // point, or the stop line where the SPaT is exhausted) - so a replan with N signals is N + 1 rows
 // sharing time_s and vehicle_id. Entering times are empty for a fallback (no usable trajectory).
+// They are the plan the car drives: for cav-fuel the refined one when it tracks it (CavStepInfo::
+// fuel_tracked; the end point's t_enter_s is then its arrival, at most final_time_s).
 inline constexpr const char* kPlansHeader =
     "time_s,vehicle_id,kind,s_m,speed_mps,situation,r_des,dt_des_s,dt_fea_s,source,point,"
     "point_kind,signal_id,point_m,window_start_s,window_end_s,t_enter_s,v_enter_mps,"

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -105,6 +106,41 @@ TEST(PlansLog, ACavRunRecordsEveryReplanWithItsWindowsAndEnteringTimes) {
   EXPECT_GT(replan_times.size(), 500u);
   EXPECT_GT(windows, 100);
   EXPECT_THAT(signals, ::testing::IsSupersetOf({"s1", "s2", "s3", "s4"}));
+}
+
+TEST(PlansLog, ACavFuelRunLogsTheRefinedPlanItDrives) {
+  // The same start state: cav's and cav-fuel's first replans share the analytic plan, which
+  // cav-fuel refines (docs/planner-fuel.md E27) and tracks, so its logged entering times differ.
+  std::map<std::string, std::vector<std::map<std::string, std::string>>> first;
+  for (const core::DriverKind kind :
+       {core::DriverKind::kConnectedAutomated, core::DriverKind::kConnectedAutomatedFuel}) {
+    core::Scenario sc = CavPeachtree();
+    sc.ego_kind = kind;
+    sc.max_duration_s = 5.0;
+    RunOptions opt;
+    opt.run_dir = ecovil::testing::FreshTestDir(std::string("plans_log_") + core::ToString(kind));
+    opt.plot = false;
+    (void)RunScenario(sc, opt);  // cut short: the ego does not arrive (no integrity verdict)
+    const auto rows = ReadPlans(opt.run_dir + "/plans.csv");
+    ASSERT_FALSE(rows.empty());
+    for (const auto& row : rows) {
+      if (row.at("time_s") != rows.front().at("time_s")) break;
+      first[core::ToString(kind)].push_back(row);
+    }
+  }
+  const auto& cav = first.at("cav");
+  const auto& fuel = first.at("cav-fuel");
+  ASSERT_EQ(cav.size(), fuel.size());
+  double max_diff_s = 0.0, max_diff_mps = 0.0;
+  for (std::size_t i = 0; i < cav.size(); ++i) {
+    EXPECT_EQ(cav[i].at("point_m"), fuel[i].at("point_m"));
+    EXPECT_EQ(cav[i].at("final_time_s"), fuel[i].at("final_time_s"));
+    max_diff_s = std::max(max_diff_s, std::abs(std::stod(cav[i].at("t_enter_s")) -
+                                               std::stod(fuel[i].at("t_enter_s"))));
+    max_diff_mps = std::max(max_diff_mps, std::abs(std::stod(cav[i].at("v_enter_mps")) -
+                                                   std::stod(fuel[i].at("v_enter_mps"))));
+  }
+  EXPECT_GT(std::max(max_diff_s, max_diff_mps), 0.01) << max_diff_s << " s, " << max_diff_mps;
 }
 
 TEST(PlansLog, TurningItOffWritesNoPlansAndTheSameResults) {
