@@ -1057,6 +1057,22 @@ std::string FormatServerSummary(const ServerSummary& s) {
                   e.stops);
     o << buf;
   }
+  if (!s.ego_writer.empty()) {
+    o << "  ego writer " << s.ego_writer;
+    if (s.ego_writer_participant)
+      o << ": " << bridge::DescribeParticipant(*s.ego_writer_participant);
+    if (!s.ego_subject.empty()) o << ", subject " << s.ego_subject;
+    o << "\n";
+  }
+  std::size_t confirms = 0, releases = 0;
+  for (const ServerEvent& e : s.ego_events) {
+    confirms += e.kind == "confirm" ? 1 : 0;
+    releases += e.kind == "release" ? 1 : 0;
+  }
+  if (confirms + releases > 0) {
+    o << "  operator: " << confirms << " confirm(s), " << releases
+      << " release(s) (session.json ego_events)\n";
+  }
   o << "  recording " << s.recording_path << ", outputs in " << s.run_dir << "\n";
   return o.str();
 }

@@ -71,6 +71,14 @@ TEST(ServerSummary, JsonHoldsTheEgoEventsAndTheWritersClaimedIdentity) {
   EXPECT_TRUE(j["ego_writer_participant"]["claimed"].get<bool>());
   EXPECT_TRUE(nlohmann::json::parse(ServerSummaryJson(ServerSummary{}))["ego_writer_participant"]
                   .is_null());
+  s.ego_writer = "01000000:00000000:00000000:00000602";
+  const std::string text = FormatServerSummary(s);
+  EXPECT_NE(text.find("ego writer 01000000:00000000:00000000:00000602: participant "
+                      "01000000:00000000:00000000, name 'ecovil_car ego', host vm (claimed by the "
+                      "participant)"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("operator: 1 confirm(s), 0 release(s)"), std::string::npos) << text;
 }
 
 TEST(OperatorCommand, ParsesConfirmConfirmPrefixReleaseStatusAndBlankLines) {
