@@ -4,11 +4,13 @@
 
 #include <cmath>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 #include "bridge/ego_monitor.h"
 #include "bridge/ego_validator.h"
 #include "bridge/qos.h"
+#include "bridge/vil_bridge.h"
 #include "core/config_error.h"
 #include "testing/bad_field.h"
 
@@ -66,6 +68,27 @@ INSTANTIATE_TEST_SUITE_P(
         MonBad{"validator.max_distance_to_road_m",
                [](EgoMonitorOptions& o) { o.validator.max_distance_to_road_m = -1.0; }}),
     ParamName<EgoMonitorOptions>);
+
+// The ego partition and claim window (issue 21): refused before any DDS entity exists, naming
+// the field.
+TEST(BridgeOptions, AWildcardPartitionOrANegativeClaimWindowIsRefusedNamingIt) {
+  const auto expect_refused = [](const BridgeOptions& o, const std::string& field) {
+    try {
+      VilBridge b(o);
+      ADD_FAILURE() << "accepted " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  BridgeOptions o;
+  o.ego_partition = "car_*";
+  expect_refused(o, "ego_partition 'car_*'");
+  o.ego_partition = std::string(129, 'a');
+  expect_refused(o, "ego_partition");
+  o.ego_partition = "car_alpha";
+  o.ego_claim_window_ns = -1;
+  expect_refused(o, "ego_claim_window_ns");
+}
 
 }  // namespace
 }  // namespace ecovil::bridge
