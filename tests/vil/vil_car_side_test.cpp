@@ -15,10 +15,15 @@
 //                     participant the car is pinned to: publishing neither stalls nor spins
 //
 // Each is checked against serve's session.json (no collision, no red violation; the car's samples
-// accepted) and the stand-in's own key=value summary and CSV. How each was shown to fail on the
-// behaviour before b8072d8: VIL_CAR_SIDE_STANDIN=PATH runs these tests with another stand-in
-// binary (one built at b8072d8^), and the rogue tests fail with the car pinned to the attacker
-// (--server-writer its GUID) instead of the server.
+// accepted) and the stand-in's own key=value summary and CSV. 17-27 s of wall time each.
+//
+// Shown to fail on the stand-in before b8072d8 (built at b8072d8^ with today's idl/vil.idl and
+// Surroundings.msg, the wire types of d91c954), through VIL_CAR_SIDE_STANDIN=PATH, which runs
+// these tests with another stand-in binary: the rogue reference is followed (reference 27.5 m/s,
+// speed 29.5 m/s), the flood raises VmHWM from 8.5 to 42.6 MB and nothing is refused or alarmed.
+// The stamps attack by hand (that stand-in has no --server-writer; it takes anyone's
+// surroundings): 5.7 s CPU in 11.5 s, 42 of 120 samples, a 7.65 s gap. The rogue server test
+// without the pin: the car binds the rogue (27.5 m/s, 4 collisions in serve's session.json).
 
 #include <gtest/gtest.h>
 
@@ -217,13 +222,25 @@ void ExpectNoCollisionNoRedViolation(const nlohmann::json& session) {
 class VilCarSide : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { bridge::testing::UseLoopbackConfig(); }
+  // A test's scratch folder (serve's outputs, the car's CSV, every process's output), kept when
+  // the test failed.
+  std::string Dir(const std::string& name) {
+    dir_ = FreshDir(name);
+    return dir_;
+  }
+  void TearDown() override {
+    if (!dir_.empty() && !HasFailure()) std::filesystem::remove_all(dir_);
+  }
+
+ private:
+  std::string dir_;
 };
 
 // The issue: "a rogue one started before the server drove it at 27.5 m/s, 2 collisions, no live
 // warning". The rogue is up 2.5 s before serve, the car hears it alone for 2 s.
 TEST_F(VilCarSide, ARogueReferenceWriterUpBeforeTheServerIsNeverFollowed) {
   const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 14);
-  const std::string dir = FreshDir("vil_car_side_rogue_ref");
+  const std::string dir = Dir("vil_car_side_rogue_ref");
   const Child rogue =
       Attacker(domain, "rogue-reference",
                {"--duration-s", "14", "--speed-mps", "27.5", "--accel-mps2", "2"}, dir);
@@ -259,7 +276,7 @@ TEST_F(VilCarSide, ARogueReferenceWriterUpBeforeTheServerIsNeverFollowed) {
 // prefix `ecovil serve` prints) refuses it on every topic and the car drives serve's reference.
 TEST_F(VilCarSide, WithTheServerPinnedARogueServerIsRefusedOnEveryTopic) {
   const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 15);
-  const std::string dir = FreshDir("vil_car_side_pin");
+  const std::string dir = Dir("vil_car_side_pin");
   const Child rogue =
       Attacker(domain, "rogue-server",
                {"--duration-s", "16", "--speed-mps", "27.5", "--accel-mps2", "2"}, dir);
@@ -295,11 +312,11 @@ TEST_F(VilCarSide, WithTheServerPinnedARogueServerIsRefusedOnEveryTopic) {
 // (reference or cruise), so "does not run the red" is what serve records of the reference-driven
 // car: no red violation and no collision.
 TEST_F(VilCarSide, ForgedSpatSurroundingsAndASignalIdFloodAreRefusedAndMemoryStaysBounded) {
-  // 4x the 8-9 MB the car needs (measured 8.4 MB before, 9.1 MB peak under the flood with the
-  // bounded reader); the unbounded reader reached 88-137 MB.
+  // Over 3x the 8.5 MB the car needs (measured: 8.5 MB before, 9.2 MB after 40000 signal ids);
+  // a SPaT reader without resource limits: 42.6 MB for this flood, 88-137 MB in the issue.
   constexpr long kMaxCarHwmKb = 32 * 1024;
   const int domain = bridge::testing::TestDomain(bridge::testing::kVilDomains + 6);
-  const std::string dir = FreshDir("vil_car_side_forged");
+  const std::string dir = Dir("vil_car_side_forged");
   const Child serve = Serve(domain, 22.0, dir);
   ASSERT_GT(serve.pid, 0);
   const std::string server = ServerPrefix(serve);
@@ -367,7 +384,7 @@ TEST_F(VilCarSide, SurroundingsStampsFarFromNowNeitherStallNorSpinTheCar) {
   constexpr double kMaxCpuShare = 0.2;
   constexpr double kCarS = 12.0;
   const int domain = bridge::testing::TestDomain(bridge::testing::kStandinDomains + 7);
-  const std::string dir = FreshDir("vil_car_side_stamps");
+  const std::string dir = Dir("vil_car_side_stamps");
   const Child serve = Serve(domain, 16.0, dir);
   ASSERT_GT(serve.pid, 0);
   ASSERT_FALSE(ServerPrefix(serve).empty()) << testing::ReadAll(serve.output_path);
