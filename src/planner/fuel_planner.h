@@ -1,5 +1,5 @@
 #pragma once
-// Fuel-aware timing (docs/planner-fuel.md, E23-E27): the same selected green windows, entering-time
+// Fuel-aware timing (docs/planner-fuel.md, E23-E30): the same selected green windows, entering-time
 // bounds and closed-form segments (E6, E16 under the speed cap) as SolveTiming, but the entering
 // times, the entering speeds and -- at a stop -- the arrival time are chosen for the fuel of the
 // stitched trajectory under a fuel-rate model passed in (the planner layer does not include the
