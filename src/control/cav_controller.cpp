@@ -49,9 +49,6 @@ double SafetyBound(double distance_m, double v, double dt_s, double decel_mps2, 
 
 // cav-fuel: below this speed the vehicle is standing (the departure rule in RefineForFuel).
 constexpr double kStandstillMps = 0.5;
-// E30's speed floor sits this far below the analytic plan's speed after one step (the start plan
-// itself must pass it despite round-off); the rule allows twice that.
-constexpr double kDepartureSlackMps = 1e-7;
 
 // The MidSUV rate at grade 0 for planner::SolveFuelTiming; context = a control::FuelModelParams.
 double MidSuvRate(double speed_mps, double accel_mps2, const void* context) {
@@ -144,8 +141,10 @@ CavFuelRefinement RefineCavPlanForFuel(const planner::PlanResult& plan,
   if (v0 < kStandstillMps) {
     // E30: from rest the search itself keeps the departure rule below (the plan's speed after one
     // step at least the analytic plan's), so it refines a departure instead of having it dropped.
+    // The analytic plan's own speed there (a_FF is formed from it), so an accepted trial's a_FF is
+    // never below the analytic one; the start plan is not tested against E30.
     fuel_options.departure_time_s = state.t_s + dt - problem.t0_s;
-    fuel_options.departure_min_speed_mps = v0 + plan.a_ff_mps2 * dt - kDepartureSlackMps;
+    fuel_options.departure_min_speed_mps = planner::EvaluateTrajectory(plan, state.t_s + dt).v_mps;
   }
   fuel = planner::SolveFuelTiming(problem, plan.timing, {&MidSuvRate, &options.fuel_model},
                                   fuel_options);
@@ -159,7 +158,7 @@ CavFuelRefinement RefineCavPlanForFuel(const planner::PlanResult& plan,
   // costs the floor rate, as creeping does, so each replan of a standing vehicle finds departing
   // a little later as cheap and the receding horizon keeps postponing it (measured: standing 55 s
   // at a line inside its green, +18 s travel time on Peachtree behind cav-fuel traffic, seed 4).
-  if (v0 < kStandstillMps && a_ff < plan.a_ff_mps2 - 2.0 * kDepartureSlackMps / dt) return r;
+  if (v0 < kStandstillMps && a_ff < plan.a_ff_mps2) return r;
   r.tracked = true;
   r.a_ff_mps2 = a_ff;
   return r;
