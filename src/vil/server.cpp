@@ -618,6 +618,7 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
   std::optional<bridge::GuidPrefix> pending;  // the candidate printed last
   int pending_ticks = 0;  // ticks a candidate waited for the guard's event with its pose
   std::size_t alarms_seen = 0;
+  std::uint64_t releases_seen = 0;
   const auto event = [&](const char* kind, const std::string& text) {
     if (sum.ego_events.size() < kMaxServerEvents) {
       sum.ego_events.push_back(
@@ -715,14 +716,31 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
     } else if (et.accepted > 0) {
       rejections_in_row = 0;
     }
-    if (const std::uint64_t b = bridge.EgoWriterCounters().bound_writer; b != bound_writer) {
+    // The binding changed, or was released and taken again in between (the same writer re-armed
+    // at the start pose: the handle alone does not change).
+    const bridge::WriterGuardCounters wc = bridge.EgoWriterCounters();
+    const bool released = wc.releases != releases_seen;
+    releases_seen = wc.releases;
+    if (const std::uint64_t b = wc.bound_writer; b != bound_writer || released) {
       // Only the bound participant's writers are ever bound again (a re-created writer); another
       // participant's claim is an ALARM line of its own (the guard's event).
-      const std::string was = bound_writer_text;
-      bound_writer_text = bridge.BoundEgoWriterText();
+      if (bound_writer != 0 && (b == 0 || released)) {
+        bound_status = o.confirm_ego ? "none (waits for 'confirm')" : "none (unarmed)";
+        const std::string line_text =
+            "ego unbound (was " + bound_writer_text +
+            "): the ego gets a stopping reference; the next binding needs a sample at the start "
+            "pose" +
+            (o.confirm_ego ? std::string(" and the operator's 'confirm'") : std::string());
+        PrintEvent(line_text);
+        event("unbound", line_text);
+        bound_writer = 0;
+        bound_writer_text.clear();
+      }
+      const std::string text = bridge.BoundEgoWriterText();
       bridge::GuidPrefix p{};
-      if (b != 0 &&
-          bridge::ParseGuidPrefix(std::string_view(bound_writer_text).substr(0, 26), &p)) {
+      if (b != 0 && bridge::ParseGuidPrefix(std::string_view(text).substr(0, 26), &p)) {
+        const bool rebound = bound_writer != 0;
+        bound_writer_text = text;
         const std::optional<bridge::ParticipantInfo> info = directory.Find(p);
         sum.ego_writer_participant = info;
         bound_identity = identity(p) + subject_note;
@@ -743,21 +761,12 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
         if (!subject.empty()) bound_status += " subject " + subject;
         const std::string line_text =
             "ego bound to DDS writer " + bound_writer_text + ": " + bound_identity +
-            (bound_writer != 0 ? " (rebound: a new writer of the same participant after the "
-                                 "previous one's silence)"
-             : o.confirm_ego   ? " (confirmed by the operator, armed at the start pose)"
-                               : " (armed: its sample at the start pose)");
+            (rebound         ? " (rebound: a new writer of the same participant after the "
+                               "previous one's silence)"
+             : o.confirm_ego ? " (confirmed by the operator, armed at the start pose)"
+                             : " (armed: its sample at the start pose)");
         PrintEvent(line_text);
         event("bound", line_text);
-      } else {
-        bound_status = o.confirm_ego ? "none (waits for 'confirm')" : "none (unarmed)";
-        const std::string line_text =
-            "ego unbound (was " + was +
-            "): the ego gets a stopping reference; the next binding "
-            "needs a sample at the start pose" +
-            (o.confirm_ego ? std::string(" and the operator's 'confirm'") : std::string());
-        PrintEvent(line_text);
-        event("unbound", line_text);
       }
       bound_writer = b;
     }

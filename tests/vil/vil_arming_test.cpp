@@ -220,6 +220,17 @@ std::size_t PublishedSince(const std::string& path, std::int64_t since_ns) {
   return n;
 }
 
+// vil-short with the start signal green at 14 s (4 s), in dir; "" if the scenario changed.
+std::string LateGreenScenario(const std::string& dir) {
+  std::string yaml = testing::ReadAll(kScenario);
+  const std::string green = "green_onset_s: 4}";
+  if (yaml.find(green) == std::string::npos) return "";
+  yaml.replace(yaml.find(green), green.size(), "green_onset_s: 14}");
+  const std::string scenario = dir + "/vil-short-late-green.yaml";
+  std::ofstream(scenario) << yaml;
+  return scenario;
+}
+
 // Issue 21, the operator's decision (`ecovil serve --confirm-ego`, commands on stdin): the car at
 // its start pose is a candidate, printed with who it says it is, and is not bound before
 // `confirm`; an unknown command is refused and changes nothing; `confirm` binds it and it drives;
@@ -234,14 +245,9 @@ TEST(VilConfirmEgo, NothingIsBoundBeforeConfirmReleaseUnbindsAndConfirmRebinds) 
   const int domain = bridge::testing::TestDomain(bridge::testing::kBenchDomains + 1);
   const std::string dir = ecovil::testing::FreshTestDir("vil_confirm_ego");
   std::filesystem::create_directories(dir);
-  // vil-short with the start signal green at 14 s (4 s): the car waits at its start pose while
-  // the operator confirms, releases and confirms again.
-  std::string yaml = testing::ReadAll(kScenario);
-  const std::string green = "green_onset_s: 4}";
-  ASSERT_NE(yaml.find(green), std::string::npos);
-  yaml.replace(yaml.find(green), green.size(), "green_onset_s: 14}");
-  const std::string scenario = dir + "/vil-short-late-green.yaml";
-  std::ofstream(scenario) << yaml;
+  // The car waits at its start pose while the operator confirms, releases and confirms again.
+  const std::string scenario = LateGreenScenario(dir);
+  ASSERT_FALSE(scenario.empty());
   const core::Scenario sc = core::LoadScenario(scenario);
   const std::string d = std::to_string(domain);
   testing::SessionMonitor monitor(domain);
@@ -354,6 +360,57 @@ TEST(VilConfirmEgo, NothingIsBoundBeforeConfirmReleaseUnbindsAndConfirmRebinds) 
   EXPECT_EQ(summary["ego_writer_participant"]["name"], "ecovil_car ego");
   EXPECT_EQ(summary["ego_writer_participant"]["pid"], std::to_string(car.pid));
   EXPECT_TRUE(summary["confirm_ego"].get<bool>());
+}
+
+// `release` without --confirm-ego (`--operator-commands`): the car at its start pose is bound by
+// the arming rule alone, `confirm` while it is bound is refused (nothing changes), `release`
+// unbinds it and the start-pose rule binds it again (it is still there).
+TEST(VilConfirmEgo, ReleaseWithoutConfirmEgoRearmsByTheStartPoseRule) {
+  bridge::testing::UseLoopbackConfig();
+  // Every slot of tests/vil is taken; the bench's first one (bridge_bench is not a ctest test).
+  const int domain = bridge::testing::TestDomain(bridge::testing::kBenchDomains + 0);
+  const std::string dir = ecovil::testing::FreshTestDir("vil_release_rearm");
+  std::filesystem::create_directories(dir);
+  const std::string scenario = LateGreenScenario(dir);
+  ASSERT_FALSE(scenario.empty());
+  const core::Scenario sc = core::LoadScenario(scenario);
+  const std::string d = std::to_string(domain);
+  const std::string log_path = dir + "/serve.out";
+  ServeWithStdin server = SpawnWithStdin(
+      {ECOVIL_EXE, "serve", scenario, "--rate", "10", "--domain", d, "--ego-controller", "cav",
+       "--duration-s", "11", "--out", dir + "/serve", "--no-plot", "--operator-commands"},
+      log_path);
+  ASSERT_GT(server.child.pid, 0);
+  std::this_thread::sleep_for(1500ms);
+  std::vector<std::string> car_args = {
+      ECOVIL_STANDIN_EXE, "--domain-id", d, "--rate-hz", "10", "--duration-s", "8"};
+  for (const auto& a : testing::StandinStartArgs(sc)) car_args.push_back(a);
+  const auto car = testing::Spawn(car_args, dir + "/car.out");
+  ASSERT_GT(car.pid, 0);
+  ASSERT_TRUE(LogShows(log_path, "(armed: its sample at the start pose)"))
+      << testing::ReadAll(log_path);
+  Type(server.stdin_fd, "confirm");
+  ASSERT_TRUE(LogShows(log_path, "error: confirm: the ego is bound already"))
+      << testing::ReadAll(log_path);
+  Type(server.stdin_fd, "release");
+  ASSERT_TRUE(LogShows(log_path, "ego unbound (was ")) << testing::ReadAll(log_path);
+  EXPECT_TRUE(LogShows(log_path, "(armed: its sample at the start pose)", 2))
+      << "not re-armed by the start pose\n"
+      << testing::ReadAll(log_path);
+  EXPECT_EQ(testing::WaitExit(car, 20000), 0) << testing::ReadAll(car.output_path);
+  ::close(server.stdin_fd);
+  EXPECT_EQ(testing::WaitExit(server.child, 20000), 0) << testing::ReadAll(log_path);
+  const std::string log = testing::ReadAll(log_path);
+  EXPECT_EQ(log.find("type 'confirm'"), std::string::npos) << "asked for a confirmation\n" << log;
+  const nlohmann::json summary =
+      nlohmann::json::parse(testing::ReadAll(dir + "/serve/session.json"));
+  std::vector<std::string> kinds;
+  for (const auto& e : summary["ego_events"]) {
+    const std::string k = e["kind"];
+    if (k == "confirm" || k == "release" || k == "bound" || k == "unbound") kinds.push_back(k);
+  }
+  EXPECT_EQ(kinds, (std::vector<std::string>{"bound", "release", "unbound", "bound"}));
+  EXPECT_FALSE(summary["confirm_ego"].get<bool>());
 }
 
 }  // namespace
