@@ -356,7 +356,10 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
   plan.evaluations = 1;
   const EvalSpec spec = SpecOf(p, o, &limits);
   // E29 at the start knots: the E28 stop piece where it is cheaper (never above the start).
-  if (spec.coast && plan.evaluations < o.max_evaluations) {
+  // (Every later evaluation uses E29 too, so f is E29's at the current knots from here on; at a
+  // cap of one evaluation f stays the start's E6 / E16 fuel and so does the last piece.)
+  const bool coast_priced = spec.coast && plan.evaluations < o.max_evaluations;
+  if (coast_priced) {
     const double fc = Evaluate(p, plan, rate, spec);
     ++plan.evaluations;
     if (fc < f) f = fc;
@@ -425,7 +428,7 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
   plan.fuel_g = f;
   plan.arrival_s = plan.knot_time_s[plan.num_knots - 1];
   // E29's choice of the last piece at the result (the same evaluation as the search's).
-  if (spec.coast) {
+  if (coast_priced) {
     CoastBrake cb;
     (void)Evaluate(p, plan, rate, spec, nullptr, nullptr, &cb);
     plan.stop_coast = cb.ok;
