@@ -38,7 +38,9 @@ TEST(FuelReferenceCli, EveryPeachtreeReplanHasAFuelOptimumAndTheTableSaysSo) {
       "--fuel-out",
       dir + "/runs",
       "--fuel-table",
-      table};
+      table,
+      "--fuel-profiles",
+      dir + "/profiles"};
   const auto r = ecovil::core::RunProcess(args, po);
   ASSERT_TRUE(r.started) << r.error;
   const std::string log = ecovil::testing::ReadText(po.log_path);
@@ -69,9 +71,14 @@ TEST(FuelReferenceCli, EveryPeachtreeReplanHasAFuelOptimumAndTheTableSaysSo) {
   EXPECT_THAT(log, Not(HasSubstr("differs from the controller's")));
   EXPECT_THAT(json, HasSubstr("\"kind\": \"cav-fuel\""));
   EXPECT_THAT(json, HasSubstr("\"kind\": \"cav\""));
-  // On the four planner-only cases the cav-fuel plan is never above the acceleration-optimal one
-  // (measured: equal on 'upstream', where the departure rule keeps the analytic plan from rest,
-  // 1.8 / 1.2 / 0.4 points below on the other three), and below it on at least one.
+  // --fuel-profiles: one profile per case (the first is planner-only 'upstream', from rest).
+  const std::string profile = ecovil::testing::ReadText(dir + "/profiles/case00.csv");
+  EXPECT_THAT(profile, HasSubstr("# planner-only upstream\nt_s,plan_v_mps,plan_a_mps2,plan_gps,"
+                                 "opt_v_mps,opt_a_mps2,opt_gps,cf_v_mps,cf_a_mps2,cf_gps\n"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/profiles/case04.csv"));
+  // On the four planner-only cases the cav-fuel plan is below the acceleration-optimal one and
+  // within 5 % of the optimum (measured with E28-E30, docs/planner-fuel.md: +1.94 / +1.61 / -0.20 /
+  // +0.07 %; before them 'upstream' drove the analytic plan from rest, +7.08 %).
   const std::size_t begin = json.find("\"planner_only\"");
   const std::size_t end = json.find("\"routes\"");
   ASSERT_NE(begin, std::string::npos);
@@ -84,11 +91,12 @@ TEST(FuelReferenceCli, EveryPeachtreeReplanHasAFuelOptimumAndTheTableSaysSo) {
     const double plan = std::strtod((*it)[1].str().c_str(), nullptr);
     const double cav_fuel = std::strtod((*it)[2].str().c_str(), nullptr);
     EXPECT_LE(cav_fuel, plan + 1e-4) << (*it)[0].str();
+    EXPECT_LT(cav_fuel, 5.0) << (*it)[0].str();
     if (cav_fuel < plan - 0.1) ++below;
     ++cases;
   }
   EXPECT_EQ(cases, 4);
-  EXPECT_GE(below, 1);
+  EXPECT_EQ(below, 4);
 }
 
 }  // namespace
