@@ -312,7 +312,11 @@ void Session::BuildOutputs(const TickInput& in) {
   reference_.trajectory.clear();
   const double step_s = core::ToSeconds(scenario_.step_ms);
   double command = 0.0;
-  if (ego_action_ == EgoAction::kStopping || ego_tick_.health == bridge::EgoHealth::kStale ||
+  // Waiting (no sample accepted yet: no writer bound, the operator's confirmation pending): the car
+  // is told to stand, not the controller's plan; a car that rolled off its start pose before its
+  // binding could no longer arm (issue 21).
+  if (ego_action_ == EgoAction::kStopping || ego_action_ == EgoAction::kWaiting ||
+      ego_tick_.health == bridge::EgoHealth::kStale ||
       ego_tick_.health == bridge::EgoHealth::kRejected) {
     command = -options_.stopping_decel_mps2;
     reference_.mode = bridge::ReferenceMode::kStopping;

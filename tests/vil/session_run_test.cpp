@@ -115,6 +115,30 @@ TEST(SessionRun, HostsACavQAndACavFuelEgo) {
   EXPECT_THROW((void)ParseEgoControllerMode("cav-x"), std::invalid_argument);
 }
 
+// Before the first accepted sample (no car bound yet, or the operator's confirmation pending) the
+// reference tells the car to stand, also once the start signal is green (vil-short: at 4 s): a car
+// that followed the plan before its binding would roll off the start pose it must arm at
+// (issue 21).
+TEST(SessionRun, TheReferenceHoldsTheCarUntilItsFirstSampleIsAccepted) {
+  ResolvedSession rs = Resolve(ecovil::testing::FreshTestDir("session_run_hold"));
+  rs.options.write_outputs = false;
+  Session session(rs.scenario, rs.options);
+  int references = 0;
+  for (int k = 0; k < 80; ++k) {  // 8 s at 10 Hz: the start signal turns green at 4 s
+    const std::int64_t now = 1'000'000'000LL + k * 100'000'000LL;
+    session.Tick({static_cast<std::uint64_t>(k), now, now, {}});
+    EXPECT_EQ(session.ego_action(), EgoAction::kWaiting) << k;
+    if (!session.has_reference()) continue;
+    ++references;
+    const bridge::EgoReference& r = session.reference();
+    EXPECT_EQ(r.mode, bridge::ReferenceMode::kStopping) << k;
+    EXPECT_EQ(r.speed_mps, 0.0) << k;
+    EXPECT_LE(r.accel_mps2, 0.0) << k;
+    for (const bridge::TrajectoryPoint& p : r.trajectory) EXPECT_EQ(p.speed_mps, 0.0) << k;
+  }
+  EXPECT_GT(references, 40) << "the session published no reference to hold the car with";
+}
+
 TEST(SessionRun, WritesTheGzippedFcdTheScenarioAsksFor) {
   const std::string dir = ecovil::testing::FreshTestDir("session_run_gzip");
   ResolvedSession rs = Resolve(dir);
