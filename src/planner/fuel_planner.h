@@ -73,7 +73,7 @@ struct FuelPlan {
   double coast_s = 0.0;
   double coast_accel_mps2 = 0.0;
   double brake_decel_mps2 = 0.0;
-  double fuel_g = 0.0;                               // E23 at the result
+  double fuel_g = 0.0;        // E23 at the result
   double start_fuel_g = 0.0;  // E23 at the start plan (the acceleration-optimal one)
   int evaluations = 0;
 };

@@ -143,8 +143,8 @@ struct ServerSummary {
   bool rt_priority_applied = false;
   bool secure = false;
   bridge::WriterGuardCounters ego_writers;
-  std::string ego_writer;               // the bound writer's GUID at the end, "" when none
-  std::string ego_subject;              // "CN=NAME" of --ego-subject, "" when none
+  std::string ego_writer;   // the bound writer's GUID at the end, "" when none
+  std::string ego_subject;  // "CN=NAME" of --ego-subject, "" when none
   // The bound (at the end) or last bound writer's participant as it announced itself (claimed).
   std::optional<bridge::ParticipantInfo> ego_writer_participant;
   bool confirm_ego = false;
