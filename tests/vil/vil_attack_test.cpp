@@ -36,6 +36,8 @@ namespace {
 
 using namespace std::chrono_literals;
 using bridge::EgoHealth;
+using testing::CarRow;
+using testing::ReadCarCsv;
 
 const std::string kScenario = std::string(ECOVIL_SOURCE_DIR) + "/scenarios/vil-short.yaml";
 
@@ -53,28 +55,6 @@ std::string Num(double v) {
   o.precision(12);
   o << v;
   return o.str();
-}
-
-struct CarRow {
-  std::int64_t stamp_ns;
-  double ref_speed_mps;
-  double true_speed_mps;
-};
-
-std::vector<CarRow> ReadCarCsv(const std::string& path) {
-  std::vector<CarRow> rows;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) f.push_back(cell);
-    if (f.size() < 14) continue;
-    rows.push_back({std::stoll(f[1]), std::stod(f[10]), std::stod(f[13])});
-  }
-  return rows;
 }
 
 struct Attack {

@@ -48,7 +48,9 @@ namespace ecovil::vil {
 namespace {
 
 using namespace std::chrono_literals;
+using testing::CarRow;
 using testing::Child;
+using testing::ReadCarCsv;
 
 const std::string kScenario = std::string(ECOVIL_SOURCE_DIR) + "/scenarios/vil-short.yaml";
 
@@ -160,27 +162,6 @@ double CpuSeconds(pid_t pid) {
     if (i == 15) stime = std::stol(field);
   }
   return static_cast<double>(utime + stime) / static_cast<double>(::sysconf(_SC_CLK_TCK));
-}
-
-struct CarRow {
-  std::int64_t stamp_ns;
-  double ref_speed_mps;
-  double true_speed_mps;
-};
-
-std::vector<CarRow> ReadCarCsv(const std::string& path) {
-  std::vector<CarRow> rows;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
-    if (f.size() < 14) continue;
-    rows.push_back({std::stoll(f[1]), std::stod(f[10]), std::stod(f[13])});
-  }
-  return rows;
 }
 
 nlohmann::json SessionJson(const std::string& dir) {

@@ -53,6 +53,29 @@ inline std::vector<std::string> StandinStartArgs(const core::Scenario& sc) {
   return {"--origin-x-m", num(track.x_m), "--origin-y-m", num(track.y_m), "--heading-deg", num(track.heading_deg)};
 }
 
+// One row of the stand-in's --csv output (its columns: tools/standin): the sample's stamp, the
+// reference speed the car was following and its true speed.
+struct CarRow {
+  std::int64_t stamp_ns;
+  double ref_speed_mps;
+  double true_speed_mps;
+};
+
+inline std::vector<CarRow> ReadCarCsv(const std::string& path) {
+  std::vector<CarRow> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    if (f.size() < 14) continue;
+    rows.push_back({std::stoll(f[1]), std::stod(f[10]), std::stod(f[13])});
+  }
+  return rows;
+}
+
 // Everything the car side saw of the session status and reference.
 struct Observed {
   std::vector<bridge::SessionStatus> status;
