@@ -163,6 +163,7 @@ TEST(Recording, LanesOfAMultiLaneSessionReadBackAndAOneLaneLineHasNone) {
     }
   }
   // The CSV export's ego_lane column: the lane on a multi-lane tick, empty on a one-lane one.
+  std::filesystem::create_directories(dir + "/csv");
   (void)ExportRecordingCsv(r, dir + "/csv");
   std::istringstream csv(ecovil::testing::ReadText(dir + "/csv/ticks.csv"));
   std::string row;
