@@ -208,6 +208,9 @@ std::size_t VilBridge::TakeEgoSamples(std::span<EgoSample> out, std::int64_t arr
   (void)ego_reader_.TakeEach(
       [&](const ecovil_vil_EgoState& s, const dds_sample_info_t& info) {
         if (!IdEquals(s.vehicle_id, ego_id_)) return;  // the filter already drops them
+        // Admitted while its writer was bound, but no longer bound (the operator's release, a
+        // hand-over): not the ego any more.
+        if (info.publication_handle != ego_guard_.bound_writer()) return;
         EgoSample& e = out[n++];
         FromIdl(s, &e.state);
         e.arrival_ns = arrival_ns;

@@ -195,9 +195,17 @@ bool WriterGuard::AdmitCandidate(const Slot& slot, std::uint64_t handle, std::in
                                  const void* sample) {
   GuidPrefix mine{};
   std::memcpy(mine.data(), slot.guid.data(), mine.size());
+  const std::uint64_t generation = release_generation_.load(std::memory_order_acquire);
   std::uint64_t bound = 0;
   auto bind = [&] {
     if (!bound_.compare_exchange_strong(bound, handle, std::memory_order_acq_rel)) return false;
+    if (release_generation_.load(std::memory_order_acquire) != generation) {
+      // The operator released while this sample was being decided: undo, refuse.
+      std::uint64_t mine_bound = handle;
+      (void)bound_.compare_exchange_strong(mine_bound, 0, std::memory_order_acq_rel);
+      awaiting_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
     candidate_.store(0, std::memory_order_relaxed);
     rival_.store(0, std::memory_order_relaxed);
     rival_alarmed_.store(false, std::memory_order_relaxed);
@@ -242,8 +250,15 @@ bool WriterGuard::AdmitCandidate(const Slot& slot, std::uint64_t handle, std::in
     // A second participant claims while nothing is bound: neither is bound, one alarm.
     std::uint64_t r = rival_.load(std::memory_order_acquire);
     GuidPrefix rp{};
-    if (r == 0 || !PrefixOf(r, &rp))
+    if (r == 0 || !PrefixOf(r, &rp)) {
       (void)rival_.compare_exchange_strong(r, handle, std::memory_order_acq_rel);
+    } else if (rp != mine) {
+      // A third participant while two already claim: refused, an alarm of its own (once per
+      // writer), counted as a claimant.
+      foreign_.fetch_add(1, std::memory_order_relaxed);
+      Claim(handle, sample, "two other participants already claim it, nothing bound");
+      return false;
+    }
     awaiting_.fetch_add(1, std::memory_order_relaxed);
     if (!rival_alarmed_.exchange(true, std::memory_order_acq_rel)) {
       two_claimants_.fetch_add(1, std::memory_order_relaxed);
@@ -325,17 +340,20 @@ bool WriterGuard::Confirm(const GuidPrefix& participant) {
 }
 
 void WriterGuard::Release() {
-  const std::uint64_t was_bound = bound_.exchange(0, std::memory_order_acq_rel);
-  const std::string was = GuidTextOf(bound_guid_hi_.load(std::memory_order_relaxed),
-                                     bound_guid_lo_.load(std::memory_order_relaxed));
-  bound_guid_hi_.store(0, std::memory_order_relaxed);
-  bound_guid_lo_.store(0, std::memory_order_relaxed);
-  trusted_.store(0, std::memory_order_relaxed);
+  // First the decisions a receive thread may act on (a binding it decided on them is undone:
+  // release_generation_), then the binding. The GUID halves stay: BoundWriterText and
+  // BoundParticipant read them only while something is bound, and the next Bind overwrites them.
+  release_generation_.fetch_add(1, std::memory_order_acq_rel);
   confirmed_.store(false, std::memory_order_release);
   candidate_.store(0, std::memory_order_relaxed);
   rival_.store(0, std::memory_order_relaxed);
   rival_alarmed_.store(false, std::memory_order_relaxed);
   pending_told_.store(false, std::memory_order_relaxed);
+  trusted_.store(0, std::memory_order_relaxed);
+  const std::string was = GuidTextOf(bound_guid_hi_.load(std::memory_order_relaxed),
+                                     bound_guid_lo_.load(std::memory_order_relaxed));
+  const std::uint64_t was_bound = bound_.exchange(0, std::memory_order_acq_rel);
+  trusted_.store(0, std::memory_order_relaxed);  // a NoteAccepted of the bound writer in between
   releases_.fetch_add(1, std::memory_order_relaxed);
   operator_releases_.fetch_add(1, std::memory_order_relaxed);
   Event(options_.what + ": released by the operator" +
@@ -412,6 +430,7 @@ std::string WriterGuard::BoundWriterText() const {
   std::array<std::uint8_t, 16> g{};
   const std::uint64_t hi = bound_guid_hi_.load(std::memory_order_relaxed);
   const std::uint64_t lo = bound_guid_lo_.load(std::memory_order_relaxed);
+  if (hi == 0 && lo == 0) return "";  // being bound right now (Bind has not stored the GUID yet)
   std::memcpy(g.data(), &hi, 8);
   std::memcpy(g.data() + 8, &lo, 8);
   return GuidText(g);

@@ -181,8 +181,11 @@ class WriterGuard {
   // The tick's feedback: a sample of this writer was accepted by the validator. The last such
   // writer takes the binding back at once from a writer bound during its silence (whose samples
   // were not accepted: e.g. a stranger posing elsewhere). Lock-free, no allocation.
+  // Only the bound writer's samples count: a sample of a writer released by the operator (still in
+  // the reader's history when Release ran) must not make it trusted again.
   void NoteAccepted(std::uint64_t publication_handle) {
-    trusted_.store(publication_handle, std::memory_order_relaxed);
+    if (publication_handle == bound_.load(std::memory_order_acquire))
+      trusted_.store(publication_handle, std::memory_order_relaxed);
   }
   // Marks a writer verified without asking DDS (unit test); guid: its 16-byte GUID.
   bool Verify(std::uint64_t publication_handle, const std::array<std::uint8_t, 16>& guid = {});
@@ -230,6 +233,9 @@ class WriterGuard {
   std::atomic<std::int64_t> candidate_since_ns_{0};
   std::atomic<bool> rival_alarmed_{false}, pending_told_{false};
   std::atomic<bool> confirmed_{false};
+  // Incremented by Release before it unbinds: a binding decided before a release (a confirmed or
+  // windowed candidate on a receive thread) is undone instead of outliving it.
+  std::atomic<std::uint64_t> release_generation_{0};
   std::atomic<std::uint64_t> confirmed_hi_{0}, confirmed_lo_{0};
   std::atomic<std::uint64_t> other_key_{0}, foreign_{0}, unverified_{0}, admitted_{0},
       hand_overs_{0}, type_mismatch_{0}, incompatible_qos_{0}, claimants_{0}, pin_refused_{0},

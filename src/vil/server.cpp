@@ -226,6 +226,10 @@ class StdinCommands {
 
  private:
   void Run() {
+    // Not at the tick thread's real-time priority (a thread inherits it): the operator's input
+    // must never preempt the tick or the publisher.
+    sched_param normal{};
+    (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
     std::string line;
     bool overlong = false;
     std::array<char, 256> buf{};
@@ -241,7 +245,8 @@ class StdinCommands {
       if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
       if (n <= 0) {
         if (!line.empty()) Handle(line, overlong);
-        PrintEvent(n == 0 ? "operator commands: stdin closed (EOF): no more commands"
+        PrintEvent(n == 0 ? "operator commands: stdin closed (EOF): no more commands (no confirm "
+                            "or release any more: with --confirm-ego nothing more can be bound)"
                           : "operator commands: stdin read failed; no more commands");
         return;
       }
@@ -768,7 +773,8 @@ ServerSummary RunServer(const ServerOptions& o, const std::atomic<bool>& stop) {
         PrintEvent(line_text);
         event("bound", line_text);
       }
-      bound_writer = b;
+      // A writer bound this instant whose GUID is not stored yet: told at the next tick.
+      if (b == 0 || !text.empty()) bound_writer = b;
     }
     // A candidate waiting for the operator's confirmation: once per appearance.
     if (bridge::GuidPrefix p{}; bridge.PendingEgoParticipant(&p)) {

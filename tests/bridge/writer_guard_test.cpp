@@ -360,6 +360,47 @@ TEST(WriterGuard, ReleaseWithoutConfirmationRearmsAtTheStartPose) {
   EXPECT_TRUE(g.Admit(ego, sizeof ego, 2, 200 * kMs, &start));
 }
 
+// A sample of the released writer still in the reader's history is taken and accepted after the
+// release (the tick's NoteAccepted): that must not make the released writer trusted, or it would
+// take the binding back from the next writer bound, without arming (second read of issue 21).
+TEST(WriterGuard, AReleasedWritersLateSampleDoesNotLetItReclaimTheBinding) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeClaimGuard(&events, /*require_confirmation=*/false, 0);
+  ASSERT_TRUE(g.Verify(2, Guid(0xc0, 2)));
+  ASSERT_TRUE(g.Verify(3, Guid(0xc1, 2)));
+  char ego[65] = "ego";
+  const Pose start{1.0}, driving{80.0};
+  ASSERT_TRUE(g.Admit(ego, sizeof ego, 2, 0, &start));
+  g.NoteAccepted(2);
+  g.Release();
+  g.NoteAccepted(2);  // its sample admitted before the release, accepted by the tick after it
+  ASSERT_TRUE(g.Admit(ego, sizeof ego, 3, 100 * kMs, &start));
+  EXPECT_EQ(g.bound_writer(), 3u);
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 200 * kMs, &driving));
+  EXPECT_EQ(g.bound_writer(), 3u) << "the released writer took the binding back";
+  EXPECT_EQ(g.Counters().hand_overs, 0u);
+}
+
+// A third participant while two already claim the ego: refused with an alarm naming it.
+TEST(WriterGuard, AThirdClaimantIsAlarmedToo) {
+  std::vector<std::string> events;
+  WriterGuard g = MakeClaimGuard(&events, /*require_confirmation=*/false, 1000 * kMs);
+  ASSERT_TRUE(g.Verify(2, Guid(0xa1, 2)));
+  ASSERT_TRUE(g.Verify(3, Guid(0xa2, 2)));
+  ASSERT_TRUE(g.Verify(4, Guid(0xa3, 2)));
+  char ego[65] = "ego";
+  const Pose start{1.0};
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 2, 0, &start));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 3, 100 * kMs, &start));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 4, 200 * kMs, &start));
+  EXPECT_FALSE(g.Admit(ego, sizeof ego, 4, 300 * kMs, &start));
+  EXPECT_EQ(g.bound_writer(), 0u);
+  EXPECT_EQ(CountWith(events, "ALARM: two participants claim the ego state"), 1u);
+  EXPECT_EQ(CountWith(events, "a3a3a3a3:a3a3a3a3:a3a3a3a3"), 1u)
+      << "the third claimant is not named";
+  EXPECT_EQ(g.Counters().claimants, 2u);
+}
+
 TEST(WriterGuard, TwoParticipantsClaimingWithinTheWindowAreBothRefusedWithOneAlarm) {
   std::vector<std::string> events;
   WriterGuard g = MakeClaimGuard(&events, /*require_confirmation=*/false, 1000 * kMs);
