@@ -158,7 +158,8 @@ struct Pose {
   double x_m;
 };
 
-WriterGuard MakeArmedGuard(std::vector<std::string>* events, std::string pin = "") {
+// The ego's guard: armed below x = 5 m, no hand-over to another participant, events collected.
+WriterGuardOptions ArmedOptions(std::vector<std::string>* events) {
   WriterGuardOptions o;
   o.key = "ego";
   o.type_name = "ecovil::vil::EgoState";
@@ -170,6 +171,11 @@ WriterGuard MakeArmedGuard(std::vector<std::string>* events, std::string pin = "
     return "x " + std::to_string(static_cast<const Pose*>(s)->x_m);
   };
   o.same_participant_only = true;
+  return o;
+}
+
+WriterGuard MakeArmedGuard(std::vector<std::string>* events, std::string pin = "") {
+  WriterGuardOptions o = ArmedOptions(events);
   o.pin_guid_prefix = std::move(pin);
   return WriterGuard(o, 0, 65);
 }
@@ -242,17 +248,7 @@ namespace {
 
 WriterGuard MakeClaimGuard(std::vector<std::string>* events, bool require_confirmation,
                            std::int64_t claim_window_ns) {
-  WriterGuardOptions o;
-  o.key = "ego";
-  o.type_name = "ecovil::vil::EgoState";
-  o.what = "ego state";
-  o.hand_over_after_ns = 300 * kMs;
-  o.on_event = [events](const std::string& m) { events->push_back(m); };
-  o.arm = [](const void* s) { return static_cast<const Pose*>(s)->x_m < 5.0; };
-  o.describe = [](const void* s) {
-    return "x " + std::to_string(static_cast<const Pose*>(s)->x_m);
-  };
-  o.same_participant_only = true;
+  WriterGuardOptions o = ArmedOptions(events);
   o.require_confirmation = require_confirmation;
   o.claim_window_ns = claim_window_ns;
   return WriterGuard(o, 0, 65);
