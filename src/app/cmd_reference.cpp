@@ -526,8 +526,10 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
       fo.accel_max_mps2);
   std::printf(
       "#   same windows, entering-time bounds, final time; free end speed fixed to the plan's. "
-      "Fuel of both\n"
-      "#   trajectories integrated with the exact model (%.2f s midpoint rule).\n",
+      "Ipopt starts from\n"
+      "#   the plan, the fuel-aware plan and the cav-fuel plan; the optimum is the best of them "
+      "(column 'from').\n"
+      "#   Every trajectory's fuel integrated with the exact model (%.2f s midpoint rule).\n",
       fo.eval_step_s);
   std::printf(
       "# Smoothing error of the rate on a grid (v 0..22.2 m/s, a %.1f..%.1f): max %.3f g/s (at the "
@@ -535,9 +537,9 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
       "lines), max %.4f g/s away from them, mean %.4f g/s\n",
       fo.accel_min_mps2, fo.accel_max_mps2, se.max_abs_gps, se.max_abs_away_gps, se.mean_abs_gps);
   std::printf(
-      "# Fuel-aware plan (docs/planner-fuel.md E23-E27): %d virtual knot(s) per segment, %d "
-      "midpoint "
-      "samples per piece, compass search from the plan, at most %d evaluations\n",
+      "# Fuel-aware plan (docs/planner-fuel.md E23-E31): %d virtual knot(s) per segment, %d "
+      "midpoint samples per piece, coarse-to-fine compass search from the plan, at most %d "
+      "evaluations\n",
       fuel_aware.splits_per_segment, fuel_aware.samples_per_segment, fuel_aware.max_evaluations);
   const control::CavOptions cav_defaults;
   std::printf(
@@ -576,9 +578,9 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
       cases.insert(cases.end(), plans.begin(), plans.end());
     }
   }
-  std::printf("%-38s %2s %4s %7s %9s %9s %8s %9s %8s %9s %8s %9s %9s %6s %s\n", "case", "N", "end",
-              "T[s]", "plan[g]", "fuelopt[g]", "gap[%]", "fuelaw[g]", "gap_fa[%]", "cavfuel[g]",
-              "gap_cf[%]", "smooth_pl", "smooth_op", "it", "ipopt");
+  std::printf("%-38s %2s %4s %7s %9s %9s %4s %8s %9s %8s %9s %8s %9s %9s %6s %s\n", "case", "N",
+              "end", "T[s]", "plan[g]", "fuelopt[g]", "from", "gap[%]", "fuelaw[g]", "gap_fa[%]",
+              "cavfuel[g]", "gap_cf[%]", "smooth_pl", "smooth_op", "it", "ipopt");
   int failed = 0, compared = 0, replay_mismatches = 0;
   double sum_gap = 0.0, max_gap = -1e300, min_gap = 1e300;
   double sum_gap_fa = 0.0, max_gap_fa = -1e300, min_gap_fa = 1e300;
@@ -603,16 +605,20 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
   std::vector<FuelRow> rows;
   for (const RecordedPlan& c : cases) {
     if (!core::IsUsable(c.timing.status)) continue;
-    const reference::FuelComparison f = reference::CompareFuel(c.problem, c.timing, fo);
     FuelRow row;
     row.plan = &c;
-    row.fuel = f;
     row.fuel_plan = planner::SolveFuelTiming(c.problem, c.timing, rate, fuel_aware);
+    row.cav_fuel_plan = ReplayCavFuel(c);
+    // Ipopt from the plan, then from both fuel plans (a non-convex problem: the optimum is the
+    // best of the three local optima, column "from").
+    const reference::FuelComparison f = reference::CompareFuel(
+        c.problem, c.timing, fo,
+        {&row.fuel_plan, row.cav_fuel_plan.tracked ? &row.cav_fuel_plan.fuel : nullptr});
+    row.fuel = f;
     row.fuel_aware = core::IsUsable(row.fuel_plan.status)
                          ? reference::FuelOfPlan(c.problem, row.fuel_plan, fo)
                          : f.plan;  // no fuel-aware plan: the acceleration-optimal one is driven
     row.fuel_aware_gap_rel = GapRel(row.fuel_aware, f);
-    row.cav_fuel_plan = ReplayCavFuel(c);
     if (!row.cav_fuel_plan.replay_matches) {
       ++replay_mismatches;
       std::printf("    %s: the replayed cav-fuel refinement differs from the controller's\n",
@@ -627,14 +633,16 @@ int RunFuelReference(const std::vector<std::string>& scenarios, double period_s,
     char cf_gap[32];
     std::snprintf(cf_gap, sizeof cf_gap, "%8.2f%s", 100.0 * row.cav_fuel_gap_rel,
                   row.cav_fuel_plan.tracked ? "" : "-");
+    static const char* const kFrom[] = {"plan", "fa", "cf"};
     std::printf(
-        "%-38s %2d %4s %7.1f %9.3f %9.3f %8.2f %9.3f %8.2f %9.3f %-9s %+9.4f %+9.4f %6d %s (%.2f "
-        "s)%s\n",
+        "%-38s %2d %4s %7.1f %9.3f %9.3f %4s %8.2f %9.3f %8.2f %9.3f %-9s %+9.4f %+9.4f %6d %s "
+        "(%.2f s)%s\n",
         c.label.c_str(), c.problem.num_signals, c.problem.fixed_final_speed ? "stop" : "free",
-        f.duration_s, f.plan.exact_g, f.optimum.exact_g, 100.0 * f.gap_rel, row.fuel_aware.exact_g,
-        100.0 * row.fuel_aware_gap_rel, row.cav_fuel.exact_g, cf_gap,
-        f.plan.smoothed_g - f.plan.exact_g, f.optimum.smoothed_g - f.optimum.exact_g, f.iterations,
-        f.ipopt_status_name.c_str(), f.solve_time_s,
+        f.duration_s, f.plan.exact_g, f.optimum.exact_g, kFrom[std::clamp(f.optimum_start, 0, 2)],
+        100.0 * f.gap_rel, row.fuel_aware.exact_g, 100.0 * row.fuel_aware_gap_rel,
+        row.cav_fuel.exact_g, cf_gap, f.plan.smoothed_g - f.plan.exact_g,
+        f.optimum.smoothed_g - f.optimum.exact_g, f.iterations, f.ipopt_status_name.c_str(),
+        f.solve_time_s,
         (f.accel_min_used_mps2 < fo.accel_min_mps2 || f.accel_max_used_mps2 > fo.accel_max_mps2)
             ? " [accel bounds widened to the plan's range]"
             : "");

@@ -302,6 +302,161 @@ double PlanFuel(const TimingProblem& problem, const FuelPlan& plan, const FuelRa
   return Evaluate(problem, plan, rate, SpecOf(problem, options, &limits));
 }
 
+namespace {
+
+// E27's variables of a plan: every knot's time and speed but the end point's (its time too at an
+// early stop), as pointers into the plan.
+struct SearchVariables {
+  std::array<double*, 2 * kMaxFuelKnots> var{};
+  std::array<bool, 2 * kMaxFuelKnots> is_time{};
+  int count = 0;
+};
+SearchVariables VariablesOf(FuelPlan& plan, bool early) {
+  SearchVariables sv;
+  for (int j = 0; j < plan.num_knots; ++j) {
+    const bool last = j + 1 == plan.num_knots;
+    if (!last || early) {
+      sv.var[sv.count] = &plan.knot_time_s[j];
+      sv.is_time[sv.count++] = true;
+    }
+    if (!last) {
+      sv.var[sv.count] = &plan.knot_speed_mps[j];
+      sv.is_time[sv.count++] = false;
+    }
+  }
+  return sv;
+}
+
+// E27 on `plan` from its fuel f (E23 under `spec`), until the step is below min_time_step_s or
+// *evaluations reaches eval_cap; returns the fuel at the result, *capped = the cap ended it.
+double CompassSearch(const TimingProblem& p, FuelPlan& plan, double f, const FuelRateModel& rate,
+                     const EvalSpec& spec, const FuelPlanOptions& o, bool early, int eval_cap,
+                     int* evaluations, bool* capped) {
+  const SearchVariables sv = VariablesOf(plan, early);
+  const int m = sv.count;
+  double scale = 1.0;  // common factor of all steps (halved when a sweep finds no descent)
+  std::array<double, 2 * kMaxFuelKnots> before{};
+  *capped = false;
+  auto better = [&](double ft) { return ft < f - kImproveRel * (1.0 + std::abs(f)); };
+  while (m > 0 && scale * o.initial_time_step_s >= o.min_time_step_s) {
+    bool improved = false;
+    for (int q = 0; q < m; ++q) before[q] = *sv.var[q];
+    for (int q = 0; q < m && *evaluations < eval_cap; ++q) {
+      const double step =
+          scale * (sv.is_time[q] ? o.initial_time_step_s : o.initial_speed_step_mps);
+      for (double sign : {1.0, -1.0}) {
+        if (*evaluations >= eval_cap) break;
+        const double keep = *sv.var[q];
+        *sv.var[q] = keep + sign * step;
+        const double ft = Evaluate(p, plan, rate, spec);
+        ++*evaluations;
+        if (better(ft)) {
+          f = ft;
+          improved = true;
+          break;
+        }
+        *sv.var[q] = keep;
+      }
+    }
+    if (*evaluations >= eval_cap) {
+      *capped = true;
+      break;
+    }
+    // Pattern move (Hooke-Jeeves): repeat the sweep's whole move while it lowers the fuel.
+    for (int rep = 0; improved && rep < kMaxPatternMoves && *evaluations < eval_cap; ++rep) {
+      for (int q = 0; q < m; ++q) {
+        const double move = *sv.var[q] - before[q];
+        before[q] = *sv.var[q];
+        *sv.var[q] += move;
+      }
+      const double ft = Evaluate(p, plan, rate, spec);
+      ++*evaluations;
+      if (!better(ft)) {
+        for (int q = 0; q < m; ++q) *sv.var[q] = before[q];
+        break;
+      }
+      f = ft;
+    }
+    if (!improved) scale *= 0.5;
+  }
+  return f;
+}
+
+// E29's choice of the last piece at a plan's knots into its coast fields.
+void RecordStopPiece(const TimingProblem& p, FuelPlan& plan, const FuelRateModel& rate,
+                     const EvalSpec& spec, const FuelPlanOptions& o) {
+  CoastBrake cb;
+  if (spec.coast) (void)Evaluate(p, plan, rate, spec, nullptr, nullptr, &cb);
+  plan.stop_coast = cb.ok;
+  plan.coast_s = cb.coast_s;
+  plan.coast_accel_mps2 = cb.coast_accel_mps2;
+  plan.brake_decel_mps2 = cb.ok ? o.stop_brake_decel_mps2 : 0.0;
+}
+
+// Time at which a fuel plan reaches absolute position target_m inside [t_lo, t_hi] (bisection; its
+// position is monotone).
+double FuelPlanTimeAt(const TimingProblem& p, const FuelPlan& plan, double target_m, double t_lo,
+                      double t_hi) {
+  for (int it = 0; it < 80; ++it) {
+    const double mid = 0.5 * (t_lo + t_hi);
+    if (SampleFuelPlan(p, plan, mid).position_m < target_m)
+      t_lo = mid;
+    else
+      t_hi = mid;
+  }
+  return 0.5 * (t_lo + t_hi);
+}
+
+// E31: the coarse search over `plan`'s real knots (k = 0) for at most a quarter of the evaluation
+// cap, its result resampled at plan's virtual knots (E26's positions: times where the coarse plan
+// reaches them, its speeds there). A cubic through the ends of a constant-acceleration phase is
+// that phase, and E28 from a point of its coast is the rest of it, so the resampled plan drives the
+// coarse one.
+FuelPlan CoarseToFine(const TimingProblem& p, const FuelPlan& plan, const FuelRateModel& rate,
+                      const EvalSpec& spec, const FuelPlanOptions& o, bool early,
+                      int* evaluations) {
+  const int n = p.num_signals;
+  const int k = spec.k;
+  FuelPlan coarse;
+  coarse.num_knots = n + 1;
+  for (int i = 0; i <= n; ++i) {
+    const int j = i * (k + 1) + k;
+    coarse.knot_position_m[i] = plan.knot_position_m[j];
+    coarse.knot_time_s[i] = plan.knot_time_s[j];
+    coarse.knot_speed_mps[i] = plan.knot_speed_mps[j];
+    coarse.knot_cap_mps[i] = plan.knot_cap_mps[j];
+  }
+  EvalSpec coarse_spec = spec;
+  coarse_spec.k = 0;
+  double fc = Evaluate(p, coarse, rate, coarse_spec);
+  ++*evaluations;
+  FuelPlan fine = plan;
+  if (!Finite(fc)) return fine;
+  const int cap = std::min(o.max_evaluations, *evaluations + std::max(1, o.max_evaluations / 4));
+  bool capped = false;
+  (void)CompassSearch(p, coarse, fc, rate, coarse_spec, o, early, cap, evaluations, &capped);
+  coarse.arrival_s = coarse.knot_time_s[n];
+  RecordStopPiece(p, coarse, rate, coarse_spec, o);
+  for (int i = 0; i <= n; ++i) {
+    const double t_a = i == 0 ? p.t0_s : coarse.knot_time_s[i - 1];
+    for (int r = 0; r <= k; ++r) {
+      const int j = i * (k + 1) + r;
+      if (r == k) {
+        fine.knot_time_s[j] = coarse.knot_time_s[i];
+        fine.knot_speed_mps[j] = coarse.knot_speed_mps[i];
+        continue;
+      }
+      const double t =
+          FuelPlanTimeAt(p, coarse, fine.knot_position_m[j], t_a, coarse.knot_time_s[i]);
+      fine.knot_time_s[j] = t;
+      fine.knot_speed_mps[j] = std::max(SampleFuelPlan(p, coarse, t).speed_mps, 0.0);
+    }
+  }
+  return fine;
+}
+
+}  // namespace
+
 FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
                          const FuelRateModel& rate, const FuelPlanOptions& o) {
   FuelPlan plan;
@@ -353,89 +508,40 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
   limits.accel_min_mps2 = std::min(limits.accel_min_mps2, lo);
   limits.accel_max_mps2 = std::max(limits.accel_max_mps2, hi);
   plan.start_fuel_g = f;
-  plan.evaluations = 1;
+  int evaluations = 1;
   const EvalSpec spec = SpecOf(p, o, &limits);
   // E29 at the start knots: the E28 stop piece where it is cheaper (never above the start).
   // (Every later evaluation uses E29 too, so f is E29's at the current knots from here on; at a
   // cap of one evaluation f stays the start's E6 / E16 fuel and so does the last piece.)
-  const bool coast_priced = spec.coast && plan.evaluations < o.max_evaluations;
+  const bool coast_priced = spec.coast && evaluations < o.max_evaluations;
   if (coast_priced) {
     const double fc = Evaluate(p, plan, rate, spec);
-    ++plan.evaluations;
+    ++evaluations;
     if (fc < f) f = fc;
   }
-
-  // E27 variables: every knot's time and speed but the end point's (its time too at an early stop).
   const bool early = EarlyStop(p, o);
-  std::array<double*, 2 * kMaxFuelKnots> var{};
-  std::array<bool, 2 * kMaxFuelKnots> is_time{};
-  int m = 0;
-  for (int j = 0; j < plan.num_knots; ++j) {
-    const bool last = j + 1 == plan.num_knots;
-    if (!last || early) {
-      var[m] = &plan.knot_time_s[j];
-      is_time[m++] = true;
-    }
-    if (!last) {
-      var[m] = &plan.knot_speed_mps[j];
-      is_time[m++] = false;
+  bool capped = false;
+  if (o.coarse_to_fine && k > 0 && evaluations < o.max_evaluations) {
+    // E31: first the coarse search (the real knots only, k = 0: each segment one piece) from the
+    // start, then its result resampled at the virtual knots; the fine search starts from the
+    // cheaper of that and the start plan.
+    FuelPlan fine = CoarseToFine(p, plan, rate, spec, o, early, &evaluations);
+    if (evaluations < o.max_evaluations) {
+      const double ff = Evaluate(p, fine, rate, spec);
+      ++evaluations;
+      if (ff < f) {
+        plan = fine;
+        f = ff;
+      }
     }
   }
-  double scale = 1.0;  // common factor of all steps (halved when a sweep finds no descent)
-  plan.status = core::SolveStatus::kSolved;
-  std::array<double, 2 * kMaxFuelKnots> before{};
-  while (m > 0 && scale * o.initial_time_step_s >= o.min_time_step_s) {
-    bool improved = false;
-    for (int q = 0; q < m; ++q) before[q] = *var[q];
-    for (int q = 0; q < m; ++q) {
-      const double step = scale * (is_time[q] ? o.initial_time_step_s : o.initial_speed_step_mps);
-      for (double sign : {1.0, -1.0}) {
-        if (plan.evaluations >= o.max_evaluations) break;
-        const double keep = *var[q];
-        *var[q] = keep + sign * step;
-        const double ft = Evaluate(p, plan, rate, spec);
-        ++plan.evaluations;
-        if (ft < f - kImproveRel * (1.0 + std::abs(f))) {
-          f = ft;
-          improved = true;
-          break;
-        }
-        *var[q] = keep;
-      }
-    }
-    if (plan.evaluations >= o.max_evaluations) {
-      plan.status = core::SolveStatus::kMaxIterations;
-      break;
-    }
-    // Pattern move (Hooke-Jeeves): repeat the sweep's whole move while it lowers the fuel.
-    for (int rep = 0; improved && rep < kMaxPatternMoves && plan.evaluations < o.max_evaluations;
-         ++rep) {
-      for (int q = 0; q < m; ++q) {
-        const double move = *var[q] - before[q];
-        before[q] = *var[q];
-        *var[q] += move;
-      }
-      const double ft = Evaluate(p, plan, rate, spec);
-      ++plan.evaluations;
-      if (!(ft < f - kImproveRel * (1.0 + std::abs(f)))) {
-        for (int q = 0; q < m; ++q) *var[q] = before[q];
-        break;
-      }
-      f = ft;
-    }
-    if (!improved) scale *= 0.5;
-  }
+  f = CompassSearch(p, plan, f, rate, spec, o, early, o.max_evaluations, &evaluations, &capped);
+  plan.evaluations = evaluations;
+  plan.status = capped ? core::SolveStatus::kMaxIterations : core::SolveStatus::kSolved;
   plan.fuel_g = f;
   plan.arrival_s = plan.knot_time_s[plan.num_knots - 1];
   // E29's choice of the last piece at the result (the same evaluation as the search's).
-  if (coast_priced) {
-    CoastBrake cb;
-    (void)Evaluate(p, plan, rate, spec, nullptr, nullptr, &cb);
-    plan.stop_coast = cb.ok;
-    plan.coast_s = cb.coast_s;
-    plan.coast_accel_mps2 = cb.coast_accel_mps2;
-    plan.brake_decel_mps2 = cb.ok ? o.stop_brake_decel_mps2 : 0.0;
-  }
+  if (coast_priced) RecordStopPiece(p, plan, rate, spec, o);
   FillTiming(p, plan, k);
   // The acceleration cost (sum of E18 over the pieces) of the chosen plan.
   double cost = 0.0;

@@ -1,5 +1,5 @@
 #pragma once
-// Fuel-aware timing (docs/planner-fuel.md, E23-E30): the same selected green windows, entering-time
+// Fuel-aware timing (docs/planner-fuel.md, E23-E31): the same selected green windows, entering-time
 // bounds and closed-form segments (E6, E16 under the speed cap) as SolveTiming, but the entering
 // times, the entering speeds and -- at a stop -- the arrival time are chosen for the fuel of the
 // stitched trajectory under a fuel-rate model passed in (the planner layer does not include the
@@ -45,6 +45,10 @@ struct FuelPlanOptions {
   // departure_min_speed_mps (cav-fuel from rest: never leave later than the analytic plan).
   double departure_time_s = 0.0;
   double departure_min_speed_mps = 0.0;
+  // E31: with virtual knots, first search the real knots alone (each segment one piece, at most a
+  // quarter of max_evaluations) and start the full search from the cheaper of its resampled result
+  // and the start plan.
+  bool coarse_to_fine = true;
 
   // samples_per_segment in 1..256, splits_per_segment in 0..kMaxFuelSplits, max_evaluations >= 1,
   // steps > 0 and finite, accel_min < 0 < accel_max, stop_brake_decel > 0, departure_time >= 0

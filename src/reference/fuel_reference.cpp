@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <vector>
 
 #include "planner/segment.h"
 #include "planner/timing_solver.h"
@@ -98,7 +101,8 @@ SmoothingError SmoothingErrorOnGrid(double v_max_mps, double accel_min_mps2, dou
 }
 
 FuelComparison CompareFuel(const planner::TimingProblem& problem,
-                           const planner::TimingSolution& plan, const FuelReferenceOptions& o) {
+                           const planner::TimingSolution& plan, const FuelReferenceOptions& o,
+                           const std::vector<const planner::FuelPlan*>& more_starts) {
   FuelComparison c;
   const int n = problem.num_signals;
   const int segments = n + 1;
@@ -146,56 +150,101 @@ FuelComparison CompareFuel(const planner::TimingProblem& problem,
     }
     return f;
   };
-  // Start from the plan: its entering times and its state at every node (speeds clamped into the
+  // Ipopt from a start: its entering times and its state at every node (speeds clamped into the
   // bounds, accelerations into the limits).
-  for (int b = 1; b <= n; ++b) tp.time_guess_s[b] = plan.t_enter_s[b - 1];
   const int nodes = segments * k + 1;
-  tp.node_guess_s_m.resize(nodes);
-  tp.node_guess_v_mps.resize(nodes);
-  tp.node_guess_u_mps2.resize(nodes);
-  for (int node = 0; node < nodes; ++node) {
-    const int b = node == nodes - 1 ? segments : node / k + 1;
-    const int j = node - (b - 1) * k;
-    const double ta = tp.time_guess_s[b - 1], tb = tp.time_guess_s[b];
-    const double t = ta + (tb - ta) * j / k;
-    int i = std::min(b - 1, n);
-    const planner::SegmentPolynomial seg = planner::SolutionSegment(problem, plan, i);
-    const double tau = t - seg.start_time_s;
-    tp.node_guess_s_m[node] = planner::SegmentPosition(seg, tau);
-    tp.node_guess_v_mps[node] = std::clamp(planner::SegmentSpeed(seg, tau), 0.0, tp.speed_max_mps);
-    tp.node_guess_u_mps2[node] =
-        std::clamp(planner::SegmentAccel(seg, tau), tp.accel_min_mps2, tp.accel_max_mps2);
-  }
-
   TranscriptionOptions to;
   to.intervals_per_segment = k;
   to.tolerance = o.tolerance;
   to.max_iterations = o.max_iterations;
   to.max_cpu_time_s = o.max_cpu_time_s;
-  const TranscriptionResult r = SolveTranscription(tp, to);
-  c.status = r.status;
-  c.ipopt_status_name = r.ipopt_status_name;
-  c.iterations = r.iterations;
-  c.solve_time_s = r.solve_time_s;
-  if (r.speed_mps.empty()) return c;
-  c.optimum_time_s = r.time_s;
-  c.optimum_speed_mps = r.speed_mps;
-  c.optimum_accel_mps2 = r.accel_mps2;
-
-  // Ipopt's trajectory on the same fine grid: u linear between nodes, v quadratic.
-  auto opt_sample = [&](double t, double& v, double& a) {
-    const auto it = std::upper_bound(r.time_s.begin(), r.time_s.end(), t);
-    std::size_t j =
-        it == r.time_s.begin() ? 0 : static_cast<std::size_t>(it - r.time_s.begin()) - 1;
-    j = std::min(j, r.time_s.size() - 2);
-    const double h = std::max(r.time_s[j + 1] - r.time_s[j], 1e-12);
-    const double tau = t - r.time_s[j];
-    const double u0 = r.accel_mps2[j], u1 = r.accel_mps2[j + 1];
-    a = u0 + (u1 - u0) * tau / h;
-    v = r.speed_mps[j] + u0 * tau + (u1 - u0) * tau * tau / (2.0 * h);
+  auto solve_from = [&](const double* t_enter,
+                        const std::function<void(double, double&, double&, double&)>& state) {
+    for (int b = 1; b <= n; ++b) tp.time_guess_s[b] = t_enter[b - 1];
+    tp.node_guess_s_m.resize(nodes);
+    tp.node_guess_v_mps.resize(nodes);
+    tp.node_guess_u_mps2.resize(nodes);
+    for (int node = 0; node < nodes; ++node) {
+      const int b = node == nodes - 1 ? segments : node / k + 1;
+      const int j = node - (b - 1) * k;
+      const double ta = tp.time_guess_s[b - 1], tb = tp.time_guess_s[b];
+      double s = 0.0, v = 0.0, u = 0.0;
+      state(ta + (tb - ta) * j / k, s, v, u);
+      tp.node_guess_s_m[node] = s;
+      tp.node_guess_v_mps[node] = std::clamp(v, 0.0, tp.speed_max_mps);
+      tp.node_guess_u_mps2[node] = std::clamp(u, tp.accel_min_mps2, tp.accel_max_mps2);
+    }
+    return SolveTranscription(tp, to);
   };
-  c.optimum =
-      Integrate(problem.t0_s, problem.t_final_s, o.eval_step_s, o.fuel, o.smoothing, opt_sample);
+  auto plan_state = [&](double t, double& s, double& v, double& u) {
+    int i = 0;
+    while (i < n && t > plan.t_enter_s[i]) ++i;
+    const planner::SegmentPolynomial seg = planner::SolutionSegment(problem, plan, i);
+    const double tau = t - seg.start_time_s;
+    s = planner::SegmentPosition(seg, tau);
+    v = planner::SegmentSpeed(seg, tau);
+    u = planner::SegmentAccel(seg, tau);
+  };
+  // Ipopt's trajectory on the fine grid: u linear between nodes, v quadratic.
+  auto fuel_of = [&](const TranscriptionResult& r) {
+    auto opt_sample = [&](double t, double& v, double& a) {
+      const auto it = std::upper_bound(r.time_s.begin(), r.time_s.end(), t);
+      std::size_t j =
+          it == r.time_s.begin() ? 0 : static_cast<std::size_t>(it - r.time_s.begin()) - 1;
+      j = std::min(j, r.time_s.size() - 2);
+      const double h = std::max(r.time_s[j + 1] - r.time_s[j], 1e-12);
+      const double tau = t - r.time_s[j];
+      const double u0 = r.accel_mps2[j], u1 = r.accel_mps2[j + 1];
+      a = u0 + (u1 - u0) * tau / h;
+      v = r.speed_mps[j] + u0 * tau + (u1 - u0) * tau * tau / (2.0 * h);
+    };
+    return Integrate(problem.t0_s, problem.t_final_s, o.eval_step_s, o.fuel, o.smoothing,
+                     opt_sample);
+  };
+  // The first usable solve, then any usable one with less exact fuel, is the optimum.
+  auto consider = [&](const TranscriptionResult& r, int start) {
+    c.optimum_start_g.push_back(std::numeric_limits<double>::quiet_NaN());
+    if (r.speed_mps.size() < 2) return;
+    const TrajectoryFuel tf = fuel_of(r);
+    c.optimum_start_g.back() =
+        core::IsUsable(r.status) ? tf.exact_g : std::numeric_limits<double>::quiet_NaN();
+    const bool have = !c.optimum_time_s.empty();
+    const bool usable = core::IsUsable(r.status);
+    if (have && !(usable && (!core::IsUsable(c.status) || tf.exact_g < c.optimum.exact_g))) return;
+    c.status = r.status;
+    c.ipopt_status_name = r.ipopt_status_name;
+    c.iterations = r.iterations;
+    c.optimum_start = start;
+    c.optimum_time_s = r.time_s;
+    c.optimum_speed_mps = r.speed_mps;
+    c.optimum_accel_mps2 = r.accel_mps2;
+    c.optimum = tf;
+  };
+  {
+    const TranscriptionResult r = solve_from(plan.t_enter_s.data(), plan_state);
+    c.status = r.status;
+    c.ipopt_status_name = r.ipopt_status_name;
+    c.iterations = r.iterations;
+    c.solve_time_s += r.solve_time_s;
+    consider(r, 0);
+  }
+  for (std::size_t q = 0; q < more_starts.size(); ++q) {
+    const planner::FuelPlan* fp = more_starts[q];
+    if (fp == nullptr || !core::IsUsable(fp->status)) {
+      c.optimum_start_g.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    auto fuel_state = [&](double t, double& s, double& v, double& u) {
+      const planner::FuelPlanState st = planner::SampleFuelPlan(problem, *fp, t);
+      s = st.position_m;
+      v = st.speed_mps;
+      u = st.accel_mps2;
+    };
+    const TranscriptionResult r = solve_from(fp->timing.t_enter_s.data(), fuel_state);
+    c.solve_time_s += r.solve_time_s;
+    consider(r, static_cast<int>(q) + 1);
+  }
+  if (c.optimum_time_s.empty()) return c;
   c.gap_rel =
       c.optimum.exact_g > 0.0 ? (c.plan.exact_g - c.optimum.exact_g) / c.optimum.exact_g : 0.0;
   return c;

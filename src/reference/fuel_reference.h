@@ -14,8 +14,8 @@
 // kinetic energy and the comparison is not won by arriving slower. Where the plan itself leaves the
 // acceleration limits (an E6 segment may brake harder than accel_min) or v_max (v0 above it), the
 // bounds are widened to the plan's range so the plan stays a feasible point. Ipopt starts from the
-// plan (a local optimum of a non-convex problem; the result is never worse than the plan under the
-// smoothed model unless Ipopt fails).
+// plan and optionally from fuel plans (each a local optimum of a non-convex problem; the result is
+// never worse than the plan under the smoothed model unless Ipopt fails).
 //
 // Smoothing (the model is not differentiable): max(a, a_v) -> smooth max with width eps_a
 // (error <= eps_a / 2 in a+), max(fc, beta0) below v_c -> smooth max with width eps_f (<= eps_f / 2
@@ -106,12 +106,20 @@ struct FuelComparison {
   // Ipopt's fuel optimum at its nodes (u piecewise linear between them; empty if Ipopt returned
   // nothing): for profile plots (ecovil reference --fuel --fuel-profiles DIR).
   std::vector<double> optimum_time_s, optimum_speed_mps, optimum_accel_mps2;
+  // Which start the optimum came from (0: the plan, q + 1: more_starts[q]) and the exact fuel of
+  // each start's Ipopt result (NaN: no usable solve), in that order.
+  int optimum_start = 0;
+  std::vector<double> optimum_start_g;
 };
 
 // `plan` must be a usable solution of `problem` (planner::SolveTiming or a Planner's timing).
-[[nodiscard]] FuelComparison CompareFuel(const planner::TimingProblem& problem,
-                                         const planner::TimingSolution& plan,
-                                         const FuelReferenceOptions& options = {});
+// Ipopt starts from the plan and then from each usable fuel plan of `more_starts` (e.g. the
+// fuel-aware planner's results: the problem is not convex, each start finds a local optimum); the
+// optimum is the usable result with the least exact fuel. solve_time_s sums the solves.
+[[nodiscard]] FuelComparison CompareFuel(
+    const planner::TimingProblem& problem, const planner::TimingSolution& plan,
+    const FuelReferenceOptions& options = {},
+    const std::vector<const planner::FuelPlan*>& more_starts = {});
 
 // The fuel-aware plan (planner::SolveFuelTiming) on the same fine grid and models as CompareFuel's
 // trajectories (exact and smoothed MidSUV, standing still after an early arrival at a stop).

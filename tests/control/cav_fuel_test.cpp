@@ -130,7 +130,11 @@ TEST(CavFuel, DrivesTheRefinedPlanWithLessFuelAndNoRedCrossing) {
               a.cross_s2_s, b.fuel_g, b.cross_s2_s);
   EXPECT_NEAR(b.cross_s2_s, a.cross_s2_s, 5.0);
   EXPECT_GT(fuel.fuel_counts().tracked, 0);
-  EXPECT_EQ(fuel.fuel_counts().fallbacks, 0);
+  // At most the replan at the first line: at t = 21.0 s the vehicle is 4 cm before it, 0.05 s
+  // before its window opens, and the analytic plan stands at the line 0.05 s later (outside E24:
+  // the search has no feasible start, the analytic plan drives; cav commands the same -4.5 m/s^2
+  // there).
+  EXPECT_LE(fuel.fuel_counts().fallbacks, 1);
 }
 
 TEST(CavFuel, WithOneEvaluationTheRefinedPlanIsCavsAndDrivesLikeIt) {

@@ -206,6 +206,33 @@ TEST(FuelTiming, E30TheDepartureFloorKeepsALeaveFromRest) {
   EXPECT_LE(kept.fuel_g, kept.start_fuel_g);
 }
 
+TEST(FuelTiming, E31CoarseToFineIsANoOpWithoutVirtualKnotsAndStaysWithinTheCap) {
+  for (bool stop : {false, true}) {
+    const TimingProblem p = TwoSignalProblem(stop);
+    const TimingSolution s = Start(p);
+    FuelPlanOptions on, off;
+    off.coarse_to_fine = false;
+    // k = 0: the coarse search is the search; the option changes nothing.
+    on.splits_per_segment = off.splits_per_segment = 0;
+    const FuelPlan a = SolveFuelTiming(p, s, {&DragRate, nullptr}, on);
+    const FuelPlan b = SolveFuelTiming(p, s, {&DragRate, nullptr}, off);
+    EXPECT_EQ(a.fuel_g, b.fuel_g);
+    EXPECT_EQ(a.evaluations, b.evaluations);
+    EXPECT_EQ(a.knot_time_s, b.knot_time_s);
+    // k = 1: the coarse phase counts against the cap, and the result never exceeds the start.
+    for (int cap : {2, 10, 60, 4000}) {
+      on.splits_per_segment = 1;
+      on.max_evaluations = cap;
+      const FuelPlan c = SolveFuelTiming(p, s, {&DragRate, nullptr}, on);
+      ASSERT_TRUE(core::IsUsable(c.status)) << cap;
+      EXPECT_LE(c.evaluations, cap);
+      EXPECT_LE(c.fuel_g, c.start_fuel_g);
+      EXPECT_NEAR(PlanFuel(p, c, {&DragRate, nullptr}, on), c.fuel_g, 1e-9 * (1.0 + c.fuel_g))
+          << cap;
+    }
+  }
+}
+
 TEST(FuelTiming, BadInputIsRefused) {
   const TimingProblem p = TwoSignalProblem(false);
   const TimingSolution s = Start(p);

@@ -129,5 +129,58 @@ TEST(FuelAwarePlan, SavesFuelOnThePlannerOnlyCasesOnTheFineGrid) {
   }
 }
 
+// The synthetic corridor's stop-ending replan at t = 220.1 s of a cav run (ecovil reference
+// --fuel, rounded): one signal at 1200 m, a stop sign at 1500 m.
+planner::TimingProblem SyntheticStopReplan() {
+  planner::TimingProblem p;
+  p.t0_s = 220.1;
+  p.s0_m = 1077.574;
+  p.v0_mps = 16.178;
+  p.num_signals = 1;
+  p.position_m = {1200.0, 1500.0};
+  p.xi_min_s = {6.8779, 16.8539};
+  p.t_min_s = {226.9779};
+  p.t_max_s = {228.9779};
+  p.t_final_s = 255.832;
+  p.fixed_final_speed = true;
+  p.final_speed_mps = 0.0;
+  return p;
+}
+
+TEST(FuelAwarePlan, E31TheCoarseSearchLeavesTheBasinTheFullSearchIsStuckIn) {
+  // From the acceleration-optimal plan the full search (one virtual knot per segment) accelerates
+  // to the signal and then coasts in the fuel cut; leaving it raises the rate on every sample of
+  // the coast at once, so no single compass step is a descent. The coarse search (the signal's
+  // entering time and speed and the arrival only, E28 from the signal) moves the whole coast with
+  // the entering speed and finds the cheaper plan; measured +22.9 % above the Ipopt optimum
+  // without E31, -4.2 % with it (ecovil reference --fuel).
+  const planner::TimingProblem p = SyntheticStopReplan();
+  const planner::TimingSolution s = planner::SolveTiming(p);
+  ASSERT_TRUE(core::IsUsable(s.status));
+  const control::FuelModelParams params;
+  const planner::FuelRateModel rate = MidSuvRateModel(params);
+  planner::FuelPlanOptions without;
+  without.coarse_to_fine = false;
+  const planner::FuelPlan stuck = planner::SolveFuelTiming(p, s, rate, without);
+  const planner::FuelPlan e31 = planner::SolveFuelTiming(p, s, rate);
+  ASSERT_TRUE(core::IsUsable(stuck.status));
+  ASSERT_TRUE(core::IsUsable(e31.status));
+  const double stuck_g = FuelOfPlan(p, stuck).exact_g;
+  const double e31_g = FuelOfPlan(p, e31).exact_g;
+  EXPECT_LT(e31_g, 0.9 * stuck_g) << "E31 " << e31_g << " g, without " << stuck_g << " g";
+  EXPECT_LE(e31.fuel_g, e31.start_fuel_g);
+  EXPECT_LE(e31.evaluations, planner::FuelPlanOptions{}.max_evaluations);
+  // The Ipopt fuel optimum from the plan and from both fuel plans: E31's plan within 1 % of the
+  // best of them (below it here: Ipopt's smoothed cut charges a coast just inside the cut line).
+  const FuelComparison c = CompareFuel(p, s, {}, {&stuck, &e31});
+  ASSERT_TRUE(core::IsUsable(c.status)) << c.ipopt_status_name;
+  ASSERT_EQ(c.optimum_start_g.size(), 3u);
+  EXPECT_LT(e31_g, 1.01 * c.optimum.exact_g) << "optimum " << c.optimum.exact_g << " g";
+  EXPECT_GT(stuck_g, 1.1 * c.optimum.exact_g);
+  // The optimum is the best usable start's.
+  for (double g : c.optimum_start_g)
+    if (std::isfinite(g)) EXPECT_LE(c.optimum.exact_g, g + 1e-12);
+}
+
 }  // namespace
 }  // namespace ecovil::reference
