@@ -151,7 +151,7 @@ FuelComparison CompareFuel(const planner::TimingProblem& problem,
     return f;
   };
   // Ipopt from a start: its entering times and its state at every node (speeds clamped into the
-  // bounds, accelerations into the limits).
+  // bounds, accelerations into the limits); `state` gets the node's time and segment.
   const int nodes = segments * k + 1;
   TranscriptionOptions to;
   to.intervals_per_segment = k;
@@ -159,7 +159,7 @@ FuelComparison CompareFuel(const planner::TimingProblem& problem,
   to.max_iterations = o.max_iterations;
   to.max_cpu_time_s = o.max_cpu_time_s;
   auto solve_from = [&](const double* t_enter,
-                        const std::function<void(double, double&, double&, double&)>& state) {
+                        const std::function<void(double, int, double&, double&, double&)>& state) {
     for (int b = 1; b <= n; ++b) tp.time_guess_s[b] = t_enter[b - 1];
     tp.node_guess_s_m.resize(nodes);
     tp.node_guess_v_mps.resize(nodes);
@@ -169,16 +169,14 @@ FuelComparison CompareFuel(const planner::TimingProblem& problem,
       const int j = node - (b - 1) * k;
       const double ta = tp.time_guess_s[b - 1], tb = tp.time_guess_s[b];
       double s = 0.0, v = 0.0, u = 0.0;
-      state(ta + (tb - ta) * j / k, s, v, u);
+      state(ta + (tb - ta) * j / k, std::min(b - 1, n), s, v, u);
       tp.node_guess_s_m[node] = s;
       tp.node_guess_v_mps[node] = std::clamp(v, 0.0, tp.speed_max_mps);
       tp.node_guess_u_mps2[node] = std::clamp(u, tp.accel_min_mps2, tp.accel_max_mps2);
     }
     return SolveTranscription(tp, to);
   };
-  auto plan_state = [&](double t, double& s, double& v, double& u) {
-    int i = 0;
-    while (i < n && t > plan.t_enter_s[i]) ++i;
+  auto plan_state = [&](double t, int i, double& s, double& v, double& u) {
     const planner::SegmentPolynomial seg = planner::SolutionSegment(problem, plan, i);
     const double tau = t - seg.start_time_s;
     s = planner::SegmentPosition(seg, tau);
@@ -234,7 +232,7 @@ FuelComparison CompareFuel(const planner::TimingProblem& problem,
       c.optimum_start_g.push_back(std::numeric_limits<double>::quiet_NaN());
       continue;
     }
-    auto fuel_state = [&](double t, double& s, double& v, double& u) {
+    auto fuel_state = [&](double t, int, double& s, double& v, double& u) {
       const planner::FuelPlanState st = planner::SampleFuelPlan(problem, *fp, t);
       s = st.position_m;
       v = st.speed_mps;
