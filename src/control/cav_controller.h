@@ -60,7 +60,7 @@ struct CavOptions {
   // (from the vehicles ahead in ControllerInput) instead of at its onset; the paper's CAV: false.
   bool queue_aware = false;
   QueueModel queue;
-  // cav-fuel (docs/planner-fuel.md E23-E27, docs/controllers.md "cav-fuel"): every replan whose
+  // cav-fuel (docs/planner-fuel.md E23-E31, docs/controllers.md "cav-fuel"): every replan whose
   // plan is the acceleration-optimal trajectory (PlanSource::kTrajectory) re-chooses its entering
   // times and speeds for fuel under fuel_model (planner::SolveFuelTiming from that plan) and, when
   // the result is usable, a_FF follows the refined profile; otherwise the analytic plan drives

@@ -1,4 +1,4 @@
-// Fuel-aware timing (docs/planner-fuel.md E23-E30) with synthetic fuel-rate models whose integrals
+// Fuel-aware timing (docs/planner-fuel.md E23-E31) with synthetic fuel-rate models whose integrals
 // are known in closed form.
 #include "planner/fuel_planner.h"
 

@@ -78,7 +78,7 @@ double SpeedSquaredRate(double speed_mps, double accel_mps2, const void*) {
 }
 
 TEST(PlannerNoAlloc, FuelTimingDoesNotAllocate) {
-  // SolveFuelTiming (E23-E27) from the bounded plan of the route, with and without virtual knots.
+  // SolveFuelTiming (E23-E31) from the bounded plan of the route, with and without virtual knots.
   PlannerOptions o;
   o.v2i_range_m = 1500.0;
   Planner planner(o);
