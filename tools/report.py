@@ -1004,10 +1004,76 @@ CAV_VARIANTS = {
 }
 
 
+def one(x):
+    """x with one decimal, never '-0.0' (the report's prose; tables keep fmt)."""
+    t = f"{x:.1f}"
+    return "0.0" if t == "-0.0" else t
+
+
+def counted(n, what):
+    """'1 cell', '3 cells'."""
+    return f"{n} {what}" + ("" if n == 1 else "s")
+
+
+def cav_variant_summary(kind, route, ego_cells, followers):
+    """The paragraph "Where <kind> helps on <route>:" of section_cav_q, from the stats its tables print.
+    ego_cells: (cell label, range, comparison) of the ego table; followers: (level, partner, [(range label, fuel
+    saving stats, travel-time change stats, flag)]) per variant traffic level. Range-0 cells with a saving of
+    exactly 0 are both the AV (no difference), counted apart; a saving is significant when its 95 % CI lies
+    entirely above (or below) 0; a saving is always given with its travel-time change."""
+    parts = []
+    same = [lab for lab, rng, c in ego_cells if rng == "0" and c["midsuv"]["n"] > 0 and c["midsuv"]["mean"] == 0.0]
+    cells = [(lab, c) for lab, rng, c in ego_cells if lab not in same and c["midsuv"]["n"] > 0]
+    if cells:
+        lab, c = max(cells, key=lambda x: x[1]["midsuv"]["mean"])
+        best = (f"the ego saves the most MidSUV fuel at {lab}: {fmt(c['midsuv'])} %, travel-time change "
+                f"{fmt(c['tt'])} s" if c["midsuv"]["mean"] > 0 else
+                f"the ego saves fuel in no cell: its largest mean MidSUV saving is at {lab}: {fmt(c['midsuv'])} %, "
+                f"travel-time change {fmt(c['tt'])} s")
+        above = [lb for lb, x in cells if sign_verdict(x["midsuv"]) == "holds"]
+        below = [lb for lb, x in cells if sign_verdict(x["midsuv"]) == "does not hold"]
+        rest = len(cells) - len(above) - len(below)
+        text = (f"{best}. Of {counted(len(ego_cells), 'cell')}, {len(above)} {'saves' if len(above) == 1 else 'save'} "
+                f"fuel with a 95 % CI entirely above 0 and {len(below)} {'uses' if len(below) == 1 else 'use'} more "
+                f"fuel ({kind} worse) with a CI entirely below 0"
+                + (f" ({', '.join(below)})" if below else ""))
+        tail = []
+        if same:
+            tail.append(f"{len(same)} {'shows' if len(same) == 1 else 'show'} no difference (range 0: both are the AV)")
+        if rest:
+            tail.append(f"{rest} {'has' if rest == 1 else 'have'} a CI that includes 0 (or n = 1)")
+        parts.append(text + ("; " + " and ".join(tail) if tail else "") + ".")
+    elif same:
+        parts.append(f"the ego shows no difference in any of its {counted(len(same), 'cell')} "
+                     "(range 0: both are the AV).")
+    else:
+        parts.append(f"no {kind} ego is paired with a cav ego on this route.")
+    for level, partner, rows in followers:
+        if not rows:
+            parts.append(f"No follower comparison of {level} with {partner} (no HV-ego runs with both).")
+            continue
+        fs_mean = float(np.mean([fs["mean"] for _, fs, _, _ in rows]))
+        tt_mean = float(np.mean([ts["mean"] for _, _, ts, _ in rows]))
+        rng, fs, ts, _ = max(rows, key=lambda x: x[1]["mean"])
+        amount = f"save {one(fs_mean)} % fuel" if fs_mean >= 0 else f"use {one(-fs_mean)} % more fuel"
+        text = (f"The HV followers behind {level} ({kind}) {amount} relative to {partner} (cav) on average over "
+                f"{counted(len(rows), 'range')}, with a mean travel-time change of {one(tt_mean)} s; their largest "
+                f"saving is at {rng}: {fmt(fs)} %, travel-time change {fmt(ts)} s.")
+        slower = [(r, f, t) for r, f, t, flag in rows if flag.startswith("⚠ slower") and f["mean"] > 0]
+        if slower or (tt_mean > 0 and fs_mean > 0):
+            worst = max(rows, key=lambda x: x[2]["mean"])
+            text += (f" The followers' saving comes with a longer travel time: {one(tt_mean)} s on average over the "
+                     f"ranges, up to {one(worst[2]['mean'])} s at {worst[0]}"
+                     + (f" (flagged ⚠ slower at {', '.join(r for r, _, _ in slower)})" if slower else "") + ".")
+        parts.append(text)
+    return f"Where {kind} helps on {route}: " + " ".join(parts) + "\n"
+
+
 def section_cav_q(sw, md, out, kind="cav-q"):
     """cav (the paper's CAV, green onset + fixed margins) vs a CAV variant (cav-q: queue-aware entering times,
     cav-fuel: fuel-aware timing): the ego, and the human followers behind partial CAVs vs partial CAVs of the
-    variant. Paired over seeds, 95 % t intervals."""
+    variant (one sentence instead of a table when no HV-ego run pairs them). Paired over seeds, 95 % t intervals;
+    each route ends with the paragraph "Where <kind> helps on <route>:" (cav_variant_summary)."""
     title, what, table = CAV_VARIANTS[kind]
     egos = {r["ego_controller"] for r in sw.runs}
     q_levels = [t for t in sw.meta["matrix"]["traffic"] if t.get("controller") == kind]
@@ -1020,6 +1086,8 @@ def section_cav_q(sw, md, out, kind="cav-q"):
               f"`{table}`.\n")
     rows = []
     for route in sw.routes:
+        ego_cells = []  # (cell label, range, comparison) for the paragraph
+        followers = []  # (level, partner, [(range label, fuel stats, travel-time stats, flag)])
         md.append(f"### {route}: ego\n")
         md.append("| traffic / range | n | fuel saving MidSUV [%] | fuel saving cross-check [%] | travel-time change [s] | flag |")
         md.append("|---|---|---|---|---|---|")
@@ -1039,6 +1107,7 @@ def section_cav_q(sw, md, out, kind="cav-q"):
                 md.append(f"| {traffic} / {rng} m{group_label(group)} | {c['midsuv']['n']} | {fmt(c['midsuv'])} | "
                           f"{fmt(c['sumo'])} | "
                           f"{fmt(c['tt'])} | {flag} |")
+                ego_cells.append((f"{traffic} / {rng} m{group_label(group)}", rng, c))
         md.append("")
         for lq in q_levels:
             partner = [t for t in sw.meta["matrix"]["traffic"] if t["name"] != lq["name"] and
@@ -1048,11 +1117,7 @@ def section_cav_q(sw, md, out, kind="cav-q"):
                 continue
             pa = partner[0]["name"]
             auto = {str(i) for i in lq["automated_ids"]}
-            md.append(f"### {route}: HV followers behind {lq['name']} ({kind}) vs {pa} (cav), HV ego\n")
-            md.append("Followers: the human vehicles behind the first automated one, the ego included. Fuel: their total "
-                      "MidSUV fuel; travel time: their mean window travel time.\n")
-            md.append("| range | n | followers' fuel saving [%] | followers' travel-time change [s] | flag |")
-            md.append("|---|---|---|---|---|")
+            found = []
             for rng, group in [(r, g) for r in sw.ranges for g in sw.groups]:
                 if rng == "0":
                     continue  # at range 0 both are the AV
@@ -1067,8 +1132,23 @@ def section_cav_q(sw, md, out, kind="cav-q"):
                     flag = "⚠ slower (saving bought with time)"
                 rows.append([route, "followers", f"{lq['name']} vs {pa}", rng, group[0], group[1], fs["n"]] +
                             stat_row(fs) + [math.nan] * len(STAT_COLS) + stat_row(ts) + [flag])
-                md.append(f"| {rng} m{group_label(group)} | {fs['n']} | {fmt(fs)} | {fmt(ts)} | {flag} |")
+                found.append((f"{rng} m{group_label(group)}", fs, ts, flag))
+            followers.append((lq["name"], pa, found))
+            md.append(f"### {route}: HV followers behind {lq['name']} ({kind}) vs {pa} (cav), HV ego\n")
+            if not found:
+                md.append(f"No HV-ego runs with both `{lq['name']}` and `{pa}` in this sweep: no follower "
+                          "comparison.\n")
+                continue
+            md.append("Followers: the human vehicles behind the first automated one, the ego included. Fuel: their total "
+                      "MidSUV fuel; travel time: their mean window travel time.\n")
+            md.append("| range | n | followers' fuel saving [%] | followers' travel-time change [s] | flag |")
+            md.append("|---|---|---|---|---|")
+            for rng_label, fs, ts, flag in found:
+                md.append(f"| {rng_label} | {fs['n']} | {fmt(fs)} | {fmt(ts)} | {flag} |")
             md.append("")
+        if ego_cells or any(f for _, _, f in followers):
+            md.append(f"### {route}: where {kind} helps\n")
+            md.append(cav_variant_summary(kind, route, ego_cells, followers))
     write_table(os.path.join(out, table),
                 ["route", "who", "traffic", "v2i_range_m", "controller_variant", "demand_automated_share", "n_seeds"] +
                 stat_header("fuel_saving_midsuv_pct") +

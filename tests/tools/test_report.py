@@ -34,15 +34,25 @@ EGO = {
 }
 
 
-def write_fixture(d, failing_seed=None):
+TRAFFIC = [{"name": "none", "automated_ids": []}, {"name": "partial", "automated_ids": [1]}]
+
+
+def write_fixture(d, failing_seed=None, ego=None, traffic=None, follower=None):
+    """The sweep of `ego` ((traffic, ego, range) -> per seed (ego fuel MidSUV g, SUMO g, travel time s); default
+    EGO) over the traffic levels `traffic` (sweep.json entries; default TRAFFIC) on route r1. Vehicles 1, 2 and the
+    ego in every run; vehicle 2's per-seed (fuel MidSUV g, travel time s) from follower[(traffic, ego, range)],
+    else 54 g behind an automated vehicle 1 (10 % less) and 60 g behind a human, 100 s."""
+    cells = EGO if ego is None else ego
+    traffic_levels = TRAFFIC if traffic is None else traffic
+    automated = {t["name"]: [str(i) for i in t["automated_ids"]] for t in traffic_levels}
     os.makedirs(d, exist_ok=True)
     runs, vehicles = [], []
-    for (traffic, ego, rng), values in EGO.items():
-        for seed, (fm, fs, tt) in zip(SEEDS, values):
+    for (traffic, ego, rng), values in cells.items():
+        for i, (seed, (fm, fs, tt)) in enumerate(zip(SEEDS, values)):
             rid = f"r1_{traffic}_{ego}_r{'na' if rng == 'n/a' else rng}_s{seed}"
             failed = (traffic, ego, rng, seed) == failing_seed
             runs.append({
-                "run_id": rid, "route": "r1", "traffic": traffic, "automated_ids": "1" if traffic == "partial" else "",
+                "run_id": rid, "route": "r1", "traffic": traffic, "automated_ids": " ".join(automated[traffic]),
                 "ego_controller": ego, "v2i_range_m": rng, "seed": seed,
                 "status": "integrity_failed" if failed else "ok", "exit_code": 3 if failed else 0,
                 "ego_fuel_midsuv_g": fm, "ego_fuel_sumo_g": fs, "ego_travel_time_s": tt, "ego_stops": 0,
@@ -51,14 +61,15 @@ def write_fixture(d, failing_seed=None):
                 "worker_wall_s": 3.0, "run_dir": os.path.join(d, "runs", rid),
                 "log": os.path.join(d, "runs", rid, "worker.log"), "controller_variant": "",
                 "av_time_headway_s": "0.000", "cav_tuning": "auto"})
-            for vid, kind, f in [("1", "cav" if traffic == "partial" else "hv", 50.0), ("2", "hv", 60.0),
-                                 ("ego", ego, fm)]:
-                if vid == "2" and traffic == "partial":
-                    f = 54.0  # the follower of the automated vehicle saves 10 %
+            behind_automated = "1" in automated[traffic]
+            f2, tt2 = (follower or {}).get((traffic, ego, rng), [(54.0 if behind_automated else 60.0, 100.0)] * 3)[i]
+            # the follower of the automated vehicle saves 10 % by default
+            for vid, kind, f, t in [("1", "cav" if behind_automated else "hv", 50.0, 100.0), ("2", "hv", f2, tt2),
+                                    ("ego", ego, fm, tt)]:
                 vehicles.append({
                     "run_id": rid, "route": "r1", "traffic": traffic, "ego_controller": ego, "v2i_range_m": rng,
                     "seed": seed, "vehicle_id": vid, "kind": kind, "window_complete": 1, "fuel_midsuv_g": f,
-                    "fuel_sumo_g": 2 * f, "travel_time_s": 100.0 if vid != "ego" else tt, "stops": 0,
+                    "fuel_sumo_g": 2 * f, "travel_time_s": t, "stops": 0,
                     "collisions": 0, "red_violations": 0, "controller_variant": ""})
     for name, cols, rows in [("runs.csv", RUN_COLUMNS, runs), ("vehicles.csv", VEHICLE_COLUMNS, vehicles)]:
         with open(os.path.join(d, name), "w", newline="") as f:
@@ -66,10 +77,11 @@ def write_fixture(d, failing_seed=None):
             w.writeheader()
             w.writerows(rows)
     scenario = {"road": {"stop_sign_m": 1170.0}, "start_signal": {"position_m": 170.0}}
+    egos = list(dict.fromkeys(e for _, e, _ in cells))
+    ranges = sorted({float(r) for _, _, r in cells if r != "n/a"})
     meta = {"matrix": {"name": "fixture",
                        "routes": [{"name": "r1", "scenario_file": "r1.yaml", "scenario": scenario}],
-                       "traffic": [{"name": "none", "automated_ids": []}, {"name": "partial", "automated_ids": [1]}],
-                       "ego_controllers": ["hv", "av", "cav"], "v2i_ranges_m": [300.0], "seeds": SEEDS,
+                       "traffic": traffic_levels, "ego_controllers": egos, "v2i_ranges_m": ranges, "seeds": SEEDS,
                        "plot_seeds": [], "output_dir": d, "controller_variants": []},
             "versions": {"ecovil": "test", "git_revision": "0000000", "build_type": "Debug"}}
     with open(os.path.join(d, "sweep.json"), "w") as f:
@@ -275,3 +287,89 @@ def test_network_section_is_left_out_for_generated_corridors(sweep_dir):
                          text=True, timeout=100)
     assert out.returncode == 0, out.stderr
     assert "Network-wide (imported corridors)" not in open(os.path.join(sweep_dir, "report", "report.md")).read()
+
+
+# ---- section_cav_q: cav vs a CAV variant (cav-q, cav-fuel), its paragraph and the followers -----------------
+
+CAV_BASE = [(100.0, 200.0, 120.0), (110.0, 220.0, 121.0), (90.0, 180.0, 119.0)]
+
+
+def scaled(values, factors, dt=0.0):
+    """CAV_BASE-like per-seed (fuel MidSUV g, SUMO g, travel time s) with fuels times factors[i], time + dt."""
+    return [(fm * k, fs * k, tt + dt) for (fm, fs, tt), k in zip(values, factors)]
+
+
+def variant_fixture(d, kind, hv_ego_behind_variant=True):
+    """cav vs `kind` at ranges 0, 150, 300 m behind none / partial (vehicle 1 automated), and the HV ego behind
+    partial vs partial-<kind> (vehicle 1 of `kind`). Ego saving of kind vs cav per seed: 0 at range 0 (both the AV),
+    none/150 m 20, 19, 21 % (the best cell), none/300 m 5, 4, 6 %, partial/150 m -5, -6, -4 % (kind uses more),
+    partial/300 m 3, -3, 0 % (CI spans 0). Followers (vehicle 2 and the ego) behind partial-<kind>: 2 % less fuel
+    and +1 s at 150 m, 8 % less and +12 s (flagged) at 300 m."""
+    level = f"partial-{kind.split('-')[1]}"
+    traffic = TRAFFIC + [{"name": level, "automated_ids": [1], "controller": kind}]
+    factors = {("none", "150"): [0.80, 0.81, 0.79], ("none", "300"): [0.95, 0.96, 0.94],
+               ("partial", "150"): [1.05, 1.06, 1.04], ("partial", "300"): [0.97, 1.03, 1.0]}
+    cells = {("none", "hv", "n/a"): CAV_BASE}
+    for t in ("none", "partial"):
+        for rng in ("0", "150", "300"):
+            cells[(t, "cav", rng)] = CAV_BASE
+            cells[(t, kind, rng)] = scaled(CAV_BASE, factors.get((t, rng), [1.0] * 3))
+    follower = {}
+    for rng, k, dt in [("150", 0.98, 1.0), ("300", 0.92, 12.0)]:
+        cells[("partial", "hv", rng)] = CAV_BASE
+        if hv_ego_behind_variant:
+            cells[(level, "hv", rng)] = scaled(CAV_BASE, [k] * 3, dt)
+            follower[(level, "hv", rng)] = [(54.0 * k, 100.0 + dt)] * 3
+    write_fixture(d, ego=cells, traffic=traffic, follower=follower)
+    return level
+
+
+def cav_variant_section(d, kind):
+    """section_cav_q's lines for `kind` on the sweep in d."""
+    sw = report.Sweep(d)
+    out = os.path.join(d, "report")
+    os.makedirs(out, exist_ok=True)
+    md = []
+    report.section_cav_q(sw, md, out, kind)
+    return "\n".join(md)
+
+
+@pytest.mark.parametrize("kind", ["cav-fuel", "cav-q"])
+def test_the_cav_variant_paragraph_names_the_best_cell_and_counts_from_the_stats(tmp_path, kind):
+    d = str(tmp_path / "sweep")
+    level = variant_fixture(d, kind)
+    text = cav_variant_section(d, kind)
+    para = next(line for line in text.splitlines() if line.startswith(f"Where {kind} helps on r1: "))
+    assert text.index("| 300 m |") < text.index(para)  # after the route's tables
+    sw = report.Sweep(d)
+    best = report.comparison(sw, "r1", ("none", "cav", "150", "", ""), ("none", kind, "150", "", ""))
+    assert best["midsuv"]["mean"] == pytest.approx(20.0)
+    assert (f"the ego saves the most MidSUV fuel at none / 150 m: {report.fmt(best['midsuv'])} %, travel-time "
+            f"change {report.fmt(best['tt'])} s.") in para
+    assert ("Of 6 cells, 2 save fuel with a 95 % CI entirely above 0 and 1 uses more fuel "
+            f"({kind} worse) with a CI entirely below 0 (partial / 150 m); 2 show no difference (range 0: both are "
+            "the AV) and 1 has a CI that includes 0 (or n = 1).") in para
+    assert (f"The HV followers behind {level} ({kind}) save 5.0 % fuel relative to partial (cav) on average over "
+            "2 ranges, with a mean travel-time change of 6.5 s; their largest saving is at 300 m: 8.0 [8.0, 8.0] %, "
+            "travel-time change 12.0 [12.0, 12.0] s.") in para
+    assert ("The followers' saving comes with a longer travel time: 6.5 s on average over the ranges, up to 12.0 s "
+            "at 300 m (flagged ⚠ slower at 300 m).") in para
+
+
+def test_without_hv_ego_runs_the_followers_comparison_is_one_sentence_not_an_empty_table(tmp_path):
+    d = str(tmp_path / "sweep")
+    variant_fixture(d, "cav-fuel", hv_ego_behind_variant=False)
+    out = subprocess.run([sys.executable, os.path.join(TOOLS, "report.py"), d], capture_output=True, text=True,
+                         timeout=100)
+    assert out.returncode == 0, out.stderr
+    md = open(os.path.join(d, "report", "report.md")).read()
+    section = md[md.index("## Fuel-aware CAV (cav-fuel)"):]
+    section = section[:section.index("\n## ")]
+    followers = section[section.index("### r1: HV followers behind partial-fuel (cav-fuel) vs partial (cav)"):]
+    followers = followers[:followers.index("\n### ")]
+    assert ("No HV-ego runs with both `partial-fuel` and `partial` in this sweep: no follower comparison."
+            in followers)
+    assert "| range |" not in followers and "Followers: the human vehicles" not in followers
+    assert "Where cav-fuel helps on r1: the ego saves the most MidSUV fuel at none / 150 m" in section
+    assert "The HV followers behind" not in section
+    assert {r["who"] for r in report.read_csv(os.path.join(d, "report", "cav_fuel.csv"))} == {"ego"}
