@@ -408,13 +408,15 @@ double FuelPlanTimeAt(const TimingProblem& p, const FuelPlan& plan, double targe
 }
 
 // E31: the coarse search over `plan`'s real knots (k = 0) for at most a quarter of the evaluation
-// cap, its result resampled at plan's virtual knots (E26's positions: times where the coarse plan
-// reaches them, its speeds there). A cubic through the ends of a constant-acceleration phase is
-// that phase, and E28 from a point of its coast is the rest of it, so the resampled plan drives the
-// coarse one.
-FuelPlan CoarseToFine(const TimingProblem& p, const FuelPlan& plan, const FuelRateModel& rate,
-                      const EvalSpec& spec, const FuelPlanOptions& o, bool early,
-                      int* evaluations) {
+// cap (its start included), its result resampled at plan's virtual knots into *fine (E26's
+// positions: times where the coarse plan reaches them, its speeds there, within the caps). A cubic
+// through the ends of a constant-acceleration phase is that phase, and E28 from a point of its
+// coast is the rest of it, so where the virtual knots fall on cubics and coasts the resampled plan
+// drives the coarse one (on an E16 arc or in the brake phase it is only close: the caller compares
+// the starts). False when the coarse start fails E24 / E30 (no resampled start).
+bool CoarseToFine(const TimingProblem& p, const FuelPlan& plan, const FuelRateModel& rate,
+                  const EvalSpec& spec, const FuelPlanOptions& o, bool early, int* evaluations,
+                  FuelPlan* fine_out) {
   const int n = p.num_signals;
   const int k = spec.k;
   FuelPlan coarse;
@@ -428,11 +430,12 @@ FuelPlan CoarseToFine(const TimingProblem& p, const FuelPlan& plan, const FuelRa
   }
   EvalSpec coarse_spec = spec;
   coarse_spec.k = 0;
+  const int cap = std::min(o.max_evaluations, *evaluations + std::max(2, o.max_evaluations / 4));
   double fc = Evaluate(p, coarse, rate, coarse_spec);
   ++*evaluations;
-  FuelPlan fine = plan;
-  if (!Finite(fc)) return fine;
-  const int cap = std::min(o.max_evaluations, *evaluations + std::max(1, o.max_evaluations / 4));
+  if (!Finite(fc)) return false;
+  FuelPlan& fine = *fine_out;
+  fine = plan;
   bool capped = false;
   (void)CompassSearch(p, coarse, fc, rate, coarse_spec, o, early, cap, evaluations, &capped);
   coarse.arrival_s = coarse.knot_time_s[n];
@@ -449,10 +452,11 @@ FuelPlan CoarseToFine(const TimingProblem& p, const FuelPlan& plan, const FuelRa
       const double t =
           FuelPlanTimeAt(p, coarse, fine.knot_position_m[j], t_a, coarse.knot_time_s[i]);
       fine.knot_time_s[j] = t;
-      fine.knot_speed_mps[j] = std::max(SampleFuelPlan(p, coarse, t).speed_mps, 0.0);
+      fine.knot_speed_mps[j] =
+          std::clamp(SampleFuelPlan(p, coarse, t).speed_mps, 0.0, fine.knot_cap_mps[j]);
     }
   }
-  return fine;
+  return true;
 }
 
 }  // namespace
@@ -525,8 +529,9 @@ FuelPlan SolveFuelTiming(const TimingProblem& p, const TimingSolution& start,
     // E31: first the coarse search (the real knots only, k = 0: each segment one piece) from the
     // start, then its result resampled at the virtual knots; the fine search starts from the
     // cheaper of that and the start plan.
-    FuelPlan fine = CoarseToFine(p, plan, rate, spec, o, early, &evaluations);
-    if (evaluations < o.max_evaluations) {
+    FuelPlan fine;
+    if (CoarseToFine(p, plan, rate, spec, o, early, &evaluations, &fine) &&
+        evaluations < o.max_evaluations) {
       const double ff = Evaluate(p, fine, rate, spec);
       ++evaluations;
       if (ff < f) {

@@ -206,9 +206,16 @@ FuelComparison CompareFuel(const planner::TimingProblem& problem,
     const TrajectoryFuel tf = fuel_of(r);
     c.optimum_start_g.back() =
         core::IsUsable(r.status) ? tf.exact_g : std::numeric_limits<double>::quiet_NaN();
+    // A converged solve beats one stopped at a limit (an iterate that may not yet meet the
+    // windows), which beats an unusable one; among equals the least exact fuel.
+    auto rank = [](core::SolveStatus st) {
+      return st == core::SolveStatus::kSolved ? 2 : core::IsUsable(st) ? 1 : 0;
+    };
     const bool have = !c.optimum_time_s.empty();
-    const bool usable = core::IsUsable(r.status);
-    if (have && !(usable && (!core::IsUsable(c.status) || tf.exact_g < c.optimum.exact_g))) return;
+    if (have && (rank(r.status) < rank(c.status) ||
+                 (rank(r.status) == rank(c.status) &&
+                  !(rank(r.status) > 0 && tf.exact_g < c.optimum.exact_g))))
+      return;
     c.status = r.status;
     c.ipopt_status_name = r.ipopt_status_name;
     c.iterations = r.iterations;
