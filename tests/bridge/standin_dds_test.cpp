@@ -249,18 +249,18 @@ TEST_F(StandinDds, JitterSpreadsTheDelayAroundTheLatency) {
   RunFakeServer(domain, 3500, 5.0, &log);
   ASSERT_EQ(WaitExit(car, 5000), 0) << ReadAll(car.output_path);
   ASSERT_GT(log.accepted.size(), 10u);
-  double lo = 1e9, hi = -1e9, sum = 0.0;
-  for (const auto& s : log.accepted) {
-    const double d = static_cast<double>(s.source_stamp_ns - s.state.stamp_ns) * 1e-6;
-    lo = std::min(lo, d);
-    hi = std::max(hi, d);
-    sum += d;
-  }
-  const double mean = sum / static_cast<double>(log.accepted.size());
-  EXPECT_GT(lo, 10.0);   // latency 60 - jitter 40, less a model step
-  EXPECT_LT(hi, 115.0);  // 60 + 40, plus a model step and scheduling
-  EXPECT_GT(hi - lo, 40.0) << "uniform +-40 ms should spread the delays";
-  EXPECT_NEAR(mean, 62.0, 15.0);
+  std::vector<double> d;
+  for (const auto& s : log.accepted)
+    d.push_back(static_cast<double>(s.source_stamp_ns - s.state.stamp_ns) * 1e-6);
+  std::sort(d.begin(), d.end());
+  auto quantile = [&](double q) { return d[static_cast<std::size_t>(q * (d.size() - 1))]; };
+  // Uniform 60 +- 40 ms: p10 about 28, median 60, p90 about 92. Quantiles, not the extremes: on a
+  // loaded machine a descheduled process delays single samples (the tail is scheduling, not the
+  // stand-in's model); scheduling only lengthens delays, so the shortest one is still bounded.
+  EXPECT_GT(d.front(), 10.0);  // latency 60 - jitter 40, less a model step
+  EXPECT_LT(quantile(0.9), 115.0);
+  EXPECT_GT(quantile(0.9) - quantile(0.1), 40.0) << "uniform +-40 ms should spread the delays";
+  EXPECT_NEAR(quantile(0.5), 60.0, 15.0);
 }
 
 TEST_F(StandinDds, SigtermStopsItCleanly) {
