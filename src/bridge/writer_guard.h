@@ -161,8 +161,8 @@ class WriterGuard {
   bool BoundParticipant(GuidPrefix* out) const;
   // Whether a verified (matched, right type, pin-conform) writer of this participant exists.
   [[nodiscard]] bool HasWriterOf(const GuidPrefix& participant) const;
-  // The operator's view and decisions (issue 21). Lock-free, no allocation (Release's event
-  // line allocates). Any thread.
+  // The operator's view and decisions (issue 21). Lock-free; no allocation except the event
+  // lines of Confirm and Release (operator output, off the tick). Any thread.
   // The candidate participant waiting to be bound (claim window, confirmation, or the first of
   // two claimants); false when there is none or something is bound.
   bool Pending(GuidPrefix* participant) const;
