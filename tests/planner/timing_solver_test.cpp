@@ -488,5 +488,38 @@ TEST(SolveTiming, HandlesNearZeroSegmentTime) {
   for (int i = 0; i < 2; ++i) EXPECT_TRUE(std::isfinite(s.v_enter_mps[i]));
 }
 
+// Known defect, kept as a reproducer (disabled: it fails today; run with
+// --gtest_also_run_disabled_tests). The Peachtree cav ego's replan at t = 130.7 s, 3.2 m before s2
+// (green), seed 1 (`ecovil run scenarios/peachtree.yaml --seed 1 --ego-controller cav`): the
+// replan 0.1 s earlier entered s2 at 131.09 s at 8.0 m/s (cost 8.94); here the outer Newton (E9)
+// ends at the window's upper bound with v_1 = -1.94 m/s (unconstrained cost 37.6), and the bounded
+// stage stands at the s2 line (v_1 = 0, cost 45.8): the CAV brakes at up to -3.8 m/s^2 until it
+// has passed the green line (all five seeds). Entering s2 near 131.09 s is still feasible and
+// costs about 9.
+TEST(TimingSolver, DISABLED_APeachtreeReplanNearAGreenLineFindsTheCheapEnteringTime) {
+  TimingProblem p;
+  p.t0_s = 130.7;
+  p.s0_m = 616.83278551053741;
+  p.v0_mps = 8.3612605849451249;
+  p.num_signals = 2;
+  p.position_m = {620.0, 780.0, 880.0};
+  p.xi_min_s = {0.1779333982844154, 8.9887640449438191, 5.6179775280898872};
+  p.t_min_s = {130.8779333982844, 171.0};
+  p.t_max_s = {132.8779333982844, 171.62421972534332};
+  p.t_final_s = 177.2421972534332;
+  p.v_max_mps = 17.8;
+  const double t_alt[] = {131.0862, 171.0};
+  Points v_alt{};
+  double violation = 0.0;
+  const double alt_cost = CostAt(p, t_alt, &v_alt, &violation);
+  ASSERT_GT(v_alt[0], 0.0);
+  ASSERT_LE(violation, 0.0);  // inside 0 <= v <= v_max on every segment
+  ASSERT_LT(alt_cost, 12.0);
+  const TimingSolution s = SolveTiming(p);
+  ASSERT_TRUE(core::IsUsable(s.status));
+  EXPECT_LE(s.cost, 1.05 * alt_cost)
+      << "entering s2 at " << s.t_enter_s[0] << " s, " << s.v_enter_mps[0] << " m/s";
+}
+
 }  // namespace
 }  // namespace ecovil::planner
